@@ -1,0 +1,46 @@
+cmake_minimum_required(VERSION 3.25)
+project(dhosmc VERSION 0.1.0 DESCRIPTION "Delayed higher-order sliding mode control" LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(DHOSMC_BUILD_TESTS "Build the tests" ON)
+option(DHOSMC_BUILD_BENCH "Build the benchmarks" ON)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(tomlplusplus REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(muparser REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(LAPACK REQUIRED)
+find_library(CSDP_LIBRARY NAMES sdp REQUIRED)
+find_path(CSDP_INCLUDE_DIR csdp/declarations.h REQUIRED)
+
+# One library; each folder of src/ is a component (model, design, control, sim, analysis, io).
+file(GLOB_RECURSE DHOSMC_SOURCES CONFIGURE_DEPENDS src/*.cpp)
+add_library(dhosmc ${DHOSMC_SOURCES})
+target_include_directories(dhosmc PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                         $<INSTALL_INTERFACE:include>)
+target_include_directories(dhosmc SYSTEM PRIVATE ${CSDP_INCLUDE_DIR})
+target_compile_definitions(dhosmc PRIVATE NOSHORTS)
+target_link_libraries(dhosmc PUBLIC Eigen3::Eigen
+                             PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json
+                                     muparser::muparser ${CSDP_LIBRARY} LAPACK::LAPACK m)
+target_compile_options(dhosmc PRIVATE -Wall -Wextra)
+
+add_executable(dhosmc_cli apps/dhosmc.cpp)
+set_target_properties(dhosmc_cli PROPERTIES OUTPUT_NAME dhosmc)
+target_link_libraries(dhosmc_cli PRIVATE dhosmc CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+if(DHOSMC_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(DHOSMC_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

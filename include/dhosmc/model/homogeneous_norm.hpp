@@ -1,0 +1,66 @@
+// The implicit Lyapunov function of eq. (Q), the "homogeneous norm":
+//   V(y) > 0 solves Q(V, y) = yᵀ D_r(V⁻¹) P D_r(V⁻¹) y − 1 = 0,   V(0) = 0,
+// with D_r(λ) = diag(λ^n, …, λ^1). It is homogeneous: V(D_r(λ) y) = λ V(y).
+#pragma once
+
+#include <Eigen/Core>
+
+#include "dhosmc/model/chain.hpp"
+
+namespace dhosmc {
+
+/// How V is computed. Both are bracketed in s = ln V, so they terminate for every finite y.
+enum class NormMethod {
+  kNewton,     ///< safeguarded Newton on ln(q(s)) with a bisection fallback; full precision
+  kBisection,  ///< the paper's/toolbox's plain bisection, stopped at |Q| ≤ tolerance
+};
+
+struct NormOptions {
+  NormMethod method = NormMethod::kNewton;
+  double bisection_tolerance = 1e-6;  ///< |Q| at which kBisection stops (toolbox: 1e-6)
+  int bisection_max_steps = 20;       ///< toolbox: 20; 0 means "until the bracket is one ulp"
+};
+
+/// Diagnostics of one evaluation.
+struct NormStats {
+  int iterations = 0;   ///< Newton or bisection steps taken
+  int bisections = 0;   ///< of which safeguarding bisection steps
+};
+
+/// Immutable: construct once from P (validated), evaluate from any thread; no heap per call.
+class HomogeneousNorm {
+ public:
+  /// Throws std::invalid_argument unless P is n×n symmetric with P ≻ 0 and P G_r + G_r P ≻ 0.
+  explicit HomogeneousNorm(const Eigen::Ref<const Matrix>& P, NormOptions options = {});
+
+  int order() const { return n_; }
+  const StateMatrix& P() const { return P_; }
+  const NormOptions& options() const { return options_; }
+  double lambda_min() const { return lambda_min_; }
+  double lambda_max() const { return lambda_max_; }
+
+  /// V(y), cold start. NaN if y has a NaN, +inf if it has an infinite entry.
+  double operator()(const Eigen::Ref<const Vector>& y) const { return evaluate(y, 0.0); }
+  /// V(y) starting from a guess (e.g. the previous sample's V); guess ≤ 0 means cold start.
+  double evaluate(const Eigen::Ref<const Vector>& y, double guess, NormStats* stats = nullptr) const;
+
+  /// Q(V, y) of eq. (Q), by direct evaluation (the unit of cost in the benchmarks).
+  double Q(double V, const Eigen::Ref<const Vector>& y) const;
+
+ private:
+  double newton(const double* y_scaled, double t_lo, double t_hi, double t0, int k,
+                NormStats* stats) const;
+  double bisection(const double* y_scaled, double t_lo, double t_hi, int k, NormStats* stats) const;
+
+  int n_;
+  StateMatrix P_;
+  NormOptions options_;
+  double lambda_min_ = 0, lambda_max_ = 0;
+  double half_log_lmin_ = 0, half_log_nlmax_ = 0;  // ½ ln λmin(P), ½ ln(n λmax(P))
+  StateVector half_log_diag_;                      // ½ ln P_ii
+};
+
+/// z = D_r(V⁻¹) y computed without overflow for any V > 0 (exact power-of-two scaling).
+void inverse_dilate(double V, const Eigen::Ref<const Vector>& y, StateVector& z);
+
+}  // namespace dhosmc

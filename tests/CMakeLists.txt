@@ -1,0 +1,18 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Unit tests mirror src/: tests/<component>/*_test.cpp.
+file(GLOB_RECURSE DHOSMC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+list(FILTER DHOSMC_TEST_SOURCES EXCLUDE REGEX "/alloc/")
+add_executable(dhosmc_tests ${DHOSMC_TEST_SOURCES})
+target_link_libraries(dhosmc_tests PRIVATE dhosmc GTest::gtest_main nlohmann_json::nlohmann_json)
+target_compile_definitions(dhosmc_tests PRIVATE
+  DHOSMC_CLI="$<TARGET_FILE:dhosmc_cli>"
+  DHOSMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(dhosmc_tests dhosmc_cli)
+gtest_discover_tests(dhosmc_tests DISCOVERY_TIMEOUT 60)
+
+# Hot paths allocate nothing: a separate binary that counts every malloc.
+add_executable(dhosmc_alloc_tests alloc/no_allocation_test.cpp)
+target_link_libraries(dhosmc_alloc_tests PRIVATE dhosmc GTest::gtest_main)
+gtest_discover_tests(dhosmc_alloc_tests DISCOVERY_TIMEOUT 60)
