@@ -5,6 +5,7 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})  # every program lands in build/
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
@@ -33,7 +34,8 @@ target_link_libraries(dhosmc PUBLIC Eigen3::Eigen
                                      muparser::muparser ${CSDP_LIBRARY} LAPACK::LAPACK m)
 target_compile_options(dhosmc PRIVATE -Wall -Wextra)
 
-add_executable(dhosmc_cli apps/dhosmc.cpp)
+file(GLOB DHOSMC_APP_SOURCES CONFIGURE_DEPENDS apps/*.cpp)
+add_executable(dhosmc_cli ${DHOSMC_APP_SOURCES})
 set_target_properties(dhosmc_cli PROPERTIES OUTPUT_NAME dhosmc)
 target_link_libraries(dhosmc_cli PRIVATE dhosmc CLI11::CLI11 nlohmann_json::nlohmann_json)
 

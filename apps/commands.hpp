@@ -1,0 +1,15 @@
+// Each subcommand of the dhosmc program lives in its own file and registers itself here.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <functional>
+
+namespace dhosmc::cli {
+
+/// A registered subcommand sets `run` to the action to execute after parsing.
+using Action = std::function<int()>;
+
+void register_simulate(CLI::App& app, Action& run);  // simulate_command.cpp
+void register_design(CLI::App& app, Action& run);    // design_command.cpp (design, certify)
+
+}  // namespace dhosmc::cli
