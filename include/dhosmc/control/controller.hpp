@@ -1,0 +1,33 @@
+// One interface for every controller: sample y_k at t_k, return u_k. Controllers own their state
+// (windows, warm starts) and allocate nothing in step().
+#pragma once
+
+#include <Eigen/Core>
+#include <limits>
+#include <memory>
+#include <string>
+#include <string_view>
+
+#include "dhosmc/model/chain.hpp"
+
+namespace dhosmc {
+
+/// What a controller returns at a sample: the control and, where defined, V_y(y_k) and Ψ(y_t).
+struct ControlSample {
+  double u = 0.0;
+  double V = std::numeric_limits<double>::quiet_NaN();
+  double psi = std::numeric_limits<double>::quiet_NaN();
+};
+
+class Controller {
+ public:
+  virtual ~Controller() = default;
+  /// The control u_k for the measurement y_k (size order()) taken at t_k.
+  virtual ControlSample step(double t, const Eigen::Ref<const Vector>& y) = 0;
+  /// Back to the state before the first sample.
+  virtual void reset() = 0;
+  virtual int order() const = 0;
+  virtual std::string_view kind() const = 0;
+};
+
+}  // namespace dhosmc

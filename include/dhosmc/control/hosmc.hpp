@@ -1,0 +1,78 @@
+// ILF HOSMC of Theorem 1, eq. (HOSM_ctrl): u = K D_r(V_c⁻¹) y with V_c = max(v_min, min(v_max, V_y)),
+// and the delayed HOSMC of Theorem 2, eq. (u): u = K D_r(Ψ⁻¹) y with Ψ of eq. (Psi).
+#pragma once
+
+#include <limits>
+
+#include "dhosmc/control/controller.hpp"
+#include "dhosmc/control/window_max.hpp"
+#include "dhosmc/model/homogeneous_norm.hpp"
+
+namespace dhosmc {
+
+/// Gains of an ILF controller: K = Y X⁻¹ (1×n) and P = X⁻¹ (Theorem 1), as plain data.
+struct IlfGains {
+  Vector K;
+  Matrix P;
+};
+
+struct HosmcParams {
+  IlfGains gains;
+  double v_min = 0.0;  ///< clamp of the norm used in the control (toolbox: V_min)
+  double v_max = std::numeric_limits<double>::infinity();
+  NormOptions norm;
+};
+
+class Hosmc final : public Controller {
+ public:
+  /// Throws std::invalid_argument on sizes, P (see HomogeneousNorm), or v_min > v_max.
+  explicit Hosmc(const HosmcParams& params);
+  ControlSample step(double t, const Eigen::Ref<const Vector>& y) override;
+  void reset() override { last_V_ = 0.0; }
+  int order() const override { return norm_.order(); }
+  std::string_view kind() const override { return "hosmc"; }
+  const HomogeneousNorm& norm() const { return norm_; }
+
+ private:
+  HomogeneousNorm norm_;
+  StateVector K_;
+  double v_min_, v_max_;
+  double last_V_ = 0.0;  // warm start
+};
+
+struct DelayedHosmcParams {
+  IlfGains gains;
+  double chi = 1.1;   ///< χ > 1
+  double eta = 0.1;   ///< η > 0, a multiple of the sampling step
+  double step = 0.0;  ///< sampling step h > 0: the window holds η/h + 1 samples
+  NormOptions norm;
+};
+
+/// Ψ = max[V, e^{1−χ} min(M, M^χ)] with M the window maximum, eq. (Psi).
+double delayed_psi(double V, double M, double chi);
+
+class DelayedHosmc final : public Controller {
+ public:
+  /// Throws std::invalid_argument on χ ≤ 1, η ≤ 0, step ≤ 0, η not a multiple of step, sizes, P.
+  explicit DelayedHosmc(const DelayedHosmcParams& params);
+  ControlSample step(double t, const Eigen::Ref<const Vector>& y) override;
+  void reset() override;
+  int order() const override { return norm_.order(); }
+  std::string_view kind() const override { return "delayed-hosmc"; }
+  const HomogeneousNorm& norm() const { return norm_; }
+  double chi() const { return chi_; }
+  double eta() const { return eta_; }
+  std::size_t window_length() const { return window_.length(); }
+
+ private:
+  HomogeneousNorm norm_;
+  StateVector K_;
+  double chi_, eta_;
+  SlidingWindowMax window_;
+  double last_V_ = 0.0;
+};
+
+/// u = K D_r(λ⁻¹) y, robust for any λ > 0; 0 when λ = 0 (y = 0 on the window).
+double ilf_feedback(const StateVector& K, double lambda, const Eigen::Ref<const Vector>& y);
+
+}  // namespace dhosmc

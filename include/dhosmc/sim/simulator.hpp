@@ -1,0 +1,88 @@
+// Closed-loop simulation of eq. (LS) with sampled controllers. All controllers of a run advance in
+// lockstep on one signal realization (identical d, δ, w for every controller).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "dhosmc/control/controller.hpp"
+#include "dhosmc/sim/signals.hpp"
+
+namespace dhosmc {
+
+enum class Method {
+  kEuler,  ///< x_{k+1} = x_k + h(A x_k + b(u_k + d(t_k)) + δ(t_k)), exactly as in Section 6
+  kRk4,    ///< classic Runge–Kutta 4 for the plant, u held over the sample (zero-order hold)
+};
+
+struct SimulationSpec {
+  double step = 5e-3;      ///< sampling step h > 0
+  double duration = 10.0;  ///< T > 0; samples t_k = k h for k = 0 … round(T/h)
+  Method method = Method::kEuler;
+  int substeps = 1;                 ///< integration steps per sample (RK4 and Euler alike)
+  std::uint64_t seed = 1;           ///< seed of rand()/randn() in the signals
+  double divergence_limit = 1e6;    ///< |x|∞ beyond this stops a loop as diverged
+};
+
+/// Throws std::invalid_argument naming the key (simulation.step, …) on bad values.
+void validate(const SimulationSpec& spec);
+/// Number of steps N = round(T/h) (the last sample is t_N ≈ T).
+std::int64_t step_count(const SimulationSpec& spec);
+
+/// One sample of one closed loop, as written to the output files.
+struct Sample {
+  double t;
+  const StateVector& x;
+  const StateVector& y;
+  double u, d, V, psi;
+};
+
+/// Receives the samples of every loop, in time order (loop index = controller index).
+class Observer {
+ public:
+  virtual ~Observer() = default;
+  virtual void on_sample(int loop, const Sample& s) = 0;
+};
+
+struct LoopStatus {
+  bool diverged = false;
+  double time = 0.0;   ///< time of divergence, or the final time
+  std::string reason;  ///< why it diverged
+};
+
+class Simulator {
+ public:
+  /// Controllers are borrowed (not owned) and reset at construction. Throws std::invalid_argument
+  /// on bad spec, x0 of the wrong size, or a controller of another order.
+  Simulator(const SimulationSpec& spec, const Eigen::Ref<const Vector>& x0,
+            SignalGenerator& signals, const std::vector<Controller*>& controllers);
+
+  /// Takes sample k (all loops), then integrates to t_{k+1}; false once the run is over.
+  /// Allocates nothing.
+  bool step(Observer& observer);
+  /// Runs to the end; returns the status of each loop.
+  const std::vector<LoopStatus>& run(Observer& observer);
+
+  std::int64_t current_step() const { return k_; }
+  const std::vector<LoopStatus>& status() const { return status_; }
+  const StateVector& state(int loop) const { return x_[loop]; }
+
+ private:
+  void integrate(StateVector& x, double u) const;
+  void diverge(int loop, double t, const char* what);
+
+  SimulationSpec spec_;
+  int n_;
+  SignalGenerator& signals_;
+  std::vector<Controller*> controllers_;
+  std::vector<StateVector> x_;
+  std::vector<LoopStatus> status_;
+  std::vector<double> stage_d_;  // d and δ at the integrator's stage times of the current sample
+  std::vector<StateVector> stage_delta_;
+  StateVector y_, w_;
+  std::int64_t k_ = 0, steps_;
+  int alive_;
+};
+
+}  // namespace dhosmc

@@ -1,0 +1,27 @@
+#include "dhosmc/control/baselines.hpp"
+
+#include <stdexcept>
+
+namespace dhosmc {
+
+LinearFeedback::LinearFeedback(const Eigen::Ref<const Vector>& K) : K_(K) {
+  check_order(static_cast<int>(K.size()));
+  if (!K.allFinite()) throw std::invalid_argument("K has a non-finite entry");
+}
+
+ControlSample LinearFeedback::step(double, const Eigen::Ref<const Vector>& y) {
+  return ControlSample{K_.dot(y)};
+}
+
+FirstOrderSmc::FirstOrderSmc(double k, const Eigen::Ref<const Vector>& c) : k_(k), c_(c) {
+  check_order(static_cast<int>(c.size()));
+  if (!(k > 0.0)) throw std::invalid_argument("k must be > 0");
+  if (!c.allFinite()) throw std::invalid_argument("c has a non-finite entry");
+}
+
+ControlSample FirstOrderSmc::step(double, const Eigen::Ref<const Vector>& y) {
+  const double sigma = c_.dot(y);
+  return ControlSample{sigma > 0.0 ? -k_ : (sigma < 0.0 ? k_ : 0.0)};
+}
+
+}  // namespace dhosmc

@@ -1,0 +1,149 @@
+#include "dhosmc/sim/signals.hpp"
+
+#include <muParser.h>
+
+#include <cmath>
+#include <stdexcept>
+
+namespace dhosmc {
+
+void Rng::reseed(std::uint64_t seed) {
+  engine_.seed(seed);
+  has_spare_ = false;
+}
+
+double Rng::uniform() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
+
+double Rng::normal() {
+  if (has_spare_) {
+    has_spare_ = false;
+    return spare_;
+  }
+  const double u1 = 1.0 - uniform();  // (0, 1]
+  const double u2 = uniform();
+  const double r = std::sqrt(-2.0 * std::log(u1));
+  const double a = 2.0 * 3.14159265358979323846 * u2;
+  spare_ = r * std::sin(a);
+  has_spare_ = true;
+  return r * std::cos(a);
+}
+
+namespace {
+
+double rand_callback(void* rng) { return static_cast<Rng*>(rng)->uniform(); }
+double randn_callback(void* rng) { return static_cast<Rng*>(rng)->normal(); }
+
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t");
+  if (b == std::string::npos) return "";
+  return s.substr(b, s.find_last_not_of(" \t") - b + 1);
+}
+
+bool valid_name(const std::string& s) {
+  if (s.empty() || !(std::isalpha(static_cast<unsigned char>(s[0])) || s[0] == '_')) return false;
+  for (char c : s)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_')) return false;
+  return true;
+}
+
+}  // namespace
+
+SignalGenerator::SignalGenerator(const SignalSpec& spec, int n, std::uint64_t seed)
+    : n_(n), rng_(seed), spec_(spec) {
+  check_order(n);
+  auto count = [&](const std::vector<std::string>& v, const char* key) {
+    if (!v.empty() && static_cast<int>(v.size()) != n)
+      throw std::invalid_argument(std::string(key) + " has " + std::to_string(v.size()) +
+                                  " expressions, expected " + std::to_string(n) +
+                                  " (the plant order)");
+  };
+  count(spec.delta, "signals.delta");
+  count(spec.w, "signals.w");
+  for (auto [scale, key] : {std::pair{spec.d_scale, "signals.d_scale"},
+                            {spec.delta_scale, "signals.delta_scale"},
+                            {spec.w_scale, "signals.w_scale"}})
+    if (!std::isfinite(scale)) throw std::invalid_argument(std::string(key) + " must be finite");
+
+  // let: "name = expr"; each name becomes a variable visible to later lets and to d, δ, w.
+  std::vector<std::string> let_names;
+  for (std::size_t i = 0; i < spec.let.size(); ++i) {
+    const std::string key = "signals.let[" + std::to_string(i) + "]";
+    const auto eq = spec.let[i].find('=');
+    const std::string name = eq == std::string::npos ? "" : trim(spec.let[i].substr(0, eq));
+    if (!valid_name(name) || name == "t")
+      throw std::invalid_argument(key + " = \"" + spec.let[i] +
+                                  "\": expected \"name = expression\" with a new variable name");
+    let_names.push_back(name);
+    let_values_.push_back(0.0);
+  }
+  auto make = [&](const std::string& expr, const std::string& key, std::size_t visible_lets) {
+    auto p = std::make_unique<mu::Parser>();
+    p->DefineVar("t", &t_);
+    for (std::size_t j = 0; j < visible_lets; ++j) p->DefineVar(let_names[j], &let_values_[j]);
+    bind(*p, expr, key);
+    return p;
+  };
+  for (std::size_t i = 0; i < spec.let.size(); ++i) {
+    const std::string expr = trim(spec.let[i].substr(spec.let[i].find('=') + 1));
+    lets_.push_back(make(expr, "signals.let[" + std::to_string(i) + "]", i));
+  }
+  d_ = make(spec.d.empty() ? "0" : spec.d, "signals.d", let_names.size());
+  for (std::size_t i = 0; i < spec.delta.size(); ++i)
+    delta_.push_back(
+        make(spec.delta[i], "signals.delta[" + std::to_string(i) + "]", let_names.size()));
+  for (std::size_t i = 0; i < spec.w.size(); ++i)
+    w_.push_back(make(spec.w[i], "signals.w[" + std::to_string(i) + "]", let_names.size()));
+
+  // Trial evaluation (muparser reports unknown names at the first evaluation) and the structural
+  // condition bᵀδ = 0 checked at a spread of times; then back to the first draw.
+  StateVector delta, w;
+  double d;
+  try {
+    for (double t : {0.0, 0.1234567, 1.0, 2.718281828, 10.0, 123.456}) {
+      disturbances(t, d, delta);
+      noise(w);
+    }
+  } catch (const std::domain_error& e) {
+    throw std::invalid_argument(e.what());
+  }
+  reseed(seed);
+}
+
+SignalGenerator::~SignalGenerator() = default;
+
+void SignalGenerator::bind(mu::Parser& p, const std::string& expr, const std::string& key) {
+  p.DefineConst("pi", 3.14159265358979323846);
+  p.DefineFunUserData("rand", rand_callback, &rng_, false);
+  p.DefineFunUserData("randn", randn_callback, &rng_, false);
+  try {
+    p.SetExpr(expr);
+    p.Eval();  // syntax and unknown variables surface here
+  } catch (const mu::Parser::exception_type& e) {
+    throw std::invalid_argument(key + " = \"" + expr + "\": " + e.GetMsg());
+  }
+}
+
+void SignalGenerator::reseed(std::uint64_t seed) {
+  rng_.reseed(seed);
+  for (double& v : let_values_) v = 0.0;
+}
+
+void SignalGenerator::disturbances(double t, double& d, StateVector& delta) {
+  t_ = t;
+  for (std::size_t i = 0; i < lets_.size(); ++i) let_values_[i] = lets_[i]->Eval();
+  d = spec_.d_scale * d_->Eval();
+  delta.setZero(n_);
+  for (int i = 0; i < static_cast<int>(delta_.size()); ++i)
+    delta[i] = spec_.delta_scale * delta_[i]->Eval();
+  if (delta[n_ - 1] != 0.0)
+    throw std::domain_error("signals.delta[" + std::to_string(n_ - 1) + "] = \"" +
+                            spec_.delta.back() + "\" is not zero (at t = " + std::to_string(t) +
+                            "): δ must satisfy bᵀδ = 0; put the matched part into signals.d");
+}
+
+void SignalGenerator::noise(StateVector& w) {
+  w.setZero(n_);
+  for (int i = 0; i < static_cast<int>(w_.size()); ++i) w[i] = spec_.w_scale * w_[i]->Eval();
+}
+
+}  // namespace dhosmc

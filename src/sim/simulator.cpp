@@ -1,0 +1,137 @@
+#include "dhosmc/sim/simulator.hpp"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace dhosmc {
+namespace {
+
+// ẋ = A x + b(u + d) + δ for the chain of integrators, eq. (LS).
+inline void chain_rhs(const StateVector& x, double u_plus_d, const StateVector& delta,
+                      StateVector& xdot) {
+  const int n = static_cast<int>(x.size());
+  for (int i = 0; i + 1 < n; ++i) xdot[i] = x[i + 1] + delta[i];
+  xdot[n - 1] = u_plus_d + delta[n - 1];
+}
+
+}  // namespace
+
+void validate(const SimulationSpec& s) {
+  auto positive = [](double v, const char* key) {
+    if (!(v > 0.0) || !std::isfinite(v))
+      throw std::invalid_argument(std::string(key) + " must be a finite number > 0, got " +
+                                  std::to_string(v));
+  };
+  positive(s.step, "simulation.step");
+  positive(s.duration, "simulation.duration");
+  positive(s.divergence_limit, "simulation.divergence_limit");
+  if (s.substeps < 1 || s.substeps > 10000)
+    throw std::invalid_argument("simulation.substeps must be in 1..10000, got " +
+                                std::to_string(s.substeps));
+  if (s.duration / s.step > 1e9)
+    throw std::invalid_argument("simulation.duration / simulation.step exceeds 1e9 samples");
+  if (s.duration / s.step < 0.5)
+    throw std::invalid_argument("simulation.duration is shorter than half a step");
+}
+
+std::int64_t step_count(const SimulationSpec& s) {
+  return static_cast<std::int64_t>(std::llround(s.duration / s.step));
+}
+
+Simulator::Simulator(const SimulationSpec& spec, const Eigen::Ref<const Vector>& x0,
+                     SignalGenerator& signals, const std::vector<Controller*>& controllers)
+    : spec_(spec), n_(static_cast<int>(x0.size())), signals_(signals), controllers_(controllers) {
+  validate(spec_);
+  check_order(n_);
+  if (signals.order() != n_)
+    throw std::invalid_argument("the signals are of order " + std::to_string(signals.order()) +
+                                ", the plant of order " + std::to_string(n_));
+  if (!x0.allFinite()) throw std::invalid_argument("plant.x0 has a non-finite entry");
+  for (Controller* c : controllers_) {
+    if (c->order() != n_)
+      throw std::invalid_argument("a controller of order " + std::to_string(c->order()) +
+                                  " cannot drive a plant of order " + std::to_string(n_));
+    c->reset();
+  }
+  x_.assign(controllers_.size(), StateVector(x0));
+  status_.assign(controllers_.size(), LoopStatus{});
+  const int stages = spec_.method == Method::kRk4 ? 2 * spec_.substeps + 1 : spec_.substeps;
+  stage_d_.assign(stages, 0.0);
+  stage_delta_.assign(stages, StateVector::Zero(n_));
+  y_.setZero(n_);
+  w_.setZero(n_);
+  steps_ = step_count(spec_);
+  alive_ = static_cast<int>(controllers_.size());
+}
+
+void Simulator::diverge(int loop, double t, const char* what) {
+  status_[loop] = LoopStatus{true, t, what};
+  --alive_;
+}
+
+void Simulator::integrate(StateVector& x, double u) const {
+  const double hs = spec_.step / spec_.substeps;
+  StateVector k1(n_), k2(n_), k3(n_), k4(n_), tmp(n_);
+  for (int j = 0; j < spec_.substeps; ++j) {
+    if (spec_.method == Method::kEuler) {
+      chain_rhs(x, u + stage_d_[j], stage_delta_[j], k1);
+      x += hs * k1;
+      continue;
+    }
+    const int s = 2 * j;  // stages s (t_j), s+1 (t_j + hs/2), s+2 (t_j + hs)
+    chain_rhs(x, u + stage_d_[s], stage_delta_[s], k1);
+    tmp = x + 0.5 * hs * k1;
+    chain_rhs(tmp, u + stage_d_[s + 1], stage_delta_[s + 1], k2);
+    tmp = x + 0.5 * hs * k2;
+    chain_rhs(tmp, u + stage_d_[s + 1], stage_delta_[s + 1], k3);
+    tmp = x + hs * k3;
+    chain_rhs(tmp, u + stage_d_[s + 2], stage_delta_[s + 2], k4);
+    x += (hs / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+  }
+}
+
+bool Simulator::step(Observer& observer) {
+  if (k_ > steps_ || alive_ == 0) return false;
+  const double h = spec_.step;
+  const double t = static_cast<double>(k_) * h;
+  signals_.disturbances(t, stage_d_[0], stage_delta_[0]);
+  signals_.noise(w_);
+  const bool last = k_ == steps_;
+  if (!last) {  // d and δ at the remaining stage times, shared by all loops
+    const double dt = spec_.method == Method::kRk4 ? 0.5 * h / spec_.substeps : h / spec_.substeps;
+    for (std::size_t i = 1; i < stage_d_.size(); ++i)
+      signals_.disturbances(t + static_cast<double>(i) * dt, stage_d_[i], stage_delta_[i]);
+  }
+  for (int j = 0; j < static_cast<int>(controllers_.size()); ++j) {
+    if (status_[j].diverged) continue;
+    StateVector& x = x_[j];
+    y_ = x + w_;
+    const ControlSample c = controllers_[j]->step(t, y_);
+    observer.on_sample(j, Sample{t, x, y_, c.u, stage_d_[0], c.V, c.psi});
+    if (!std::isfinite(c.u)) {
+      diverge(j, t, "the control u is not finite");
+      continue;
+    }
+    if (last) {
+      status_[j].time = t;
+      continue;
+    }
+    integrate(x, c.u);
+    if (!x.allFinite()) {
+      diverge(j, t + h, "the state x is not finite");
+    } else if (x.cwiseAbs().maxCoeff() > spec_.divergence_limit) {
+      diverge(j, t + h, "|x| exceeds simulation.divergence_limit");
+    }
+  }
+  ++k_;
+  return k_ <= steps_ && alive_ > 0;
+}
+
+const std::vector<LoopStatus>& Simulator::run(Observer& observer) {
+  while (step(observer)) {
+  }
+  return status_;
+}
+
+}  // namespace dhosmc
