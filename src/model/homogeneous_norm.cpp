@@ -170,16 +170,17 @@ double HomogeneousNorm::bisection(const double* ys, double t_lo, double t_hi, in
                                   NormStats* stats) const {
   const int max_steps = options_.bisection_max_steps > 0 ? options_.bisection_max_steps : 2000;
   double t = 0.5 * (t_lo + t_hi);
-  int it = 0;
-  for (; it < max_steps; ++it) {
+  int steps = 0;
+  while (steps < max_steps) {
     t = 0.5 * (t_lo + t_hi);
+    ++steps;
     double q, g;
     quadratic_forms(P_, n_, ys, std::exp(-t), q, g);
     if (std::abs(q - 1.0) <= options_.bisection_tolerance) break;
     (q > 1.0 ? t_lo : t_hi) = t;
     if (t_hi - t_lo <= std::numeric_limits<double>::epsilon() * std::max(1.0, std::abs(t))) break;
   }
-  if (stats) stats->iterations = it + 1;
+  if (stats) stats->iterations = steps;
   return std::ldexp(std::exp(t), k);
 }
 

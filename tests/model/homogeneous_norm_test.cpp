@@ -2,19 +2,196 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <random>
+
+#include "../test_util.hpp"
+
 namespace dhosmc {
 namespace {
 
-Matrix paper_P() {
-  Matrix P(3, 3);
-  P << 60.2035, 14.0373, 1.1637, 14.0373, 3.4227, 0.3023, 1.1637, 0.3023, 0.0302;
-  return P;
+// V by bisection on Q in long double: an independent, slow, brute-force reference.
+long double reference_norm(const Matrix& P, const Vector& y) {
+  const int n = static_cast<int>(y.size());
+  auto q = [&](long double V) {
+    long double s = 0;
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j)
+        s += static_cast<long double>(P(i, j)) * y[i] * y[j] / std::pow(V, (n - i) + (n - j));
+    return s;
+  };
+  long double lo = 1, hi = 1;
+  while (q(lo) < 1) lo /= 2;
+  while (q(hi) > 1) hi *= 2;
+  for (int it = 0; it < 200; ++it) {
+    const long double mid = std::sqrt(lo * hi);
+    (q(mid) > 1 ? lo : hi) = mid;
+  }
+  return std::sqrt(lo * hi);
 }
 
-TEST(HomogeneousNorm, PaperPrintedP) {
-  HomogeneousNorm V(paper_P());
-  Vector y = Vector::Unit(3, 0);
-  EXPECT_NEAR(V(y), 1.97971932913, 1e-10);
+TEST(HomogeneousNorm, PaperPrintedPValueFromNotes) {
+  // notes §7: V(1,0,0) = 1.97971932913 with the printed 4-digit P.
+  HomogeneousNorm V(test::paper_P());
+  EXPECT_NEAR(V(Vector::Unit(3, 0)), 1.97971932913, 1e-11);
+}
+
+TEST(HomogeneousNorm, ZeroNanInf) {
+  HomogeneousNorm V(test::paper_P());
+  EXPECT_EQ(V(Vector::Zero(3)), 0.0);
+  Vector y(3);
+  y << 1, NAN, 0;
+  EXPECT_TRUE(std::isnan(V(y)));
+  y << 1, INFINITY, 0;
+  EXPECT_EQ(V(y), INFINITY);
+}
+
+TEST(HomogeneousNorm, SolvesQEqualsZeroOnRandomInputs) {
+  std::mt19937_64 rng(7);
+  for (int n = 1; n <= kMaxOrder; ++n) {
+    const Matrix P = test::random_admissible_P(n, rng);
+    HomogeneousNorm V(P);
+    for (int k = 0; k < 200; ++k) {
+      const Vector y = test::random_direction(n, rng) * std::exp(std::uniform_real_distribution<>(-3, 3)(rng));
+      const double v = V(y);
+      ASSERT_GT(v, 0.0);
+      ASSERT_LE(std::abs(V.Q(v, y)), 1e-13 * 4 * n) << "n=" << n << " y=" << y.transpose();
+    }
+  }
+}
+
+TEST(HomogeneousNorm, MatchesLongDoubleBisectionTo1e13) {
+  std::mt19937_64 rng(11);
+  for (int n : {1, 2, 3, 5, 8}) {
+    const Matrix P = n == 3 ? test::paper_P() : test::random_admissible_P(n, rng);
+    HomogeneousNorm V(P);
+    for (int k = 0; k < 50; ++k) {
+      const Vector y = test::random_direction(n, rng) * std::exp(std::uniform_real_distribution<>(-5, 5)(rng));
+      const long double ref = reference_norm(P, y);
+      EXPECT_LE(std::abs(V(y) - ref) / ref, 1e-13) << "n=" << n;
+    }
+  }
+}
+
+TEST(HomogeneousNorm, HomogeneousOverExtremeMagnitudes) {
+  // V(D_r(λ) y) = λ V(y); λ = 2^e scales y exactly, so only the solver's error is measured.
+  std::mt19937_64 rng(3);
+  for (int n : {1, 2, 3, 6, 10, 20}) {
+    const Matrix P = n == 3 ? test::paper_P() : test::random_admissible_P(n, rng);
+    HomogeneousNorm V(P);
+    for (int k = 0; k < 100; ++k) {
+      Vector y = test::random_direction(n, rng);
+      if (k % 4 == 0) y = Vector::Unit(n, k % n);  // axis directions, other components exactly 0
+      const double v1 = V(y);
+      // |D_r(λ)y| spans 1e-150 … 1e150 for the chosen λ range.
+      const int emax = static_cast<int>(498 / n);
+      const int e = std::uniform_int_distribution<>(-emax, emax)(rng);
+      Vector ys(n);
+      for (int i = 0; i < n; ++i) ys[i] = std::ldexp(y[i], weight(n, i) * e);
+      const double v2 = V(ys);
+      EXPECT_LE(std::abs(std::ldexp(v2, -e) - v1) / v1, 1e-13) << "n=" << n << " e=" << e;
+    }
+  }
+}
+
+TEST(HomogeneousNorm, SpansOneE150ToOneE150InEveryDirectionWithoutOverflow) {
+  std::mt19937_64 rng(5);
+  for (int n : {3, 10, 20}) {
+    const Matrix P = n == 3 ? test::paper_P() : test::random_admissible_P(n, rng);
+    HomogeneousNorm V(P);
+    for (double mag : {1e-150, 1e-100, 1e-10, 1.0, 1e10, 1e100, 1e150}) {
+      for (int k = 0; k < 30; ++k) {
+        const Vector y = test::random_direction(n, rng) * mag;
+        NormStats st;
+        const double v = V.evaluate(y, 0.0, &st);
+        ASSERT_TRUE(std::isfinite(v) && v > 0) << "n=" << n << " |y|=" << mag;
+        EXPECT_LE(st.iterations, 60);
+        // Homogeneity with a non-power-of-two λ: V(D_r(λ)y) = λ V(y) (rounding of D_r(λ)y only).
+        const double lam = 1.7;
+        Vector ys(n);
+        for (int i = 0; i < n; ++i) ys[i] = y[i] * std::pow(lam, weight(n, i));
+        EXPECT_LE(std::abs(V(ys) / (lam * v) - 1.0), 1e-13);
+      }
+    }
+  }
+}
+
+TEST(HomogeneousNorm, WarmStartAgreesAndIsCheaper) {
+  std::mt19937_64 rng(9);
+  HomogeneousNorm V(test::paper_P());
+  int cold_it = 0, warm_it = 0;
+  Vector y = test::random_direction(3, rng);
+  double prev = V(y);
+  for (int k = 0; k < 500; ++k) {
+    y += 1e-3 * test::random_direction(3, rng);
+    NormStats cold, warm;
+    const double vc = V.evaluate(y, 0.0, &cold);
+    const double vw = V.evaluate(y, prev, &warm);
+    EXPECT_LE(std::abs(vc - vw) / vc, 1e-14);
+    cold_it += cold.iterations;
+    warm_it += warm.iterations;
+    prev = vw;
+  }
+  EXPECT_LT(warm_it, cold_it);
+}
+
+TEST(HomogeneousNorm, MonotoneAlongRays) {
+  std::mt19937_64 rng(13);
+  HomogeneousNorm V(test::paper_P());
+  for (int k = 0; k < 100; ++k) {
+    const Vector y = test::random_direction(3, rng);
+    EXPECT_LT(V(0.5 * y), V(y));
+    EXPECT_LT(V(y), V(2.0 * y));
+  }
+}
+
+TEST(HomogeneousNorm, BisectionOptionReachesItsTolerance) {
+  NormOptions toolbox;
+  toolbox.method = NormMethod::kBisection;
+  toolbox.bisection_max_steps = 0;  // until |Q| ≤ 1e-6
+  HomogeneousNorm Vb(test::paper_P(), toolbox);
+  HomogeneousNorm Vn(test::paper_P());
+  std::mt19937_64 rng(17);
+  for (int k = 0; k < 100; ++k) {
+    const Vector y = test::random_direction(3, rng) * std::exp(std::uniform_real_distribution<>(-4, 4)(rng));
+    const double vb = Vb(y);
+    EXPECT_LE(std::abs(Vb.Q(vb, y)), 1e-6);
+    EXPECT_LE(std::abs(vb / Vn(y) - 1.0), 1e-5);  // |Q| ≤ 1e-6 ⇒ a few 1e-7 relative in V
+  }
+  // Toolbox defaults: 20 steps at most.
+  HomogeneousNorm V20(test::paper_P(), NormOptions{NormMethod::kBisection, 1e-6, 20});
+  NormStats st;
+  V20.evaluate(Vector::Unit(3, 0), 0.0, &st);
+  EXPECT_LE(st.iterations, 20);
+}
+
+TEST(HomogeneousNorm, RefusesInadmissibleP) {
+  Matrix P(2, 2);
+  P << 1, 0.5, 0.4, 1;  // not symmetric
+  EXPECT_THROW(HomogeneousNorm{P}, std::invalid_argument);
+  P << 1, 2, 2, 1;  // indefinite
+  EXPECT_THROW(HomogeneousNorm{P}, std::invalid_argument);
+  P << 1, 1, 1, 1.05;  // P ≻ 0 but P G + G P = [[4, 3], [3, 2.1]] is not
+  EXPECT_THROW(HomogeneousNorm{P}, std::invalid_argument);
+  EXPECT_THROW(HomogeneousNorm{Matrix::Identity(2, 3)}, std::invalid_argument);
+  EXPECT_THROW(HomogeneousNorm{Matrix::Identity(kMaxOrder + 1, kMaxOrder + 1)}, std::invalid_argument);
+  P << 1, 0, 0, NAN;
+  EXPECT_THROW(HomogeneousNorm{P}, std::invalid_argument);
+}
+
+TEST(InverseDilate, MatchesDefinitionAndSurvivesExtremes) {
+  Vector y(3);
+  y << 1.5, -2.0, 0.25;
+  StateVector z;
+  inverse_dilate(2.0, y, z);
+  EXPECT_DOUBLE_EQ(z[0], 1.5 / 8);
+  EXPECT_DOUBLE_EQ(z[1], -2.0 / 4);
+  EXPECT_DOUBLE_EQ(z[2], 0.25 / 2);
+  y << 1e-300, 1e-200, 1e-100;
+  inverse_dilate(1e-100, y, z);  // (1e-100)^-3 overflows on its own
+  EXPECT_NEAR(z[0], 1.0, 1e-12);
+  EXPECT_NEAR(z[1], 1.0, 1e-12);
+  EXPECT_NEAR(z[2], 1.0, 1e-12);
 }
 
 }  // namespace

@@ -1,0 +1,238 @@
+#include "dhosmc/sim/simulator.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "../test_util.hpp"
+#include "dhosmc/control/baselines.hpp"
+#include "dhosmc/control/hosmc.hpp"
+
+namespace dhosmc {
+namespace {
+
+SignalSpec paper_signals() {
+  SignalSpec s;
+  s.d = "sin(10*t)";
+  s.delta = {"0.03*sin(3*t)", "0.05*cos(5*t)", "0"};
+  s.w = {"0.1*rand()", "0.1*rand()", "0.1*rand()"};
+  return s;
+}
+
+Vector paper_x0() {
+  Vector x0(3);
+  x0 << 0.1, 1.0, 3.0;
+  return x0;
+}
+
+TEST(Simulator, EulerIsExactlyTheFormulaOfSection6) {
+  SignalGenerator sig(paper_signals(), 3, 42);
+  LinearFeedback c(test::paper_K() * 0.01);
+  SimulationSpec spec;
+  spec.duration = 0.05;
+  Simulator sim(spec, paper_x0(), sig, {&c});
+  test::Recorder rec;
+  sim.run(rec);
+  const auto& rows = rec.loops[0];
+  ASSERT_EQ(rows.size(), 11u);
+  const Matrix A = shift_matrix(3);
+  const Vector b = input_vector(3);
+  for (std::size_t k = 0; k + 1 < rows.size(); ++k) {
+    const double t = rows[k].t;
+    EXPECT_DOUBLE_EQ(t, k * 5e-3);
+    Vector delta(3);
+    delta << 0.03 * std::sin(3 * t), 0.05 * std::cos(5 * t), 0;
+    const Vector expected = rows[k].x + 5e-3 * (A * rows[k].x + b * (rows[k].u + std::sin(10 * t)) + delta);
+    EXPECT_LE((rows[k + 1].x - expected).norm(), 1e-15);
+    EXPECT_DOUBLE_EQ(rows[k].u, (test::paper_K() * 0.01).dot(rows[k].y));
+    const Vector w = rows[k].y - rows[k].x;
+    EXPECT_TRUE((w.array() >= 0).all() && (w.array() < 0.1).all());
+  }
+}
+
+TEST(Simulator, Rk4IsExactForTheSampledChainWithLinearFeedback) {
+  // Zero-order hold: x_{k+1} = Φ x_k + Γ (u_k + d), Φ = Σ A^j h^j/j!, Γ = Σ A^j h^{j+1}/(j+1)! b
+  // (A nilpotent: finite sums). RK4's polynomial matches e^{Mh} through M⁴, exact for n + 1 ≤ 5.
+  const int n = 3;
+  const double h = 0.01;
+  SignalSpec s;
+  s.d = "0.7";
+  SignalGenerator sig(s, n, 1);
+  Vector K(3);
+  K << -6, -11, -6;
+  LinearFeedback c(K);
+  SimulationSpec spec;
+  spec.step = h;
+  spec.duration = 1.0;
+  spec.method = Method::kRk4;
+  Simulator sim(spec, paper_x0(), sig, {&c});
+  test::Recorder rec;
+  sim.run(rec);
+  const Matrix A = shift_matrix(n);
+  Matrix Phi = Matrix::Zero(n, n), Ak = Matrix::Identity(n, n);
+  Vector Gamma = Vector::Zero(n);
+  double fact = 1;
+  for (int j = 0; j < n; ++j) {
+    Phi += Ak * std::pow(h, j) / fact;
+    Gamma += Ak * input_vector(n) * std::pow(h, j + 1) / (fact * (j + 1));
+    Ak = Ak * A;
+    fact *= j + 1;
+  }
+  Vector x = paper_x0();
+  for (const auto& row : rec.loops[0]) {
+    EXPECT_LE((row.x - x).norm(), 1e-12 * (1 + x.norm()));
+    x = Phi * x + Gamma * (K.dot(x) + 0.7);
+  }
+}
+
+TEST(Simulator, Rk4ConvergesWithOrderFourInTheSubsteps) {
+  SignalSpec s;
+  s.d = "sin(3*t) + cos(7*t)";
+  s.delta = {"0.5*cos(2*t)", "sin(t)", "0"};
+  auto final_state = [&](int substeps) {
+    SignalGenerator sig(s, 3, 1);
+    Vector K(3);
+    K << -6, -11, -6;
+    LinearFeedback c(K);
+    SimulationSpec spec;
+    spec.step = 0.1;
+    spec.duration = 2.0;
+    spec.method = Method::kRk4;
+    spec.substeps = substeps;
+    Simulator sim(spec, paper_x0(), sig, {&c});
+    test::Recorder rec;
+    sim.run(rec);
+    return Vector(rec.loops[0].back().x);
+  };
+  const Vector ref = final_state(256);
+  const double e1 = (final_state(2) - ref).norm(), e2 = (final_state(4) - ref).norm();
+  const double order = std::log2(e1 / e2);
+  EXPECT_GT(order, 3.6);
+  EXPECT_LT(order, 4.4);
+}
+
+TEST(Simulator, SameSeedSameRunAndEveryControllerSeesTheSameNoise) {
+  auto run = [](std::uint64_t seed) {
+    SignalGenerator sig(paper_signals(), 3, seed);
+    DelayedHosmc d(DelayedHosmcParams{{test::paper_K(), test::paper_P()}, 1.1, 0.1, 5e-3});
+    Hosmc h(HosmcParams{{test::paper_K(), test::paper_P()}, 0.1});
+    SimulationSpec spec;
+    spec.duration = 1.0;
+    Simulator sim(spec, paper_x0(), sig, {&d, &h});
+    test::Recorder rec;
+    sim.run(rec);
+    return rec;
+  };
+  const test::Recorder a = run(1), b = run(1), c = run(2);
+  ASSERT_EQ(a.loops.size(), 2u);
+  bool differs = false;
+  for (int j = 0; j < 2; ++j) {
+    ASSERT_EQ(a.loops[j].size(), 201u);
+    for (std::size_t k = 0; k < a.loops[j].size(); ++k) {
+      ASSERT_EQ(a.loops[j][k].x, b.loops[j][k].x);
+      ASSERT_EQ(a.loops[j][k].u, b.loops[j][k].u);
+      differs |= a.loops[j][k].u != c.loops[j][k].u;
+      const Vector w0 = a.loops[0][k].y - a.loops[0][k].x, wj = a.loops[j][k].y - a.loops[j][k].x;
+      EXPECT_LE((w0 - wj).cwiseAbs().maxCoeff(), 1e-15);  // same realization for both
+    }
+  }
+  EXPECT_TRUE(differs);
+}
+
+TEST(Simulator, ReportsDivergenceWithItsTime) {
+  SignalGenerator sig(SignalSpec{}, 3, 1);
+  LinearFeedback unstable(Vector::Ones(3));
+  Vector K(3);
+  K << -6, -11, -6;
+  LinearFeedback stable(K);
+  SimulationSpec spec;
+  spec.duration = 100.0;
+  spec.divergence_limit = 1e3;
+  Simulator sim(spec, paper_x0(), sig, {&unstable, &stable});
+  test::Recorder rec;
+  const auto& st = sim.run(rec);
+  EXPECT_TRUE(st[0].diverged);
+  EXPECT_GT(st[0].time, 0.0);
+  EXPECT_LT(st[0].time, 100.0);
+  EXPECT_FALSE(st[1].diverged);
+  for (const auto& row : rec.loops[0]) EXPECT_TRUE(row.x.allFinite());
+  EXPECT_EQ(rec.loops[1].size(), 20001u);  // the stable loop ran to the end
+}
+
+TEST(Simulator, RejectsBadSettings) {
+  SignalGenerator sig(SignalSpec{}, 3, 1);
+  LinearFeedback c(Vector::Zero(3));
+  SimulationSpec spec;
+  spec.step = 0;
+  EXPECT_THROW(Simulator(spec, paper_x0(), sig, {&c}), std::invalid_argument);
+  spec = SimulationSpec{};
+  spec.duration = -1;
+  EXPECT_THROW(Simulator(spec, paper_x0(), sig, {&c}), std::invalid_argument);
+  spec = SimulationSpec{};
+  EXPECT_THROW(Simulator(spec, Vector::Zero(2), sig, {&c}), std::invalid_argument);
+}
+
+TEST(Signals, MismatchedPerturbationMustNotBeMatched) {
+  SignalSpec s;
+  s.delta = {"0", "0", "0.1*sin(t)"};
+  EXPECT_THROW(SignalGenerator(s, 3, 1), std::invalid_argument);
+  s.delta = {"0", "0"};
+  EXPECT_THROW(SignalGenerator(s, 3, 1), std::invalid_argument);
+  s.delta = {};
+  s.d = "sin(10*t";
+  EXPECT_THROW(SignalGenerator(s, 3, 1), std::invalid_argument);
+  s.d = "sin(10*tau)";
+  try {
+    SignalGenerator g(s, 3, 1);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("signals.d"), std::string::npos);
+  }
+}
+
+TEST(Signals, RandomDrawsAreUniformAndNormal) {
+  SignalSpec s;
+  s.d = "randn()";
+  s.w = {"rand()", "rand()"};
+  SignalGenerator g(s, 2, 99);
+  double sum_u = 0, sum_u2 = 0, sum_n = 0, sum_n2 = 0;
+  const int N = 100000;
+  StateVector delta, w;
+  for (int k = 0; k < N; ++k) {
+    double d;
+    g.disturbances(k, d, delta);
+    g.noise(w);
+    sum_u += w[0];
+    sum_u2 += w[0] * w[0];
+    sum_n += d;
+    sum_n2 += d * d;
+    ASSERT_NE(w[0], w[1]);  // independent draw per component
+  }
+  EXPECT_NEAR(sum_u / N, 0.5, 0.005);
+  EXPECT_NEAR(sum_u2 / N - 0.25, 1.0 / 12, 0.003);
+  EXPECT_NEAR(sum_n / N, 0.0, 0.01);
+  EXPECT_NEAR(sum_n2 / N, 1.0, 0.02);
+}
+
+TEST(Signals, LetGivesOneSharedDrawAndScalesMultiply) {
+  SignalSpec s;
+  s.let = {"r = rand()", "r2 = 2*r"};
+  s.w = {"0.1*r", "0.05*r2", "0.1*r"};
+  s.w_scale = 3.0;
+  SignalGenerator g(s, 3, 5);
+  StateVector delta, w;
+  double d;
+  for (int k = 0; k < 100; ++k) {
+    g.disturbances(k, d, delta);
+    g.noise(w);
+    EXPECT_EQ(w[0], w[1]);
+    EXPECT_EQ(w[0], w[2]);
+    EXPECT_GE(w[0], 0.0);
+    EXPECT_LT(w[0], 0.3);
+  }
+  s.let = {"t = 1"};
+  EXPECT_THROW(SignalGenerator(s, 3, 1), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace dhosmc

@@ -1,0 +1,68 @@
+// Shared test fixtures: the paper's matrices and random admissible inputs.
+#pragma once
+
+#include <Eigen/Eigenvalues>
+#include <random>
+
+#include "dhosmc/model/chain.hpp"
+
+namespace dhosmc::test {
+
+/// The paper's printed P (Section 6).
+inline Matrix paper_P() {
+  Matrix P(3, 3);
+  P << 60.2035, 14.0373, 1.1637, 14.0373, 3.4227, 0.3023, 1.1637, 0.3023, 0.0302;
+  return P;
+}
+inline Vector paper_K() {
+  Vector K(3);
+  K << -310.4, -91.7333, -12.0;
+  return K;
+}
+
+inline Vector random_direction(int n, std::mt19937_64& rng) {
+  std::normal_distribution<double> N;
+  Vector v(n);
+  for (int i = 0; i < n; ++i) v[i] = N(rng);
+  return v / v.norm();
+}
+
+/// A random P ≻ 0 with P G_r + G_r P ≻ 0, condition number up to ~1e3, scaled like D_r(c).
+inline Matrix random_admissible_P(int n, std::mt19937_64& rng) {
+  for (;;) {
+    Matrix B = Matrix::Random(n, n);
+    Matrix P = Matrix::Identity(n, n) + 0.3 * (B + B.transpose()) / std::sqrt(double(n));
+    Matrix G = Matrix::Zero(n, n);
+    for (int i = 0; i < n; ++i) G(i, i) = n - i;
+    Eigen::SelfAdjointEigenSolver<Matrix> e1(P), e2(P * G + G * P);
+    if (e1.eigenvalues().minCoeff() > 1e-3 && e2.eigenvalues().minCoeff() > 1e-3) {
+      const double c = std::uniform_real_distribution<>(0.3, 3.0)(rng);
+      Matrix D = Matrix::Zero(n, n);
+      for (int i = 0; i < n; ++i) D(i, i) = std::pow(c, n - i);
+      return D * P * D;
+    }
+  }
+}
+
+}  // namespace dhosmc::test
+
+#include <vector>
+
+#include "dhosmc/sim/simulator.hpp"
+
+namespace dhosmc::test {
+
+/// Keeps every sample of every loop (tests only: memory grows with the run).
+struct Recorder : Observer {
+  struct Row {
+    double t, u, d, V, psi;
+    Vector x, y;
+  };
+  std::vector<std::vector<Row>> loops;
+  void on_sample(int loop, const Sample& s) override {
+    if (static_cast<int>(loops.size()) <= loop) loops.resize(loop + 1);
+    loops[loop].push_back(Row{s.t, s.u, s.d, s.V, s.psi, s.x, s.y});
+  }
+};
+
+}  // namespace dhosmc::test
