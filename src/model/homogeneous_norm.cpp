@@ -17,15 +17,18 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kNewtonStepTol = 1e-9;
 constexpr int kMaxIterations = 200;  // never reached: the bracket alone converges in < 70 steps
 
-// ln(q) and e^{-d}: short series near the fixed point, libm elsewhere (the warm path is cheap).
+// ln(q) and e^{−d} for the Newton update. Near the root short series suffice: an inexact step only
+// moves the next iterate (Newton re-evaluates q there), and at the final steps (|q − 1|, |d| < 1e-8)
+// the series are exact to rounding. libm is used far from the root.
 inline double log_near_one(double q) {
   const double e = q - 1.0;
-  if (std::abs(e) < 1e-3) return e * (1.0 - e * (0.5 - e * (1.0 / 3.0 - e * 0.25)));
-  return std::log(q);
+  if (std::abs(e) > 0.1) return std::log(q);
+  const double u = e / (2.0 + e), u2 = u * u;  // ln q = 2 atanh(u)
+  return 2.0 * u * (1.0 + u2 * (1.0 / 3.0 + u2 * (0.2 + u2 * (1.0 / 7.0))));
 }
 inline double exp_minus(double d) {
-  if (std::abs(d) < 1e-3) return 1.0 - d * (1.0 - d * (0.5 - d * (1.0 / 6.0 - d * (1.0 / 24.0))));
-  return std::exp(-d);
+  if (std::abs(d) > 0.1) return std::exp(-d);
+  return 1.0 - d * (1.0 - d * (0.5 - d * (1.0 / 6.0 - d * (1.0 / 24.0 - d * (1.0 / 120.0)))));
 }
 
 // q = zᵀPz and g = 2 Σ r_i z_i (Pz)_i for z_i = ys_i·inv^{r_i} (so dq/dt = −g for inv = e^{−t}).
@@ -41,7 +44,7 @@ inline void quadratic_forms(const StateMatrix& P, int n, const double* ys, doubl
   g = 0.0;
   for (int i = 0; i < n; ++i) {
     double pz = 0.0;
-    for (int j = 0; j < n; ++j) pz += P(i, j) * z[j];
+    for (int j = 0; j < n; ++j) pz += P(j, i) * z[j];  // P symmetric: column i
     q += z[i] * pz;
     g += static_cast<double>(n - i) * z[i] * pz;
   }
@@ -94,7 +97,8 @@ double HomogeneousNorm::evaluate(const Eigen::Ref<const Vector>& y, double guess
   // Bracket s = ln V from the eigenvalues of P: with z = D_r(V⁻¹)y, λmin|z|² ≤ 1 ≤ n λmax max z_i²,
   // so s ∈ [max_i (ln|y_i| + ½ln λmin)/r_i, max_i (ln|y_i| + ½ln(n λmax))/r_i]. ln|y_i| is bounded
   // by its binary exponent e_i: e_i ln2 ≤ ln|y_i| < (e_i + 1) ln2 (no logarithm needed).
-  double s_lo = -kInf, s_hi = -kInf, s_diag = -kInf;
+  Bracket b{-kInf, -kInf};
+  double s_diag = -kInf;
   for (int i = 0; i < n_; ++i) {
     const double yi = y[i];
     if (yi == 0.0) continue;
@@ -102,65 +106,69 @@ double HomogeneousNorm::evaluate(const Eigen::Ref<const Vector>& y, double guess
     if (std::isinf(yi)) return kInf;
     const double r = weight(n_, i);
     const double e = std::ilogb(yi);
-    s_lo = std::max(s_lo, (e * kLn2 + half_log_lmin_) / r);
-    s_hi = std::max(s_hi, ((e + 1.0) * kLn2 + half_log_nlmax_) / r);
+    b.s_lo = std::max(b.s_lo, (e * kLn2 + half_log_lmin_) / r);
+    b.s_hi = std::max(b.s_hi, ((e + 1.0) * kLn2 + half_log_nlmax_) / r);
     s_diag = std::max(s_diag, ((e + 0.5) * kLn2 + half_log_diag_[i]) / r);
   }
-  if (s_lo == -kInf) {
+  if (b.s_lo == -kInf) {
     for (int i = 0; i < n_; ++i)
       if (std::isnan(y[i])) return kNaN;
     return 0.0;  // y = 0
   }
-  // Work relative to V0 = 2^k (exact scaling of y), on t = s − k ln2.
+  // Work relative to V0 = 2^k, the single-component estimate: ys = D_r(V0⁻¹) y exactly (ldexp),
+  // and solve for inv = V0/V, starting from inv = 1 or from the guess.
   const int k = static_cast<int>(std::lround(s_diag / kLn2));
   double ys[kMaxOrder];
   for (int i = 0; i < n_; ++i) ys[i] = std::ldexp(y[i], -weight(n_, i) * k);
-  const double t_lo = s_lo - k * kLn2, t_hi = s_hi - k * kLn2;
-  if (options_.method == NormMethod::kBisection) return bisection(ys, t_lo, t_hi, k, stats);
-  double t0 = s_diag - k * kLn2;
-  if (guess > 0.0 && std::isfinite(guess)) t0 = std::log(guess) - k * kLn2;
-  t0 = std::clamp(t0, t_lo, t_hi);
-  return newton(ys, t_lo, t_hi, t0, k, stats);
+  b.s_lo -= k * kLn2;
+  b.s_hi -= k * kLn2;
+  if (options_.method == NormMethod::kBisection) return bisection(ys, b.s_lo, b.s_hi, k, stats);
+  double inv0 = 1.0;
+  if (guess > 0.0 && std::isfinite(guess)) {
+    inv0 = std::ldexp(1.0 / guess, k);
+    if (!(inv0 > 0.0 && inv0 < kInf)) inv0 = 1.0;
+  }
+  return newton(ys, b, inv0, k, stats);
 }
 
-double HomogeneousNorm::newton(const double* ys, double t_lo, double t_hi, double t, int k,
+double HomogeneousNorm::newton(const double* ys, Bracket b, double inv, int k,
                                NormStats* stats) const {
-  double inv = std::exp(-t);  // e^{−t} = V0 / V
+  // q(inv) is increasing in inv = V0/V. [lo, hi] brackets the root, first from the samples only;
+  // the a-priori bracket b (two exponentials) is brought in only when a step must be safeguarded.
+  double lo = 0.0, hi = kInf, last_step = kInf;
+  bool apriori = false;
   for (int it = 1; it <= kMaxIterations; ++it) {
     double q, g;
     quadratic_forms(P_, n_, ys, inv, q, g);
-    double phi;  // ln q: positive while V is too small
-    if (!(q <= std::numeric_limits<double>::max())) {
-      phi = kInf;
-    } else if (q == 0.0) {
-      phi = -kInf;
-    } else {
-      phi = log_near_one(q);
-    }
-    if (phi == 0.0) {
+    if (q == 1.0) {
       if (stats) stats->iterations = it;
       return std::ldexp(1.0 / inv, k);
     }
-    (phi > 0.0 ? t_lo : t_hi) = t;
-    // Newton on ln q(t): d ln q/dt = −g/q.
-    const double step = std::isfinite(phi) && g > 0.0 ? phi * q / g : kNaN;
-    const double t_new = t + step;
-    if (t_new > t_lo && t_new < t_hi) {
-      inv *= exp_minus(step);
-      t = t_new;
-      if (std::abs(step) <= kNewtonStepTol) {
-        if (stats) stats->iterations = it;
-        return std::ldexp(1.0 / inv, k);
+    // q > 1: inv too large. An overflowed or NaN (0·inf) q also means inv is far too large.
+    (q > 1.0 || !(q >= 0.0) ? hi : lo) = inv;
+    // Newton on ln q(t), t = −ln inv: d ln q/dt = −g/q, so t ← t + ln(q)·q/g.
+    const double step = (q > 0.0 && q < kInf && g > 0.0) ? log_near_one(q) * q / g : kNaN;
+    if (std::abs(step) <= kNewtonStepTol) {
+      if (stats) stats->iterations = it;
+      return std::ldexp(1.0 / (inv * exp_minus(step)), k);
+    }
+    double next = inv * exp_minus(step);
+    // Safeguard (as rtsafe): bisect when the step leaves the bracket or stops shrinking fast.
+    if (!(next > lo && next < hi) || (it > 3 && !(std::abs(step) < 0.5 * last_step))) {
+      if (!apriori) {  // inv ∈ [e^{−s_hi}, e^{−s_lo}]
+        lo = std::max(lo, std::exp(-b.s_hi));
+        hi = std::min(hi, std::exp(-b.s_lo));
+        apriori = true;
       }
-    } else {  // safeguard: bisect the bracket
-      t = 0.5 * (t_lo + t_hi);
-      inv = std::exp(-t);
+      next = std::sqrt(lo) * std::sqrt(hi);  // bisection of ln inv
       if (stats) ++stats->bisections;
-      if (t_hi - t_lo <= 4 * std::numeric_limits<double>::epsilon() * std::max(1.0, std::abs(t))) {
+      if (hi <= lo * (1.0 + 4 * std::numeric_limits<double>::epsilon())) {
         if (stats) stats->iterations = it;
-        return std::ldexp(1.0 / inv, k);
+        return std::ldexp(1.0 / next, k);
       }
     }
+    last_step = std::abs(step);
+    inv = next;
   }
   if (stats) stats->iterations = kMaxIterations;
   return std::ldexp(1.0 / inv, k);

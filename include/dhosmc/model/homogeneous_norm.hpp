@@ -48,8 +48,10 @@ class HomogeneousNorm {
   double Q(double V, const Eigen::Ref<const Vector>& y) const;
 
  private:
-  double newton(const double* y_scaled, double t_lo, double t_hi, double t0, int k,
-                NormStats* stats) const;
+  struct Bracket {
+    double s_lo, s_hi;  // ln(V/V0) lies in [s_lo, s_hi]
+  };
+  double newton(const double* y_scaled, Bracket b, double inv0, int k, NormStats* stats) const;
   double bisection(const double* y_scaled, double t_lo, double t_hi, int k, NormStats* stats) const;
 
   int n_;

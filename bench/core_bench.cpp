@@ -1,0 +1,153 @@
+// Norm, controller and simulator costs. Every benchmark also reports its cost in units of one
+// evaluation of Q(V, y) (eq. Q) measured in the same process: counter "Q_evals".
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <random>
+#include <vector>
+
+#include "../tests/test_util.hpp"
+#include "dhosmc/control/hosmc.hpp"
+#include "dhosmc/model/homogeneous_norm.hpp"
+#include "dhosmc/sim/simulator.hpp"
+
+namespace dhosmc {
+namespace {
+
+Matrix bench_P(int n) {
+  if (n == 3) return test::paper_P();
+  std::mt19937_64 rng(n);
+  return test::random_admissible_P(n, rng);
+}
+
+// A slowly contracting, wandering sequence of measurements: what a sampled loop feeds the norm.
+std::vector<Vector> trajectory(int n, int count) {
+  std::mt19937_64 rng(42);
+  Vector dir = test::random_direction(n, rng);
+  std::vector<Vector> ys;
+  for (int k = 0; k < count; ++k) {
+    dir = (dir + 0.02 * test::random_direction(n, rng)).normalized();
+    ys.push_back(dilation(n, std::exp(-0.004 * k)) * dir);
+  }
+  return ys;
+}
+
+double ns_per_Q(const HomogeneousNorm& V, const std::vector<Vector>& ys) {
+  double acc = 0;
+  const int reps = 200000;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int k = 0; k < reps; ++k) {
+    acc += V.Q(1.0 + 1e-9 * k, ys[k % ys.size()]);
+    benchmark::DoNotOptimize(acc);
+  }
+  const auto t1 = std::chrono::steady_clock::now();
+  return std::chrono::duration<double, std::nano>(t1 - t0).count() / reps;
+}
+
+template <class F>
+void timed(benchmark::State& state, double q_ns, F&& body) {
+  const auto t0 = std::chrono::steady_clock::now();
+  for (auto _ : state) body();
+  const auto t1 = std::chrono::steady_clock::now();
+  const double ns = std::chrono::duration<double, std::nano>(t1 - t0).count() / state.iterations();
+  state.counters["Q_ns"] = q_ns;
+  state.counters["Q_evals"] = ns / q_ns;
+}
+
+void BM_Q(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  HomogeneousNorm V(bench_P(n));
+  const auto ys = trajectory(n, 1024);
+  const double q = ns_per_Q(V, ys);
+  std::size_t k = 0;
+  double v = 1.0;
+  timed(state, q, [&] {
+    benchmark::DoNotOptimize(V.Q(v, ys[k++ & 1023]));
+    v += 1e-12;
+  });
+}
+
+void BM_Norm(benchmark::State& state) {  // cold start
+  const int n = static_cast<int>(state.range(0));
+  HomogeneousNorm V(bench_P(n));
+  auto ys = trajectory(n, 1024);
+  std::mt19937_64 rng(1);
+  std::shuffle(ys.begin(), ys.end(), rng);
+  const double q = ns_per_Q(V, ys);
+  std::size_t k = 0;
+  timed(state, q, [&] { benchmark::DoNotOptimize(V(ys[k++ & 1023])); });
+}
+
+void BM_NormWarm(benchmark::State& state) {  // from the previous sample's V
+  const int n = static_cast<int>(state.range(0));
+  HomogeneousNorm V(bench_P(n));
+  const auto ys = trajectory(n, 1024);
+  const double q = ns_per_Q(V, ys);
+  std::size_t k = 0;
+  double prev = V(ys[0]);
+  timed(state, q, [&] {
+    const std::size_t i = k++ & 1023;
+    prev = V.evaluate(ys[i], i == 0 ? 0.0 : prev);
+    benchmark::DoNotOptimize(prev);
+  });
+}
+
+void BM_NormBisectionToolbox(benchmark::State& state) {  // the toolbox's |Q| ≤ 1e-6, ≤ 20 steps
+  const int n = static_cast<int>(state.range(0));
+  HomogeneousNorm V(bench_P(n), NormOptions{NormMethod::kBisection, 1e-6, 20});
+  const auto ys = trajectory(n, 1024);
+  const double q = ns_per_Q(V, ys);
+  std::size_t k = 0;
+  timed(state, q, [&] { benchmark::DoNotOptimize(V(ys[k++ & 1023])); });
+}
+
+void BM_DelayedStep(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const Matrix P = bench_P(n);
+  DelayedHosmc c(DelayedHosmcParams{{Vector::Constant(n, -1.0), P}, 1.1, 0.1, 5e-3});
+  HomogeneousNorm V(P);
+  const auto ys = trajectory(n, 1024);
+  const double q = ns_per_Q(V, ys);
+  std::size_t k = 0;
+  timed(state, q, [&] {
+    const std::size_t i = k++ & 1023;
+    if (i == 0) c.reset();
+    benchmark::DoNotOptimize(c.step(i * 5e-3, ys[i]).u);
+  });
+}
+
+struct NullObserver : Observer {
+  double acc = 0;
+  void on_sample(int, const Sample& s) override { acc += s.u; }
+};
+
+// The paper's Section 6 loop: signals (muparser), noise, both ILF controllers, Euler.
+void BM_PaperClosedLoopStep(benchmark::State& state) {
+  SignalSpec s;
+  s.d = "sin(10*t)";
+  s.delta = {"0.03*sin(3*t)", "0.05*cos(5*t)", "0"};
+  s.w = {"0.1*rand()", "0.1*rand()", "0.1*rand()"};
+  SignalGenerator sig(s, 3, 1);
+  DelayedHosmc d(DelayedHosmcParams{{test::paper_K(), test::paper_P()}, 1.1, 0.1, 5e-3});
+  Hosmc h(HosmcParams{{test::paper_K(), test::paper_P()}, 0.1});
+  SimulationSpec spec;
+  spec.duration = 1e9 * spec.step;
+  Vector x0(3);
+  x0 << 0.1, 1, 3;
+  Simulator sim(spec, x0, sig, {&d, &h});
+  NullObserver obs;
+  HomogeneousNorm V(test::paper_P());
+  const double q = ns_per_Q(V, trajectory(3, 1024));
+  timed(state, q, [&] { sim.step(obs); });
+  state.counters["steps_per_s"] = benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
+}
+
+BENCHMARK(BM_Q)->Arg(3)->Arg(6)->Arg(10);
+BENCHMARK(BM_Norm)->Arg(3)->Arg(6)->Arg(10);
+BENCHMARK(BM_NormWarm)->Arg(3)->Arg(6)->Arg(10);
+BENCHMARK(BM_NormBisectionToolbox)->Arg(3);
+BENCHMARK(BM_DelayedStep)->Arg(3);
+BENCHMARK(BM_PaperClosedLoopStep);
+
+}  // namespace
+}  // namespace dhosmc
