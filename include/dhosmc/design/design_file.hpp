@@ -1,0 +1,63 @@
+// A controller design (K, P and how they were obtained) and its JSON file format.
+//
+// File format (one JSON object; matrices are arrays of rows):
+//   "kind"      "homogeneous" | "lmi"                                  (required)
+//   "n"         order, 1..kMaxOrder                                     (required)
+//   "K"         [n numbers], the gain row: u = K D_r(Ψ⁻¹) y             (required)
+//   "P"         [[n numbers] × n], symmetric, the ILF matrix of eq. (Q)   (required)
+//   "X", "Y"    X = P⁻¹ (n×n) and Y = K X (n numbers)                     (optional)
+//   "rho"       ρ of the homogeneous design (dV/dt = −ρ)                  (optional)
+//   "rho1", "rho2", "Delta"   ϱ1, ϱ2, Δ of (LMI_imp_Rn)                  (optional)
+//   "objective" the LMI objective used                                    (optional)
+//   "margins"   {name: verified smallest eigenvalue}                      (optional)
+//   "solver"    {"status": string, "code": int, "time_s": number}         (optional)
+#pragma once
+
+#include <map>
+#include <optional>
+#include <string>
+
+#include "dhosmc/design/homogeneous_design.hpp"
+#include "dhosmc/model/chain.hpp"
+
+namespace dhosmc {
+
+struct SolverInfo {
+  std::string status;  ///< e.g. "solved", "partial accuracy"
+  int code = 0;        ///< CSDP return code
+  double time_s = 0;   ///< wall time of the solve
+};
+
+struct Design {
+  std::string kind;  ///< "homogeneous" or "lmi"
+  int n = 0;
+  Vector K;  ///< length n
+  Matrix P;  ///< n×n
+  std::optional<Matrix> X;
+  std::optional<Vector> Y;
+  std::optional<double> rho, rho1, rho2, Delta;
+  std::optional<std::string> objective;
+  std::map<std::string, double> margins;
+  std::optional<SolverInfo> solver;
+};
+
+/// The homogeneous design as a Design (kind "homogeneous", with X, Y = KX and rho).
+Design to_design(const HomogeneousDesign& h);
+
+/// Pretty-printed JSON (full double precision, round-trips exactly).
+std::string design_to_json_string(const Design& d);
+
+/// Parses and validates; `source` names the origin in messages. expected_order −1 accepts any.
+/// Throws InputError naming the source and the problem (malformed JSON, missing key, wrong type or
+/// size, non-finite entry, asymmetric P, wrong order).
+Design design_from_json_string(const std::string& text, const std::string& source,
+                               int expected_order = -1);
+
+/// Reads a design file (throws InputError if it cannot be read, then as design_from_json_string).
+Design read_design_file(const std::string& path, int expected_order = -1);
+
+/// Writes text to path via a temporary file in the same directory and a rename, so that a failure
+/// leaves no (partial) file behind. Throws InputError if the file cannot be written.
+void write_file_atomically(const std::string& path, const std::string& text);
+
+}  // namespace dhosmc

@@ -1,0 +1,196 @@
+#include "dhosmc/design/design_file.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "dhosmc/error.hpp"
+
+namespace dhosmc {
+namespace {
+
+using nlohmann::json;
+
+json vector_json(const Vector& v) {
+  json a = json::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(v(i));
+  return a;
+}
+
+json matrix_json(const Matrix& M) {
+  json a = json::array();
+  for (Eigen::Index i = 0; i < M.rows(); ++i) {
+    json row = json::array();
+    for (Eigen::Index j = 0; j < M.cols(); ++j) row.push_back(M(i, j));
+    a.push_back(row);
+  }
+  return a;
+}
+
+[[noreturn]] void fail(const std::string& source, const std::string& what) {
+  throw InputError("design " + source + ": " + what);
+}
+
+double number(const json& v, const std::string& source, const std::string& key) {
+  if (!v.is_number()) fail(source, "\"" + key + "\" must be a number");
+  const double x = v.get<double>();
+  if (!std::isfinite(x)) fail(source, "\"" + key + "\" must be finite");
+  return x;
+}
+
+Vector read_vector(const json& v, int n, const std::string& source, const std::string& key) {
+  if (!v.is_array() || static_cast<int>(v.size()) != n)
+    fail(source, "\"" + key + "\" must be an array of " + std::to_string(n) + " numbers");
+  Vector out(n);
+  for (int i = 0; i < n; ++i) out(i) = number(v[i], source, key + "[" + std::to_string(i) + "]");
+  return out;
+}
+
+Matrix read_matrix(const json& v, int n, const std::string& source, const std::string& key) {
+  if (!v.is_array() || static_cast<int>(v.size()) != n)
+    fail(source, "\"" + key + "\" must be an array of " + std::to_string(n) + " rows");
+  Matrix M(n, n);
+  for (int i = 0; i < n; ++i)
+    M.row(i) = read_vector(v[i], n, source, key + "[" + std::to_string(i) + "]").transpose();
+  return M;
+}
+
+void check_symmetric(const Matrix& M, const std::string& source, const std::string& key) {
+  const double scale = M.cwiseAbs().maxCoeff();
+  if ((M - M.transpose()).cwiseAbs().maxCoeff() > 1e-9 * scale)
+    fail(source, "\"" + key + "\" is not symmetric");
+}
+
+std::optional<double> optional_number(const json& j, const std::string& source,
+                                      const std::string& key) {
+  if (!j.contains(key)) return std::nullopt;
+  return number(j[key], source, key);
+}
+
+}  // namespace
+
+Design to_design(const HomogeneousDesign& h) {
+  Design d;
+  d.kind = "homogeneous";
+  d.n = h.n;
+  d.K = h.K;
+  d.P = h.P;
+  d.X = h.X;
+  d.Y = h.X * h.K;  // Y = K X (X symmetric)
+  d.rho = h.rho;
+  return d;
+}
+
+std::string design_to_json_string(const Design& d) {
+  json j;
+  j["kind"] = d.kind;
+  j["n"] = d.n;
+  j["K"] = vector_json(d.K);
+  j["P"] = matrix_json(d.P);
+  if (d.X) j["X"] = matrix_json(*d.X);
+  if (d.Y) j["Y"] = vector_json(*d.Y);
+  if (d.rho) j["rho"] = *d.rho;
+  if (d.rho1) j["rho1"] = *d.rho1;
+  if (d.rho2) j["rho2"] = *d.rho2;
+  if (d.Delta) j["Delta"] = *d.Delta;
+  if (d.objective) j["objective"] = *d.objective;
+  if (!d.margins.empty()) j["margins"] = d.margins;
+  if (d.solver)
+    j["solver"] = {
+        {"status", d.solver->status}, {"code", d.solver->code}, {"time_s", d.solver->time_s}};
+  return j.dump(2) + "\n";
+}
+
+Design design_from_json_string(const std::string& text, const std::string& source,
+                               int expected_order) {
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::parse_error& e) {
+    fail(source, std::string("malformed JSON: ") + e.what());
+  }
+  if (!j.is_object()) fail(source, "must be a JSON object");
+  for (const char* key : {"kind", "n", "K", "P"})
+    if (!j.contains(key)) fail(source, std::string("missing key \"") + key + "\"");
+  Design d;
+  if (!j["kind"].is_string()) fail(source, "\"kind\" must be a string");
+  d.kind = j["kind"].get<std::string>();
+  if (d.kind != "homogeneous" && d.kind != "lmi")
+    fail(source, "\"kind\" must be \"homogeneous\" or \"lmi\", got \"" + d.kind + "\"");
+  if (!j["n"].is_number_integer()) fail(source, "\"n\" must be an integer");
+  d.n = j["n"].get<int>();
+  if (d.n < 1 || d.n > kMaxOrder)
+    fail(source,
+         "order n = " + std::to_string(d.n) + " is outside 1.." + std::to_string(kMaxOrder));
+  if (expected_order >= 0 && d.n != expected_order)
+    fail(source, "order n = " + std::to_string(d.n) + " does not match the expected order " +
+                     std::to_string(expected_order));
+  d.K = read_vector(j["K"], d.n, source, "K");
+  d.P = read_matrix(j["P"], d.n, source, "P");
+  check_symmetric(d.P, source, "P");
+  if (j.contains("X")) {
+    d.X = read_matrix(j["X"], d.n, source, "X");
+    check_symmetric(*d.X, source, "X");
+  }
+  if (j.contains("Y")) d.Y = read_vector(j["Y"], d.n, source, "Y");
+  d.rho = optional_number(j, source, "rho");
+  d.rho1 = optional_number(j, source, "rho1");
+  d.rho2 = optional_number(j, source, "rho2");
+  d.Delta = optional_number(j, source, "Delta");
+  if (j.contains("objective")) {
+    if (!j["objective"].is_string()) fail(source, "\"objective\" must be a string");
+    d.objective = j["objective"].get<std::string>();
+  }
+  if (j.contains("margins")) {
+    if (!j["margins"].is_object()) fail(source, "\"margins\" must be an object");
+    for (const auto& [name, v] : j["margins"].items())
+      d.margins[name] = number(v, source, "margins." + name);
+  }
+  if (j.contains("solver")) {
+    const json& s = j["solver"];
+    if (!s.is_object()) fail(source, "\"solver\" must be an object");
+    SolverInfo info;
+    if (s.contains("status")) {
+      if (!s["status"].is_string()) fail(source, "\"solver.status\" must be a string");
+      info.status = s["status"].get<std::string>();
+    }
+    if (s.contains("code")) {
+      if (!s["code"].is_number_integer()) fail(source, "\"solver.code\" must be an integer");
+      info.code = s["code"].get<int>();
+    }
+    if (s.contains("time_s")) info.time_s = number(s["time_s"], source, "solver.time_s");
+    d.solver = info;
+  }
+  return d;
+}
+
+Design read_design_file(const std::string& path, int expected_order) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError("design file \"" + path + "\" cannot be opened");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw InputError("design file \"" + path + "\" cannot be read");
+  return design_from_json_string(ss.str(), "file \"" + path + "\"", expected_order);
+}
+
+void write_file_atomically(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw InputError("cannot write output file \"" + path + "\"");
+    out << text;
+    out.close();
+    if (!out) {
+      std::remove(tmp.c_str());
+      throw InputError("cannot write output file \"" + path + "\"");
+    }
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw InputError("cannot write output file \"" + path + "\"");
+  }
+}
+
+}  // namespace dhosmc

@@ -1,0 +1,91 @@
+#include "dhosmc/design/design_file.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+#include "dhosmc/error.hpp"
+
+namespace dhosmc {
+namespace {
+
+std::string temp_path(const std::string& name) {
+  return ::testing::TempDir() + "dhosmc_design_file_" + name;
+}
+
+TEST(DesignFile, RoundTripIsExact) {
+  Design d = to_design(design_homogeneous(3, 2.0));
+  d.margins["X"] = 1.25e-3;
+  d.solver = SolverInfo{"solved", 0, 0.5};
+  d.objective = "trace";
+  const Design e = design_from_json_string(design_to_json_string(d), "test");
+  EXPECT_EQ(e.kind, "homogeneous");
+  EXPECT_EQ(e.n, 3);
+  EXPECT_EQ(e.K, d.K);
+  EXPECT_EQ(e.P, d.P);
+  ASSERT_TRUE(e.X && e.Y && e.rho && e.solver && e.objective);
+  EXPECT_EQ(*e.X, *d.X);
+  EXPECT_EQ(*e.Y, *d.Y);
+  EXPECT_EQ(*e.rho, 2.0);
+  EXPECT_EQ(e.margins.at("X"), 1.25e-3);
+  EXPECT_EQ(e.solver->status, "solved");
+  EXPECT_EQ(*e.objective, "trace");
+  EXPECT_FALSE(e.rho1);
+}
+
+TEST(DesignFile, FileRoundTripAndOrderCheck) {
+  const std::string path = temp_path("ok.json");
+  write_file_atomically(path, design_to_json_string(to_design(design_homogeneous(2, 1.0))));
+  EXPECT_EQ(read_design_file(path, 2).K(0), -5.5);
+  EXPECT_EQ(read_design_file(path).n, 2);
+  try {
+    read_design_file(path, 3);
+    FAIL() << "order mismatch accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("expected order 3"), std::string::npos) << e.what();
+  }
+  std::remove(path.c_str());
+}
+
+void expect_rejected(const std::string& text, const std::string& needle) {
+  try {
+    design_from_json_string(text, "T");
+    FAIL() << "accepted: " << text;
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+}
+
+TEST(DesignFile, RejectsBadContent) {
+  expect_rejected("{", "malformed JSON");
+  expect_rejected("[1]", "JSON object");
+  expect_rejected(R"({"kind":"lmi","n":2,"K":[1,2]})", "missing key \"P\"");
+  expect_rejected(R"({"kind":"x","n":2,"K":[1,2],"P":[[1,0],[0,1]]})", "\"kind\"");
+  expect_rejected(R"({"kind":"lmi","n":0,"K":[],"P":[]})", "outside");
+  expect_rejected(R"({"kind":"lmi","n":2,"K":[1],"P":[[1,0],[0,1]]})", "\"K\"");
+  expect_rejected(R"({"kind":"lmi","n":2,"K":[1,2],"P":[[1,0],[0]]})", "\"P[1]\"");
+  expect_rejected(R"({"kind":"lmi","n":2,"K":[1,2],"P":[[1,1],[0,1]]})", "not symmetric");
+  expect_rejected(R"({"kind":"lmi","n":2,"K":[1,"a"],"P":[[1,0],[0,1]]})", "K[1]");
+  expect_rejected(R"({"kind":"lmi","n":2,"K":[1,2],"P":[[1,0],[0,1]],"rho1":"a"})", "rho1");
+}
+
+TEST(DesignFile, MissingFileNamesIt) {
+  try {
+    read_design_file("/nonexistent/dir/design.json");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/dir/design.json"), std::string::npos);
+  }
+}
+
+TEST(DesignFile, AtomicWriteLeavesNothingOnFailure) {
+  EXPECT_THROW(write_file_atomically("/nonexistent/dir/out.json", "x"), InputError);
+  std::ifstream f("/nonexistent/dir/out.json.tmp");
+  EXPECT_FALSE(f.good());
+}
+
+}  // namespace
+}  // namespace dhosmc
