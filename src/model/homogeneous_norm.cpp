@@ -2,6 +2,8 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <bit>
+#include <cstdint>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -16,6 +18,18 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // Newton stops once a step is below this (the error after it is ~C·step², far below 1e-15).
 constexpr double kNewtonStepTol = 1e-9;
 constexpr int kMaxIterations = 200;  // never reached: the bracket alone converges in < 70 steps
+
+// Exact binary scaling without libm calls: y·2^e is correctly rounded by one multiplication
+// whenever 2^e is a normal double, exactly as ldexp would round it.
+inline double scale2(double y, int e) {
+  if (e >= -1022 && e <= 1023) return y * std::bit_cast<double>(std::uint64_t(e + 1023) << 52);
+  return std::ldexp(y, e);
+}
+// ⌊log2 |y|⌋ for finite y ≠ 0.
+inline int binary_exponent(double y) {
+  const int biased = static_cast<int>((std::bit_cast<std::uint64_t>(y) >> 52) & 0x7ff);
+  return biased != 0 ? biased - 1023 : std::ilogb(y);  // subnormal: rare path
+}
 
 // ln(q) and e^{−d} for the Newton update. Near the root short series suffice: an inexact step only
 // moves the next iterate (Newton re-evaluates q there), and at the final steps (|q − 1|, |d| < 1e-8)
@@ -82,7 +96,11 @@ HomogeneousNorm::HomogeneousNorm(const Eigen::Ref<const Matrix>& P, NormOptions 
   half_log_lmin_ = 0.5 * std::log(lambda_min_);
   half_log_nlmax_ = 0.5 * std::log(n_ * lambda_max_);
   half_log_diag_.resize(n_);
-  for (int i = 0; i < n_; ++i) half_log_diag_(i) = 0.5 * std::log(P_(i, i));
+  inv_weight_.resize(n_);
+  for (int i = 0; i < n_; ++i) {
+    half_log_diag_(i) = 0.5 * std::log(P_(i, i));
+    inv_weight_(i) = 1.0 / weight(n_, i);
+  }
 }
 
 double HomogeneousNorm::Q(double V, const Eigen::Ref<const Vector>& y) const {
@@ -104,11 +122,11 @@ double HomogeneousNorm::evaluate(const Eigen::Ref<const Vector>& y, double guess
     if (yi == 0.0) continue;
     if (std::isnan(yi)) return kNaN;
     if (std::isinf(yi)) return kInf;
-    const double r = weight(n_, i);
-    const double e = std::ilogb(yi);
-    b.s_lo = std::max(b.s_lo, (e * kLn2 + half_log_lmin_) / r);
-    b.s_hi = std::max(b.s_hi, ((e + 1.0) * kLn2 + half_log_nlmax_) / r);
-    s_diag = std::max(s_diag, ((e + 0.5) * kLn2 + half_log_diag_[i]) / r);
+    const double inv_r = inv_weight_[i];
+    const double e = binary_exponent(yi) * kLn2;
+    b.s_lo = std::max(b.s_lo, (e + half_log_lmin_) * inv_r);
+    b.s_hi = std::max(b.s_hi, (e + kLn2 + half_log_nlmax_) * inv_r);
+    s_diag = std::max(s_diag, (e + 0.5 * kLn2 + half_log_diag_[i]) * inv_r);
   }
   if (b.s_lo == -kInf) {
     for (int i = 0; i < n_; ++i)
@@ -117,15 +135,16 @@ double HomogeneousNorm::evaluate(const Eigen::Ref<const Vector>& y, double guess
   }
   // Work relative to V0 = 2^k, the single-component estimate: ys = D_r(V0⁻¹) y exactly (ldexp),
   // and solve for inv = V0/V, starting from inv = 1 or from the guess.
-  const int k = static_cast<int>(std::lround(s_diag / kLn2));
+  const double kd = s_diag * (1.0 / kLn2);
+  const int k = static_cast<int>(kd + (kd >= 0 ? 0.5 : -0.5));  // nearest integer
   double ys[kMaxOrder];
-  for (int i = 0; i < n_; ++i) ys[i] = std::ldexp(y[i], -weight(n_, i) * k);
+  for (int i = 0; i < n_; ++i) ys[i] = scale2(y[i], -weight(n_, i) * k);
   b.s_lo -= k * kLn2;
   b.s_hi -= k * kLn2;
   if (options_.method == NormMethod::kBisection) return bisection(ys, b.s_lo, b.s_hi, k, stats);
   double inv0 = 1.0;
   if (guess > 0.0 && std::isfinite(guess)) {
-    inv0 = std::ldexp(1.0 / guess, k);
+    inv0 = scale2(1.0 / guess, k);
     if (!(inv0 > 0.0 && inv0 < kInf)) inv0 = 1.0;
   }
   return newton(ys, b, inv0, k, stats);
@@ -142,7 +161,7 @@ double HomogeneousNorm::newton(const double* ys, Bracket b, double inv, int k,
     quadratic_forms(P_, n_, ys, inv, q, g);
     if (q == 1.0) {
       if (stats) stats->iterations = it;
-      return std::ldexp(1.0 / inv, k);
+      return scale2(1.0 / inv, k);
     }
     // q > 1: inv too large. An overflowed or NaN (0·inf) q also means inv is far too large.
     (q > 1.0 || !(q >= 0.0) ? hi : lo) = inv;
@@ -150,7 +169,7 @@ double HomogeneousNorm::newton(const double* ys, Bracket b, double inv, int k,
     const double step = (q > 0.0 && q < kInf && g > 0.0) ? log_near_one(q) * q / g : kNaN;
     if (std::abs(step) <= kNewtonStepTol) {
       if (stats) stats->iterations = it;
-      return std::ldexp(1.0 / (inv * exp_minus(step)), k);
+      return scale2(1.0 / (inv * exp_minus(step)), k);
     }
     double next = inv * exp_minus(step);
     // Safeguard (as rtsafe): bisect when the step leaves the bracket or stops shrinking fast.
@@ -164,14 +183,14 @@ double HomogeneousNorm::newton(const double* ys, Bracket b, double inv, int k,
       if (stats) ++stats->bisections;
       if (hi <= lo * (1.0 + 4 * std::numeric_limits<double>::epsilon())) {
         if (stats) stats->iterations = it;
-        return std::ldexp(1.0 / next, k);
+        return scale2(1.0 / next, k);
       }
     }
     last_step = std::abs(step);
     inv = next;
   }
   if (stats) stats->iterations = kMaxIterations;
-  return std::ldexp(1.0 / inv, k);
+  return scale2(1.0 / inv, k);
 }
 
 double HomogeneousNorm::bisection(const double* ys, double t_lo, double t_hi, int k,
@@ -189,7 +208,7 @@ double HomogeneousNorm::bisection(const double* ys, double t_lo, double t_hi, in
     if (t_hi - t_lo <= std::numeric_limits<double>::epsilon() * std::max(1.0, std::abs(t))) break;
   }
   if (stats) stats->iterations = steps;
-  return std::ldexp(std::exp(t), k);
+  return scale2(std::exp(t), k);
 }
 
 void inverse_dilate(double V, const Eigen::Ref<const Vector>& y, StateVector& z) {
@@ -200,7 +219,7 @@ void inverse_dilate(double V, const Eigen::Ref<const Vector>& y, StateVector& z)
   const double minv = 1.0 / m;
   double p = minv;
   for (int i = n - 1; i >= 0; --i) {  // r = n − i: z_i = y_i m^{−r} 2^{−e r}
-    z[i] = std::ldexp(y[i] * p, -e * (n - i));
+    z[i] = scale2(y[i] * p, -e * (n - i));
     p *= minv;
   }
 }

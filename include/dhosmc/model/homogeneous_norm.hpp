@@ -60,6 +60,7 @@ class HomogeneousNorm {
   double lambda_min_ = 0, lambda_max_ = 0;
   double half_log_lmin_ = 0, half_log_nlmax_ = 0;  // ½ ln λmin(P), ½ ln(n λmax(P))
   StateVector half_log_diag_;                      // ½ ln P_ii
+  StateVector inv_weight_;                         // 1/r_i
 };
 
 /// z = D_r(V⁻¹) y computed without overflow for any V > 0 (exact power-of-two scaling).
