@@ -1,0 +1,70 @@
+// Output files of a simulation: one CSV per controller (streamed), metrics.json, and the figures
+// of Section 6 drawn by gnuplot (Figs 1–2: states and control per controller; Fig 3: all controls
+// with −d(t)).
+#pragma once
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "dhosmc/analysis/metrics.hpp"
+#include "dhosmc/io/scenario_file.hpp"
+#include "dhosmc/sim/simulator.hpp"
+
+namespace dhosmc {
+
+/// Streams `<dir>/<name>.csv` per controller with the header t,x1..xn,y1..yn,u,d,V,Psi (values
+/// printed as %.17g, round-trip exact; NaN where undefined) and feeds a MetricsAccumulator per
+/// controller (second half: t ≥ duration/2). Buffers are allocated once; on_sample allocates
+/// nothing. Samples with a non-finite control (the sample at which a loop diverges) are neither
+/// written nor accumulated.
+class OutputWriter final : public Observer {
+ public:
+  /// Opens the CSV files; throws std::runtime_error naming the file if one cannot be created.
+  OutputWriter(const std::filesystem::path& dir, const Scenario& scenario, int every = 1);
+  ~OutputWriter() override;
+  OutputWriter(const OutputWriter&) = delete;
+  OutputWriter& operator=(const OutputWriter&) = delete;
+
+  void on_sample(int loop, const Sample& s) override;
+  /// Flushes and closes the CSV files; throws std::runtime_error on a write error.
+  void close();
+  std::vector<RunMetrics> metrics() const;
+  std::filesystem::path csv_path(int loop) const;
+
+ private:
+  struct Stream {
+    std::FILE* file = nullptr;
+    std::vector<char> buffer;  // the FILE's buffer
+    std::filesystem::path path;
+  };
+  int n_;
+  int every_;
+  std::vector<Stream> streams_;
+  std::vector<MetricsAccumulator> metrics_;
+  std::vector<std::int64_t> count_;
+  std::vector<char> row_;
+};
+
+/// Writes `<dir>/metrics.json`: seed, step, duration and, per controller (by name), kind,
+/// final_norm, max_abs_u, chattering, rms_u_plus_d, ultimate, samples, diverged and, for a
+/// diverged loop, diverged_at and reason.
+void write_metrics_json(const std::filesystem::path& file, const Scenario& scenario,
+                        const std::vector<RunMetrics>& metrics,
+                        const std::vector<LoopStatus>& status);
+
+/// A short table of the metrics, one line per controller.
+std::string metrics_table(const Scenario& scenario, const std::vector<RunMetrics>& metrics,
+                          const std::vector<LoopStatus>& status);
+
+/// Full path of `program` found on PATH, or "" if it is not there.
+std::string find_program(const std::string& program);
+
+/// Writes `<dir>/figures.gp` and runs gnuplot on it: `<name>.png/.svg` per controller (states
+/// top, control bottom) and `controls.png/.svg` (every u with −d). Reads the CSVs of `dir`.
+/// Throws std::runtime_error if gnuplot is missing or fails.
+void write_figures(const std::filesystem::path& dir, const Scenario& scenario,
+                   const std::vector<RunMetrics>& metrics);
+
+}  // namespace dhosmc

@@ -1,0 +1,75 @@
+// Scenario files (TOML) with command-line overrides, strictly validated. Every error is a
+// dhosmc::InputError whose message names the offending key and the problem.
+//
+// Schema (all keys optional unless marked required):
+//   [plant]       order (integer 1..20, required), x0 (array of `order` numbers, required)
+//   [signals]     d (expression), delta, w (arrays of `order` expressions), let (array of
+//                 "name = expr" strings), d_scale, delta_scale, w_scale (numbers); expressions are
+//                 muparser strings in t with rand() and randn() (a number is taken as a constant)
+//   [simulation]  step, duration (numbers > 0), method ("euler" | "rk4"), substeps (integer),
+//                 seed (integer ≥ 0), divergence_limit (number > 0)
+//   [output]      every (integer ≥ 1: write every k-th sample), figures (bool, default true)
+//   [[controller]] (one table per controller, at least one)
+//                 name (string, unique, a file name: [A-Za-z0-9_][A-Za-z0-9_.-]*, not all digits;
+//                 default: the kind), kind (required, one of controller_kinds()), and per kind:
+//                   hosmc:          K, P, v_min, v_max, norm, bisection_tolerance,
+//                                   bisection_max_steps, design
+//                   delayed-hosmc:  K, P, chi, eta, norm, bisection_tolerance,
+//                                   bisection_max_steps, design
+//                   linear:         K
+//                   smc:            k, c
+//                 norm is "newton" | "bisection"; design = "file.json" (relative to the scenario
+//                 file) supplies K and P from a design file and excludes K and P.
+// Integers are accepted where numbers are expected, not the reverse.
+//
+// Overrides are "key=value" with a TOML value (strings quoted): "simulation.step=1e-3",
+// 'signals.w=["0","0","0"]', 'simulation.method="rk4"'. A controller is addressed by its index
+// in the file or by its name: "controller.0.chi=1.2" or "controller.delayed.chi=1.2" (an
+// all-digit selector is always an index, which is why names may not be all digits).
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "dhosmc/control/controller.hpp"
+#include "dhosmc/sim/scenario.hpp"
+#include "dhosmc/sim/signals.hpp"
+
+namespace dhosmc {
+
+/// The [output] table: what the simulate command writes.
+struct OutputSpec {
+  int every = 1;        ///< write every k-th sample to the CSV files
+  bool figures = true;  ///< run gnuplot for the figures
+};
+
+/// A scenario file as read: the scenario itself plus the output settings.
+struct ScenarioFile {
+  std::string path;
+  Scenario scenario;
+  OutputSpec output;
+};
+
+/// Reads `path`, applies `overrides` in order, converts and validates everything
+/// (validate_scenario). Throws InputError.
+ScenarioFile read_scenario_file(const std::string& path, const std::vector<std::string>& overrides);
+
+/// read_scenario_file(path, overrides).scenario.
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides);
+
+/// Checks sizes against plant.order and builds the signal generator, every controller and a
+/// simulator (without running it), turning every std::invalid_argument into an InputError.
+void validate_scenario(const Scenario& scenario);
+
+/// The signal generator of the scenario (order, seed); throws InputError naming signals.* keys.
+std::unique_ptr<SignalGenerator> make_signal_generator(const Scenario& scenario);
+
+/// Every controller of the scenario, in order; throws InputError naming the controller's table,
+/// e.g. `controller[0] "delayed": chi must be > 1`.
+std::vector<std::unique_ptr<Controller>> make_controllers(const Scenario& scenario);
+
+/// The candidate nearest to `word` by edit distance, or "" if none is reasonably close.
+std::string nearest_name(const std::string& word, const std::vector<std::string>& candidates);
+
+}  // namespace dhosmc

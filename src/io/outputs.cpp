@@ -1,0 +1,142 @@
+#include "dhosmc/io/outputs.hpp"
+
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <system_error>
+
+namespace dhosmc {
+namespace {
+
+constexpr std::size_t kFileBuffer = 1 << 20;
+constexpr std::size_t kField = 32;  // %.17g needs at most 24 characters
+
+inline char* put(char* p, double v) {
+  // %.17g: shortest text that strtod maps back to v exactly.
+  return std::to_chars(p, p + kField, v, std::chars_format::general, 17).ptr;
+}
+
+std::runtime_error file_error(const std::filesystem::path& path, const char* what) {
+  return std::runtime_error("cannot " + std::string(what) + " " + path.string() + ": " +
+                            std::strerror(errno));
+}
+
+}  // namespace
+
+OutputWriter::OutputWriter(const std::filesystem::path& dir, const Scenario& s, int every)
+    : n_(s.order), every_(every < 1 ? 1 : every) {
+  const double t_half = 0.5 * s.simulation.duration;
+  streams_.resize(s.controllers.size());
+  for (std::size_t i = 0; i < s.controllers.size(); ++i) {
+    Stream& st = streams_[i];
+    st.path = dir / (s.controllers[i].name + ".csv");
+    st.file = std::fopen(st.path.c_str(), "wb");
+    if (st.file == nullptr) throw file_error(st.path, "create");
+    st.buffer.resize(kFileBuffer);
+    std::setvbuf(st.file, st.buffer.data(), _IOFBF, st.buffer.size());
+    std::string header = "t";
+    for (int j = 1; j <= n_; ++j) header += ",x" + std::to_string(j);
+    for (int j = 1; j <= n_; ++j) header += ",y" + std::to_string(j);
+    header += ",u,d,V,Psi\n";
+    std::fputs(header.c_str(), st.file);
+    metrics_.emplace_back(n_, t_half);
+  }
+  count_.assign(s.controllers.size(), 0);
+  row_.resize(static_cast<std::size_t>(2 * n_ + 5) * (kField + 1) + 1);
+}
+
+OutputWriter::~OutputWriter() {
+  for (Stream& st : streams_)
+    if (st.file) std::fclose(st.file);
+}
+
+void OutputWriter::on_sample(int loop, const Sample& s) {
+  if (!std::isfinite(s.u)) return;  // the diverging sample: reported in the loop's status
+  metrics_[loop].add(s.t, s.x, s.u, s.d);
+  if (count_[loop]++ % every_ != 0) return;
+  char* p = row_.data();
+  p = put(p, s.t);
+  for (int i = 0; i < n_; ++i) *p++ = ',', p = put(p, s.x[i]);
+  for (int i = 0; i < n_; ++i) *p++ = ',', p = put(p, s.y[i]);
+  for (double v : {s.u, s.d, s.V, s.psi}) *p++ = ',', p = put(p, v);
+  *p++ = '\n';
+  std::fwrite(row_.data(), 1, static_cast<std::size_t>(p - row_.data()), streams_[loop].file);
+}
+
+void OutputWriter::close() {
+  for (Stream& st : streams_) {
+    if (st.file == nullptr) continue;
+    const bool bad = std::ferror(st.file) != 0;
+    const bool failed = std::fclose(st.file) != 0;
+    st.file = nullptr;
+    if (bad || failed) throw file_error(st.path, "write");
+  }
+}
+
+std::vector<RunMetrics> OutputWriter::metrics() const {
+  std::vector<RunMetrics> out;
+  for (const auto& m : metrics_) out.push_back(m.result());
+  return out;
+}
+
+std::filesystem::path OutputWriter::csv_path(int loop) const {
+  return streams_[loop].path;
+}
+
+void write_metrics_json(const std::filesystem::path& file, const Scenario& s,
+                        const std::vector<RunMetrics>& metrics,
+                        const std::vector<LoopStatus>& status) {
+  using nlohmann::ordered_json;
+  ordered_json j;
+  j["seed"] = s.simulation.seed;
+  j["step"] = s.simulation.step;
+  j["duration"] = s.simulation.duration;
+  ordered_json controllers = ordered_json::object();
+  for (std::size_t i = 0; i < s.controllers.size(); ++i) {
+    const RunMetrics& m = metrics[i];
+    ordered_json c;
+    c["kind"] = s.controllers[i].kind;
+    c["final_norm"] = m.final_norm;
+    c["max_abs_u"] = m.max_abs_u;
+    c["chattering"] = m.chattering;
+    c["rms_u_plus_d"] = m.rms_u_plus_d;
+    c["ultimate"] = std::vector<double>(m.ultimate.data(), m.ultimate.data() + m.ultimate.size());
+    c["samples"] = m.samples;
+    c["diverged"] = status[i].diverged;
+    if (status[i].diverged) {
+      c["diverged_at"] = status[i].time;
+      c["reason"] = status[i].reason;
+    }
+    controllers[s.controllers[i].name] = std::move(c);
+  }
+  j["controllers"] = std::move(controllers);
+  std::FILE* f = std::fopen(file.c_str(), "wb");
+  if (f == nullptr) throw file_error(file, "create");
+  const std::string text = j.dump(2) + "\n";
+  const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
+  if (std::fclose(f) != 0 || !ok) throw file_error(file, "write");
+}
+
+std::string metrics_table(const Scenario& s, const std::vector<RunMetrics>& metrics,
+                          const std::vector<LoopStatus>& status) {
+  std::string out;
+  char line[256];
+  std::snprintf(line, sizeof line, "%-16s %-14s %12s %12s %12s %12s  %s\n", "controller", "kind",
+                "|x(T)|", "max|u|", "chattering", "rms(u+d)", "status");
+  out += line;
+  for (std::size_t i = 0; i < s.controllers.size(); ++i) {
+    const RunMetrics& m = metrics[i];
+    char st[64] = "ok";
+    if (status[i].diverged) std::snprintf(st, sizeof st, "diverged at t = %.6g", status[i].time);
+    std::snprintf(line, sizeof line, "%-16s %-14s %12.4g %12.4g %12.4g %12.4g  %s\n",
+                  s.controllers[i].name.c_str(), s.controllers[i].kind.c_str(), m.final_norm,
+                  m.max_abs_u, m.chattering, m.rms_u_plus_d, st);
+    out += line;
+  }
+  return out;
+}
+
+}  // namespace dhosmc

@@ -1,0 +1,610 @@
+// Scenario files in TOML: parsing, --set overrides, strict conversion to a Scenario.
+#include <toml++/toml.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+#include "design_json.hpp"
+#include "dhosmc/error.hpp"
+#include "dhosmc/io/scenario_file.hpp"
+#include "dhosmc/sim/simulator.hpp"
+
+namespace dhosmc {
+namespace {
+
+// ---- schema ------------------------------------------------------------------------------------
+
+const std::vector<std::string> kTopLevel{"plant", "signals", "simulation", "output", "controller"};
+
+const std::map<std::string, std::vector<std::string>>& section_keys() {
+  static const std::map<std::string, std::vector<std::string>> keys{
+      {"plant", {"order", "x0"}},
+      {"signals", {"d", "delta", "w", "let", "d_scale", "delta_scale", "w_scale"}},
+      {"simulation", {"step", "duration", "method", "substeps", "seed", "divergence_limit"}},
+      {"output", {"every", "figures"}},
+  };
+  return keys;
+}
+
+const std::vector<std::string> kControllerKeys{"name",
+                                               "kind",
+                                               "K",
+                                               "P",
+                                               "v_min",
+                                               "v_max",
+                                               "chi",
+                                               "eta",
+                                               "k",
+                                               "c",
+                                               "norm",
+                                               "bisection_tolerance",
+                                               "bisection_max_steps",
+                                               "design"};
+
+// Keys (besides name, kind) that apply to each controller kind.
+const std::vector<std::string>& kind_keys(const std::string& kind) {
+  static const std::map<std::string, std::vector<std::string>> keys{
+      {"hosmc",
+       {"K", "P", "v_min", "v_max", "norm", "bisection_tolerance", "bisection_max_steps",
+        "design"}},
+      {"delayed-hosmc",
+       {"K", "P", "chi", "eta", "norm", "bisection_tolerance", "bisection_max_steps", "design"}},
+      {"linear", {"K"}},
+      {"smc", {"k", "c"}},
+  };
+  static const std::vector<std::string> none;
+  const auto it = keys.find(kind);
+  return it == keys.end() ? none : it->second;
+}
+
+bool contains(const std::vector<std::string>& v, const std::string& s) {
+  return std::find(v.begin(), v.end(), s) != v.end();
+}
+
+std::string join(const std::vector<std::string>& v, const char* sep = ", ") {
+  std::string out;
+  for (const auto& s : v) out += (out.empty() ? "" : sep) + s;
+  return out;
+}
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diag = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+std::string unknown_key(const std::string& key, const std::vector<std::string>& candidates) {
+  const std::string best = nearest_name(key, candidates);
+  if (!best.empty()) return "unknown key '" + key + "' — did you mean '" + best + "'?";
+  return "unknown key '" + key + "' (valid keys: " + join(candidates) + ")";
+}
+
+// ---- typed access ------------------------------------------------------------------------------
+
+std::string type_name(const toml::node& n) {
+  switch (n.type()) {
+    case toml::node_type::table:
+      return "a table";
+    case toml::node_type::array:
+      return "an array";
+    case toml::node_type::string:
+      return "a string";
+    case toml::node_type::integer:
+      return "an integer";
+    case toml::node_type::floating_point:
+      return "a floating-point number";
+    case toml::node_type::boolean:
+      return "a boolean";
+    default:
+      return "a date/time";
+  }
+}
+
+std::string shown(const toml::node& n) {
+  std::ostringstream os;
+  n.visit([&](auto&& v) { os << v; });
+  std::string s = os.str();
+  if (s.size() > 40) s = s.substr(0, 37) + "...";
+  return type_name(n) + " (" + s + ")";
+}
+
+[[noreturn]] void wrong_type(const toml::node& n, const std::string& key, const char* expected) {
+  throw InputError(key + " must be " + expected + ", got " + shown(n));
+}
+
+double number(const toml::node& n, const std::string& key) {
+  if (const auto* i = n.as_integer()) return static_cast<double>(i->get());
+  if (const auto* f = n.as_floating_point()) return f->get();
+  wrong_type(n, key, "a number");
+}
+
+std::int64_t integer(const toml::node& n, const std::string& key) {
+  if (const auto* i = n.as_integer()) return i->get();
+  wrong_type(n, key, "an integer");
+}
+
+bool boolean(const toml::node& n, const std::string& key) {
+  if (const auto* b = n.as_boolean()) return b->get();
+  wrong_type(n, key, "a boolean (true or false)");
+}
+
+std::string string(const toml::node& n, const std::string& key) {
+  if (const auto* s = n.as_string()) return s->get();
+  wrong_type(n, key, "a string");
+}
+
+std::string choice(const toml::node& n, const std::string& key,
+                   const std::vector<std::string>& choices) {
+  const std::string s = string(n, key);
+  if (contains(choices, s)) return s;
+  const std::string best = nearest_name(s, choices);
+  throw InputError(key + " = \"" + s + "\" is not one of " + join(choices, " | ") +
+                   (best.empty() ? "" : " — did you mean \"" + best + "\"?"));
+}
+
+const toml::array& array(const toml::node& n, const std::string& key, const char* expected) {
+  if (const auto* a = n.as_array()) return *a;
+  wrong_type(n, key, expected);
+}
+
+Vector vector(const toml::node& n, const std::string& key) {
+  const auto& a = array(n, key, "an array of numbers");
+  Vector v(static_cast<Eigen::Index>(a.size()));
+  for (std::size_t i = 0; i < a.size(); ++i)
+    v[static_cast<Eigen::Index>(i)] = number(a[i], key + "[" + std::to_string(i) + "]");
+  return v;
+}
+
+Matrix matrix(const toml::node& n, const std::string& key) {
+  const auto& rows = array(n, key, "an array of arrays of numbers");
+  const auto r = static_cast<Eigen::Index>(rows.size());
+  Matrix m(r, r);
+  for (Eigen::Index i = 0; i < r; ++i) {
+    const std::string row_key = key + "[" + std::to_string(i) + "]";
+    const Vector row = vector(rows[static_cast<std::size_t>(i)], row_key);
+    if (row.size() != r)
+      throw InputError(key + " must be square: it has " + std::to_string(r) + " rows but " +
+                       row_key + " has " + std::to_string(row.size()) + " entries");
+    m.row(i) = row.transpose();
+  }
+  return m;
+}
+
+std::string expression(const toml::node& n, const std::string& key) {
+  if (const auto* s = n.as_string()) return s->get();
+  if (n.is_number()) {  // a constant
+    char buf[32];
+    const auto r =
+        std::to_chars(buf, buf + sizeof buf, number(n, key), std::chars_format::general, 17);
+    return std::string(buf, r.ptr);
+  }
+  wrong_type(n, key, "an expression (a string)");
+}
+
+std::vector<std::string> expressions(const toml::node& n, const std::string& key) {
+  const auto& a = array(n, key, "an array of expressions (strings)");
+  std::vector<std::string> v;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    v.push_back(expression(a[i], key + "[" + std::to_string(i) + "]"));
+  return v;
+}
+
+// A [section] of the root: nullptr if absent, InputError if not a table.
+const toml::table* section(const toml::table& root, const std::string& name) {
+  const toml::node* n = root.get(name);
+  if (n == nullptr) return nullptr;
+  if (const auto* t = n->as_table()) return t;
+  throw InputError(name + " must be a table ([" + name + "]), got " + shown(*n));
+}
+
+// Unknown keys of table t; `prefix` is prepended to the names shown (e.g. "simulation.").
+void check_keys(const toml::table& t, const std::vector<std::string>& allowed,
+                const std::string& prefix, const std::string& context = "") {
+  std::vector<std::string> shown_allowed;
+  for (const auto& k : allowed) shown_allowed.push_back(prefix + k);
+  for (auto&& [k, v] : t) {
+    const std::string key(k.str());
+    if (!contains(allowed, key))
+      throw InputError(context + unknown_key(prefix + key, shown_allowed));
+  }
+}
+
+// ---- --set overrides ---------------------------------------------------------------------------
+
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t");
+  if (b == std::string::npos) return "";
+  return s.substr(b, s.find_last_not_of(" \t") - b + 1);
+}
+
+std::vector<std::string> split(const std::string& s, char sep) {
+  std::vector<std::string> parts;
+  std::size_t start = 0;
+  for (std::size_t i = 0; i <= s.size(); ++i)
+    if (i == s.size() || s[i] == sep) {
+      parts.push_back(s.substr(start, i - start));
+      start = i + 1;
+    }
+  return parts;
+}
+
+bool all_digits(const std::string& s) {
+  return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
+}
+
+// The name a controller table goes by (its name, else its kind), or "" if neither is a string.
+std::string controller_name(const toml::table& t) {
+  if (const auto* n = t.get_as<std::string>("name")) return n->get();
+  if (const auto* k = t.get_as<std::string>("kind")) return k->get();
+  return "";
+}
+
+toml::array* controller_array(toml::table& root) {
+  toml::node* n = root.get("controller");
+  if (n == nullptr) return nullptr;
+  toml::array* a = n->as_array();
+  if (a == nullptr) throw InputError("controller must be an array of tables ([[controller]])");
+  return a;
+}
+
+toml::table& select_controller(toml::table& root, const std::string& selector,
+                               const std::string& where) {
+  toml::array* a = controller_array(root);
+  if (a == nullptr || a->empty())
+    throw InputError(where + ": the scenario has no [[controller]] table to override");
+  std::vector<std::string> names;
+  for (auto& e : *a) names.push_back(e.is_table() ? controller_name(*e.as_table()) : "");
+  std::size_t index = a->size();
+  if (all_digits(selector)) {
+    if (selector.size() < 6) index = std::stoul(selector);
+  } else {
+    index =
+        static_cast<std::size_t>(std::find(names.begin(), names.end(), selector) - names.begin());
+  }
+  if (index >= a->size()) {
+    std::string list;
+    for (std::size_t i = 0; i < names.size(); ++i)
+      list += (i ? ", " : "") + std::to_string(i) + " \"" + names[i] + "\"";
+    const std::string best = all_digits(selector) ? "" : nearest_name(selector, names);
+    throw InputError(where + ": no controller '" + selector + "'" +
+                     (best.empty() ? "" : " — did you mean '" + best + "'?") +
+                     " (controllers: " + list + ")");
+  }
+  toml::table* t = (*a)[index].as_table();
+  if (t == nullptr) throw InputError("controller must be an array of tables ([[controller]])");
+  return *t;
+}
+
+void apply_override(toml::table& root, const std::string& text) {
+  const std::string where = "--set '" + text + "'";
+  const auto eq = text.find('=');
+  if (eq == std::string::npos) throw InputError(where + ": expected key=value");
+  const std::string key = trim(text.substr(0, eq)), value = text.substr(eq + 1);
+  const auto parts = split(key, '.');
+
+  toml::table* target = nullptr;
+  std::string leaf;
+  const auto& sections = section_keys();
+  if (parts.size() == 2 && sections.count(parts[0]) && contains(sections.at(parts[0]), parts[1])) {
+    toml::node* n = root.get(parts[0]);
+    if (n == nullptr) {
+      root.insert(parts[0], toml::table{});
+      n = root.get(parts[0]);
+    }
+    target = n->as_table();
+    if (target == nullptr) throw InputError(parts[0] + " must be a table ([" + parts[0] + "])");
+    leaf = parts[1];
+  } else if (parts.size() == 3 && parts[0] == "controller" && contains(kControllerKeys, parts[2])) {
+    target = &select_controller(root, parts[1], where);
+    leaf = parts[2];
+  } else {
+    std::vector<std::string> candidates;
+    for (const auto& [s, keys] : sections)
+      for (const auto& k : keys) candidates.push_back(s + "." + k);
+    const std::string sel = parts.size() >= 3 && parts[0] == "controller" ? parts[1] : "0";
+    for (const auto& k : kControllerKeys) candidates.push_back("controller." + sel + "." + k);
+    const std::string best = nearest_name(key, candidates);
+    throw InputError(where + ": unknown key '" + key + "'" +
+                     (best.empty() ? " (keys are section.key or controller.<index|name>.key)"
+                                   : " — did you mean '" + best + "'?"));
+  }
+
+  toml::table parsed;
+  try {
+    parsed = toml::parse(std::string_view("v = " + value), std::string_view("--set"));
+  } catch (const toml::parse_error& e) {
+    throw InputError(where + ": the value '" + value + "' is not a TOML value (" +
+                     std::string(e.description()) +
+                     "); quote strings, e.g. simulation.method=\"rk4\"");
+  }
+  if (parsed.size() != 1 || !parsed.contains("v"))
+    throw InputError(where + ": the value must be one TOML value");
+  parsed.get("v")->visit([&](auto&& v) { target->insert_or_assign(leaf, std::move(v)); });
+}
+
+// ---- conversion --------------------------------------------------------------------------------
+
+template <class F>
+void if_present(const toml::table* t, const char* key, F&& f) {
+  if (t == nullptr) return;
+  if (const toml::node* n = t->get(key)) f(*n);
+}
+
+void read_controller(const toml::table& t, std::size_t index, const ScenarioFile& file,
+                     ControllerSpec& c) {
+  const std::string tag = "controller[" + std::to_string(index) + "]";
+  if (const toml::node* n = t.get("name")) c.name = string(*n, tag + ".name");
+  const std::string prefix = tag + (c.name.empty() ? "" : " \"" + c.name + "\"") + ": ";
+  check_keys(t, kControllerKeys, "", prefix);
+  const toml::node* kind = t.get("kind");
+  if (kind == nullptr)
+    throw InputError(prefix + "kind is required (" + join(controller_kinds(), " | ") + ")");
+  c.kind = string(*kind, prefix + "kind");
+  if (!contains(controller_kinds(), c.kind)) {
+    const std::string best = nearest_name(c.kind, controller_kinds());
+    throw InputError(prefix + "unknown kind \"" + c.kind + "\"" +
+                     (best.empty() ? "" : " — did you mean \"" + best + "\"?") +
+                     " (kinds: " + join(controller_kinds()) + ")");
+  }
+  if (c.name.empty()) c.name = c.kind;
+  const std::string p = tag + " \"" + c.name + "\": ";
+  const auto& applicable = kind_keys(c.kind);
+  for (auto&& [k, v] : t) {
+    const std::string key(k.str());
+    if (key != "name" && key != "kind" && !contains(applicable, key))
+      throw InputError(p + key + " does not apply to kind \"" + c.kind +
+                       "\" (its keys: " + join(applicable) + ")");
+  }
+  if_present(&t, "K", [&](auto& n) { c.K = vector(n, p + "K"); });
+  if_present(&t, "P", [&](auto& n) { c.P = matrix(n, p + "P"); });
+  if_present(&t, "v_min", [&](auto& n) { c.v_min = number(n, p + "v_min"); });
+  if_present(&t, "v_max", [&](auto& n) { c.v_max = number(n, p + "v_max"); });
+  if_present(&t, "chi", [&](auto& n) { c.chi = number(n, p + "chi"); });
+  if_present(&t, "eta", [&](auto& n) { c.eta = number(n, p + "eta"); });
+  if_present(&t, "k", [&](auto& n) { c.k = number(n, p + "k"); });
+  if_present(&t, "c", [&](auto& n) { c.c = vector(n, p + "c"); });
+  if_present(&t, "norm", [&](auto& n) {
+    c.norm.method = choice(n, p + "norm", {"newton", "bisection"}) == "newton"
+                        ? NormMethod::kNewton
+                        : NormMethod::kBisection;
+  });
+  if_present(&t, "bisection_tolerance", [&](auto& n) {
+    c.norm.bisection_tolerance = number(n, p + "bisection_tolerance");
+    if (!(c.norm.bisection_tolerance >= 0.0) || !std::isfinite(c.norm.bisection_tolerance))
+      throw InputError(p + "bisection_tolerance must be a finite number >= 0");
+  });
+  if_present(&t, "bisection_max_steps", [&](auto& n) {
+    const auto v = integer(n, p + "bisection_max_steps");
+    if (v < 0 || v > 10000) throw InputError(p + "bisection_max_steps must be in 0..10000");
+    c.norm.bisection_max_steps = static_cast<int>(v);
+  });
+  if_present(&t, "design", [&](auto& n) {
+    const std::string rel = string(n, p + "design");
+    if (t.contains("K") || t.contains("P"))
+      throw InputError(p + "design and K/P are exclusive: the design file supplies K and P");
+    std::filesystem::path path(rel);
+    if (path.is_relative()) path = std::filesystem::path(file.path).parent_path() / path;
+    try {
+      const DesignGains g = read_design_json(path.string(), file.scenario.order);
+      c.K = g.K;
+      c.P = g.P;
+    } catch (const InputError& e) {
+      throw InputError(p + "design: " + e.what());
+    }
+  });
+}
+
+void convert(const toml::table& root, ScenarioFile& f) {
+  Scenario& s = f.scenario;
+  check_keys(root, kTopLevel, "");
+  const auto& keys = section_keys();
+
+  const toml::table* plant = section(root, "plant");
+  if (plant == nullptr) throw InputError("plant.order is required (there is no [plant] table)");
+  check_keys(*plant, keys.at("plant"), "plant.");
+  const toml::node* order = plant->get("order");
+  if (order == nullptr) throw InputError("plant.order is required");
+  const std::int64_t n = integer(*order, "plant.order");
+  if (n < 1 || n > kMaxOrder)
+    throw InputError("plant.order must be in 1.." + std::to_string(kMaxOrder) + ", got " +
+                     std::to_string(n));
+  s.order = static_cast<int>(n);
+  const toml::node* x0 = plant->get("x0");
+  if (x0 == nullptr) throw InputError("plant.x0 is required");
+  s.x0 = vector(*x0, "plant.x0");
+
+  const toml::table* sig = section(root, "signals");
+  if (sig) check_keys(*sig, keys.at("signals"), "signals.");
+  SignalSpec& g = s.signals;
+  if_present(sig, "d", [&](auto& v) { g.d = expression(v, "signals.d"); });
+  if_present(sig, "delta", [&](auto& v) { g.delta = expressions(v, "signals.delta"); });
+  if_present(sig, "w", [&](auto& v) { g.w = expressions(v, "signals.w"); });
+  if_present(sig, "let", [&](auto& v) { g.let = expressions(v, "signals.let"); });
+  if_present(sig, "d_scale", [&](auto& v) { g.d_scale = number(v, "signals.d_scale"); });
+  if_present(sig, "delta_scale",
+             [&](auto& v) { g.delta_scale = number(v, "signals.delta_scale"); });
+  if_present(sig, "w_scale", [&](auto& v) { g.w_scale = number(v, "signals.w_scale"); });
+
+  const toml::table* sim = section(root, "simulation");
+  if (sim) check_keys(*sim, keys.at("simulation"), "simulation.");
+  SimulationSpec& m = s.simulation;
+  if_present(sim, "step", [&](auto& v) { m.step = number(v, "simulation.step"); });
+  if_present(sim, "duration", [&](auto& v) { m.duration = number(v, "simulation.duration"); });
+  if_present(sim, "method", [&](auto& v) {
+    m.method =
+        choice(v, "simulation.method", {"euler", "rk4"}) == "euler" ? Method::kEuler : Method::kRk4;
+  });
+  if_present(sim, "substeps", [&](auto& v) {
+    const auto k = integer(v, "simulation.substeps");
+    if (k < 1 || k > 10000)
+      throw InputError("simulation.substeps must be in 1..10000, got " + std::to_string(k));
+    m.substeps = static_cast<int>(k);
+  });
+  if_present(sim, "seed", [&](auto& v) {
+    const auto k = integer(v, "simulation.seed");
+    if (k < 0) throw InputError("simulation.seed must be >= 0, got " + std::to_string(k));
+    m.seed = static_cast<std::uint64_t>(k);
+  });
+  if_present(sim, "divergence_limit",
+             [&](auto& v) { m.divergence_limit = number(v, "simulation.divergence_limit"); });
+
+  const toml::table* out = section(root, "output");
+  if (out) check_keys(*out, keys.at("output"), "output.");
+  if_present(out, "every", [&](auto& v) {
+    const auto k = integer(v, "output.every");
+    if (k < 1 || k > 1000000000)
+      throw InputError("output.every must be an integer >= 1, got " + std::to_string(k));
+    f.output.every = static_cast<int>(k);
+  });
+  if_present(out, "figures", [&](auto& v) { f.output.figures = boolean(v, "output.figures"); });
+
+  const toml::node* ctl = root.get("controller");
+  if (ctl == nullptr) throw InputError("the scenario has no [[controller]] table");
+  const toml::array* arr = ctl->as_array();
+  if (arr == nullptr || !arr->is_array_of_tables())
+    throw InputError("controller must be an array of tables ([[controller]]), got " + shown(*ctl));
+  if (arr->empty()) throw InputError("the scenario has no [[controller]] table");
+  for (std::size_t i = 0; i < arr->size(); ++i) {
+    ControllerSpec c;
+    read_controller(*(*arr)[i].as_table(), i, f, c);
+    s.controllers.push_back(std::move(c));
+  }
+}
+
+std::string controller_prefix(const Scenario& s, std::size_t i) {
+  return "controller[" + std::to_string(i) + "] \"" + s.controllers[i].name + "\": ";
+}
+
+bool valid_file_name(const std::string& s) {
+  if (s.empty() || s.size() > 64 || s[0] == '.' || s[0] == '-' || all_digits(s)) return false;
+  return std::all_of(s.begin(), s.end(), [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' ||
+           c == '-' || c == '.';
+  });
+}
+
+}  // namespace
+
+std::string nearest_name(const std::string& word, const std::vector<std::string>& candidates) {
+  std::string best;
+  std::size_t best_d = std::numeric_limits<std::size_t>::max();
+  for (const auto& c : candidates) {
+    const std::size_t d = edit_distance(word, c);
+    if (d < best_d) best_d = d, best = c;
+  }
+  const std::size_t limit = std::max<std::size_t>(2, word.size() / 3);
+  return best_d <= limit && best_d < word.size() ? best : "";
+}
+
+ScenarioFile read_scenario_file(const std::string& path,
+                                const std::vector<std::string>& overrides) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec) || !std::ifstream(path))
+    throw InputError(path + ": cannot read the scenario file");
+  toml::table root;
+  try {
+    root = toml::parse_file(path);
+  } catch (const toml::parse_error& e) {
+    const auto& b = e.source().begin;
+    throw InputError(path + ":" + std::to_string(b.line) + ":" + std::to_string(b.column) +
+                     ": TOML syntax error: " + std::string(e.description()));
+  }
+  for (const auto& o : overrides) apply_override(root, o);
+  ScenarioFile f;
+  f.path = path;
+  convert(root, f);
+  validate_scenario(f.scenario);
+  return f;
+}
+
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides) {
+  return read_scenario_file(path, overrides).scenario;
+}
+
+std::unique_ptr<SignalGenerator> make_signal_generator(const Scenario& s) {
+  try {
+    return std::make_unique<SignalGenerator>(s.signals, s.order, s.simulation.seed);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(e.what());
+  }
+}
+
+std::vector<std::unique_ptr<Controller>> make_controllers(const Scenario& s) {
+  std::vector<std::unique_ptr<Controller>> out;
+  const auto n = static_cast<Eigen::Index>(s.order);
+  const std::string want = std::to_string(n);
+  for (std::size_t i = 0; i < s.controllers.size(); ++i) {
+    const ControllerSpec& c = s.controllers[i];
+    const std::string p = controller_prefix(s, i);
+    if (c.K.size() != 0 && c.K.size() != n)
+      throw InputError(p + "K has " + std::to_string(c.K.size()) + " entries, expected " + want +
+                       " (plant.order)");
+    if (c.P.size() != 0 && (c.P.rows() != n || c.P.cols() != n))
+      throw InputError(p + "P is " + std::to_string(c.P.rows()) + "x" + std::to_string(c.P.cols()) +
+                       ", expected " + want + "x" + want + " (plant.order)");
+    if (c.c.size() != 0 && c.c.size() != n)
+      throw InputError(p + "c has " + std::to_string(c.c.size()) + " entries, expected " + want +
+                       " (plant.order)");
+    try {
+      out.push_back(make_controller(c, s.simulation.step));
+    } catch (const std::invalid_argument& e) {
+      throw InputError(p + e.what());
+    }
+  }
+  return out;
+}
+
+void validate_scenario(const Scenario& s) {
+  if (s.order < 1 || s.order > kMaxOrder)
+    throw InputError("plant.order must be in 1.." + std::to_string(kMaxOrder) + ", got " +
+                     std::to_string(s.order));
+  if (s.x0.size() != s.order)
+    throw InputError("plant.x0 has " + std::to_string(s.x0.size()) + " entries, expected " +
+                     std::to_string(s.order) + " (plant.order)");
+  if (!s.x0.allFinite()) throw InputError("plant.x0 has a non-finite entry");
+  try {
+    validate(s.simulation);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(e.what());
+  }
+  if (s.controllers.empty()) throw InputError("the scenario has no [[controller]] table");
+  for (std::size_t i = 0; i < s.controllers.size(); ++i) {
+    const std::string& name = s.controllers[i].name;
+    if (!valid_file_name(name) || name == "controls" || name == "metrics" || name == "figures")
+      throw InputError(controller_prefix(s, i) +
+                       "name must be a file name of letters, digits, '_', '-', '.' (not all "
+                       "digits, not starting with '.' or '-', at most 64 characters, not "
+                       "\"controls\", \"metrics\" or \"figures\")");
+    for (std::size_t j = 0; j < i; ++j)
+      if (s.controllers[j].name == name)
+        throw InputError(controller_prefix(s, i) + "name \"" + name +
+                         "\" is already used by controller[" + std::to_string(j) + "]");
+  }
+  auto signals = make_signal_generator(s);
+  auto controllers = make_controllers(s);
+  std::vector<Controller*> loops;
+  for (auto& c : controllers) loops.push_back(c.get());
+  try {
+    Simulator simulator(s.simulation, s.x0, *signals, loops);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(e.what());
+  }
+}
+
+}  // namespace dhosmc
