@@ -1,0 +1,384 @@
+// The `dhosmc simulate` command, run as a subprocess: bad input (exit 2, the key named, nothing
+// written), outputs, reproducibility, divergence (exit 3).
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "../io/test_util.hpp"
+
+namespace dhosmc {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::fresh_dir;
+using testing::paper_toml;
+using testing::read_csv;
+using testing::read_file;
+using testing::replaced;
+using testing::run_cli;
+using testing::write_file;
+
+// ---- bad input ---------------------------------------------------------------------------------
+
+struct BadInput {
+  const char* name;
+  std::string toml;                 // the scenario file
+  std::vector<std::string> sets;    // --set arguments
+  std::vector<std::string> expect;  // substrings of stderr
+};
+
+std::string paper_with(const std::string& from, const std::string& to) {
+  return replaced(paper_toml(), from, to);
+}
+
+const std::string kP =
+    "P = [[60.2035, 14.0373, 1.1637], [14.0373, 3.4227, 0.3023], "
+    "[1.1637, 0.3023, 0.0302]]\nchi";
+
+std::vector<BadInput> bad_inputs() {
+  const std::string paper = paper_toml();
+  return {
+      {"UnknownKeyInFile",
+       paper_with("step = 5e-3", "stepp = 5e-3"),
+       {},
+       {"unknown key 'simulation.stepp' — did you mean 'simulation.step'?"}},
+      {"UnknownSection",
+       paper_with("[simulation]", "[simulaton]"),
+       {},
+       {"unknown key 'simulaton' — did you mean 'simulation'?"}},
+      {"UnknownControllerKey",
+       paper_with("chi = 1.1", "chii = 1.1"),
+       {},
+       {"controller[0] \"delayed\"", "unknown key 'chii' — did you mean 'chi'?"}},
+      {"UnknownKind",
+       paper_with("\"delayed-hosmc\"", "\"delayed-hosm\""),
+       {},
+       {"controller[0] \"delayed\"", "did you mean \"delayed-hosmc\"?"}},
+      {"MissingKind",
+       paper_with("kind = \"hosmc\"\n", ""),
+       {},
+       {"controller[1]", "kind is required"}},
+      {"KeyOfAnotherKind",
+       paper,
+       {"controller.hosmc.chi=1.2"},
+       {"controller[1] \"hosmc\"", "chi does not apply to kind \"hosmc\""}},
+      {"StringForNumber",
+       paper,
+       {R"(simulation.step="abc")"},
+       {"simulation.step must be a number"}},
+      {"StringForNumberInArray",
+       paper_with("x0 = [0.1,", "x0 = [\"a\","),
+       {},
+       {"plant.x0[0] must be a number"}},
+      {"FloatForInteger", paper, {"plant.order=3.5"}, {"plant.order must be an integer"}},
+      {"BoolType", paper, {R"(output.figures="yes")"}, {"output.figures must be a boolean"}},
+      {"X0Size", paper, {"plant.x0=[1, 2]"}, {"plant.x0 has 2 entries, expected 3"}},
+      {"KSize",
+       paper,
+       {"controller.0.K=[1, 2, 3, 4]"},
+       {"controller[0] \"delayed\": K has 4 entries, expected 3"}},
+      {"PRows",
+       paper,
+       {"controller.1.P=[[1, 0], [0, 1]]"},
+       {"controller[1] \"hosmc\": P is 2x2, expected 3x3"}},
+      {"PCols",
+       paper,
+       {"controller.1.P=[[1, 0, 0], [0, 1], [0, 0, 1]]"},
+       {"controller[1] \"hosmc\": P must be square", "P[1] has 2 entries"}},
+      {"PNotPositiveDefinite",
+       paper,
+       {"controller.0.P=[[1, 0, 0], [0, 1, 0], [0, 0, -1]]"},
+       {"controller[0] \"delayed\": P is not positive definite"}},
+      {"ChiAtMostOne",
+       paper,
+       {"controller.delayed.chi=1.0"},
+       {"controller[0] \"delayed\": chi must be > 1"}},
+      {"EtaNotPositive",
+       paper,
+       {"controller.delayed.eta=0"},
+       {"controller[0] \"delayed\": eta must be > 0"}},
+      {"EtaNotMultipleOfStep",
+       paper,
+       {"controller.delayed.eta=0.0123"},
+       {"controller[0] \"delayed\": eta", "not a multiple of the step"}},
+      {"StepNotPositive", paper, {"simulation.step=0"}, {"simulation.step must be"}},
+      {"DurationNotPositive", paper, {"simulation.duration=-1"}, {"simulation.duration must be"}},
+      {"ExpressionParseError", paper, {R"(signals.d="sin(10*t")"}, {"signals.d", "sin(10*t"}},
+      {"UnknownVariable", paper, {R"(signals.w=["0", "q*2", "0"])"}, {"signals.w[1]", "q"}},
+      {"DeltaNNotZero",
+       paper,
+       {R"(signals.delta=["0", "0", "0.1*t"])"},
+       {"signals.delta[2]", "bᵀδ = 0"}},
+      {"WCount", paper, {R"(signals.w=["0", "0"])"}, {"signals.w has 2 expressions, expected 3"}},
+      {"BadLet", paper, {R"(signals.let=["no assignment"])"}, {"signals.let[0]"}},
+      {"MethodUnknown",
+       paper,
+       {R"(simulation.method="rk5")"},
+       {"simulation.method", "did you mean \"rk4\"?"}},
+      {"EveryZero", paper, {"output.every=0"}, {"output.every must be an integer >= 1"}},
+      {"DuplicateNames",
+       paper_with("name = \"hosmc\"", "name = \"delayed\""),
+       {},
+       {"controller[1] \"delayed\": name \"delayed\" is already used by controller[0]"}},
+      {"NameNotAFileName",
+       paper,
+       {R"(controller.1.name="../x")"},
+       {"controller[1] \"../x\": name must be a file name"}},
+      {"SetWithoutEquals", paper, {"simulation.step"}, {"--set 'simulation.step'", "key=value"}},
+      {"SetUnparsableValue",
+       paper,
+       {"simulation.method=rk4"},
+       {"--set 'simulation.method=rk4'", "not a TOML value"}},
+      {"SetUnknownKey",
+       paper,
+       {"simulation.durration=1"},
+       {"unknown key 'simulation.durration' — did you mean 'simulation.duration'?"}},
+      {"SetUnknownControllerName",
+       paper,
+       {"controller.hosmcc.v_min=1"},
+       {"no controller 'hosmcc' — did you mean 'hosmc'?"}},
+      {"SetControllerIndexOutOfRange", paper, {"controller.2.chi=2"}, {"no controller '2'"}},
+      {"SetUnknownControllerKey",
+       paper,
+       {"controller.0.etaa=1"},
+       {"did you mean 'controller.0.eta'?"}},
+      {"TomlSyntaxError", paper_with("order = 3", "order = = 3"), {}, {"scenario.toml:2:"}},
+      {"MissingDesignFile",
+       replaced(paper, "K = [-310.4, -91.7333, -12.0]\n" + kP, "design = \"none.json\"\nchi"),
+       {},
+       {"controller[0] \"delayed\": design", "none.json"}},
+      {"DesignWithK",
+       paper,
+       {R"(controller.0.design="g.json")"},
+       {"controller[0] \"delayed\": design and K/P are exclusive"}},
+  };
+}
+
+class SimulateBadInput : public ::testing::TestWithParam<BadInput> {};
+
+TEST_P(SimulateBadInput, ExitsTwoNamesTheKeyWritesNothing) {
+  const BadInput& c = GetParam();
+  const auto dir = fresh_dir("");
+  write_file(dir / "scenario.toml", c.toml);
+  std::vector<std::string> args{"simulate", (dir / "scenario.toml").string(), "--out",
+                                (dir / "out").string()};
+  for (const auto& s : c.sets) args.insert(args.end(), {"--set", s});
+  const auto r = run_cli(args, dir);
+  EXPECT_EQ(r.code, 2) << r.err;
+  for (const auto& e : c.expect) EXPECT_NE(r.err.find(e), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("internal error"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
+INSTANTIATE_TEST_SUITE_P(Cases, SimulateBadInput, ::testing::ValuesIn(bad_inputs()),
+                         [](const auto& info) { return std::string(info.param.name); });
+
+TEST(Simulate, MissingScenarioFile) {
+  const auto dir = fresh_dir("");
+  const auto r =
+      run_cli({"simulate", (dir / "nope.toml").string(), "--out", (dir / "out").string()}, dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("nope.toml"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
+TEST(Simulate, BadInputLeavesAnExistingDirectoryUntouched) {
+  const auto dir = fresh_dir("");
+  write_file(dir / "scenario.toml", paper_toml());
+  fs::create_directories(dir / "out");
+  write_file(dir / "out" / "keep.txt", "keep");
+  const auto r = run_cli({"simulate", (dir / "scenario.toml").string(), "--out",
+                          (dir / "out").string(), "--set", "controller.0.chi=0.5"},
+                         dir);
+  EXPECT_EQ(r.code, 2);
+  std::vector<fs::path> entries(fs::directory_iterator(dir / "out"), fs::directory_iterator{});
+  ASSERT_EQ(entries.size(), 1u);
+  EXPECT_EQ(read_file(dir / "out" / "keep.txt"), "keep");
+}
+
+TEST(Simulate, OutUnderARegularFile) {
+  const auto dir = fresh_dir("");
+  write_file(dir / "scenario.toml", paper_toml());
+  write_file(dir / "file", "x");
+  for (const auto& out : {dir / "file", dir / "file" / "sub"}) {
+    const auto r = run_cli({"simulate", (dir / "scenario.toml").string(), "--out", out.string(),
+                            "--no-figures", "--set", "simulation.duration=0.05"},
+                           dir);
+    EXPECT_EQ(r.code, 2) << r.err;
+    EXPECT_NE(r.err.find("--out"), std::string::npos) << r.err;
+  }
+  EXPECT_EQ(read_file(dir / "file"), "x");
+}
+
+TEST(Simulate, OutNotWritable) {
+  if (::geteuid() == 0) GTEST_SKIP() << "root bypasses file permissions";
+  const auto dir = fresh_dir("");
+  write_file(dir / "scenario.toml", paper_toml());
+  fs::create_directories(dir / "ro");
+  fs::permissions(dir / "ro", fs::perms::owner_read | fs::perms::owner_exec);
+  const auto r =
+      run_cli({"simulate", (dir / "scenario.toml").string(), "--out", (dir / "ro").string(),
+               "--no-figures", "--set", "simulation.duration=0.05"},
+              dir);
+  fs::permissions(dir / "ro", fs::perms::owner_all);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("--out"), std::string::npos) << r.err;
+}
+
+TEST(Simulate, MissingGnuplotIsAClearErrorBeforeAnyOutput) {
+  const auto dir = fresh_dir("");
+  write_file(dir / "scenario.toml", paper_toml());
+  const std::vector<std::string> args{"simulate", (dir / "scenario.toml").string(),
+                                      "--out",    (dir / "out").string(),
+                                      "--set",    "simulation.duration=0.05"};
+  const auto r = run_cli(args, dir, "/usr/bin/env PATH=/nonexistent");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("gnuplot"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+  auto no_fig = args;
+  no_fig.push_back("--no-figures");
+  EXPECT_EQ(run_cli(no_fig, dir, "/usr/bin/env PATH=/nonexistent").code, 0);
+  EXPECT_TRUE(fs::exists(dir / "out" / "delayed.csv"));
+}
+
+// ---- outputs -----------------------------------------------------------------------------------
+
+testing::RunResult simulate(const fs::path& dir, const std::string& toml,
+                            std::vector<std::string> extra) {
+  write_file(dir / "scenario.toml", toml);
+  std::vector<std::string> args{"simulate", (dir / "scenario.toml").string(), "--out",
+                                (dir / "out").string()};
+  args.insert(args.end(), extra.begin(), extra.end());
+  return run_cli(args, dir);
+}
+
+TEST(Simulate, PaperScenarioWritesCsvMetricsAndFigures) {
+  const auto dir = fresh_dir("");
+  const auto r = simulate(dir, paper_toml(), {"--set", "simulation.duration=0.5"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("delayed"), std::string::npos);  // the metrics table
+  EXPECT_NE(r.out.find("hosmc"), std::string::npos);
+  for (const char* name : {"delayed", "hosmc"}) {
+    const auto rows = read_csv(dir / "out" / (std::string(name) + ".csv"));
+    ASSERT_EQ(rows.size(), 1u + 101u);  // header + round(T/h) + 1
+    EXPECT_EQ(rows[0], (std::vector<std::string>{"t", "x1", "x2", "x3", "y1", "y2", "y3", "u", "d",
+                                                 "V", "Psi"}));
+    EXPECT_EQ(std::strtod(rows.back()[0].c_str(), nullptr), 100 * 5e-3);
+  }
+  const auto m = nlohmann::json::parse(read_file(dir / "out" / "metrics.json"));
+  EXPECT_EQ(m["seed"], 1);
+  EXPECT_EQ(m["step"], 5e-3);
+  EXPECT_EQ(m["duration"], 0.5);
+  for (const char* name : {"delayed", "hosmc"}) {
+    const auto& c = m["controllers"][name];
+    for (const char* key : {"final_norm", "max_abs_u", "chattering", "rms_u_plus_d"})
+      EXPECT_TRUE(c[key].is_number()) << name << "." << key;
+    ASSERT_TRUE(c["ultimate"].is_array());
+    EXPECT_EQ(c["ultimate"].size(), 3u);
+    EXPECT_EQ(c["diverged"], false);
+    EXPECT_FALSE(c.contains("diverged_at"));
+  }
+  for (const char* f : {"delayed", "hosmc", "controls"}) {
+    const std::string png = read_file(dir / "out" / (std::string(f) + ".png"));
+    ASSERT_GT(png.size(), 1000u) << f;
+    EXPECT_EQ(png.substr(0, 8), "\x89PNG\r\n\x1a\n");
+    const std::string svg = read_file(dir / "out" / (std::string(f) + ".svg"));
+    EXPECT_NE(svg.find("<svg"), std::string::npos) << f;
+    EXPECT_NE(svg.find("</svg>"), std::string::npos) << f;
+  }
+}
+
+TEST(Simulate, QuietAndNoFigures) {
+  const auto dir = fresh_dir("");
+  const auto r =
+      simulate(dir, paper_toml(), {"--set", "simulation.duration=0.05", "--quiet", "--no-figures"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out, "");
+  EXPECT_TRUE(fs::exists(dir / "out" / "metrics.json"));
+  EXPECT_FALSE(fs::exists(dir / "out" / "delayed.png"));
+  EXPECT_FALSE(fs::exists(dir / "out" / "controls.svg"));
+}
+
+TEST(Simulate, FiguresFalseInTheFile) {
+  const auto dir = fresh_dir("");
+  const auto r = simulate(dir, paper_toml() + "[output]\nfigures = false\nevery = 5\n",
+                          {"--set", "simulation.duration=0.05", "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "out" / "delayed.png"));
+  EXPECT_EQ(read_csv(dir / "out" / "delayed.csv").size(), 1u + 3u);  // samples 0, 5, 10
+}
+
+TEST(Simulate, SameSeedSameBytesOtherSeedOtherBytes) {
+  const auto a = fresh_dir("a"), b = fresh_dir("b"), c = fresh_dir("c");
+  const std::vector<std::string> common{"--set", "simulation.duration=0.2", "--quiet",
+                                        "--no-figures"};
+  auto with_seed = [&](int seed) {
+    auto v = common;
+    v.insert(v.end(), {"--set", "simulation.seed=" + std::to_string(seed)});
+    return v;
+  };
+  ASSERT_EQ(simulate(a, paper_toml(), with_seed(3)).code, 0);
+  ASSERT_EQ(simulate(b, paper_toml(), with_seed(3)).code, 0);
+  ASSERT_EQ(simulate(c, paper_toml(), with_seed(4)).code, 0);
+  for (const char* f : {"delayed.csv", "hosmc.csv"}) {
+    const std::string x = read_file(a / "out" / f);
+    EXPECT_EQ(x, read_file(b / "out" / f)) << f;
+    EXPECT_NE(x, read_file(c / "out" / f)) << f;
+  }
+}
+
+TEST(Simulate, DivergingLoopExitsThreeAfterWritingEverything) {
+  const auto dir = fresh_dir("");
+  const std::string toml = paper_toml() + R"(
+[[controller]]
+name = "unstable"
+kind = "linear"
+K = [1, 1, 1]
+)";
+  const auto r =
+      simulate(dir, toml, {"--set", "simulation.duration=10", "--quiet", "--no-figures"});
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_NE(r.err.find("controller \"unstable\" diverged at t = "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("divergence_limit"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("\"delayed\" diverged"), std::string::npos) << r.err;
+  const auto m = nlohmann::json::parse(read_file(dir / "out" / "metrics.json"));
+  const auto& u = m["controllers"]["unstable"];
+  EXPECT_EQ(u["diverged"], true);
+  ASSERT_TRUE(u["diverged_at"].is_number());
+  const double t = u["diverged_at"];
+  EXPECT_GT(t, 0.0);
+  EXPECT_LT(t, 10.0);
+  EXPECT_TRUE(u["reason"].is_string());
+  EXPECT_EQ(m["controllers"]["delayed"]["diverged"], false);
+  EXPECT_EQ(read_file(dir / "out" / "metrics.json").find("null"), std::string::npos);
+  // The other loops ran to the end; no NaN or inf in the states, outputs, controls, d.
+  EXPECT_EQ(read_csv(dir / "out" / "delayed.csv").size(), 1u + 2001u);
+  const auto rows = read_csv(dir / "out" / "unstable.csv");
+  ASSERT_GT(rows.size(), 2u);
+  EXPECT_LT(rows.size(), 2002u);
+  for (std::size_t k = 1; k < rows.size(); ++k)
+    for (std::size_t j = 0; j < 9; ++j)  // V and Psi are undefined (NaN) for kind linear
+      ASSERT_TRUE(std::isfinite(std::strtod(rows[k][j].c_str(), nullptr))) << rows[k][j];
+  EXPECT_LE(std::strtod(rows.back()[0].c_str(), nullptr), t);
+}
+
+TEST(Simulate, DivergingIlfLoopHasNoNaNAnywhere) {
+  const auto dir = fresh_dir("");
+  const auto r =
+      simulate(dir, paper_toml(),
+               {"--set", "controller.hosmc.K=[1, 1, 1]", "--set", "simulation.divergence_limit=100",
+                "--set", "simulation.duration=10", "--quiet"});
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_NE(r.err.find("controller \"hosmc\" diverged at t = "), std::string::npos) << r.err;
+  // Psi is undefined for kind hosmc; every other column is finite.
+  for (const auto& row : read_csv(dir / "out" / "hosmc.csv"))
+    if (row[0] != "t")
+      for (std::size_t j = 0; j < 10; ++j)
+        ASSERT_TRUE(std::isfinite(std::strtod(row[j].c_str(), nullptr))) << row[j];
+  EXPECT_TRUE(fs::exists(dir / "out" / "controls.png"));
+}
+
+}  // namespace
+}  // namespace dhosmc

@@ -1,0 +1,107 @@
+// OutputWriter: CSV layout and bit-exact round trip of every printed value.
+#include "dhosmc/io/outputs.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+
+#include "../io/test_util.hpp"
+
+namespace dhosmc {
+namespace {
+
+using testing::fresh_dir;
+using testing::read_csv;
+
+// Forwards to the writer and records every sample.
+struct Tee final : Observer {
+  explicit Tee(OutputWriter& w) : writer(w) {}
+  void on_sample(int loop, const Sample& s) override {
+    writer.on_sample(loop, s);
+    std::vector<double> row{s.t};
+    for (int i = 0; i < s.x.size(); ++i) row.push_back(s.x[i]);
+    for (int i = 0; i < s.y.size(); ++i) row.push_back(s.y[i]);
+    row.insert(row.end(), {s.u, s.d, s.V, s.psi});
+    rows[loop].push_back(row);
+  }
+  OutputWriter& writer;
+  std::vector<std::vector<double>> rows[2];
+};
+
+bool same_bits(double a, double b) {
+  if (std::isnan(a) && std::isnan(b)) return true;
+  return std::memcmp(&a, &b, sizeof a) == 0;
+}
+
+Scenario short_paper(double duration) {
+  Scenario s = load_scenario(std::string(DHOSMC_SOURCE_DIR) + "/examples/paper.toml", {});
+  s.simulation.duration = duration;
+  return s;
+}
+
+// Runs the scenario's two loops through a writer (and a recording tee) into `dir`.
+struct Recorded {
+  std::unique_ptr<OutputWriter> writer;
+  std::unique_ptr<Tee> tee;
+};
+
+Recorded run(const Scenario& s, const std::filesystem::path& dir, int every) {
+  auto signals = make_signal_generator(s);
+  auto controllers = make_controllers(s);
+  std::vector<Controller*> loops{controllers[0].get(), controllers[1].get()};
+  Recorded r;
+  r.writer = std::make_unique<OutputWriter>(dir, s, every);
+  r.tee = std::make_unique<Tee>(*r.writer);
+  Simulator sim(s.simulation, s.x0, *signals, loops);
+  sim.run(*r.tee);
+  r.writer->close();
+  return r;
+}
+
+TEST(OutputWriter, ValuesParseBackBitExactly) {
+  const auto dir = fresh_dir("");
+  const Scenario s = short_paper(0.5);
+  const Recorded r = run(s, dir, 1);
+  for (int loop = 0; loop < 2; ++loop) {
+    const auto rows = read_csv(dir / (s.controllers[loop].name + ".csv"));
+    ASSERT_EQ(rows.size(), 1u + 101u);
+    EXPECT_EQ(rows[0], (std::vector<std::string>{"t", "x1", "x2", "x3", "y1", "y2", "y3", "u", "d",
+                                                 "V", "Psi"}));
+    ASSERT_EQ(r.tee->rows[loop].size(), 101u);
+    for (std::size_t k = 0; k < 101; ++k) {
+      ASSERT_EQ(rows[k + 1].size(), 11u);
+      for (std::size_t j = 0; j < 11; ++j) {
+        const double parsed = std::strtod(rows[k + 1][j].c_str(), nullptr);
+        ASSERT_TRUE(same_bits(parsed, r.tee->rows[loop][k][j]))
+            << "row " << k << " column " << j << ": " << rows[k + 1][j];
+      }
+    }
+  }
+  const auto m = r.writer->metrics();
+  EXPECT_EQ(m[0].samples, 101);
+  EXPECT_EQ(m[0].ultimate.size(), 3);
+}
+
+TEST(OutputWriter, EveryKthSample) {
+  const auto dir = fresh_dir("");
+  const Scenario s = short_paper(0.5);
+  const Recorded r = run(s, dir, 10);
+  const auto rows = read_csv(dir / "delayed.csv");
+  ASSERT_EQ(rows.size(), 1u + 11u);  // samples 0, 10, …, 100
+  EXPECT_EQ(std::strtod(rows[2][0].c_str(), nullptr), 10 * 5e-3);
+  EXPECT_EQ(r.writer->metrics()[0].samples, 101);  // the metrics see every sample
+}
+
+TEST(OutputWriter, HosmcHasNoPsi) {
+  const auto dir = fresh_dir("");
+  const Scenario s = short_paper(0.05);
+  const Recorded r = run(s, dir, 1);
+  const auto rows = read_csv(dir / "hosmc.csv");
+  EXPECT_TRUE(std::isnan(std::strtod(rows[1][10].c_str(), nullptr)));
+  EXPECT_TRUE(std::isfinite(std::strtod(rows[1][9].c_str(), nullptr)));
+}
+
+}  // namespace
+}  // namespace dhosmc

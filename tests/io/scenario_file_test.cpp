@@ -1,0 +1,179 @@
+// Scenario files: the paper's file, overrides, suggestions, design files.
+#include "dhosmc/io/scenario_file.hpp"
+
+#include <gtest/gtest.h>
+
+#include "../io/test_util.hpp"
+#include "dhosmc/error.hpp"
+
+namespace dhosmc {
+namespace {
+
+using testing::fresh_dir;
+using testing::paper_toml;
+using testing::replaced;
+using testing::write_file;
+
+std::string paper_path() {
+  return std::string(DHOSMC_SOURCE_DIR) + "/examples/paper.toml";
+}
+
+void expect_paper(const ScenarioFile& f) {
+  const Scenario& s = f.scenario;
+  EXPECT_EQ(s.order, 3);
+  ASSERT_EQ(s.x0.size(), 3);
+  EXPECT_EQ(s.x0[0], 0.1);
+  EXPECT_EQ(s.x0[1], 1.0);
+  EXPECT_EQ(s.x0[2], 3.0);
+  EXPECT_EQ(s.signals.d, "sin(10*t)");
+  EXPECT_EQ(s.signals.delta, (std::vector<std::string>{"0.03*sin(3*t)", "0.05*cos(5*t)", "0"}));
+  EXPECT_EQ(s.signals.w, (std::vector<std::string>(3, "0.1*rand()")));
+  EXPECT_EQ(s.simulation.step, 5e-3);
+  EXPECT_EQ(s.simulation.duration, 10.0);
+  EXPECT_EQ(s.simulation.method, Method::kEuler);
+  EXPECT_EQ(s.simulation.seed, 1u);
+  EXPECT_EQ(f.output.every, 1);
+  EXPECT_TRUE(f.output.figures);
+  ASSERT_EQ(s.controllers.size(), 2u);
+  const ControllerSpec& d = s.controllers[0];
+  const ControllerSpec& h = s.controllers[1];
+  EXPECT_EQ(d.name, "delayed");
+  EXPECT_EQ(d.kind, "delayed-hosmc");
+  EXPECT_EQ(h.name, "hosmc");
+  EXPECT_EQ(h.kind, "hosmc");
+  for (const ControllerSpec* c : {&d, &h}) {
+    ASSERT_EQ(c->K.size(), 3);
+    EXPECT_EQ(c->K[0], -310.4);
+    EXPECT_EQ(c->K[1], -91.7333);
+    EXPECT_EQ(c->K[2], -12.0);
+    ASSERT_EQ(c->P.rows(), 3);
+    ASSERT_EQ(c->P.cols(), 3);
+    EXPECT_EQ(c->P(0, 0), 60.2035);
+    EXPECT_EQ(c->P(0, 1), 14.0373);
+    EXPECT_EQ(c->P(1, 2), 0.3023);
+    EXPECT_EQ(c->P(2, 0), 1.1637);
+    EXPECT_EQ(c->P(2, 2), 0.0302);
+    EXPECT_EQ(c->norm.method, NormMethod::kNewton);
+  }
+  EXPECT_EQ(d.chi, 1.1);
+  EXPECT_EQ(d.eta, 0.1);
+  EXPECT_EQ(h.v_min, 0.1);
+  EXPECT_EQ(h.v_max, std::numeric_limits<double>::infinity());
+}
+
+TEST(ScenarioFile, PaperExampleLoads) {
+  expect_paper(read_scenario_file(paper_path(), {}));
+}
+
+TEST(ScenarioFile, PaperTextOfTheBriefLoads) {
+  const auto dir = fresh_dir("");
+  write_file(dir / "paper.toml", paper_toml());
+  expect_paper(read_scenario_file((dir / "paper.toml").string(), {}));
+  EXPECT_EQ(load_scenario((dir / "paper.toml").string(), {}).controllers.size(), 2u);
+}
+
+TEST(ScenarioFile, OverridesNumbersArraysStringsAndControllers) {
+  const ScenarioFile f = read_scenario_file(
+      paper_path(),
+      {"simulation.step=1e-3", "simulation.duration=2", "simulation.seed=7",
+       R"(signals.w=["0","0","0"])", R"~(signals.d="cos(t)")~", R"(simulation.method="rk4")",
+       "simulation.substeps=2", "plant.x0=[1, 2, 3]", "controller.0.chi=1.2",
+       "controller.delayed.eta=0.05", "controller.hosmc.v_min=0.2",
+       R"(controller.1.norm="bisection")", "controller.1.bisection_max_steps=30", "output.every=10",
+       "output.figures=false", R"~(signals.let=["r = rand()"])~"});
+  const Scenario& s = f.scenario;
+  EXPECT_EQ(s.simulation.step, 1e-3);
+  EXPECT_EQ(s.simulation.duration, 2.0);  // an integer where a float is expected
+  EXPECT_EQ(s.simulation.seed, 7u);
+  EXPECT_EQ(s.simulation.method, Method::kRk4);
+  EXPECT_EQ(s.simulation.substeps, 2);
+  EXPECT_EQ(s.signals.w, (std::vector<std::string>(3, "0")));
+  EXPECT_EQ(s.signals.d, "cos(t)");
+  EXPECT_EQ(s.signals.let, (std::vector<std::string>{"r = rand()"}));
+  EXPECT_EQ(s.x0[1], 2.0);
+  EXPECT_EQ(s.controllers[0].chi, 1.2);
+  EXPECT_EQ(s.controllers[0].eta, 0.05);
+  EXPECT_EQ(s.controllers[1].v_min, 0.2);
+  EXPECT_EQ(s.controllers[1].norm.method, NormMethod::kBisection);
+  EXPECT_EQ(s.controllers[1].norm.bisection_max_steps, 30);
+  EXPECT_EQ(f.output.every, 10);
+  EXPECT_FALSE(f.output.figures);
+}
+
+TEST(ScenarioFile, OverridesApplyInOrderAndFollowRenames) {
+  const Scenario s =
+      load_scenario(paper_path(), {"controller.0.chi=1.3", "controller.0.chi=1.4",
+                                   R"(controller.0.name="dly")", "controller.dly.eta=0.2"});
+  EXPECT_EQ(s.controllers[0].chi, 1.4);
+  EXPECT_EQ(s.controllers[0].name, "dly");
+  EXPECT_EQ(s.controllers[0].eta, 0.2);
+}
+
+TEST(ScenarioFile, ExpressionsMayBeNumbers) {
+  const Scenario s = load_scenario(paper_path(), {"signals.d=0.5", "signals.w=[0, 0, 0.25]"});
+  EXPECT_EQ(s.signals.d, "0.5");
+  EXPECT_EQ(s.signals.w[2], "0.25");
+}
+
+std::string message_of(const std::vector<std::string>& overrides) {
+  try {
+    load_scenario(paper_path(), overrides);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(ScenarioFile, SuggestsNearestNames) {
+  EXPECT_EQ(nearest_name("stepp", {"step", "duration", "seed"}), "step");
+  EXPECT_EQ(nearest_name("delayed-hosm", {"hosmc", "delayed-hosmc", "linear"}), "delayed-hosmc");
+  EXPECT_EQ(nearest_name("zzzzzzzz", {"step", "duration"}), "");
+  EXPECT_EQ(message_of({"simulation.stepp=1"}),
+            "--set 'simulation.stepp=1': unknown key 'simulation.stepp' — did you mean "
+            "'simulation.step'?");
+  EXPECT_NE(
+      message_of({"controller.delayed.chii=2"}).find("did you mean 'controller.delayed.chi'?"),
+      std::string::npos);
+  EXPECT_NE(message_of({R"(controller.0.kind="delayed-hosm")"})
+                .find(R"(unknown kind "delayed-hosm" — did you mean "delayed-hosmc"?)"),
+            std::string::npos);
+  EXPECT_NE(message_of({"controller.hosm.v_min=1"}).find("did you mean 'hosmc'?"),
+            std::string::npos);
+  EXPECT_NE(message_of({R"(simulation.method="eulr")"}).find(R"(did you mean "euler"?)"),
+            std::string::npos);
+}
+
+TEST(ScenarioFile, ControllerErrorsNameTheTable) {
+  EXPECT_EQ(message_of({"controller.0.chi=1"}), R"(controller[0] "delayed": chi must be > 1)");
+  EXPECT_EQ(message_of({"controller.1.K=[1, 2]"}),
+            R"(controller[1] "hosmc": K has 2 entries, expected 3 (plant.order))");
+}
+
+TEST(ScenarioFile, DesignFileSuppliesKAndP) {
+  const auto dir = fresh_dir("");
+  write_file(dir / "gains.json",
+             R"({"n": 3, "K": [-310.4, -91.7333, -12.0],
+                 "P": [[60.2035, 14.0373, 1.1637], [14.0373, 3.4227, 0.3023],
+                       [1.1637, 0.3023, 0.0302]], "rho": 2})");
+  std::string text = paper_toml();
+  text = replaced(text,
+                  "K = [-310.4, -91.7333, -12.0]\nP = [[60.2035, 14.0373, 1.1637], "
+                  "[14.0373, 3.4227, 0.3023], [1.1637, 0.3023, 0.0302]]\nchi",
+                  "design = \"gains.json\"\nchi");
+  write_file(dir / "s.toml", text);
+  const Scenario s = load_scenario((dir / "s.toml").string(), {});
+  EXPECT_EQ(s.controllers[0].K[1], -91.7333);
+  EXPECT_EQ(s.controllers[0].P(1, 1), 3.4227);
+
+  write_file(dir / "bad.json", R"({"n": 2, "K": [1, 2], "P": [[1, 0], [0, 1]]})");
+  try {
+    load_scenario((dir / "s.toml").string(), {R"(controller.0.design="bad.json")"});
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.json"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("expected 3"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace dhosmc
