@@ -227,6 +227,19 @@ TEST(Simulate, OutNotWritable) {
   EXPECT_NE(r.err.find("--out"), std::string::npos) << r.err;
 }
 
+TEST(Simulate, OutNotWritableEvenAsRoot) {
+  // /proc accepts no new files or directories, whoever runs the test.
+  const auto dir = fresh_dir("");
+  write_file(dir / "scenario.toml", paper_toml());
+  for (const std::string out : {"/proc", "/proc/dhosmc_io_test/out"}) {
+    const auto r = run_cli({"simulate", (dir / "scenario.toml").string(), "--out", out,
+                            "--no-figures", "--set", "simulation.duration=0.05"},
+                           dir);
+    EXPECT_EQ(r.code, 2) << r.err;
+    EXPECT_NE(r.err.find("--out " + out), std::string::npos) << r.err;
+  }
+}
+
 TEST(Simulate, MissingGnuplotIsAClearErrorBeforeAnyOutput) {
   const auto dir = fresh_dir("");
   write_file(dir / "scenario.toml", paper_toml());
