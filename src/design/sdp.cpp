@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <mutex>
 #include <stdexcept>
 
@@ -504,8 +505,10 @@ Result Problem::solve(const SolverOptions& options) const {
     const double norm = M.cwiseAbs().rowwise().sum().maxCoeff();  // ≥ ‖M‖₂
     const double resolution = options.verify_tolerance * (1.0 + norm);
     if (c.margin > 0) {
-      // Strict: must clear half the margin, and the margin must be far above the resolution.
-      r.required = std::max(0.5 * c.margin, 100.0 * resolution);
+      // Strict: must clear half the margin, far above the rounding error of the eigenvalues at
+      // the returned point (~n·eps·‖F‖), so that F ≻ 0 holds for the point itself.
+      const double rounding = 1e4 * std::numeric_limits<double>::epsilon() * (1.0 + norm);
+      r.required = std::max(0.5 * c.margin, rounding);
     } else {
       r.required = -resolution;
     }

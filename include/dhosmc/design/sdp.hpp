@@ -66,7 +66,8 @@ const char* to_string(Status s);
 struct SolverOptions {
   int max_iterations = 100;
   double tolerance = 1e-8;  ///< CSDP's axtol, atytol, objtol
-  /// Non-strict constraints (margin 0) must hold to λmin ≥ −verify_tolerance·(1 + ‖F‖₂).
+  /// Non-strict constraints (margin 0) must hold to λmin ≥ −verify_tolerance·(1 + ‖F‖∞); strict
+  /// ones (margin m > 0) to λmin ≥ max(m/2, 1e4·eps·(1 + ‖F‖∞)) (far above eigenvalue rounding).
   double verify_tolerance = 1e-7;
 };
 
