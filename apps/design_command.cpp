@@ -1,5 +1,141 @@
+// dhosmc design homogeneous|lmi … and dhosmc certify …: the design side of the library.
+#include <cstdio>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
 #include "commands.hpp"
+#include "dhosmc/design/certificate.hpp"
+#include "dhosmc/design/design_file.hpp"
+#include "dhosmc/design/homogeneous_design.hpp"
+#include "dhosmc/design/lmi_design.hpp"
+#include "dhosmc/error.hpp"
+#include "dhosmc/model/homogeneous_norm.hpp"
 
 namespace dhosmc::cli {
-void register_design(CLI::App&, Action&) {}
+namespace {
+
+struct DesignArgs {
+  int order = 0;
+  double rho = 0, rho1 = 0, rho2 = 0, delta = 0, chi = 0;
+  std::string x0, objective = "balanced", out, design_file;
+  bool have_delta = false;
+  std::vector<double> rho12;
+};
+
+void check_order_arg(int n) {
+  if (n < 1 || n > kMaxOrder)
+    throw InputError("--order " + std::to_string(n) + " is outside 1.." +
+                     std::to_string(kMaxOrder));
+}
+
+void emit(const std::string& text, const std::string& out) {
+  if (out.empty())
+    std::fputs(text.c_str(), stdout);
+  else
+    write_file_atomically(out, text);
+}
+
+Vector parse_x0(const std::string& s, int n) {
+  std::vector<double> v;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    try {
+      std::size_t used = 0;
+      v.push_back(std::stod(item, &used));
+      if (used != item.size()) throw std::invalid_argument(item);
+    } catch (const std::exception&) {
+      throw InputError("--x0: \"" + item + "\" is not a number");
+    }
+  }
+  if (static_cast<int>(v.size()) != n)
+    throw InputError("--x0 must have " + std::to_string(n) + " comma-separated numbers, got " +
+                     std::to_string(v.size()));
+  return Eigen::Map<Vector>(v.data(), n);
+}
+
+}  // namespace
+
+void register_design(CLI::App& app, Action& run) {
+  auto args = std::make_shared<DesignArgs>();
+  CLI::App* design =
+      app.add_subcommand("design", "compute controller gains K and the ILF matrix P");
+  design->require_subcommand(1);
+
+  CLI::App* hom = design->add_subcommand(
+      "homogeneous", "closed-form homogeneous design (HCS toolbox, mu = -1): dV/dt = -rho");
+  hom->add_option("--order", args->order, "order n of the chain of integrators")->required();
+  hom->add_option("--rho", args->rho, "time-tuning parameter rho > 0")->required();
+  hom->add_option("--x0", args->x0, "initial state a,b,c,...: prints the settling time V(x0)/rho");
+  hom->add_option("--out", args->out, "write the design JSON here (default: stdout)");
+  hom->callback([args, &run] {
+    run = [args] {
+      check_order_arg(args->order);
+      const HomogeneousDesign h = design_homogeneous(args->order, args->rho);
+      if (!args->x0.empty()) {
+        const Vector x0 = parse_x0(args->x0, args->order);
+        const HomogeneousNorm V(h.P);
+        std::fprintf(stderr, "settling time bound V(x0)/rho = %.12g (V(x0) = %.12g)\n",
+                     V(x0) / h.rho, V(x0));
+      }
+      emit(design_to_json_string(to_design(h)), args->out);
+      return 0;
+    };
+  });
+
+  CLI::App* lmi = design->add_subcommand("lmi", "solve (LMI_imp_Rn) of Theorem 1 with CSDP");
+  lmi->add_option("--order", args->order, "order n")->required();
+  lmi->add_option("--rho1", args->rho1, "rho1 > rho2*Delta^2")->required();
+  lmi->add_option("--rho2", args->rho2, "rho2 > 0")->required();
+  lmi->add_option("--delta", args->delta, "Delta > 0, the bound on |d|")->required();
+  lmi->add_option("--objective", args->objective,
+                  "balanced (default: min tr(W)+t, W >= X~^-1, t >= |Y~|^2), trace, gain, "
+                  "feasibility");
+  lmi->add_option("--out", args->out, "write the design JSON here (default: stdout)");
+  lmi->callback([args, &run] {
+    run = [args] {
+      check_order_arg(args->order);
+      LmiOptions o;
+      o.objective = parse_lmi_objective(args->objective);
+      const LmiDesign d = design_lmi(args->order, args->rho1, args->rho2, args->delta, o);
+      emit(design_to_json_string(to_design(d)), args->out);
+      return 0;
+    };
+  });
+
+  CLI::App* cert = app.add_subcommand("certify", "Theorem 3 certificate of a design file");
+  cert->add_option("design", args->design_file, "design JSON file")->required();
+  cert->add_option("--chi", args->chi, "chi > 1")->required();
+  CLI::Option* d_opt =
+      cert->add_option("--delta", args->delta, "Delta > 0 (default: design's, or 1)");
+  cert->add_option("--rho", args->rho12, "rho1,rho2 overriding the design's")
+      ->delimiter(',')
+      ->expected(2);
+  cert->add_option("--out", args->out, "write the certificate JSON here");
+  cert->callback([args, d_opt, &run] {
+    run = [args, have_delta = d_opt->count() > 0] {
+      const Design d = read_design_file(args->design_file);
+      CertificateOptions o;
+      o.chi = args->chi;
+      if (have_delta) o.Delta = args->delta;
+      if (!args->rho12.empty()) {
+        o.rho1 = args->rho12[0];
+        o.rho2 = args->rho12[1];
+      }
+      const Certificate c = certify(d, o);
+      const std::string json = certificate_to_json_string(c);
+      if (args->out.empty()) {
+        std::fputs(certificate_summary(c).c_str(), stdout);
+        std::fputs(json.c_str(), stdout);
+      } else {
+        write_file_atomically(args->out, json);
+        std::fputs(certificate_summary(c).c_str(), stdout);
+      }
+      return 0;
+    };
+  });
+}
+
 }  // namespace dhosmc::cli

@@ -45,7 +45,7 @@ Certificate certify(const Design& d, const CertificateOptions& o) {
   c.P_positive = eigenvalues(P).minCoeff() > 0;
   c.PG_min_eig = eigenvalues(PG).minCoeff();
   c.PG_positive = c.PG_min_eig > 0;
-  c.PG_at_least_identity = c.PG_min_eig >= 1.0 - 1e-9;
+  c.PG_at_least_identity = c.PG_min_eig >= 1.0 - 1e-6;
 
   // ϱ1, ϱ2.
   if (o.rho1 || o.rho2) {

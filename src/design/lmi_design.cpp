@@ -104,7 +104,7 @@ LmiDesign design_lmi(int n, double rho1, double rho2, double Delta, const LmiOpt
     pb.add_nsd(sdp::block({{Ups, sdp::Expr(Matrix(b / c))},
                            {sdp::Expr(Matrix(b.transpose() / c)),
                             sdp::Expr(Matrix::Constant(1, 1, -rho2))}}),
-               0.0, "[Upsilon b; b' -rho2] <= 0");
+               options.upsilon_margin, "[Upsilon b; b' -rho2] < 0");
     pb.add_psd(sdp::block({{XGt, Xt * D}, {D * Xt, sdp::Expr::identity(n)}}), 0.0,
                "[XG+GX X; X I] >= 0");
     sdp::Expr cost = sdp::Expr::zero(1, 1);

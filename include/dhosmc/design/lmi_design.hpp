@@ -35,6 +35,9 @@ LmiObjective parse_lmi_objective(const std::string& s);
 struct LmiOptions {
   LmiObjective objective = LmiObjective::kBalanced;
   double margin = 1e-6;  ///< ε of X̃ ⪰ εI (the strict X ≻ 0)
+  /// Strict margin of the scaled [Υ b; bᵀ −ϱ2] ⪯ −εI: Theorem 3's 𝒬 ⪯ 0 needs slack here (with
+  /// equality no finite γ1, γ2, γ3 exist).
+  double upsilon_margin = 1e-3;
   /// Scalings c tried in turn (D = D_r(c)); the first verified result is returned.
   std::vector<double> scalings = {1.0, 0.5, 0.3, 0.2, 0.1, 0.05, 0.02, 0.01};
 };
