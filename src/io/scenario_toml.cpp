@@ -11,7 +11,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "design_json.hpp"
+#include "dhosmc/design/design_file.hpp"
 #include "dhosmc/error.hpp"
 #include "dhosmc/io/scenario_file.hpp"
 #include "dhosmc/sim/simulator.hpp"
@@ -401,7 +401,7 @@ void read_controller(const toml::table& t, std::size_t index, const ScenarioFile
     std::filesystem::path path(rel);
     if (path.is_relative()) path = std::filesystem::path(file.path).parent_path() / path;
     try {
-      const DesignGains g = read_design_json(path.string(), file.scenario.order);
+      const Design g = read_design_file(path.string(), file.scenario.order);
       c.K = g.K;
       c.P = g.P;
     } catch (const InputError& e) {

@@ -152,7 +152,7 @@ TEST(ScenarioFile, ControllerErrorsNameTheTable) {
 TEST(ScenarioFile, DesignFileSuppliesKAndP) {
   const auto dir = fresh_dir("");
   write_file(dir / "gains.json",
-             R"({"n": 3, "K": [-310.4, -91.7333, -12.0],
+             R"({"kind": "homogeneous", "n": 3, "K": [-310.4, -91.7333, -12.0],
                  "P": [[60.2035, 14.0373, 1.1637], [14.0373, 3.4227, 0.3023],
                        [1.1637, 0.3023, 0.0302]], "rho": 2})");
   std::string text = paper_toml();
@@ -165,13 +165,13 @@ TEST(ScenarioFile, DesignFileSuppliesKAndP) {
   EXPECT_EQ(s.controllers[0].K[1], -91.7333);
   EXPECT_EQ(s.controllers[0].P(1, 1), 3.4227);
 
-  write_file(dir / "bad.json", R"({"n": 2, "K": [1, 2], "P": [[1, 0], [0, 1]]})");
+  write_file(dir / "bad.json", R"({"kind": "homogeneous", "n": 2, "K": [1, 2], "P": [[1, 0], [0, 1]]})");
   try {
     load_scenario((dir / "s.toml").string(), {R"(controller.0.design="bad.json")"});
     FAIL() << "no error";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("bad.json"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("expected 3"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("expected order 3"), std::string::npos) << e.what();
   }
 }
 
