@@ -127,7 +127,9 @@ Certificate certify(const Design& d, const CertificateOptions& o) {
     c.Q_feasible = c.gamma1 > 0 && c.gamma2 > 0 && c.gamma3 > 0;
   }
   if (c.Q_feasible) {
-    const double q = slack / (4.0 * c.gamma2);
+    // The proof uses PG+GP ⪰ I to pass from (D_r(V/Ψ) − I)² ≤ q(PG+GP) to a scalar bound; with
+    // λmin(PG+GP) < 1 the same step holds with q scaled by λmin (it reduces to the paper's if ⪰ I).
+    const double q = slack * std::min(1.0, c.PG_min_eig) / (4.0 * c.gamma2);
     c.xi = 1.0 + std::min(std::sqrt(q), std::pow(q, 1.0 / (2.0 * n)));
     // min zᵀ(PG+GP)z over zᵀPz = 1: the smallest generalized eigenvalue of (PG+GP, P).
     Eigen::GeneralizedSelfAdjointEigenSolver<Matrix> ge(PG, P, Eigen::EigenvaluesOnly);
@@ -204,7 +206,8 @@ std::string certificate_summary(const Certificate& c) {
   s << "  LMI_imp_Rn with X = P^-1, Y = KX: " << yn(c.lmi_imp_Rn) << " (min eig X " << c.lmi_X
     << ", -[Ups b; b' -rho2] " << c.lmi_Upsilon << ", [XG+GX X; X I] " << c.lmi_Schur << ")\n";
   s << "  Theorem 1/2 hypotheses: " << yn(c.theorem1)
-    << "; Theorem 3 (this certificate): " << yn(c.theorem3) << "\n";
+    << "; Theorem 3 ISS-LRF conditions of its proof (Q <= 0, rho_V < 1): " << yn(c.theorem3)
+    << "\n";
   return s.str();
 }
 
