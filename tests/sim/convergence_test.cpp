@@ -48,6 +48,8 @@ TEST(Convergence, IlfHosmcWithClosedFormGainsDecreasesVAtRateRho) {
   double V0;
   const double e1 = settling_line_error(1e-4, &V0), e2 = settling_line_error(5e-5);
   EXPECT_LT(e1, 2e-3 * V0);
+  RecordProperty("error_h1e-4_over_V0", std::to_string(e1 / V0));
+  RecordProperty("ratio", std::to_string(e1 / e2));
   EXPECT_NEAR(e1 / e2, 2.0, 0.3);  // first order in the sampling step: the model is exact
 }
 
