@@ -2,75 +2,21 @@
 // counting scope is open (glibc's __libc_* functions do the work).
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cstddef>
 #include <cstdlib>
 #include <vector>
 
 #include "../test_util.hpp"
+#include "counting_malloc.hpp"
 #include "dhosmc/control/hosmc.hpp"
 #include "dhosmc/model/homogeneous_norm.hpp"
 #include "dhosmc/sim/simulator.hpp"
 
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void* __libc_memalign(std::size_t, std::size_t);
-void __libc_free(void*);
-}
-
-namespace {
-std::atomic<long> g_allocations{0};
-std::atomic<bool> g_counting{false};
-inline void count() {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-}
-}  // namespace
-
-extern "C" {
-void* malloc(std::size_t n) {
-  count();
-  return __libc_malloc(n);
-}
-void* calloc(std::size_t a, std::size_t b) {
-  count();
-  return __libc_calloc(a, b);
-}
-void* realloc(void* p, std::size_t n) {
-  count();
-  return __libc_realloc(p, n);
-}
-void* memalign(std::size_t a, std::size_t n) {
-  count();
-  return __libc_memalign(a, n);
-}
-void* aligned_alloc(std::size_t a, std::size_t n) {
-  count();
-  return __libc_memalign(a, n);
-}
-int posix_memalign(void** p, std::size_t a, std::size_t n) {
-  count();
-  *p = __libc_memalign(a, n);
-  return *p ? 0 : 12;
-}
-void free(void* p) { __libc_free(p); }
-}
-
 namespace dhosmc {
 namespace {
 
-struct CountingScope {
-  CountingScope() {
-    g_allocations = 0;
-    g_counting = true;
-  }
-  ~CountingScope() { g_counting = false; }
-  long count() const { return g_allocations.load(); }
-};
-
 TEST(NoAllocation, TheCounterSeesAllocations) {
-  CountingScope scope;
+  test::CountingScope scope;
   std::vector<double>* v = new std::vector<double>(100);
   delete v;
   Vector e = Vector::Ones(5);  // Eigen's heap vector goes through malloc
@@ -84,7 +30,7 @@ TEST(NoAllocation, HomogeneousNormEvaluation) {
   for (int k = 0; k < 100; ++k) ys.push_back(test::random_direction(3, rng) * (k + 1e-3));
   double acc = 0;
   {
-    CountingScope scope;
+    test::CountingScope scope;
     for (const Vector& y : ys) acc += V(y) + V.evaluate(y, 1.0) + V.Q(1.0, y);
     EXPECT_EQ(scope.count(), 0);
   }
@@ -99,7 +45,7 @@ TEST(NoAllocation, ControllerSteps) {
   for (int k = 0; k < 200; ++k) ys.push_back(test::random_direction(3, rng) * std::exp(-0.05 * k));
   double acc = 0;
   {
-    CountingScope scope;
+    test::CountingScope scope;
     for (std::size_t k = 0; k < ys.size(); ++k) acc += d.step(k * 5e-3, ys[k]).u + h.step(k * 5e-3, ys[k]).u;
     EXPECT_EQ(scope.count(), 0);
   }
@@ -129,7 +75,7 @@ TEST(NoAllocation, SimulatorStepWithSignalsAndBothIlfControllers) {
     NullObserver obs;
     for (int k = 0; k < 5; ++k) sim.step(obs);  // warm up
     {
-      CountingScope scope;
+      test::CountingScope scope;
       for (int k = 0; k < 1000; ++k) ASSERT_TRUE(sim.step(obs));
       EXPECT_EQ(scope.count(), 0);
     }
