@@ -2,7 +2,7 @@
 // evaluation of Q(V, y) (eq. Q) measured in the same process: counter "Q_evals".
 #include <benchmark/benchmark.h>
 
-#include <chrono>
+#include <ctime>
 #include <random>
 #include <vector>
 
@@ -32,24 +32,29 @@ std::vector<Vector> trajectory(int n, int count) {
   return ys;
 }
 
+// Thread CPU time: the Q_evals ratio stays meaningful on a loaded machine.
+double cpu_ns() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e9 + ts.tv_nsec;
+}
+
 double ns_per_Q(const HomogeneousNorm& V, const std::vector<Vector>& ys) {
   double acc = 0;
   const int reps = 200000;
-  const auto t0 = std::chrono::steady_clock::now();
+  const double t0 = cpu_ns();
   for (int k = 0; k < reps; ++k) {
-    acc += V.Q(1.0 + 1e-9 * k, ys[k % ys.size()]);
+    acc += V.Q(1.0 + 1e-9 * k, ys[k & 1023]);
     benchmark::DoNotOptimize(acc);
   }
-  const auto t1 = std::chrono::steady_clock::now();
-  return std::chrono::duration<double, std::nano>(t1 - t0).count() / reps;
+  return (cpu_ns() - t0) / reps;
 }
 
 template <class F>
 void timed(benchmark::State& state, double q_ns, F&& body) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const double t0 = cpu_ns();
   for (auto _ : state) body();
-  const auto t1 = std::chrono::steady_clock::now();
-  const double ns = std::chrono::duration<double, std::nano>(t1 - t0).count() / state.iterations();
+  const double ns = (cpu_ns() - t0) / state.iterations();
   state.counters["Q_ns"] = q_ns;
   state.counters["Q_evals"] = ns / q_ns;
 }

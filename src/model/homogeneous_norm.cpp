@@ -15,8 +15,8 @@ namespace {
 constexpr double kLn2 = 0.69314718055994530942;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
-// Newton stops once a step is below this (the error after it is ~C·step², far below 1e-15).
-constexpr double kNewtonStepTol = 1e-9;
+// Halley's method stops once a step is below this (the error after it is ~C·step³ < 1e-16).
+constexpr double kNewtonStepTol = 1e-6;
 constexpr int kMaxIterations = 200;  // never reached: the bracket alone converges in < 70 steps
 
 // Exact binary scaling without libm calls: y·2^e is correctly rounded by one multiplication
@@ -31,18 +31,43 @@ inline int binary_exponent(double y) {
   return biased != 0 ? biased - 1023 : std::ilogb(y);  // subnormal: rare path
 }
 
-// ln(q) and e^{−d} for the Newton update. Near the root short series suffice: an inexact step only
-// moves the next iterate (Newton re-evaluates q there), and at the final steps (|q − 1|, |d| < 1e-8)
-// the series are exact to rounding. libm is used far from the root.
+// ln(q) and e^{−d} for the Newton/Halley update, without libm on the usual path. An inexact value
+// only moves the next iterate (q is re-evaluated there); the final steps (|q − 1|, |d| < 1e-5) use
+// the short series, exact to rounding there. Far values: binary exponent + atanh/Taylor series
+// (relative error < 1e-8); libm only for non-normal or huge arguments.
 inline double log_near_one(double q) {
   const double e = q - 1.0;
-  if (std::abs(e) > 0.1) return std::log(q);
-  const double u = e / (2.0 + e), u2 = u * u;  // ln q = 2 atanh(u)
-  return 2.0 * u * (1.0 + u2 * (1.0 / 3.0 + u2 * (0.2 + u2 * (1.0 / 7.0))));
+  double u, k = 0.0;
+  if (std::abs(e) <= 0.1) {
+    u = e / (2.0 + e);
+  } else {
+    if (!(q >= std::numeric_limits<double>::min() && q <= std::numeric_limits<double>::max()))
+      return std::log(q);
+    int ex = binary_exponent(q);
+    double m = scale2(q, -ex);  // [1, 2)
+    if (m > 1.4142135623730951) {
+      m *= 0.5;
+      ++ex;
+    }
+    k = ex;
+    u = (m - 1.0) / (m + 1.0);  // |u| ≤ 0.172
+  }
+  const double u2 = u * u;  // ln m = 2 atanh(u)
+  return k * kLn2 +
+         2.0 * u * (1.0 + u2 * (1.0 / 3.0 + u2 * (0.2 + u2 * (1.0 / 7.0 + u2 * (1.0 / 9.0)))));
 }
 inline double exp_minus(double d) {
-  if (std::abs(d) > 0.1) return std::exp(-d);
-  return 1.0 - d * (1.0 - d * (0.5 - d * (1.0 / 6.0 - d * (1.0 / 24.0 - d * (1.0 / 120.0)))));
+  double x = -d, scale = 1.0;
+  if (std::abs(d) > 0.1) {
+    if (!(std::abs(d) < 700.0)) return std::exp(-d);
+    const double a = x * 1.4426950408889634;  // log2(e)
+    const int k = static_cast<int>(a + (a >= 0 ? 0.5 : -0.5));
+    x = (a - k) * kLn2;  // |x| ≤ ½ln2
+    scale = scale2(1.0, k);
+  }
+  const double p =
+      1.0 + x * (1.0 + x * (0.5 + x * (1.0 / 6.0 + x * (1.0 / 24.0 + x * (1.0 / 120.0 + x * (1.0 / 720.0 + x * (1.0 / 5040.0 + x * (1.0 / 40320.0))))))));
+  return p * scale;
 }
 
 // q = zᵀPz and g = 2 Σ r_i z_i (Pz)_i for z_i = ys_i·inv^{r_i} (so dq/dt = −g for inv = e^{−t}).
@@ -63,6 +88,31 @@ inline void quadratic_forms(const StateMatrix& P, int n, const double* ys, doubl
     g += static_cast<double>(n - i) * z[i] * pz;
   }
   g *= 2.0;
+}
+
+// The same and h = d²q/dt² = Σ (r_i + r_j)² P_ij z_i z_j = 2Σ r_i² z_i (Pz)_i + 2 (rz)ᵀP(rz).
+inline void quadratic_forms2(const StateMatrix& P, int n, const double* ys, double inv, double& q,
+                             double& g, double& h) {
+  double z[kMaxOrder], rz[kMaxOrder];
+  double p = inv;
+  for (int i = n - 1; i >= 0; --i) {
+    z[i] = ys[i] * p;
+    rz[i] = static_cast<double>(n - i) * z[i];
+    p *= inv;
+  }
+  q = g = h = 0.0;
+  for (int i = 0; i < n; ++i) {
+    double pz = 0.0, prz = 0.0;
+    for (int j = 0; j < n; ++j) {
+      pz += P(j, i) * z[j];
+      prz += P(j, i) * rz[j];
+    }
+    q += z[i] * pz;
+    g += rz[i] * pz;
+    h += static_cast<double>(n - i) * rz[i] * pz + rz[i] * prz;
+  }
+  g *= 2.0;
+  h *= 2.0;
 }
 
 }  // namespace
@@ -157,8 +207,8 @@ double HomogeneousNorm::newton(const double* ys, Bracket b, double inv, int k,
   double lo = 0.0, hi = kInf, last_step = kInf;
   bool apriori = false;
   for (int it = 1; it <= kMaxIterations; ++it) {
-    double q, g;
-    quadratic_forms(P_, n_, ys, inv, q, g);
+    double q, g, h;
+    quadratic_forms2(P_, n_, ys, inv, q, g, h);
     if (q == 1.0) {
       if (stats) stats->iterations = it;
       return scale2(1.0 / inv, k);
@@ -166,7 +216,10 @@ double HomogeneousNorm::newton(const double* ys, Bracket b, double inv, int k,
     // q > 1: inv too large. An overflowed or NaN (0·inf) q also means inv is far too large.
     (q > 1.0 || !(q >= 0.0) ? hi : lo) = inv;
     // Newton on ln q(t), t = −ln inv: d ln q/dt = −g/q, so t ← t + ln(q)·q/g.
-    const double step = (q > 0.0 && q < kInf && g > 0.0) ? log_near_one(q) * q / g : kNaN;
+    double step = (q > 0.0 && q < kInf && g > 0.0) ? log_near_one(q) * q / g : kNaN;
+    // Halley's correction (cubic convergence): φ''/φ' = g/q − h/g for φ = ln q.
+    const double denom = 1.0 + 0.5 * step * (g / q - h / g);
+    if (denom > 0.5 && denom < 2.0) step /= denom;
     if (std::abs(step) <= kNewtonStepTol) {
       if (stats) stats->iterations = it;
       return scale2(1.0 / (inv * exp_minus(step)), k);

@@ -62,7 +62,7 @@ TEST(HomogeneousNorm, SolvesQEqualsZeroOnRandomInputs) {
 
 TEST(HomogeneousNorm, MatchesLongDoubleBisectionTo1e13) {
   std::mt19937_64 rng(11);
-  for (int n : {1, 2, 3, 5, 8}) {
+  for (int n : {1, 2, 3, 5, 8, 13, 20}) {
     const Matrix P = n == 3 ? test::paper_P() : test::random_admissible_P(n, rng);
     HomogeneousNorm V(P);
     for (int k = 0; k < 50; ++k) {
