@@ -15,7 +15,7 @@ namespace {
 constexpr double kLn2 = 0.69314718055994530942;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
-// Halley's method stops once a step is below this (the error after it is ~C·step³ < 1e-16).
+// The cubic iteration stops once a step is below this (the error after it is ~C·step³ < 1e-16).
 constexpr double kNewtonStepTol = 1e-6;
 constexpr int kMaxIterations = 200;  // never reached: the bracket alone converges in < 70 steps
 
@@ -37,6 +37,9 @@ inline int binary_exponent(double y) {
 // (relative error < 1e-8); libm only for non-normal or huge arguments.
 inline double log_near_one(double q) {
   const double e = q - 1.0;
+  if (std::abs(e) <= 0.01) {  // ln(1 + e), error e⁹/9 < 1e-18
+    return e * (1.0 - e * (0.5 - e * (1.0 / 3.0 - e * (0.25 - e * (0.2 - e * (1.0 / 6.0 - e * (1.0 / 7.0 - e * 0.125)))))));
+  }
   double u, k = 0.0;
   if (std::abs(e) <= 0.1) {
     u = e / (2.0 + e);
@@ -71,9 +74,13 @@ inline double exp_minus(double d) {
 }
 
 // q = zᵀPz and g = 2 Σ r_i z_i (Pz)_i for z_i = ys_i·inv^{r_i} (so dq/dt = −g for inv = e^{−t}).
-inline void quadratic_forms(const StateMatrix& P, int n, const double* ys, double inv, double& q,
+// N > 0 fixes the order at compile time (unrolled loops for small n); N = 0 reads it from n.
+// P is column-major with leading dimension n (symmetric: column i = row i).
+template <int N>
+inline void quadratic_forms(const double* P, int n_runtime, const double* ys, double inv, double& q,
                             double& g) {
-  double z[kMaxOrder];
+  const int n = N > 0 ? N : n_runtime;
+  double z[N > 0 ? N : kMaxOrder];
   double p = inv;  // inv^{r} for r = 1 (last component) upward
   for (int i = n - 1; i >= 0; --i) {
     z[i] = ys[i] * p;
@@ -83,7 +90,7 @@ inline void quadratic_forms(const StateMatrix& P, int n, const double* ys, doubl
   g = 0.0;
   for (int i = 0; i < n; ++i) {
     double pz = 0.0;
-    for (int j = 0; j < n; ++j) pz += P(j, i) * z[j];  // P symmetric: column i
+    for (int j = 0; j < n; ++j) pz += P[j + i * n] * z[j];
     q += z[i] * pz;
     g += static_cast<double>(n - i) * z[i] * pz;
   }
@@ -91,9 +98,11 @@ inline void quadratic_forms(const StateMatrix& P, int n, const double* ys, doubl
 }
 
 // The same and h = d²q/dt² = Σ (r_i + r_j)² P_ij z_i z_j = 2Σ r_i² z_i (Pz)_i + 2 (rz)ᵀP(rz).
-inline void quadratic_forms2(const StateMatrix& P, int n, const double* ys, double inv, double& q,
-                             double& g, double& h) {
-  double z[kMaxOrder], rz[kMaxOrder];
+template <int N>
+inline void quadratic_forms2(const double* P, int n_runtime, const double* ys, double inv,
+                             double& q, double& g, double& h) {
+  const int n = N > 0 ? N : n_runtime;
+  double z[N > 0 ? N : kMaxOrder], rz[N > 0 ? N : kMaxOrder];
   double p = inv;
   for (int i = n - 1; i >= 0; --i) {
     z[i] = ys[i] * p;
@@ -104,8 +113,8 @@ inline void quadratic_forms2(const StateMatrix& P, int n, const double* ys, doub
   for (int i = 0; i < n; ++i) {
     double pz = 0.0, prz = 0.0;
     for (int j = 0; j < n; ++j) {
-      pz += P(j, i) * z[j];
-      prz += P(j, i) * rz[j];
+      pz += P[j + i * n] * z[j];
+      prz += P[j + i * n] * rz[j];
     }
     q += z[i] * pz;
     g += rz[i] * pz;
@@ -113,6 +122,20 @@ inline void quadratic_forms2(const StateMatrix& P, int n, const double* ys, doub
   }
   g *= 2.0;
   h *= 2.0;
+}
+
+// Calls f.template operator()<N>() with N = n for the orders worth unrolling, else N = 0.
+template <class F>
+inline auto dispatch_order(int n, F&& f) {
+  switch (n) {
+    case 1: return f.template operator()<1>();
+    case 2: return f.template operator()<2>();
+    case 3: return f.template operator()<3>();
+    case 4: return f.template operator()<4>();
+    case 5: return f.template operator()<5>();
+    case 6: return f.template operator()<6>();
+    default: return f.template operator()<0>();
+  }
 }
 
 }  // namespace
@@ -154,9 +177,11 @@ HomogeneousNorm::HomogeneousNorm(const Eigen::Ref<const Matrix>& P, NormOptions 
 }
 
 double HomogeneousNorm::Q(double V, const Eigen::Ref<const Vector>& y) const {
-  double q, g;
-  quadratic_forms(P_, n_, y.data(), 1.0 / V, q, g);
-  return q - 1.0;
+  return dispatch_order(n_, [&]<int N>() {
+    double q, g;
+    quadratic_forms<N>(P_.data(), n_, y.data(), 1.0 / V, q, g);
+    return q - 1.0;
+  });
 }
 
 double HomogeneousNorm::evaluate(const Eigen::Ref<const Vector>& y, double guess,
@@ -197,9 +222,10 @@ double HomogeneousNorm::evaluate(const Eigen::Ref<const Vector>& y, double guess
     inv0 = scale2(1.0 / guess, k);
     if (!(inv0 > 0.0 && inv0 < kInf)) inv0 = 1.0;
   }
-  return newton(ys, b, inv0, k, stats);
+  return dispatch_order(n_, [&]<int N>() { return newton<N>(ys, b, inv0, k, stats); });
 }
 
+template <int N>
 double HomogeneousNorm::newton(const double* ys, Bracket b, double inv, int k,
                                NormStats* stats) const {
   // q(inv) is increasing in inv = V0/V. [lo, hi] brackets the root, first from the samples only;
@@ -208,7 +234,7 @@ double HomogeneousNorm::newton(const double* ys, Bracket b, double inv, int k,
   bool apriori = false;
   for (int it = 1; it <= kMaxIterations; ++it) {
     double q, g, h;
-    quadratic_forms2(P_, n_, ys, inv, q, g, h);
+    quadratic_forms2<N>(P_.data(), n_, ys, inv, q, g, h);
     if (q == 1.0) {
       if (stats) stats->iterations = it;
       return scale2(1.0 / inv, k);
@@ -216,10 +242,15 @@ double HomogeneousNorm::newton(const double* ys, Bracket b, double inv, int k,
     // q > 1: inv too large. An overflowed or NaN (0·inf) q also means inv is far too large.
     (q > 1.0 || !(q >= 0.0) ? hi : lo) = inv;
     // Newton on ln q(t), t = −ln inv: d ln q/dt = −g/q, so t ← t + ln(q)·q/g.
-    double step = (q > 0.0 && q < kInf && g > 0.0) ? log_near_one(q) * q / g : kNaN;
-    // Halley's correction (cubic convergence): φ''/φ' = g/q − h/g for φ = ln q.
-    const double denom = 1.0 + 0.5 * step * (g / q - h / g);
-    if (denom > 0.5 && denom < 2.0) step /= denom;
+    // Newton step s = ln(q)·q/g, with Chebyshev's cubic correction s(1 − ½s·φ''/φ'), where
+    // φ''/φ' = g/q − h/g for φ = ln q; one division for both.
+    double step = kNaN;
+    if (q > 0.0 && q < kInf && g > 0.0) {
+      const double iqg = 1.0 / (q * g);
+      step = log_near_one(q) * q * q * iqg;
+      const double x = 0.5 * step * (g * g - h * q) * iqg;
+      if (std::abs(x) < 0.25) step *= 1.0 - x;
+    }
     if (std::abs(step) <= kNewtonStepTol) {
       if (stats) stats->iterations = it;
       return scale2(1.0 / (inv * exp_minus(step)), k);
@@ -255,7 +286,7 @@ double HomogeneousNorm::bisection(const double* ys, double t_lo, double t_hi, in
     t = 0.5 * (t_lo + t_hi);
     ++steps;
     double q, g;
-    quadratic_forms(P_, n_, ys, std::exp(-t), q, g);
+    quadratic_forms<0>(P_.data(), n_, ys, std::exp(-t), q, g);
     if (std::abs(q - 1.0) <= options_.bisection_tolerance) break;
     (q > 1.0 ? t_lo : t_hi) = t;
     if (t_hi - t_lo <= std::numeric_limits<double>::epsilon() * std::max(1.0, std::abs(t))) break;

@@ -51,6 +51,7 @@ class HomogeneousNorm {
   struct Bracket {
     double s_lo, s_hi;  // ln(V/V0) lies in [s_lo, s_hi]
   };
+  template <int N>  // N > 0: the order, fixed at compile time; 0: any
   double newton(const double* y_scaled, Bracket b, double inv0, int k, NormStats* stats) const;
   double bisection(const double* y_scaled, double t_lo, double t_hi, int k, NormStats* stats) const;
 
