@@ -12,6 +12,11 @@ endif()
 
 option(DHOSMC_BUILD_TESTS "Build the tests" ON)
 option(DHOSMC_BUILD_BENCH "Build the benchmarks" ON)
+set(DHOSMC_SANITIZE "" CACHE STRING "Sanitizers for every target, e.g. address,undefined")
+if(DHOSMC_SANITIZE)
+  add_compile_options(-fsanitize=${DHOSMC_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${DHOSMC_SANITIZE})
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(tomlplusplus REQUIRED)

@@ -12,9 +12,12 @@ target_compile_definitions(dhosmc_tests PRIVATE
 add_dependencies(dhosmc_tests dhosmc_cli)
 gtest_discover_tests(dhosmc_tests DISCOVERY_TIMEOUT 60)
 
-# Hot paths allocate nothing: a separate binary that counts every malloc.
+# Hot paths allocate nothing: a separate binary that counts every malloc (it replaces malloc, so
+# it cannot run under AddressSanitizer, which does too).
+if(NOT DHOSMC_SANITIZE MATCHES "address")
 file(GLOB DHOSMC_ALLOC_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/alloc/*.cpp)
 add_executable(dhosmc_alloc_tests ${DHOSMC_ALLOC_SOURCES})
 target_link_libraries(dhosmc_alloc_tests PRIVATE dhosmc GTest::gtest_main)
 target_compile_definitions(dhosmc_alloc_tests PRIVATE DHOSMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(dhosmc_alloc_tests DISCOVERY_TIMEOUT 60)
+endif()

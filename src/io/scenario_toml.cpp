@@ -512,14 +512,11 @@ std::string nearest_name(const std::string& word, const std::vector<std::string>
   return best_d <= limit && best_d < word.size() ? best : "";
 }
 
-ScenarioFile read_scenario_file(const std::string& path,
+ScenarioFile read_scenario_text(const std::string& text, const std::string& path,
                                 const std::vector<std::string>& overrides) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec) || !std::ifstream(path))
-    throw InputError(path + ": cannot read the scenario file");
   toml::table root;
   try {
-    root = toml::parse_file(path);
+    root = toml::parse(text, path);
   } catch (const toml::parse_error& e) {
     const auto& b = e.source().begin;
     throw InputError(path + ":" + std::to_string(b.line) + ":" + std::to_string(b.column) +
@@ -531,6 +528,17 @@ ScenarioFile read_scenario_file(const std::string& path,
   convert(root, f);
   validate_scenario(f.scenario);
   return f;
+}
+
+ScenarioFile read_scenario_file(const std::string& path,
+                                const std::vector<std::string>& overrides) {
+  std::error_code ec;
+  std::ifstream in(path);
+  if (!std::filesystem::is_regular_file(path, ec) || !in)
+    throw InputError(path + ": cannot read the scenario file");
+  std::stringstream text;
+  text << in.rdbuf();
+  return read_scenario_text(text.str(), path, overrides);
 }
 
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides) {

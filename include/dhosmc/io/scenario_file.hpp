@@ -55,6 +55,10 @@ struct ScenarioFile {
 /// (validate_scenario). Throws InputError.
 ScenarioFile read_scenario_file(const std::string& path, const std::vector<std::string>& overrides);
 
+/// The same from TOML text; `path` names the source in messages and anchors relative design paths.
+ScenarioFile read_scenario_text(const std::string& text, const std::string& path,
+                                const std::vector<std::string>& overrides);
+
 /// read_scenario_file(path, overrides).scenario.
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides);
 

@@ -1,0 +1,22 @@
+// libFuzzer: design JSON files, then the norm of the design read.
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+#include "dhosmc/design/design_file.hpp"
+#include "dhosmc/error.hpp"
+#include "dhosmc/model/homogeneous_norm.hpp"
+
+using namespace dhosmc;
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const std::string text(reinterpret_cast<const char*>(data), size);
+  try {
+    const Design d = design_from_json_string(text, "fuzz.json");
+    const HomogeneousNorm V(d.P);
+    (void)V(Vector::Ones(d.n));
+  } catch (const InputError&) {
+  } catch (const std::invalid_argument&) {  // inadmissible P
+  }
+  return 0;
+}

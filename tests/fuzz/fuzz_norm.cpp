@@ -1,0 +1,53 @@
+// libFuzzer: the homogeneous norm on arbitrary doubles (subnormals, ±inf, NaN, huge and tiny P).
+// Input: order byte, then doubles for P (n×n, symmetrized), y (n) and a warm-start guess.
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <stdexcept>
+
+#include "dhosmc/model/homogeneous_norm.hpp"
+
+using namespace dhosmc;
+
+#define REQUIRE(c) \
+  if (!(c)) __builtin_trap()
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  if (size < 1) return 0;
+  const int n = 1 + data[0] % kMaxOrder;
+  ++data;
+  --size;
+  auto next = [&]() {
+    double v = 0.0;
+    if (size >= sizeof v) {
+      std::memcpy(&v, data, sizeof v);
+      data += sizeof v;
+      size -= sizeof v;
+    }
+    return v;
+  };
+  Matrix P(n, n);
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) P(i, j) = next();
+  if (P.allFinite()) P = 0.5 * (P + P.transpose()).eval();
+  Vector y(n);
+  for (int i = 0; i < n; ++i) y[i] = next();
+  const double guess = next();
+  try {
+    const HomogeneousNorm V(P);
+    const double cold = V(y), warm = V.evaluate(y, guess);
+    if (y.hasNaN()) {
+      REQUIRE(std::isnan(cold) && std::isnan(warm));
+    } else if (!y.allFinite()) {
+      REQUIRE(cold == INFINITY && warm == INFINITY);
+    } else if (y.isZero(0.0)) {
+      REQUIRE(cold == 0.0 && warm == 0.0);
+    } else {
+      REQUIRE(cold > 0.0 && warm > 0.0);  // never NaN for finite input
+      if (std::isfinite(cold) && std::isfinite(warm))
+        REQUIRE(std::abs(cold - warm) <= 1e-9 * cold);  // both converge to the same root
+    }
+  } catch (const std::invalid_argument&) {  // inadmissible P: refused, as documented
+  }
+  return 0;
+}
