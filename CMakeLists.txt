@@ -39,6 +39,15 @@ add_executable(dhosmc_cli ${DHOSMC_APP_SOURCES})
 set_target_properties(dhosmc_cli PROPERTIES OUTPUT_NAME dhosmc)
 target_link_libraries(dhosmc_cli PRIVATE dhosmc CLI11::CLI11 nlohmann_json::nlohmann_json)
 
+# `dhosmc sweep` under mpirun splits the grid points over the ranks.
+find_package(MPI QUIET COMPONENTS C)
+option(DHOSMC_WITH_MPI "Build dhosmc sweep with MPI" ${MPI_C_FOUND})
+if(DHOSMC_WITH_MPI)
+  find_package(MPI REQUIRED COMPONENTS C)
+  target_link_libraries(dhosmc_cli PRIVATE MPI::MPI_C)
+  target_compile_definitions(dhosmc_cli PRIVATE DHOSMC_WITH_MPI=1 OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)
+endif()
+
 if(DHOSMC_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -11,6 +11,7 @@ int main(int argc, char** argv) {
   dhosmc::cli::Action run;
   dhosmc::cli::register_simulate(app, run);
   dhosmc::cli::register_design(app, run);
+  dhosmc::cli::register_sweep(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -46,7 +46,7 @@ int simulate(const SimulateOptions& o) {
   for (auto& c : controllers) loops.push_back(c.get());
   std::unique_ptr<OutputWriter> writer;
   try {
-    writer = std::make_unique<OutputWriter>(dir, s, f.output.every);
+    writer = std::make_unique<OutputWriter>(dir, s, f.output.every, metrics_options(f));
   } catch (const std::runtime_error& e) {
     throw InputError("--out " + o.out + ": " + e.what());
   }

@@ -4,16 +4,62 @@
 
 namespace dhosmc {
 
-MetricsAccumulator::MetricsAccumulator(int n, double t_half) : n_(n), t_half_(t_half) {
+void LineFit::add(double t, double y) {
+  ++n_;
+  const double dt = t - mt_, dy = y - my_;
+  mt_ += dt / static_cast<double>(n_);
+  my_ += dy / static_cast<double>(n_);
+  ctt_ += dt * (t - mt_);
+  cty_ += dt * (y - my_);
+  cyy_ += dy * (y - my_);
+}
+
+double LineFit::slope() const {
+  if (n_ < 3 || !(ctt_ > 0)) return RunMetrics::kNaN;
+  return cty_ / ctt_;
+}
+
+double LineFit::r_squared() const {
+  if (n_ < 3 || !(ctt_ > 0)) return RunMetrics::kNaN;
+  if (!(cyy_ > 0)) return 1.0;  // y constant: the fitted line (slope 0) is exact
+  return cty_ * cty_ / (ctt_ * cyy_);
+}
+
+MetricsAccumulator::MetricsAccumulator(int n, double t_half, const MetricsOptions& options)
+    : n_(n), t_half_(t_half), opt_(options) {
   check_order(n);
   ultimate_.setZero(n);
   last_x_.setZero(n);
+  const double h = opt_.step, fc = opt_.hf_cutoff;
+  if (h > 0 && fc > 0 && fc * h < 0.5) {
+    const double k = std::tan(3.14159265358979323846 * fc * h), s2 = std::sqrt(2.0);
+    const double norm = 1.0 / (1.0 + s2 * k + k * k);
+    b0_ = norm;
+    a1_ = 2.0 * (k * k - 1.0) * norm;
+    a2_ = (1.0 - s2 * k + k * k) * norm;
+    hp_ok_ = true;
+  }
 }
 
 void MetricsAccumulator::add(double t, const StateVector& x, double u, double d) {
+  if (m_.samples > 0) {  // u_{k−1} was held over [t_{k−1}, t_k)
+    const double dt = t - last_t_;
+    l1_ += std::abs(last_u_) * dt;
+    l2sq_ += last_u_ * last_u_ * dt;
+  }
   ++m_.samples;
   m_.max_abs_u = std::max(m_.max_abs_u, std::abs(u));
   last_x_ = x;
+  const double r = x.norm();
+  if (r > opt_.settle_radius) {
+    m_.settle_time = std::numeric_limits<double>::infinity();
+    if (r > 0) exp_fit_.add(t, std::log(r));
+    if (r < 1) hyper_fit_.add(t, std::log(-std::log(r)));
+  } else if (std::isinf(m_.settle_time)) {
+    m_.settle_time = t;
+  }
+  const double y = b0_ * (u - 2.0 * x1_ + x2_) - a1_ * y1_ - a2_ * y2_;
+  x2_ = x1_, x1_ = u, y2_ = y1_, y1_ = y;
   if (t >= t_half_) {
     if (n2_ == 0) {
       first_t2_ = t;
@@ -23,9 +69,13 @@ void MetricsAccumulator::add(double t, const StateVector& x, double u, double d)
     last_t2_ = t;
     sum_sq_ += (u + d) * (u + d);
     ultimate_ = ultimate_.cwiseMax(x.cwiseAbs());
+    m_.ultimate_bound = std::max(m_.ultimate_bound, r);
+    hf_num_ += y * y;
+    hf_den_ += u * u;
     ++n2_;
   }
   last_u_ = u;
+  last_t_ = t;
 }
 
 RunMetrics MetricsAccumulator::result() const {
@@ -35,6 +85,13 @@ RunMetrics MetricsAccumulator::result() const {
   r.chattering = span > 0 ? tv_ / span : 0.0;
   r.rms_u_plus_d = n2_ > 0 ? std::sqrt(sum_sq_ / static_cast<double>(n2_)) : 0.0;
   r.ultimate = ultimate_;
+  r.u_l1 = l1_;
+  r.u_l2 = std::sqrt(l2sq_);
+  if (hp_ok_ && n2_ > 0) r.hf_share = hf_den_ > 0 ? hf_num_ / hf_den_ : 0.0;
+  r.exp_rate = -exp_fit_.slope();
+  r.exp_r2 = exp_fit_.r_squared();
+  r.hyperexp_rate = hyper_fit_.slope();
+  r.hyperexp_r2 = hyper_fit_.r_squared();
   return r;
 }
 

@@ -74,13 +74,27 @@ std::string find_program(const std::string& program) {
   return "";
 }
 
-void write_figures(const std::filesystem::path& dir, const Scenario& s,
-                   const std::vector<RunMetrics>& metrics) {
+void run_gnuplot(const std::filesystem::path& script) {
   const std::string gnuplot = find_program("gnuplot");
   if (gnuplot.empty())
     throw std::runtime_error(
         "gnuplot was not found on PATH: install it, or pass --no-figures (or set "
         "[output] figures = false)");
+  const std::string script_path = script.string();
+  char* argv[] = {const_cast<char*>("gnuplot"), const_cast<char*>(script_path.c_str()), nullptr};
+  pid_t pid;
+  if (const int rc = posix_spawn(&pid, gnuplot.c_str(), nullptr, nullptr, argv, environ))
+    throw std::runtime_error("cannot run " + gnuplot + ": " + std::strerror(rc));
+  int wstatus = 0;
+  while (waitpid(pid, &wstatus, 0) < 0)
+    if (errno != EINTR) throw std::runtime_error("waiting for gnuplot failed");
+  if (!WIFEXITED(wstatus) || WEXITSTATUS(wstatus) != 0)
+    throw std::runtime_error("gnuplot failed on " + script_path + " (exit status " +
+                             std::to_string(WIFEXITED(wstatus) ? WEXITSTATUS(wstatus) : -1) + ")");
+}
+
+void write_figures(const std::filesystem::path& dir, const Scenario& s,
+                   const std::vector<RunMetrics>& metrics) {
   std::vector<bool> has_data;
   for (const auto& m : metrics) has_data.push_back(m.samples > 0);
   const std::filesystem::path script = dir / "figures.gp";
@@ -94,17 +108,7 @@ void write_figures(const std::filesystem::path& dir, const Scenario& s,
     plot_terminal(gp, s, has_data, "svg dynamic", ".svg");
     if (!gp) throw std::runtime_error("cannot write " + script.string());
   }
-  const std::string script_path = script.string();
-  char* argv[] = {const_cast<char*>("gnuplot"), const_cast<char*>(script_path.c_str()), nullptr};
-  pid_t pid;
-  if (const int rc = posix_spawn(&pid, gnuplot.c_str(), nullptr, nullptr, argv, environ))
-    throw std::runtime_error("cannot run " + gnuplot + ": " + std::strerror(rc));
-  int wstatus = 0;
-  while (waitpid(pid, &wstatus, 0) < 0)
-    if (errno != EINTR) throw std::runtime_error("waiting for gnuplot failed");
-  if (!WIFEXITED(wstatus) || WEXITSTATUS(wstatus) != 0)
-    throw std::runtime_error("gnuplot failed on " + script_path + " (exit status " +
-                             std::to_string(WIFEXITED(wstatus) ? WEXITSTATUS(wstatus) : -1) + ")");
+  run_gnuplot(script);
 }
 
 }  // namespace dhosmc

@@ -26,7 +26,8 @@ std::runtime_error file_error(const std::filesystem::path& path, const char* wha
 
 }  // namespace
 
-OutputWriter::OutputWriter(const std::filesystem::path& dir, const Scenario& s, int every)
+OutputWriter::OutputWriter(const std::filesystem::path& dir, const Scenario& s, int every,
+                           const MetricsOptions& options)
     : n_(s.order), every_(every < 1 ? 1 : every) {
   const double t_half = 0.5 * s.simulation.duration;
   streams_.resize(s.controllers.size());
@@ -42,7 +43,7 @@ OutputWriter::OutputWriter(const std::filesystem::path& dir, const Scenario& s, 
     for (int j = 1; j <= n_; ++j) header += ",y" + std::to_string(j);
     header += ",u,d,V,Psi\n";
     std::fputs(header.c_str(), st.file);
-    metrics_.emplace_back(n_, t_half);
+    metrics_.emplace_back(n_, t_half, options);
   }
   count_.assign(s.controllers.size(), 0);
   row_.resize(static_cast<std::size_t>(2 * n_ + 5) * (kField + 1) + 1);
@@ -86,6 +87,10 @@ std::filesystem::path OutputWriter::csv_path(int loop) const {
   return streams_[loop].path;
 }
 
+MetricsOptions metrics_options(const ScenarioFile& f) {
+  return MetricsOptions{f.output.settle_radius, f.output.hf_cutoff, f.scenario.simulation.step};
+}
+
 void write_metrics_json(const std::filesystem::path& file, const Scenario& s,
                         const std::vector<RunMetrics>& metrics,
                         const std::vector<LoopStatus>& status) {
@@ -104,6 +109,16 @@ void write_metrics_json(const std::filesystem::path& file, const Scenario& s,
     c["chattering"] = m.chattering;
     c["rms_u_plus_d"] = m.rms_u_plus_d;
     c["ultimate"] = std::vector<double>(m.ultimate.data(), m.ultimate.data() + m.ultimate.size());
+    c["ultimate_bound"] = m.ultimate_bound;
+    c["settle_time"] = m.settle_time;  // null (not settled) when infinite
+    c["u_l1"] = m.u_l1;
+    c["u_l2"] = m.u_l2;
+    c["u_linf"] = m.max_abs_u;
+    c["hf_share"] = m.hf_share;
+    c["exp_rate"] = m.exp_rate;
+    c["exp_r2"] = m.exp_r2;
+    c["hyperexp_rate"] = m.hyperexp_rate;
+    c["hyperexp_r2"] = m.hyperexp_r2;
     c["samples"] = m.samples;
     c["diverged"] = status[i].diverged;
     if (status[i].diverged) {

@@ -28,7 +28,7 @@ const std::map<std::string, std::vector<std::string>>& section_keys() {
       {"plant", {"order", "x0"}},
       {"signals", {"d", "delta", "w", "let", "d_scale", "delta_scale", "w_scale"}},
       {"simulation", {"step", "duration", "method", "substeps", "seed", "divergence_limit"}},
-      {"output", {"every", "figures"}},
+      {"output", {"every", "figures", "settle_radius", "hf_cutoff"}},
   };
   return keys;
 }
@@ -473,6 +473,14 @@ void convert(const toml::table& root, ScenarioFile& f) {
     f.output.every = static_cast<int>(k);
   });
   if_present(out, "figures", [&](auto& v) { f.output.figures = boolean(v, "output.figures"); });
+  for (auto [key, field] : {std::pair{"settle_radius", &f.output.settle_radius},
+                            std::pair{"hf_cutoff", &f.output.hf_cutoff}})
+    if_present(out, key, [&](auto& v) {
+      const std::string name = std::string("output.") + key;
+      *field = number(v, name);
+      if (!(*field > 0) || !std::isfinite(*field))
+        throw InputError(name + " must be a finite number > 0, got " + std::to_string(*field));
+    });
 
   const toml::node* ctl = root.get("controller");
   if (ctl == nullptr) throw InputError("the scenario has no [[controller]] table");

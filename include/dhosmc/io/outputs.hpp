@@ -22,7 +22,8 @@ namespace dhosmc {
 class OutputWriter final : public Observer {
  public:
   /// Opens the CSV files; throws std::runtime_error naming the file if one cannot be created.
-  OutputWriter(const std::filesystem::path& dir, const Scenario& scenario, int every = 1);
+  OutputWriter(const std::filesystem::path& dir, const Scenario& scenario, int every = 1,
+               const MetricsOptions& options = {});
   ~OutputWriter() override;
   OutputWriter(const OutputWriter&) = delete;
   OutputWriter& operator=(const OutputWriter&) = delete;
@@ -47,9 +48,13 @@ class OutputWriter final : public Observer {
   std::vector<char> row_;
 };
 
+/// MetricsOptions of a scenario file: [output] settle_radius, hf_cutoff and the step h.
+MetricsOptions metrics_options(const ScenarioFile& file);
+
 /// Writes `<dir>/metrics.json`: seed, step, duration and, per controller (by name), kind,
-/// final_norm, max_abs_u, chattering, rms_u_plus_d, ultimate, samples, diverged and, for a
-/// diverged loop, diverged_at and reason.
+/// final_norm, max_abs_u, chattering, rms_u_plus_d, ultimate, ultimate_bound, settle_time,
+/// u_l1, u_l2, u_linf, hf_share, exp_rate, exp_r2, hyperexp_rate, hyperexp_r2 (null where
+/// undefined or infinite), samples, diverged and, for a diverged loop, diverged_at and reason.
 void write_metrics_json(const std::filesystem::path& file, const Scenario& scenario,
                         const std::vector<RunMetrics>& metrics,
                         const std::vector<LoopStatus>& status);
@@ -60,6 +65,9 @@ std::string metrics_table(const Scenario& scenario, const std::vector<RunMetrics
 
 /// Full path of `program` found on PATH, or "" if it is not there.
 std::string find_program(const std::string& program);
+
+/// Runs gnuplot on `script`; throws std::runtime_error if gnuplot is missing or fails.
+void run_gnuplot(const std::filesystem::path& script);
 
 /// Writes `<dir>/figures.gp` and runs gnuplot on it: `<name>.png/.svg` per controller (states
 /// top, control bottom) and `controls.png/.svg` (every u with −d). Reads the CSVs of `dir`.

@@ -8,7 +8,9 @@
 //                 muparser strings in t with rand() and randn() (a number is taken as a constant)
 //   [simulation]  step, duration (numbers > 0), method ("euler" | "rk4"), substeps (integer),
 //                 seed (integer ≥ 0), divergence_limit (number > 0)
-//   [output]      every (integer ≥ 1: write every k-th sample), figures (bool, default true)
+//   [output]      every (integer ≥ 1: write every k-th sample), figures (bool, default true),
+//                 settle_radius (number > 0, default 0.1: the ball of the settling time),
+//                 hf_cutoff (number > 0 [Hz], default 10: the high-frequency share of u)
 //   [[controller]] (one table per controller, at least one)
 //                 name (string, unique, a file name: [A-Za-z0-9_][A-Za-z0-9_.-]*, not all digits;
 //                 default: the kind), kind (required, one of controller_kinds()), and per kind:
@@ -42,6 +44,8 @@ namespace dhosmc {
 struct OutputSpec {
   int every = 1;        ///< write every k-th sample to the CSV files
   bool figures = true;  ///< run gnuplot for the figures
+  double settle_radius = 0.1;  ///< r of the settling time (MetricsOptions)
+  double hf_cutoff = 10.0;     ///< cutoff [Hz] of the high-frequency share of u
 };
 
 /// A scenario file as read: the scenario itself plus the output settings.

@@ -1,0 +1,308 @@
+// dhosmc sweep FILE.toml --grid key=v1,v2,... [--grid ...] --seeds N --out DIR [--threads k]
+//                        [--set key=value]... [--no-figures] [--quiet]
+// Runs every controller of the scenario at each grid point × seed (one Simulator per run, all
+// controllers in lockstep on one realization), appends DIR/runs.csv run by run, and once complete
+// writes it in canonical order with DIR/summary.json and DIR/figures/. A rerun of the same
+// command skips the runs already in the table. Under mpirun (built with DHOSMC_WITH_MPI) the
+// points are split over the ranks (point p on rank p mod size); rank 0 writes every file.
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "commands.hpp"
+#include "dhosmc/error.hpp"
+#include "dhosmc/io/outputs.hpp"
+#include "dhosmc/io/sweep.hpp"
+
+#ifdef DHOSMC_WITH_MPI
+#include <mpi.h>
+#endif
+
+namespace dhosmc::cli {
+namespace {
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_signal(int) { g_stop = true; }
+
+struct SweepOptions {
+  std::string file, out;
+  std::vector<std::string> grids, sets;
+  int seeds = 0, threads = 0;
+  bool no_figures = false, quiet = false;
+};
+
+// Runs done, rate and time left on stderr: one updated line on a terminal, else a line every 10 %
+// or 10 s.
+class Progress {
+ public:
+  Progress(std::int64_t total, std::int64_t already, bool quiet)
+      : total_(total), start_done_(already), quiet_(quiet), tty_(::isatty(2) != 0),
+        t0_(std::chrono::steady_clock::now()), last_(t0_) {}
+  void update(std::int64_t done, bool final = false) {
+    if (quiet_ || total_ == 0) return;
+    const auto now = std::chrono::steady_clock::now();
+    const double since_last = std::chrono::duration<double>(now - last_).count();
+    const int decile = static_cast<int>(10 * done / total_);
+    if (!final) {
+      if (tty_ && since_last < 0.2) return;
+      if (!tty_ && decile == last_decile_ && since_last < 10) return;
+    }
+    last_ = now;
+    last_decile_ = decile;
+    const double el = std::chrono::duration<double>(now - t0_).count();
+    const double rate = el > 0 ? static_cast<double>(done - start_done_) / el : 0;
+    const double left = rate > 0 ? static_cast<double>(total_ - done) / rate : 0;
+    char line[200];
+    if (tty_) {
+      const int w = 30, fill = static_cast<int>(w * done / total_);
+      std::snprintf(line, sizeof line, "\r[%s%s] %lld/%lld runs  %.0f runs/s  %.1f s left ",
+                    std::string(fill, '#').c_str(), std::string(w - fill, '.').c_str(),
+                    static_cast<long long>(done), static_cast<long long>(total_), rate, left);
+      std::fputs(line, stderr);
+      if (final) std::fputc('\n', stderr);
+    } else {
+      std::snprintf(line, sizeof line, "sweep: %lld/%lld runs, %.0f runs/s, %.1f s left\n",
+                    static_cast<long long>(done), static_cast<long long>(total_), rate, left);
+      std::fputs(line, stderr);
+    }
+  }
+
+ private:
+  std::int64_t total_, start_done_;
+  bool quiet_, tty_;
+  std::chrono::steady_clock::time_point t0_, last_;
+  int last_decile_ = -1;
+};
+
+// The MPI world (size 1 without MPI or outside mpirun).
+struct World {
+  int rank = 0, size = 1, local_size = 1;
+  bool mpi = false;
+};
+
+World init_world() {
+  World w;
+#ifdef DHOSMC_WITH_MPI
+  // Only under a launcher: a plain run never starts MPI.
+  if (std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMI_SIZE") ||
+      std::getenv("PMIX_RANK")) {
+    int provided = 0;
+    MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided);
+    MPI_Comm_rank(MPI_COMM_WORLD, &w.rank);
+    MPI_Comm_size(MPI_COMM_WORLD, &w.size);
+    MPI_Comm local;
+    MPI_Comm_split_type(MPI_COMM_WORLD, MPI_COMM_TYPE_SHARED, w.rank, MPI_INFO_NULL, &local);
+    MPI_Comm_size(local, &w.local_size);
+    MPI_Comm_free(&local);
+    w.mpi = true;
+  }
+#endif
+  return w;
+}
+
+#ifdef DHOSMC_WITH_MPI
+constexpr int kTagRun = 1, kTagDone = 2;
+
+// Rank 0's verdict on the output directory (0 ok, else exit code) and its message; then the
+// done flags of every run.
+void broadcast_status(int& code, std::string& message, std::vector<char>& done) {
+  long long sizes[2] = {static_cast<long long>(message.size()),
+                        static_cast<long long>(done.size())};
+  MPI_Bcast(&code, 1, MPI_INT, 0, MPI_COMM_WORLD);
+  MPI_Bcast(sizes, 2, MPI_LONG_LONG, 0, MPI_COMM_WORLD);
+  message.resize(sizes[0]);
+  done.resize(sizes[1]);
+  MPI_Bcast(message.data(), static_cast<int>(sizes[0]), MPI_CHAR, 0, MPI_COMM_WORLD);
+  MPI_Bcast(done.data(), static_cast<int>(sizes[1]), MPI_CHAR, 0, MPI_COMM_WORLD);
+}
+#endif
+
+int sweep(const SweepOptions& o, const World& world) {
+  namespace fs = std::filesystem;
+  SweepSpec spec;
+  spec.scenario_path = o.file;
+  spec.sets = o.sets;
+  spec.seeds = o.seeds;
+  for (const auto& g : o.grids) spec.axes.push_back(parse_grid(g));
+  OutputSpec output;
+  const auto points = load_sweep_points(spec, &output);  // validates everything
+  const Scenario& base = points.front().scenario;
+  const bool figures = output.figures && !o.no_figures && !spec.axes.empty();
+  if (figures && find_program("gnuplot").empty())
+    throw InputError(
+        "gnuplot was not found on PATH; the figures need it (install gnuplot, or pass "
+        "--no-figures, or set [output] figures = false)");
+  if (o.threads < 0) throw InputError("--threads must be >= 1 (0: all cores)");
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int threads = o.threads > 0 ? o.threads : std::max(1, cores / world.local_size);
+  const std::int64_t runs = point_count(spec) * spec.seeds;
+  const std::string hash = sweep_hash(spec);
+
+  // Rank 0 owns the directory; the others learn what is done.
+  std::unique_ptr<SweepTable> table;
+  std::vector<char> done(static_cast<std::size_t>(runs), 0);
+  if (world.rank == 0) {
+    int code = 0;
+    std::string message;
+    try {
+      table = std::make_unique<SweepTable>(fs::path(o.out), spec, base);
+      for (std::int64_t r = 0; r < runs; ++r) done[r] = table->done()[r];
+    } catch (const InputError& e) {
+      code = 2, message = e.what();
+    }
+#ifdef DHOSMC_WITH_MPI
+    if (world.mpi) broadcast_status(code, message, done);
+#endif
+    if (code) throw InputError(message);
+  } else {
+#ifdef DHOSMC_WITH_MPI
+    int code = 0;
+    std::string message;
+    broadcast_status(code, message, done);
+    if (code) return code;  // rank 0 reports it
+#endif
+  }
+
+  std::vector<std::int64_t> tasks;
+  for (std::int64_t r = 0; r < runs; ++r)
+    if (!done[r] && (r / spec.seeds) % world.size == world.rank) tasks.push_back(r);
+  std::int64_t finished =
+      table ? table->done_count() : 0;  // on rank 0: runs in the table, all ranks
+  Progress progress(runs, finished, o.quiet || world.rank != 0);
+  if (world.rank == 0 && !o.quiet && finished > 0)
+    std::fprintf(stderr, "sweep: %lld of %lld runs already in %s, resuming\n",
+                 static_cast<long long>(finished), static_cast<long long>(runs),
+                 table->path().c_str());
+
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  int peers_running = world.size - 1;  // rank 0: ranks that have not reported done
+  auto poll_peers = [&] {
+#ifdef DHOSMC_WITH_MPI
+    if (!world.mpi || world.rank != 0) return;
+    for (;;) {
+      int flag = 0;
+      MPI_Status st;
+      MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &st);
+      if (!flag) return;
+      int count = 0;
+      MPI_Get_count(&st, MPI_CHAR, &count);
+      std::string msg(static_cast<std::size_t>(count), '\0');
+      MPI_Recv(msg.data(), count, MPI_CHAR, st.MPI_SOURCE, st.MPI_TAG, MPI_COMM_WORLD,
+               MPI_STATUS_IGNORE);
+      if (st.MPI_TAG == kTagDone) {
+        --peers_running;
+        continue;
+      }
+      const auto nl = msg.find('\n');  // "<run>\n<rows>"
+      table->append(std::stoll(msg.substr(0, nl)), msg.substr(nl + 1));
+      ++finished;
+    }
+#endif
+  };
+  auto on_run = [&](SweepRun&& r) {
+    const std::string rows = sweep_rows(spec, points[r.point].scenario, r);
+    if (world.rank == 0) {
+      table->append(r.index, rows);
+      ++finished;
+      progress.update(finished);
+      return;
+    }
+#ifdef DHOSMC_WITH_MPI
+    const std::string msg = std::to_string(r.index) + "\n" + rows;
+    MPI_Send(msg.data(), static_cast<int>(msg.size()), MPI_CHAR, 0, kTagRun, MPI_COMM_WORLD);
+#endif
+  };
+  auto idle = [&] {
+    poll_peers();
+    progress.update(finished);
+  };
+  run_sweep(points, spec.seeds, tasks, threads, g_stop, on_run, idle);
+
+#ifdef DHOSMC_WITH_MPI
+  if (world.mpi) {
+    if (world.rank != 0) {
+      MPI_Send(nullptr, 0, MPI_CHAR, 0, kTagDone, MPI_COMM_WORLD);
+    } else {
+      while (peers_running > 0) {
+        poll_peers();
+        progress.update(finished);
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      }
+    }
+  }
+#endif
+  if (world.rank != 0) return 0;
+  progress.update(finished, true);
+  if (finished < runs) {
+    std::fprintf(stderr,
+                 "sweep: interrupted with %lld of %lld runs in %s; rerun the same command to "
+                 "continue\n",
+                 static_cast<long long>(finished), static_cast<long long>(runs),
+                 table->path().c_str());
+    return 130;
+  }
+  table->finish();
+  write_sweep_summary(o.out, spec, base, hash);
+  if (figures) write_sweep_figures(o.out, spec, base);
+  if (!o.quiet)
+    std::fprintf(stderr, "sweep: %lld runs (%zu points x %d seeds) in %s\n",
+                 static_cast<long long>(runs), points.size(), spec.seeds, o.out.c_str());
+  return 0;
+}
+
+}  // namespace
+
+void register_sweep(CLI::App& app, Action& run) {
+  auto o = std::make_shared<SweepOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "sweep",
+      "Monte-Carlo sweep: every controller at each grid point x seed; writes runs.csv, "
+      "summary.json and figures (resumable; splits over MPI ranks under mpirun)");
+  cmd->add_option("FILE", o->file, "scenario file (TOML)")->required();
+  cmd->add_option("--grid", o->grids,
+                  "key=v1,v2,... with a scenario key as in --set and TOML values, e.g. "
+                  "signals.w_scale=0.5,1,2 (repeatable: the cartesian product)")
+      ->allow_extra_args(false)
+      ->take_all();
+  cmd->add_option("--seeds", o->seeds, "number of seeds (realizations) per point, >= 1")
+      ->required();
+  cmd->add_option("--out", o->out, "output directory (created if needed)")->required();
+  cmd->add_option("--threads", o->threads, "worker threads (default: all cores)");
+  cmd->add_option("--set", o->sets, "override key=value at every point (repeatable)")
+      ->allow_extra_args(false)
+      ->take_all();
+  cmd->add_flag("--no-figures", o->no_figures, "do not run gnuplot");
+  cmd->add_flag("--quiet", o->quiet, "no progress on stderr");
+  cmd->callback([o, &run] {
+    run = [o] {
+      const World world = init_world();
+      int code = 0;
+      try {
+        code = sweep(*o, world);
+      } catch (...) {
+#ifdef DHOSMC_WITH_MPI
+        if (world.mpi && world.rank != 0) MPI_Abort(MPI_COMM_WORLD, 1);
+        if (world.mpi) MPI_Finalize();
+#endif
+        throw;
+      }
+#ifdef DHOSMC_WITH_MPI
+      if (world.mpi) MPI_Finalize();
+#endif
+      return code;
+    };
+  });
+}
+
+}  // namespace dhosmc::cli

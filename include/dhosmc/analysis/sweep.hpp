@@ -1,0 +1,70 @@
+// Monte-Carlo sweeps: runs of every controller of a scenario at grid points × seeds, on a pool
+// of threads. A run's result depends only on its point and seed index, never on the schedule.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "dhosmc/analysis/metrics.hpp"
+#include "dhosmc/sim/scenario.hpp"
+
+namespace dhosmc {
+
+/// One point of a sweep: the scenario with the grid values applied, and its metric settings.
+struct SweepPoint {
+  Scenario scenario;
+  MetricsOptions metrics;
+};
+
+/// The result of one run: every controller of one point on one signal realization.
+struct SweepRun {
+  std::int64_t index = 0;  ///< point · seeds + seed_index (the canonical order)
+  int point = 0, seed_index = 0;
+  std::uint64_t seed = 0;
+  std::vector<RunMetrics> metrics;  ///< per controller
+  std::vector<LoopStatus> status;   ///< per controller
+};
+
+/// Seed of the seed_index-th run from the point's simulation.seed (SplitMix64 of both): the same
+/// realization for every controller, every grid point and every schedule.
+std::uint64_t run_seed(std::uint64_t base_seed, int seed_index);
+
+/// Simulates one run. Keeps the signal generator and the controllers of the last point it saw,
+/// so consecutive runs of one point only reseed. One per thread.
+class SweepWorker {
+ public:
+  SweepRun run(const std::vector<SweepPoint>& points, int seeds, std::int64_t index);
+
+ private:
+  int point_ = -1;
+  std::unique_ptr<SignalGenerator> signals_;
+  std::vector<std::unique_ptr<Controller>> controllers_;
+};
+
+/// Runs `tasks` (run indices) on `threads` threads. `on_run` and `idle` are called on the calling
+/// thread only: `on_run` for each finished run (in completion order), `idle` at least every
+/// `idle_seconds`. Tasks not yet started are skipped once `stop` becomes true. Rethrows the first
+/// exception of a worker.
+void run_sweep(const std::vector<SweepPoint>& points, int seeds,
+               const std::vector<std::int64_t>& tasks, int threads, const std::atomic<bool>& stop,
+               const std::function<void(SweepRun&&)>& on_run, const std::function<void()>& idle,
+               double idle_seconds = 0.1);
+
+/// min, median (mean of the two middle values for an even count) and max of the non-NaN values;
+/// all NaN when there are none.
+struct Spread {
+  double min, median, max;
+  std::size_t count;
+};
+Spread spread(std::vector<double> values);
+
+/// Scalar metrics of a run, by name, in table order: final_norm, ultimate_bound, settle_time,
+/// max_abs_u, u_l1, u_l2, chattering, rms_u_plus_d, hf_share, exp_rate, exp_r2, hyperexp_rate,
+/// hyperexp_r2, then ultimate_x1 … ultimate_xn.
+std::vector<std::string> metric_names(int n);
+std::vector<double> metric_values(const RunMetrics& m);
+
+}  // namespace dhosmc

@@ -1,0 +1,96 @@
+// Files of a sweep (dhosmc sweep): the grid from --grid arguments, the sweep's identity (hash),
+// DIR/runs.csv (appended run by run, canonical order once complete), DIR/summary.json and the
+// figures of each metric against each swept key.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "dhosmc/analysis/sweep.hpp"
+#include "dhosmc/io/scenario_file.hpp"
+
+namespace dhosmc {
+
+/// One --grid argument: a scenario key (as in --set) and its values (TOML text each).
+struct GridAxis {
+  std::string key;
+  std::vector<std::string> values;
+};
+
+struct SweepSpec {
+  std::string scenario_path;
+  std::vector<std::string> sets;  ///< --set overrides applied at every point, before the grid
+  std::vector<GridAxis> axes;     ///< the cartesian product, the last axis fastest
+  int seeds = 1;
+};
+
+/// Parses "key=v1,v2,…" (commas inside [...], {...} or quotes do not split). Throws InputError
+/// naming the argument on a missing '=', an empty key or an empty value.
+GridAxis parse_grid(const std::string& arg);
+
+std::int64_t point_count(const SweepSpec& spec);
+/// Index of each axis' value at `point`.
+std::vector<int> point_coordinates(const SweepSpec& spec, std::int64_t point);
+
+/// Reads the scenario at every point (sets, then key=value of each axis), validated. Throws
+/// InputError naming the --grid argument for unknown keys, wrong types or invalid values, and
+/// for duplicate keys, no values or seeds < 1. `output` receives the [output] table of the file.
+std::vector<SweepPoint> load_sweep_points(const SweepSpec& spec, OutputSpec* output = nullptr);
+
+/// 16 hex digits identifying the sweep: the scenario file's bytes, the sets, the grid, the seeds.
+std::string sweep_hash(const SweepSpec& spec);
+
+/// The CSV rows (one per controller, '\n'-terminated) of a finished run.
+std::string sweep_rows(const SweepSpec& spec, const Scenario& scenario, const SweepRun& run);
+
+/// DIR/runs.csv of one sweep, opened for appending and locked against a concurrent sweep.
+class SweepTable {
+ public:
+  /// Creates DIR, sweep.json and runs.csv (header only), or checks that they belong to this
+  /// sweep and reads which runs are done (all controllers' rows present); incomplete runs and a
+  /// torn last line are dropped. Throws InputError naming --out if DIR holds a different sweep.
+  SweepTable(const std::filesystem::path& dir, const SweepSpec& spec, const Scenario& scenario);
+  ~SweepTable();
+  SweepTable(const SweepTable&) = delete;
+  SweepTable& operator=(const SweepTable&) = delete;
+
+  /// done()[run index] is true when the run's rows are in the table.
+  const std::vector<bool>& done() const { return done_; }
+  std::int64_t done_count() const { return done_count_; }
+  /// Appends the rows of one run with a single write(2): a killed sweep leaves whole rows only.
+  void append(std::int64_t run, const std::string& rows);
+  /// Rewrites runs.csv in canonical order (run, then controller) via a rename.
+  void finish();
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path dir_, path_;
+  std::string header_;
+  int fd_ = -1;
+  std::vector<bool> done_;
+  std::int64_t done_count_ = 0;
+  int controllers_;
+};
+
+/// A reference curve drawn on the figure of `metric` against `key` (e.g. Theorem 3's ISS
+/// certificate for ultimate_bound against signals.w_scale, from the design engineer).
+struct ReferenceCurve {
+  std::string key, metric, title;
+  std::vector<double> x, y;
+};
+
+/// Writes DIR/summary.json from DIR/runs.csv: per point, its grid values and, per controller,
+/// runs, diverged and min / median / max of every metric (null when undefined).
+void write_sweep_summary(const std::filesystem::path& dir, const SweepSpec& spec,
+                         const Scenario& scenario, const std::string& hash);
+
+/// Writes DIR/figures/<metric>_vs_<key>.png and .svg for every swept key and metric: per
+/// controller the median (line) and the min–max band over the runs at each value of the key
+/// (pooled over the other keys), log axes where the values span two decades or more.
+void write_sweep_figures(const std::filesystem::path& dir, const SweepSpec& spec,
+                         const Scenario& scenario,
+                         const std::vector<ReferenceCurve>& references = {});
+
+}  // namespace dhosmc

@@ -1,0 +1,156 @@
+#include "dhosmc/analysis/sweep.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <deque>
+#include <exception>
+#include <mutex>
+#include <thread>
+
+#include "dhosmc/control/factory.hpp"
+#include "dhosmc/sim/simulator.hpp"
+
+namespace dhosmc {
+namespace {
+
+// Feeds one MetricsAccumulator per loop; skips the diverging sample as OutputWriter does.
+class MetricsObserver final : public Observer {
+ public:
+  explicit MetricsObserver(const SweepPoint& p) {
+    for (std::size_t i = 0; i < p.scenario.controllers.size(); ++i)
+      acc_.emplace_back(p.scenario.order, 0.5 * p.scenario.simulation.duration, p.metrics);
+  }
+  void on_sample(int loop, const Sample& s) override {
+    if (std::isfinite(s.u)) acc_[loop].add(s.t, s.x, s.u, s.d);
+  }
+  std::vector<RunMetrics> result() const {
+    std::vector<RunMetrics> out;
+    for (const auto& a : acc_) out.push_back(a.result());
+    return out;
+  }
+
+ private:
+  std::vector<MetricsAccumulator> acc_;
+};
+
+}  // namespace
+
+std::uint64_t run_seed(std::uint64_t base_seed, int seed_index) {
+  // SplitMix64 finalizer over the base seed mixed with the index.
+  std::uint64_t z = base_seed + 0x9E3779B97F4A7C15ull * (static_cast<std::uint64_t>(seed_index) + 1);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+SweepRun SweepWorker::run(const std::vector<SweepPoint>& points, int seeds, std::int64_t index) {
+  SweepRun r;
+  r.index = index;
+  r.point = static_cast<int>(index / seeds);
+  r.seed_index = static_cast<int>(index % seeds);
+  const SweepPoint& p = points.at(static_cast<std::size_t>(r.point));
+  SimulationSpec spec = p.scenario.simulation;
+  r.seed = run_seed(spec.seed, r.seed_index);
+  spec.seed = r.seed;
+  if (r.point != point_) {
+    signals_ = std::make_unique<SignalGenerator>(p.scenario.signals, p.scenario.order, r.seed);
+    controllers_.clear();
+    for (const auto& c : p.scenario.controllers)
+      controllers_.push_back(make_controller(c, p.scenario.simulation.step));
+    point_ = r.point;
+  }
+  signals_->reseed(r.seed);
+  std::vector<Controller*> loops;
+  for (auto& c : controllers_) loops.push_back(c.get());
+  Simulator sim(spec, p.scenario.x0, *signals_, loops);  // resets the controllers
+  MetricsObserver obs(p);
+  r.status = sim.run(obs);
+  r.metrics = obs.result();
+  return r;
+}
+
+void run_sweep(const std::vector<SweepPoint>& points, int seeds,
+               const std::vector<std::int64_t>& tasks, int threads, const std::atomic<bool>& stop,
+               const std::function<void(SweepRun&&)>& on_run, const std::function<void()>& idle,
+               double idle_seconds) {
+  std::mutex mu;
+  std::condition_variable cv;
+  std::deque<SweepRun> done;
+  std::exception_ptr error;
+  std::atomic<std::size_t> next{0};
+  int running = std::max(1, threads);
+  {
+    std::vector<std::jthread> pool;
+    for (int i = 0; i < std::max(1, threads); ++i)
+      pool.emplace_back([&] {
+        SweepWorker worker;
+        try {
+          for (std::size_t k; !stop && (k = next++) < tasks.size();) {
+            SweepRun r = worker.run(points, seeds, tasks[k]);
+            std::lock_guard lock(mu);
+            done.push_back(std::move(r));
+            cv.notify_one();
+          }
+        } catch (...) {
+          std::lock_guard lock(mu);
+          if (!error) error = std::current_exception();
+          next = tasks.size();  // the others stop too
+        }
+        std::lock_guard lock(mu);
+        --running;
+        cv.notify_one();
+      });
+    const auto period = std::chrono::duration<double>(idle_seconds);
+    auto last_idle = std::chrono::steady_clock::now();
+    for (;;) {
+      std::deque<SweepRun> batch;
+      bool finished;
+      {
+        std::unique_lock lock(mu);
+        cv.wait_for(lock, period, [&] { return !done.empty() || running == 0; });
+        batch.swap(done);
+        finished = running == 0;
+      }
+      for (SweepRun& r : batch) on_run(std::move(r));
+      const auto now = std::chrono::steady_clock::now();
+      if (now - last_idle >= period || finished) {
+        idle();
+        last_idle = now;
+      }
+      if (finished) break;
+    }
+  }
+  if (error) std::rethrow_exception(error);
+}
+
+Spread spread(std::vector<double> v) {
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return std::isnan(x); }), v.end());
+  const double nan = RunMetrics::kNaN;
+  if (v.empty()) return {nan, nan, nan, 0};
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  const double median = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+  return {v.front(), median, v.back(), n};
+}
+
+std::vector<std::string> metric_names(int n) {
+  std::vector<std::string> names{"final_norm", "ultimate_bound", "settle_time",  "max_abs_u",
+                                 "u_l1",       "u_l2",           "chattering",   "rms_u_plus_d",
+                                 "hf_share",   "exp_rate",       "exp_r2",       "hyperexp_rate",
+                                 "hyperexp_r2"};
+  for (int i = 1; i <= n; ++i) names.push_back("ultimate_x" + std::to_string(i));
+  return names;
+}
+
+std::vector<double> metric_values(const RunMetrics& m) {
+  std::vector<double> v{m.final_norm, m.ultimate_bound, m.settle_time, m.max_abs_u,
+                        m.u_l1,       m.u_l2,           m.chattering,  m.rms_u_plus_d,
+                        m.hf_share,   m.exp_rate,       m.exp_r2,      m.hyperexp_rate,
+                        m.hyperexp_r2};
+  for (Eigen::Index i = 0; i < m.ultimate.size(); ++i) v.push_back(m.ultimate[i]);
+  return v;
+}
+
+}  // namespace dhosmc

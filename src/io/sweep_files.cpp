@@ -1,0 +1,610 @@
+// The files of a sweep: grid parsing, identity, runs.csv, summary.json and figures.
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+
+#include "dhosmc/error.hpp"
+#include "dhosmc/io/outputs.hpp"
+#include "dhosmc/io/sweep.hpp"
+
+namespace dhosmc {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t");
+  if (b == std::string::npos) return "";
+  return s.substr(b, s.find_last_not_of(" \t") - b + 1);
+}
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void write_atomically(const fs::path& p, const std::string& text) {
+  const fs::path tmp = p.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out << text;
+    out.flush();
+    if (!out) throw std::runtime_error("cannot write " + tmp.string());
+  }
+  fs::rename(tmp, p);
+}
+
+std::string number_text(double v) {
+  char buf[32];
+  return std::string(buf, std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 17).ptr);
+}
+
+// A CSV field: quoted when it holds a comma, a quote or a line break.
+std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
+
+std::vector<std::string> csv_split(const std::string& line) {
+  std::vector<std::string> out(1);
+  bool quoted = false;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+        out.back() += '"', ++i;
+      } else if (c == '"') {
+        quoted = false;
+      } else {
+        out.back() += c;
+      }
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      out.emplace_back();
+    } else {
+      out.back() += c;
+    }
+  }
+  return out;
+}
+
+bool parse_number(const std::string& s, double& v) {
+  const char* b = s.c_str();
+  char* end = nullptr;
+  v = std::strtod(b, &end);
+  return !s.empty() && end == b + s.size();
+}
+
+bool parse_int(const std::string& s, std::int64_t& v) {
+  const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
+  return r.ec == std::errc() && r.ptr == s.data() + s.size();
+}
+
+std::string table_header(const SweepSpec& spec, const Scenario& s) {
+  std::string h = "run,point,seed_index,seed";
+  for (const auto& a : spec.axes) h += "," + csv_field(a.key);
+  h += ",controller,kind,diverged";
+  for (const auto& m : metric_names(s.order)) h += "," + m;
+  return h;
+}
+
+// A row of runs.csv as read back.
+struct Row {
+  std::int64_t run = 0;
+  std::string controller;
+  bool diverged = false;
+  std::vector<double> metrics;
+  std::string line;
+};
+
+// The complete rows of `path` (a torn last line or a malformed row is dropped).
+std::vector<Row> read_rows(const fs::path& path, const SweepSpec& spec, const Scenario& s,
+                           const std::string& header, bool& header_ok) {
+  std::vector<Row> rows;
+  const std::string text = read_text(path);
+  std::size_t start = 0, keys = spec.axes.size(), nm = metric_names(s.order).size();
+  header_ok = false;
+  bool first = true;
+  while (start < text.size()) {
+    const std::size_t end = text.find('\n', start);
+    if (end == std::string::npos) break;  // torn: no newline
+    const std::string line = text.substr(start, end - start);
+    start = end + 1;
+    if (first) {
+      header_ok = line == header;
+      if (!header_ok) return rows;
+      first = false;
+      continue;
+    }
+    const auto f = csv_split(line);
+    if (f.size() != 4 + keys + 3 + nm) continue;
+    Row r;
+    std::int64_t diverged = 0;
+    if (!parse_int(f[0], r.run) || !parse_int(f[4 + keys + 2], diverged)) continue;
+    r.controller = f[4 + keys];
+    r.diverged = diverged != 0;
+    bool ok = true;
+    for (std::size_t m = 0; m < nm && ok; ++m) {
+      double v;
+      ok = parse_number(f[4 + keys + 3 + m], v);
+      r.metrics.push_back(v);
+    }
+    if (!ok) continue;
+    r.line = line;
+    rows.push_back(std::move(r));
+  }
+  return rows;
+}
+
+// Rows of the runs whose rows are complete (every controller in order, once), in `order`.
+std::vector<Row> complete_runs(std::vector<Row> rows, const Scenario& s, std::int64_t runs) {
+  const std::size_t nc = s.controllers.size();
+  std::stable_sort(rows.begin(), rows.end(), [](const Row& a, const Row& b) { return a.run < b.run; });
+  std::vector<Row> out;
+  for (std::size_t i = 0; i < rows.size();) {
+    std::size_t j = i;
+    while (j < rows.size() && rows[j].run == rows[i].run) ++j;
+    bool ok = j - i == nc && rows[i].run >= 0 && rows[i].run < runs;
+    for (std::size_t c = 0; ok && c < nc; ++c) ok = rows[i + c].controller == s.controllers[c].name;
+    if (ok)
+      for (std::size_t c = 0; c < nc; ++c) out.push_back(std::move(rows[i + c]));
+    i = j;
+  }
+  return out;
+}
+
+nlohmann::ordered_json grid_value_json(const std::string& v) {
+  double x;
+  if (parse_number(trim(v), x)) return x;
+  return v;
+}
+
+std::string file_name_part(const std::string& s) {
+  std::string out = s;
+  for (char& c : out)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-')) c = '_';
+  return out;
+}
+
+std::string gp_quoted(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("''") : std::string(1, c);
+  return out + "'";
+}
+
+}  // namespace
+
+GridAxis parse_grid(const std::string& arg) {
+  const std::string where = "--grid '" + arg + "'";
+  const auto eq = arg.find('=');
+  if (eq == std::string::npos) throw InputError(where + ": expected key=v1,v2,...");
+  GridAxis a;
+  a.key = trim(arg.substr(0, eq));
+  if (a.key.empty()) throw InputError(where + ": the key is empty");
+  const std::string list = arg.substr(eq + 1);
+  if (trim(list).empty()) throw InputError(where + ": the grid of " + a.key + " has no values");
+  int depth = 0;
+  char quote = 0;
+  std::string cur;
+  auto push = [&] {
+    if (trim(cur).empty())
+      throw InputError(where + ": an empty value in the grid of " + a.key);
+    a.values.push_back(trim(cur));
+    cur.clear();
+  };
+  for (char c : list) {
+    if (quote) {
+      if (c == quote) quote = 0;
+    } else if (c == '"' || c == '\'') {
+      quote = c;
+    } else if (c == '[' || c == '{') {
+      ++depth;
+    } else if (c == ']' || c == '}') {
+      --depth;
+    } else if (c == ',' && depth == 0) {
+      push();
+      continue;
+    }
+    cur += c;
+  }
+  push();
+  return a;
+}
+
+std::int64_t point_count(const SweepSpec& spec) {
+  std::int64_t n = 1;
+  for (const auto& a : spec.axes) n *= static_cast<std::int64_t>(a.values.size());
+  return n;
+}
+
+std::vector<int> point_coordinates(const SweepSpec& spec, std::int64_t point) {
+  std::vector<int> c(spec.axes.size());
+  for (std::size_t i = spec.axes.size(); i-- > 0;) {
+    const auto m = static_cast<std::int64_t>(spec.axes[i].values.size());
+    c[i] = static_cast<int>(point % m);
+    point /= m;
+  }
+  return c;
+}
+
+std::vector<SweepPoint> load_sweep_points(const SweepSpec& spec, OutputSpec* output) {
+  if (spec.seeds < 1)
+    throw InputError("--seeds must be an integer >= 1, got " + std::to_string(spec.seeds));
+  for (std::size_t i = 0; i < spec.axes.size(); ++i) {
+    if (spec.axes[i].values.empty())
+      throw InputError("--grid " + spec.axes[i].key + ": the grid has no values");
+    for (std::size_t j = 0; j < i; ++j)
+      if (spec.axes[j].key == spec.axes[i].key)
+        throw InputError("--grid " + spec.axes[i].key + ": the key is swept twice");
+  }
+  const ScenarioFile base = read_scenario_file(spec.scenario_path, spec.sets);  // as is
+  if (output) *output = base.output;
+  // Each value alone, so that an error names its --grid argument.
+  for (const auto& a : spec.axes)
+    for (const auto& v : a.values) {
+      const std::string set = a.key + "=" + v;
+      auto sets = spec.sets;
+      sets.push_back(set);
+      try {
+        read_scenario_file(spec.scenario_path, sets);
+      } catch (const InputError& e) {
+        std::string msg = e.what();
+        const std::string prefix = "--set '" + set + "': ";
+        if (msg.rfind(prefix, 0) == 0) msg = msg.substr(prefix.size());
+        throw InputError("--grid " + a.key + ": value " + v + ": " + msg);
+      }
+    }
+  const std::int64_t n = point_count(spec);
+  if (n > 1000000) throw InputError("--grid: more than 10^6 points");
+  std::vector<SweepPoint> points;
+  for (std::int64_t p = 0; p < n; ++p) {
+    const auto c = point_coordinates(spec, p);
+    auto sets = spec.sets;
+    std::string where;
+    for (std::size_t i = 0; i < spec.axes.size(); ++i) {
+      sets.push_back(spec.axes[i].key + "=" + spec.axes[i].values[c[i]]);
+      where += (i ? ", " : "") + sets.back();
+    }
+    try {
+      const ScenarioFile f = read_scenario_file(spec.scenario_path, sets);
+      points.push_back(SweepPoint{f.scenario, metrics_options(f)});
+    } catch (const InputError& e) {
+      throw InputError("--grid: the point " + where + ": " + e.what());
+    }
+  }
+  return points;
+}
+
+std::string sweep_hash(const SweepSpec& spec) {
+  std::string text = "dhosmc sweep 1";
+  text += '\0' + read_text(spec.scenario_path);
+  for (const auto& s : spec.sets) text += '\0' + ("set " + s);
+  for (const auto& a : spec.axes) {
+    text += '\0' + ("grid " + a.key);
+    for (const auto& v : a.values) text += '\x1f' + v;
+  }
+  text += '\0' + ("seeds " + std::to_string(spec.seeds));
+  std::uint64_t h = 0xcbf29ce484222325ull;  // FNV-1a, 64 bits
+  for (unsigned char c : text) h = (h ^ c) * 0x100000001b3ull;
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+std::string sweep_rows(const SweepSpec& spec, const Scenario& s, const SweepRun& run) {
+  std::string prefix = std::to_string(run.index) + "," + std::to_string(run.point) + "," +
+                       std::to_string(run.seed_index) + "," + std::to_string(run.seed);
+  const auto c = point_coordinates(spec, run.point);
+  for (std::size_t i = 0; i < spec.axes.size(); ++i)
+    prefix += "," + csv_field(spec.axes[i].values[c[i]]);
+  std::string out;
+  for (std::size_t j = 0; j < s.controllers.size(); ++j) {
+    out += prefix + "," + s.controllers[j].name + "," + s.controllers[j].kind + "," +
+           (run.status[j].diverged ? "1" : "0");
+    for (double v : metric_values(run.metrics[j])) out += "," + number_text(v);
+    out += '\n';
+  }
+  return out;
+}
+
+SweepTable::SweepTable(const fs::path& dir, const SweepSpec& spec, const Scenario& s)
+    : dir_(dir), path_(dir / "runs.csv"), header_(table_header(spec, s)),
+      controllers_(static_cast<int>(s.controllers.size())) {
+  const std::string out = "--out " + dir.string();
+  std::error_code ec;
+  if (dir.empty()) throw InputError("--out must not be empty");
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
+    throw InputError(out + ": exists and is not a directory");
+  const std::string hash = sweep_hash(spec);
+  const fs::path manifest = dir / "sweep.json";
+  const bool has_manifest = fs::exists(manifest, ec), has_table = fs::exists(path_, ec);
+  const std::int64_t runs = point_count(spec) * spec.seeds;
+  if (has_manifest) {
+    std::string other;
+    try {
+      other = nlohmann::json::parse(read_text(manifest)).at("hash").get<std::string>();
+    } catch (const std::exception&) {
+      other = "(unreadable)";
+    }
+    if (other != hash)
+      throw InputError(out + ": holds the table of a different sweep (sweep.json hash " + other +
+                       ", this sweep " + hash +
+                       "); use another directory or remove it (nothing was changed)");
+  } else if (has_table) {
+    throw InputError(out + ": holds a runs.csv without sweep.json (not this sweep's table); use "
+                     "another directory or remove it (nothing was changed)");
+  }
+  if (has_table) {
+    bool header_ok = false;
+    auto rows = read_rows(path_, spec, s, header_, header_ok);
+    if (!header_ok)
+      throw InputError(out + ": runs.csv does not have this sweep's columns (nothing was changed)");
+    const std::size_t kept_before = rows.size();
+    const std::string text = read_text(path_);
+    rows = complete_runs(std::move(rows), s, runs);
+    done_.assign(static_cast<std::size_t>(runs), false);
+    std::string kept = header_ + "\n";
+    for (const Row& r : rows) {
+      kept += r.line + "\n";
+      if (!done_[r.run]) done_[r.run] = true, ++done_count_;
+    }
+    if (kept != text || rows.size() != kept_before) write_atomically(path_, kept);
+  } else {
+    fs::create_directories(dir, ec);
+    if (ec) throw InputError(out + ": cannot create the directory: " + ec.message());
+    nlohmann::ordered_json m;
+    m["hash"] = hash;
+    m["scenario"] = spec.scenario_path;
+    m["sets"] = spec.sets;
+    nlohmann::ordered_json grid = nlohmann::ordered_json::array();
+    for (const auto& a : spec.axes) grid.push_back({{"key", a.key}, {"values", a.values}});
+    m["grid"] = grid;
+    m["seeds"] = spec.seeds;
+    m["runs"] = runs;
+    try {
+      write_atomically(path_, header_ + "\n");
+      write_atomically(manifest, m.dump(2) + "\n");
+    } catch (const std::exception& e) {
+      throw InputError(out + ": " + e.what());
+    }
+    done_.assign(static_cast<std::size_t>(runs), false);
+  }
+  fd_ = ::open(path_.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
+  if (fd_ < 0) throw InputError(out + ": cannot open runs.csv: " + std::strerror(errno));
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    ::close(fd_);
+    fd_ = -1;
+    throw InputError(out + ": another sweep is writing to this directory");
+  }
+}
+
+SweepTable::~SweepTable() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+void SweepTable::append(std::int64_t run, const std::string& rows) {
+  std::size_t off = 0;
+  while (off < rows.size()) {
+    const ssize_t k = ::write(fd_, rows.data() + off, rows.size() - off);
+    if (k < 0 && errno == EINTR) continue;
+    if (k <= 0) throw std::runtime_error("cannot write " + path_.string() + ": " + std::strerror(errno));
+    off += static_cast<std::size_t>(k);
+  }
+  if (!done_[run]) done_[run] = true, ++done_count_;
+}
+
+void SweepTable::finish() {
+  std::vector<std::pair<std::int64_t, std::string>> lines;
+  const std::string text = read_text(path_);
+  std::size_t start = text.find('\n') + 1;
+  while (start < text.size()) {
+    const std::size_t end = text.find('\n', start);
+    if (end == std::string::npos) break;
+    const std::string line = text.substr(start, end - start);
+    std::int64_t run = 0;
+    std::from_chars(line.data(), line.data() + line.size(), run);
+    lines.emplace_back(run, line);
+    start = end + 1;
+  }
+  std::stable_sort(lines.begin(), lines.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::string out = header_ + "\n";
+  for (const auto& l : lines) out += l.second + "\n";
+  write_atomically(path_, out);  // the lock stays on the old inode: reopen and relock
+  ::close(fd_);
+  fd_ = ::open(path_.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
+  if (fd_ >= 0) ::flock(fd_, LOCK_EX | LOCK_NB);
+}
+
+void write_sweep_summary(const fs::path& dir, const SweepSpec& spec, const Scenario& s,
+                         const std::string& hash) {
+  using nlohmann::ordered_json;
+  bool header_ok = false;
+  const auto rows = read_rows(dir / "runs.csv", spec, s, table_header(spec, s), header_ok);
+  const auto names = metric_names(s.order);
+  const std::int64_t points = point_count(spec);
+  const std::size_t nc = s.controllers.size();
+  // values[point][controller][metric]
+  std::vector<std::vector<std::vector<std::vector<double>>>> values(
+      points, std::vector<std::vector<std::vector<double>>>(
+                  nc, std::vector<std::vector<double>>(names.size())));
+  std::vector<std::vector<int>> runs(points, std::vector<int>(nc)), diverged = runs;
+  std::map<std::string, std::size_t> index;
+  for (std::size_t c = 0; c < nc; ++c) index[s.controllers[c].name] = c;
+  for (const Row& r : rows) {
+    const auto p = r.run / spec.seeds;
+    const auto c = index.at(r.controller);
+    ++runs[p][c];
+    diverged[p][c] += r.diverged;
+    for (std::size_t m = 0; m < names.size(); ++m) values[p][c][m].push_back(r.metrics[m]);
+  }
+  ordered_json j;
+  j["hash"] = hash;
+  j["seeds"] = spec.seeds;
+  ordered_json grid = ordered_json::object();
+  for (const auto& a : spec.axes) {
+    ordered_json v = ordered_json::array();
+    for (const auto& x : a.values) v.push_back(grid_value_json(x));
+    grid[a.key] = v;
+  }
+  j["grid"] = grid;
+  ordered_json pts = ordered_json::array();
+  for (std::int64_t p = 0; p < points; ++p) {
+    ordered_json pt;
+    pt["point"] = p;
+    const auto c = point_coordinates(spec, p);
+    ordered_json vals = ordered_json::object();
+    for (std::size_t i = 0; i < spec.axes.size(); ++i)
+      vals[spec.axes[i].key] = grid_value_json(spec.axes[i].values[c[i]]);
+    pt["values"] = vals;
+    ordered_json ctl = ordered_json::object();
+    for (std::size_t k = 0; k < nc; ++k) {
+      ordered_json e;
+      e["kind"] = s.controllers[k].kind;
+      e["runs"] = runs[p][k];
+      e["diverged"] = diverged[p][k];
+      ordered_json ms = ordered_json::object();
+      for (std::size_t m = 0; m < names.size(); ++m) {
+        const Spread sp = spread(values[p][k][m]);
+        ms[names[m]] = {{"min", sp.min}, {"median", sp.median}, {"max", sp.max}};
+      }
+      e["metrics"] = ms;
+      ctl[s.controllers[k].name] = e;
+    }
+    pt["controllers"] = ctl;
+    pts.push_back(pt);
+  }
+  j["points"] = pts;
+  write_atomically(dir / "summary.json", j.dump(2) + "\n");
+}
+
+void write_sweep_figures(const fs::path& dir, const SweepSpec& spec, const Scenario& s,
+                         const std::vector<ReferenceCurve>& references) {
+  if (spec.axes.empty()) return;
+  bool header_ok = false;
+  const auto rows = read_rows(dir / "runs.csv", spec, s, table_header(spec, s), header_ok);
+  const auto names = metric_names(s.order);
+  const std::size_t nc = s.controllers.size(), nm = names.size();
+  const fs::path fig = dir / "figures";
+  fs::create_directories(fig);
+  std::map<std::string, std::size_t> index;
+  for (std::size_t c = 0; c < nc; ++c) index[s.controllers[c].name] = c;
+  static const char* kColors[] = {"#0072b2", "#d55e00", "#009e73", "#cc79a7", "#e69f00", "#56b4e9"};
+
+  std::ostringstream gp;
+  gp << "# Sweep figures, generated by dhosmc sweep.\n"
+     << "cd " << gp_quoted(fs::absolute(fig).string()) << "\n"
+     << "set grid\nset key top left noenhanced\n";
+  std::ostringstream body;  // the plots, written once per terminal
+  for (std::size_t a = 0; a < spec.axes.size(); ++a) {
+    const GridAxis& axis = spec.axes[a];
+    const std::size_t nv = axis.values.size();
+    std::vector<double> x(nv);
+    bool numeric = true;
+    for (std::size_t v = 0; v < nv; ++v) numeric = numeric && parse_number(trim(axis.values[v]), x[v]);
+    if (!numeric)
+      for (std::size_t v = 0; v < nv; ++v) x[v] = static_cast<double>(v);
+    std::vector<std::size_t> order(nv);
+    for (std::size_t v = 0; v < nv; ++v) order[v] = v;
+    std::stable_sort(order.begin(), order.end(), [&](auto i, auto j) { return x[i] < x[j]; });
+    // spreads[c][v][m], pooled over the other axes
+    std::vector<std::vector<std::vector<std::vector<double>>>> pooled(
+        nc, std::vector<std::vector<std::vector<double>>>(nv, std::vector<std::vector<double>>(nm)));
+    for (const Row& r : rows) {
+      const int v = point_coordinates(spec, r.run / spec.seeds)[a];
+      const auto c = index.at(r.controller);
+      for (std::size_t m = 0; m < nm; ++m) pooled[c][v][m].push_back(r.metrics[m]);
+    }
+    const std::string key = file_name_part(axis.key);
+    std::vector<std::vector<Spread>> sp(nc * nv);
+    for (std::size_t c = 0; c < nc; ++c) {
+      std::ostringstream dat;
+      dat << "# " << axis.key << ", then min median max of each metric (" << s.controllers[c].name
+          << ")\n";
+      for (std::size_t v : order) {
+        dat << number_text(x[v]);
+        for (std::size_t m = 0; m < nm; ++m) {
+          const Spread q = spread(pooled[c][v][m]);
+          sp[c * nv + v].push_back(q);
+          for (double y : {q.min, q.median, q.max})
+            dat << ' ' << (std::isfinite(y) ? number_text(y) : std::string("nan"));
+        }
+        dat << '\n';
+      }
+      write_atomically(fig / (key + "__" + s.controllers[c].name + ".dat"), dat.str());
+    }
+    const bool logx = numeric && x[order.front()] > 0 && x[order.back()] >= 100 * x[order.front()];
+    for (std::size_t m = 0; m < nm; ++m) {
+      double lo = INFINITY, hi = -INFINITY;
+      for (const auto& q : sp)
+        for (double y : {q[m].min, q[m].max})
+          if (std::isfinite(y)) lo = std::min(lo, y), hi = std::max(hi, y);
+      const bool logy = lo > 0 && hi >= 100 * lo;
+      const std::string out = names[m] + "_vs_" + key;
+      body << "set output " << gp_quoted(out + "@EXT@") << "\n"
+           << "set xlabel " << gp_quoted(axis.key) << "\nset ylabel " << gp_quoted(names[m])
+           << "\n"
+           << (logx ? "set logscale x\n" : "unset logscale x\n")
+           << (logy ? "set logscale y\n" : "unset logscale y\n");
+      if (numeric) {
+        body << "set xtics autofreq\n";
+      } else {
+        body << "set xtics (";
+        for (std::size_t v = 0; v < nv; ++v)
+          body << (v ? ", " : "") << gp_quoted(axis.values[v]) << " " << v;
+        body << ")\n";
+      }
+      body << "plot ";
+      for (std::size_t c = 0; c < nc; ++c) {
+        const std::string dat = gp_quoted(key + "__" + s.controllers[c].name + ".dat");
+        const std::string color = std::string("rgb '") + kColors[c % 6] + "'";
+        body << dat << " using 1:" << 2 + 3 * m << ":" << 4 + 3 * m
+             << " with filledcurves fc " << color << " fs transparent solid 0.2 noborder title "
+             << gp_quoted(s.controllers[c].name + " min-max") << ", " << dat << " using 1:"
+             << 3 + 3 * m << " with linespoints lw 2 pt 7 ps 0.6 lc " << color << " title "
+             << gp_quoted(s.controllers[c].name + " median") << ", ";
+      }
+      for (const auto& ref : references)
+        if (ref.key == axis.key && ref.metric == names[m] && !ref.x.empty()) {
+          body << "'-' using 1:2 with lines dt 2 lw 2 lc rgb 'black' title " << gp_quoted(ref.title)
+               << ", ";
+        }
+      body << "1/0 notitle\n";
+      for (const auto& ref : references)
+        if (ref.key == axis.key && ref.metric == names[m] && !ref.x.empty()) {
+          for (std::size_t i = 0; i < ref.x.size() && i < ref.y.size(); ++i)
+            body << number_text(ref.x[i]) << ' ' << number_text(ref.y[i]) << '\n';
+          body << "e\n";
+        }
+    }
+  }
+  auto with_ext = [&](const std::string& ext) {
+    std::string t = body.str();
+    for (std::size_t p; (p = t.find("@EXT@")) != std::string::npos;) t.replace(p, 5, ext);
+    return t;
+  };
+  gp << "set terminal pngcairo size 900,600 noenhanced\n"
+     << with_ext(".png") << "set terminal svg size 900,600 dynamic noenhanced\n"
+     << with_ext(".svg") << "unset output\n";
+  const fs::path script = fig / "sweep.gp";
+  write_atomically(script, gp.str());
+  run_gnuplot(script);
+}
+
+}  // namespace dhosmc
