@@ -32,7 +32,9 @@ namespace dhosmc::cli {
 namespace {
 
 std::atomic<bool> g_stop{false};
-extern "C" void on_signal(int) { g_stop = true; }
+extern "C" void on_signal(int) {
+  g_stop = true;
+}
 
 struct SweepOptions {
   std::string file, out;
@@ -46,10 +48,14 @@ struct SweepOptions {
 class Progress {
  public:
   Progress(std::int64_t total, std::int64_t already, bool quiet)
-      : total_(total), start_done_(already), quiet_(quiet), tty_(::isatty(2) != 0),
-        t0_(std::chrono::steady_clock::now()), last_(t0_) {}
+      : total_(total),
+        start_done_(already),
+        quiet_(quiet),
+        tty_(::isatty(2) != 0),
+        t0_(std::chrono::steady_clock::now()),
+        last_(t0_) {}
   void update(std::int64_t done, bool final = false) {
-    if (quiet_ || total_ == 0) return;
+    if (quiet_ || total_ == 0 || (final && done == last_done_)) return;
     const auto now = std::chrono::steady_clock::now();
     const double since_last = std::chrono::duration<double>(now - last_).count();
     const int decile = static_cast<int>(10 * done / total_);
@@ -59,6 +65,7 @@ class Progress {
     }
     last_ = now;
     last_decile_ = decile;
+    last_done_ = done;
     const double el = std::chrono::duration<double>(now - t0_).count();
     const double rate = el > 0 ? static_cast<double>(done - start_done_) / el : 0;
     const double left = rate > 0 ? static_cast<double>(total_ - done) / rate : 0;
@@ -82,6 +89,7 @@ class Progress {
   bool quiet_, tty_;
   std::chrono::steady_clock::time_point t0_, last_;
   int last_decile_ = -1;
+  std::int64_t last_done_ = -1;
 };
 
 // The MPI world (size 1 without MPI or outside mpirun).
@@ -94,8 +102,7 @@ World init_world() {
   World w;
 #ifdef DHOSMC_WITH_MPI
   // Only under a launcher: a plain run never starts MPI.
-  if (std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMI_SIZE") ||
-      std::getenv("PMIX_RANK")) {
+  if (std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMI_SIZE") || std::getenv("PMIX_RANK")) {
     int provided = 0;
     MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided);
     MPI_Comm_rank(MPI_COMM_WORLD, &w.rank);

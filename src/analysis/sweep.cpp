@@ -39,7 +39,8 @@ class MetricsObserver final : public Observer {
 
 std::uint64_t run_seed(std::uint64_t base_seed, int seed_index) {
   // SplitMix64 finalizer over the base seed mixed with the index.
-  std::uint64_t z = base_seed + 0x9E3779B97F4A7C15ull * (static_cast<std::uint64_t>(seed_index) + 1);
+  std::uint64_t z =
+      base_seed + 0x9E3779B97F4A7C15ull * (static_cast<std::uint64_t>(seed_index) + 1);
   z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
   z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
   return z ^ (z >> 31);
@@ -136,19 +137,18 @@ Spread spread(std::vector<double> v) {
 }
 
 std::vector<std::string> metric_names(int n) {
-  std::vector<std::string> names{"final_norm", "ultimate_bound", "settle_time",  "max_abs_u",
-                                 "u_l1",       "u_l2",           "chattering",   "rms_u_plus_d",
-                                 "hf_share",   "exp_rate",       "exp_r2",       "hyperexp_rate",
+  std::vector<std::string> names{"final_norm", "ultimate_bound", "settle_time", "max_abs_u",
+                                 "u_l1",       "u_l2",           "chattering",  "rms_u_plus_d",
+                                 "hf_share",   "exp_rate",       "exp_r2",      "hyperexp_rate",
                                  "hyperexp_r2"};
   for (int i = 1; i <= n; ++i) names.push_back("ultimate_x" + std::to_string(i));
   return names;
 }
 
 std::vector<double> metric_values(const RunMetrics& m) {
-  std::vector<double> v{m.final_norm, m.ultimate_bound, m.settle_time, m.max_abs_u,
-                        m.u_l1,       m.u_l2,           m.chattering,  m.rms_u_plus_d,
-                        m.hf_share,   m.exp_rate,       m.exp_r2,      m.hyperexp_rate,
-                        m.hyperexp_r2};
+  std::vector<double> v{m.final_norm, m.ultimate_bound, m.settle_time,  m.max_abs_u, m.u_l1,
+                        m.u_l2,       m.chattering,     m.rms_u_plus_d, m.hf_share,  m.exp_rate,
+                        m.exp_r2,     m.hyperexp_rate,  m.hyperexp_r2};
   for (Eigen::Index i = 0; i < m.ultimate.size(); ++i) v.push_back(m.ultimate[i]);
   return v;
 }

@@ -49,7 +49,8 @@ void write_atomically(const fs::path& p, const std::string& text) {
 
 std::string number_text(double v) {
   char buf[32];
-  return std::string(buf, std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 17).ptr);
+  return std::string(buf,
+                     std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 17).ptr);
 }
 
 // A CSV field: quoted when it holds a comma, a quote or a line break.
@@ -155,7 +156,8 @@ std::vector<Row> read_rows(const fs::path& path, const SweepSpec& spec, const Sc
 // Rows of the runs whose rows are complete (every controller in order, once), in `order`.
 std::vector<Row> complete_runs(std::vector<Row> rows, const Scenario& s, std::int64_t runs) {
   const std::size_t nc = s.controllers.size();
-  std::stable_sort(rows.begin(), rows.end(), [](const Row& a, const Row& b) { return a.run < b.run; });
+  std::stable_sort(rows.begin(), rows.end(),
+                   [](const Row& a, const Row& b) { return a.run < b.run; });
   std::vector<Row> out;
   for (std::size_t i = 0; i < rows.size();) {
     std::size_t j = i;
@@ -203,8 +205,7 @@ GridAxis parse_grid(const std::string& arg) {
   char quote = 0;
   std::string cur;
   auto push = [&] {
-    if (trim(cur).empty())
-      throw InputError(where + ": an empty value in the grid of " + a.key);
+    if (trim(cur).empty()) throw InputError(where + ": an empty value in the grid of " + a.key);
     a.values.push_back(trim(cur));
     cur.clear();
   };
@@ -324,7 +325,9 @@ std::string sweep_rows(const SweepSpec& spec, const Scenario& s, const SweepRun&
 }
 
 SweepTable::SweepTable(const fs::path& dir, const SweepSpec& spec, const Scenario& s)
-    : dir_(dir), path_(dir / "runs.csv"), header_(table_header(spec, s)),
+    : dir_(dir),
+      path_(dir / "runs.csv"),
+      header_(table_header(spec, s)),
       controllers_(static_cast<int>(s.controllers.size())) {
   const std::string out = "--out " + dir.string();
   std::error_code ec;
@@ -347,7 +350,8 @@ SweepTable::SweepTable(const fs::path& dir, const SweepSpec& spec, const Scenari
                        ", this sweep " + hash +
                        "); use another directory or remove it (nothing was changed)");
   } else if (has_table) {
-    throw InputError(out + ": holds a runs.csv without sweep.json (not this sweep's table); use "
+    throw InputError(out +
+                     ": holds a runs.csv without sweep.json (not this sweep's table); use "
                      "another directory or remove it (nothing was changed)");
   }
   if (has_table) {
@@ -403,7 +407,8 @@ void SweepTable::append(std::int64_t run, const std::string& rows) {
   while (off < rows.size()) {
     const ssize_t k = ::write(fd_, rows.data() + off, rows.size() - off);
     if (k < 0 && errno == EINTR) continue;
-    if (k <= 0) throw std::runtime_error("cannot write " + path_.string() + ": " + std::strerror(errno));
+    if (k <= 0)
+      throw std::runtime_error("cannot write " + path_.string() + ": " + std::strerror(errno));
     off += static_cast<std::size_t>(k);
   }
   if (!done_[run]) done_[run] = true, ++done_count_;
@@ -517,7 +522,8 @@ void write_sweep_figures(const fs::path& dir, const SweepSpec& spec, const Scena
     const std::size_t nv = axis.values.size();
     std::vector<double> x(nv);
     bool numeric = true;
-    for (std::size_t v = 0; v < nv; ++v) numeric = numeric && parse_number(trim(axis.values[v]), x[v]);
+    for (std::size_t v = 0; v < nv; ++v)
+      numeric = numeric && parse_number(trim(axis.values[v]), x[v]);
     if (!numeric)
       for (std::size_t v = 0; v < nv; ++v) x[v] = static_cast<double>(v);
     std::vector<std::size_t> order(nv);
@@ -525,7 +531,8 @@ void write_sweep_figures(const fs::path& dir, const SweepSpec& spec, const Scena
     std::stable_sort(order.begin(), order.end(), [&](auto i, auto j) { return x[i] < x[j]; });
     // spreads[c][v][m], pooled over the other axes
     std::vector<std::vector<std::vector<std::vector<double>>>> pooled(
-        nc, std::vector<std::vector<std::vector<double>>>(nv, std::vector<std::vector<double>>(nm)));
+        nc,
+        std::vector<std::vector<std::vector<double>>>(nv, std::vector<std::vector<double>>(nm)));
     for (const Row& r : rows) {
       const int v = point_coordinates(spec, r.run / spec.seeds)[a];
       const auto c = index.at(r.controller);
@@ -552,14 +559,16 @@ void write_sweep_figures(const fs::path& dir, const SweepSpec& spec, const Scena
     const bool logx = numeric && x[order.front()] > 0 && x[order.back()] >= 100 * x[order.front()];
     for (std::size_t m = 0; m < nm; ++m) {
       double lo = INFINITY, hi = -INFINITY;
-      for (const auto& q : sp)
-        for (double y : {q[m].min, q[m].max})
-          if (std::isfinite(y)) lo = std::min(lo, y), hi = std::max(hi, y);
+      std::vector<bool> drawn(nc, false);  // a controller with no finite value is left out
+      for (std::size_t c = 0; c < nc; ++c)
+        for (std::size_t v = 0; v < nv; ++v)
+          for (double y : {sp[c * nv + v][m].min, sp[c * nv + v][m].max})
+            if (std::isfinite(y)) lo = std::min(lo, y), hi = std::max(hi, y), drawn[c] = true;
+      if (!(lo <= hi)) continue;  // nothing defined (e.g. never settled): no figure
       const bool logy = lo > 0 && hi >= 100 * lo;
       const std::string out = names[m] + "_vs_" + key;
       body << "set output " << gp_quoted(out + "@EXT@") << "\n"
-           << "set xlabel " << gp_quoted(axis.key) << "\nset ylabel " << gp_quoted(names[m])
-           << "\n"
+           << "set xlabel " << gp_quoted(axis.key) << "\nset ylabel " << gp_quoted(names[m]) << "\n"
            << (logx ? "set logscale x\n" : "unset logscale x\n")
            << (logy ? "set logscale y\n" : "unset logscale y\n");
       if (numeric) {
@@ -570,28 +579,32 @@ void write_sweep_figures(const fs::path& dir, const SweepSpec& spec, const Scena
           body << (v ? ", " : "") << gp_quoted(axis.values[v]) << " " << v;
         body << ")\n";
       }
-      body << "plot ";
+      std::vector<std::string> plots;
       for (std::size_t c = 0; c < nc; ++c) {
+        if (!drawn[c]) continue;
         const std::string dat = gp_quoted(key + "__" + s.controllers[c].name + ".dat");
         const std::string color = std::string("rgb '") + kColors[c % 6] + "'";
-        body << dat << " using 1:" << 2 + 3 * m << ":" << 4 + 3 * m
-             << " with filledcurves fc " << color << " fs transparent solid 0.2 noborder title "
-             << gp_quoted(s.controllers[c].name + " min-max") << ", " << dat << " using 1:"
-             << 3 + 3 * m << " with linespoints lw 2 pt 7 ps 0.6 lc " << color << " title "
-             << gp_quoted(s.controllers[c].name + " median") << ", ";
+        std::ostringstream band, median;
+        band << dat << " using 1:" << 2 + 3 * m << ":" << 4 + 3 * m << " with filledcurves fc "
+             << color << " fs transparent solid 0.2 noborder title "
+             << gp_quoted(s.controllers[c].name + " min-max");
+        median << dat << " using 1:" << 3 + 3 * m << " with linespoints lw 2 pt 7 ps 0.6 lc "
+               << color << " title " << gp_quoted(s.controllers[c].name + " median");
+        plots.push_back(band.str());
+        plots.push_back(median.str());
       }
+      std::string inline_data;
       for (const auto& ref : references)
         if (ref.key == axis.key && ref.metric == names[m] && !ref.x.empty()) {
-          body << "'-' using 1:2 with lines dt 2 lw 2 lc rgb 'black' title " << gp_quoted(ref.title)
-               << ", ";
-        }
-      body << "1/0 notitle\n";
-      for (const auto& ref : references)
-        if (ref.key == axis.key && ref.metric == names[m] && !ref.x.empty()) {
+          plots.push_back("'-' using 1:2 with lines dt 2 lw 2 lc rgb 'black' title " +
+                          gp_quoted(ref.title));
           for (std::size_t i = 0; i < ref.x.size() && i < ref.y.size(); ++i)
-            body << number_text(ref.x[i]) << ' ' << number_text(ref.y[i]) << '\n';
-          body << "e\n";
+            inline_data += number_text(ref.x[i]) + ' ' + number_text(ref.y[i]) + '\n';
+          inline_data += "e\n";
         }
+      body << "plot ";
+      for (std::size_t i = 0; i < plots.size(); ++i) body << (i ? ", " : "") << plots[i];
+      body << "\n" << inline_data;
     }
   }
   auto with_ext = [&](const std::string& ext) {

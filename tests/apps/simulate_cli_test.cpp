@@ -365,7 +365,10 @@ K = [1, 1, 1]
   EXPECT_LT(t, 10.0);
   EXPECT_TRUE(u["reason"].is_string());
   EXPECT_EQ(m["controllers"]["delayed"]["diverged"], false);
-  EXPECT_EQ(read_file(dir / "out" / "metrics.json").find("null"), std::string::npos);
+  // The core metrics stay numbers (settle_time and the fits may be null: undefined).
+  for (const auto& [name, c] : m["controllers"].items())
+    for (const char* key : {"final_norm", "max_abs_u", "chattering", "rms_u_plus_d", "u_l1"})
+      EXPECT_TRUE(c[key].is_number()) << name << "." << key;
   // The other loops ran to the end; no NaN or inf in the states, outputs, controls, d.
   EXPECT_EQ(read_csv(dir / "out" / "delayed.csv").size(), 1u + 2001u);
   const auto rows = read_csv(dir / "out" / "unstable.csv");

@@ -71,7 +71,7 @@ class MetricsAccumulator {
   double last_u_ = 0, last_t_ = 0, first_t2_ = 0, last_t2_ = 0, tv_ = 0, sum_sq_ = 0;
   double l1_ = 0, l2sq_ = 0;
   bool hp_ok_ = false;
-  double b0_ = 0, a1_ = 0, a2_ = 0;       // high-pass coefficients (b1 = −2 b0, b2 = b0)
+  double b0_ = 0, a1_ = 0, a2_ = 0;           // high-pass coefficients (b1 = −2 b0, b2 = b0)
   double x1_ = 0, x2_ = 0, y1_ = 0, y2_ = 0;  // filter memory
   double hf_num_ = 0, hf_den_ = 0;
   LineFit exp_fit_, hyper_fit_;

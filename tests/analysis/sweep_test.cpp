@@ -1,0 +1,113 @@
+// Sweep building blocks: seeds, grid parsing and ordering, spreads, schedule independence.
+#include "dhosmc/analysis/sweep.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+
+#include "dhosmc/io/sweep.hpp"
+
+namespace dhosmc {
+namespace {
+
+TEST(Sweep, RunSeedsAreDistinctAndDependOnlyOnBaseAndIndex) {
+  std::set<std::uint64_t> seen;
+  for (int i = 0; i < 1000; ++i) seen.insert(run_seed(1, i));
+  EXPECT_EQ(seen.size(), 1000u);
+  EXPECT_EQ(run_seed(7, 3), run_seed(7, 3));
+  EXPECT_NE(run_seed(7, 3), run_seed(8, 3));
+}
+
+TEST(Sweep, GridValuesSplitAtTopLevelCommasOnly) {
+  const auto a = parse_grid(R"x(signals.w=["0","0.1*rand()","0"], ["0","0","0"])x");
+  EXPECT_EQ(a.key, "signals.w");
+  ASSERT_EQ(a.values.size(), 2u);
+  EXPECT_EQ(a.values[1], R"(["0","0","0"])");
+  const auto b = parse_grid(R"(simulation.method="euler","rk4")");
+  EXPECT_EQ(b.values, (std::vector<std::string>{"\"euler\"", "\"rk4\""}));
+  EXPECT_THROW(parse_grid("signals.w_scale="), std::runtime_error);
+  EXPECT_THROW(parse_grid("signals.w_scale=1,,2"), std::runtime_error);
+  EXPECT_THROW(parse_grid("signals.w_scale"), std::runtime_error);
+}
+
+TEST(Sweep, PointsAreRowMajorWithTheLastAxisFastest) {
+  SweepSpec s;
+  s.axes = {{"a", {"1", "2"}}, {"b", {"x", "y", "z"}}};
+  EXPECT_EQ(point_count(s), 6);
+  EXPECT_EQ(point_coordinates(s, 0), (std::vector<int>{0, 0}));
+  EXPECT_EQ(point_coordinates(s, 2), (std::vector<int>{0, 2}));
+  EXPECT_EQ(point_coordinates(s, 4), (std::vector<int>{1, 1}));
+}
+
+TEST(Sweep, SpreadIgnoresNaNAndAveragesTheMiddlePair) {
+  const double nan = std::nan("");
+  const Spread s = spread({4, nan, 1, 3, 2});
+  EXPECT_EQ(s.min, 1);
+  EXPECT_EQ(s.median, 2.5);
+  EXPECT_EQ(s.max, 4);
+  EXPECT_EQ(s.count, 4u);
+  EXPECT_EQ(spread({5, 1, 9}).median, 5);
+  EXPECT_TRUE(std::isnan(spread({nan}).median));
+  EXPECT_TRUE(std::isinf(spread({1, INFINITY}).max));
+}
+
+// A small scenario: chain of 2 integrators, a linear and an SMC loop, noise from rand().
+SweepPoint small_point(double w_scale) {
+  SweepPoint p;
+  Scenario& s = p.scenario;
+  s.order = 2;
+  s.x0 = Vector::Constant(2, 1.0);
+  s.signals.d = "0.5*sin(3*t)";
+  s.signals.w = {"0.01*randn()", "0"};
+  s.signals.w_scale = w_scale;
+  s.simulation.step = 1e-2;
+  s.simulation.duration = 2;
+  ControllerSpec lin;
+  lin.name = lin.kind = "linear";
+  lin.K = Vector(2);
+  lin.K << -4, -4;
+  ControllerSpec smc;
+  smc.name = smc.kind = "smc";
+  smc.k = 2;
+  smc.c = Vector::Constant(2, 1.0);
+  s.controllers = {lin, smc};
+  p.metrics.step = s.simulation.step;
+  return p;
+}
+
+TEST(Sweep, ResultsDoNotDependOnTheThreadCount) {
+  const std::vector<SweepPoint> points{small_point(0.5), small_point(2)};
+  const int seeds = 5;
+  std::vector<std::int64_t> tasks;
+  for (std::int64_t i = 0; i < 10; ++i) tasks.push_back(i);
+  auto collect = [&](int threads) {
+    std::vector<std::vector<double>> out(10);
+    std::atomic<bool> stop{false};
+    run_sweep(
+        points, seeds, tasks, threads, stop,
+        [&](SweepRun&& r) {
+          for (const auto& m : r.metrics)
+            for (double v : metric_values(m)) out[r.index].push_back(v);
+        },
+        [] {});
+    return out;
+  };
+  const auto one = collect(1), four = collect(4);
+  for (std::size_t i = 0; i < one.size(); ++i) {
+    ASSERT_FALSE(one[i].empty());
+    for (std::size_t j = 0; j < one[i].size(); ++j)
+      EXPECT_TRUE(one[i][j] == four[i][j] || (std::isnan(one[i][j]) && std::isnan(four[i][j])));
+  }
+  // The same seed gives the same noise at both points: the scale acts on one realization, so the
+  // noise-driven spread differs while a worker reused across points changes nothing.
+  SweepWorker w;
+  const auto a = w.run(points, seeds, 3), b = w.run(points, seeds, 8),
+             again = w.run(points, seeds, 3);
+  EXPECT_EQ(a.seed, b.seed);
+  EXPECT_EQ(a.metrics[0].final_norm, again.metrics[0].final_norm);
+  EXPECT_NE(a.metrics[0].final_norm, b.metrics[0].final_norm);
+}
+
+}  // namespace
+}  // namespace dhosmc

@@ -1,0 +1,238 @@
+// `dhosmc sweep` as a subprocess: bad input (exit 2, the argument named, nothing overwritten),
+// tables independent of threads and MPI ranks, resuming an interrupted sweep, figures.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "../io/test_util.hpp"
+#include "dhosmc/io/outputs.hpp"
+
+namespace dhosmc {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::fresh_dir;
+using testing::paper_toml;
+using testing::read_csv;
+using testing::read_file;
+using testing::run_cli;
+using testing::write_file;
+
+// A short sweep of the paper's scenario: 2 noise amplitudes × 2 steps × 3 seeds.
+std::vector<std::string> sweep_args(const fs::path& toml, const fs::path& out, int threads) {
+  return {"sweep",       toml.string(),
+          "--grid",      "signals.w_scale=0.5,2",
+          "--grid",      "simulation.step=5e-3,1e-2",
+          "--seeds",     "3",
+          "--set",       "simulation.duration=0.4",
+          "--out",       out.string(),
+          "--threads",   std::to_string(threads),
+          "--no-figures"};
+}
+
+fs::path paper_file(const fs::path& dir) {
+  write_file(dir / "paper.toml", paper_toml());
+  return dir / "paper.toml";
+}
+
+TEST(SweepCli, WritesOneRowPerPointSeedAndController) {
+  const auto dir = fresh_dir("rows");
+  const auto r = run_cli(sweep_args(paper_file(dir), dir / "out", 2), dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto rows = read_csv(dir / "out" / "runs.csv");
+  ASSERT_EQ(rows.size(), 1u + 4 * 3 * 2);
+  EXPECT_EQ(rows[0][4], "signals.w_scale");
+  EXPECT_EQ(rows[0][5], "simulation.step");
+  // Canonical order; the two controllers of a run share its seed.
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    EXPECT_EQ(rows[i][0], std::to_string((i - 1) / 2));
+    EXPECT_EQ(rows[i][6], i % 2 ? "delayed" : "hosmc");
+  }
+  EXPECT_EQ(rows[1][3], rows[2][3]);
+  EXPECT_NE(rows[1][3], rows[3][3]);
+  // summary.json: the median of 3 seeds is the middle value of the table.
+  const auto j = nlohmann::json::parse(read_file(dir / "out" / "summary.json"));
+  ASSERT_EQ(j["points"].size(), 4u);
+  const auto& m = j["points"][1]["controllers"]["hosmc"]["metrics"]["chattering"];
+  std::vector<double> v;
+  const std::size_t col = 9 + 6;  // chattering
+  ASSERT_EQ(rows[0][col], "chattering");
+  for (std::size_t i = 1; i < rows.size(); ++i)
+    if (rows[i][1] == "1" && rows[i][6] == "hosmc") v.push_back(std::stod(rows[i][col]));
+  ASSERT_EQ(v.size(), 3u);
+  std::sort(v.begin(), v.end());
+  EXPECT_EQ(m["min"].get<double>(), v[0]);
+  EXPECT_EQ(m["median"].get<double>(), v[1]);
+  EXPECT_EQ(m["max"].get<double>(), v[2]);
+  EXPECT_EQ(j["points"][1]["values"]["simulation.step"].get<double>(), 1e-2);
+}
+
+TEST(SweepCli, TablesDoNotDependOnTheThreadCount) {
+  const auto dir = fresh_dir("threads");
+  const auto toml = paper_file(dir);
+  ASSERT_EQ(run_cli(sweep_args(toml, dir / "one", 1), dir).code, 0);
+  ASSERT_EQ(run_cli(sweep_args(toml, dir / "three", 3), dir).code, 0);
+  EXPECT_EQ(read_file(dir / "one" / "runs.csv"), read_file(dir / "three" / "runs.csv"));
+  EXPECT_EQ(read_file(dir / "one" / "summary.json"), read_file(dir / "three" / "summary.json"));
+}
+
+TEST(SweepCli, MpiRanksWriteTheSameTables) {
+  if (find_program("mpirun").empty()) GTEST_SKIP() << "mpirun is not on PATH (openmpi-bin)";
+  const auto dir = fresh_dir("mpi");
+  const auto toml = paper_file(dir);
+  ASSERT_EQ(run_cli(sweep_args(toml, dir / "single", 2), dir).code, 0);
+  const auto r = run_cli(sweep_args(toml, dir / "mpi", 1), dir,
+                         "mpirun --allow-run-as-root --oversubscribe -np 2");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(read_file(dir / "single" / "runs.csv"), read_file(dir / "mpi" / "runs.csv"));
+  EXPECT_EQ(read_file(dir / "single" / "summary.json"), read_file(dir / "mpi" / "summary.json"));
+}
+
+TEST(SweepCli, ResumesAnInterruptedTable) {
+  const auto dir = fresh_dir("resume");
+  const auto toml = paper_file(dir);
+  ASSERT_EQ(run_cli(sweep_args(toml, dir / "full", 2), dir).code, 0);
+  const std::string full = read_file(dir / "full" / "runs.csv");
+  // An interrupted table: rows of runs 0–2 out of order, half a run (one controller) and a torn
+  // line, as a kill between two writes could leave.
+  fs::create_directories(dir / "part");
+  fs::copy_file(dir / "full" / "sweep.json", dir / "part" / "sweep.json");
+  std::vector<std::string> lines;
+  std::stringstream ss(full);
+  for (std::string l; std::getline(ss, l);) lines.push_back(l);
+  write_file(dir / "part" / "runs.csv", lines[0] + "\n" + lines[5] + "\n" + lines[6] + "\n" +
+                                            lines[1] + "\n" + lines[2] + "\n" + lines[3] + "\n" +
+                                            lines[7] + "\n" + lines[8].substr(0, 20));
+  const auto r = run_cli(sweep_args(toml, dir / "part", 2), dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("2 of 12 runs already in"), std::string::npos) << r.err;
+  EXPECT_EQ(read_file(dir / "part" / "runs.csv"), full);
+  // A rerun of a complete sweep changes nothing.
+  ASSERT_EQ(run_cli(sweep_args(toml, dir / "full", 2), dir).code, 0);
+  EXPECT_EQ(read_file(dir / "full" / "runs.csv"), full);
+}
+
+TEST(SweepCli, SigintLeavesAValidTableThatARerunCompletes) {
+  const auto dir = fresh_dir("sigint");
+  auto args = sweep_args(paper_file(dir), dir / "ref", 2);
+  args[3] = "signals.w_scale=0.25,0.5,1,2";  // 8 points × 3 seeds of 1.5 s
+  args[9] = "simulation.duration=1.5";
+  ASSERT_EQ(run_cli(args, dir).code, 0);
+  auto cut = args;
+  cut[11] = (dir / "cut").string();
+  const auto r = run_cli(cut, dir, "timeout -s INT 0.25");
+  EXPECT_TRUE(r.code == 130 || r.code == 0) << r.code << " " << r.err;
+  const auto rows = read_csv(dir / "cut" / "runs.csv");
+  ASSERT_GE(rows.size(), 1u);
+  for (const auto& row : rows) EXPECT_EQ(row.size(), rows[0].size());
+  EXPECT_EQ((rows.size() - 1) % 2, 0u);  // whole runs only
+  ASSERT_EQ(run_cli(cut, dir).code, 0);
+  EXPECT_EQ(read_file(dir / "cut" / "runs.csv"), read_file(dir / "ref" / "runs.csv"));
+}
+
+TEST(SweepCli, SimulateWritesTheNewMetricsAndChecksTheirKeys) {
+  const auto dir = fresh_dir("simulate");
+  const auto toml = paper_file(dir);
+  auto r = run_cli({"simulate", toml.string(), "--out", (dir / "out").string(), "--no-figures",
+                    "--quiet", "--set", "simulation.duration=2", "--set", "output.settle_radius=50",
+                    "--set", "output.hf_cutoff=20"},
+                   dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto m = nlohmann::json::parse(read_file(dir / "out" / "metrics.json"));
+  for (const char* name : {"delayed", "hosmc"}) {
+    const auto& c = m["controllers"][name];
+    EXPECT_EQ(c["settle_time"].get<double>(), 0.0) << name;  // |x| < 50 throughout
+    EXPECT_GT(c["u_l1"].get<double>(), 0.0);
+    EXPECT_GE(c["u_l2"].get<double>() * c["u_l2"].get<double>(),
+              c["u_l1"].get<double>() * c["u_l1"].get<double>() / 2.0 * 0.999);  // Cauchy–Schwarz
+    EXPECT_EQ(c["u_linf"], c["max_abs_u"]);
+    EXPECT_GE(c["hf_share"].get<double>(), 0.0);
+    EXPECT_LE(c["hf_share"].get<double>(), 1.0);
+    EXPECT_GE(c["ultimate_bound"].get<double>(), c["ultimate"][2].get<double>());
+  }
+  r = run_cli(
+      {"simulate", toml.string(), "--out", (dir / "bad").string(), "--set", "output.hf_cutoff=0"},
+      dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("output.hf_cutoff must be"), std::string::npos) << r.err;
+}
+
+struct BadSweep {
+  const char* name;
+  std::vector<std::string> args;  // replacing sweep_args' grid and seeds
+  std::vector<std::string> expect;
+};
+
+TEST(SweepCli, BadInputExitsTwoNamingTheArgument) {
+  const std::vector<BadSweep> cases{
+      {"UnknownKey",
+       {"--grid", "signals.w_scal=1,2", "--seeds", "2"},
+       {"--grid signals.w_scal", "unknown key", "did you mean 'signals.w_scale'?"}},
+      {"WrongType",
+       {"--grid", "signals.w_scale=1,\"big\"", "--seeds", "2"},
+       {"--grid signals.w_scale: value \"big\"", "signals.w_scale"}},
+      {"NotToml",
+       {"--grid", "simulation.step=1e-3,fast", "--seeds", "2"},
+       {"--grid simulation.step: value fast", "not a TOML value"}},
+      {"InvalidValue",
+       {"--grid", "simulation.step=1e-3,-1", "--seeds", "2"},
+       {"--grid simulation.step: value -1", "simulation.step must be"}},
+      {"EmptyGrid",
+       {"--grid", "signals.w_scale=", "--seeds", "2"},
+       {"--grid 'signals.w_scale='", "no values"}},
+      {"NoEquals", {"--grid", "signals.w_scale", "--seeds", "2"}, {"--grid", "key=v1,v2"}},
+      {"TwiceTheSameKey",
+       {"--grid", "signals.w_scale=1", "--grid", "signals.w_scale=2", "--seeds", "2"},
+       {"--grid signals.w_scale", "swept twice"}},
+      {"ZeroSeeds", {"--grid", "signals.w_scale=1", "--seeds", "0"}, {"--seeds", ">= 1"}},
+      {"NegativeSeeds", {"--grid", "signals.w_scale=1", "--seeds", "-3"}, {"--seeds"}},
+  };
+  const auto dir = fresh_dir("bad");
+  const auto toml = paper_file(dir);
+  for (const auto& c : cases) {
+    std::vector<std::string> args{"sweep", toml.string(), "--out", (dir / c.name).string(),
+                                  "--no-figures"};
+    args.insert(args.end(), c.args.begin(), c.args.end());
+    const auto r = run_cli(args, dir);
+    EXPECT_EQ(r.code, 2) << c.name << ": " << r.err;
+    for (const auto& e : c.expect)
+      EXPECT_NE(r.err.find(e), std::string::npos) << c.name << ": '" << e << "' not in " << r.err;
+    EXPECT_FALSE(fs::exists(dir / c.name)) << c.name << ": the output directory was created";
+  }
+}
+
+TEST(SweepCli, ADirectoryOfAnotherSweepIsAnErrorAndLeftAlone) {
+  const auto dir = fresh_dir("other");
+  const auto toml = paper_file(dir);
+  ASSERT_EQ(run_cli(sweep_args(toml, dir / "out", 2), dir).code, 0);
+  const std::string table = read_file(dir / "out" / "runs.csv");
+  const std::string summary = read_file(dir / "out" / "summary.json");
+  auto other = sweep_args(toml, dir / "out", 2);
+  other[7] = "4";  // --seeds 4: another sweep
+  const auto r = run_cli(other, dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--out"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("different sweep"), std::string::npos) << r.err;
+  EXPECT_EQ(read_file(dir / "out" / "runs.csv"), table);
+  EXPECT_EQ(read_file(dir / "out" / "summary.json"), summary);
+  // A runs.csv of unknown origin (no sweep.json) is not overwritten either.
+  fs::create_directories(dir / "foreign");
+  write_file(dir / "foreign" / "runs.csv", "a,b\n1,2\n");
+  const auto f = run_cli(sweep_args(toml, dir / "foreign", 2), dir);
+  EXPECT_EQ(f.code, 2);
+  EXPECT_EQ(read_file(dir / "foreign" / "runs.csv"), "a,b\n1,2\n");
+}
+
+TEST(SweepCli, DrawsEachMetricAgainstEachKey) {
+  if (find_program("gnuplot").empty()) GTEST_SKIP() << "gnuplot is not on PATH";
+  const auto dir = fresh_dir("figures");
+  auto args = sweep_args(paper_file(dir), dir / "out", 2);
+  args.pop_back();  // figures on
+  ASSERT_EQ(run_cli(args, dir).code, 0);
+  for (const char* f : {"ultimate_bound_vs_signals.w_scale", "chattering_vs_simulation.step"})
+    for (const char* ext : {".png", ".svg"})
+      EXPECT_GT(fs::file_size(dir / "out" / "figures" / (std::string(f) + ext)), 1000u) << f;
+}
+
+}  // namespace
+}  // namespace dhosmc
