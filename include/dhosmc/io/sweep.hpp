@@ -88,7 +88,8 @@ void write_sweep_summary(const std::filesystem::path& dir, const SweepSpec& spec
 
 /// Writes DIR/figures/<metric>_vs_<key>.png and .svg for every swept key and metric: per
 /// controller the median (line) and the min–max band over the runs at each value of the key
-/// (pooled over the other keys), log axes where the values span two decades or more.
+/// (pooled over the other keys), log axes where the values span a decade or more (max ≥ 10 min >
+/// 0).
 void write_sweep_figures(const std::filesystem::path& dir, const SweepSpec& spec,
                          const Scenario& scenario,
                          const std::vector<ReferenceCurve>& references = {});
