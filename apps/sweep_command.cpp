@@ -120,6 +120,18 @@ World init_world() {
 #ifdef DHOSMC_WITH_MPI
 constexpr int kTagRun = 1, kTagDone = 2;
 
+// MPI_Finalize busy-waits for the slowest rank, taking a core from its workers: wait in a
+// sleeping loop on a non-blocking barrier first.
+void finalize_quietly() {
+  MPI_Request req;
+  MPI_Ibarrier(MPI_COMM_WORLD, &req);
+  for (int done = 0; !done;) {
+    MPI_Test(&req, &done, MPI_STATUS_IGNORE);
+    if (!done) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  MPI_Finalize();
+}
+
 // Rank 0's verdict on the output directory (0 ok, else exit code) and its message; then the
 // done flags of every run.
 void broadcast_status(int& code, std::string& message, std::vector<char>& done) {
@@ -234,7 +246,8 @@ int sweep(const SweepOptions& o, const World& world) {
     poll_peers();
     progress.update(finished);
   };
-  run_sweep(points, spec.seeds, tasks, threads, g_stop, on_run, idle);
+  // Rank 0 drains the peers often: a full shared-memory queue makes their MPI_Send spin.
+  run_sweep(points, spec.seeds, tasks, threads, g_stop, on_run, idle, world.mpi ? 0.002 : 0.1);
 
 #ifdef DHOSMC_WITH_MPI
   if (world.mpi) {
@@ -297,6 +310,13 @@ void register_sweep(CLI::App& app, Action& run) {
       int code = 0;
       try {
         code = sweep(*o, world);
+      } catch (const InputError&) {
+        // Every rank validates the same input; rank 0 alone reports it.
+#ifdef DHOSMC_WITH_MPI
+        if (world.mpi) finalize_quietly();
+        if (world.mpi && world.rank != 0) return 2;
+#endif
+        throw;
       } catch (...) {
 #ifdef DHOSMC_WITH_MPI
         if (world.mpi && world.rank != 0) MPI_Abort(MPI_COMM_WORLD, 1);
@@ -305,7 +325,7 @@ void register_sweep(CLI::App& app, Action& run) {
         throw;
       }
 #ifdef DHOSMC_WITH_MPI
-      if (world.mpi) MPI_Finalize();
+      if (world.mpi) finalize_quietly();
 #endif
       return code;
     };
