@@ -1,5 +1,5 @@
 // Norm, controller and simulator costs. Every benchmark also reports its cost in units of one
-// evaluation of Q(V, y) (eq. Q) measured in the same process: counter "Q_evals".
+// evaluation of Q(V, y) (eq. Q) measured in the same process (see ns_per_Q): counter "Q_evals".
 #include <benchmark/benchmark.h>
 
 #include <ctime>
@@ -39,13 +39,16 @@ double cpu_ns() {
   return ts.tv_sec * 1e9 + ts.tv_nsec;
 }
 
+// One evaluation of Q(V, y): each call's V depends on the previous result, so evaluations do not
+// overlap in the pipeline — the cost of one call, as in a bisection or Newton iteration (an
+// independent stream of calls is ~2.5x cheaper per call on this machine: BM_Q).
 double ns_per_Q(const HomogeneousNorm& V, const std::vector<Vector>& ys) {
-  double acc = 0;
+  double v = 1.0;
   const int reps = 200000;
   const double t0 = cpu_ns();
   for (int k = 0; k < reps; ++k) {
-    acc += V.Q(1.0 + 1e-9 * k, ys[k & 1023]);
-    benchmark::DoNotOptimize(acc);
+    v = 1.0 + 1e-300 * V.Q(v, ys[k & 1023]);
+    benchmark::DoNotOptimize(v);
   }
   return (cpu_ns() - t0) / reps;
 }
@@ -59,7 +62,7 @@ void timed(benchmark::State& state, double q_ns, F&& body) {
   state.counters["Q_evals"] = ns / q_ns;
 }
 
-void BM_Q(benchmark::State& state) {
+void BM_Q(benchmark::State& state) {  // independent calls: throughput
   const int n = static_cast<int>(state.range(0));
   HomogeneousNorm V(bench_P(n));
   const auto ys = trajectory(n, 1024);
@@ -69,6 +72,19 @@ void BM_Q(benchmark::State& state) {
   timed(state, q, [&] {
     benchmark::DoNotOptimize(V.Q(v, ys[k++ & 1023]));
     v += 1e-12;
+  });
+}
+
+void BM_QLatency(benchmark::State& state) {  // dependent calls: the unit of the Q_evals counters
+  const int n = static_cast<int>(state.range(0));
+  HomogeneousNorm V(bench_P(n));
+  const auto ys = trajectory(n, 1024);
+  const double q = ns_per_Q(V, ys);
+  std::size_t k = 0;
+  double v = 1.0;
+  timed(state, q, [&] {
+    v = 1.0 + 1e-300 * V.Q(v, ys[k++ & 1023]);
+    benchmark::DoNotOptimize(v);
   });
 }
 
@@ -148,6 +164,7 @@ void BM_PaperClosedLoopStep(benchmark::State& state) {
 }
 
 BENCHMARK(BM_Q)->Arg(3)->Arg(6)->Arg(10);
+BENCHMARK(BM_QLatency)->Arg(3)->Arg(6)->Arg(10);
 BENCHMARK(BM_Norm)->Arg(3)->Arg(6)->Arg(10);
 BENCHMARK(BM_NormWarm)->Arg(3)->Arg(6)->Arg(10);
 BENCHMARK(BM_NormBisectionToolbox)->Arg(3);

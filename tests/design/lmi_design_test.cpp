@@ -125,8 +125,11 @@ TEST(CertifyCli, DesignThenCertify) {
   const std::string cert = ::testing::TempDir() + "dhosmc_cli_cert.json";
   ASSERT_EQ(run("design homogeneous --order 3 --rho 2 --x0 0.1,1,3 --out " + design), 0);
   EXPECT_EQ(read_design_file(design, 3).K(2), -12.0);
-  EXPECT_EQ(run("certify " + design + " --chi 0.9 --out " + cert), 2);  // χ ≤ 1
-  EXPECT_FALSE(exists(cert));
+  for (const std::string& a : {" --chi 0.9", " --chi 1.1 --rho 0.5,1 --delta 1",  // χ ≤ 1; ϱ1 ≤ ϱ2Δ²
+                                " --chi 1.1 --delta -1", " --chi 1.1 --rho 1", " --chi nan"}) {
+    EXPECT_EQ(run("certify " + design + a + " --out " + cert), 2) << a;
+    EXPECT_FALSE(exists(cert)) << a;
+  }
   EXPECT_EQ(run("certify " + design + " --chi 1.1 --out " + cert), 0);
   EXPECT_TRUE(exists(cert));
   std::remove(design.c_str());
