@@ -36,11 +36,45 @@ double ilf_feedback(const StateVector& K, double lambda, const Eigen::Ref<const 
   return K.dot(z);
 }
 
+double semi_implicit_feedback(const StateVector& K, double lambda, double h,
+                              const Eigen::Ref<const Vector>& y) {
+  if (lambda == 0.0) return 0.0;
+  const int n = static_cast<int>(K.size());
+  double Kh[kMaxOrder];
+  const double inv = 1.0 / lambda;
+  double p = inv;
+  for (int i = n - 1; i >= 0; --i, p *= inv) Kh[i] = K[i] * p;  // K D_r(λ⁻¹), weight n − i
+  // z_i = a_i + b_i z_{n−1} with a_{n−1} = 0, b_{n−1} = 1, a_i = y_i + h a_{i+1}, b_i = h b_{i+1}.
+  // Last row: z_{n−1} − h Kh·z = y_{n−1}  ⇒  z_{n−1} (1 − h Kh·b) = y_{n−1} + h Kh·a.
+  double a = 0.0, b = 1.0, Ka = 0.0, Kb = Kh[n - 1];
+  for (int i = n - 2; i >= 0; --i) {
+    a = y[i] + h * a;
+    b *= h;
+    Ka += Kh[i] * a;
+    Kb += Kh[i] * b;
+  }
+  const double den = 1.0 - h * Kb;
+  if (!(den > 0.0) || !std::isfinite(Ka) || !std::isfinite(Kb)) return ilf_feedback(K, lambda, y);
+  const double z_last = (y[n - 1] + h * Ka) / den;
+  return Ka + Kb * z_last;  // u = Kh·z = Kh·a + (Kh·b) z_{n−1}
+}
+
+IlfDiscretization parse_ilf_discretization(const std::string& s) {
+  if (s == "explicit") return IlfDiscretization::kExplicit;
+  if (s == "semi-implicit") return IlfDiscretization::kSemiImplicit;
+  throw std::invalid_argument("discretization = \"" + s +
+                              "\" is not one of explicit | semi-implicit");
+}
+
 Hosmc::Hosmc(const HosmcParams& p)
     : norm_(p.gains.P, p.norm),
       K_(checked_gain(p.gains.K, norm_.order())),
       v_min_(p.v_min),
-      v_max_(p.v_max) {
+      v_max_(p.v_max),
+      disc_(p.discretization),
+      h_(p.step) {
+  if (disc_ == IlfDiscretization::kSemiImplicit && (!(h_ > 0.0) || !std::isfinite(h_)))
+    throw std::invalid_argument("step must be > 0 for the semi-implicit discretization");
   if (!(v_min_ >= 0.0)) throw std::invalid_argument("v_min must be >= 0");
   if (!(v_max_ > 0.0)) throw std::invalid_argument("v_max must be > 0");
   if (v_min_ > v_max_) throw std::invalid_argument("v_min must not exceed v_max");
@@ -50,7 +84,9 @@ ControlSample Hosmc::step(double, const Eigen::Ref<const Vector>& y) {
   const double V = norm_.evaluate(y, last_V_);
   if (V > 0.0 && std::isfinite(V)) last_V_ = V;
   const double Vc = V == 0.0 ? 0.0 : std::clamp(V, v_min_, v_max_);  // u = 0 at y = 0
-  return ControlSample{ilf_feedback(K_, Vc, y), V, std::numeric_limits<double>::quiet_NaN()};
+  const double u = disc_ == IlfDiscretization::kSemiImplicit ? semi_implicit_feedback(K_, Vc, h_, y)
+                                                             : ilf_feedback(K_, Vc, y);
+  return ControlSample{u, V, std::numeric_limits<double>::quiet_NaN()};
 }
 
 double delayed_psi(double V, double M, double chi) {
@@ -67,8 +103,8 @@ std::size_t window_samples(double eta, double step) {
   const double ratio = eta / step;
   const double rounded = std::round(ratio);
   if (rounded < 1.0 || std::abs(ratio - rounded) > 1e-9 * ratio)
-    throw std::invalid_argument("eta = " + std::to_string(eta) +
-                                " is not a multiple of the step " + std::to_string(step));
+    throw std::invalid_argument("eta = " + std::to_string(eta) + " is not a multiple of the step " +
+                                std::to_string(step));
   if (rounded > 1e8) throw std::invalid_argument("eta/step exceeds 1e8 samples");
   return static_cast<std::size_t>(rounded) + 1;  // samples t−η, …, t inclusive
 }
@@ -80,6 +116,8 @@ DelayedHosmc::DelayedHosmc(const DelayedHosmcParams& p)
       K_(checked_gain(p.gains.K, norm_.order())),
       chi_(p.chi),
       eta_(p.eta),
+      disc_(p.discretization),
+      h_(p.step),
       window_(window_samples(p.eta, p.step)) {
   if (!(chi_ > 1.0) || !std::isfinite(chi_)) throw std::invalid_argument("chi must be > 1");
 }
@@ -95,7 +133,10 @@ ControlSample DelayedHosmc::step(double, const Eigen::Ref<const Vector>& y) {
   // Before t = 0 the window holds V_y(y(0)): the first sample itself, so nothing to pre-fill.
   const double M = window_.push(V);
   const double psi = delayed_psi(V, M, chi_);
-  return ControlSample{ilf_feedback(K_, psi, y), V, psi};
+  const double u = disc_ == IlfDiscretization::kSemiImplicit
+                       ? semi_implicit_feedback(K_, psi, h_, y)
+                       : ilf_feedback(K_, psi, y);
+  return ControlSample{u, V, psi};
 }
 
 }  // namespace dhosmc

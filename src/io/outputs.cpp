@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <system_error>
@@ -40,12 +41,16 @@ OutputWriter::OutputWriter(const std::filesystem::path& dir, const Scenario& s, 
     std::string header = "t";
     for (int j = 1; j <= n_; ++j) header += ",x" + std::to_string(j);
     for (int j = 1; j <= n_; ++j) header += ",y" + std::to_string(j);
-    header += ",u,d,V,Psi\n";
+    header += ",u,d,V,Psi";
+    if (!s.controllers[i].observer.kind.empty())  // output feedback: the estimates x̂
+      for (int j = 1; j <= n_; ++j) header += ",xhat" + std::to_string(j);
+    header += "\n";
+    st.estimates = !s.controllers[i].observer.kind.empty();
     std::fputs(header.c_str(), st.file);
     metrics_.emplace_back(n_, t_half);
   }
   count_.assign(s.controllers.size(), 0);
-  row_.resize(static_cast<std::size_t>(2 * n_ + 5) * (kField + 1) + 1);
+  row_.resize(static_cast<std::size_t>(3 * n_ + 5) * (kField + 1) + 1);
 }
 
 OutputWriter::~OutputWriter() {
@@ -62,6 +67,9 @@ void OutputWriter::on_sample(int loop, const Sample& s) {
   for (int i = 0; i < n_; ++i) *p++ = ',', p = put(p, s.x[i]);
   for (int i = 0; i < n_; ++i) *p++ = ',', p = put(p, s.y[i]);
   for (double v : {s.u, s.d, s.V, s.psi}) *p++ = ',', p = put(p, v);
+  if (streams_[loop].estimates)
+    for (int i = 0; i < n_; ++i)
+      *p++ = ',', p = put(p, s.xhat ? (*s.xhat)[i] : std::numeric_limits<double>::quiet_NaN());
   *p++ = '\n';
   std::fwrite(row_.data(), 1, static_cast<std::size_t>(p - row_.data()), streams_[loop].file);
 }

@@ -46,18 +46,34 @@ const std::vector<std::string> kControllerKeys{"name",
                                                "norm",
                                                "bisection_tolerance",
                                                "bisection_max_steps",
-                                               "design"};
+                                               "design",
+                                               "discretization",
+                                               "L",
+                                               "k1",
+                                               "k2",
+                                               "r1",
+                                               "r2",
+                                               "alpha",
+                                               "betas",
+                                               "observer"};
+
+// Keys of [controller.observer].
+const std::vector<std::string> kObserverKeys{"kind", "order", "L", "discretization", "lambda"};
 
 // Keys (besides name, kind) that apply to each controller kind.
 const std::vector<std::string>& kind_keys(const std::string& kind) {
   static const std::map<std::string, std::vector<std::string>> keys{
       {"hosmc",
        {"K", "P", "v_min", "v_max", "norm", "bisection_tolerance", "bisection_max_steps",
-        "design"}},
+        "design", "discretization", "observer"}},
       {"delayed-hosmc",
-       {"K", "P", "chi", "eta", "norm", "bisection_tolerance", "bisection_max_steps", "design"}},
-      {"linear", {"K"}},
+       {"K", "P", "chi", "eta", "norm", "bisection_tolerance", "bisection_max_steps", "design",
+        "discretization", "observer"}},
+      {"linear", {"K", "observer"}},
       {"smc", {"k", "c"}},
+      {"super-twisting", {"c", "L", "k1", "k2"}},
+      {"twisting", {"r1", "r2", "observer"}},
+      {"quasi-continuous", {"alpha", "betas", "observer"}},
   };
   static const std::vector<std::string> none;
   const auto it = keys.find(kind);
@@ -313,6 +329,13 @@ void apply_override(toml::table& root, const std::string& text) {
   } else if (parts.size() == 3 && parts[0] == "controller" && contains(kControllerKeys, parts[2])) {
     target = &select_controller(root, parts[1], where);
     leaf = parts[2];
+  } else if (parts.size() == 4 && parts[0] == "controller" && parts[2] == "observer" &&
+             contains(kObserverKeys, parts[3])) {  // controller.<sel>.observer.<key>
+    toml::table& ctl = select_controller(root, parts[1], where);
+    if (!ctl.contains("observer")) ctl.insert("observer", toml::table{});
+    target = ctl.get("observer")->as_table();
+    if (target == nullptr) throw InputError(where + ": observer must be a table");
+    leaf = parts[3];
   } else {
     std::vector<std::string> candidates;
     for (const auto& [s, keys] : sections)
@@ -367,6 +390,10 @@ void read_controller(const toml::table& t, std::size_t index, const ScenarioFile
   const auto& applicable = kind_keys(c.kind);
   for (auto&& [k, v] : t) {
     const std::string key(k.str());
+    if (key == "observer" && !accepts_observer(c.kind))
+      throw InputError(p + "observer does not apply to kind \"" + c.kind +
+                       "\": its sliding variable σ = cᵀy is a measured output of relative degree "
+                       "one (an observer serves the state-feedback kinds)");
     if (key != "name" && key != "kind" && !contains(applicable, key))
       throw InputError(p + key + " does not apply to kind \"" + c.kind +
                        "\" (its keys: " + join(applicable) + ")");
@@ -393,6 +420,45 @@ void read_controller(const toml::table& t, std::size_t index, const ScenarioFile
     const auto v = integer(n, p + "bisection_max_steps");
     if (v < 0 || v > 10000) throw InputError(p + "bisection_max_steps must be in 0..10000");
     c.norm.bisection_max_steps = static_cast<int>(v);
+  });
+  if_present(&t, "discretization", [&](auto& n) {
+    c.discretization = choice(n, p + "discretization", {"explicit", "semi-implicit"});
+  });
+  auto positive = [&](const toml::node& n, const std::string& key) {
+    const double v = number(n, p + key);
+    if (!(v > 0.0) || !std::isfinite(v))
+      throw InputError(p + key + " must be a finite number > 0, got " + shown(n));
+    return v;
+  };
+  if_present(&t, "L", [&](auto& n) { c.L = positive(n, "L"); });
+  if_present(&t, "k1", [&](auto& n) { c.k1 = positive(n, "k1"); });
+  if_present(&t, "k2", [&](auto& n) { c.k2 = positive(n, "k2"); });
+  if_present(&t, "r1", [&](auto& n) { c.r1 = positive(n, "r1"); });
+  if_present(&t, "r2", [&](auto& n) { c.r2 = positive(n, "r2"); });
+  if_present(&t, "alpha", [&](auto& n) { c.alpha = positive(n, "alpha"); });
+  if_present(&t, "betas", [&](auto& n) { c.betas = vector(n, p + "betas"); });
+  if (c.kind == "quasi-continuous" && !t.contains("alpha"))
+    throw InputError(p + "alpha (the amplitude, > 0) is required for kind quasi-continuous");
+  if_present(&t, "observer", [&](auto& n) {
+    const std::string o = p + "observer";
+    const toml::table* ot = n.as_table();
+    if (ot == nullptr) wrong_type(n, o, "a table ([controller.observer])");
+    check_keys(*ot, kObserverKeys, "observer.", p);
+    const toml::node* k = ot->get("kind");
+    if (k == nullptr) throw InputError(o + ".kind is required (levant)");
+    c.observer.kind = choice(*k, o + ".kind", {"levant"});
+    if_present(ot, "order", [&](auto& v) {
+      const auto k = integer(v, o + ".order");
+      if (k < 1 || k > kMaxOrder)
+        throw InputError(o + ".order must be in 1.." + std::to_string(kMaxOrder) + ", got " +
+                         std::to_string(k));
+      c.observer.order = static_cast<int>(k);
+    });
+    if_present(ot, "L", [&](auto& v) { c.observer.L = positive(v, "observer.L"); });
+    if_present(ot, "discretization", [&](auto& v) {
+      c.observer.discretization = choice(v, o + ".discretization", {"explicit", "taylor"});
+    });
+    if_present(ot, "lambda", [&](auto& v) { c.observer.lambda = vector(v, o + ".lambda"); });
   });
   if_present(&t, "design", [&](auto& n) {
     const std::string rel = string(n, p + "design");
@@ -562,7 +628,7 @@ std::vector<std::unique_ptr<Controller>> make_controllers(const Scenario& s) {
       throw InputError(p + "c has " + std::to_string(c.c.size()) + " entries, expected " + want +
                        " (plant.order)");
     try {
-      out.push_back(make_controller(c, s.simulation.step));
+      out.push_back(make_controller(c, s.simulation.step, s.order));
     } catch (const std::invalid_argument& e) {
       throw InputError(p + e.what());
     }

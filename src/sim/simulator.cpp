@@ -108,7 +108,7 @@ bool Simulator::step(Observer& observer) {
     StateVector& x = x_[j];
     y_ = x + w_;
     const ControlSample c = controllers_[j]->step(t, y_);
-    observer.on_sample(j, Sample{t, x, y_, c.u, stage_d_[0], c.V, c.psi});
+    observer.on_sample(j, Sample{t, x, y_, c.u, stage_d_[0], c.V, c.psi, c.xhat});
     if (!std::isfinite(c.u)) {
       diverge(j, t, "the control u is not finite");
       continue;

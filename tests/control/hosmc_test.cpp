@@ -118,12 +118,14 @@ TEST(Baselines, LinearAndFirstOrderSmc) {
 
 TEST(Factory, BuildsEveryKindAndRejectsUnknown) {
   for (const std::string& kind : controller_kinds()) {
+    if (kind == "twisting") continue;  // n = 2 only (tests/control/classics_test.cpp)
     ControllerSpec s;
     s.kind = kind;
     s.K = test::paper_K();
     s.P = test::paper_P();
     s.c = Vector::Ones(3);
-    auto c = make_controller(s, 0.005);
+    s.alpha = 1.0;
+    auto c = make_controller(s, 0.005, 3);
     EXPECT_EQ(c->kind(), kind);
     EXPECT_EQ(c->order(), 3);
   }

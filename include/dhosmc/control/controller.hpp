@@ -17,6 +17,7 @@ struct ControlSample {
   double u = 0.0;
   double V = std::numeric_limits<double>::quiet_NaN();
   double psi = std::numeric_limits<double>::quiet_NaN();
+  const StateVector* xhat = nullptr;  ///< the state estimate used, for output feedback
 };
 
 class Controller {

@@ -14,7 +14,8 @@
 
 namespace dhosmc {
 
-/// Streams `<dir>/<name>.csv` per controller with the header t,x1..xn,y1..yn,u,d,V,Psi (values
+/// Streams `<dir>/<name>.csv` per controller with the header t,x1..xn,y1..yn,u,d,V,Psi (and
+/// xhat1..xhatn for a controller with an observer; values
 /// printed as %.17g, round-trip exact; NaN where undefined) and feeds a MetricsAccumulator per
 /// controller (second half: t ≥ duration/2). Buffers are allocated once; on_sample allocates
 /// nothing. Samples with a non-finite control (the sample at which a loop diverges) are neither
@@ -38,6 +39,7 @@ class OutputWriter final : public Observer {
     std::FILE* file = nullptr;
     std::vector<char> buffer;  // the FILE's buffer
     std::filesystem::path path;
+    bool estimates = false;  // output feedback: xhat1..xhatn appended
   };
   int n_;
   int every_;

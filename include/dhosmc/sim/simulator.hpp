@@ -36,6 +36,7 @@ struct Sample {
   const StateVector& x;
   const StateVector& y;
   double u, d, V, psi;
+  const StateVector* xhat = nullptr;  ///< the controller's state estimate (output feedback)
 };
 
 /// Receives the samples of every loop, in time order (loop index = controller index).
