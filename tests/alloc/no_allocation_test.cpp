@@ -8,7 +8,10 @@
 #include <vector>
 
 #include "../test_util.hpp"
+#include "dhosmc/control/classics.hpp"
+#include "dhosmc/control/differentiator.hpp"
 #include "dhosmc/control/hosmc.hpp"
+#include "dhosmc/control/output_feedback.hpp"
 #include "dhosmc/model/homogeneous_norm.hpp"
 #include "dhosmc/sim/simulator.hpp"
 
@@ -54,7 +57,9 @@ int posix_memalign(void** p, std::size_t a, std::size_t n) {
   *p = __libc_memalign(a, n);
   return *p ? 0 : 12;
 }
-void free(void* p) { __libc_free(p); }
+void free(void* p) {
+  __libc_free(p);
+}
 }
 
 namespace dhosmc {
@@ -100,7 +105,54 @@ TEST(NoAllocation, ControllerSteps) {
   double acc = 0;
   {
     CountingScope scope;
-    for (std::size_t k = 0; k < ys.size(); ++k) acc += d.step(k * 5e-3, ys[k]).u + h.step(k * 5e-3, ys[k]).u;
+    for (std::size_t k = 0; k < ys.size(); ++k)
+      acc += d.step(k * 5e-3, ys[k]).u + h.step(k * 5e-3, ys[k]).u;
+    EXPECT_EQ(scope.count(), 0);
+  }
+  EXPECT_TRUE(std::isfinite(acc));
+}
+
+TEST(NoAllocation, ClassicsDifferentiatorAndOutputFeedbackSteps) {
+  LevantParams lp;
+  lp.order = 5;
+  lp.input_order = 3;
+  LevantDifferentiator diff(lp, 1e-3);
+  SuperTwisting st(SuperTwistingParams{Vector::Ones(3), 2.0, 0, 0, 5e-3});
+  QuasiContinuous qc(QuasiContinuousParams{3, 10.0, Vector()});
+  Vector c2 = Vector::Ones(2);
+  Twisting tw(TwistingParams{});
+  LevantParams op;
+  op.order = 2;
+  op.L = 2.0;
+  OutputFeedback of(
+      std::make_unique<DelayedHosmc>(DelayedHosmcParams{{test::paper_K(), test::paper_P()},
+                                                        1.1,
+                                                        0.1,
+                                                        5e-3,
+                                                        NormOptions{},
+                                                        IlfDiscretization::kSemiImplicit}),
+      op, 5e-3);
+  Hosmc si(HosmcParams{{test::paper_K(), test::paper_P()},
+                       0.1,
+                       1e300,
+                       NormOptions{},
+                       IlfDiscretization::kSemiImplicit,
+                       5e-3});
+  std::mt19937_64 rng(4);
+  std::vector<Vector> ys;
+  for (int k = 0; k < 200; ++k) ys.push_back(test::random_direction(3, rng) * std::exp(-0.05 * k));
+  Vector y2(2);
+  double acc = 0;
+  {
+    CountingScope scope;
+    for (std::size_t k = 0; k < ys.size(); ++k) {
+      const double t = k * 5e-3;
+      diff.update(std::sin(t), 0.1);
+      acc += diff.estimate()[2];
+      acc += st.step(t, ys[k]).u + qc.step(t, ys[k]).u + of.step(t, ys[k]).u + si.step(t, ys[k]).u;
+      y2 = ys[k].head(2);
+      acc += tw.step(t, y2).u;
+    }
     EXPECT_EQ(scope.count(), 0);
   }
   EXPECT_TRUE(std::isfinite(acc));
