@@ -16,8 +16,14 @@
 //                                   bisection_max_steps, design
 //                   delayed-hosmc:  K, P, chi, eta, norm, bisection_tolerance,
 //                                   bisection_max_steps, design
-//                   linear:         K
+//                   (both ILF kinds also: discretization = "explicit" | "semi-implicit", observer)
+//                   linear:         K, observer
 //                   smc:            k, c
+//                   super-twisting: c, L, k1, k2
+//                   twisting:       r1, r2, observer (plant.order = 2)
+//                   quasi-continuous: alpha (required), betas, observer (plant.order ≤ 5)
+//                 [controller.observer] (sub-table): kind = "levant" (required), order, L,
+//                 discretization = "taylor" | "explicit", lambda
 //                 norm is "newton" | "bisection"; design = "file.json" (relative to the scenario
 //                 file) supplies K and P from a design file and excludes K and P.
 // Integers are accepted where numbers are expected, not the reverse.
