@@ -54,8 +54,9 @@ ControlSample Twisting::step(double, const Eigen::Ref<const Vector>& y) {
 }
 
 Vector quasi_continuous_betas(int r) {
-  // Levant (2005), IEEE TAC 50(11), Section IV, for r ≤ 4; r = 5 as listed in
-  // Levant & Michael (2009), Int. J. Control 82(2) hmm
+  // Levant (2005), IEEE TAC 50(11), Section IV, for r ≤ 4. r = 5: no published set was at hand;
+  // (0.5, 1, 2, 5) was chosen by a simulation search (with α = 50 it converges from every tested
+  // initial state, tests/control/classics_test.cpp); pass betas to use another.
   switch (r) {
     case 1:
       return Vector(0);
@@ -66,7 +67,7 @@ Vector quasi_continuous_betas(int r) {
     case 4:
       return (Vector(3) << 0.5, 1.0, 3.0).finished();
     case 5:
-      return (Vector(4) << 1.0, 1.5, 3.0, 5.0).finished();
+      return (Vector(4) << 0.5, 1.0, 2.0, 5.0).finished();
     default:
       throw std::invalid_argument(
           "the quasi-continuous controller is defined here for r = n in 1..5, got " +

@@ -222,9 +222,10 @@ std::vector<BadInput> bad_inputs() {
        {},
        {"controller[2] \"tw\": kind twisting needs plant.order = 2, got 3"}},
       {"TwistingR1NotAboveR2",
-       paper + "[[controller]]\nname = \"tw\"\nkind = \"twisting\"\nr1 = 1\nr2 = 2\n",
+       "[plant]\norder = 2\nx0 = [1, 0]\n[[controller]]\nname = \"tw\"\nkind = \"twisting\"\n"
+       "r1 = 1\nr2 = 2\n",
        {},
-       {"controller[2] \"tw\": r1 must be > r2"}},
+       {"controller[0] \"tw\": r1 must be > r2"}},
       {"DiscretizationUnknown",
        paper,
        {R"(controller.hosmc.discretization="implicit")"},

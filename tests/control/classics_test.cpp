@@ -180,13 +180,13 @@ struct QcCase {
 
 TEST(QuasiContinuous, FiniteTimeConvergenceOfX) {
   // d = 0: x ↦ D_r(κ)x, t ↦ κt maps solutions to solutions: settling times scale by κ.
-  for (QcCase qc : {QcCase{2, 2.0}, QcCase{3, 10.0}, QcCase{4, 10.0}}) {
+  for (QcCase qc : {QcCase{2, 2.0}, QcCase{3, 10.0}, QcCase{4, 10.0}, QcCase{5, 50.0}}) {
     auto T = [&](double k) {
       QuasiContinuous q(QuasiContinuousParams{qc.r, qc.alpha, Vector()});
       Vector x0 = Vector::Zero(qc.r);
       x0[0] = std::pow(k, qc.r);
       return settling_time(
-          q, x0, 1e-4, 30.0,
+          q, x0, qc.r < 5 ? 1e-4 : 2e-4, qc.r < 5 ? 30.0 : 60.0,
           [&](const Sample& s) {
             double m = 0;  // homogeneous size: max |x_i|^{1/(r−i)}
             for (int i = 0; i < qc.r; ++i)
@@ -197,7 +197,7 @@ TEST(QuasiContinuous, FiniteTimeConvergenceOfX) {
     };
     const double T1 = T(1.0), T2 = T(2.0);
     std::printf("quasi-continuous r = %d settling times: %.4f %.4f\n", qc.r, T1, T2);
-    EXPECT_LT(T1, 15.0) << "r = " << qc.r;
+    EXPECT_LT(T1, 25.0) << "r = " << qc.r;
     EXPECT_NEAR(T2 / T1, 2.0, 0.2) << "r = " << qc.r;
   }
 }

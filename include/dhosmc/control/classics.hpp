@@ -54,7 +54,8 @@ class Twisting final : public Controller {
   double r1_, r2_;
 };
 
-/// Levant's (2005) published β_1 … β_{r−1} for r ≤ 4 (r = 5: see the source); throws outside 1..5.
+/// Levant's (2005) published β_1 … β_{r−1} for r ≤ 4; r = 5: (0.5, 1, 2, 5), chosen by simulation
+/// (not published). Throws outside 1..5.
 Vector quasi_continuous_betas(int r);
 
 struct QuasiContinuousParams {
