@@ -40,7 +40,7 @@ double semi_implicit_feedback(const StateVector& K, double lambda, double h,
                               const Eigen::Ref<const Vector>& y) {
   if (lambda == 0.0) return 0.0;
   const int n = static_cast<int>(K.size());
-  double Kh[kMaxOrder];
+  double Kh[kMaxOrder] = {};
   const double inv = 1.0 / lambda;
   double p = inv;
   for (int i = n - 1; i >= 0; --i, p *= inv) Kh[i] = K[i] * p;  // K D_r(λ⁻¹), weight n − i
