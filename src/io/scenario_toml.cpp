@@ -64,8 +64,8 @@ const std::vector<std::string> kObserverKeys{"kind", "order", "L", "discretizati
 const std::vector<std::string>& kind_keys(const std::string& kind) {
   static const std::map<std::string, std::vector<std::string>> keys{
       {"hosmc",
-       {"K", "P", "v_min", "v_max", "norm", "bisection_tolerance", "bisection_max_steps",
-        "design", "discretization", "observer"}},
+       {"K", "P", "v_min", "v_max", "norm", "bisection_tolerance", "bisection_max_steps", "design",
+        "discretization", "observer"}},
       {"delayed-hosmc",
        {"K", "P", "chi", "eta", "norm", "bisection_tolerance", "bisection_max_steps", "design",
         "discretization", "observer"}},
