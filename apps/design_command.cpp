@@ -6,6 +6,8 @@
 #include <vector>
 
 #include "commands.hpp"
+
+#include <cmath>
 #include "dhosmc/design/certificate.hpp"
 #include "dhosmc/design/design_file.hpp"
 #include "dhosmc/design/homogeneous_design.hpp"
@@ -73,6 +75,8 @@ void register_design(CLI::App& app, Action& run) {
   hom->callback([args, &run] {
     run = [args] {
       check_order_arg(args->order);
+      if (!(args->rho > 0.0) || !std::isfinite(args->rho))
+        throw InputError("--rho must be a finite number > 0, got " + std::to_string(args->rho));
       const HomogeneousDesign h = design_homogeneous(args->order, args->rho);
       if (!args->x0.empty()) {
         const Vector x0 = parse_x0(args->x0, args->order);

@@ -195,8 +195,8 @@ Matrix matrix(const toml::node& n, const std::string& key) {
     const std::string row_key = key + "[" + std::to_string(i) + "]";
     const Vector row = vector(rows[static_cast<std::size_t>(i)], row_key);
     if (row.size() != r)
-      throw InputError(key + " must be square: it has " + std::to_string(r) + " rows but " +
-                       row_key + " has " + std::to_string(row.size()) + " entries");
+      throw InputError(key + " must be square: it has " + std::to_string(r) + " rows but row " +
+                       std::to_string(i) + " has " + std::to_string(row.size()) + " entries");
     m.row(i) = row.transpose();
   }
   return m;

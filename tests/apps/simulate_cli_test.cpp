@@ -86,7 +86,7 @@ std::vector<BadInput> bad_inputs() {
       {"PCols",
        paper,
        {"controller.1.P=[[1, 0, 0], [0, 1], [0, 0, 1]]"},
-       {"controller[1] \"hosmc\": P must be square", "P[1] has 2 entries"}},
+       {"controller[1] \"hosmc\": P must be square", "row 1 has 2 entries"}},
       {"PNotPositiveDefinite",
        paper,
        {"controller.0.P=[[1, 0, 0], [0, 1, 0], [0, 0, -1]]"},
@@ -477,6 +477,77 @@ TEST(Simulate, DivergingIlfLoopHasNoNaNAnywhere) {
       for (std::size_t j = 0; j < 10; ++j)
         ASSERT_TRUE(std::isfinite(std::strtod(row[j].c_str(), nullptr))) << row[j];
   EXPECT_TRUE(fs::exists(dir / "out" / "controls.png"));
+}
+
+// ---- docs/errors.md: the catalogue of CLI error messages, checked so it cannot drift -----------
+
+std::string catalogue_row(const std::string& name, const std::string& input, int code,
+                          const std::string& err) {
+  std::string msg = err.substr(0, err.find('\n'));
+  for (const char* pre : {"dhosmc: error: ", "dhosmc: numerical failure: "})
+    if (msg.rfind(pre, 0) == 0) msg = msg.substr(std::string(pre).size());
+  auto cell = [](std::string s) {
+    std::string out;
+    for (char c : s) out += c == '|' ? std::string("\\|") : std::string(1, c);
+    return out;
+  };
+  return "| " + name + " | `" + cell(input) + "` | " + std::to_string(code) + " | " + cell(msg) +
+         " |\n";
+}
+
+TEST(ErrorCatalogue, MatchesDocs) {
+  std::string doc =
+      "# Error messages of the dhosmc program\n\n"
+      "Every row was produced by running the program on the input shown (`paper.toml` is\n"
+      "`examples/paper.toml`, modified as the case name says where no `--set` is shown).\n"
+      "Exit code 2: bad input, nothing written. Generated and checked by the test\n"
+      "`ErrorCatalogue.MatchesDocs` (tests/apps/simulate_cli_test.cpp); regenerate with\n"
+      "`DHOSMC_UPDATE_DOCS=1 build/dhosmc_tests --gtest_filter=ErrorCatalogue.*`.\n\n"
+      "## simulate\n\n| case | input | exit | message |\n|---|---|---|---|\n";
+  const auto dir = fresh_dir("");
+  const std::string cd = "cd " + testing::sh_quote(dir.string()) + " &&";
+  for (const BadInput& c : bad_inputs()) {
+    write_file(dir / "scenario.toml", c.toml);
+    std::vector<std::string> args{"simulate", "scenario.toml", "--out", "out"};
+    std::string shown = "simulate paper.toml --out out";
+    for (const auto& s : c.sets) {
+      args.insert(args.end(), {"--set", s});
+      shown += " --set " + s;
+    }
+    const auto r = run_cli(args, dir, cd);
+    EXPECT_EQ(r.code, 2) << c.name;
+    doc += catalogue_row(c.name, shown, r.code, r.err);
+  }
+  doc += "\n## design, certify, sweep\n\n| case | input | exit | message |\n|---|---|---|---|\n";
+  write_file(dir / "scenario.toml", paper_toml());
+  write_file(dir / "bad.json", "{ \"kind\": \"lmi\", \"n\": 2 ");
+  const std::vector<std::pair<const char*, std::vector<std::string>>> others{
+      {"LmiRho1AtMostRho2Delta2", {"design", "lmi", "--order", "3", "--rho1", "0.4", "--rho2", "0.5", "--delta", "1"}},
+      {"LmiOrderOutOfRange", {"design", "lmi", "--order", "21", "--rho1", "1", "--rho2", "0.5", "--delta", "1"}},
+      {"HomogeneousRhoNotPositive", {"design", "homogeneous", "--order", "3", "--rho", "0"}},
+      {"HomogeneousX0Size", {"design", "homogeneous", "--order", "3", "--rho", "2", "--x0", "1,2"}},
+      {"CertifyMissingFile", {"certify", "missing.json", "--chi", "1.1"}},
+      {"CertifyMalformedFile", {"certify", "bad.json", "--chi", "1.1"}},
+      {"SweepUnknownGridKey", {"sweep", "scenario.toml", "--grid", "simulation.stepp=1e-3", "--seeds", "1", "--out", "sw"}},
+      {"SweepEmptyGrid", {"sweep", "scenario.toml", "--grid", "simulation.step=", "--seeds", "1", "--out", "sw"}},
+      {"SweepNoSeeds", {"sweep", "scenario.toml", "--seeds", "0", "--out", "sw"}},
+      {"UnknownSubcommand", {"simulat", "scenario.toml"}},
+  };
+  for (const auto& [name, args] : others) {
+    const auto r = run_cli(args, dir, cd);
+    EXPECT_EQ(r.code, 2) << name;
+    std::string shown;
+    for (const auto& a : args) shown += (shown.empty() ? "" : " ") + a;
+    doc += catalogue_row(name, shown, r.code, r.err);
+  }
+  const fs::path file = fs::path(DHOSMC_SOURCE_DIR) / "docs" / "errors.md";
+  if (std::getenv("DHOSMC_UPDATE_DOCS")) {
+    write_file(file, doc);
+    GTEST_SKIP() << "wrote " << file;
+  }
+  EXPECT_EQ(read_file(file), doc)
+      << "docs/errors.md is out of date: DHOSMC_UPDATE_DOCS=1 build/dhosmc_tests "
+         "--gtest_filter=ErrorCatalogue.*";
 }
 
 }  // namespace
