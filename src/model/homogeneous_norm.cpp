@@ -124,7 +124,7 @@ inline void quadratic_forms2(const double* P, int n_runtime, const double* ys, d
   h *= 2.0;
 }
 
-// Calls f.template operator()<N>() with N = n for the orders worth unrolling, else N = 0.
+// Calls f.template operator()<N>() with N = n for the orders worth unrolling (≤ 10), else N = 0.
 template <class F>
 inline auto dispatch_order(int n, F&& f) {
   switch (n) {
@@ -134,6 +134,10 @@ inline auto dispatch_order(int n, F&& f) {
     case 4: return f.template operator()<4>();
     case 5: return f.template operator()<5>();
     case 6: return f.template operator()<6>();
+    case 7: return f.template operator()<7>();
+    case 8: return f.template operator()<8>();
+    case 9: return f.template operator()<9>();
+    case 10: return f.template operator()<10>();
     default: return f.template operator()<0>();
   }
 }
