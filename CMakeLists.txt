@@ -12,6 +12,10 @@ endif()
 
 option(DHOSMC_BUILD_TESTS "Build the tests" ON)
 option(DHOSMC_BUILD_BENCH "Build the benchmarks" ON)
+option(DHOSMC_BUILD_PYTHON "Build the Python module (pybind11, numpy)" ON)
+option(DHOSMC_BUILD_MEX "Build the Octave/MATLAB MEX gateway (mkoctfile --mex)" ON)
+list(PREPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(GNUInstallDirs)
 set(DHOSMC_SANITIZE "" CACHE STRING "Sanitizers for every target, e.g. address,undefined")
 if(DHOSMC_SANITIZE)
   add_compile_options(-fsanitize=${DHOSMC_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
@@ -24,19 +28,19 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(muparser REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(LAPACK REQUIRED)
-find_library(CSDP_LIBRARY NAMES sdp REQUIRED)
-find_path(CSDP_INCLUDE_DIR csdp/declarations.h REQUIRED)
+find_package(CSDP REQUIRED)  # cmake/FindCSDP.cmake: CSDP::CSDP
 
 # One library; each folder of src/ is a component (model, design, control, sim, analysis, io).
 file(GLOB_RECURSE DHOSMC_SOURCES CONFIGURE_DEPENDS src/*.cpp)
 add_library(dhosmc ${DHOSMC_SOURCES})
 target_include_directories(dhosmc PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                          $<INSTALL_INTERFACE:include>)
-target_include_directories(dhosmc SYSTEM PRIVATE ${CSDP_INCLUDE_DIR})
+# Position-independent: the Python module and the MEX gateway link it into shared objects.
+set_target_properties(dhosmc PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_compile_definitions(dhosmc PRIVATE NOSHORTS)
 target_link_libraries(dhosmc PUBLIC Eigen3::Eigen
                              PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json
-                                     muparser::muparser ${CSDP_LIBRARY} LAPACK::LAPACK m)
+                                     muparser::muparser CSDP::CSDP LAPACK::LAPACK m)
 target_compile_options(dhosmc PRIVATE -Wall -Wextra)
 
 file(GLOB DHOSMC_APP_SOURCES CONFIGURE_DEPENDS apps/*.cpp)
@@ -57,6 +61,12 @@ if(DHOSMC_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+if(DHOSMC_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
+if(DHOSMC_BUILD_MEX)
+  add_subdirectory(octave)
+endif()
 if(DHOSMC_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
@@ -64,3 +74,27 @@ option(DHOSMC_BUILD_FUZZERS "Build the libFuzzer targets (clang)" OFF)
 if(DHOSMC_BUILD_FUZZERS)
   add_subdirectory(tests/fuzz)
 endif()
+
+# Installation: headers, the library, the CLI, a CMake package (find_package(dhosmc) →
+# dhosmc::dhosmc) and a pkg-config file. The Python module and the MEX files install from their
+# own directories.
+install(TARGETS dhosmc EXPORT dhosmcTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+                                            LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS dhosmc_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/dhosmc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+set(DHOSMC_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/dhosmc)
+install(EXPORT dhosmcTargets NAMESPACE dhosmc:: DESTINATION ${DHOSMC_CMAKE_DIR})
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/dhosmcConfig.cmake.in ${PROJECT_BINARY_DIR}/dhosmcConfig.cmake
+                              INSTALL_DESTINATION ${DHOSMC_CMAKE_DIR})
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/dhosmcConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/dhosmcConfig.cmake ${PROJECT_BINARY_DIR}/dhosmcConfigVersion.cmake
+              cmake/FindCSDP.cmake DESTINATION ${DHOSMC_CMAKE_DIR})
+# The prefix is substituted at install time, so `cmake --install --prefix P` gets a correct file.
+install(CODE "set(PROJECT_DESCRIPTION \"${PROJECT_DESCRIPTION}\")
+  set(PROJECT_VERSION \"${PROJECT_VERSION}\")
+  set(CMAKE_INSTALL_LIBDIR \"${CMAKE_INSTALL_LIBDIR}\")
+  set(CMAKE_INSTALL_INCLUDEDIR \"${CMAKE_INSTALL_INCLUDEDIR}\")
+  configure_file(\"${CMAKE_CURRENT_SOURCE_DIR}/cmake/dhosmc.pc.in\"
+                 \"\$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_LIBDIR}/pkgconfig/dhosmc.pc\" @ONLY)")

@@ -1,0 +1,286 @@
+// MEX gateway of dhosmc for Octave and MATLAB (plain MEX API): one entry point dispatching on its
+// first argument; the dhosmc_*.m functions next to it are the documented interface.
+//   V = dhosmc_mex('norm', P, Y)                        Y: n-vector or m×n (one point per row)
+//   D = dhosmc_mex('design_homogeneous', n, rho)
+//   D = dhosmc_mex('design_lmi', n, rho1, rho2, Delta[, objective])
+//   R = dhosmc_mex('simulate', file[, overrides])       overrides: cell array of 'key=value'
+// Errors: identifiers dhosmc:InputError and dhosmc:NumericalError with the CLI's messages.
+// Build: mkoctfile --mex (Octave) or mex (MATLAB), C++20, linking libdhosmc and its dependencies.
+#include <mex.h>
+
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "dhosmc/analysis/metrics.hpp"
+#include "dhosmc/analysis/sweep.hpp"
+#include "dhosmc/design/design_file.hpp"
+#include "dhosmc/design/homogeneous_design.hpp"
+#include "dhosmc/design/lmi_design.hpp"
+#include "dhosmc/error.hpp"
+#include "dhosmc/io/outputs.hpp"
+#include "dhosmc/io/scenario_file.hpp"
+#include "dhosmc/model/homogeneous_norm.hpp"
+#include "dhosmc/sim/simulator.hpp"
+
+namespace {
+
+using namespace dhosmc;
+
+std::string get_string(const mxArray* a, const char* what) {
+  if (!mxIsChar(a)) throw InputError(std::string(what) + " must be a string");
+  char* s = mxArrayToString(a);
+  std::string out = s ? s : "";
+  mxFree(s);
+  return out;
+}
+
+double get_scalar(const mxArray* a, const char* what) {
+  if (!mxIsDouble(a) || mxIsComplex(a) || mxGetNumberOfElements(a) != 1)
+    throw InputError(std::string(what) + " must be a real scalar");
+  return mxGetScalar(a);
+}
+
+Matrix get_matrix(const mxArray* a, const char* what) {
+  if (!mxIsDouble(a) || mxIsComplex(a) || mxIsSparse(a))
+    throw InputError(std::string(what) + " must be a real double matrix");
+  const auto rows = static_cast<Eigen::Index>(mxGetM(a));
+  const auto cols = static_cast<Eigen::Index>(mxGetN(a));
+  return Eigen::Map<const Matrix>(mxGetPr(a), rows, cols);  // both column-major
+}
+
+mxArray* scalar(double v) { return mxCreateDoubleScalar(v); }
+
+mxArray* matrix(const Matrix& m) {
+  mxArray* a = mxCreateDoubleMatrix(m.rows(), m.cols(), mxREAL);
+  Eigen::Map<Matrix>(mxGetPr(a), m.rows(), m.cols()) = m;
+  return a;
+}
+
+mxArray* row(const Vector& v) { return matrix(v.transpose()); }
+
+mxArray* column(const std::vector<double>& v) {
+  mxArray* a = mxCreateDoubleMatrix(v.size(), 1, mxREAL);
+  if (!v.empty()) std::memcpy(mxGetPr(a), v.data(), v.size() * sizeof(double));
+  return a;
+}
+
+/// A 1×1 struct from (name, value) pairs.
+mxArray* make_struct(const std::vector<std::pair<std::string, mxArray*>>& fields) {
+  mxArray* s = mxCreateStructMatrix(1, 1, 0, nullptr);
+  for (const auto& [name, value] : fields) mxSetFieldByNumber(s, 0, mxAddField(s, name.c_str()), value);
+  return s;
+}
+
+mxArray* design_struct(const Design& d) {
+  std::vector<std::pair<std::string, mxArray*>> f{
+      {"kind", mxCreateString(d.kind.c_str())}, {"n", scalar(d.n)}, {"K", row(d.K)},
+      {"P", matrix(d.P)}};
+  if (d.X) f.emplace_back("X", matrix(*d.X));
+  if (d.Y) f.emplace_back("Y", row(*d.Y));
+  if (d.rho) f.emplace_back("rho", scalar(*d.rho));
+  if (d.rho1) f.emplace_back("rho1", scalar(*d.rho1));
+  if (d.rho2) f.emplace_back("rho2", scalar(*d.rho2));
+  if (d.Delta) f.emplace_back("Delta", scalar(*d.Delta));
+  if (d.objective) f.emplace_back("objective", mxCreateString(d.objective->c_str()));
+  if (!d.margins.empty()) {
+    std::vector<std::pair<std::string, mxArray*>> m;
+    for (const auto& [k, v] : d.margins) {
+      std::string name = k;
+      for (char& c : name)
+        if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+      m.emplace_back(name, scalar(v));
+    }
+    f.emplace_back("margins", make_struct(m));
+  }
+  return make_struct(f);
+}
+
+void norm(int nrhs, const mxArray* prhs[], mxArray* plhs[]) {
+  if (nrhs != 3) throw InputError("usage: V = dhosmc_norm(P, Y)");
+  const HomogeneousNorm V(get_matrix(prhs[1], "P"));
+  const Matrix Y = get_matrix(prhs[2], "Y");
+  const int n = V.order();
+  if (Y.size() == n && (Y.rows() == 1 || Y.cols() == 1)) {
+    plhs[0] = scalar(V(Eigen::Map<const Vector>(Y.data(), n)));
+    return;
+  }
+  if (Y.cols() != n)
+    throw InputError("Y must be an n-vector or m x n (one point per row), n = " +
+                     std::to_string(n));
+  std::vector<double> out(Y.rows());
+  StateVector y(n);
+  for (Eigen::Index i = 0; i < Y.rows(); ++i) {
+    y = Y.row(i).transpose();
+    out[i] = V(y);
+  }
+  plhs[0] = column(out);
+}
+
+/// Collects every sample of every loop (as the CSV files hold them) and the metrics.
+class Collector final : public Observer {
+ public:
+  Collector(const Scenario& s, const MetricsOptions& options)
+      : n_(s.order), loops_(s.controllers.size()) {
+    for (std::size_t i = 0; i < loops_.size(); ++i)
+      metrics_.emplace_back(n_, 0.5 * s.simulation.duration, options);
+  }
+  void on_sample(int loop, const Sample& s) override {
+    if (!std::isfinite(s.u)) return;
+    metrics_[loop].add(s.t, s.x, s.u, s.d);
+    Loop& l = loops_[loop];
+    l.t.push_back(s.t);
+    for (int i = 0; i < n_; ++i) l.x.push_back(s.x[i]), l.y.push_back(s.y[i]);
+    l.u.push_back(s.u), l.d.push_back(s.d), l.V.push_back(s.V), l.psi.push_back(s.psi);
+  }
+  struct Loop {
+    std::vector<double> t, x, y, u, d, V, psi;
+  };
+  int n_;
+  std::vector<Loop> loops_;
+  std::vector<MetricsAccumulator> metrics_;
+};
+
+/// N×n column-major from the row-major samples.
+mxArray* samples(const std::vector<double>& flat, int n) {
+  const std::size_t rows = flat.size() / n;
+  mxArray* a = mxCreateDoubleMatrix(rows, n, mxREAL);
+  double* p = mxGetPr(a);
+  for (std::size_t r = 0; r < rows; ++r)
+    for (int c = 0; c < n; ++c) p[c * rows + r] = flat[r * n + c];
+  return a;
+}
+
+std::string simulate(int nrhs, const mxArray* prhs[], mxArray* plhs[]) {
+  if (nrhs < 2 || nrhs > 3) throw InputError("usage: R = dhosmc_simulate(file[, overrides])");
+  const std::string path = get_string(prhs[1], "file");
+  std::vector<std::string> sets;
+  if (nrhs == 3) {
+    if (mxIsChar(prhs[2])) {
+      sets.push_back(get_string(prhs[2], "overrides"));
+    } else if (mxIsCell(prhs[2])) {
+      for (std::size_t i = 0; i < mxGetNumberOfElements(prhs[2]); ++i)
+        sets.push_back(get_string(mxGetCell(prhs[2], i), "overrides{i}"));
+    } else {
+      throw InputError("overrides must be a cell array of 'key=value' strings");
+    }
+  }
+  const ScenarioFile f = read_scenario_file(path, sets);
+  const Scenario& s = f.scenario;
+  auto signals = make_signal_generator(s);
+  auto controllers = make_controllers(s);
+  std::vector<Controller*> loops;
+  for (auto& c : controllers) loops.push_back(c.get());
+  Collector col(s, metrics_options(f));
+  Simulator sim(s.simulation, s.x0, *signals, loops);
+  std::vector<LoopStatus> status;
+  try {
+    status = sim.run(col);
+  } catch (const std::domain_error& e) {
+    throw InputError(e.what());
+  }
+  const int n = s.order;
+  const char* names[] = {"name", "kind", "t", "x", "y", "u", "d", "V", "Psi", "metrics"};
+  mxArray* ctrl = mxCreateStructMatrix(1, s.controllers.size(), 10, names);
+  std::string diverged;
+  const auto metric_name = metric_names(n);
+  std::vector<RunMetrics> all;
+  for (const auto& a : col.metrics_) all.push_back(a.result());
+  for (std::size_t i = 0; i < s.controllers.size(); ++i) {
+    const auto& l = col.loops_[i];
+    mxSetField(ctrl, i, "name", mxCreateString(s.controllers[i].name.c_str()));
+    mxSetField(ctrl, i, "kind", mxCreateString(s.controllers[i].kind.c_str()));
+    mxSetField(ctrl, i, "t", column(l.t));
+    mxSetField(ctrl, i, "x", samples(l.x, n));
+    mxSetField(ctrl, i, "y", samples(l.y, n));
+    mxSetField(ctrl, i, "u", column(l.u));
+    mxSetField(ctrl, i, "d", column(l.d));
+    mxSetField(ctrl, i, "V", column(l.V));
+    mxSetField(ctrl, i, "Psi", column(l.psi));
+    const RunMetrics& m = all[i];
+    const auto values = metric_values(m);
+    std::vector<std::pair<std::string, mxArray*>> mf;
+    for (std::size_t k = 0; k < metric_name.size(); ++k)
+      mf.emplace_back(metric_name[k], scalar(values[k]));
+    mf.emplace_back("samples", scalar(static_cast<double>(m.samples)));
+    mf.emplace_back("diverged", mxCreateLogicalScalar(status[i].diverged));
+    if (status[i].diverged) {
+      mf.emplace_back("diverged_at", scalar(status[i].time));
+      mf.emplace_back("reason", mxCreateString(status[i].reason.c_str()));
+      char t[32];
+      std::snprintf(t, sizeof t, "%.6g", status[i].time);
+      diverged +=
+          (diverged.empty() ? "" : "; ") + ("controller \"" + s.controllers[i].name +
+                                            "\" diverged at t = " + t + ": " + status[i].reason);
+    }
+    mxSetField(ctrl, i, "metrics", make_struct(mf));
+  }
+  plhs[0] = make_struct({{"order", scalar(n)},
+                         {"seed", scalar(static_cast<double>(s.simulation.seed))},
+                         {"step", scalar(s.simulation.step)},
+                         {"duration", scalar(s.simulation.duration)},
+                         {"table", mxCreateString(metrics_table(s, all, status).c_str())},
+                         {"controllers", ctrl}});
+  return diverged;
+}
+
+std::string dispatch(int nlhs, mxArray* plhs[], int nrhs, const mxArray* prhs[]) {
+  (void)nlhs;
+  if (nrhs < 1) throw InputError("usage: dhosmc_mex(command, ...)");
+  const std::string cmd = get_string(prhs[0], "command");
+  if (cmd == "norm") {
+    norm(nrhs, prhs, plhs);
+  } else if (cmd == "design_homogeneous") {
+    if (nrhs != 3) throw InputError("usage: D = dhosmc_design_homogeneous(n, rho)");
+    plhs[0] = design_struct(to_design(design_homogeneous(
+        static_cast<int>(get_scalar(prhs[1], "n")), get_scalar(prhs[2], "rho"))));
+  } else if (cmd == "design_lmi") {
+    if (nrhs < 5 || nrhs > 6)
+      throw InputError("usage: D = dhosmc_design_lmi(n, rho1, rho2, Delta[, objective])");
+    LmiOptions o;
+    if (nrhs == 6) o.objective = parse_lmi_objective(get_string(prhs[5], "objective"));
+    plhs[0] = design_struct(to_design(design_lmi(static_cast<int>(get_scalar(prhs[1], "n")),
+                                                 get_scalar(prhs[2], "rho1"),
+                                                 get_scalar(prhs[3], "rho2"),
+                                                 get_scalar(prhs[4], "Delta"), o)));
+  } else if (cmd == "simulate") {
+    return simulate(nrhs, prhs, plhs);
+  } else {
+    throw InputError("unknown command \"" + cmd +
+                     "\" (norm, design_homogeneous, design_lmi, simulate)");
+  }
+  return "";
+}
+
+}  // namespace
+
+void mexFunction(int nlhs, mxArray* plhs[], int nrhs, const mxArray* prhs[]) {
+  // mexErrMsgIdAndTxt does not return: call it only after every C++ object is destroyed.
+  static char message[4096];
+  const char* id = nullptr;
+  try {
+    const std::string warning = dispatch(nlhs, plhs, nrhs, prhs);
+    if (!warning.empty()) {
+      std::snprintf(message, sizeof message, "%s", warning.c_str());
+      id = "dhosmc:NumericalError";
+    }
+    if (id) {
+      mexWarnMsgIdAndTxt(id, "%s", message);  // the results are returned all the same
+      id = nullptr;
+    }
+  } catch (const InputError& e) {
+    std::snprintf(message, sizeof message, "%s", e.what()), id = "dhosmc:InputError";
+  } catch (const std::invalid_argument& e) {
+    std::snprintf(message, sizeof message, "%s", e.what()), id = "dhosmc:InputError";
+  } catch (const NumericalError& e) {
+    std::snprintf(message, sizeof message, "%s", e.what()), id = "dhosmc:NumericalError";
+  } catch (const std::exception& e) {
+    std::snprintf(message, sizeof message, "internal error: %s", e.what()),
+        id = "dhosmc:InternalError";
+  }
+  if (id) mexErrMsgIdAndTxt(id, "%s", message);
+}

@@ -1,0 +1,63 @@
+% Tests of the MEX gateway (run by CTest: octave-cli --path build/octave test_dhosmc.m).
+1;
+function check (cond, what)
+  if ! cond
+    error ('dhosmc_test:failed', 'FAILED: %s', what);
+  end
+  printf ('ok   %s\n', what);
+end
+
+function msg = error_of (f)
+  msg = '';
+  try
+    f ();
+  catch err
+    msg = [err.identifier ' ' err.message];
+  end
+end
+
+src = getenv ('DHOSMC_SOURCE_DIR');
+paper = fullfile (src, 'examples', 'paper.toml');
+
+% Designs (reference gains: notes/paper-facts.md §1).
+D = dhosmc_design_homogeneous (3, 2);
+check (strcmp (D.kind, 'homogeneous') && D.n == 3 && D.rho == 2, 'design_homogeneous fields');
+check (max (abs (D.K - [-310.4, -91.7333, -12])) < 1e-3, 'design_homogeneous: the paper''s K');
+check (norm (D.P * D.X - eye (3)) < 1e-9, 'P = inv(X)');
+D4 = dhosmc_design_homogeneous (4, 2);
+check (abs (D4.K(1) / -7680.4849 - 1) < 1e-7, 'design_homogeneous n = 4');
+L = dhosmc_design_lmi (3, 1, 0.5, 1);
+check (strcmp (L.kind, 'lmi') && strcmp (L.objective, 'balanced') && L.margins.X > 0, ...
+       'design_lmi fields');
+check (norm (L.K - L.Y / L.X) < 1e-8 * norm (L.K), 'design_lmi: K = Y inv(X)');
+
+% Norm (reference values: notes §7).
+V = dhosmc_norm (D.P, [1 0 0]);
+check (abs (V - 1.97971947408) < 1e-10, 'norm of (1, 0, 0)');
+Y = [1 0 0; 0 0 1; 0.3 -0.2 0.5];
+v = dhosmc_norm (D.P, Y);
+check (isequal (size (v), [3 1]) && abs (v(2) - 0.17385827634) < 1e-10, 'norm of rows');
+lam = 1.7;
+check (max (abs (dhosmc_norm (D.P, Y * diag ([lam^3 lam^2 lam])) - lam * v)) < 1e-12, ...
+       'norm is homogeneous');
+
+% Simulate the paper's scenario.
+R = dhosmc_simulate (paper);
+check (R.order == 3 && numel (R.controllers) == 2, 'simulate: two controllers');
+c = R.controllers(1);
+check (strcmp (c.name, 'delayed') && isequal (size (c.x), [2001 3]) && ...
+       isequal (size (c.u), [2001 1]), 'simulate: array shapes');
+check (all (isfinite (c.u)) && c.metrics.final_norm < 0.1, 'simulate: the delayed HOSMC converges');
+R2 = dhosmc_simulate (paper, {'simulation.duration=1', 'controller.hosmc.v_min=0.2'});
+check (numel (R2.controllers(2).t) == 201, 'simulate: overrides');
+check (isequal (R2.controllers(1).u, c.u(1:201)), 'simulate: same realization');
+
+% Errors carry the CLI's messages.
+m = error_of (@() dhosmc_simulate (paper, {'controller.delayed.chi=1.0'}));
+check (strncmp (m, 'dhosmc:InputError', 17) && ! isempty (strfind (m, 'chi must be > 1')), ...
+       'simulate: InputError');
+m = error_of (@() dhosmc_design_homogeneous (3, -1));
+check (strncmp (m, 'dhosmc:InputError', 17), 'design: InputError');
+m = error_of (@() dhosmc_norm ([1 2; 3 1], [1 1]));
+check (strncmp (m, 'dhosmc:InputError', 17), 'norm: bad P');
+printf ('all octave tests passed\n');

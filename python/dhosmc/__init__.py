@@ -1,0 +1,75 @@
+"""dhosmc: delayed higher-order sliding mode control (Python interface).
+
+The compiled core (dhosmc._core) binds the C++ library; this package adds simulate() for
+scenario files or dicts. Errors are dhosmc.InputError (a ValueError) and dhosmc.NumericalError
+(a RuntimeError), with the messages of the dhosmc command-line program.
+"""
+
+import os
+
+from . import _core
+from ._core import (  # noqa: F401
+    MAX_ORDER,
+    ControlSample,
+    Controller,
+    DelayedHosmc,
+    FirstOrderSmc,
+    HomogeneousNorm,
+    Hosmc,
+    InputError,
+    LinearFeedback,
+    NumericalError,
+    certify,
+    controller_kinds,
+    design_homogeneous,
+    design_lmi,
+    design_to_json,
+    dilation,
+    dilation_generator,
+    input_vector,
+    make_controller,
+    read_design,
+    shift_matrix,
+)
+from ._toml import to_toml
+
+__all__ = [name for name in dir(_core) if not name.startswith("_")] + [
+    "norm",
+    "simulate",
+    "to_toml",
+]
+__version__ = "0.1.0"
+
+
+def norm(P, y, **options):
+    """V(y) of eq. (Q) for P: a float for y of shape (n,), an array for rows y of shape (m, n)."""
+    return HomogeneousNorm(P, **options)(y)
+
+
+def simulate(scenario, overrides=(), *, every=None, allow_divergence=False):
+    """Simulates every controller of a scenario, as `dhosmc simulate` does.
+
+    scenario: the path of a scenario file (TOML), or a dict with the same tables
+        ({"plant": {...}, "signals": {...}, "simulation": {...}, "controller": [{...}, ...]}).
+        A dict is converted to TOML text (dhosmc.to_toml) and read exactly like a file, so it is
+        validated with the same messages; a relative "design" path in it is relative to the
+        current directory.
+    overrides: "key=value" strings, as --set of the command line (e.g. "simulation.step=1e-3").
+    every: keep every k-th sample (default: the scenario's [output] every).
+    allow_divergence: if False (default), a diverged loop raises NumericalError with the CLI's
+        message (the results are its attribute `result`); if True, the results are returned and
+        each controller's metrics say whether it diverged.
+
+    Returns a dict: order, seed, step, duration, every, table (the CLI's metrics table),
+    metrics ({name: the metrics.json entry}) and controllers ({name: {kind, t, x, y, u, d, V, psi,
+    metrics}}) with t, u, d, V, psi of shape (N,) and x, y of shape (N, n).
+    """
+    if isinstance(scenario, dict):
+        source, is_text = to_toml(scenario), True
+    elif isinstance(scenario, (str, os.PathLike)):
+        source, is_text = os.fspath(scenario), False
+    else:
+        raise TypeError("scenario must be a path or a dict")
+    if isinstance(overrides, str):
+        overrides = [overrides]
+    return _core._simulate(source, is_text, list(overrides), every, allow_divergence)

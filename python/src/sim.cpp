@@ -1,0 +1,171 @@
+// dhosmc/sim (with io): simulate a scenario and return every sample as numpy arrays plus the
+// metrics of metrics.json. The samples are collected into std::vectors with the GIL released and
+// handed to numpy without a copy.
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "bindings.hpp"
+#include "dhosmc/analysis/metrics.hpp"
+#include "dhosmc/analysis/sweep.hpp"
+#include "dhosmc/error.hpp"
+#include "dhosmc/io/outputs.hpp"
+#include "dhosmc/io/scenario_file.hpp"
+#include "dhosmc/sim/simulator.hpp"
+
+namespace dhosmc::python {
+namespace {
+
+using namespace pybind11::literals;
+
+/// The samples of one closed loop, as the CSV file holds them (every k-th sample, none with a
+/// non-finite control), and its metrics over all samples.
+struct Trace {
+  std::vector<double> t, x, y, u, d, V, psi;
+  std::int64_t count = 0;
+};
+
+class Collector final : public Observer {
+ public:
+  Collector(const Scenario& s, int every, const MetricsOptions& options)
+      : n_(s.order), every_(every < 1 ? 1 : every), traces_(s.controllers.size()) {
+    const auto samples = static_cast<std::size_t>(step_count(s.simulation) / every_ + 2);
+    for (Trace& tr : traces_) {
+      for (auto* v : {&tr.t, &tr.u, &tr.d, &tr.V, &tr.psi}) v->reserve(samples);
+      tr.x.reserve(samples * n_);
+      tr.y.reserve(samples * n_);
+      metrics_.emplace_back(n_, 0.5 * s.simulation.duration, options);
+    }
+  }
+
+  void on_sample(int loop, const Sample& s) override {
+    if (!std::isfinite(s.u)) return;  // the diverging sample (as in the CSV files)
+    metrics_[loop].add(s.t, s.x, s.u, s.d);
+    Trace& tr = traces_[loop];
+    if (tr.count++ % every_ != 0) return;
+    tr.t.push_back(s.t);
+    tr.x.insert(tr.x.end(), s.x.data(), s.x.data() + n_);
+    tr.y.insert(tr.y.end(), s.y.data(), s.y.data() + n_);
+    tr.u.push_back(s.u);
+    tr.d.push_back(s.d);
+    tr.V.push_back(s.V);
+    tr.psi.push_back(s.psi);
+  }
+
+  std::vector<Trace>& traces() { return traces_; }
+  std::vector<RunMetrics> metrics() const {
+    std::vector<RunMetrics> out;
+    for (const auto& m : metrics_) out.push_back(m.result());
+    return out;
+  }
+
+ private:
+  int n_, every_;
+  std::vector<Trace> traces_;
+  std::vector<MetricsAccumulator> metrics_;
+};
+
+py::object finite_or_none(double v) {
+  if (std::isfinite(v)) return py::float_(v);
+  return py::none();
+}
+
+/// The "controllers" entries of metrics.json for one loop (null where undefined or infinite).
+py::dict metrics_dict(const ControllerSpec& c, const RunMetrics& m, const LoopStatus& st, int n) {
+  py::dict out;
+  out["kind"] = c.kind;
+  const auto names = metric_names(n);
+  const auto values = metric_values(m);
+  for (std::size_t i = 0; i < names.size(); ++i) out[names[i].c_str()] = finite_or_none(values[i]);
+  out["ultimate"] = py::cast(m.ultimate);
+  out["samples"] = m.samples;
+  out["diverged"] = st.diverged;
+  if (st.diverged) {
+    out["diverged_at"] = st.time;
+    out["reason"] = st.reason;
+  }
+  return out;
+}
+
+py::dict simulate(const std::string& source, bool is_text, const std::vector<std::string>& sets,
+                  std::optional<int> every_arg, bool allow_divergence) {
+  // Everything from reading the file to the last sample runs without the GIL.
+  std::optional<ScenarioFile> file;
+  std::optional<Collector> collector;
+  std::vector<LoopStatus> status;
+  int every = 1;
+  {
+    py::gil_scoped_release release;
+    file = is_text ? read_scenario_text(source, "<dict>", sets) : read_scenario_file(source, sets);
+    const Scenario& s = file->scenario;
+    every = every_arg.value_or(file->output.every);
+    if (every < 1) throw InputError("every must be >= 1");
+    auto signals = make_signal_generator(s);
+    auto controllers = make_controllers(s);
+    std::vector<Controller*> loops;
+    for (auto& c : controllers) loops.push_back(c.get());
+    collector.emplace(s, every, metrics_options(*file));
+    Simulator simulator(s.simulation, s.x0, *signals, loops);
+    try {
+      status = simulator.run(*collector);
+    } catch (const std::domain_error& e) {  // as the CLI: δ_n ≠ 0 at some time
+      throw InputError(e.what());
+    }
+  }
+  const Scenario& s = file->scenario;
+  const int n = s.order;
+  const auto metrics = collector->metrics();
+  py::dict result, runs, metric_table;
+  result["order"] = n;
+  result["seed"] = s.simulation.seed;
+  result["step"] = s.simulation.step;
+  result["duration"] = s.simulation.duration;
+  result["every"] = every;
+  std::string diverged;
+  for (std::size_t i = 0; i < s.controllers.size(); ++i) {
+    Trace& tr = collector->traces()[i];
+    const auto rows = static_cast<py::ssize_t>(tr.t.size());
+    py::dict r;
+    r["kind"] = s.controllers[i].kind;
+    r["t"] = to_numpy(std::move(tr.t), {rows});
+    r["x"] = to_numpy(std::move(tr.x), {rows, n});
+    r["y"] = to_numpy(std::move(tr.y), {rows, n});
+    r["u"] = to_numpy(std::move(tr.u), {rows});
+    r["d"] = to_numpy(std::move(tr.d), {rows});
+    r["V"] = to_numpy(std::move(tr.V), {rows});
+    r["psi"] = to_numpy(std::move(tr.psi), {rows});
+    r["metrics"] = metrics_dict(s.controllers[i], metrics[i], status[i], n);
+    metric_table[s.controllers[i].name.c_str()] = r["metrics"];
+    runs[s.controllers[i].name.c_str()] = r;
+    if (status[i].diverged) {  // the CLI's message
+      char t[32];
+      std::snprintf(t, sizeof t, "%.6g", status[i].time);
+      diverged +=
+          (diverged.empty() ? "" : "; ") + ("controller \"" + s.controllers[i].name +
+                                            "\" diverged at t = " + t + ": " + status[i].reason);
+    }
+  }
+  result["controllers"] = runs;
+  result["metrics"] = metric_table;
+  result["table"] = metrics_table(s, metrics, status);
+  if (!diverged.empty() && !allow_divergence) {
+    // NumericalError with the CLI's message; the results are its attribute `result`.
+    py::object type = numerical_error_type();
+    py::object error = type(diverged);
+    error.attr("result") = result;
+    PyErr_SetObject(type.ptr(), error.ptr());
+    throw py::error_already_set();
+  }
+  return result;
+}
+
+}  // namespace
+
+void bind_sim(py::module_& m) {
+  m.def("_simulate", &simulate, "source"_a, "is_text"_a, "overrides"_a, "every"_a,
+        "allow_divergence"_a, "See dhosmc.simulate.");
+}
+
+}  // namespace dhosmc::python

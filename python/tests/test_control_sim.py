@@ -1,0 +1,173 @@
+import csv
+import subprocess
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import dhosmc
+
+PAPER_K = [-310.4, -91.7333, -12.0]
+PAPER_P = [[60.2035, 14.0373, 1.1637], [14.0373, 3.4227, 0.3023],
+           [1.1637, 0.3023, 0.0302]]
+
+NOISE_FREE = {
+    "plant": {"order": 3, "x0": [0.1, 1.0, 3.0]},
+    "signals": {"d": "sin(10*t)", "w": ["0", "0", "0"]},
+    "simulation": {"step": 5e-3, "duration": 2.0, "seed": 3},
+    "controller": [
+        {"name": "delayed", "kind": "delayed-hosmc", "K": PAPER_K, "P": PAPER_P,
+         "chi": 1.1, "eta": 0.1},
+        {"name": "hosmc", "kind": "hosmc", "K": np.array(PAPER_K),
+         "P": np.array(PAPER_P), "v_min": 0.1},
+    ],
+}
+
+
+def test_controllers_step_and_reset():
+    d = dhosmc.design_homogeneous(3, 2.0)
+    c = dhosmc.Hosmc(K=d["K"], P=d["P"])
+    assert isinstance(c, dhosmc.Controller) and c.kind == "hosmc" and c.order == 3
+    y = np.array([1.0, 0.0, 0.0])
+    s = c.step(0.0, y)
+    V = dhosmc.norm(d["P"], y)
+    assert s.V == pytest.approx(V)
+    # u = K D_r(1/V) y
+    assert s.u == pytest.approx(d["K"] @ (dhosmc.dilation(3, 1 / V) @ y))
+    u, v, psi = s
+    assert u == s.u and np.isnan(psi)
+
+    delayed = dhosmc.DelayedHosmc(design=d, chi=1.1, eta=0.1, step=5e-3)
+    first = [delayed.step(k * 5e-3, y * (1 - 0.01 * k)).u for k in range(50)]
+    delayed.reset()
+    again = [delayed.step(k * 5e-3, y * (1 - 0.01 * k)).u for k in range(50)]
+    assert first == again
+    assert dhosmc.LinearFeedback(K=[-1.0, -2.0]).step(0.0, [1.0, 1.0]).u == -3.0
+    assert dhosmc.FirstOrderSmc(k=2.0, c=[1.0, 1.0]).step(0.0, [1.0, 0.5]).u == -2.0
+    made = dhosmc.make_controller("linear", K=[1.0])
+    assert isinstance(made, dhosmc.LinearFeedback)
+    assert set(dhosmc.controller_kinds()) >= {"hosmc", "delayed-hosmc", "linear", "smc"}
+
+
+def test_controller_errors():
+    with pytest.raises(dhosmc.InputError, match="chi must be > 1"):
+        dhosmc.DelayedHosmc(K=PAPER_K, P=PAPER_P, chi=0.9, eta=0.1, step=5e-3)
+    with pytest.raises(dhosmc.InputError, match='did you mean "chi"'):
+        dhosmc.DelayedHosmc(K=PAPER_K, P=PAPER_P, chii=1.2, step=5e-3)
+    with pytest.raises(dhosmc.InputError, match="P is required"):
+        dhosmc.Hosmc(K=PAPER_K)
+    with pytest.raises(ValueError, match="expected 3"):
+        dhosmc.Hosmc(K=PAPER_K, P=PAPER_P).step(0.0, [1.0, 2.0])
+
+
+def read_csv(path):
+    with open(path) as f:
+        rows = list(csv.reader(f))
+    return rows[0], np.array(rows[1:], dtype=float)
+
+
+def test_simulate_matches_the_cli_bit_for_bit(paper_toml, cli, tmp_path):
+    r = dhosmc.simulate(paper_toml)
+    subprocess.run([cli, "simulate", paper_toml, "--out", str(tmp_path), "--no-figures",
+                    "--quiet"], check=True)
+    for name in ("delayed", "hosmc"):
+        header, data = read_csv(tmp_path / f"{name}.csv")
+        run = r["controllers"][name]
+        assert run["x"].shape == (2001, 3) and run["t"].shape == (2001,)
+        cols = {h: data[:, i] for i, h in enumerate(header)}
+        np.testing.assert_array_equal(run["t"], cols["t"])
+        np.testing.assert_array_equal(run["x"], data[:, 1:4])
+        np.testing.assert_array_equal(run["y"], data[:, 4:7])
+        for key, col in (("u", "u"), ("d", "d"), ("V", "V"), ("psi", "Psi")):
+            np.testing.assert_array_equal(run[key], cols[col])
+    import json
+    metrics = json.loads((tmp_path / "metrics.json").read_text())
+    for name, m in metrics["controllers"].items():
+        mine = r["metrics"][name]
+        assert mine is r["controllers"][name]["metrics"] or mine == r["controllers"][name][
+            "metrics"]
+        for key, value in m.items():
+            if key in ("ultimate",):
+                np.testing.assert_array_equal(mine[key], value)
+            elif key in mine:
+                assert mine[key] == value, key
+    assert "delayed" in r["table"] and r["seed"] == 1 and r["order"] == 3
+
+
+def test_simulate_arrays_are_views_of_the_collected_vectors(paper_toml):
+    r = dhosmc.simulate(paper_toml, ["simulation.duration=1"])
+    x = r["controllers"]["delayed"]["x"]
+    assert not x.flags.owndata and x.base is not None  # owned by a capsule, not copied
+    assert x.flags.c_contiguous and x.dtype == np.float64
+
+
+def test_simulate_dict_equals_the_file_and_overrides(paper_toml, tmp_path):
+    text = dhosmc.to_toml(NOISE_FREE)
+    path = tmp_path / "s.toml"
+    path.write_text(text)
+    a = dhosmc.simulate(NOISE_FREE)
+    b = dhosmc.simulate(str(path))
+    np.testing.assert_array_equal(a["controllers"]["hosmc"]["u"], b["controllers"]["hosmc"]["u"])
+    c = dhosmc.simulate(NOISE_FREE, ["simulation.duration=1.0"], every=10)
+    assert c["controllers"]["delayed"]["t"].shape == (21,)
+    np.testing.assert_array_equal(c["controllers"]["delayed"]["u"],
+                                  a["controllers"]["delayed"]["u"][:201:10])
+
+
+def test_simulate_errors_carry_the_cli_messages(paper_toml, cli, tmp_path):
+    bad = dict(NOISE_FREE, simulation={"step": 5e-3, "duraton": 1.0})
+    path = tmp_path / "bad.toml"
+    path.write_text(dhosmc.to_toml(bad))
+    proc = subprocess.run([cli, "simulate", str(path), "--out", str(tmp_path / "o"),
+                           "--no-figures"], capture_output=True, text=True)
+    assert proc.returncode == 2
+    cli_message = proc.stderr.strip().removeprefix("dhosmc: error: ")
+    with pytest.raises(dhosmc.InputError) as e:
+        dhosmc.simulate(str(path))
+    assert str(e.value) == cli_message and "duration" in cli_message
+    with pytest.raises(ValueError) as e:  # InputError is a ValueError
+        dhosmc.simulate(bad)
+    assert str(e.value) == cli_message.replace(str(path), "<dict>")
+    with pytest.raises(dhosmc.InputError, match="chi must be > 1"):
+        dhosmc.simulate(paper_toml, ["controller.delayed.chi=1.0"])
+    with pytest.raises(dhosmc.InputError, match="cannot read"):
+        dhosmc.simulate(str(tmp_path / "missing.toml"))
+
+
+def test_divergence_is_a_numerical_error_with_the_results(paper_toml, cli, tmp_path):
+    sets = ["controller.hosmc.K=[1.0, 1.0, 1.0]", "simulation.duration=5"]
+    proc = subprocess.run([cli, "simulate", paper_toml, "--out", str(tmp_path), "--no-figures",
+                           "--quiet"] + [a for s in sets for a in ("--set", s)],
+                          capture_output=True, text=True)
+    assert proc.returncode == 3
+    with pytest.raises(dhosmc.NumericalError) as e:
+        dhosmc.simulate(paper_toml, sets)
+    assert isinstance(e.value, RuntimeError)
+    assert "dhosmc: numerical failure: " + str(e.value) == proc.stderr.strip()
+    assert e.value.result["metrics"]["hosmc"]["diverged"] is True
+    r = dhosmc.simulate(paper_toml, sets, allow_divergence=True)
+    assert r["metrics"]["hosmc"]["diverged"] and not r["metrics"]["delayed"]["diverged"]
+
+
+def test_simulate_releases_the_gil(paper_toml):
+    ticks = 0
+    done = threading.Event()
+
+    def count():
+        nonlocal ticks
+        while not done.is_set():
+            ticks += 1
+            time.sleep(0.001)
+
+    t = threading.Thread(target=count)
+    t.start()
+    try:
+        start = time.perf_counter()
+        dhosmc.simulate(paper_toml, ["simulation.duration=40"])
+        elapsed = time.perf_counter() - start
+    finally:
+        done.set()
+        t.join()
+    # With the GIL held, the counter could not run at all during the simulation.
+    assert elapsed < 0.05 or ticks > 5

@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Installs the build tree into a temporary prefix, then builds and runs a consumer against it
+# with find_package(dhosmc) and with pkg-config, and imports the installed Python package.
+# Usage: test_package.sh BUILD_DIR SOURCE_DIR [PYTHON]
+set -euo pipefail
+build=$1 src=$2 python=${3:-/usr/bin/python3}
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+prefix=$tmp/prefix
+cmake --install "$build" --prefix "$prefix" >/dev/null
+test -x "$prefix/bin/dhosmc"
+test -f "$prefix/include/dhosmc/model/homogeneous_norm.hpp"
+
+cmake -S "$src/tests/package/consumer" -B "$tmp/cmake" -G Ninja -DCMAKE_BUILD_TYPE=Release \
+  -DCMAKE_PREFIX_PATH="$prefix" >/dev/null
+cmake --build "$tmp/cmake" >/dev/null
+echo "find_package: $("$tmp/cmake/consumer")"
+
+export PKG_CONFIG_PATH=$(dirname "$(find "$prefix" -name dhosmc.pc)")
+# shellcheck disable=SC2046
+g++ -std=c++20 -O1 "$src/tests/package/consumer/main.cpp" -o "$tmp/pc_consumer" \
+  $(pkg-config --cflags --libs dhosmc)
+echo "pkg-config: $("$tmp/pc_consumer")"
+
+site=$(find "$prefix" -type d -name dhosmc -path '*-packages/*' | head -1)
+if [ -n "$site" ]; then
+  PYTHONPATH=$(dirname "$site") "$python" -c \
+    'import dhosmc, sys; d = dhosmc.design_homogeneous(3, 2.0); print("python:", dhosmc.__file__, d["K"][0])'
+fi
+"$prefix/bin/dhosmc" design homogeneous --order 3 --rho 2 >/dev/null
+echo "package test passed"
