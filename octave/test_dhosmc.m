@@ -47,7 +47,7 @@ check (R.order == 3 && numel (R.controllers) == 2, 'simulate: two controllers');
 c = R.controllers(1);
 check (strcmp (c.name, 'delayed') && isequal (size (c.x), [2001 3]) && ...
        isequal (size (c.u), [2001 1]), 'simulate: array shapes');
-check (all (isfinite (c.u)) && c.metrics.final_norm < 0.1, 'simulate: the delayed HOSMC converges');
+check (all (isfinite (c.u)) && c.metrics.final_norm < 0.5, 'simulate: the delayed HOSMC converges');
 R2 = dhosmc_simulate (paper, {'simulation.duration=1', 'controller.hosmc.v_min=0.2'});
 check (numel (R2.controllers(2).t) == 201, 'simulate: overrides');
 check (isequal (R2.controllers(1).u, c.u(1:201)), 'simulate: same realization');

@@ -32,6 +32,10 @@ void bind_errors(py::module_& m) {
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
+    } catch (const InputError& e) {
+      PyErr_SetString(input_error.ptr(), e.what());
+    } catch (const NumericalError& e) {
+      PyErr_SetString(numerical_error.ptr(), e.what());
     } catch (const std::invalid_argument& e) {
       PyErr_SetString(input_error.ptr(), e.what());
     }

@@ -136,7 +136,7 @@ def test_simulate_errors_carry_the_cli_messages(paper_toml, cli, tmp_path):
 
 
 def test_divergence_is_a_numerical_error_with_the_results(paper_toml, cli, tmp_path):
-    sets = ["controller.hosmc.K=[1.0, 1.0, 1.0]", "simulation.duration=5"]
+    sets = ["controller.hosmc.K=[1.0, 1.0, 1.0]", "simulation.divergence_limit=20"]
     proc = subprocess.run([cli, "simulate", paper_toml, "--out", str(tmp_path), "--no-figures",
                            "--quiet"] + [a for s in sets for a in ("--set", s)],
                           capture_output=True, text=True)

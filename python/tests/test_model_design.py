@@ -84,7 +84,8 @@ def test_design_lmi_and_certificate():
     assert np.linalg.eigvalsh(M).max() < 0
     np.testing.assert_allclose(d["K"], Y @ np.linalg.inv(X), rtol=1e-8)
     c = dhosmc.certify(d, chi=1.1)
-    assert c["lmi_imp_Rn"] is True and c["theorem1"] is True
+    h = c["hypotheses"]
+    assert h["LMI_imp_Rn"] is True and h["theorem1"] is True
     assert c["chi"] == 1.1 and c["n"] == 3
     # A dict round trip through the design file format.
     again = dhosmc.certify({k: v for k, v in d.items()}, chi=1.1)
@@ -94,8 +95,8 @@ def test_design_lmi_and_certificate():
 def test_certificate_of_the_homogeneous_design_and_errors(tmp_path):
     d = dhosmc.design_homogeneous(3, 2.0)
     c = dhosmc.certify(d, chi=1.5)
-    assert c["rho_source"] == "homogeneous default"
-    assert c["lmi_imp_Rn"] is False  # notes §1: the paper's gains do not solve the LMI
+    assert c["rho_source"].startswith("homogeneous default")
+    assert c["hypotheses"]["LMI_imp_Rn"] is False  # notes §1: the paper's gains do not solve the LMI
     path = tmp_path / "d.json"
     path.write_text(dhosmc.design_to_json(d))
     assert dhosmc.certify(str(path), chi=1.5)["xi"] == c["xi"]
