@@ -42,4 +42,9 @@ if(DHOSMC_BUILD_TESTS AND OCTAVE_CLI)
                    ${OCTAVE_CLI} --no-gui --no-window-system --norc --quiet
                    --path ${DHOSMC_MEX_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/test_dhosmc.m)
   set_tests_properties(octave.mex PROPERTIES TIMEOUT 300)
+  add_test(NAME octave.example_paper
+           COMMAND ${OCTAVE_CLI} --no-gui --no-window-system --norc --quiet --path ${DHOSMC_MEX_DIR}
+                   ${PROJECT_SOURCE_DIR}/examples/paper.m
+                   ${PROJECT_BINARY_DIR}/paper-controls-octave.png)
+  set_tests_properties(octave.example_paper PROPERTIES TIMEOUT 300)
 endif()

@@ -53,7 +53,9 @@ Matrix get_matrix(const mxArray* a, const char* what) {
   return Eigen::Map<const Matrix>(mxGetPr(a), rows, cols);  // both column-major
 }
 
-mxArray* scalar(double v) { return mxCreateDoubleScalar(v); }
+mxArray* scalar(double v) {
+  return mxCreateDoubleScalar(v);
+}
 
 mxArray* matrix(const Matrix& m) {
   mxArray* a = mxCreateDoubleMatrix(m.rows(), m.cols(), mxREAL);
@@ -61,7 +63,9 @@ mxArray* matrix(const Matrix& m) {
   return a;
 }
 
-mxArray* row(const Vector& v) { return matrix(v.transpose()); }
+mxArray* row(const Vector& v) {
+  return matrix(v.transpose());
+}
 
 mxArray* column(const std::vector<double>& v) {
   mxArray* a = mxCreateDoubleMatrix(v.size(), 1, mxREAL);
@@ -72,14 +76,16 @@ mxArray* column(const std::vector<double>& v) {
 /// A 1×1 struct from (name, value) pairs.
 mxArray* make_struct(const std::vector<std::pair<std::string, mxArray*>>& fields) {
   mxArray* s = mxCreateStructMatrix(1, 1, 0, nullptr);
-  for (const auto& [name, value] : fields) mxSetFieldByNumber(s, 0, mxAddField(s, name.c_str()), value);
+  for (const auto& [name, value] : fields)
+    mxSetFieldByNumber(s, 0, mxAddField(s, name.c_str()), value);
   return s;
 }
 
 mxArray* design_struct(const Design& d) {
-  std::vector<std::pair<std::string, mxArray*>> f{
-      {"kind", mxCreateString(d.kind.c_str())}, {"n", scalar(d.n)}, {"K", row(d.K)},
-      {"P", matrix(d.P)}};
+  std::vector<std::pair<std::string, mxArray*>> f{{"kind", mxCreateString(d.kind.c_str())},
+                                                  {"n", scalar(d.n)},
+                                                  {"K", row(d.K)},
+                                                  {"P", matrix(d.P)}};
   if (d.X) f.emplace_back("X", matrix(*d.X));
   if (d.Y) f.emplace_back("Y", row(*d.Y));
   if (d.rho) f.emplace_back("rho", scalar(*d.rho));
@@ -236,17 +242,16 @@ std::string dispatch(int nlhs, mxArray* plhs[], int nrhs, const mxArray* prhs[])
     norm(nrhs, prhs, plhs);
   } else if (cmd == "design_homogeneous") {
     if (nrhs != 3) throw InputError("usage: D = dhosmc_design_homogeneous(n, rho)");
-    plhs[0] = design_struct(to_design(design_homogeneous(
-        static_cast<int>(get_scalar(prhs[1], "n")), get_scalar(prhs[2], "rho"))));
+    plhs[0] = design_struct(to_design(design_homogeneous(static_cast<int>(get_scalar(prhs[1], "n")),
+                                                         get_scalar(prhs[2], "rho"))));
   } else if (cmd == "design_lmi") {
     if (nrhs < 5 || nrhs > 6)
       throw InputError("usage: D = dhosmc_design_lmi(n, rho1, rho2, Delta[, objective])");
     LmiOptions o;
     if (nrhs == 6) o.objective = parse_lmi_objective(get_string(prhs[5], "objective"));
-    plhs[0] = design_struct(to_design(design_lmi(static_cast<int>(get_scalar(prhs[1], "n")),
-                                                 get_scalar(prhs[2], "rho1"),
-                                                 get_scalar(prhs[3], "rho2"),
-                                                 get_scalar(prhs[4], "Delta"), o)));
+    plhs[0] = design_struct(to_design(
+        design_lmi(static_cast<int>(get_scalar(prhs[1], "n")), get_scalar(prhs[2], "rho1"),
+                   get_scalar(prhs[3], "rho2"), get_scalar(prhs[4], "Delta"), o)));
   } else if (cmd == "simulate") {
     return simulate(nrhs, prhs, plhs);
   } else {

@@ -43,4 +43,8 @@ if(DHOSMC_BUILD_TESTS)
                    ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
                    ${CMAKE_CURRENT_SOURCE_DIR}/tests)
   set_tests_properties(python.pytest PROPERTIES TIMEOUT 600)
+  add_test(NAME python.example_paper
+           COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${PROJECT_BINARY_DIR}/python
+                   PYTHONDONTWRITEBYTECODE=1 ${Python3_EXECUTABLE}
+                   ${PROJECT_SOURCE_DIR}/examples/paper.py ${PROJECT_BINARY_DIR}/paper-controls.png)
 endif()

@@ -3,7 +3,9 @@
 set -euo pipefail
 pkgs=(cmake g++ ninja-build libeigen3-dev libcli11-dev libtomlplusplus-dev nlohmann-json3-dev
       libmuparser-dev gnuplot-nox libgtest-dev libgmock-dev libbenchmark-dev libsdp-dev
-      liblapack-dev libblas-dev libopenmpi-dev openmpi-bin)
+      liblapack-dev libblas-dev libopenmpi-dev openmpi-bin
+      python3-dev pybind11-dev python3-numpy python3-pytest python3-matplotlib
+      octave liboctave-dev fonts-freefont-otf pkg-config libmatio-dev)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -5,6 +5,15 @@ cd "$(dirname "$0")/.."
 scripts/setup.sh
 scripts/build.sh
 export OPENBLAS_NUM_THREADS=1
+# Besides the C++ tests: python.* (pytest under /usr/bin/python3, examples/paper.py), octave.*
+# (the MEX gateway under octave-cli, examples/paper.m) and package.consumer (cmake --install
+# into a temporary prefix, find_package and pkg-config consumers). They must not be missing.
+for t in python.pytest python.example_paper octave.mex octave.example_paper package.consumer; do
+  ctest --test-dir build -N -R "^$t\$" | grep -q "Total Tests: 1" || {
+    echo "test.sh: the test $t is not configured" >&2
+    exit 1
+  }
+done
 ctest --test-dir build --output-on-failure -j 2
 # Benchmarks are not tests; a short smoke run proves the target works.
 ./build/dhosmc_bench --benchmark_min_time=0.01 >/dev/null

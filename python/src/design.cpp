@@ -23,10 +23,12 @@ py::dict design_to_dict(const Design& d) {
 }
 
 Design design_from_object(const py::handle& obj, int expected_order) {
-  if (py::isinstance<py::str>(obj)) return read_design_file(obj.cast<std::string>(), expected_order);
+  if (py::isinstance<py::str>(obj))
+    return read_design_file(obj.cast<std::string>(), expected_order);
   if (!py::isinstance<py::dict>(obj))
-    throw InputError("design must be a dict (as returned by design_homogeneous/design_lmi) or "
-                     "the path of a design file");
+    throw InputError(
+        "design must be a dict (as returned by design_homogeneous/design_lmi) or "
+        "the path of a design file");
   // Through the design file format, so that a dict is validated exactly like a file. numpy
   // arrays and scalars become lists and numbers (tolist()).
   py::object tolist = py::module_::import("operator").attr("methodcaller")("tolist");
@@ -50,8 +52,8 @@ void bind_design(py::module_& m) {
 
   m.def(
       "design_lmi",
-      [](int n, double rho1, double rho2, double Delta, const std::string& objective,
-         double margin, double upsilon_margin, std::optional<std::vector<double>> scalings) {
+      [](int n, double rho1, double rho2, double Delta, const std::string& objective, double margin,
+         double upsilon_margin, std::optional<std::vector<double>> scalings) {
         LmiOptions o;
         o.objective = parse_lmi_objective(objective);
         o.margin = margin;

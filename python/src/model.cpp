@@ -62,12 +62,12 @@ void bind_model(py::module_& m) {
   py::class_<HomogeneousNorm>(m, "HomogeneousNorm",
                               "The implicit Lyapunov function V(y) of eq. (Q): "
                               "y' D_r(1/V) P D_r(1/V) y = 1.")
-      .def(py::init([](const Matrix& P, const std::string& method, double tolerance,
-                       int max_steps) {
-             return HomogeneousNorm(P, norm_options(method, tolerance, max_steps));
-           }),
-           "P"_a, py::kw_only(), "method"_a = "newton", "bisection_tolerance"_a = 1e-6,
-           "bisection_max_steps"_a = 20)
+      .def(
+          py::init([](const Matrix& P, const std::string& method, double tolerance, int max_steps) {
+            return HomogeneousNorm(P, norm_options(method, tolerance, max_steps));
+          }),
+          "P"_a, py::kw_only(), "method"_a = "newton", "bisection_tolerance"_a = 1e-6,
+          "bisection_max_steps"_a = 20)
       .def(
           "__call__", [](const HomogeneousNorm& V, const Array& y) { return evaluate(V, y, 0.0); },
           "y"_a, "V(y) for y of shape (n,) (a float) or of each row of y of shape (m, n).")

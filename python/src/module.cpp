@@ -14,7 +14,9 @@ py::object& numerical_error_storage() {
 
 }  // namespace
 
-py::object numerical_error_type() { return numerical_error_storage(); }
+py::object numerical_error_type() {
+  return numerical_error_storage();
+}
 
 py::object from_json(const std::string& text) {
   return py::module_::import("json").attr("loads")(text);
