@@ -48,6 +48,18 @@ add_executable(dhosmc_cli ${DHOSMC_APP_SOURCES})
 set_target_properties(dhosmc_cli PROPERTIES OUTPUT_NAME dhosmc)
 target_link_libraries(dhosmc_cli PRIVATE dhosmc CLI11::CLI11 nlohmann_json::nlohmann_json)
 
+# `dhosmc simulate --format mat` writes MAT-files with libmatio (optional).
+find_package(PkgConfig QUIET)
+if(PkgConfig_FOUND)
+  pkg_check_modules(MATIO QUIET IMPORTED_TARGET matio)
+endif()
+option(DHOSMC_WITH_MATIO "Build simulate --format mat (libmatio)" ${MATIO_FOUND})
+if(DHOSMC_WITH_MATIO)
+  pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
+  target_link_libraries(dhosmc_cli PRIVATE PkgConfig::MATIO)
+  target_compile_definitions(dhosmc_cli PRIVATE DHOSMC_WITH_MATIO=1)
+endif()
+
 # `dhosmc sweep` under mpirun splits the grid points over the ranks.
 find_package(MPI QUIET COMPONENTS C)
 option(DHOSMC_WITH_MPI "Build dhosmc sweep with MPI" ${MPI_C_FOUND})

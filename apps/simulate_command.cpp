@@ -12,6 +12,7 @@
 #include "dhosmc/error.hpp"
 #include "dhosmc/io/outputs.hpp"
 #include "dhosmc/io/scenario_file.hpp"
+#include "mat_output.hpp"
 
 namespace dhosmc::cli {
 namespace {
@@ -19,6 +20,7 @@ namespace {
 struct SimulateOptions {
   std::string file, out;
   std::vector<std::string> sets;
+  std::string format = "csv";
   bool no_figures = false, quiet = false;
 };
 
@@ -26,7 +28,13 @@ int simulate(const SimulateOptions& o) {
   namespace fs = std::filesystem;
   const ScenarioFile f = read_scenario_file(o.file, o.sets);  // validates everything
   const Scenario& s = f.scenario;
-  const bool figures = f.output.figures && !o.no_figures;
+  if (o.format != "csv" && o.format != "mat")
+    throw InputError("--format must be csv or mat, got \"" + o.format + "\"");
+  const bool mat = o.format == "mat";
+  if (mat && !mat_available())
+    throw InputError("--format mat: this dhosmc was built without libmatio (libmatio-dev)");
+  // The figures are drawn from the CSV files: none with --format mat.
+  const bool figures = f.output.figures && !o.no_figures && !mat;
   if (figures && find_program("gnuplot").empty())
     throw InputError(
         "gnuplot was not found on PATH; the figures need it (install gnuplot, or pass "
@@ -45,20 +53,34 @@ int simulate(const SimulateOptions& o) {
   std::vector<Controller*> loops;
   for (auto& c : controllers) loops.push_back(c.get());
   std::unique_ptr<OutputWriter> writer;
+  std::unique_ptr<MatCollector> collector;
   try {
-    writer = std::make_unique<OutputWriter>(dir, s, f.output.every, metrics_options(f));
+    if (mat)
+      collector = std::make_unique<MatCollector>(s, f.output.every, metrics_options(f));
+    else
+      writer = std::make_unique<OutputWriter>(dir, s, f.output.every, metrics_options(f));
   } catch (const std::runtime_error& e) {
     throw InputError("--out " + o.out + ": " + e.what());
   }
   Simulator simulator(s.simulation, s.x0, *signals, loops);
   std::vector<LoopStatus> status;
   try {
-    status = simulator.run(*writer);
+    status = mat ? simulator.run(*collector) : simulator.run(*writer);
   } catch (const std::domain_error& e) {  // δ_n ≠ 0 at a time the trial evaluation missed
     throw InputError(e.what());
   }
-  writer->close();
-  const auto metrics = writer->metrics();
+  std::vector<RunMetrics> metrics;
+  try {
+    if (mat) {
+      collector->write(dir / "simulation.mat");
+      metrics = collector->metrics();
+    } else {
+      writer->close();
+      metrics = writer->metrics();
+    }
+  } catch (const std::runtime_error& e) {
+    throw InputError("--out " + o.out + ": " + e.what());
+  }
   write_metrics_json(dir / "metrics.json", s, metrics, status);
   if (figures) write_figures(dir, s, metrics);
   if (!o.quiet) std::fputs(metrics_table(s, metrics, status).c_str(), stdout);
@@ -91,6 +113,9 @@ void register_simulate(CLI::App& app, Action& run) {
                   "controller.0.chi=1.2 or controller.delayed.chi=1.2 (repeatable)")
       ->allow_extra_args(false)
       ->take_all();
+  cmd->add_option("--format", o->format,
+                  "csv (default): <name>.csv per controller; mat: every controller in "
+                  "simulation.mat (MATLAB 5; no figures)");
   cmd->add_flag("--no-figures", o->no_figures, "do not run gnuplot");
   cmd->add_flag("--quiet", o->quiet, "do not print the metrics table");
   cmd->callback([o, &run] { run = [o] { return simulate(*o); }; });

@@ -38,7 +38,7 @@ install(FILES ${DHOSMC_MEX} ${DHOSMC_M_FILES} DESTINATION ${CMAKE_INSTALL_DATADI
 if(DHOSMC_BUILD_TESTS AND OCTAVE_CLI)
   add_test(NAME octave.mex
            COMMAND ${CMAKE_COMMAND} -E env OPENBLAS_NUM_THREADS=1
-                   DHOSMC_SOURCE_DIR=${PROJECT_SOURCE_DIR}
+                   DHOSMC_SOURCE_DIR=${PROJECT_SOURCE_DIR} DHOSMC_CLI=$<TARGET_FILE:dhosmc_cli>
                    ${OCTAVE_CLI} --no-gui --no-window-system --norc --quiet
                    --path ${DHOSMC_MEX_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/test_dhosmc.m)
   set_tests_properties(octave.mex PROPERTIES TIMEOUT 300)

@@ -60,4 +60,27 @@ m = error_of (@() dhosmc_design_homogeneous (3, -1));
 check (strncmp (m, 'dhosmc:InputError', 17), 'design: InputError');
 m = error_of (@() dhosmc_norm ([1 2; 3 1], [1 1]));
 check (strncmp (m, 'dhosmc:InputError', 17), 'norm: bad P');
+% simulate --format mat (libmatio) holds the same samples as dhosmc_simulate.
+cli = getenv ('DHOSMC_CLI');
+if ! isempty (cli)
+  out = tempname ();
+  [st, txt] = system (sprintf ('"%s" simulate "%s" --out "%s" --format mat --quiet', cli, paper, out));
+  if st == 0
+    S = load (fullfile (out, 'simulation.mat'));
+    check (S.order == 3 && numel (S.controllers) == 2, '--format mat: variables');
+    same = true;
+    for i = 1:2
+      a = S.controllers(i); b = R.controllers(i);
+      same = same && strcmp (a.name, b.name) && isequal (a.t, b.t) && isequal (a.x, b.x) ...
+             && isequal (a.y, b.y) && isequal (a.u, b.u) && isequal (a.d, b.d) ...
+             && isequal (a.V, b.V) && isequal (isnan (a.Psi), isnan (b.Psi)) ...
+             && isequal (a.Psi(! isnan (a.Psi)), b.Psi(! isnan (b.Psi)));
+    end
+    check (same, '--format mat: identical to dhosmc_simulate');
+    confirm_recursive_rmdir (false);
+    rmdir (out, 's');
+  else
+    check (! isempty (strfind (txt, 'libmatio')), '--format mat: only fails without libmatio');
+  end
+end
 printf ('all octave tests passed\n');

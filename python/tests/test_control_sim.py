@@ -171,3 +171,9 @@ def test_simulate_releases_the_gil(paper_toml):
         t.join()
     # With the GIL held, the counter could not run at all during the simulation.
     assert elapsed < 0.05 or ticks > 5
+
+
+def test_cli_format_option(paper_toml, cli, tmp_path):
+    proc = subprocess.run([cli, "simulate", paper_toml, "--out", str(tmp_path), "--format",
+                           "xlsx"], capture_output=True, text=True)
+    assert proc.returncode == 2 and "--format must be csv or mat" in proc.stderr
