@@ -1,4 +1,5 @@
 import csv
+import json
 import subprocess
 import threading
 import time
@@ -81,12 +82,10 @@ def test_simulate_matches_the_cli_bit_for_bit(paper_toml, cli, tmp_path):
         np.testing.assert_array_equal(run["y"], data[:, 4:7])
         for key, col in (("u", "u"), ("d", "d"), ("V", "V"), ("psi", "Psi")):
             np.testing.assert_array_equal(run[key], cols[col])
-    import json
     metrics = json.loads((tmp_path / "metrics.json").read_text())
     for name, m in metrics["controllers"].items():
         mine = r["metrics"][name]
-        assert mine is r["controllers"][name]["metrics"] or mine == r["controllers"][name][
-            "metrics"]
+        assert mine is r["controllers"][name]["metrics"]
         for key, value in m.items():
             if key in ("ultimate",):
                 np.testing.assert_array_equal(mine[key], value)

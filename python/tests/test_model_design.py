@@ -96,7 +96,8 @@ def test_certificate_of_the_homogeneous_design_and_errors(tmp_path):
     d = dhosmc.design_homogeneous(3, 2.0)
     c = dhosmc.certify(d, chi=1.5)
     assert c["rho_source"].startswith("homogeneous default")
-    assert c["hypotheses"]["LMI_imp_Rn"] is False  # notes §1: the paper's gains do not solve the LMI
+    # notes §1: the paper's gains do not solve the LMI.
+    assert c["hypotheses"]["LMI_imp_Rn"] is False
     path = tmp_path / "d.json"
     path.write_text(dhosmc.design_to_json(d))
     assert dhosmc.certify(str(path), chi=1.5)["xi"] == c["xi"]
