@@ -10,7 +10,8 @@ targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=(norm expression scenario design)
 CC=clang CXX=clang++ BUILD_DIR=build-fuzz BUILD_TYPE=RelWithDebInfo scripts/build.sh \
   -DDHOSMC_BUILD_FUZZERS=ON -DDHOSMC_BUILD_TESTS=OFF -DDHOSMC_BUILD_BENCH=OFF \
-  -DDHOSMC_WITH_MPI=OFF -DDHOSMC_SANITIZE=address,undefined,fuzzer-no-link >/dev/null
+  -DDHOSMC_WITH_MPI=OFF -DDHOSMC_BUILD_PYTHON=OFF -DDHOSMC_BUILD_MEX=OFF \
+  -DDHOSMC_SANITIZE=address,undefined,fuzzer-no-link >/dev/null
 scratch=$(mktemp -d)
 trap 'rm -rf "$scratch"' EXIT
 for t in "${targets[@]}"; do

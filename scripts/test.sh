@@ -17,3 +17,11 @@ done
 ctest --test-dir build --output-on-failure -j 2
 # Benchmarks are not tests; a short smoke run proves the target works.
 ./build/dhosmc_bench --benchmark_min_time=0.01 >/dev/null
+# The C++ suite again under AddressSanitizer + UndefinedBehaviorSanitizer (build-asan/; the
+# malloc-counting test is left out: it replaces malloc itself).
+BUILD_DIR=build-asan scripts/build.sh -DDHOSMC_SANITIZE=address,undefined -DDHOSMC_BUILD_BENCH=OFF \
+  -DDHOSMC_BUILD_PYTHON=OFF -DDHOSMC_BUILD_MEX=OFF
+ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
+  ctest --test-dir build-asan --output-on-failure -j 2
+# Fuzzing smoke run: every libFuzzer target for a bounded time (longer: scripts/fuzz.sh 600).
+scripts/fuzz.sh "${FUZZ_SECONDS:-20}"

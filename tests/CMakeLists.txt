@@ -22,8 +22,11 @@ target_compile_definitions(dhosmc_alloc_tests PRIVATE DHOSMC_SOURCE_DIR="${PROJE
 gtest_discover_tests(dhosmc_alloc_tests DISCOVERY_TIMEOUT 60)
 endif()
 
-# The installed package: find_package(dhosmc) and pkg-config consumers (tests/package/).
+# The installed package: find_package(dhosmc) and pkg-config consumers (tests/package/); not in
+# a sanitizer build, whose library only links with the sanitizer runtime.
+if(NOT DHOSMC_SANITIZE)
 add_test(NAME package.consumer
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package/test_package.sh ${PROJECT_BINARY_DIR}
                  ${PROJECT_SOURCE_DIR} ${Python3_EXECUTABLE})
 set_tests_properties(package.consumer PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+endif()
