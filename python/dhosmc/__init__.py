@@ -36,6 +36,7 @@ from ._toml import to_toml
 __all__ = [name for name in dir(_core) if not name.startswith("_")] + [
     "norm",
     "simulate",
+    "sweep",
     "to_toml",
 ]
 __version__ = "0.1.0"
@@ -73,3 +74,38 @@ def simulate(scenario, overrides=(), *, every=None, allow_divergence=False):
     if isinstance(overrides, str):
         overrides = [overrides]
     return _core._simulate(source, is_text, list(overrides), every, allow_divergence)
+
+
+def _toml_value(v):
+    """A grid value as TOML text (strings are taken as TOML already if they parse, else quoted)."""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (int, float)):
+        return repr(v)
+    if isinstance(v, str):
+        return v
+    return to_toml({"v": v}).split("=", 1)[1].strip()
+
+
+def sweep(scenario, grid=None, *, seeds=1, overrides=(), threads=0):
+    """Monte-Carlo sweep in memory, the runs of `dhosmc sweep` (same seeds, same metrics).
+
+    scenario: path of a scenario file, or a dict (written to a temporary TOML file).
+    grid: {key: [values]} with scenario keys as in --set (e.g. {"signals.w_scale": [0.1, 1]});
+        the cartesian product, the last key fastest. Strings are TOML text ('"rk4"' for a string).
+    Returns {points: [{key: value}], controllers: [names], metrics: [names],
+    values: array of shape (points, seeds, controllers, metrics)}.
+    """
+    import tempfile
+
+    grid = [(k, [_toml_value(v) for v in vs]) for k, vs in (grid or {}).items()]
+    if isinstance(overrides, str):
+        overrides = [overrides]
+    if isinstance(scenario, dict):
+        with tempfile.NamedTemporaryFile("w", suffix=".toml", delete=False) as f:
+            f.write(to_toml(scenario))
+        try:
+            return _core._sweep(f.name, grid, seeds, list(overrides), threads)
+        finally:
+            os.unlink(f.name)
+    return _core._sweep(os.fspath(scenario), grid, seeds, list(overrides), threads)

@@ -1,7 +1,10 @@
 // dhosmc/sim (with io): simulate a scenario and return every sample as numpy arrays plus the
 // metrics of metrics.json. The samples are collected into std::vectors with the GIL released and
 // handed to numpy without a copy.
+#include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <thread>
 #include <cstdio>
 #include <stdexcept>
 #include <string>
@@ -13,6 +16,7 @@
 #include "dhosmc/error.hpp"
 #include "dhosmc/io/outputs.hpp"
 #include "dhosmc/io/scenario_file.hpp"
+#include "dhosmc/io/sweep.hpp"
 #include "dhosmc/sim/simulator.hpp"
 
 namespace dhosmc::python {
@@ -161,11 +165,58 @@ py::dict simulate(const std::string& source, bool is_text, const std::vector<std
   return result;
 }
 
+/// A Monte-Carlo sweep in memory (no files): every metric of every run as one array of shape
+/// (points, seeds, controllers, metrics), with the same runs as `dhosmc sweep` (same seeds).
+py::dict sweep(const std::string& path, const std::vector<std::pair<std::string,
+               std::vector<std::string>>>& grid, int seeds, const std::vector<std::string>& sets,
+               int threads) {
+  SweepSpec spec;
+  spec.scenario_path = path;
+  spec.sets = sets;
+  spec.seeds = seeds;
+  for (const auto& [key, values] : grid) spec.axes.push_back(GridAxis{key, values});
+  const std::vector<SweepPoint> points = load_sweep_points(spec);
+  const Scenario& s0 = points.front().scenario;
+  const auto names = metric_names(s0.order);
+  const auto P = static_cast<std::size_t>(points.size()), C = s0.controllers.size(),
+             M = names.size();
+  std::vector<double> values(P * seeds * C * M, std::nan(""));
+  std::vector<std::int64_t> tasks(P * seeds);
+  for (std::size_t i = 0; i < tasks.size(); ++i) tasks[i] = static_cast<std::int64_t>(i);
+  {
+    py::gil_scoped_release release;
+    const std::atomic<bool> stop{false};
+    const int n_threads =
+        threads > 0 ? threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+    run_sweep(points, seeds, tasks, n_threads, stop, [&](SweepRun&& r) {
+      for (std::size_t c = 0; c < C; ++c) {
+        const auto v = metric_values(r.metrics[c]);
+        std::copy(v.begin(), v.end(), values.begin() + (r.index * C + c) * M);
+      }
+    }, [] {});
+  }
+  py::list controllers, point_values;
+  for (const auto& c : s0.controllers) controllers.append(c.name);
+  for (std::size_t p = 0; p < P; ++p) {
+    py::dict d;
+    const auto coords = point_coordinates(spec, static_cast<std::int64_t>(p));
+    for (std::size_t a = 0; a < spec.axes.size(); ++a)
+      d[py::str(spec.axes[a].key)] = spec.axes[a].values[coords[a]];
+    point_values.append(d);
+  }
+  return py::dict("points"_a = point_values, "controllers"_a = controllers, "metrics"_a = names,
+                  "values"_a = to_numpy(std::move(values),
+                                        {static_cast<py::ssize_t>(P), seeds,
+                                         static_cast<py::ssize_t>(C), static_cast<py::ssize_t>(M)}));
+}
+
 }  // namespace
 
 void bind_sim(py::module_& m) {
   m.def("_simulate", &simulate, "source"_a, "is_text"_a, "overrides"_a, "every"_a,
         "allow_divergence"_a, "See dhosmc.simulate.");
+  m.def("_sweep", &sweep, "path"_a, "grid"_a, "seeds"_a, "sets"_a, "threads"_a,
+        "See dhosmc.sweep.");
 }
 
 }  // namespace dhosmc::python

@@ -176,3 +176,31 @@ def test_cli_format_option(paper_toml, cli, tmp_path):
     proc = subprocess.run([cli, "simulate", paper_toml, "--out", str(tmp_path), "--format",
                            "xlsx"], capture_output=True, text=True)
     assert proc.returncode == 2 and "--format must be csv or mat" in proc.stderr
+
+
+def test_sweep_matches_the_cli_runs_table(paper_toml, cli, tmp_path):
+    grid = {"signals.w_scale": [0.1, 1.0]}
+    sets = ["simulation.duration=0.5"]
+    r = dhosmc.sweep(paper_toml, grid, seeds=3, overrides=sets, threads=2)
+    assert r["values"].shape == (2, 3, 2, len(r["metrics"]))
+    assert r["controllers"] == ["delayed", "hosmc"]
+    assert [p["signals.w_scale"] for p in r["points"]] == ["0.1", "1.0"]
+    out = tmp_path / "sweep"
+    subprocess.run([cli, "sweep", paper_toml, "--grid", "signals.w_scale=0.1,1.0", "--seeds", "3",
+                    "--set", sets[0], "--out", str(out), "--no-figures", "--quiet",
+                    "--threads", "1"], check=True)
+    with open(out / "runs.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == 2 * 3 * 2
+    for row in rows:
+        p = [pt["signals.w_scale"] for pt in r["points"]].index(row["signals.w_scale"])
+        s, c = int(row["seed_index"]), r["controllers"].index(row["controller"])
+        for m, name in enumerate(r["metrics"]):
+            want = float(row[name]) if row[name] not in ("", "null") else float("nan")
+            got = r["values"][p, s, c, m]
+            assert (np.isnan(want) and np.isnan(got)) or got == want, name
+    # the same seeds whatever the thread count
+    again = dhosmc.sweep(paper_toml, grid, seeds=3, overrides=sets, threads=1)
+    np.testing.assert_array_equal(again["values"], r["values"])
+    with pytest.raises(dhosmc.InputError, match="simulation.stepp"):
+        dhosmc.sweep(paper_toml, {"simulation.stepp": [1e-3]})
