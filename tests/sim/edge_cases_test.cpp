@@ -1,0 +1,151 @@
+// Numerical edge cases: y at and near 0, P near singular, χ → 1⁺, η of one step, very small and
+// very large steps, an LMI at the edge of feasibility. Each must give a correct answer or a
+// reported failure — never a hang, a NaN carried on, or an unverified result.
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+
+#include "../test_util.hpp"
+#include "dhosmc/control/baselines.hpp"
+#include "dhosmc/control/hosmc.hpp"
+#include "dhosmc/design/homogeneous_design.hpp"
+#include "dhosmc/design/lmi_design.hpp"
+#include "dhosmc/error.hpp"
+#include "dhosmc/sim/simulator.hpp"
+
+namespace dhosmc {
+namespace {
+
+Vector paper_x0() {
+  Vector x0(3);
+  x0 << 0.1, 1.0, 3.0;
+  return x0;
+}
+
+TEST(EdgeCases, ControlAtAndNearTheOriginIsZeroOrBounded) {
+  // zᵀPz = 1 for z = D_r(V⁻¹)y, so |u| = |K z| ≤ |K| / sqrt(λmin(P)) for every y ≠ 0.
+  Hosmc c(HosmcParams{{test::paper_K(), test::paper_P()}});
+  DelayedHosmc d(DelayedHosmcParams{{test::paper_K(), test::paper_P()}, 1.1, 0.1, 5e-3});
+  EXPECT_EQ(c.step(0, Vector::Zero(3)).u, 0.0);
+  EXPECT_EQ(d.step(0, Vector::Zero(3)).u, 0.0);
+  const double bound = test::paper_K().norm() / std::sqrt(c.norm().lambda_min());
+  std::mt19937_64 rng(1);
+  for (double mag : {1e-300, 1e-200, 1e-100, 1e-20, 4.9e-324}) {
+    for (int k = 0; k < 20; ++k) {
+      const Vector y = test::random_direction(3, rng) * mag;
+      const ControlSample s = c.step(0, y);
+      ASSERT_TRUE(std::isfinite(s.u)) << mag;
+      EXPECT_LE(std::abs(s.u), bound * (1 + 1e-9)) << mag;
+      EXPECT_GE(s.V, 0.0);
+    }
+  }
+}
+
+TEST(EdgeCases, NearlySingularPStillSolvesQ) {
+  // P = R diag(1, 1e-6, 1e-12) Rᵀ scaled to keep PG + GP ≻ 0: the norm must still satisfy Q = 0.
+  const Matrix P0 = design_homogeneous(3, 2.0).P;
+  Eigen::SelfAdjointEigenSolver<Matrix> e(P0);
+  Vector lam = e.eigenvalues();
+  int tested = 0;
+  for (double shrink : {1e-2, 1e-4}) {
+    Vector l = lam;
+    l[0] *= shrink;  // the smallest eigenvalue pushed towards 0
+    const Matrix P = e.eigenvectors() * l.asDiagonal() * e.eigenvectors().transpose();
+    std::unique_ptr<HomogeneousNorm> V;
+    try {
+      V = std::make_unique<HomogeneousNorm>(P);
+    } catch (const std::invalid_argument&) {
+      continue;  // PG + GP lost definiteness: refused, as documented
+    }
+    ++tested;
+    std::mt19937_64 rng(2);
+    for (int k = 0; k < 200; ++k) {
+      const Vector y = test::random_direction(3, rng) * std::exp(-5.0 + 0.05 * k);
+      NormStats st;
+      const double v = V->evaluate(y, 0.0, &st);
+      ASSERT_GT(v, 0.0);
+      EXPECT_LE(std::abs(V->Q(v, y)), 1e-11) << "shrink " << shrink;
+      EXPECT_LE(st.iterations, 80);
+    }
+  }
+  EXPECT_GE(tested, 1);
+}
+
+TEST(EdgeCases, ChiJustAboveOneAndEtaOfOneStep) {
+  const double h = 5e-3;
+  DelayedHosmc d(DelayedHosmcParams{{test::paper_K(), test::paper_P()}, 1.0 + 1e-12, h, h});
+  EXPECT_EQ(d.window_length(), 2u);  // samples t − h and t
+  HomogeneousNorm V(test::paper_P());
+  std::mt19937_64 rng(3);
+  double prev = 0;
+  for (int k = 0; k < 50; ++k) {
+    const Vector y = test::random_direction(3, rng) * std::exp(-0.1 * k);
+    const ControlSample s = d.step(k * h, y);
+    const double v = V(y);
+    // χ → 1⁺: Ψ → max over the window {t − h, t} of V.
+    EXPECT_NEAR(s.psi, std::max(v, prev), 1e-9 * std::max(v, prev));
+    prev = v;
+  }
+}
+
+TEST(EdgeCases, VeryLargeStep) {
+  // h = 0.5: the ILF HOSMC's control stays bounded (|u| ≤ |K|/sqrt(λmin P)), so the loop runs to
+  // the end with finite values; a linear loop with the same gains diverges, reported with a time.
+  SignalGenerator sig(SignalSpec{}, 3, 1);
+  Hosmc ilf(HosmcParams{{test::paper_K(), test::paper_P()}});
+  LinearFeedback linear(test::paper_K());
+  SimulationSpec spec;
+  spec.step = 0.5;
+  spec.duration = 1000.0;
+  Simulator sim(spec, paper_x0(), sig, {&ilf, &linear});
+  test::Recorder rec;
+  const auto& st = sim.run(rec);
+  EXPECT_FALSE(st[0].diverged);
+  EXPECT_EQ(rec.loops[0].size(), 2001u);
+  const double bound = test::paper_K().norm() / std::sqrt(ilf.norm().lambda_min());
+  for (const auto& r : rec.loops[0]) {
+    EXPECT_TRUE(r.x.allFinite());
+    EXPECT_LE(std::abs(r.u), bound * (1 + 1e-9));
+  }
+  ASSERT_TRUE(st[1].diverged);
+  EXPECT_GT(st[1].time, 0.0);
+  EXPECT_LT(st[1].time, 1000.0);
+  for (const auto& r : rec.loops[1]) EXPECT_TRUE(r.x.allFinite());
+}
+
+TEST(EdgeCases, VerySmallStepMatchesTheContinuousTimeRate) {
+  // h = 1e-6 for 0.01 s: the ILF HOSMC with closed-form gains decreases V at rate ρ = 2.
+  const HomogeneousDesign D = design_homogeneous(3, 2.0);
+  HomogeneousNorm V(D.P);
+  SignalGenerator sig(SignalSpec{}, 3, 1);
+  Hosmc c(HosmcParams{{D.K, D.P}});
+  SimulationSpec spec;
+  spec.step = 1e-6;
+  spec.duration = 0.01;
+  spec.method = Method::kRk4;
+  Simulator sim(spec, paper_x0(), sig, {&c});
+  test::Recorder rec;
+  sim.run(rec);
+  const double V0 = V(paper_x0()), V1 = V(rec.loops[0].back().x);
+  EXPECT_NEAR((V0 - V1) / 0.01, 2.0, 1e-4);
+}
+
+TEST(EdgeCases, LmiAtTheEdgeOfFeasibilityIsVerifiedOrRefused) {
+  // ϱ1 just above ϱ2Δ²: either a design whose LMIs an independent Eigen check confirms, or a
+  // NumericalError — never an unverified answer.
+  for (double rho1 : {0.5 + 1e-3, 0.5 + 1e-7}) {
+    try {
+      const LmiDesign d = design_lmi(3, rho1, 0.5, 1.0);
+      const auto m = lmi_margins(d.X, d.Y, d.rho1, d.rho2);
+      EXPECT_GT(m.at("X"), 0.0) << rho1;
+      EXPECT_GT(m.at("Upsilon"), 0.0) << rho1;
+      EXPECT_GT(m.at("Schur"), -1e-7) << rho1;
+    } catch (const NumericalError& e) {
+      SUCCEED() << "refused: " << e.what();
+    }
+  }
+}
+
+}  // namespace
+}  // namespace dhosmc
