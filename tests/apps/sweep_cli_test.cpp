@@ -82,7 +82,9 @@ TEST(SweepCli, MpiRanksWriteTheSameTables) {
   const auto toml = paper_file(dir);
   ASSERT_EQ(run_cli(sweep_args(toml, dir / "single", 2), dir).code, 0);
   const auto r = run_cli(sweep_args(toml, dir / "mpi", 1), dir,
-                         "mpirun --allow-run-as-root --oversubscribe -np 2");
+                         // OpenMPI's own allocations look leaked to LeakSanitizer (sanitizer build)
+                         "ASAN_OPTIONS=detect_leaks=0 mpirun --allow-run-as-root --oversubscribe "
+                         "-x ASAN_OPTIONS -np 2");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(read_file(dir / "single" / "runs.csv"), read_file(dir / "mpi" / "runs.csv"));
   EXPECT_EQ(read_file(dir / "single" / "summary.json"), read_file(dir / "mpi" / "summary.json"));
@@ -115,13 +117,15 @@ TEST(SweepCli, ResumesAnInterruptedTable) {
 TEST(SweepCli, SigintLeavesAValidTableThatARerunCompletes) {
   const auto dir = fresh_dir("sigint");
   auto args = sweep_args(paper_file(dir), dir / "ref", 2);
-  args[3] = "signals.w_scale=0.25,0.5,1,2";  // 8 points × 3 seeds of 1.5 s
-  args[9] = "simulation.duration=1.5";
+  args[3] = "signals.w_scale=0.25,0.5,1,2";  // 8 points × 300 seeds of 4 s: about 1 s of work
+  args[7] = "300";
+  args[9] = "simulation.duration=4";
   ASSERT_EQ(run_cli(args, dir).code, 0);
   auto cut = args;
   cut[11] = (dir / "cut").string();
-  const auto r = run_cli(cut, dir, "timeout -s INT 0.25");
-  EXPECT_TRUE(r.code == 130 || r.code == 0) << r.code << " " << r.err;
+  // --preserve-status: the exit code is the program's own (130 after SIGINT), not timeout's 124.
+  const auto r = run_cli(cut, dir, "timeout --preserve-status -s INT 0.3");
+  EXPECT_EQ(r.code, 130) << r.err;
   const auto rows = read_csv(dir / "cut" / "runs.csv");
   ASSERT_GE(rows.size(), 1u);
   for (const auto& row : rows) EXPECT_EQ(row.size(), rows[0].size());

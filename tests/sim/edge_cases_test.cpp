@@ -43,33 +43,24 @@ TEST(EdgeCases, ControlAtAndNearTheOriginIsZeroOrBounded) {
 }
 
 TEST(EdgeCases, NearlySingularPStillSolvesQ) {
-  // P = R diag(1, 1e-6, 1e-12) Rᵀ scaled to keep PG + GP ≻ 0: the norm must still satisfy Q = 0.
-  const Matrix P0 = design_homogeneous(3, 2.0).P;
-  Eigen::SelfAdjointEigenSolver<Matrix> e(P0);
-  Vector lam = e.eigenvalues();
-  int tested = 0;
-  for (double shrink : {1e-2, 1e-4}) {
-    Vector l = lam;
-    l[0] *= shrink;  // the smallest eigenvalue pushed towards 0
-    const Matrix P = e.eigenvectors() * l.asDiagonal() * e.eigenvectors().transpose();
-    std::unique_ptr<HomogeneousNorm> V;
-    try {
-      V = std::make_unique<HomogeneousNorm>(P);
-    } catch (const std::invalid_argument&) {
-      continue;  // PG + GP lost definiteness: refused, as documented
-    }
-    ++tested;
-    std::mt19937_64 rng(2);
+  // The closed-form designs of high order have very ill-conditioned P (κ ≈ 1e15 at n = 8): the
+  // norm must still satisfy Q(V(y), y) = 0 with a bounded number of iterations, at any scale.
+  for (int n : {6, 7, 8}) {
+    const Matrix P = design_homogeneous(n, 1.0).P;
+    Eigen::SelfAdjointEigenSolver<Matrix> e(P);
+    const double kappa = e.eigenvalues().maxCoeff() / e.eigenvalues().minCoeff();
+    EXPECT_GT(kappa, 1e6) << n;
+    const HomogeneousNorm V(P);
+    std::mt19937_64 rng(n);
     for (int k = 0; k < 200; ++k) {
-      const Vector y = test::random_direction(3, rng) * std::exp(-5.0 + 0.05 * k);
+      const Vector y = dilation(n, std::exp(-10.0 + 0.1 * k)) * test::random_direction(n, rng);
       NormStats st;
-      const double v = V->evaluate(y, 0.0, &st);
+      const double v = V.evaluate(y, 0.0, &st);
       ASSERT_GT(v, 0.0);
-      EXPECT_LE(std::abs(V->Q(v, y)), 1e-11) << "shrink " << shrink;
+      EXPECT_LE(std::abs(V.Q(v, y)), 1e-11) << "n = " << n << ", kappa = " << kappa;
       EXPECT_LE(st.iterations, 80);
     }
   }
-  EXPECT_GE(tested, 1);
 }
 
 TEST(EdgeCases, ChiJustAboveOneAndEtaOfOneStep) {
