@@ -229,8 +229,9 @@ GridAxis parse_grid(const std::string& arg) {
 }
 
 std::int64_t point_count(const SweepSpec& spec) {
-  std::int64_t n = 1;
-  for (const auto& a : spec.axes) n *= static_cast<std::int64_t>(a.values.size());
+  std::int64_t n = 1;  // saturates above the limit, so no product can overflow
+  for (const auto& a : spec.axes)
+    n = std::min<std::int64_t>(n * static_cast<std::int64_t>(a.values.size()), kMaxSweepRuns + 1);
   return n;
 }
 
@@ -254,6 +255,14 @@ std::vector<SweepPoint> load_sweep_points(const SweepSpec& spec, OutputSpec* out
       if (spec.axes[j].key == spec.axes[i].key)
         throw InputError("--grid " + spec.axes[i].key + ": the key is swept twice");
   }
+  // Documented limits (docs/limits.md): at most 10^5 points and 10^8 runs per sweep.
+  if (point_count(spec) > kMaxSweepPoints)
+    throw InputError("--grid: " + std::to_string(point_count(spec)) + " points exceed the limit of " +
+                     std::to_string(kMaxSweepPoints));
+  if (point_count(spec) * static_cast<std::int64_t>(spec.seeds) > kMaxSweepRuns)
+    throw InputError("--seeds " + std::to_string(spec.seeds) + ": " +
+                     std::to_string(point_count(spec) * spec.seeds) + " runs exceed the limit of " +
+                     std::to_string(kMaxSweepRuns));
   const ScenarioFile base = read_scenario_file(spec.scenario_path, spec.sets);  // as is
   if (output) *output = base.output;
   // Each value alone, so that an error names its --grid argument.

@@ -531,6 +531,7 @@ TEST(ErrorCatalogue, MatchesDocs) {
       {"SweepUnknownGridKey", {"sweep", "scenario.toml", "--grid", "simulation.stepp=1e-3", "--seeds", "1", "--out", "sw"}},
       {"SweepEmptyGrid", {"sweep", "scenario.toml", "--grid", "simulation.step=", "--seeds", "1", "--out", "sw"}},
       {"SweepNoSeeds", {"sweep", "scenario.toml", "--seeds", "0", "--out", "sw"}},
+      {"SweepTooManyRuns", {"sweep", "scenario.toml", "--seeds", "200000000", "--out", "sw"}},
       {"UnknownSubcommand", {"simulat", "scenario.toml"}},
   };
   for (const auto& [name, args] : others) {

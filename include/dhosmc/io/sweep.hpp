@@ -19,6 +19,9 @@ struct GridAxis {
   std::vector<std::string> values;
 };
 
+inline constexpr std::int64_t kMaxSweepPoints = 100000;     ///< grid points of one sweep
+inline constexpr std::int64_t kMaxSweepRuns = 100000000;    ///< points × seeds of one sweep
+
 struct SweepSpec {
   std::string scenario_path;
   std::vector<std::string> sets;  ///< --set overrides applied at every point, before the grid
