@@ -123,9 +123,16 @@ TEST(SweepCli, SigintLeavesAValidTableThatARerunCompletes) {
   ASSERT_EQ(run_cli(args, dir).code, 0);
   auto cut = args;
   cut[11] = (dir / "cut").string();
-  // --preserve-status: the exit code is the program's own (130 after SIGINT), not timeout's 124.
-  const auto r = run_cli(cut, dir, "timeout --preserve-status -s INT 0.3");
-  EXPECT_EQ(r.code, 130) << r.err;
+  // SIGINT once the table holds a few runs (whatever the build's speed), then the exit code.
+  std::string cmd = testing::sh_quote(DHOSMC_CLI);
+  for (const auto& a : cut) cmd += " " + testing::sh_quote(a);
+  const std::string table = testing::sh_quote((dir / "cut" / "runs.csv").string());
+  const std::string script =
+      cmd + " 2>/dev/null & pid=$!; i=0; while [ \"$(wc -l < " + table +
+      " 2>/dev/null || echo 0)\" -lt 5 ] && [ $i -lt 3000 ]; do sleep 0.01; i=$((i+1)); done; "
+      "kill -INT $pid; wait $pid; exit $?";
+  const int status = std::system(("sh -c " + testing::sh_quote(script)).c_str());
+  EXPECT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : -1, 130);
   const auto rows = read_csv(dir / "cut" / "runs.csv");
   ASSERT_GE(rows.size(), 1u);
   for (const auto& row : rows) EXPECT_EQ(row.size(), rows[0].size());
