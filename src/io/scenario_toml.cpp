@@ -539,14 +539,17 @@ void convert(const toml::table& root, ScenarioFile& f) {
     f.output.every = static_cast<int>(k);
   });
   if_present(out, "figures", [&](auto& v) { f.output.figures = boolean(v, "output.figures"); });
-  for (auto [key, field] : {std::pair{"settle_radius", &f.output.settle_radius},
-                            std::pair{"hf_cutoff", &f.output.hf_cutoff}})
+  for (const auto& entry : {std::pair{"settle_radius", &f.output.settle_radius},
+                             std::pair{"hf_cutoff", &f.output.hf_cutoff}}) {
+    const char* key = entry.first;  // no structured binding: clang 14 cannot capture one
+    double* field = entry.second;
     if_present(out, key, [&](auto& v) {
       const std::string name = std::string("output.") + key;
       *field = number(v, name);
       if (!(*field > 0) || !std::isfinite(*field))
         throw InputError(name + " must be a finite number > 0, got " + std::to_string(*field));
     });
+  }
 
   const toml::node* ctl = root.get("controller");
   if (ctl == nullptr) throw InputError("the scenario has no [[controller]] table");

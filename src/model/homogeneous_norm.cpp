@@ -234,7 +234,7 @@ double HomogeneousNorm::newton(const double* ys, Bracket b, double inv, int k,
                                NormStats* stats) const {
   // q(inv) is increasing in inv = V0/V. [lo, hi] brackets the root, first from the samples only;
   // the a-priori bracket b (two exponentials) is brought in only when a step must be safeguarded.
-  double lo = 0.0, hi = kInf, last_step = kInf;
+  double lo = 0.0, hi = kInf, last_step = kInf, a_lo = 0.0, a_hi = kInf, expand = 4.0;
   bool apriori = false;
   for (int it = 1; it <= kMaxIterations; ++it) {
     double q, g, h;
@@ -261,24 +261,42 @@ double HomogeneousNorm::newton(const double* ys, Bracket b, double inv, int k,
     }
     double next = inv * exp_minus(step);
     // Safeguard (as rtsafe): bisect when the step leaves the bracket or stops shrinking fast.
+    // The bracket [lo, hi] holds only evaluated points, so it is right even when the a-priori
+    // bounds from λ(P) are not (P with entries spanning 1e±150 has inexact eigenvalues): while a
+    // side is missing, try the a-priori end once, then expand geometrically (doubly exponential).
     if (!(next > lo && next < hi) || (it > 3 && !(std::abs(step) < 0.5 * last_step))) {
-      if (!apriori) {  // inv ∈ [e^{−s_hi}, e^{−s_lo}]
-        lo = std::max(lo, std::exp(-b.s_hi));
-        hi = std::min(hi, std::exp(-b.s_lo));
-        apriori = true;
-      }
-      next = std::sqrt(lo) * std::sqrt(hi);  // bisection of ln inv
       if (stats) ++stats->bisections;
-      if (hi <= lo * (1.0 + 4 * std::numeric_limits<double>::epsilon())) {
-        if (stats) stats->iterations = it;
-        return scale2(1.0 / next, k);
+      if (lo > 0.0 && hi < kInf) {
+        next = std::sqrt(lo) * std::sqrt(hi);  // bisection of ln inv
+        if (hi <= lo * (1.0 + 4 * std::numeric_limits<double>::epsilon())) {
+          if (stats) stats->iterations = it;
+          return scale2(1.0 / next, k);
+        }
+      } else {
+        if (!apriori) {  // inv ∈ [e^{−s_hi}, e^{−s_lo}] if λmin, λmax are accurate
+          a_lo = std::exp(-b.s_hi);
+          a_hi = std::exp(-b.s_lo);
+          apriori = true;
+        }
+        constexpr double kMax = std::numeric_limits<double>::max();
+        constexpr double kTiny = std::numeric_limits<double>::denorm_min();
+        if (hi == kInf) {  // q < 1 everywhere seen: inv must grow
+          if (lo == kMax) break;  // V below the double range
+          next = a_hi > lo ? a_hi : std::min(lo * expand, kMax);
+          a_hi = 0.0;
+        } else {  // q > 1 everywhere seen: inv must shrink
+          if (hi == kTiny) break;  // V above the double range
+          next = a_lo < hi ? a_lo : std::max(hi / expand, kTiny);
+          a_lo = kInf;
+        }
+        expand = std::min(expand * expand, 1e150);
       }
     }
     last_step = std::abs(step);
     inv = next;
   }
   if (stats) stats->iterations = kMaxIterations;
-  return scale2(1.0 / inv, k);
+  return scale2(1.0 / inv, k);  // out of range: 0 or +inf after scaling, as IEEE would round
 }
 
 double HomogeneousNorm::bisection(const double* ys, double t_lo, double t_hi, int k,

@@ -43,7 +43,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     } else if (y.isZero(0.0)) {
       REQUIRE(cold == 0.0 && warm == 0.0);
     } else {
-      REQUIRE(cold > 0.0 && warm > 0.0);  // never NaN for finite input
+      REQUIRE(cold >= 0.0 && warm >= 0.0);  // never NaN for finite input
+      // V = 0 for y ≠ 0 only when the true V underflows: V ≤ max_i (|y_i| √(n λmax))^{1/r_i}
+      // with λmax ≤ n max|P_ij| (Gershgorin), evaluated in long double.
+      long double bound = 0, pmax = P.cwiseAbs().maxCoeff();
+      for (int i = 0; i < n; ++i)
+        bound = std::max(bound, std::pow(std::fabs(static_cast<long double>(y[i])) *
+                                             std::sqrt(static_cast<long double>(n) * n * pmax),
+                                         1.0L / (n - i)));
+      if (bound > 1e-300L) REQUIRE(cold > 0.0 && warm > 0.0);
       if (std::isfinite(cold) && std::isfinite(warm))
         REQUIRE(std::abs(cold - warm) <= 1e-9 * cold);  // both converge to the same root
     }

@@ -196,3 +196,40 @@ TEST(InverseDilate, MatchesDefinitionAndSurvivesExtremes) {
 
 }  // namespace
 }  // namespace dhosmc
+
+namespace dhosmc {
+namespace {
+
+// Fuzzing findings (tests/fuzz/corpus/norm/regression-*).
+TEST(HomogeneousNormRegression, WarmStartWithWrongAprioriBracket) {
+  // P with entries from 1e-252 to 4e148: its computed eigenvalues are inexact, so the bracket
+  // from λ(P) missed the root and a far warm start converged to a bracket end (Q = −1).
+  Matrix P(3, 3);
+  P << 4.171934731428375e+148, 2.8454192647803345e-306, 1.1570425964355469, 14.0373,
+      801.4533113252639, 0.3023, -4.950796891312165e-293, 1.132486186956466e-216,
+      1.1171971227303897e-252;
+  P = (0.5 * (P + P.transpose())).eval();
+  const HomogeneousNorm V(P);
+  Vector y(3);
+  y << 1.460520531055141e+120, -1.1053334709446395e-161, 1.4605205310550976e+120;
+  for (double guess : {0.0, 1.0000003250206546, 1e-300, 1e300}) {
+    const double v = V.evaluate(y, guess);
+    EXPECT_LE(std::abs(V.Q(v, y)), 1e-12) << guess;
+  }
+}
+
+TEST(HomogeneousNormRegression, UnderflowingNormIsZeroNotNaN) {
+  // n = 1, P = 5e-312, y = 4e-317: the true V = |y|√P ≈ 9e-473 is below the double range.
+  Matrix P(1, 1);
+  P << 5.26257026397e-312;
+  const HomogeneousNorm V(P);
+  Vector y(1);
+  y << 4.112144e-317;
+  EXPECT_EQ(V(y), 0.0);
+  EXPECT_EQ(V.evaluate(y, 1.39067118226938e-309), 0.0);
+  y << 1e-200;  // representable: V = 1e-200·√P
+  EXPECT_NEAR(V(y) / (1e-200 * std::sqrt(5.26257026397e-312)), 1.0, 1e-13);
+}
+
+}  // namespace
+}  // namespace dhosmc
