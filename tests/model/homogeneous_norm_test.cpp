@@ -227,8 +227,8 @@ TEST(HomogeneousNormRegression, UnderflowingNormIsZeroNotNaN) {
   y << 4.112144e-317;
   EXPECT_EQ(V(y), 0.0);
   EXPECT_EQ(V.evaluate(y, 1.39067118226938e-309), 0.0);
-  y << 1e-200;  // representable: V = 1e-200·√P
-  EXPECT_NEAR(V(y) / (1e-200 * std::sqrt(5.26257026397e-312)), 1.0, 1e-13);
+  y << 1e-100;  // representable: V = 1e-100·√P ≈ 2e-256
+  EXPECT_NEAR(V(y) / (1e-100 * std::sqrt(5.26257026397e-312)), 1.0, 1e-13);
 }
 
 }  // namespace
