@@ -108,7 +108,7 @@ Design design_from_json_string(const std::string& text, const std::string& sourc
   json j;
   try {
     j = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // syntax errors, and numbers out of the double range
     fail(source, std::string("malformed JSON: ") + e.what());
   }
   if (!j.is_object()) fail(source, "must be a JSON object");

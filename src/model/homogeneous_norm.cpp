@@ -1,5 +1,6 @@
 #include "dhosmc/model/homogeneous_norm.hpp"
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <bit>
@@ -158,12 +159,15 @@ HomogeneousNorm::HomogeneousNorm(const Eigen::Ref<const Matrix>& P, NormOptions 
   Eigen::SelfAdjointEigenSolver<Matrix> eig(Matrix(P_), Eigen::EigenvaluesOnly);
   lambda_min_ = eig.eigenvalues().minCoeff();
   lambda_max_ = eig.eigenvalues().maxCoeff();
-  if (!(lambda_min_ > 0.0))
+  // Definiteness by Cholesky as well: with entries of very different magnitudes the computed
+  // eigenvalues can be off by far more than the smallest one, a factorization is not.
+  if (!(lambda_min_ > 0.0) || Eigen::LLT<Matrix>(Matrix(P_)).info() != Eigen::Success)
     throw std::invalid_argument("P is not positive definite (smallest eigenvalue " +
                                 std::to_string(lambda_min_) + ")");
   const Matrix G = dilation_generator(n_);
-  Eigen::SelfAdjointEigenSolver<Matrix> eg(Matrix(P_ * G + G * P_), Eigen::EigenvaluesOnly);
-  if (!(eg.eigenvalues().minCoeff() > 0.0))
+  const Matrix PG = P_ * G + G * P_;
+  Eigen::SelfAdjointEigenSolver<Matrix> eg(PG, Eigen::EigenvaluesOnly);
+  if (!(eg.eigenvalues().minCoeff() > 0.0) || Eigen::LLT<Matrix>(PG).info() != Eigen::Success)
     throw std::invalid_argument(
         "P G_r + G_r P is not positive definite (smallest eigenvalue " +
         std::to_string(eg.eigenvalues().minCoeff()) + "): V would not be a norm");
@@ -244,7 +248,8 @@ double HomogeneousNorm::newton(const double* ys, Bracket b, double inv, int k,
       return scale2(1.0 / inv, k);
     }
     // q > 1: inv too large. An overflowed or NaN (0·inf) q also means inv is far too large.
-    (q > 1.0 || !(q >= 0.0) ? hi : lo) = inv;
+    // (q < 0 can only be rounding where q ≈ 0, i.e. inv too small.)
+    (q > 1.0 || std::isnan(q) ? hi : lo) = inv;
     // Newton on ln q(t), t = −ln inv: d ln q/dt = −g/q, so t ← t + ln(q)·q/g.
     // Newton step s = ln(q)·q/g, with Chebyshev's cubic correction s(1 − ½s·φ''/φ'), where
     // φ''/φ' = g/q − h/g for φ = ln q; one division for both.

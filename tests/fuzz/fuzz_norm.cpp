@@ -44,14 +44,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       REQUIRE(cold == 0.0 && warm == 0.0);
     } else {
       REQUIRE(cold >= 0.0 && warm >= 0.0);  // never NaN for finite input
-      // V = 0 for y ≠ 0 only when the true V underflows: V ≤ max_i (|y_i| √(n λmax))^{1/r_i}
-      // with λmax ≤ n max|P_ij| (Gershgorin), evaluated in long double.
-      long double bound = 0, pmax = P.cwiseAbs().maxCoeff();
+      // V = 0 for y ≠ 0 only when the true V underflows: λmin|z|² ≤ zᵀPz = 1 gives
+      // V ≥ max_i (|y_i| √λmin)^{1/r_i}; when that lower bound is representable, V must be > 0.
+      long double lower = 0;
       for (int i = 0; i < n; ++i)
-        bound = std::max(bound, std::pow(std::fabs(static_cast<long double>(y[i])) *
-                                             std::sqrt(static_cast<long double>(n) * n * pmax),
+        lower = std::max(lower, std::pow(std::fabs(static_cast<long double>(y[i])) *
+                                             std::sqrt(static_cast<long double>(V.lambda_min())),
                                          1.0L / (n - i)));
-      if (bound > 1e-300L) REQUIRE(cold > 0.0 && warm > 0.0);
+      if (lower > 1e-290L) REQUIRE(cold > 0.0 && warm > 0.0);
       if (std::isfinite(cold) && std::isfinite(warm))
         REQUIRE(std::abs(cold - warm) <= 1e-9 * cold);  // both converge to the same root
     }

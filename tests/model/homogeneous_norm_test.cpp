@@ -201,20 +201,33 @@ namespace dhosmc {
 namespace {
 
 // Fuzzing findings (tests/fuzz/corpus/norm/regression-*).
-TEST(HomogeneousNormRegression, WarmStartWithWrongAprioriBracket) {
-  // P with entries from 1e-252 to 4e148: its computed eigenvalues are inexact, so the bracket
-  // from λ(P) missed the root and a far warm start converged to a bracket end (Q = −1).
+TEST(HomogeneousNormRegression, IndefinitePWithExtremeEntriesIsRefused) {
+  // Its computed eigenvalues were all positive (λmin "5.38" next to λmax 4e148), the Cholesky
+  // factorization is not: P is indefinite ([4e148, 0.58; 0.58, 6e-253] has a negative determinant)
+  // and with it the solver converged to a bracket end (Q = −1).
   Matrix P(3, 3);
   P << 4.171934731428375e+148, 2.8454192647803345e-306, 1.1570425964355469, 14.0373,
       801.4533113252639, 0.3023, -4.950796891312165e-293, 1.132486186956466e-216,
       1.1171971227303897e-252;
   P = (0.5 * (P + P.transpose())).eval();
+  EXPECT_THROW(HomogeneousNorm{P}, std::invalid_argument);
+}
+
+TEST(HomogeneousNormRegression, ExtremeButDefinitePWithFarWarmStarts) {
+  // P = D P0 D with D = diag(1e60, 1, 1e-60): definite, entries from 1e118 to 3e-122, eigenvalues
+  // inexact; the bracket is built from evaluated points, so every start reaches Q = 0.
+  Matrix D = Matrix::Zero(3, 3);
+  D.diagonal() << 1e60, 1.0, 1e-60;
+  const Matrix P = D * test::paper_P() * D;
   const HomogeneousNorm V(P);
-  Vector y(3);
-  y << 1.460520531055141e+120, -1.1053334709446395e-161, 1.4605205310550976e+120;
-  for (double guess : {0.0, 1.0000003250206546, 1e-300, 1e300}) {
-    const double v = V.evaluate(y, guess);
-    EXPECT_LE(std::abs(V.Q(v, y)), 1e-12) << guess;
+  std::mt19937_64 rng(21);
+  for (int k = 0; k < 50; ++k) {
+    const Vector y = test::random_direction(3, rng) * std::exp(std::uniform_real_distribution<>(-50, 50)(rng));
+    for (double guess : {0.0, 1.0, 1e-300, 1e300, 1e-60, 1e60}) {
+      const double v = V.evaluate(y, guess);
+      ASSERT_GT(v, 0.0);
+      EXPECT_LE(std::abs(V.Q(v, y)), 1e-12) << guess;
+    }
   }
 }
 
