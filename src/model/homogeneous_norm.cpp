@@ -203,8 +203,11 @@ double HomogeneousNorm::evaluate(const Eigen::Ref<const Vector>& y, double guess
   for (int i = 0; i < n_; ++i) {
     const double yi = y[i];
     if (yi == 0.0) continue;
-    if (std::isnan(yi)) return kNaN;
-    if (std::isinf(yi)) return kInf;
+    if (!std::isfinite(yi)) {  // NaN anywhere wins over ±inf
+      for (int j = 0; j < n_; ++j)
+        if (std::isnan(y[j])) return kNaN;
+      return kInf;
+    }
     const double inv_r = inv_weight_[i];
     const double e = binary_exponent(yi) * kLn2;
     b.s_lo = std::max(b.s_lo, (e + half_log_lmin_) * inv_r);

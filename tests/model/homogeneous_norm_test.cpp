@@ -44,6 +44,9 @@ TEST(HomogeneousNorm, ZeroNanInf) {
   EXPECT_TRUE(std::isnan(V(y)));
   y << 1, INFINITY, 0;
   EXPECT_EQ(V(y), INFINITY);
+  y << -INFINITY, NAN, 0;  // fuzz finding: NaN wins whatever its position
+  EXPECT_TRUE(std::isnan(V(y)));
+  EXPECT_TRUE(std::isnan(V.evaluate(y, 1.0)));
 }
 
 TEST(HomogeneousNorm, SolvesQEqualsZeroOnRandomInputs) {
