@@ -125,6 +125,37 @@ inline void quadratic_forms2(const double* P, int n_runtime, const double* ys, d
   h *= 2.0;
 }
 
+// q as a polynomial in inv: z_i = ys_i inv^{r_i} gives zᵀPz = Σ_{m=2}^{2n} C_m inv^m with
+// C_m = Σ_{r_i + r_j = m} P_ij ys_i ys_j — formed once per evaluation (n(n+1)/2 products), after
+// which each iteration costs O(n) instead of a matrix–vector product.
+template <int N>
+inline void dilation_polynomial(const double* P, int n_runtime, const double* ys, double* C) {
+  const int n = N > 0 ? N : n_runtime;
+  for (int m = 0; m <= 2 * n; ++m) C[m] = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const int ri = n - i;
+    C[2 * ri] += P[i + i * n] * ys[i] * ys[i];
+    for (int j = i + 1; j < n; ++j) C[ri + n - j] += 2.0 * P[j + i * n] * ys[i] * ys[j];
+  }
+}
+
+// q = Σ C_m x^m, g = Σ m C_m x^m (= −dq/dt) and h = Σ m² C_m x^m (= d²q/dt²) by Horner.
+template <int N>
+inline void polynomial_forms(const double* C, int n_runtime, double x, double& q, double& g,
+                             double& h) {
+  const int n = N > 0 ? N : n_runtime;
+  double a = 0.0, b = 0.0, c = 0.0;
+  for (int m = 2 * n; m >= 2; --m) {
+    a = a * x + C[m];
+    b = b * x + m * C[m];
+    c = c * x + (m * m) * C[m];
+  }
+  const double x2 = x * x;
+  q = a * x2;
+  g = b * x2;
+  h = c * x2;
+}
+
 // Calls f.template operator()<N>() with N = n for the orders worth unrolling (≤ 10), else N = 0.
 template <class F>
 inline auto dispatch_order(int n, F&& f) {
@@ -243,9 +274,18 @@ double HomogeneousNorm::newton(const double* ys, Bracket b, double inv, int k,
   // the a-priori bracket b (two exponentials) is brought in only when a step must be safeguarded.
   double lo = 0.0, hi = kInf, last_step = kInf, a_lo = 0.0, a_hi = kInf, expand = 4.0;
   bool apriori = false;
+  // Large orders: iterate on the polynomial form (O(n) per iteration after an O(n²) setup);
+  // small ones: the quadratic forms directly (their latency is lower than Horner's chain).
+  constexpr bool polynomial = N == 0 || N >= 8;
+  double C[2 * kMaxOrder + 1];
+  if constexpr (polynomial) dilation_polynomial<N>(P_.data(), n_, ys, C);
   for (int it = 1; it <= kMaxIterations; ++it) {
     double q, g, h;
-    quadratic_forms2<N>(P_.data(), n_, ys, inv, q, g, h);
+    if constexpr (polynomial) {
+      polynomial_forms<N>(C, n_, inv, q, g, h);
+    } else {
+      quadratic_forms2<N>(P_.data(), n_, ys, inv, q, g, h);
+    }
     if (q == 1.0) {
       if (stats) stats->iterations = it;
       return scale2(1.0 / inv, k);
