@@ -2,6 +2,7 @@
 #pragma once
 
 #include <Eigen/Eigenvalues>
+#include <cmath>
 #include <random>
 
 #include "dhosmc/model/chain.hpp"
@@ -51,6 +52,19 @@ inline Matrix random_admissible_P(int n, std::mt19937_64& rng) {
 #include "dhosmc/sim/simulator.hpp"
 
 namespace dhosmc::test {
+
+/// Least-squares slope of log(e) against log(h): the observed order of an error e(h).
+inline double slope(const std::vector<double>& h, const std::vector<double>& e) {
+  double mx = 0, my = 0;
+  for (std::size_t i = 0; i < h.size(); ++i) mx += std::log(h[i]), my += std::log(e[i]);
+  mx /= h.size(), my /= h.size();
+  double sxy = 0, sxx = 0;
+  for (std::size_t i = 0; i < h.size(); ++i) {
+    sxy += (std::log(h[i]) - mx) * (std::log(e[i]) - my);
+    sxx += (std::log(h[i]) - mx) * (std::log(h[i]) - mx);
+  }
+  return sxy / sxx;
+}
 
 /// Keeps every sample of every loop (tests only: memory grows with the run).
 struct Recorder : Observer {

@@ -15,20 +15,13 @@
 #include "dhosmc/design/homogeneous_design.hpp"
 #include "dhosmc/sim/simulator.hpp"
 
+#include "../test_util.hpp"
+
 namespace dhosmc {
 namespace {
 
-double slope(const std::vector<double>& h, const std::vector<double>& e) {
-  double mx = 0, my = 0;
-  for (std::size_t i = 0; i < h.size(); ++i) mx += std::log(h[i]), my += std::log(e[i]);
-  mx /= h.size(), my /= h.size();
-  double sxy = 0, sxx = 0;
-  for (std::size_t i = 0; i < h.size(); ++i) {
-    sxy += (std::log(h[i]) - mx) * (std::log(e[i]) - my);
-    sxx += (std::log(h[i]) - mx) * (std::log(h[i]) - mx);
-  }
-  return sxy / sxx;
-}
+using test::slope;
+
 
 struct Run {
   std::function<void(const Sample&)> on;

@@ -9,8 +9,12 @@
 #include <functional>
 #include <vector>
 
+#include "../test_util.hpp"
+
 namespace dhosmc {
 namespace {
+
+using test::slope;
 
 TEST(Differentiator, NonRecursiveCoefficientsOfLevant2003) {
   // Published non-recursive sets: k = 2: 2, 2.12, 1.1; k = 3: 3, 4.16, 3.06, 1.1;
@@ -63,18 +67,6 @@ std::vector<double> max_errors(int k, double L, double h, double T, double t_fro
   return err;
 }
 
-// Least-squares slope of log(e) against log(h).
-double slope(const std::vector<double>& h, const std::vector<double>& e) {
-  double mx = 0, my = 0;
-  for (std::size_t i = 0; i < h.size(); ++i) mx += std::log(h[i]), my += std::log(e[i]);
-  mx /= h.size(), my /= h.size();
-  double sxy = 0, sxx = 0;
-  for (std::size_t i = 0; i < h.size(); ++i) {
-    sxy += (std::log(h[i]) - mx) * (std::log(e[i]) - my);
-    sxx += (std::log(h[i]) - mx) * (std::log(h[i]) - mx);
-  }
-  return sxy / sxx;
-}
 
 TEST(Differentiator, ExactOnPolynomialsOfDegreeAtMostTheOrder) {
   // f^{(k+1)} = 0: after the finite-time transient (from z = (f, 0, …, 0)) the error is only the
