@@ -59,6 +59,17 @@ double semi_implicit_feedback(const StateVector& K, double lambda, double h,
   return Ka + Kb * z_last;  // u = Kh·z = Kh·a + (Kh·b) z_{n−1}
 }
 
+namespace {
+
+// u = K_h y in the chosen discretization, K_h = K D_r(λ⁻¹) (λ = V_c or Ψ).
+double feedback(const StateVector& K, double lambda, IlfDiscretization disc, double h,
+                const Eigen::Ref<const Vector>& y) {
+  return disc == IlfDiscretization::kSemiImplicit ? semi_implicit_feedback(K, lambda, h, y)
+                                                  : ilf_feedback(K, lambda, y);
+}
+
+}  // namespace
+
 IlfDiscretization parse_ilf_discretization(const std::string& s) {
   if (s == "explicit") return IlfDiscretization::kExplicit;
   if (s == "semi-implicit") return IlfDiscretization::kSemiImplicit;
@@ -84,9 +95,7 @@ ControlSample Hosmc::step(double, const Eigen::Ref<const Vector>& y) {
   const double V = norm_.evaluate(y, last_V_);
   if (V > 0.0 && std::isfinite(V)) last_V_ = V;
   const double Vc = V == 0.0 ? 0.0 : std::clamp(V, v_min_, v_max_);  // u = 0 at y = 0
-  const double u = disc_ == IlfDiscretization::kSemiImplicit ? semi_implicit_feedback(K_, Vc, h_, y)
-                                                             : ilf_feedback(K_, Vc, y);
-  return ControlSample{u, V, std::numeric_limits<double>::quiet_NaN()};
+  return ControlSample{feedback(K_, Vc, disc_, h_, y), V, std::numeric_limits<double>::quiet_NaN()};
 }
 
 double delayed_psi(double V, double M, double chi) {
@@ -133,10 +142,7 @@ ControlSample DelayedHosmc::step(double, const Eigen::Ref<const Vector>& y) {
   // Before t = 0 the window holds V_y(y(0)): the first sample itself, so nothing to pre-fill.
   const double M = window_.push(V);
   const double psi = delayed_psi(V, M, chi_);
-  const double u = disc_ == IlfDiscretization::kSemiImplicit
-                       ? semi_implicit_feedback(K_, psi, h_, y)
-                       : ilf_feedback(K_, psi, y);
-  return ControlSample{u, V, psi};
+  return ControlSample{feedback(K_, psi, disc_, h_, y), V, psi};
 }
 
 }  // namespace dhosmc

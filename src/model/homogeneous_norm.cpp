@@ -17,8 +17,8 @@ constexpr double kLn2 = 0.69314718055994530942;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
 // The cubic iteration stops once a step is below this (the error after it is ~C·step³ < 1e-16).
-constexpr double kNewtonStepTol = 1e-6;
-constexpr int kMaxIterations = 200;  // never reached: the bracket alone converges in < 70 steps
+constexpr double kStepTol = 1e-6;
+constexpr int kMaxIterations = 200;  // never reached: expansion plus bisection need < 80 steps
 
 // Exact binary scaling without libm calls: y·2^e is correctly rounded by one multiplication
 // whenever 2^e is a normal double, exactly as ldexp would round it.
@@ -74,12 +74,11 @@ inline double exp_minus(double d) {
   return p * scale;
 }
 
-// q = zᵀPz and g = 2 Σ r_i z_i (Pz)_i for z_i = ys_i·inv^{r_i} (so dq/dt = −g for inv = e^{−t}).
+// q = zᵀPz for z_i = ys_i·inv^{r_i}: the direct evaluation of eq. (Q).
 // N > 0 fixes the order at compile time (unrolled loops for small n); N = 0 reads it from n.
 // P is column-major with leading dimension n (symmetric: column i = row i).
 template <int N>
-inline void quadratic_forms(const double* P, int n_runtime, const double* ys, double inv, double& q,
-                            double& g) {
+inline double quadratic_form(const double* P, int n_runtime, const double* ys, double inv) {
   const int n = N > 0 ? N : n_runtime;
   double z[N > 0 ? N : kMaxOrder];
   double p = inv;  // inv^{r} for r = 1 (last component) upward
@@ -87,18 +86,16 @@ inline void quadratic_forms(const double* P, int n_runtime, const double* ys, do
     z[i] = ys[i] * p;
     p *= inv;
   }
-  q = 0.0;
-  g = 0.0;
+  double q = 0.0;
   for (int i = 0; i < n; ++i) {
     double pz = 0.0;
     for (int j = 0; j < n; ++j) pz += P[j + i * n] * z[j];
     q += z[i] * pz;
-    g += static_cast<double>(n - i) * z[i] * pz;
   }
-  g *= 2.0;
+  return q;
 }
 
-// The same and h = d²q/dt² = Σ (r_i + r_j)² P_ij z_i z_j = 2Σ r_i² z_i (Pz)_i + 2 (rz)ᵀP(rz).
+// q, g = −dq/dt = 2 Σ r_i z_i (Pz)_i (inv = e^{−t}) and h = d²q/dt² = Σ (r_i + r_j)² P_ij z_i z_j = 2Σ r_i² z_i (Pz)_i + 2 (rz)ᵀP(rz).
 template <int N>
 inline void quadratic_forms2(const double* P, int n_runtime, const double* ys, double inv,
                              double& q, double& g, double& h) {
@@ -217,9 +214,7 @@ HomogeneousNorm::HomogeneousNorm(const Eigen::Ref<const Matrix>& P, NormOptions 
 
 double HomogeneousNorm::Q(double V, const Eigen::Ref<const Vector>& y) const {
   return dispatch_order(n_, [&]<int N>() {
-    double q, g;
-    quadratic_forms<N>(P_.data(), n_, y.data(), 1.0 / V, q, g);
-    return q - 1.0;
+    return quadratic_form<N>(P_.data(), n_, y.data(), 1.0 / V) - 1.0;
   });
 }
 
@@ -303,7 +298,7 @@ double HomogeneousNorm::newton(const double* ys, Bracket b, double inv, int k,
       const double x = 0.5 * step * (g * g - h * q) * iqg;
       if (std::abs(x) < 0.25) step *= 1.0 - x;
     }
-    if (std::abs(step) <= kNewtonStepTol) {
+    if (std::abs(step) <= kStepTol) {
       if (stats) stats->iterations = it;
       return scale2(1.0 / (inv * exp_minus(step)), k);
     }
@@ -355,8 +350,7 @@ double HomogeneousNorm::bisection(const double* ys, double t_lo, double t_hi, in
   while (steps < max_steps) {
     t = 0.5 * (t_lo + t_hi);
     ++steps;
-    double q, g;
-    quadratic_forms<0>(P_.data(), n_, ys, std::exp(-t), q, g);
+    const double q = quadratic_form<0>(P_.data(), n_, ys, std::exp(-t));
     if (std::abs(q - 1.0) <= options_.bisection_tolerance) break;
     (q > 1.0 ? t_lo : t_hi) = t;
     if (t_hi - t_lo <= std::numeric_limits<double>::epsilon() * std::max(1.0, std::abs(t))) break;
