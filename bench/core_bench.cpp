@@ -113,6 +113,52 @@ void BM_NormWarm(benchmark::State& state) {  // from the previous sample's V
   });
 }
 
+struct NullObserver : Observer {
+  double acc = 0;
+  void on_sample(int, const Sample& s) override { acc += s.u; }
+};
+
+SignalSpec paper_signals() {
+  SignalSpec s;
+  s.d = "sin(10*t)";
+  s.delta = {"0.03*sin(3*t)", "0.05*cos(5*t)", "0"};
+  s.w = {"0.1*rand()", "0.1*rand()", "0.1*rand()"};
+  return s;
+}
+
+// The measurements y = x + w the delayed HOSMC sees in the paper's Section 6 run (2001 samples,
+// noise-dominated after the transient): the norm's input in the sweep benchmark.
+std::vector<Vector> paper_loop_measurements() {
+  struct Recorder : Observer {
+    std::vector<Vector> ys;
+    void on_sample(int loop, const Sample& s) override {
+      if (loop == 0) ys.push_back(s.y);
+    }
+  } rec;
+  SignalGenerator sig(paper_signals(), 3, 1);
+  DelayedHosmc d(DelayedHosmcParams{{test::paper_K(), test::paper_P()}, 1.1, 0.1, 5e-3});
+  SimulationSpec spec;  // h = 5e-3, T = 10, Euler
+  Vector x0(3);
+  x0 << 0.1, 1, 3;
+  Simulator sim(spec, x0, sig, {&d});
+  sim.run(rec);
+  return rec.ys;
+}
+
+void BM_NormPaperLoop(
+    benchmark::State& state) {  // the closed loop's inputs, warm as the controllers
+  HomogeneousNorm V(test::paper_P());
+  const auto ys = paper_loop_measurements();
+  const double q = ns_per_Q(V, trajectory(3, 1024));
+  std::size_t i = 0;
+  double prev = 0.0;
+  timed(state, q, [&] {
+    prev = V.evaluate(ys[i], prev);
+    benchmark::DoNotOptimize(prev);
+    if (++i == ys.size()) i = 0, prev = 0.0;
+  });
+}
+
 void BM_NormBisectionToolbox(benchmark::State& state) {  // the toolbox's |Q| ≤ 1e-6, ≤ 20 steps
   const int n = static_cast<int>(state.range(0));
   HomogeneousNorm V(bench_P(n), NormOptions{NormMethod::kBisection, 1e-6, 20});
@@ -137,18 +183,9 @@ void BM_DelayedStep(benchmark::State& state) {
   });
 }
 
-struct NullObserver : Observer {
-  double acc = 0;
-  void on_sample(int, const Sample& s) override { acc += s.u; }
-};
-
 // The paper's Section 6 loop: signals (muparser), noise, both ILF controllers, Euler.
 void BM_PaperClosedLoopStep(benchmark::State& state) {
-  SignalSpec s;
-  s.d = "sin(10*t)";
-  s.delta = {"0.03*sin(3*t)", "0.05*cos(5*t)", "0"};
-  s.w = {"0.1*rand()", "0.1*rand()", "0.1*rand()"};
-  SignalGenerator sig(s, 3, 1);
+  SignalGenerator sig(paper_signals(), 3, 1);
   DelayedHosmc d(DelayedHosmcParams{{test::paper_K(), test::paper_P()}, 1.1, 0.1, 5e-3});
   Hosmc h(HosmcParams{{test::paper_K(), test::paper_P()}, 0.1});
   SimulationSpec spec;
@@ -160,13 +197,15 @@ void BM_PaperClosedLoopStep(benchmark::State& state) {
   HomogeneousNorm V(test::paper_P());
   const double q = ns_per_Q(V, trajectory(3, 1024));
   timed(state, q, [&] { sim.step(obs); });
-  state.counters["steps_per_s"] = benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["steps_per_s"] =
+      benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
 }
 
 BENCHMARK(BM_Q)->Arg(3)->Arg(6)->Arg(10);
 BENCHMARK(BM_QLatency)->Arg(3)->Arg(6)->Arg(10);
 BENCHMARK(BM_Norm)->Arg(3)->Arg(6)->Arg(10);
 BENCHMARK(BM_NormWarm)->Arg(3)->Arg(6)->Arg(10);
+BENCHMARK(BM_NormPaperLoop);
 BENCHMARK(BM_NormBisectionToolbox)->Arg(3);
 BENCHMARK(BM_DelayedStep)->Arg(3);
 BENCHMARK(BM_PaperClosedLoopStep);

@@ -6,9 +6,9 @@ namespace dhosmc {
 
 void LineFit::add(double t, double y) {
   ++n_;
-  const double dt = t - mt_, dy = y - my_;
-  mt_ += dt / static_cast<double>(n_);
-  my_ += dy / static_cast<double>(n_);
+  const double dt = t - mt_, dy = y - my_, inv_n = 1.0 / static_cast<double>(n_);
+  mt_ += dt * inv_n;
+  my_ += dy * inv_n;
   ctt_ += dt * (t - mt_);
   cty_ += dt * (y - my_);
   cyy_ += dy * (y - my_);

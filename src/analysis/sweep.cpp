@@ -57,6 +57,12 @@ SweepRun SweepWorker::run(const std::vector<SweepPoint>& points, int seeds, std:
   spec.seed = r.seed;
   if (r.point != point_) {
     signals_ = std::make_unique<SignalGenerator>(p.scenario.signals, p.scenario.order, r.seed);
+    // d and δ are the same for every seed of a point: evaluated once, replayed (≤ 32 MiB).
+    const std::int64_t calls = disturbance_calls(p.scenario.simulation);
+    const auto width =
+        static_cast<std::int64_t>(p.scenario.order + 2 + p.scenario.signals.let.size());
+    if (calls * width <= (std::int64_t{1} << 22))
+      signals_->record_deterministic(static_cast<std::size_t>(calls));
     controllers_.clear();
     for (const auto& c : p.scenario.controllers)
       controllers_.push_back(make_controller(c, p.scenario.simulation.step));

@@ -98,10 +98,17 @@ ControlSample Hosmc::step(double, const Eigen::Ref<const Vector>& y) {
   return ControlSample{feedback(K_, Vc, disc_, h_, y), V, std::numeric_limits<double>::quiet_NaN()};
 }
 
+namespace {
+
+// The delayed term of eq. (Psi): e^{1−χ} min(M, M^χ) — M^χ ≤ M exactly when M ≤ 1.
+double delayed_floor(double M, double chi) {
+  return std::exp(1.0 - chi) * (M <= 1.0 ? std::pow(M, chi) : M);
+}
+
+}  // namespace
+
 double delayed_psi(double V, double M, double chi) {
-  // eq. (Psi): e^{1−χ} min(M, M^χ) — M^χ ≤ M exactly when M ≤ 1.
-  const double m = M <= 1.0 ? std::pow(M, chi) : M;
-  return std::max(V, std::exp(1.0 - chi) * m);
+  return std::max(V, delayed_floor(M, chi));
 }
 
 namespace {
@@ -134,6 +141,7 @@ DelayedHosmc::DelayedHosmc(const DelayedHosmcParams& p)
 void DelayedHosmc::reset() {
   window_.reset();
   last_V_ = 0.0;
+  last_M_ = -1.0;
 }
 
 ControlSample DelayedHosmc::step(double, const Eigen::Ref<const Vector>& y) {
@@ -141,7 +149,11 @@ ControlSample DelayedHosmc::step(double, const Eigen::Ref<const Vector>& y) {
   if (V > 0.0 && std::isfinite(V)) last_V_ = V;
   // Before t = 0 the window holds V_y(y(0)): the first sample itself, so nothing to pre-fill.
   const double M = window_.push(V);
-  const double psi = delayed_psi(V, M, chi_);
+  if (!(M == last_M_)) {  // the window's maximum changes only when a sample enters or leaves it
+    last_M_ = M;
+    last_floor_ = delayed_floor(M, chi_);
+  }
+  const double psi = std::max(V, last_floor_);  // = delayed_psi(V, M, χ)
   return ControlSample{feedback(K_, psi, disc_, h_, y), V, psi};
 }
 

@@ -4,8 +4,8 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <bit>
-#include <cstdint>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -32,46 +32,42 @@ inline int binary_exponent(double y) {
   return biased != 0 ? biased - 1023 : std::ilogb(y);  // subnormal: rare path
 }
 
-// ln(q) and e^{−d} for the Newton/Halley update, without libm on the usual path. An inexact value
-// only moves the next iterate (q is re-evaluated there); the final steps (|q − 1|, |d| < 1e-5) use
-// the short series, exact to rounding there. Far values: binary exponent + atanh/Taylor series
-// (relative error < 1e-8); libm only for non-normal or huge arguments.
-inline double log_near_one(double q) {
+// ln q and e^{−s} for the Newton/Chebyshev update, without libm on the usual path. An inexact
+// value only moves the next iterate (q is re-evaluated there), so far from the root short
+// approximations do (relative error < 1e-6); near it (|q − 1|, |s| ≤ 1/32) the Taylor series are
+// used, and the last step (|s| ≤ kStepTol) is exact to rounding. Latency matters more than
+// throughput here (each iterate depends on the last): Estrin's scheme, one division at most.
+inline double log_q(double q) {
   const double e = q - 1.0;
-  if (std::abs(e) <= 0.01) {  // ln(1 + e), error e⁹/9 < 1e-18
-    return e * (1.0 - e * (0.5 - e * (1.0 / 3.0 - e * (0.25 - e * (0.2 - e * (1.0 / 6.0 - e * (1.0 / 7.0 - e * 0.125)))))));
+  if (std::abs(e) <= 0.03125) {  // ln(1 + e) to e⁷ (truncation e⁸/8 < 4e-13 e)
+    const double e2 = e * e, e4 = e2 * e2;
+    return (e - 0.5 * e2) + e2 * e * (1.0 / 3.0 - 0.25 * e) +
+           e4 * e * ((0.2 - e * (1.0 / 6.0)) + e2 * (1.0 / 7.0));
   }
-  double u, k = 0.0;
-  if (std::abs(e) <= 0.1) {
-    u = e / (2.0 + e);
-  } else {
-    if (!(q >= std::numeric_limits<double>::min() && q <= std::numeric_limits<double>::max()))
-      return std::log(q);
-    int ex = binary_exponent(q);
-    double m = scale2(q, -ex);  // [1, 2)
-    if (m > 1.4142135623730951) {
-      m *= 0.5;
-      ++ex;
-    }
-    k = ex;
-    u = (m - 1.0) / (m + 1.0);  // |u| ≤ 0.172
+  if (!(q >= std::numeric_limits<double>::min() && q <= std::numeric_limits<double>::max()))
+    return std::log(q);
+  int ex = binary_exponent(q);
+  double m = scale2(q, -ex);  // [1, 2)
+  if (m > 1.4142135623730951) {
+    m *= 0.5;
+    ++ex;
   }
-  const double u2 = u * u;  // ln m = 2 atanh(u)
-  return k * kLn2 +
-         2.0 * u * (1.0 + u2 * (1.0 / 3.0 + u2 * (0.2 + u2 * (1.0 / 7.0 + u2 * (1.0 / 9.0)))));
+  const double u = (m - 1.0) / (m + 1.0), u2 = u * u;  // ln m = 2 atanh u, |u| ≤ 0.172
+  return ex * kLn2 + 2.0 * u * ((1.0 + u2 * (1.0 / 3.0)) + u2 * u2 * (0.2 + u2 * (1.0 / 7.0)));
 }
-inline double exp_minus(double d) {
-  double x = -d, scale = 1.0;
-  if (std::abs(d) > 0.1) {
-    if (!(std::abs(d) < 700.0)) return std::exp(-d);
-    const double a = x * 1.4426950408889634;  // log2(e)
-    const int k = static_cast<int>(a + (a >= 0 ? 0.5 : -0.5));
-    x = (a - k) * kLn2;  // |x| ≤ ½ln2
-    scale = scale2(1.0, k);
+inline double exp_minus(double s) {
+  if (std::abs(s) <= 0.03125) {  // e^{−s} to s⁶ (truncation s⁷/5040 < 2e-14 s)
+    const double s2 = s * s, s4 = s2 * s2;
+    return (1.0 - s) + s2 * (0.5 - s * (1.0 / 6.0)) +
+           s4 * ((1.0 / 24.0 - s * (1.0 / 120.0)) + s2 * (1.0 / 720.0));
   }
-  const double p =
-      1.0 + x * (1.0 + x * (0.5 + x * (1.0 / 6.0 + x * (1.0 / 24.0 + x * (1.0 / 120.0 + x * (1.0 / 720.0 + x * (1.0 / 5040.0 + x * (1.0 / 40320.0))))))));
-  return p * scale;
+  if (!(std::abs(s) < 700.0)) return std::exp(-s);
+  const double a = -s * 1.4426950408889634;  // log2(e)
+  const int k = static_cast<int>(a + (a >= 0 ? 0.5 : -0.5));
+  const double x = (a - k) * kLn2, x2 = x * x, x4 = x2 * x2;  // |x| ≤ ½ln2: error x⁷/5040 < 1e-6
+  const double p = (1.0 + x) + x2 * (0.5 + x * (1.0 / 6.0)) +
+                   x4 * ((1.0 / 24.0 + x * (1.0 / 120.0)) + x2 * (1.0 / 720.0));
+  return p * scale2(1.0, k);
 }
 
 // q = zᵀPz for z_i = ys_i·inv^{r_i}: the direct evaluation of eq. (Q).
@@ -95,7 +91,8 @@ inline double quadratic_form(const double* P, int n_runtime, const double* ys, d
   return q;
 }
 
-// q, g = −dq/dt = 2 Σ r_i z_i (Pz)_i (inv = e^{−t}) and h = d²q/dt² = Σ (r_i + r_j)² P_ij z_i z_j = 2Σ r_i² z_i (Pz)_i + 2 (rz)ᵀP(rz).
+// q, g = −dq/dt = 2 Σ r_i z_i (Pz)_i (inv = e^{−t}) and h = d²q/dt² = Σ (r_i + r_j)² P_ij z_i z_j =
+// 2Σ r_i² z_i (Pz)_i + 2 (rz)ᵀP(rz).
 template <int N>
 inline void quadratic_forms2(const double* P, int n_runtime, const double* ys, double inv,
                              double& q, double& g, double& h) {
@@ -157,17 +154,28 @@ inline void polynomial_forms(const double* C, int n_runtime, double x, double& q
 template <class F>
 inline auto dispatch_order(int n, F&& f) {
   switch (n) {
-    case 1: return f.template operator()<1>();
-    case 2: return f.template operator()<2>();
-    case 3: return f.template operator()<3>();
-    case 4: return f.template operator()<4>();
-    case 5: return f.template operator()<5>();
-    case 6: return f.template operator()<6>();
-    case 7: return f.template operator()<7>();
-    case 8: return f.template operator()<8>();
-    case 9: return f.template operator()<9>();
-    case 10: return f.template operator()<10>();
-    default: return f.template operator()<0>();
+    case 1:
+      return f.template operator()<1>();
+    case 2:
+      return f.template operator()<2>();
+    case 3:
+      return f.template operator()<3>();
+    case 4:
+      return f.template operator()<4>();
+    case 5:
+      return f.template operator()<5>();
+    case 6:
+      return f.template operator()<6>();
+    case 7:
+      return f.template operator()<7>();
+    case 8:
+      return f.template operator()<8>();
+    case 9:
+      return f.template operator()<9>();
+    case 10:
+      return f.template operator()<10>();
+    default:
+      return f.template operator()<0>();
   }
 }
 
@@ -196,9 +204,9 @@ HomogeneousNorm::HomogeneousNorm(const Eigen::Ref<const Matrix>& P, NormOptions 
   const Matrix PG = P_ * G + G * P_;
   Eigen::SelfAdjointEigenSolver<Matrix> eg(PG, Eigen::EigenvaluesOnly);
   if (!(eg.eigenvalues().minCoeff() > 0.0) || Eigen::LLT<Matrix>(PG).info() != Eigen::Success)
-    throw std::invalid_argument(
-        "P G_r + G_r P is not positive definite (smallest eigenvalue " +
-        std::to_string(eg.eigenvalues().minCoeff()) + "): V would not be a norm");
+    throw std::invalid_argument("P G_r + G_r P is not positive definite (smallest eigenvalue " +
+                                std::to_string(eg.eigenvalues().minCoeff()) +
+                                "): V would not be a norm");
   if (options_.method == NormMethod::kBisection &&
       (!(options_.bisection_tolerance >= 0.0) || options_.bisection_max_steps < 0))
     throw std::invalid_argument("bisection tolerance and step count must be non-negative");
@@ -213,9 +221,8 @@ HomogeneousNorm::HomogeneousNorm(const Eigen::Ref<const Matrix>& P, NormOptions 
 }
 
 double HomogeneousNorm::Q(double V, const Eigen::Ref<const Vector>& y) const {
-  return dispatch_order(n_, [&]<int N>() {
-    return quadratic_form<N>(P_.data(), n_, y.data(), 1.0 / V) - 1.0;
-  });
+  return dispatch_order(
+      n_, [&]<int N>() { return quadratic_form<N>(P_.data(), n_, y.data(), 1.0 / V) - 1.0; });
 }
 
 double HomogeneousNorm::evaluate(const Eigen::Ref<const Vector>& y, double guess,
@@ -287,14 +294,16 @@ double HomogeneousNorm::newton(const double* ys, Bracket b, double inv, int k,
     }
     // q > 1: inv too large. An overflowed or NaN (0·inf) q also means inv is far too large.
     // (q < 0 can only be rounding where q ≈ 0, i.e. inv too small.)
-    (q > 1.0 || std::isnan(q) ? hi : lo) = inv;
+    const bool above = q > 1.0 || std::isnan(q);  // selects, not branches: the side is random
+    hi = above ? inv : hi;
+    lo = above ? lo : inv;
     // Newton on ln q(t), t = −ln inv: d ln q/dt = −g/q, so t ← t + ln(q)·q/g.
     // Newton step s = ln(q)·q/g, with Chebyshev's cubic correction s(1 − ½s·φ''/φ'), where
     // φ''/φ' = g/q − h/g for φ = ln q; one division for both.
     double step = kNaN;
     if (q > 0.0 && q < kInf && g > 0.0) {
       const double iqg = 1.0 / (q * g);
-      step = log_near_one(q) * q * q * iqg;
+      step = log_q(q) * q * q * iqg;
       const double x = 0.5 * step * (g * g - h * q) * iqg;
       if (std::abs(x) < 0.25) step *= 1.0 - x;
     }
@@ -323,11 +332,11 @@ double HomogeneousNorm::newton(const double* ys, Bracket b, double inv, int k,
         }
         constexpr double kMax = std::numeric_limits<double>::max();
         constexpr double kTiny = std::numeric_limits<double>::denorm_min();
-        if (hi == kInf) {  // q < 1 everywhere seen: inv must grow
+        if (hi == kInf) {         // q < 1 everywhere seen: inv must grow
           if (lo == kMax) break;  // V below the double range
           next = a_hi > lo ? a_hi : std::min(lo * expand, kMax);
           a_hi = 0.0;
-        } else {  // q > 1 everywhere seen: inv must shrink
+        } else {                   // q > 1 everywhere seen: inv must shrink
           if (hi == kTiny) break;  // V above the double range
           next = a_lo < hi ? a_lo : std::max(hi / expand, kTiny);
           a_lo = kInf;

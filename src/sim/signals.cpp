@@ -12,7 +12,9 @@ void Rng::reseed(std::uint64_t seed) {
   has_spare_ = false;
 }
 
-double Rng::uniform() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
+double Rng::uniform() {
+  return static_cast<double>(engine_() >> 11) * 0x1.0p-53;
+}
 
 double Rng::normal() {
   if (has_spare_) {
@@ -30,8 +32,12 @@ double Rng::normal() {
 
 namespace {
 
-double rand_callback(void* rng) { return static_cast<Rng*>(rng)->uniform(); }
-double randn_callback(void* rng) { return static_cast<Rng*>(rng)->normal(); }
+double rand_callback(void* rng) {
+  return static_cast<Rng*>(rng)->uniform();
+}
+double randn_callback(void* rng) {
+  return static_cast<Rng*>(rng)->normal();
+}
 
 std::string trim(const std::string& s) {
   const auto b = s.find_first_not_of(" \t");
@@ -94,6 +100,11 @@ SignalGenerator::SignalGenerator(const SignalSpec& spec, int n, std::uint64_t se
   for (std::size_t i = 0; i < spec.w.size(); ++i)
     w_.push_back(make(spec.w[i], "signals.w[" + std::to_string(i) + "]", let_names.size()));
 
+  auto random = [](const std::string& e) { return e.find("rand") != std::string::npos; };
+  deterministic_ = !random(spec.d);
+  for (const auto& e : spec.delta) deterministic_ = deterministic_ && !random(e);
+  for (const auto& e : spec.let) deterministic_ = deterministic_ && !random(e);
+
   // Trial evaluation (muparser reports unknown names at the first evaluation) and the structural
   // condition bᵀδ = 0 checked at a spread of times; then back to the first draw.
   StateVector delta, w;
@@ -126,19 +137,45 @@ void SignalGenerator::bind(mu::Parser& p, const std::string& expr, const std::st
 void SignalGenerator::reseed(std::uint64_t seed) {
   rng_.reseed(seed);
   for (double& v : let_values_) v = 0.0;
+  call_ = 0;
+}
+
+void SignalGenerator::record_deterministic(std::size_t calls) {
+  if (!deterministic_) return;
+  record_capacity_ = calls;
+  recorded_ = 0;
+  record_.assign(calls * (2 + n_ + lets_.size()), 0.0);
 }
 
 void SignalGenerator::disturbances(double t, double& d, StateVector& delta) {
   t_ = t;
+  delta.setZero(n_);
+  const std::size_t width = 2 + n_ + lets_.size();
+  if (call_ < recorded_ && record_[call_ * width] == t) {  // replay: same t, same values
+    const double* r = &record_[call_ * width];
+    d = r[1];
+    for (int i = 0; i < n_; ++i) delta[i] = r[2 + i];
+    for (std::size_t i = 0; i < lets_.size(); ++i) let_values_[i] = r[2 + n_ + i];
+    ++call_;
+    ++replayed_;
+    return;
+  }
   for (std::size_t i = 0; i < lets_.size(); ++i) let_values_[i] = lets_[i]->Eval();
   d = spec_.d_scale * d_->Eval();
-  delta.setZero(n_);
   for (int i = 0; i < static_cast<int>(delta_.size()); ++i)
     delta[i] = spec_.delta_scale * delta_[i]->Eval();
   if (delta[n_ - 1] != 0.0)
     throw std::domain_error("signals.delta[" + std::to_string(n_ - 1) + "] = \"" +
                             spec_.delta.back() + "\" is not zero (at t = " + std::to_string(t) +
                             "): δ must satisfy bᵀδ = 0; put the matched part into signals.d");
+  if (call_ == recorded_ && recorded_ < record_capacity_) {
+    double* r = &record_[recorded_++ * width];
+    r[0] = t;
+    r[1] = d;
+    for (int i = 0; i < n_; ++i) r[2 + i] = delta[i];
+    for (std::size_t i = 0; i < lets_.size(); ++i) r[2 + n_ + i] = let_values_[i];
+  }
+  ++call_;
 }
 
 void SignalGenerator::noise(StateVector& w) {

@@ -39,6 +39,11 @@ std::int64_t step_count(const SimulationSpec& s) {
   return static_cast<std::int64_t>(std::llround(s.duration / s.step));
 }
 
+std::int64_t disturbance_calls(const SimulationSpec& s) {
+  const std::int64_t stages = s.method == Method::kRk4 ? 2 * s.substeps + 1 : s.substeps;
+  return step_count(s) * stages + 1;
+}
+
 Simulator::Simulator(const SimulationSpec& spec, const Eigen::Ref<const Vector>& x0,
                      SignalGenerator& signals, const std::vector<Controller*>& controllers)
     : spec_(spec), n_(static_cast<int>(x0.size())), signals_(signals), controllers_(controllers) {

@@ -42,7 +42,8 @@ TEST(Simulator, EulerIsExactlyTheFormulaOfSection6) {
     EXPECT_DOUBLE_EQ(t, k * 5e-3);
     Vector delta(3);
     delta << 0.03 * std::sin(3 * t), 0.05 * std::cos(5 * t), 0;
-    const Vector expected = rows[k].x + 5e-3 * (A * rows[k].x + b * (rows[k].u + std::sin(10 * t)) + delta);
+    const Vector expected =
+        rows[k].x + 5e-3 * (A * rows[k].x + b * (rows[k].u + std::sin(10 * t)) + delta);
     EXPECT_LE((rows[k + 1].x - expected).norm(), 1e-15);
     EXPECT_DOUBLE_EQ(rows[k].u, (test::paper_K() * 0.01).dot(rows[k].y));
     const Vector w = rows[k].y - rows[k].x;
@@ -232,6 +233,42 @@ TEST(Signals, LetGivesOneSharedDrawAndScalesMultiply) {
   }
   s.let = {"t = 1"};
   EXPECT_THROW(SignalGenerator(s, 3, 1), std::invalid_argument);
+}
+
+// Replaying the recorded d, δ (and deterministic lets) gives every realization exactly what
+// evaluating the expressions gives; times that differ from the record are evaluated.
+TEST(Signals, RecordedDisturbancesReplayExactly) {
+  SignalSpec s = paper_signals();
+  s.let = {"ramp = 2*t"};
+  s.d = "sin(10*t) + ramp";
+  s.w = {"0.1*rand() + ramp", "0.1*rand()", "0.1*rand()"};
+  SignalGenerator plain(s, 3, 1), replay(s, 3, 1);
+  ASSERT_TRUE(replay.deterministic());
+  replay.record_deterministic(50);
+  StateVector d1, d2, w1, w2;
+  double a, b;
+  for (std::uint64_t seed : {3u, 4u, 5u}) {
+    plain.reseed(seed);
+    replay.reseed(seed);
+    for (int k = 0; k < 80; ++k) {  // past the record's end, and one time off the record
+      const double t = (seed == 5 && k == 7) ? 0.123 : k * 5e-3;
+      plain.disturbances(t, a, d1);
+      replay.disturbances(t, b, d2);
+      plain.noise(w1);
+      replay.noise(w2);
+      ASSERT_EQ(a, b) << "t = " << t;
+      ASSERT_EQ(d1, d2);
+      ASSERT_EQ(w1, w2);
+    }
+  }
+  EXPECT_EQ(replay.replayed(), 50u + 49u);  // seeds 4 and 5 within the record, but t = 0.123
+  // Anything random in d, δ or a let: nothing is recorded.
+  s = paper_signals();
+  s.let = {"a = rand()"};
+  EXPECT_FALSE(SignalGenerator(s, 3, 1).deterministic());
+  s.let.clear();
+  s.d = "randn()";
+  EXPECT_FALSE(SignalGenerator(s, 3, 1).deterministic());
 }
 
 }  // namespace

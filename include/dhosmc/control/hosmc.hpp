@@ -84,6 +84,7 @@ class DelayedHosmc final : public Controller {
   double h_;
   SlidingWindowMax window_;
   double last_V_ = 0.0;
+  double last_M_ = -1.0, last_floor_ = 0.0;  // M changes rarely: e^{1−χ} min(M, M^χ) is cached
 };
 
 /// u = K D_r(λ⁻¹) y, robust for any λ > 0; 0 when λ = 0 (y = 0 on the window).

@@ -1,5 +1,6 @@
-// Exogenous signals of eq. (LS): matched disturbance d(t), mismatched δ(t) (bᵀδ = 0) and noise w(t),
-// as muparser expressions in t with rand() ~ U[0,1) and randn() ~ N(0,1) from a seeded generator.
+// Exogenous signals of eq. (LS): matched disturbance d(t), mismatched δ(t) (bᵀδ = 0) and noise
+// w(t), as muparser expressions in t with rand() ~ U[0,1) and randn() ~ N(0,1) from a seeded
+// generator.
 #pragma once
 
 #include <cstdint>
@@ -61,6 +62,17 @@ class SignalGenerator {
   /// w at the time of the last disturbances() call.
   void noise(StateVector& w);
 
+  /// True when d, δ and the lets draw no random numbers (no rand()/randn()): then they are the
+  /// same for every seed.
+  bool deterministic() const { return deterministic_; }
+  /// For many realizations of one scenario (sweeps): when deterministic(), the first realization
+  /// records d, δ and the lets at its first `calls` disturbances() calls, and later ones (after
+  /// reseed) replay the record wherever the time matches bit for bit — the same values, without
+  /// re-evaluating the expressions. Reserves the record here: no allocation while simulating.
+  void record_deterministic(std::size_t calls);
+  /// disturbances() calls answered from the record so far.
+  std::size_t replayed() const { return replayed_; }
+
  private:
   void bind(mu::Parser& p, const std::string& expr, const std::string& key);
 
@@ -71,6 +83,9 @@ class SignalGenerator {
   std::deque<double> let_values_;  // stable addresses for muparser
   std::vector<std::unique_ptr<mu::Parser>> lets_, delta_, w_;
   std::unique_ptr<mu::Parser> d_;
+  bool deterministic_ = false;
+  std::size_t record_capacity_ = 0, recorded_ = 0, call_ = 0, replayed_ = 0;
+  std::vector<double> record_;  // per call: t, d, δ (n), lets
 };
 
 }  // namespace dhosmc

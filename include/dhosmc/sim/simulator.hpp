@@ -20,15 +20,18 @@ struct SimulationSpec {
   double step = 5e-3;      ///< sampling step h > 0
   double duration = 10.0;  ///< T > 0; samples t_k = k h for k = 0 … round(T/h)
   Method method = Method::kEuler;
-  int substeps = 1;                 ///< integration steps per sample (RK4 and Euler alike)
-  std::uint64_t seed = 1;           ///< seed of rand()/randn() in the signals
-  double divergence_limit = 1e6;    ///< |x|∞ beyond this stops a loop as diverged
+  int substeps = 1;               ///< integration steps per sample (RK4 and Euler alike)
+  std::uint64_t seed = 1;         ///< seed of rand()/randn() in the signals
+  double divergence_limit = 1e6;  ///< |x|∞ beyond this stops a loop as diverged
 };
 
 /// Throws std::invalid_argument naming the key (simulation.step, …) on bad values.
 void validate(const SimulationSpec& spec);
 /// Number of steps N = round(T/h) (the last sample is t_N ≈ T).
 std::int64_t step_count(const SimulationSpec& spec);
+/// Number of SignalGenerator::disturbances() calls of one run (one per sample, plus the inner
+/// stage times of the integrator).
+std::int64_t disturbance_calls(const SimulationSpec& spec);
 
 /// One sample of one closed loop, as written to the output files.
 struct Sample {
