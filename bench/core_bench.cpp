@@ -159,6 +159,22 @@ void BM_NormPaperLoop(
   });
 }
 
+void BM_NormPaperLoopPair(benchmark::State& state) {  // two loops' norms, interleaved
+  HomogeneousNorm V(test::paper_P());
+  const auto ys = paper_loop_measurements();
+  const double q = ns_per_Q(V, trajectory(3, 1024));
+  const std::size_t shift = ys.size() / 2;
+  std::size_t i = 0;
+  double a = 0.0, b = 0.0;
+  timed(state, q, [&] {
+    HomogeneousNorm::evaluate_pair(V, ys[i], a, a, V, ys[(i + shift) % ys.size()], b, b);
+    benchmark::DoNotOptimize(a);
+    benchmark::DoNotOptimize(b);
+    if (++i == ys.size()) i = 0, a = b = 0.0;
+  });
+  state.counters["per_norm_Q_evals"] = state.counters["Q_evals"] / 2;
+}
+
 void BM_NormBisectionToolbox(benchmark::State& state) {  // the toolbox's |Q| ≤ 1e-6, ≤ 20 steps
   const int n = static_cast<int>(state.range(0));
   HomogeneousNorm V(bench_P(n), NormOptions{NormMethod::kBisection, 1e-6, 20});
@@ -206,6 +222,7 @@ BENCHMARK(BM_QLatency)->Arg(3)->Arg(6)->Arg(10);
 BENCHMARK(BM_Norm)->Arg(3)->Arg(6)->Arg(10);
 BENCHMARK(BM_NormWarm)->Arg(3)->Arg(6)->Arg(10);
 BENCHMARK(BM_NormPaperLoop);
+BENCHMARK(BM_NormPaperLoopPair);
 BENCHMARK(BM_NormBisectionToolbox)->Arg(3);
 BENCHMARK(BM_DelayedStep)->Arg(3);
 BENCHMARK(BM_PaperClosedLoopStep);

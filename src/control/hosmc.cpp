@@ -91,8 +91,11 @@ Hosmc::Hosmc(const HosmcParams& p)
   if (v_min_ > v_max_) throw std::invalid_argument("v_min must not exceed v_max");
 }
 
-ControlSample Hosmc::step(double, const Eigen::Ref<const Vector>& y) {
-  const double V = norm_.evaluate(y, last_V_);
+ControlSample Hosmc::step(double t, const Eigen::Ref<const Vector>& y) {
+  return step_with_norm(t, y, norm_.evaluate(y, last_V_));
+}
+
+ControlSample Hosmc::step_with_norm(double, const Eigen::Ref<const Vector>& y, double V) {
   if (V > 0.0 && std::isfinite(V)) last_V_ = V;
   const double Vc = V == 0.0 ? 0.0 : std::clamp(V, v_min_, v_max_);  // u = 0 at y = 0
   return ControlSample{feedback(K_, Vc, disc_, h_, y), V, std::numeric_limits<double>::quiet_NaN()};
@@ -144,8 +147,11 @@ void DelayedHosmc::reset() {
   last_M_ = -1.0;
 }
 
-ControlSample DelayedHosmc::step(double, const Eigen::Ref<const Vector>& y) {
-  const double V = norm_.evaluate(y, last_V_);
+ControlSample DelayedHosmc::step(double t, const Eigen::Ref<const Vector>& y) {
+  return step_with_norm(t, y, norm_.evaluate(y, last_V_));
+}
+
+ControlSample DelayedHosmc::step_with_norm(double, const Eigen::Ref<const Vector>& y, double V) {
   if (V > 0.0 && std::isfinite(V)) last_V_ = V;
   // Before t = 0 the window holds V_y(y(0)): the first sample itself, so nothing to pre-fill.
   const double M = window_.push(V);

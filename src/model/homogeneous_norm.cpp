@@ -150,6 +150,36 @@ inline void polynomial_forms(const double* C, int n_runtime, double x, double& q
   h = c * x2;
 }
 
+// Small fixed orders: the same three sums by Estrin's scheme (pairs combined with x, x², x⁴, …),
+// whose dependency chain is log₂ of Horner's; coefficients c = C_m, m C_m, m² C_m (m = 2 … 2N).
+template <int N>
+struct EstrinForms {
+  static constexpr int kTerms = 2 * N - 1;  // m = 2 … 2N
+  double c[3][kTerms];
+  explicit EstrinForms(const double* C) {
+    for (int i = 0; i < kTerms; ++i) {
+      const double m = i + 2;
+      c[0][i] = C[i + 2];
+      c[1][i] = m * C[i + 2];
+      c[2][i] = (m * m) * C[i + 2];
+    }
+  }
+  void operator()(double x, double& q, double& g, double& h) const {
+    double a[3][kTerms];
+    for (int k = 0; k < 3; ++k)
+      for (int i = 0; i < kTerms; ++i) a[k][i] = c[k][i];
+    double p = x;
+    for (int len = kTerms; len > 1; len = (len + 1) / 2, p *= p)
+      for (int i = 0; i < (len + 1) / 2; ++i)
+        for (int k = 0; k < 3; ++k)
+          a[k][i] = 2 * i + 1 < len ? a[k][2 * i] + a[k][2 * i + 1] * p : a[k][2 * i];
+    const double x2 = x * x;
+    q = a[0][0] * x2;
+    g = a[1][0] * x2;
+    h = a[2][0] * x2;
+  }
+};
+
 // Calls f.template operator()<N>() with N = n for the orders worth unrolling (≤ 10), else N = 0.
 template <class F>
 inline auto dispatch_order(int n, F&& f) {
@@ -178,6 +208,102 @@ inline auto dispatch_order(int n, F&& f) {
       return f.template operator()<0>();
   }
 }
+
+// One safeguarded Newton/Chebyshev solve of q(inv) = 1, one iteration per iterate() call, so that
+// two solves can be interleaved (evaluate_pair) and give exactly what each gives alone.
+// q(inv) is increasing in inv = V0/V. [lo, hi] brackets the root, first from the samples only;
+// the a-priori bracket [s_lo, s_hi] of ln(V/V0) is brought in only when a step must be safeguarded.
+template <int N>
+struct NewtonLane {
+  static constexpr bool kEstrin = N > 0 && N < 8;  // small fixed orders; else Horner
+  int n, k;
+  double s_lo, s_hi;
+  double C[2 * kMaxOrder + 1];
+  std::conditional_t<kEstrin, EstrinForms<kEstrin ? N : 1>, char> forms;
+  double inv, lo = 0.0, hi = kInf, last_step = kInf, a_lo = 0.0, a_hi = kInf, expand = 4.0;
+  bool apriori = false, done = false;
+  int it = 0, bisections = 0;
+  double result = 0.0;
+
+  NewtonLane(const double* P, int n_runtime, const double* ys, double s_lo_, double s_hi_,
+             double inv0, int k_)
+      : n(n_runtime), k(k_), s_lo(s_lo_), s_hi(s_hi_), forms(make_forms(P, ys)), inv(inv0) {}
+
+  auto make_forms(const double* P, const double* ys) {
+    dilation_polynomial<N>(P, n, ys, C);  // O(n²) once, O(n) per iteration after
+    if constexpr (kEstrin)
+      return EstrinForms<N>(C);
+    else
+      return char{};
+  }
+  void finish(double V, int iterations) {
+    result = V;
+    it = iterations;
+    done = true;
+  }
+  // Out of line for the interleaved pair (two inlined copies spill registers), inlined alone.
+  [[gnu::noinline]] void iterate_out_of_line() { iterate(); }
+  [[gnu::always_inline]] inline void iterate() {
+    if (++it > kMaxIterations) return finish(scale2(1.0 / inv, k), kMaxIterations);
+    double q, g, h;
+    if constexpr (kEstrin) {
+      forms(inv, q, g, h);
+    } else {
+      polynomial_forms<N>(C, n, inv, q, g, h);
+    }
+    if (q == 1.0) return finish(scale2(1.0 / inv, k), it);
+    // q > 1: inv too large. An overflowed or NaN (0·inf) q also means inv is far too large.
+    // (q < 0 can only be rounding where q ≈ 0, i.e. inv too small.)
+    const bool above = q > 1.0 || std::isnan(q);  // selects, not branches: the side is random
+    hi = above ? inv : hi;
+    lo = above ? lo : inv;
+    // Newton on ln q(t), t = −ln inv: d ln q/dt = −g/q, so t ← t + ln(q)·q/g.
+    // Newton step s = ln(q)·q/g, with Chebyshev's cubic correction s(1 − ½s·φ''/φ'), where
+    // φ''/φ' = g/q − h/g for φ = ln q; one division for both.
+    double step = kNaN;
+    if (q > 0.0 && q < kInf && g > 0.0) {
+      const double iqg = 1.0 / (q * g);
+      step = log_q(q) * q * q * iqg;
+      const double x = 0.5 * step * (g * g - h * q) * iqg;
+      if (std::abs(x) < 0.25) step *= 1.0 - x;
+    }
+    if (std::abs(step) <= kStepTol) return finish(scale2(1.0 / (inv * exp_minus(step)), k), it);
+    double next = inv * exp_minus(step);
+    // Safeguard (as rtsafe): bisect when the step leaves the bracket or stops shrinking fast.
+    // The bracket [lo, hi] holds only evaluated points, so it is right even when the a-priori
+    // bounds from λ(P) are not (P with entries spanning 1e±150 has inexact eigenvalues): while a
+    // side is missing, try the a-priori end once, then expand geometrically (doubly exponential).
+    if (!(next > lo && next < hi) || (it > 3 && !(std::abs(step) < 0.5 * last_step))) {
+      ++bisections;
+      if (lo > 0.0 && hi < kInf) {
+        next = std::sqrt(lo) * std::sqrt(hi);  // bisection of ln inv
+        if (hi <= lo * (1.0 + 4 * std::numeric_limits<double>::epsilon()))
+          return finish(scale2(1.0 / next, k), it);
+      } else {
+        if (!apriori) {  // inv ∈ [e^{−s_hi}, e^{−s_lo}] if λmin, λmax are accurate
+          a_lo = std::exp(-s_hi);
+          a_hi = std::exp(-s_lo);
+          apriori = true;
+        }
+        constexpr double kMax = std::numeric_limits<double>::max();
+        constexpr double kTiny = std::numeric_limits<double>::denorm_min();
+        // Out of the double range, V is 0 or +inf after scaling, as IEEE would round.
+        if (hi == kInf) {  // q < 1 everywhere seen: inv must grow
+          if (lo == kMax) return finish(scale2(1.0 / inv, k), kMaxIterations);  // V ≪ tiny
+          next = a_hi > lo ? a_hi : std::min(lo * expand, kMax);
+          a_hi = 0.0;
+        } else {  // q > 1 everywhere seen: inv must shrink
+          if (hi == kTiny) return finish(scale2(1.0 / inv, k), kMaxIterations);  // V ≫ huge
+          next = a_lo < hi ? a_lo : std::max(hi / expand, kTiny);
+          a_lo = kInf;
+        }
+        expand = std::min(expand * expand, 1e150);
+      }
+    }
+    last_step = std::abs(step);
+    inv = next;
+  }
+};
 
 }  // namespace
 
@@ -225,130 +351,96 @@ double HomogeneousNorm::Q(double V, const Eigen::Ref<const Vector>& y) const {
       n_, [&]<int N>() { return quadratic_form<N>(P_.data(), n_, y.data(), 1.0 / V) - 1.0; });
 }
 
-double HomogeneousNorm::evaluate(const Eigen::Ref<const Vector>& y, double guess,
-                                 NormStats* stats) const {
+void HomogeneousNorm::prepare(const Eigen::Ref<const Vector>& y, double guess, Start& st,
+                              NormStats* stats) const {
   if (stats) *stats = NormStats{};
+  st.answered = true;
   // Bracket s = ln V from the eigenvalues of P: with z = D_r(V⁻¹)y, λmin|z|² ≤ 1 ≤ n λmax max z_i²,
   // so s ∈ [max_i (ln|y_i| + ½ln λmin)/r_i, max_i (ln|y_i| + ½ln(n λmax))/r_i]. ln|y_i| is bounded
   // by its binary exponent e_i: e_i ln2 ≤ ln|y_i| < (e_i + 1) ln2 (no logarithm needed).
-  Bracket b{-kInf, -kInf};
-  double s_diag = -kInf;
+  double s_lo = -kInf, s_hi = -kInf, s_diag = -kInf;
   for (int i = 0; i < n_; ++i) {
     const double yi = y[i];
     if (yi == 0.0) continue;
     if (!std::isfinite(yi)) {  // NaN anywhere wins over ±inf
+      st.answer = kInf;
       for (int j = 0; j < n_; ++j)
-        if (std::isnan(y[j])) return kNaN;
-      return kInf;
+        if (std::isnan(y[j])) st.answer = kNaN;
+      return;
     }
     const double inv_r = inv_weight_[i];
     const double e = binary_exponent(yi) * kLn2;
-    b.s_lo = std::max(b.s_lo, (e + half_log_lmin_) * inv_r);
-    b.s_hi = std::max(b.s_hi, (e + kLn2 + half_log_nlmax_) * inv_r);
+    s_lo = std::max(s_lo, (e + half_log_lmin_) * inv_r);
+    s_hi = std::max(s_hi, (e + kLn2 + half_log_nlmax_) * inv_r);
     s_diag = std::max(s_diag, (e + 0.5 * kLn2 + half_log_diag_[i]) * inv_r);
   }
-  if (b.s_lo == -kInf) {
+  if (s_lo == -kInf) {
+    st.answer = 0.0;  // y = 0
     for (int i = 0; i < n_; ++i)
-      if (std::isnan(y[i])) return kNaN;
-    return 0.0;  // y = 0
+      if (std::isnan(y[i])) st.answer = kNaN;
+    return;
   }
   // Work relative to V0 = 2^k, the single-component estimate: ys = D_r(V0⁻¹) y exactly (ldexp),
   // and solve for inv = V0/V, starting from inv = 1 or from the guess.
   const double kd = s_diag * (1.0 / kLn2);
   const int k = static_cast<int>(kd + (kd >= 0 ? 0.5 : -0.5));  // nearest integer
-  double ys[kMaxOrder];
-  for (int i = 0; i < n_; ++i) ys[i] = scale2(y[i], -weight(n_, i) * k);
-  b.s_lo -= k * kLn2;
-  b.s_hi -= k * kLn2;
-  if (options_.method == NormMethod::kBisection) return bisection(ys, b.s_lo, b.s_hi, k, stats);
-  double inv0 = 1.0;
-  if (guess > 0.0 && std::isfinite(guess)) {
-    inv0 = scale2(1.0 / guess, k);
-    if (!(inv0 > 0.0 && inv0 < kInf)) inv0 = 1.0;
+  st.k = k;
+  for (int i = 0; i < n_; ++i) st.ys[i] = scale2(y[i], -weight(n_, i) * k);
+  st.s_lo = s_lo - k * kLn2;
+  st.s_hi = s_hi - k * kLn2;
+  if (options_.method == NormMethod::kBisection) {
+    st.answer = bisection(st.ys, st.s_lo, st.s_hi, k, stats);
+    return;
   }
-  return dispatch_order(n_, [&]<int N>() { return newton<N>(ys, b, inv0, k, stats); });
+  st.inv0 = 1.0;
+  if (guess > 0.0 && std::isfinite(guess)) {
+    st.inv0 = scale2(1.0 / guess, k);
+    if (!(st.inv0 > 0.0 && st.inv0 < kInf)) st.inv0 = 1.0;
+  }
+  st.answered = false;
 }
 
 template <int N>
-double HomogeneousNorm::newton(const double* ys, Bracket b, double inv, int k,
-                               NormStats* stats) const {
-  // q(inv) is increasing in inv = V0/V. [lo, hi] brackets the root, first from the samples only;
-  // the a-priori bracket b (two exponentials) is brought in only when a step must be safeguarded.
-  double lo = 0.0, hi = kInf, last_step = kInf, a_lo = 0.0, a_hi = kInf, expand = 4.0;
-  bool apriori = false;
-  // Large orders: iterate on the polynomial form (O(n) per iteration after an O(n²) setup);
-  // small ones: the quadratic forms directly (their latency is lower than Horner's chain).
-  constexpr bool polynomial = N == 0 || N >= 8;
-  double C[2 * kMaxOrder + 1];
-  if constexpr (polynomial) dilation_polynomial<N>(P_.data(), n_, ys, C);
-  for (int it = 1; it <= kMaxIterations; ++it) {
-    double q, g, h;
-    if constexpr (polynomial) {
-      polynomial_forms<N>(C, n_, inv, q, g, h);
-    } else {
-      quadratic_forms2<N>(P_.data(), n_, ys, inv, q, g, h);
-    }
-    if (q == 1.0) {
-      if (stats) stats->iterations = it;
-      return scale2(1.0 / inv, k);
-    }
-    // q > 1: inv too large. An overflowed or NaN (0·inf) q also means inv is far too large.
-    // (q < 0 can only be rounding where q ≈ 0, i.e. inv too small.)
-    const bool above = q > 1.0 || std::isnan(q);  // selects, not branches: the side is random
-    hi = above ? inv : hi;
-    lo = above ? lo : inv;
-    // Newton on ln q(t), t = −ln inv: d ln q/dt = −g/q, so t ← t + ln(q)·q/g.
-    // Newton step s = ln(q)·q/g, with Chebyshev's cubic correction s(1 − ½s·φ''/φ'), where
-    // φ''/φ' = g/q − h/g for φ = ln q; one division for both.
-    double step = kNaN;
-    if (q > 0.0 && q < kInf && g > 0.0) {
-      const double iqg = 1.0 / (q * g);
-      step = log_q(q) * q * q * iqg;
-      const double x = 0.5 * step * (g * g - h * q) * iqg;
-      if (std::abs(x) < 0.25) step *= 1.0 - x;
-    }
-    if (std::abs(step) <= kStepTol) {
-      if (stats) stats->iterations = it;
-      return scale2(1.0 / (inv * exp_minus(step)), k);
-    }
-    double next = inv * exp_minus(step);
-    // Safeguard (as rtsafe): bisect when the step leaves the bracket or stops shrinking fast.
-    // The bracket [lo, hi] holds only evaluated points, so it is right even when the a-priori
-    // bounds from λ(P) are not (P with entries spanning 1e±150 has inexact eigenvalues): while a
-    // side is missing, try the a-priori end once, then expand geometrically (doubly exponential).
-    if (!(next > lo && next < hi) || (it > 3 && !(std::abs(step) < 0.5 * last_step))) {
-      if (stats) ++stats->bisections;
-      if (lo > 0.0 && hi < kInf) {
-        next = std::sqrt(lo) * std::sqrt(hi);  // bisection of ln inv
-        if (hi <= lo * (1.0 + 4 * std::numeric_limits<double>::epsilon())) {
-          if (stats) stats->iterations = it;
-          return scale2(1.0 / next, k);
-        }
-      } else {
-        if (!apriori) {  // inv ∈ [e^{−s_hi}, e^{−s_lo}] if λmin, λmax are accurate
-          a_lo = std::exp(-b.s_hi);
-          a_hi = std::exp(-b.s_lo);
-          apriori = true;
-        }
-        constexpr double kMax = std::numeric_limits<double>::max();
-        constexpr double kTiny = std::numeric_limits<double>::denorm_min();
-        if (hi == kInf) {         // q < 1 everywhere seen: inv must grow
-          if (lo == kMax) break;  // V below the double range
-          next = a_hi > lo ? a_hi : std::min(lo * expand, kMax);
-          a_hi = 0.0;
-        } else {                   // q > 1 everywhere seen: inv must shrink
-          if (hi == kTiny) break;  // V above the double range
-          next = a_lo < hi ? a_lo : std::max(hi / expand, kTiny);
-          a_lo = kInf;
-        }
-        expand = std::min(expand * expand, 1e150);
-      }
-    }
-    last_step = std::abs(step);
-    inv = next;
+double HomogeneousNorm::newton(const Start& s, NormStats* stats) const {
+  NewtonLane<N> lane(P_.data(), n_, s.ys, s.s_lo, s.s_hi, s.inv0, s.k);
+  while (!lane.done) lane.iterate();
+  if (stats) *stats = NormStats{lane.it, lane.bisections};
+  return lane.result;
+}
+
+double HomogeneousNorm::evaluate(const Eigen::Ref<const Vector>& y, double guess,
+                                 NormStats* stats) const {
+  Start s;
+  prepare(y, guess, s, stats);
+  if (s.answered) return s.answer;
+  return dispatch_order(n_, [&]<int N>() { return newton<N>(s, stats); });
+}
+
+void HomogeneousNorm::evaluate_pair(const HomogeneousNorm& a, const Eigen::Ref<const Vector>& ya,
+                                    double guess_a, double& Va, const HomogeneousNorm& b,
+                                    const Eigen::Ref<const Vector>& yb, double guess_b,
+                                    double& Vb) {
+  Start sa, sb;
+  a.prepare(ya, guess_a, sa, nullptr);
+  b.prepare(yb, guess_b, sb, nullptr);
+  if (sa.answered || sb.answered || a.n_ != b.n_) {
+    Va = sa.answered ? sa.answer : a.evaluate(ya, guess_a);
+    Vb = sb.answered ? sb.answer : b.evaluate(yb, guess_b);
+    return;
   }
-  if (stats) stats->iterations = kMaxIterations;
-  return scale2(1.0 / inv, k);  // out of range: 0 or +inf after scaling, as IEEE would round
+  dispatch_order(a.n_, [&]<int N>() {
+    NewtonLane<N> la(a.P_.data(), a.n_, sa.ys, sa.s_lo, sa.s_hi, sa.inv0, sa.k);
+    NewtonLane<N> lb(b.P_.data(), b.n_, sb.ys, sb.s_lo, sb.s_hi, sb.inv0, sb.k);
+    while (!la.done && !lb.done) {  // both chains in flight
+      la.iterate_out_of_line();
+      lb.iterate_out_of_line();
+    }
+    while (!la.done) la.iterate();
+    while (!lb.done) lb.iterate();
+    Va = la.result;
+    Vb = lb.result;
+    return 0;
+  });
 }
 
 double HomogeneousNorm::bisection(const double* ys, double t_lo, double t_hi, int k,

@@ -1,8 +1,11 @@
 #include "dhosmc/sim/simulator.hpp"
 
 #include <cmath>
+#include <limits>
+
 #include <stdexcept>
 #include <string>
+#include "dhosmc/model/homogeneous_norm.hpp"
 
 namespace dhosmc {
 namespace {
@@ -64,7 +67,9 @@ Simulator::Simulator(const SimulationSpec& spec, const Eigen::Ref<const Vector>&
   const int stages = spec_.method == Method::kRk4 ? 2 * spec_.substeps + 1 : spec_.substeps;
   stage_d_.assign(stages, 0.0);
   stage_delta_.assign(stages, StateVector::Zero(n_));
-  y_.setZero(n_);
+  y_.assign(controllers_.size(), StateVector::Zero(n_));
+  V_.assign(controllers_.size(), 0.0);
+  pending_.reserve(controllers_.size());
   w_.setZero(n_);
   steps_ = step_count(spec_);
   alive_ = static_cast<int>(controllers_.size());
@@ -108,12 +113,35 @@ bool Simulator::step(Observer& observer) {
     for (std::size_t i = 1; i < stage_d_.size(); ++i)
       signals_.disturbances(t + static_cast<double>(i) * dt, stage_d_[i], stage_delta_[i]);
   }
-  for (int j = 0; j < static_cast<int>(controllers_.size()); ++j) {
+  // The norms the ILF controllers begin with, two loops at a time (their latencies overlap).
+  const int loops = static_cast<int>(controllers_.size());
+  pending_.clear();
+  for (int j = 0; j < loops; ++j) {
+    if (status_[j].diverged) continue;
+    y_[j] = x_[j] + w_;
+    V_[j] = std::numeric_limits<double>::quiet_NaN();
+    if (controllers_[j]->norm_request().norm) pending_.push_back(j);
+  }
+  for (std::size_t p = 0; p < pending_.size(); p += 2) {
+    const int a = pending_[p];
+    const NormRequest ra = controllers_[a]->norm_request();
+    if (p + 1 == pending_.size()) {
+      V_[a] = ra.norm->evaluate(y_[a], ra.guess);
+      break;
+    }
+    const int b = pending_[p + 1];
+    const NormRequest rb = controllers_[b]->norm_request();
+    HomogeneousNorm::evaluate_pair(*ra.norm, y_[a], ra.guess, V_[a], *rb.norm, y_[b], rb.guess,
+                                   V_[b]);
+  }
+  for (int j = 0; j < loops; ++j) {
     if (status_[j].diverged) continue;
     StateVector& x = x_[j];
-    y_ = x + w_;
-    const ControlSample c = controllers_[j]->step(t, y_);
-    observer.on_sample(j, Sample{t, x, y_, c.u, stage_d_[0], c.V, c.psi, c.xhat});
+    const StateVector& y = y_[j];
+    const ControlSample c = controllers_[j]->norm_request().norm
+                                ? controllers_[j]->step_with_norm(t, y, V_[j])
+                                : controllers_[j]->step(t, y);
+    observer.on_sample(j, Sample{t, x, y, c.u, stage_d_[0], c.V, c.psi, c.xhat});
     if (!std::isfinite(c.u)) {
       diverge(j, t, "the control u is not finite");
       continue;

@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <random>
 
 #include "../test_util.hpp"
@@ -55,7 +58,8 @@ TEST(HomogeneousNorm, SolvesQEqualsZeroOnRandomInputs) {
     const Matrix P = test::random_admissible_P(n, rng);
     HomogeneousNorm V(P);
     for (int k = 0; k < 200; ++k) {
-      const Vector y = test::random_direction(n, rng) * std::exp(std::uniform_real_distribution<>(-3, 3)(rng));
+      const Vector y =
+          test::random_direction(n, rng) * std::exp(std::uniform_real_distribution<>(-3, 3)(rng));
       const double v = V(y);
       ASSERT_GT(v, 0.0);
       ASSERT_LE(std::abs(V.Q(v, y)), 1e-13 * 4 * n) << "n=" << n << " y=" << y.transpose();
@@ -69,7 +73,8 @@ TEST(HomogeneousNorm, MatchesLongDoubleBisectionTo1e13) {
     const Matrix P = n == 3 ? test::paper_P() : test::random_admissible_P(n, rng);
     HomogeneousNorm V(P);
     for (int k = 0; k < 50; ++k) {
-      const Vector y = test::random_direction(n, rng) * std::exp(std::uniform_real_distribution<>(-5, 5)(rng));
+      const Vector y =
+          test::random_direction(n, rng) * std::exp(std::uniform_real_distribution<>(-5, 5)(rng));
       const long double ref = reference_norm(P, y);
       EXPECT_LE(std::abs(V(y) - ref) / ref, 1e-13) << "n=" << n;
     }
@@ -138,6 +143,33 @@ TEST(HomogeneousNorm, WarmStartAgreesAndIsCheaper) {
   EXPECT_LT(warm_it, cold_it);
 }
 
+// evaluate_pair is two evaluate() calls, bit for bit: same or different norms, with and without
+// guesses, and the inputs answered without iterating (0, NaN, inf), for orders with and without
+// compile-time kernels.
+TEST(HomogeneousNorm, PairIsBitIdenticalToTwoEvaluations) {
+  std::mt19937_64 rng(17);
+  for (int n : {1, 2, 3, 6, 9, 13}) {
+    const HomogeneousNorm A(n == 3 ? test::paper_P() : test::random_admissible_P(n, rng));
+    const HomogeneousNorm B(test::random_admissible_P(n, rng));
+    for (int k = 0; k < 400; ++k) {
+      Vector ya = test::random_direction(n, rng) * std::pow(10.0, (k % 13) - 6);
+      Vector yb = test::random_direction(n, rng) * std::pow(10.0, (k % 7) - 3);
+      if (k % 50 == 1) ya.setZero();
+      if (k % 50 == 2) yb[0] = std::numeric_limits<double>::quiet_NaN();
+      if (k % 50 == 3) ya[n - 1] = std::numeric_limits<double>::infinity();
+      const double ga = k % 3 ? 0.0 : 0.5 * (k % 11), gb = k % 2 ? 1.3 : 0.0;
+      const HomogeneousNorm& second = k % 2 ? A : B;
+      double va, vb;
+      HomogeneousNorm::evaluate_pair(A, ya, ga, va, second, yb, gb, vb);
+      const double ra = A.evaluate(ya, ga), rb = second.evaluate(yb, gb);
+      ASSERT_TRUE(std::bit_cast<std::uint64_t>(va) == std::bit_cast<std::uint64_t>(ra))
+          << "n=" << n << " k=" << k << ": " << va << " vs " << ra;
+      ASSERT_TRUE(std::bit_cast<std::uint64_t>(vb) == std::bit_cast<std::uint64_t>(rb))
+          << "n=" << n << " k=" << k << ": " << vb << " vs " << rb;
+    }
+  }
+}
+
 TEST(HomogeneousNorm, MonotoneAlongRays) {
   std::mt19937_64 rng(13);
   HomogeneousNorm V(test::paper_P());
@@ -156,7 +188,8 @@ TEST(HomogeneousNorm, BisectionOptionReachesItsTolerance) {
   HomogeneousNorm Vn(test::paper_P());
   std::mt19937_64 rng(17);
   for (int k = 0; k < 100; ++k) {
-    const Vector y = test::random_direction(3, rng) * std::exp(std::uniform_real_distribution<>(-4, 4)(rng));
+    const Vector y =
+        test::random_direction(3, rng) * std::exp(std::uniform_real_distribution<>(-4, 4)(rng));
     const double vb = Vb(y);
     EXPECT_LE(std::abs(Vb.Q(vb, y)), 1e-6);
     EXPECT_LE(std::abs(vb / Vn(y) - 1.0), 1e-5);  // |Q| ≤ 1e-6 ⇒ a few 1e-7 relative in V
@@ -177,7 +210,8 @@ TEST(HomogeneousNorm, RefusesInadmissibleP) {
   P << 1, 1, 1, 1.05;  // P ≻ 0 but P G + G P = [[4, 3], [3, 2.1]] is not
   EXPECT_THROW(HomogeneousNorm{P}, std::invalid_argument);
   EXPECT_THROW(HomogeneousNorm{Matrix::Identity(2, 3)}, std::invalid_argument);
-  EXPECT_THROW(HomogeneousNorm{Matrix::Identity(kMaxOrder + 1, kMaxOrder + 1)}, std::invalid_argument);
+  EXPECT_THROW(HomogeneousNorm{Matrix::Identity(kMaxOrder + 1, kMaxOrder + 1)},
+               std::invalid_argument);
   P << 1, 0, 0, NAN;
   EXPECT_THROW(HomogeneousNorm{P}, std::invalid_argument);
 }
@@ -225,7 +259,8 @@ TEST(HomogeneousNormRegression, ExtremeButDefinitePWithFarWarmStarts) {
   const HomogeneousNorm V(P);
   std::mt19937_64 rng(21);
   for (int k = 0; k < 50; ++k) {
-    const Vector y = test::random_direction(3, rng) * std::exp(std::uniform_real_distribution<>(-50, 50)(rng));
+    const Vector y =
+        test::random_direction(3, rng) * std::exp(std::uniform_real_distribution<>(-50, 50)(rng));
     for (double guess : {0.0, 1.0, 1e-300, 1e300, 1e-60, 1e60}) {
       const double v = V.evaluate(y, guess);
       ASSERT_GT(v, 0.0);

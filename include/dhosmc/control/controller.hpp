@@ -12,12 +12,21 @@
 
 namespace dhosmc {
 
+class HomogeneousNorm;
+
 /// What a controller returns at a sample: the control and, where defined, V_y(y_k) and Ψ(y_t).
 struct ControlSample {
   double u = 0.0;
   double V = std::numeric_limits<double>::quiet_NaN();
   double psi = std::numeric_limits<double>::quiet_NaN();
   const StateVector* xhat = nullptr;  ///< the state estimate used, for output feedback
+};
+
+/// The norm evaluation a controller's step begins with, V_y(y_k) = norm->evaluate(y_k, guess):
+/// a lockstep simulator evaluates those of two loops at once (HomogeneousNorm::evaluate_pair).
+struct NormRequest {
+  const HomogeneousNorm* norm = nullptr;  ///< none: the step is not of this form
+  double guess = 0.0;
 };
 
 class Controller {
@@ -29,6 +38,14 @@ class Controller {
   virtual void reset() = 0;
   virtual int order() const = 0;
   virtual std::string_view kind() const = 0;
+
+  /// What step(t, y) would evaluate first (nothing by default).
+  virtual NormRequest norm_request() const { return {}; }
+  /// step(t, y), bit for bit, given V = norm_request().norm->evaluate(y, guess).
+  virtual ControlSample step_with_norm(double t, const Eigen::Ref<const Vector>& y, double V) {
+    (void)V;
+    return step(t, y);
+  }
 };
 
 }  // namespace dhosmc

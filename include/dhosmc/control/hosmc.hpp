@@ -40,6 +40,8 @@ class Hosmc final : public Controller {
   void reset() override { last_V_ = 0.0; }
   int order() const override { return norm_.order(); }
   std::string_view kind() const override { return "hosmc"; }
+  NormRequest norm_request() const override { return {&norm_, last_V_}; }
+  ControlSample step_with_norm(double t, const Eigen::Ref<const Vector>& y, double V) override;
   const HomogeneousNorm& norm() const { return norm_; }
 
  private:
@@ -71,6 +73,8 @@ class DelayedHosmc final : public Controller {
   void reset() override;
   int order() const override { return norm_.order(); }
   std::string_view kind() const override { return "delayed-hosmc"; }
+  NormRequest norm_request() const override { return {&norm_, last_V_}; }
+  ControlSample step_with_norm(double t, const Eigen::Ref<const Vector>& y, double V) override;
   const HomogeneousNorm& norm() const { return norm_; }
   double chi() const { return chi_; }
   double eta() const { return eta_; }

@@ -23,8 +23,8 @@ struct NormOptions {
 
 /// Diagnostics of one evaluation.
 struct NormStats {
-  int iterations = 0;   ///< Newton or bisection steps taken
-  int bisections = 0;   ///< of which safeguarding bisection steps
+  int iterations = 0;  ///< Newton or bisection steps taken
+  int bisections = 0;  ///< of which safeguarding bisection steps
 };
 
 /// Immutable: construct once from P (validated), evaluate from any thread; no heap per call.
@@ -42,18 +42,33 @@ class HomogeneousNorm {
   /// V(y), cold start. NaN if y has a NaN, +inf if it has an infinite entry.
   double operator()(const Eigen::Ref<const Vector>& y) const { return evaluate(y, 0.0); }
   /// V(y) starting from a guess (e.g. the previous sample's V); guess ≤ 0 means cold start.
-  double evaluate(const Eigen::Ref<const Vector>& y, double guess, NormStats* stats = nullptr) const;
+  double evaluate(const Eigen::Ref<const Vector>& y, double guess,
+                  NormStats* stats = nullptr) const;
 
   /// Q(V, y) of eq. (Q), by direct evaluation (the unit of cost in the benchmarks).
   double Q(double V, const Eigen::Ref<const Vector>& y) const;
 
+  /// Two evaluations at once, Va = a.evaluate(ya, guess_a) and Vb = b.evaluate(yb, guess_b) bit
+  /// for bit, with the two solves interleaved so that their latencies overlap (two loops of a
+  /// lockstep simulation). The norms may be the same object or differ.
+  static void evaluate_pair(const HomogeneousNorm& a, const Eigen::Ref<const Vector>& ya,
+                            double guess_a, double& Va, const HomogeneousNorm& b,
+                            const Eigen::Ref<const Vector>& yb, double guess_b, double& Vb);
+
  private:
-  struct Bracket {
-    double s_lo, s_hi;  // ln(V/V0) lies in [s_lo, s_hi]
+  // An evaluation reduced to solving q(inv) = 1 for inv = V0/V, V0 = 2^k (or already answered).
+  struct Start {
+    double ys[kMaxOrder];  // D_r(V0⁻¹) y, exact
+    double s_lo, s_hi;     // ln(V/V0) lies in [s_lo, s_hi] if λ(P) is accurate
+    double inv0;           // first iterate
+    int k;
+    bool answered;  // y = 0, non-finite or bisection: V is `answer`
+    double answer;
   };
-  template <int N>  // N > 0: the order, fixed at compile time; 0: any
-  double newton(const double* y_scaled, Bracket b, double inv0, int k, NormStats* stats) const;
+  void prepare(const Eigen::Ref<const Vector>& y, double guess, Start& s, NormStats* stats) const;
   double bisection(const double* y_scaled, double t_lo, double t_hi, int k, NormStats* stats) const;
+  template <int N>  // N > 0: the order, fixed at compile time; 0: any
+  double newton(const Start& s, NormStats* stats) const;
 
   int n_;
   StateMatrix P_;

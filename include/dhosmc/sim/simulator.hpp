@@ -84,7 +84,10 @@ class Simulator {
   std::vector<LoopStatus> status_;
   std::vector<double> stage_d_;  // d and δ at the integrator's stage times of the current sample
   std::vector<StateVector> stage_delta_;
-  StateVector y_, w_;
+  StateVector w_;
+  std::vector<StateVector> y_;  // per loop: y = x + w
+  std::vector<double> V_;       // per loop: V_y(y) when its controller asked for it (else NaN)
+  std::vector<int> pending_;    // loops whose norm is still to be evaluated
   std::int64_t k_ = 0, steps_;
   int alive_;
 };
