@@ -82,6 +82,9 @@ void run_sweep(const std::vector<SweepPoint>& points, int seeds,
                const std::vector<std::int64_t>& tasks, int threads, const std::atomic<bool>& stop,
                const std::function<void(SweepRun&&)>& on_run, const std::function<void()>& idle,
                double idle_seconds) {
+  // Finished runs reach on_run (the table) in batches, at most kCollect after they finish.
+  constexpr std::size_t kBatch = 64;
+  constexpr auto kCollect = std::chrono::duration<double>(0.02);
   std::mutex mu;
   std::condition_variable cv;
   std::deque<SweepRun> done;
@@ -98,7 +101,8 @@ void run_sweep(const std::vector<SweepPoint>& points, int seeds,
             SweepRun r = worker.run(points, seeds, tasks[k]);
             std::lock_guard lock(mu);
             done.push_back(std::move(r));
-            cv.notify_one();
+            // Wake the collector for batches only: a wake-up per run costs a futex round trip.
+            if (done.size() == kBatch) cv.notify_one();
           }
         } catch (...) {
           std::lock_guard lock(mu);
@@ -116,7 +120,8 @@ void run_sweep(const std::vector<SweepPoint>& points, int seeds,
       bool finished;
       {
         std::unique_lock lock(mu);
-        cv.wait_for(lock, period, [&] { return !done.empty() || running == 0; });
+        cv.wait_for(lock, std::min(period, kCollect),
+                    [&] { return done.size() >= kBatch || running == 0; });
         batch.swap(done);
         finished = running == 0;
       }

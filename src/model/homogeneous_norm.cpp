@@ -37,7 +37,7 @@ inline int binary_exponent(double y) {
 // approximations do (relative error < 1e-6); near it (|q − 1|, |s| ≤ 1/32) the Taylor series are
 // used, and the last step (|s| ≤ kStepTol) is exact to rounding. Latency matters more than
 // throughput here (each iterate depends on the last): Estrin's scheme, one division at most.
-inline double log_q(double q) {
+[[gnu::always_inline]] inline double log_q(double q) {
   const double e = q - 1.0;
   if (std::abs(e) <= 0.03125) {  // ln(1 + e) to e⁷ (truncation e⁸/8 < 4e-13 e)
     const double e2 = e * e, e4 = e2 * e2;
@@ -55,7 +55,7 @@ inline double log_q(double q) {
   const double u = (m - 1.0) / (m + 1.0), u2 = u * u;  // ln m = 2 atanh u, |u| ≤ 0.172
   return ex * kLn2 + 2.0 * u * ((1.0 + u2 * (1.0 / 3.0)) + u2 * u2 * (0.2 + u2 * (1.0 / 7.0)));
 }
-inline double exp_minus(double s) {
+[[gnu::always_inline]] inline double exp_minus(double s) {
   if (std::abs(s) <= 0.03125) {  // e^{−s} to s⁶ (truncation s⁷/5040 < 2e-14 s)
     const double s2 = s * s, s4 = s2 * s2;
     return (1.0 - s) + s2 * (0.5 - s * (1.0 / 6.0)) +
@@ -89,34 +89,6 @@ inline double quadratic_form(const double* P, int n_runtime, const double* ys, d
     q += z[i] * pz;
   }
   return q;
-}
-
-// q, g = −dq/dt = 2 Σ r_i z_i (Pz)_i (inv = e^{−t}) and h = d²q/dt² = Σ (r_i + r_j)² P_ij z_i z_j =
-// 2Σ r_i² z_i (Pz)_i + 2 (rz)ᵀP(rz).
-template <int N>
-inline void quadratic_forms2(const double* P, int n_runtime, const double* ys, double inv,
-                             double& q, double& g, double& h) {
-  const int n = N > 0 ? N : n_runtime;
-  double z[N > 0 ? N : kMaxOrder], rz[N > 0 ? N : kMaxOrder];
-  double p = inv;
-  for (int i = n - 1; i >= 0; --i) {
-    z[i] = ys[i] * p;
-    rz[i] = static_cast<double>(n - i) * z[i];
-    p *= inv;
-  }
-  q = g = h = 0.0;
-  for (int i = 0; i < n; ++i) {
-    double pz = 0.0, prz = 0.0;
-    for (int j = 0; j < n; ++j) {
-      pz += P[j + i * n] * z[j];
-      prz += P[j + i * n] * rz[j];
-    }
-    q += z[i] * pz;
-    g += rz[i] * pz;
-    h += static_cast<double>(n - i) * rz[i] * pz + rz[i] * prz;
-  }
-  g *= 2.0;
-  h *= 2.0;
 }
 
 // q as a polynomial in inv: z_i = ys_i inv^{r_i} gives zᵀPz = Σ_{m=2}^{2n} C_m inv^m with
@@ -209,6 +181,21 @@ inline auto dispatch_order(int n, F&& f) {
   }
 }
 
+// The a-priori bracket of s = ln(V/V0) from the eigenvalues of P, for ys = D_r(V0⁻¹) y: with
+// z = D_r(V⁻¹)y, λmin|z|² ≤ 1 ≤ n λmax max z_i², so s ∈ [max_i (ln|ys_i| + ½ln λmin)/r_i,
+// max_i (ln|ys_i| + ½ln(n λmax))/r_i], ln|ys_i| bounded by binary exponents. Needed only to
+// safeguard a step (and by the bisection), so it is not computed up front.
+inline void apriori_bracket(const double* ys, int n, const AprioriData& a, double& s_lo,
+                            double& s_hi) {
+  s_lo = s_hi = -kInf;
+  for (int i = 0; i < n; ++i) {
+    if (ys[i] == 0.0) continue;
+    const double e = binary_exponent(ys[i]) * kLn2;
+    s_lo = std::max(s_lo, (e + a.half_log_lmin) * a.inv_weight[i]);
+    s_hi = std::max(s_hi, (e + kLn2 + a.half_log_nlmax) * a.inv_weight[i]);
+  }
+}
+
 // One safeguarded Newton/Chebyshev solve of q(inv) = 1, one iteration per iterate() call, so that
 // two solves can be interleaved (evaluate_pair) and give exactly what each gives alone.
 // q(inv) is increasing in inv = V0/V. [lo, hi] brackets the root, first from the samples only;
@@ -217,7 +204,8 @@ template <int N>
 struct NewtonLane {
   static constexpr bool kEstrin = N > 0 && N < 8;  // small fixed orders; else Horner
   int n, k;
-  double s_lo, s_hi;
+  const double* ys;
+  AprioriData apriori_data;
   double C[2 * kMaxOrder + 1];
   std::conditional_t<kEstrin, EstrinForms<kEstrin ? N : 1>, char> forms;
   double inv, lo = 0.0, hi = kInf, last_step = kInf, a_lo = 0.0, a_hi = kInf, expand = 4.0;
@@ -225,11 +213,11 @@ struct NewtonLane {
   int it = 0, bisections = 0;
   double result = 0.0;
 
-  NewtonLane(const double* P, int n_runtime, const double* ys, double s_lo_, double s_hi_,
-             double inv0, int k_)
-      : n(n_runtime), k(k_), s_lo(s_lo_), s_hi(s_hi_), forms(make_forms(P, ys)), inv(inv0) {}
+  NewtonLane(const double* P, int n_runtime, const double* ys_, const AprioriData& a, double inv0,
+             int k_)
+      : n(n_runtime), k(k_), ys(ys_), apriori_data(a), forms(make_forms(P)), inv(inv0) {}
 
-  auto make_forms(const double* P, const double* ys) {
+  auto make_forms(const double* P) {
     dilation_polynomial<N>(P, n, ys, C);  // O(n²) once, O(n) per iteration after
     if constexpr (kEstrin)
       return EstrinForms<N>(C);
@@ -281,6 +269,8 @@ struct NewtonLane {
           return finish(scale2(1.0 / next, k), it);
       } else {
         if (!apriori) {  // inv ∈ [e^{−s_hi}, e^{−s_lo}] if λmin, λmax are accurate
+          double s_lo, s_hi;
+          apriori_bracket(ys, n, apriori_data, s_lo, s_hi);
           a_lo = std::exp(-s_hi);
           a_hi = std::exp(-s_lo);
           apriori = true;
@@ -355,10 +345,9 @@ void HomogeneousNorm::prepare(const Eigen::Ref<const Vector>& y, double guess, S
                               NormStats* stats) const {
   if (stats) *stats = NormStats{};
   st.answered = true;
-  // Bracket s = ln V from the eigenvalues of P: with z = D_r(V⁻¹)y, λmin|z|² ≤ 1 ≤ n λmax max z_i²,
-  // so s ∈ [max_i (ln|y_i| + ½ln λmin)/r_i, max_i (ln|y_i| + ½ln(n λmax))/r_i]. ln|y_i| is bounded
-  // by its binary exponent e_i: e_i ln2 ≤ ln|y_i| < (e_i + 1) ln2 (no logarithm needed).
-  double s_lo = -kInf, s_hi = -kInf, s_diag = -kInf;
+  // The single-component estimate s = ln V ≈ max_i ln(|y_i| √P_ii)/r_i, with ln|y_i| from its
+  // binary exponent e_i: e_i ln2 ≤ ln|y_i| < (e_i + 1) ln2 (no logarithm needed).
+  double s_diag = -kInf;
   for (int i = 0; i < n_; ++i) {
     const double yi = y[i];
     if (yi == 0.0) continue;
@@ -368,13 +357,10 @@ void HomogeneousNorm::prepare(const Eigen::Ref<const Vector>& y, double guess, S
         if (std::isnan(y[j])) st.answer = kNaN;
       return;
     }
-    const double inv_r = inv_weight_[i];
     const double e = binary_exponent(yi) * kLn2;
-    s_lo = std::max(s_lo, (e + half_log_lmin_) * inv_r);
-    s_hi = std::max(s_hi, (e + kLn2 + half_log_nlmax_) * inv_r);
-    s_diag = std::max(s_diag, (e + 0.5 * kLn2 + half_log_diag_[i]) * inv_r);
+    s_diag = std::max(s_diag, (e + 0.5 * kLn2 + half_log_diag_[i]) * inv_weight_[i]);
   }
-  if (s_lo == -kInf) {
+  if (s_diag == -kInf) {
     st.answer = 0.0;  // y = 0
     for (int i = 0; i < n_; ++i)
       if (std::isnan(y[i])) st.answer = kNaN;
@@ -386,9 +372,9 @@ void HomogeneousNorm::prepare(const Eigen::Ref<const Vector>& y, double guess, S
   const int k = static_cast<int>(kd + (kd >= 0 ? 0.5 : -0.5));  // nearest integer
   st.k = k;
   for (int i = 0; i < n_; ++i) st.ys[i] = scale2(y[i], -weight(n_, i) * k);
-  st.s_lo = s_lo - k * kLn2;
-  st.s_hi = s_hi - k * kLn2;
+  st.apriori = {half_log_lmin_, half_log_nlmax_, inv_weight_.data()};
   if (options_.method == NormMethod::kBisection) {
+    apriori_bracket(st.ys, n_, st.apriori, st.s_lo, st.s_hi);
     st.answer = bisection(st.ys, st.s_lo, st.s_hi, k, stats);
     return;
   }
@@ -402,7 +388,7 @@ void HomogeneousNorm::prepare(const Eigen::Ref<const Vector>& y, double guess, S
 
 template <int N>
 double HomogeneousNorm::newton(const Start& s, NormStats* stats) const {
-  NewtonLane<N> lane(P_.data(), n_, s.ys, s.s_lo, s.s_hi, s.inv0, s.k);
+  NewtonLane<N> lane(P_.data(), n_, s.ys, s.apriori, s.inv0, s.k);
   while (!lane.done) lane.iterate();
   if (stats) *stats = NormStats{lane.it, lane.bisections};
   return lane.result;
@@ -429,8 +415,8 @@ void HomogeneousNorm::evaluate_pair(const HomogeneousNorm& a, const Eigen::Ref<c
     return;
   }
   dispatch_order(a.n_, [&]<int N>() {
-    NewtonLane<N> la(a.P_.data(), a.n_, sa.ys, sa.s_lo, sa.s_hi, sa.inv0, sa.k);
-    NewtonLane<N> lb(b.P_.data(), b.n_, sb.ys, sb.s_lo, sb.s_hi, sb.inv0, sb.k);
+    NewtonLane<N> la(a.P_.data(), a.n_, sa.ys, sa.apriori, sa.inv0, sa.k);
+    NewtonLane<N> lb(b.P_.data(), b.n_, sb.ys, sb.apriori, sb.inv0, sb.k);
     while (!la.done && !lb.done) {  // both chains in flight
       la.iterate_out_of_line();
       lb.iterate_out_of_line();

@@ -70,6 +70,7 @@ Simulator::Simulator(const SimulationSpec& spec, const Eigen::Ref<const Vector>&
   y_.assign(controllers_.size(), StateVector::Zero(n_));
   V_.assign(controllers_.size(), 0.0);
   pending_.reserve(controllers_.size());
+  requests_.assign(controllers_.size(), NormRequest{});
   w_.setZero(n_);
   steps_ = step_count(spec_);
   alive_ = static_cast<int>(controllers_.size());
@@ -120,17 +121,18 @@ bool Simulator::step(Observer& observer) {
     if (status_[j].diverged) continue;
     y_[j] = x_[j] + w_;
     V_[j] = std::numeric_limits<double>::quiet_NaN();
-    if (controllers_[j]->norm_request().norm) pending_.push_back(j);
+    requests_[j] = controllers_[j]->norm_request();
+    if (requests_[j].norm) pending_.push_back(j);
   }
   for (std::size_t p = 0; p < pending_.size(); p += 2) {
     const int a = pending_[p];
-    const NormRequest ra = controllers_[a]->norm_request();
+    const NormRequest& ra = requests_[a];
     if (p + 1 == pending_.size()) {
       V_[a] = ra.norm->evaluate(y_[a], ra.guess);
       break;
     }
     const int b = pending_[p + 1];
-    const NormRequest rb = controllers_[b]->norm_request();
+    const NormRequest& rb = requests_[b];
     HomogeneousNorm::evaluate_pair(*ra.norm, y_[a], ra.guess, V_[a], *rb.norm, y_[b], rb.guess,
                                    V_[b]);
   }
@@ -138,9 +140,8 @@ bool Simulator::step(Observer& observer) {
     if (status_[j].diverged) continue;
     StateVector& x = x_[j];
     const StateVector& y = y_[j];
-    const ControlSample c = controllers_[j]->norm_request().norm
-                                ? controllers_[j]->step_with_norm(t, y, V_[j])
-                                : controllers_[j]->step(t, y);
+    const ControlSample c = requests_[j].norm ? controllers_[j]->step_with_norm(t, y, V_[j])
+                                              : controllers_[j]->step(t, y);
     observer.on_sample(j, Sample{t, x, y, c.u, stage_d_[0], c.V, c.psi, c.xhat});
     if (!std::isfinite(c.u)) {
       diverge(j, t, "the control u is not finite");

@@ -9,6 +9,12 @@
 
 namespace dhosmc {
 
+/// ½ ln λmin(P), ½ ln(n λmax(P)) and the weights 1/r_i: the a-priori bracket of V (internal).
+struct AprioriData {
+  double half_log_lmin, half_log_nlmax;
+  const double* inv_weight;
+};
+
 /// How V is computed. Both are bracketed in s = ln V, so they terminate for every finite y.
 enum class NormMethod {
   kNewton,     ///< safeguarded Newton on ln(q(s)) with a bisection fallback; full precision
@@ -59,7 +65,8 @@ class HomogeneousNorm {
   // An evaluation reduced to solving q(inv) = 1 for inv = V0/V, V0 = 2^k (or already answered).
   struct Start {
     double ys[kMaxOrder];  // D_r(V0⁻¹) y, exact
-    double s_lo, s_hi;     // ln(V/V0) lies in [s_lo, s_hi] if λ(P) is accurate
+    AprioriData apriori;   // what the a-priori bracket of ln(V/V0) is computed from
+    double s_lo, s_hi;     // that bracket (bisection only)
     double inv0;           // first iterate
     int k;
     bool answered;  // y = 0, non-finite or bisection: V is `answer`

@@ -87,7 +87,8 @@ class Simulator {
   StateVector w_;
   std::vector<StateVector> y_;  // per loop: y = x + w
   std::vector<double> V_;       // per loop: V_y(y) when its controller asked for it (else NaN)
-  std::vector<int> pending_;    // loops whose norm is still to be evaluated
+  std::vector<NormRequest> requests_;
+  std::vector<int> pending_;  // loops whose norm is still to be evaluated
   std::int64_t k_ = 0, steps_;
   int alive_;
 };
