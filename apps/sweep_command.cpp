@@ -274,7 +274,13 @@ int sweep(const SweepOptions& o, const World& world) {
   }
   table->finish();
   write_sweep_summary(o.out, spec, base, hash);
-  if (figures) write_sweep_figures(o.out, spec, base);
+  if (figures) {
+    std::vector<std::string> notes;
+    const auto references = certificate_curves(spec, points, &notes);
+    if (!o.quiet)
+      for (const auto& line : notes) std::fprintf(stderr, "sweep: %s\n", line.c_str());
+    write_sweep_figures(o.out, spec, base, references);
+  }
   if (!o.quiet)
     std::fprintf(stderr, "sweep: %lld runs (%zu points x %d seeds) in %s\n",
                  static_cast<long long>(runs), points.size(), spec.seeds, o.out.c_str());

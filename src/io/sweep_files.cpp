@@ -14,6 +14,10 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <toml++/toml.h>
+
+#include "dhosmc/design/certificate.hpp"
+#include "dhosmc/design/design_file.hpp"
 #include "dhosmc/error.hpp"
 #include "dhosmc/io/outputs.hpp"
 #include "dhosmc/io/sweep.hpp"
@@ -257,8 +261,8 @@ std::vector<SweepPoint> load_sweep_points(const SweepSpec& spec, OutputSpec* out
   }
   // Documented limits (docs/limits.md): at most 10^5 points and 10^8 runs per sweep.
   if (point_count(spec) > kMaxSweepPoints)
-    throw InputError("--grid: " + std::to_string(point_count(spec)) + " points exceed the limit of " +
-                     std::to_string(kMaxSweepPoints));
+    throw InputError("--grid: " + std::to_string(point_count(spec)) +
+                     " points exceed the limit of " + std::to_string(kMaxSweepPoints));
   if (point_count(spec) * static_cast<std::int64_t>(spec.seeds) > kMaxSweepRuns)
     throw InputError("--seeds " + std::to_string(spec.seeds) + ": " +
                      std::to_string(point_count(spec) * spec.seeds) + " runs exceed the limit of " +
@@ -508,6 +512,174 @@ void write_sweep_summary(const fs::path& dir, const SweepSpec& spec, const Scena
   write_atomically(dir / "summary.json", j.dump(2) + "\n");
 }
 
+namespace {
+
+// The `design` file of each controller of the scenario as read with the sets (empty: none): the
+// file's [[controller]] tables, then "controller.<index|name>.design=..." sets in order.
+std::vector<std::string> controller_design_files(const SweepSpec& spec, const Scenario& base) {
+  std::vector<std::string> files(base.controllers.size());
+  const fs::path dir = fs::path(spec.scenario_path).parent_path();
+  auto resolve = [&](const std::string& rel) {
+    fs::path p(rel);
+    return (p.is_relative() ? dir / p : p).string();
+  };
+  try {
+    const toml::table root = toml::parse_file(spec.scenario_path);
+    if (const toml::array* a = root["controller"].as_array())
+      for (std::size_t i = 0; i < a->size() && i < files.size(); ++i)
+        if (const toml::table* t = (*a)[i].as_table())
+          if (auto d = (*t)["design"].value<std::string>()) files[i] = resolve(*d);
+  } catch (const std::exception&) {
+    return files;  // the scenario was read before: not reached in practice
+  }
+  for (const std::string& set : spec.sets) {
+    const auto eq = set.find('=');
+    const std::string key = trim(set.substr(0, eq));
+    if (eq == std::string::npos || key.rfind("controller.", 0) != 0) continue;
+    const auto dot = key.find('.', 11);
+    if (dot == std::string::npos) continue;
+    const std::string sel = key.substr(11, dot - 11), field = key.substr(dot + 1);
+    for (std::size_t i = 0; i < files.size(); ++i) {
+      if (sel != std::to_string(i) && sel != base.controllers[i].name) continue;
+      if (field == "K" || field == "P") files[i].clear();
+      if (field != "design") continue;
+      try {
+        const toml::table t = toml::parse("v = " + set.substr(eq + 1));
+        if (auto d = t["v"].value<std::string>()) files[i] = resolve(*d);
+      } catch (const std::exception&) {
+      }
+    }
+  }
+  return files;
+}
+
+bool same_controller(const ControllerSpec& a, const ControllerSpec& b) {
+  return a.kind == b.kind && a.K == b.K && a.P == b.P && a.chi == b.chi && a.eta == b.eta;
+}
+
+}  // namespace
+
+std::vector<ReferenceCurve> certificate_curves(const SweepSpec& spec,
+                                               const std::vector<SweepPoint>& points,
+                                               std::vector<std::string>* notes) {
+  std::vector<ReferenceCurve> curves;
+  auto note = [&](const std::string& s) {
+    if (notes) notes->push_back(s);
+  };
+  std::vector<std::size_t> axes;
+  for (std::size_t a = 0; a < spec.axes.size(); ++a)
+    if (spec.axes[a].key == "signals.w_scale" || spec.axes[a].key == "signals.delta_scale")
+      axes.push_back(a);
+  if (axes.empty() || points.empty()) return curves;
+  const Scenario& base = points.front().scenario;
+  const int n = base.order;
+
+  // sup |w|, |δ|, |d| per point, replaying the simulator's calls of the signal generator.
+  const int seeds = std::min(spec.seeds, 8);
+  std::vector<double> w_sup(points.size(), 0.0), delta_sup(points.size(), 0.0);
+  double d_sup = 0;
+  for (std::size_t p = 0; p < points.size(); ++p) {
+    const Scenario& sc = points[p].scenario;
+    const SimulationSpec& sim = sc.simulation;
+    SignalGenerator g(sc.signals, n, sim.seed);
+    const std::int64_t steps = step_count(sim);
+    const int stages = sim.method == Method::kRk4 ? 2 * sim.substeps + 1 : sim.substeps;
+    const double dt =
+        sim.method == Method::kRk4 ? 0.5 * sim.step / sim.substeps : sim.step / sim.substeps;
+    StateVector delta(n), w(n);
+    double d = 0;
+    for (int si = 0; si < seeds; ++si) {
+      g.reseed(run_seed(sim.seed, si));
+      for (std::int64_t k = 0; k <= steps; ++k) {
+        const double t = static_cast<double>(k) * sim.step;
+        g.disturbances(t, d, delta);
+        g.noise(w);
+        w_sup[p] = std::max(w_sup[p], w.norm());
+        delta_sup[p] = std::max(delta_sup[p], delta.norm());
+        d_sup = std::max(d_sup, std::abs(d));
+        if (k == steps) break;
+        for (int i = 1; i < stages; ++i) {
+          g.disturbances(t + i * dt, d, delta);
+          delta_sup[p] = std::max(delta_sup[p], delta.norm());
+          d_sup = std::max(d_sup, std::abs(d));
+        }
+      }
+    }
+  }
+
+  const auto files = controller_design_files(spec, base);
+  for (std::size_t c = 0; c < base.controllers.size(); ++c) {
+    const ControllerSpec& cs = base.controllers[c];
+    if (cs.kind != "delayed-hosmc") continue;
+    const std::string who = "controller \"" + cs.name + "\"";
+    bool fixed = true;
+    for (const SweepPoint& p : points)
+      fixed = fixed && same_controller(p.scenario.controllers[c], cs);
+    if (!fixed) {
+      note("no Theorem 3 curve for " + who + ": the grid changes the controller");
+      continue;
+    }
+    Design d;
+    bool from_file = false;
+    if (!files[c].empty()) {
+      try {
+        d = read_design_file(files[c], n);
+        from_file = d.K == cs.K && d.P == cs.P;
+      } catch (const InputError&) {
+      }
+    }
+    if (!from_file) {
+      d = Design{};
+      d.kind = "inline";
+      d.n = n;
+      d.K = cs.K;
+      d.P = cs.P;
+      const double rate = decay_rate(d);
+      if (rate > 0) d.rho = rate;
+    }
+    CertificateOptions o;
+    o.chi = cs.chi;
+    o.Delta = d.Delta && *d.Delta >= d_sup ? *d.Delta : std::max(d_sup, 1e-12);
+    Certificate cert;
+    try {
+      cert = certify(d, o);
+    } catch (const std::exception& e) {
+      note("no Theorem 3 curve for " + who + ": certify: " + e.what());
+      continue;
+    }
+    if (!cert.theorem3 || !cert.gains) {
+      note("no Theorem 3 curve for " + who + ": its design does not meet Theorem 3's conditions " +
+           "(dhosmc certify with --chi " + number_text(cs.chi) + ")");
+      continue;
+    }
+    for (std::size_t a : axes) {
+      const GridAxis& axis = spec.axes[a];
+      std::vector<double> x(axis.values.size()), y(axis.values.size(), 0.0);
+      bool numeric = true;
+      for (std::size_t v = 0; v < x.size(); ++v)
+        numeric = numeric && parse_number(trim(axis.values[v]), x[v]);
+      if (!numeric) continue;
+      for (std::size_t p = 0; p < points.size(); ++p) {
+        const int v = point_coordinates(spec, static_cast<std::int64_t>(p))[a];
+        y[v] = std::max(y[v], certified_ultimate_bound(cert, w_sup[p], delta_sup[p]).x);
+      }
+      std::vector<std::size_t> order(x.size());
+      for (std::size_t v = 0; v < x.size(); ++v) order[v] = v;
+      std::stable_sort(order.begin(), order.end(), [&](auto i, auto j) { return x[i] < x[j]; });
+      ReferenceCurve r{
+          axis.key, "ultimate_bound", "Theorem 3 certificate (" + cs.name + ")", {}, {}};
+      for (std::size_t v : order)
+        if (std::isfinite(y[v])) r.x.push_back(x[v]), r.y.push_back(y[v]);
+      curves.push_back(std::move(r));
+    }
+  }
+  if (curves.empty())
+    note(
+        "no Theorem 3 certificate curve: no delayed-hosmc controller with a design that meets "
+        "Theorem 3");
+  return curves;
+}
+
 void write_sweep_figures(const fs::path& dir, const SweepSpec& spec, const Scenario& s,
                          const std::vector<ReferenceCurve>& references) {
   if (spec.axes.empty()) return;
@@ -574,6 +746,14 @@ void write_sweep_figures(const fs::path& dir, const SweepSpec& spec, const Scena
           for (double y : {sp[c * nv + v][m].min, sp[c * nv + v][m].max})
             if (std::isfinite(y)) lo = std::min(lo, y), hi = std::max(hi, y), drawn[c] = true;
       if (!(lo <= hi)) continue;  // nothing defined (e.g. never settled): no figure
+      auto applies = [&](const ReferenceCurve& ref) {
+        return ref.key == axis.key && ref.metric == names[m] && !ref.x.empty();
+      };
+      for (const auto& ref : references)
+        if (applies(ref))
+          for (std::size_t i = 0; i < ref.x.size() && i < ref.y.size(); ++i)
+            if (std::isfinite(ref.y[i]) && (ref.y[i] > 0 || lo <= 0))
+              lo = std::min(lo, ref.y[i]), hi = std::max(hi, ref.y[i]);
       const bool logy = lo > 0 && hi >= 10 * lo;
       const std::string out = names[m] + "_vs_" + key;
       body << "set output " << gp_quoted(out + "@EXT@") << "\n"
@@ -603,13 +783,18 @@ void write_sweep_figures(const fs::path& dir, const SweepSpec& spec, const Scena
         plots.push_back(median.str());
       }
       std::string inline_data;
+      int nref = 0;
       for (const auto& ref : references)
-        if (ref.key == axis.key && ref.metric == names[m] && !ref.x.empty()) {
-          plots.push_back("'-' using 1:2 with lines dt 2 lw 2 lc rgb 'black' title " +
-                          gp_quoted(ref.title));
+        if (applies(ref)) {
+          std::string data;
           for (std::size_t i = 0; i < ref.x.size() && i < ref.y.size(); ++i)
-            inline_data += number_text(ref.x[i]) + ' ' + number_text(ref.y[i]) + '\n';
-          inline_data += "e\n";
+            if (std::isfinite(ref.x[i]) && std::isfinite(ref.y[i]) && (!logy || ref.y[i] > 0) &&
+                (!logx || ref.x[i] > 0))
+              data += number_text(ref.x[i]) + ' ' + number_text(ref.y[i]) + '\n';
+          if (data.empty()) continue;
+          plots.push_back("'-' using 1:2 with linespoints dt " + std::to_string(2 + nref++ % 4) +
+                          " lw 2 pt 6 lc rgb 'black' title " + gp_quoted(ref.title));
+          inline_data += data + "e\n";
         }
       body << "plot ";
       for (std::size_t i = 0; i < plots.size(); ++i) body << (i ? ", " : "") << plots[i];

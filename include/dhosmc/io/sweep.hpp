@@ -19,8 +19,8 @@ struct GridAxis {
   std::vector<std::string> values;
 };
 
-inline constexpr std::int64_t kMaxSweepPoints = 100000;     ///< grid points of one sweep
-inline constexpr std::int64_t kMaxSweepRuns = 100000000;    ///< points × seeds of one sweep
+inline constexpr std::int64_t kMaxSweepPoints = 100000;   ///< grid points of one sweep
+inline constexpr std::int64_t kMaxSweepRuns = 100000000;  ///< points × seeds of one sweep
 
 struct SweepSpec {
   std::string scenario_path;
@@ -84,6 +84,23 @@ struct ReferenceCurve {
   std::vector<double> x, y;
 };
 
+/// Theorem 3's certified ultimate bound (design/certificate.hpp) as reference curves of the metric
+/// ultimate_bound (max |x| over the second half; the certificate bounds limsup |x|, the same
+/// Euclidean norm) against each swept noise scale, signals.w_scale or signals.delta_scale: one
+/// curve "Theorem 3 certificate (<name>)" per delayed-hosmc controller whose design certify()
+/// accepts (flags theorem3 and gains) with the controller's chi. The design: the controller's
+/// `design` file (from the scenario or a --set, when its K and P are the controller's), else K, P
+/// with ρ = decay_rate (certify's homogeneous default). Δ: the design's Delta if ≥ the measured
+/// sup |d|, else the measured one. sup |w|, sup |δ|, sup |d| (Euclidean, at every time the
+/// simulator evaluates them) are measured by replaying the signal generator of each point for its
+/// first min(seeds, 8) run seeds, exactly as the runs draw them; a curve's value at a grid value
+/// is the largest bound over the points with that value. One certify() per controller. Lines
+/// explaining why a controller or key has no curve go to `notes`. Reads no runs and writes
+/// nothing: runs.csv and summary.json do not depend on it.
+std::vector<ReferenceCurve> certificate_curves(const SweepSpec& spec,
+                                               const std::vector<SweepPoint>& points,
+                                               std::vector<std::string>* notes = nullptr);
+
 /// Writes DIR/summary.json from DIR/runs.csv: per point, its grid values and, per controller,
 /// runs, diverged and min / median / max of every metric (null when undefined).
 void write_sweep_summary(const std::filesystem::path& dir, const SweepSpec& spec,
@@ -92,7 +109,8 @@ void write_sweep_summary(const std::filesystem::path& dir, const SweepSpec& spec
 /// Writes DIR/figures/<metric>_vs_<key>.png and .svg for every swept key and metric: per
 /// controller the median (line) and the min–max band over the runs at each value of the key
 /// (pooled over the other keys), log axes where the values span a decade or more (max ≥ 10 min >
-/// 0).
+/// 0), the reference curves included; non-finite or (on log axes) non-positive reference values
+/// are left out.
 void write_sweep_figures(const std::filesystem::path& dir, const SweepSpec& spec,
                          const Scenario& scenario,
                          const std::vector<ReferenceCurve>& references = {});
