@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <map>
@@ -553,6 +554,12 @@ std::vector<std::string> controller_design_files(const SweepSpec& spec, const Sc
   return files;
 }
 
+std::string short_number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
 bool same_controller(const ControllerSpec& a, const ControllerSpec& b) {
   return a.kind == b.kind && a.K == b.K && a.P == b.P && a.chi == b.chi && a.eta == b.eta;
 }
@@ -649,7 +656,7 @@ std::vector<ReferenceCurve> certificate_curves(const SweepSpec& spec,
     }
     if (!cert.theorem3 || !cert.gains) {
       note("no Theorem 3 curve for " + who + ": its design does not meet Theorem 3's conditions " +
-           "(dhosmc certify with --chi " + number_text(cs.chi) + ")");
+           "(dhosmc certify with --chi " + short_number(cs.chi) + ")");
       continue;
     }
     for (std::size_t a : axes) {

@@ -245,5 +245,43 @@ TEST(SweepCli, DrawsEachMetricAgainstEachKey) {
       EXPECT_GT(fs::file_size(dir / "out" / "figures" / (std::string(f) + ext)), 1000u) << f;
 }
 
+TEST(SweepCli, DrawsTheTheorem3CertificateWithoutChangingTheTables) {
+  if (find_program("gnuplot").empty()) GTEST_SKIP() << "gnuplot is not on PATH";
+  const auto dir = fresh_dir("certificate");
+  const std::string lmi = std::string(DHOSMC_SOURCE_DIR) + "/examples/paper_lmi.toml";
+  auto args = [&](const std::string& out) {
+    return std::vector<std::string>{"sweep",     lmi,
+                                    "--grid",    "signals.w_scale=0.01,0.1,1",
+                                    "--seeds",   "2",
+                                    "--set",     "simulation.duration=0.5",
+                                    "--out",     (dir / out).string(),
+                                    "--threads", "2"};
+  };
+  auto with = args("with"), without = args("without");
+  without.push_back("--no-figures");
+  const auto r = run_cli(with, dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err.find("no Theorem 3"), std::string::npos) << r.err;
+  ASSERT_EQ(run_cli(without, dir).code, 0);
+  for (const char* f : {"runs.csv", "summary.json"})
+    EXPECT_EQ(read_file(dir / "with" / f), read_file(dir / "without" / f)) << f;
+  const std::string gp = read_file(dir / "with" / "figures" / "sweep.gp");
+  EXPECT_NE(gp.find("'Theorem 3 certificate (delayed-lmi)'"), std::string::npos);
+  // Log y axis on that figure: the certificate is far above the measured bound.
+  const auto at = gp.find("set output 'ultimate_bound_vs_signals.w_scale.png'");
+  ASSERT_NE(at, std::string::npos);
+  EXPECT_NE(gp.find("set logscale y", at), std::string::npos);
+  EXPECT_LT(gp.find("set logscale y", at), gp.find("plot ", at));
+  // The paper's scenario (printed P): no curve, one line on stderr saying why, exit 0.
+  const auto p =
+      run_cli({"sweep", paper_file(dir).string(), "--grid", "signals.w_scale=0.1,1", "--seeds", "1",
+               "--set", "simulation.duration=0.2", "--out", (dir / "paper").string()},
+              dir);
+  ASSERT_EQ(p.code, 0) << p.err;
+  EXPECT_NE(p.err.find("sweep: no Theorem 3 curve for controller \"delayed\""), std::string::npos)
+      << p.err;
+  EXPECT_EQ(read_file(dir / "paper" / "figures" / "sweep.gp").find("Theorem 3"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace dhosmc
