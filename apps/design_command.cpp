@@ -8,6 +8,7 @@
 #include "commands.hpp"
 
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include "dhosmc/design/certificate.hpp"
 #include "dhosmc/design/design_file.hpp"
 #include "dhosmc/design/homogeneous_design.hpp"
@@ -20,7 +21,7 @@ namespace {
 
 struct DesignArgs {
   int order = 0;
-  double rho = 0, rho1 = 0, rho2 = 0, delta = 0, chi = 0;
+  double rho = 0, rho1 = 0, rho2 = 0, delta = 0, chi = 0, w_sup = 0, delta_sup = 0;
   std::string x0, objective = "balanced", out, design_file;
   bool have_delta = false;
   std::vector<double> rho12;
@@ -118,8 +119,18 @@ void register_design(CLI::App& app, Action& run) {
       ->delimiter(',')
       ->expected(2);
   cert->add_option("--out", args->out, "write the certificate JSON here");
-  cert->callback([args, d_opt, &run] {
-    run = [args, have_delta = d_opt->count() > 0] {
+  CLI::Option* w_opt =
+      cert->add_option("--w-sup", args->w_sup,
+                       "sup |w|: also print the certified ultimate bound (with --delta-sup)");
+  CLI::Option* ds_opt =
+      cert->add_option("--delta-sup", args->delta_sup, "sup |delta| for the ultimate bound");
+  cert->callback([args, d_opt, w_opt, ds_opt, &run] {
+    run = [args, have_delta = d_opt->count() > 0,
+           have_bound = w_opt->count() > 0 || ds_opt->count() > 0] {
+      for (double v : {args->w_sup, args->delta_sup})
+        if (!std::isfinite(v) || v < 0)
+          throw InputError("--w-sup and --delta-sup must be finite and >= 0, got " +
+                           std::to_string(v));
       const Design d = read_design_file(args->design_file);
       CertificateOptions o;
       o.chi = args->chi;
@@ -129,13 +140,34 @@ void register_design(CLI::App& app, Action& run) {
         o.rho2 = args->rho12[1];
       }
       const Certificate c = certify(d, o);
-      const std::string json = certificate_to_json_string(c);
+      std::string json = certificate_to_json_string(c), summary = certificate_summary(c);
+      if (have_bound) {
+        const UltimateBound b = certified_ultimate_bound(c, args->w_sup, args->delta_sup);
+        auto num = [](double v) {
+          return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+        };
+        nlohmann::json j = nlohmann::json::parse(json);
+        j["ultimate_bound"] = {{"w_sup", args->w_sup},
+                               {"delta_sup", args->delta_sup},
+                               {"rho_d", num(rho_d(c, args->w_sup))},
+                               {"rho_delta", num(rho_delta(c, args->delta_sup))},
+                               {"V", num(b.V)},
+                               {"x", num(b.x)},
+                               {"x_proof", num(b.x_proof)}};
+        json = j.dump(2) + "\n";
+        char line[256];
+        std::snprintf(line, sizeof line,
+                      "  certified ultimate bound for sup|w| = %g, sup|delta| = %g: limsup V <= "
+                      "%.6g, limsup |x| <= %.6g\n",
+                      args->w_sup, args->delta_sup, b.V, b.x);
+        summary += line;
+      }
       if (args->out.empty()) {
-        std::fputs(certificate_summary(c).c_str(), stdout);
+        std::fputs(summary.c_str(), stdout);
         std::fputs(json.c_str(), stdout);
       } else {
         write_file_atomically(args->out, json);
-        std::fputs(certificate_summary(c).c_str(), stdout);
+        std::fputs(summary.c_str(), stdout);
       }
       return 0;
     };

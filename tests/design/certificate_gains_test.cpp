@@ -2,11 +2,16 @@
 // defining implications, limits and homogeneity) and the certified ultimate bound against
 // simulations of the delayed HOSMC.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <cstdlib>
+#include <fstream>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <random>
+#include <sstream>
 
 #include "../test_util.hpp"
 #include "dhosmc/control/factory.hpp"
@@ -330,6 +335,29 @@ TEST(CertificateGains, SimulatedUltimateBoundLiesBelowTheCertificate) {
       EXPECT_LT(m.value, b.x) << "noise amplitude " << a << ", seed " << seed;
     }
   }
+}
+
+TEST(CertificateGains, CertifyCliPrintsTheGainsAndTheBound) {
+  const std::string design = std::string(DHOSMC_SOURCE_DIR) + "/examples/paper_lmi_design.json";
+  const std::string out = ::testing::TempDir() + "dhosmc_certificate_gains.json";
+  const std::string cmd = std::string(DHOSMC_CLI) + " certify " + design +
+                          " --chi 1.1 --w-sup 0.01 --delta-sup 0.05 --out " + out + " >/dev/null";
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  std::stringstream ss;
+  ss << std::ifstream(out).rdbuf();
+  const auto j = nlohmann::json::parse(ss.str());
+  CertificateOptions o;
+  o.chi = 1.1;
+  const Certificate c = certify(read_design_file(design), o);
+  EXPECT_TRUE(j["gains"]["valid"].get<bool>());
+  EXPECT_NEAR(j["gains"]["r_xi"].get<double>(), c.r_xi, 1e-9 * c.r_xi);
+  EXPECT_NEAR(j["gains"]["xi_gain"].get<double>(), c.xi_gain, 1e-12);
+  const UltimateBound b = certified_ultimate_bound(c, 0.01, 0.05);
+  EXPECT_NEAR(j["ultimate_bound"]["x"].get<double>(), b.x, 1e-6 * b.x);
+  EXPECT_NEAR(j["ultimate_bound"]["V"].get<double>(), b.V, 1e-9 * b.V);
+  EXPECT_TRUE(j.contains("xi") && j.contains("alpha") && j.contains("rho_delta"));  // kept
+  std::remove(out.c_str());
 }
 
 }  // namespace
