@@ -4,7 +4,8 @@
 // found by an SDP minimizing γ1 + γ2 + γ3, and the quantities of the proof built from them:
 //   ξ = 1 + min{√q, q^{1/(2n)}},  q = (ϱ1 − ϱ2Δ²)/(4γ2);
 //   α = (ϱ1 − ϱ2Δ²)/(4γ1) · min{zᵀ(PG+GP)z : zᵀPz = 1};
-//   ρ_δ(s) = max{√(κ s²), (κ s²)^{1/(2(n−1))}},  κ = 6γ3λmax(P)/(ϱ1 − ϱ2Δ²);
+//   ρ_δ(s) = max{√(κ s²), (κ s²)^{1/(2(n−1))}},  κ = 6γ3λmax(P)/(ϱ1 − ϱ2Δ²) (when PG+GP ⪰ I;
+//   otherwise 6γ3/((ϱ1 − ϱ2Δ²) min{zᵀ(PG+GP)z : zᵀPz = 1}));
 //   ρ_V(s) = e^{1−χ}ξ^{χ+1} min{s, s^χ}, which needs e^{1−χ}ξ^{χ+1} < 1, i.e.
 //   χ(1 − ln ξ) > 1 + ln ξ (notes §3: a lower bound χ > (1 + ln ξ)/(1 − ln ξ) when ln ξ < 1).
 //
