@@ -41,7 +41,9 @@ target_compile_definitions(dhosmc PRIVATE NOSHORTS)
 target_link_libraries(dhosmc PUBLIC Eigen3::Eigen
                              PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json
                                      muparser::muparser CSDP::CSDP LAPACK::LAPACK m)
-target_compile_options(dhosmc PRIVATE -Wall -Wextra)
+# errno is never read after a math call: lets sqrt inline and log/exp be common subexpressions
+# (results unchanged).
+target_compile_options(dhosmc PRIVATE -Wall -Wextra -fno-math-errno)
 
 file(GLOB DHOSMC_APP_SOURCES CONFIGURE_DEPENDS apps/*.cpp)
 add_executable(dhosmc_cli ${DHOSMC_APP_SOURCES})

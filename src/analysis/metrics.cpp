@@ -1,28 +1,32 @@
 #include "dhosmc/analysis/metrics.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace dhosmc {
 
-void LineFit::add(double t, double y) {
-  ++n_;
-  const double dt = t - mt_, dy = y - my_, inv_n = 1.0 / static_cast<double>(n_);
-  mt_ += dt * inv_n;
-  my_ += dy * inv_n;
-  ctt_ += dt * (t - mt_);
-  cty_ += dt * (y - my_);
-  cyy_ += dy * (y - my_);
+void LineFit::moments(double& ctt, double& cty, double& cyy) const {
+  const double inv_n = 1.0 / static_cast<double>(n_);
+  ctt = stt_ - st_ * st_ * inv_n;
+  cty = sty_ - st_ * sy_ * inv_n;
+  cyy = syy_ - sy_ * sy_ * inv_n;
 }
 
 double LineFit::slope() const {
-  if (n_ < 3 || !(ctt_ > 0)) return RunMetrics::kNaN;
-  return cty_ / ctt_;
+  double ctt, cty, cyy;
+  if (n_ < 3) return RunMetrics::kNaN;
+  moments(ctt, cty, cyy);
+  if (!(ctt > 0)) return RunMetrics::kNaN;
+  return cty / ctt;
 }
 
 double LineFit::r_squared() const {
-  if (n_ < 3 || !(ctt_ > 0)) return RunMetrics::kNaN;
-  if (!(cyy_ > 0)) return 1.0;  // y constant: the fitted line (slope 0) is exact
-  return cty_ * cty_ / (ctt_ * cyy_);
+  double ctt, cty, cyy;
+  if (n_ < 3) return RunMetrics::kNaN;
+  moments(ctt, cty, cyy);
+  if (!(ctt > 0)) return RunMetrics::kNaN;
+  if (!(cyy > 1e-14 * syy_)) return 1.0;  // y constant (to rounding): slope 0 fits exactly
+  return std::min(1.0, cty * cty / (ctt * cyy));
 }
 
 MetricsAccumulator::MetricsAccumulator(int n, double t_half, const MetricsOptions& options)
@@ -53,8 +57,9 @@ void MetricsAccumulator::add(double t, const StateVector& x, double u, double d)
   const double r = x.norm();
   if (r > opt_.settle_radius) {
     m_.settle_time = std::numeric_limits<double>::infinity();
-    if (r > 0) exp_fit_.add(t, std::log(r));
-    if (r < 1) hyper_fit_.add(t, std::log(-std::log(r)));
+    const double log_r = std::log(r);
+    if (r > 0) exp_fit_.add(t, log_r);
+    if (r < 1) hyper_fit_.add(t, std::log(-log_r));
   } else if (std::isinf(m_.settle_time)) {
     m_.settle_time = t;
   }

@@ -34,40 +34,44 @@ inline int binary_exponent(double y) {
 
 // ln q and e^{−s} for the Newton/Chebyshev update, without libm on the usual path. An inexact
 // value only moves the next iterate (q is re-evaluated there), so far from the root short
-// approximations do (relative error < 1e-6); near it (|q − 1|, |s| ≤ 1/32) the Taylor series are
-// used, and the last step (|s| ≤ kStepTol) is exact to rounding. Latency matters more than
-// throughput here (each iterate depends on the last): Estrin's scheme, one division at most.
+// approximations do (relative error < 1e-6); near it (|q − 1|, |s| ≤ 1/8) the Taylor series are
+// used, exact to rounding once |q − 1|, |s| < 1e-2, so the last step (|s| ≤ kStepTol) is exact.
+// Latency matters more than throughput here (each iterate depends on the last): Estrin's scheme,
+// and both branches computed and selected (which one applies is data-dependent, a guess misses).
 [[gnu::always_inline]] inline double log_q(double q) {
-  const double e = q - 1.0;
-  if (std::abs(e) <= 0.03125) {  // ln(1 + e) to e⁷ (truncation e⁸/8 < 4e-13 e)
-    const double e2 = e * e, e4 = e2 * e2;
-    return (e - 0.5 * e2) + e2 * e * (1.0 / 3.0 - 0.25 * e) +
-           e4 * e * ((0.2 - e * (1.0 / 6.0)) + e2 * (1.0 / 7.0));
-  }
   if (!(q >= std::numeric_limits<double>::min() && q <= std::numeric_limits<double>::max()))
-    return std::log(q);
-  int ex = binary_exponent(q);
-  double m = scale2(q, -ex);  // [1, 2)
-  if (m > 1.4142135623730951) {
-    m *= 0.5;
-    ++ex;
-  }
-  const double u = (m - 1.0) / (m + 1.0), u2 = u * u;  // ln m = 2 atanh u, |u| ≤ 0.172
-  return ex * kLn2 + 2.0 * u * ((1.0 + u2 * (1.0 / 3.0)) + u2 * u2 * (0.2 + u2 * (1.0 / 7.0)));
+    return std::log(q);  // rare: 0, subnormal, inf, NaN
+  const double e = q - 1.0;
+  // |e| ≤ 1/8: ln(1 + e) to e⁷ (truncation e⁸/8 < 6e-8|e|; < 1e-17|e| once |e| < 1e-2).
+  const double e2 = e * e, e4 = e2 * e2;
+  const double near = (e - 0.5 * e2) + e2 * e * (1.0 / 3.0 - 0.25 * e) +
+                      e4 * e * ((0.2 - e * (1.0 / 6.0)) + e2 * (1.0 / 7.0));
+  // Else q = m 2^ex with m ∈ [√½, √2): ln m = 2 atanh u, u = (m − 1)/(m + 1), |u| ≤ 0.172.
+  const std::uint64_t bits = std::bit_cast<std::uint64_t>(q);
+  double m = std::bit_cast<double>((bits & 0x000FFFFFFFFFFFFFull) | 0x3FF0000000000000ull);
+  int ex = static_cast<int>(bits >> 52) - 1023;
+  const bool high = m > 1.4142135623730951;
+  m = high ? 0.5 * m : m;
+  ex += high;
+  const double u = (m - 1.0) / (m + 1.0), u2 = u * u;
+  const double far =
+      ex * kLn2 + 2.0 * u * ((1.0 + u2 * (1.0 / 3.0)) + u2 * u2 * (0.2 + u2 * (1.0 / 7.0)));
+  return std::abs(e) <= 0.125 ? near : far;
 }
 [[gnu::always_inline]] inline double exp_minus(double s) {
-  if (std::abs(s) <= 0.03125) {  // e^{−s} to s⁶ (truncation s⁷/5040 < 2e-14 s)
-    const double s2 = s * s, s4 = s2 * s2;
-    return (1.0 - s) + s2 * (0.5 - s * (1.0 / 6.0)) +
-           s4 * ((1.0 / 24.0 - s * (1.0 / 120.0)) + s2 * (1.0 / 720.0));
-  }
-  if (!(std::abs(s) < 700.0)) return std::exp(-s);
-  const double a = -s * 1.4426950408889634;  // log2(e)
+  if (!(std::abs(s) < 700.0)) return std::exp(-s);  // rare: huge or NaN
+  // |s| ≤ 1/8: e^{−s} to s⁶ (truncation s⁷/5040 < 5e-11; < 1e-17 once |s| < 1e-2).
+  const double s2 = s * s, s4 = s2 * s2;
+  const double near = (1.0 - s) + s2 * (0.5 - s * (1.0 / 6.0)) +
+                      s4 * ((1.0 / 24.0 - s * (1.0 / 120.0)) + s2 * (1.0 / 720.0));
+  // Else e^{−s} = 2^k e^x, k = round(−s log₂e), |x| ≤ ½ln2 (truncation x⁷/5040 < 1e-6).
+  const double a = -s * 1.4426950408889634;
   const int k = static_cast<int>(a + (a >= 0 ? 0.5 : -0.5));
-  const double x = (a - k) * kLn2, x2 = x * x, x4 = x2 * x2;  // |x| ≤ ½ln2: error x⁷/5040 < 1e-6
+  const double x = (a - k) * kLn2, x2 = x * x, x4 = x2 * x2;
   const double p = (1.0 + x) + x2 * (0.5 + x * (1.0 / 6.0)) +
                    x4 * ((1.0 / 24.0 + x * (1.0 / 120.0)) + x2 * (1.0 / 720.0));
-  return p * scale2(1.0, k);
+  const double far = p * std::bit_cast<double>(std::uint64_t(k + 1023) << 52);  // |k| ≤ 1010
+  return std::abs(s) <= 0.125 ? near : far;
 }
 
 // q = zᵀPz for z_i = ys_i·inv^{r_i}: the direct evaluation of eq. (Q).

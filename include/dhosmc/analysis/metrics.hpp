@@ -37,17 +37,27 @@ struct RunMetrics {
   std::int64_t samples = 0;
 };
 
-/// Streaming least-squares line y = a + βt (Welford-style co-moments).
+/// Streaming least-squares line y = a + βt: sums of t − t₀ and y − y₀ about the first point (no
+/// division per point; the shift keeps the co-moments free of cancellation for sampled runs).
 class LineFit {
  public:
-  void add(double t, double y);
+  void add(double t, double y) {
+    if (n_++ == 0) t0_ = t, y0_ = y;
+    const double dt = t - t0_, dy = y - y0_;
+    st_ += dt;
+    sy_ += dy;
+    stt_ += dt * dt;
+    sty_ += dt * dy;
+    syy_ += dy * dy;
+  }
   std::int64_t count() const { return n_; }
   double slope() const;      ///< NaN with fewer than 3 points or a constant t
   double r_squared() const;  ///< 1 for collinear points; NaN when undefined
 
  private:
+  void moments(double& ctt, double& cty, double& cyy) const;
   std::int64_t n_ = 0;
-  double mt_ = 0, my_ = 0, ctt_ = 0, cty_ = 0, cyy_ = 0;
+  double t0_ = 0, y0_ = 0, st_ = 0, sy_ = 0, stt_ = 0, sty_ = 0, syy_ = 0;
 };
 
 /// The high-frequency share uses a 2nd-order Butterworth high-pass filter (bilinear transform,
