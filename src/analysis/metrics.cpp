@@ -33,7 +33,6 @@ MetricsAccumulator::MetricsAccumulator(int n, double t_half, const MetricsOption
     : n_(n), t_half_(t_half), opt_(options) {
   check_order(n);
   ultimate_.setZero(n);
-  last_x_.setZero(n);
   const double h = opt_.step, fc = opt_.hf_cutoff;
   if (h > 0 && fc > 0 && fc * h < 0.5) {
     const double k = std::tan(3.14159265358979323846 * fc * h), s2 = std::sqrt(2.0);
@@ -53,8 +52,8 @@ void MetricsAccumulator::add(double t, const StateVector& x, double u, double d)
   }
   ++m_.samples;
   m_.max_abs_u = std::max(m_.max_abs_u, std::abs(u));
-  last_x_ = x;
   const double r = x.norm();
+  last_r_ = r;
   if (r > opt_.settle_radius) {
     m_.settle_time = std::numeric_limits<double>::infinity();
     const double log_r = std::log(r);
@@ -73,7 +72,7 @@ void MetricsAccumulator::add(double t, const StateVector& x, double u, double d)
     }
     last_t2_ = t;
     sum_sq_ += (u + d) * (u + d);
-    ultimate_ = ultimate_.cwiseMax(x.cwiseAbs());
+    for (int i = 0; i < n_; ++i) ultimate_[i] = std::max(ultimate_[i], std::abs(x[i]));
     m_.ultimate_bound = std::max(m_.ultimate_bound, r);
     hf_num_ += y * y;
     hf_den_ += u * u;
@@ -85,7 +84,7 @@ void MetricsAccumulator::add(double t, const StateVector& x, double u, double d)
 
 RunMetrics MetricsAccumulator::result() const {
   RunMetrics r = m_;
-  r.final_norm = last_x_.norm();
+  r.final_norm = last_r_;
   const double span = last_t2_ - first_t2_;
   r.chattering = span > 0 ? tv_ / span : 0.0;
   r.rms_u_plus_d = n2_ > 0 ? std::sqrt(sum_sq_ / static_cast<double>(n2_)) : 0.0;

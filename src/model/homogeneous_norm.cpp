@@ -66,7 +66,7 @@ inline int binary_exponent(double y) {
                       s4 * ((1.0 / 24.0 - s * (1.0 / 120.0)) + s2 * (1.0 / 720.0));
   // Else e^{−s} = 2^k e^x, k = round(−s log₂e), |x| ≤ ½ln2 (truncation x⁷/5040 < 1e-6).
   const double a = -s * 1.4426950408889634;
-  const int k = static_cast<int>(a + (a >= 0 ? 0.5 : -0.5));
+  const int k = static_cast<int>(std::lrint(a));  // nearest (|a| < 1011), no branch
   const double x = (a - k) * kLn2, x2 = x * x, x4 = x2 * x2;
   const double p = (1.0 + x) + x2 * (0.5 + x * (1.0 / 6.0)) +
                    x4 * ((1.0 / 24.0 + x * (1.0 / 120.0)) + x2 * (1.0 / 720.0));
@@ -373,7 +373,7 @@ void HomogeneousNorm::prepare(const Eigen::Ref<const Vector>& y, double guess, S
   // Work relative to V0 = 2^k, the single-component estimate: ys = D_r(V0⁻¹) y exactly (ldexp),
   // and solve for inv = V0/V, starting from inv = 1 or from the guess.
   const double kd = s_diag * (1.0 / kLn2);
-  const int k = static_cast<int>(kd + (kd >= 0 ? 0.5 : -0.5));  // nearest integer
+  const int k = static_cast<int>(std::lrint(kd));  // nearest integer (|kd| < 1100), no branch
   st.k = k;
   for (int i = 0; i < n_; ++i) st.ys[i] = scale2(y[i], -weight(n_, i) * k);
   st.apriori = {half_log_lmin_, half_log_nlmax_, inv_weight_.data()};

@@ -86,7 +86,7 @@ class MetricsAccumulator {
   double hf_num_ = 0, hf_den_ = 0;
   LineFit exp_fit_, hyper_fit_;
   std::int64_t n2_ = 0;
-  StateVector last_x_;
+  double last_r_ = 0;  // |x| of the last sample
 };
 
 }  // namespace dhosmc
