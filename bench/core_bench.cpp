@@ -118,14 +118,6 @@ struct NullObserver : Observer {
   void on_sample(int, const Sample& s) override { acc += s.u; }
 };
 
-SignalSpec paper_signals() {
-  SignalSpec s;
-  s.d = "sin(10*t)";
-  s.delta = {"0.03*sin(3*t)", "0.05*cos(5*t)", "0"};
-  s.w = {"0.1*rand()", "0.1*rand()", "0.1*rand()"};
-  return s;
-}
-
 // The measurements y = x + w the delayed HOSMC sees in the paper's Section 6 run (2001 samples,
 // noise-dominated after the transient): the norm's input in the sweep benchmark.
 std::vector<Vector> paper_loop_measurements() {
@@ -135,7 +127,7 @@ std::vector<Vector> paper_loop_measurements() {
       if (loop == 0) ys.push_back(s.y);
     }
   } rec;
-  SignalGenerator sig(paper_signals(), 3, 1);
+  SignalGenerator sig(test::paper_signals(), 3, 1);
   DelayedHosmc d(DelayedHosmcParams{{test::paper_K(), test::paper_P()}, 1.1, 0.1, 5e-3});
   SimulationSpec spec;  // h = 5e-3, T = 10, Euler
   Vector x0(3);
@@ -201,7 +193,7 @@ void BM_DelayedStep(benchmark::State& state) {
 
 // The paper's Section 6 loop: signals (muparser), noise, both ILF controllers, Euler.
 void BM_PaperClosedLoopStep(benchmark::State& state) {
-  SignalGenerator sig(paper_signals(), 3, 1);
+  SignalGenerator sig(test::paper_signals(), 3, 1);
   DelayedHosmc d(DelayedHosmcParams{{test::paper_K(), test::paper_P()}, 1.1, 0.1, 5e-3});
   Hosmc h(HosmcParams{{test::paper_K(), test::paper_P()}, 0.1});
   SimulationSpec spec;

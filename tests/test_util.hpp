@@ -6,6 +6,7 @@
 #include <random>
 
 #include "dhosmc/model/chain.hpp"
+#include "dhosmc/sim/signals.hpp"
 
 namespace dhosmc::test {
 
@@ -19,6 +20,15 @@ inline Vector paper_K() {
   Vector K(3);
   K << -310.4, -91.7333, -12.0;
   return K;
+}
+
+/// The signals of Section 6: d = sin 10t, δ = (0.03 sin 3t, 0.05 cos 5t, 0), w = 0.1·rand().
+inline SignalSpec paper_signals() {
+  SignalSpec s;
+  s.d = "sin(10*t)";
+  s.delta = {"0.03*sin(3*t)", "0.05*cos(5*t)", "0"};
+  s.w = {"0.1*rand()", "0.1*rand()", "0.1*rand()"};
+  return s;
 }
 
 inline Vector random_direction(int n, std::mt19937_64& rng) {

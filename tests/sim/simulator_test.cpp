@@ -11,14 +11,6 @@
 namespace dhosmc {
 namespace {
 
-SignalSpec paper_signals() {
-  SignalSpec s;
-  s.d = "sin(10*t)";
-  s.delta = {"0.03*sin(3*t)", "0.05*cos(5*t)", "0"};
-  s.w = {"0.1*rand()", "0.1*rand()", "0.1*rand()"};
-  return s;
-}
-
 Vector paper_x0() {
   Vector x0(3);
   x0 << 0.1, 1.0, 3.0;
@@ -26,7 +18,7 @@ Vector paper_x0() {
 }
 
 TEST(Simulator, EulerIsExactlyTheFormulaOfSection6) {
-  SignalGenerator sig(paper_signals(), 3, 42);
+  SignalGenerator sig(test::paper_signals(), 3, 42);
   LinearFeedback c(test::paper_K() * 0.01);
   SimulationSpec spec;
   spec.duration = 0.05;
@@ -114,7 +106,7 @@ TEST(Simulator, Rk4ConvergesWithOrderFourInTheSubsteps) {
 
 TEST(Simulator, SameSeedSameRunAndEveryControllerSeesTheSameNoise) {
   auto run = [](std::uint64_t seed) {
-    SignalGenerator sig(paper_signals(), 3, seed);
+    SignalGenerator sig(test::paper_signals(), 3, seed);
     DelayedHosmc d(DelayedHosmcParams{{test::paper_K(), test::paper_P()}, 1.1, 0.1, 5e-3});
     Hosmc h(HosmcParams{{test::paper_K(), test::paper_P()}, 0.1});
     SimulationSpec spec;
@@ -238,7 +230,7 @@ TEST(Signals, LetGivesOneSharedDrawAndScalesMultiply) {
 // Replaying the recorded d, δ (and deterministic lets) gives every realization exactly what
 // evaluating the expressions gives; times that differ from the record are evaluated.
 TEST(Signals, RecordedDisturbancesReplayExactly) {
-  SignalSpec s = paper_signals();
+  SignalSpec s = test::paper_signals();
   s.let = {"ramp = 2*t"};
   s.d = "sin(10*t) + ramp";
   s.w = {"0.1*rand() + ramp", "0.1*rand()", "0.1*rand()"};
@@ -263,7 +255,7 @@ TEST(Signals, RecordedDisturbancesReplayExactly) {
   }
   EXPECT_EQ(replay.replayed(), 50u + 49u);  // seeds 4 and 5 within the record, but t = 0.123
   // Anything random in d, δ or a let: nothing is recorded.
-  s = paper_signals();
+  s = test::paper_signals();
   s.let = {"a = rand()"};
   EXPECT_FALSE(SignalGenerator(s, 3, 1).deterministic());
   s.let.clear();
