@@ -378,8 +378,9 @@ void HomogeneousNorm::prepare(const Eigen::Ref<const Vector>& y, double guess, S
   for (int i = 0; i < n_; ++i) st.ys[i] = scale2(y[i], -weight(n_, i) * k);
   st.apriori = {half_log_lmin_, half_log_nlmax_, inv_weight_.data()};
   if (options_.method == NormMethod::kBisection) {
-    apriori_bracket(st.ys, n_, st.apriori, st.s_lo, st.s_hi);
-    st.answer = bisection(st.ys, st.s_lo, st.s_hi, k, stats);
+    double s_lo, s_hi;
+    apriori_bracket(st.ys, n_, st.apriori, s_lo, s_hi);
+    st.answer = bisection(st.ys, s_lo, s_hi, k, stats);
     return;
   }
   st.inv0 = 1.0;

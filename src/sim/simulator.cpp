@@ -1,7 +1,6 @@
 #include "dhosmc/sim/simulator.hpp"
 
 #include <cmath>
-#include <limits>
 
 #include <stdexcept>
 #include <string>
@@ -120,7 +119,6 @@ bool Simulator::step(Observer& observer) {
   for (int j = 0; j < loops; ++j) {
     if (status_[j].diverged) continue;
     y_[j] = x_[j] + w_;
-    V_[j] = std::numeric_limits<double>::quiet_NaN();
     requests_[j] = controllers_[j]->norm_request();
     if (requests_[j].norm) pending_.push_back(j);
   }

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
 
 #include "../test_util.hpp"
 #include "dhosmc/control/baselines.hpp"
@@ -130,6 +131,43 @@ TEST(Simulator, SameSeedSameRunAndEveryControllerSeesTheSameNoise) {
     }
   }
   EXPECT_TRUE(differs);
+}
+
+// The lockstep simulator evaluates the ILF controllers' norms two at a time
+// (HomogeneousNorm::evaluate_pair): every loop must still be exactly what it is alone, for an odd
+// number of ILF loops and with another controller between them.
+TEST(Simulator, PairedNormsGiveEachLoopExactlyWhatItGivesAlone) {
+  auto make = [](int which) -> std::unique_ptr<Controller> {
+    if (which == 0)
+      return std::make_unique<DelayedHosmc>(
+          DelayedHosmcParams{{test::paper_K(), test::paper_P()}, 1.1, 0.1, 5e-3});
+    if (which == 1)
+      return std::make_unique<Hosmc>(HosmcParams{{test::paper_K(), test::paper_P()}, 0.1});
+    if (which == 2) return std::make_unique<LinearFeedback>(test::paper_K() * 0.01);
+    return std::make_unique<DelayedHosmc>(
+        DelayedHosmcParams{{test::paper_K(), test::paper_P()}, 1.3, 0.05, 5e-3});
+  };
+  SimulationSpec spec;
+  spec.duration = 2.0;
+  auto run = [&](const std::vector<int>& which) {
+    std::vector<std::unique_ptr<Controller>> owned;
+    std::vector<Controller*> loops;
+    for (int w : which) loops.push_back((owned.push_back(make(w)), owned.back().get()));
+    SignalGenerator sig(test::paper_signals(), 3, 7);
+    Simulator sim(spec, paper_x0(), sig, loops);
+    test::Recorder rec;
+    sim.run(rec);
+    return rec;
+  };
+  const test::Recorder together = run({0, 2, 1, 3});
+  for (int j = 0; j < 4; ++j) {
+    const test::Recorder alone = run({std::vector<int>{0, 2, 1, 3}[j]});
+    ASSERT_EQ(together.loops[j].size(), alone.loops[0].size());
+    for (std::size_t k = 0; k < alone.loops[0].size(); ++k) {
+      ASSERT_EQ(together.loops[j][k].x, alone.loops[0][k].x) << "loop " << j << " sample " << k;
+      ASSERT_EQ(together.loops[j][k].u, alone.loops[0][k].u) << "loop " << j << " sample " << k;
+    }
+  }
 }
 
 TEST(Simulator, ReportsDivergenceWithItsTime) {

@@ -66,7 +66,6 @@ class HomogeneousNorm {
   struct Start {
     double ys[kMaxOrder];  // D_r(V0⁻¹) y, exact
     AprioriData apriori;   // what the a-priori bracket of ln(V/V0) is computed from
-    double s_lo, s_hi;     // that bracket (bisection only)
     double inv0;           // first iterate
     int k;
     bool answered;  // y = 0, non-finite or bisection: V is `answer`

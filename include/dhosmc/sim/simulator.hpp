@@ -86,7 +86,7 @@ class Simulator {
   std::vector<StateVector> stage_delta_;
   StateVector w_;
   std::vector<StateVector> y_;  // per loop: y = x + w
-  std::vector<double> V_;       // per loop: V_y(y) when its controller asked for it (else NaN)
+  std::vector<double> V_;       // per loop: V_y(y) when its controller asked for it
   std::vector<NormRequest> requests_;
   std::vector<int> pending_;  // loops whose norm is still to be evaluated
   std::int64_t k_ = 0, steps_;
