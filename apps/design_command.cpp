@@ -143,18 +143,7 @@ void register_design(CLI::App& app, Action& run) {
       std::string json = certificate_to_json_string(c), summary = certificate_summary(c);
       if (have_bound) {
         const UltimateBound b = certified_ultimate_bound(c, args->w_sup, args->delta_sup);
-        auto num = [](double v) {
-          return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
-        };
-        nlohmann::json j = nlohmann::json::parse(json);
-        j["ultimate_bound"] = {{"w_sup", args->w_sup},
-                               {"delta_sup", args->delta_sup},
-                               {"rho_d", num(rho_d(c, args->w_sup))},
-                               {"rho_delta", num(rho_delta(c, args->delta_sup))},
-                               {"V", num(b.V)},
-                               {"x", num(b.x)},
-                               {"x_proof", num(b.x_proof)}};
-        json = j.dump(2) + "\n";
+        json = certificate_to_json_string(c, args->w_sup, args->delta_sup);
         char line[256];
         std::snprintf(line, sizeof line,
                       "  certified ultimate bound for sup|w| = %g, sup|delta| = %g: limsup V <= "

@@ -75,7 +75,12 @@ void bind_design(py::module_& m) {
   m.def(
       "certify",
       [](const py::object& design, double chi, std::optional<double> Delta,
-         std::optional<double> rho1, std::optional<double> rho2) {
+         std::optional<double> rho1, std::optional<double> rho2, std::optional<double> w_sup,
+         std::optional<double> delta_sup) {
+        for (auto [v, name] : {std::pair{w_sup, "w_sup"}, std::pair{delta_sup, "delta_sup"}})
+          if (v && !(std::isfinite(*v) && *v >= 0))
+            throw InputError(std::string(name) + " must be finite and >= 0, got " +
+                             std::to_string(*v));
         const Design d = design_from_object(design);
         CertificateOptions o;
         o.chi = chi;
@@ -85,14 +90,19 @@ void bind_design(py::module_& m) {
         std::string json;
         {
           py::gil_scoped_release release;
-          json = certificate_to_json_string(certify(d, o));
+          const Certificate c = certify(d, o);
+          json = w_sup || delta_sup
+                     ? certificate_to_json_string(c, w_sup.value_or(0.0), delta_sup.value_or(0.0))
+                     : certificate_to_json_string(c);
         }
         return from_json(json);
       },
       "design"_a, py::kw_only(), "chi"_a = CertificateOptions{}.chi, "Delta"_a = py::none(),
-      "rho1"_a = py::none(), "rho2"_a = py::none(),
+      "rho1"_a = py::none(), "rho2"_a = py::none(), "w_sup"_a = py::none(),
+      "delta_sup"_a = py::none(),
       "Theorem 3 certificate of a design (dict or design file path); returns the certificate "
-      "JSON of `dhosmc certify` as a dict.");
+      "JSON of `dhosmc certify` as a dict. With w_sup and/or delta_sup (sup|w|, sup|delta|) it "
+      "also holds the certified ultimate bound, as `dhosmc certify --w-sup --delta-sup`.");
 
   m.def(
       "read_design", [](const std::string& path) { return design_to_dict(read_design_file(path)); },

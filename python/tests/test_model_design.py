@@ -90,6 +90,14 @@ def test_design_lmi_and_certificate():
     # A dict round trip through the design file format.
     again = dhosmc.certify({k: v for k, v in d.items()}, chi=1.1)
     assert again["gamma1"] == pytest.approx(c["gamma1"])
+    # Theorem 3's certified ultimate bound grows with the noise and is V = max(rho_d, rho_delta).
+    b1 = dhosmc.certify(d, chi=1.1, w_sup=0.01, delta_sup=0.0)["ultimate_bound"]
+    b2 = dhosmc.certify(d, chi=1.1, w_sup=0.1, delta_sup=0.0)["ultimate_bound"]
+    assert b1["V"] == pytest.approx(max(b1["rho_d"], b1["rho_delta"]))
+    assert 0 < b1["V"] < b2["V"] and 0 < b1["x"] < b2["x"]
+    assert "ultimate_bound" not in c
+    with pytest.raises(dhosmc.InputError, match="w_sup"):
+        dhosmc.certify(d, w_sup=-1.0)
 
 
 def test_certificate_of_the_homogeneous_design_and_errors(tmp_path):

@@ -305,6 +305,22 @@ double decay_rate(const Design& d) {
   return ge.eigenvalues().minCoeff();
 }
 
+std::string certificate_to_json_string(const Certificate& c, double w_sup, double delta_sup) {
+  auto num = [](double v) {
+    return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+  };
+  const UltimateBound b = certified_ultimate_bound(c, w_sup, delta_sup);
+  nlohmann::json j = nlohmann::json::parse(certificate_to_json_string(c));
+  j["ultimate_bound"] = {{"w_sup", w_sup},
+                         {"delta_sup", delta_sup},
+                         {"rho_d", num(rho_d(c, w_sup))},
+                         {"rho_delta", num(rho_delta(c, delta_sup))},
+                         {"V", num(b.V)},
+                         {"x", num(b.x)},
+                         {"x_proof", num(b.x_proof)}};
+  return j.dump(2) + "\n";
+}
+
 std::string certificate_to_json_string(const Certificate& c) {
   auto num = [](double v) {
     return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
