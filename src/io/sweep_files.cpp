@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
+#include <string_view>
 
 #include <toml++/toml.h>
 
@@ -34,11 +35,14 @@ std::string trim(const std::string& s) {
   return s.substr(b, s.find_last_not_of(" \t") - b + 1);
 }
 
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+std::string read_text(const fs::path& p) {  // whole file, one read (tables are megabytes)
+  std::ifstream in(p, std::ios::binary | std::ios::ate);
+  if (!in) return {};
+  std::string text(static_cast<std::size_t>(in.tellg()), '\0');
+  in.seekg(0);
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  return text;
 }
 
 void write_atomically(const fs::path& p, const std::string& text) {
@@ -69,29 +73,37 @@ std::string csv_field(const std::string& s) {
 std::vector<std::string> csv_split(const std::string& line) {
   std::vector<std::string> out(1);
   bool quoted = false;
-  for (std::size_t i = 0; i < line.size(); ++i) {
-    const char c = line[i];
-    if (quoted) {
-      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
-        out.back() += '"', ++i;
-      } else if (c == '"') {
-        quoted = false;
+  for (std::size_t i = 0; i < line.size();) {  // whole runs of plain characters at a time
+    if (!quoted) {
+      const std::size_t j = line.find_first_of(",\"", i);
+      out.back().append(line, i, (j == std::string::npos ? line.size() : j) - i);
+      if (j == std::string::npos) break;
+      if (line[j] == ',') {
+        out.emplace_back();
       } else {
-        out.back() += c;
+        quoted = true;
       }
-    } else if (c == '"') {
-      quoted = true;
-    } else if (c == ',') {
-      out.emplace_back();
+      i = j + 1;
     } else {
-      out.back() += c;
+      const std::size_t j = line.find('"', i);
+      out.back().append(line, i, (j == std::string::npos ? line.size() : j) - i);
+      if (j == std::string::npos) break;
+      if (j + 1 < line.size() && line[j + 1] == '"') {  // "" inside quotes: one "
+        out.back() += '"';
+        i = j + 2;
+      } else {
+        quoted = false;
+        i = j + 1;
+      }
     }
   }
   return out;
 }
 
 bool parse_number(const std::string& s, double& v) {
-  const char* b = s.c_str();
+  const auto r = std::from_chars(s.data(), s.data() + s.size(), v);  // what the tables hold
+  if (r.ec == std::errc() && r.ptr == s.data() + s.size()) return true;
+  const char* b = s.c_str();  // anything else strtod reads (a leading +, hex, out of range)
   char* end = nullptr;
   v = std::strtod(b, &end);
   return !s.empty() && end == b + s.size();
@@ -429,13 +441,13 @@ void SweepTable::append(std::int64_t run, const std::string& rows) {
 }
 
 void SweepTable::finish() {
-  std::vector<std::pair<std::int64_t, std::string>> lines;
+  std::vector<std::pair<std::int64_t, std::string_view>> lines;  // views into text
   const std::string text = read_text(path_);
   std::size_t start = text.find('\n') + 1;
   while (start < text.size()) {
     const std::size_t end = text.find('\n', start);
     if (end == std::string::npos) break;
-    const std::string line = text.substr(start, end - start);
+    const std::string_view line(text.data() + start, end + 1 - start);  // with its newline
     std::int64_t run = 0;
     std::from_chars(line.data(), line.data() + line.size(), run);
     lines.emplace_back(run, line);
@@ -444,7 +456,8 @@ void SweepTable::finish() {
   std::stable_sort(lines.begin(), lines.end(),
                    [](const auto& a, const auto& b) { return a.first < b.first; });
   std::string out = header_ + "\n";
-  for (const auto& l : lines) out += l.second + "\n";
+  out.reserve(text.size() + 1);
+  for (const auto& l : lines) out += l.second;
   write_atomically(path_, out);  // the lock stays on the old inode: reopen and relock
   ::close(fd_);
   fd_ = ::open(path_.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
