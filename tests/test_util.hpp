@@ -22,6 +22,13 @@ inline Vector paper_K() {
   return K;
 }
 
+/// x₀ of Section 6.
+inline Vector paper_x0() {
+  Vector x0(3);
+  x0 << 0.1, 1.0, 3.0;
+  return x0;
+}
+
 /// The signals of Section 6: d = sin 10t, δ = (0.03 sin 3t, 0.05 cos 5t, 0), w = 0.1·rand().
 inline SignalSpec paper_signals() {
   SignalSpec s;

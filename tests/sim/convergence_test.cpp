@@ -11,17 +11,11 @@
 namespace dhosmc {
 namespace {
 
-Vector paper_x0() {
-  Vector x0(3);
-  x0 << 0.1, 1.0, 3.0;
-  return x0;
-}
-
 // Max |V(x(t)) − (V(x0) − ρt)| over t ≤ 0.8·V(x0)/ρ for the ILF HOSMC sampled at h.
 double settling_line_error(double h, double* V0_out = nullptr) {
   const HomogeneousDesign D = design_homogeneous(3, 2.0);
   HomogeneousNorm V(D.P);
-  const double V0 = V(paper_x0());
+  const double V0 = V(test::paper_x0());
   if (V0_out) *V0_out = V0;
   SignalGenerator sig(SignalSpec{}, 3, 1);
   Hosmc c(HosmcParams{{D.K, D.P}});
@@ -29,7 +23,7 @@ double settling_line_error(double h, double* V0_out = nullptr) {
   spec.step = h;
   spec.duration = 0.8 * V0 / 2.0;
   spec.method = Method::kRk4;
-  Simulator sim(spec, paper_x0(), sig, {&c});
+  Simulator sim(spec, test::paper_x0(), sig, {&c});
   struct : Observer {
     const HomogeneousNorm* V;
     double V0, err = 0;
@@ -65,7 +59,7 @@ TEST(Convergence, DelayedHosmcIsFasterThanAnyExponential) {
   spec.step = h;
   spec.duration = 2.0;
   spec.method = Method::kRk4;
-  Simulator sim(spec, paper_x0(), sig, {&c});
+  Simulator sim(spec, test::paper_x0(), sig, {&c});
   struct : Observer {
     double t_start = -1, window = 0.02, env = 0, next = 0;
     std::vector<double> log_env;
@@ -73,8 +67,10 @@ TEST(Convergence, DelayedHosmcIsFasterThanAnyExponential) {
     void on_sample(int, const Sample& s) override {
       if (done) return;
       if (t_start < 0) {
-        if (s.V < 5e-3) t_start = next = s.t;
-        else return;
+        if (s.V < 5e-3)
+          t_start = next = s.t;
+        else
+          return;
       }
       const double nx = s.x.norm();
       if (nx < 1e-250) {

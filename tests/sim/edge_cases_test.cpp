@@ -17,12 +17,6 @@
 namespace dhosmc {
 namespace {
 
-Vector paper_x0() {
-  Vector x0(3);
-  x0 << 0.1, 1.0, 3.0;
-  return x0;
-}
-
 TEST(EdgeCases, ControlAtAndNearTheOriginIsZeroOrBounded) {
   // zᵀPz = 1 for z = D_r(V⁻¹)y, so |u| = |K z| ≤ |K| / sqrt(λmin(P)) for every y ≠ 0.
   Hosmc c(HosmcParams{{test::paper_K(), test::paper_P()}});
@@ -89,7 +83,7 @@ TEST(EdgeCases, VeryLargeStep) {
   SimulationSpec spec;
   spec.step = 0.5;
   spec.duration = 1000.0;
-  Simulator sim(spec, paper_x0(), sig, {&ilf, &linear});
+  Simulator sim(spec, test::paper_x0(), sig, {&ilf, &linear});
   test::Recorder rec;
   const auto& st = sim.run(rec);
   EXPECT_FALSE(st[0].diverged);
@@ -115,10 +109,10 @@ TEST(EdgeCases, VerySmallStepMatchesTheContinuousTimeRate) {
   spec.step = 1e-6;
   spec.duration = 0.01;
   spec.method = Method::kRk4;
-  Simulator sim(spec, paper_x0(), sig, {&c});
+  Simulator sim(spec, test::paper_x0(), sig, {&c});
   test::Recorder rec;
   sim.run(rec);
-  const double V0 = V(paper_x0()), V1 = V(rec.loops[0].back().x);
+  const double V0 = V(test::paper_x0()), V1 = V(rec.loops[0].back().x);
   EXPECT_NEAR((V0 - V1) / 0.01, 2.0, 1e-4);
 }
 

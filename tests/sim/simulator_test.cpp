@@ -12,18 +12,12 @@
 namespace dhosmc {
 namespace {
 
-Vector paper_x0() {
-  Vector x0(3);
-  x0 << 0.1, 1.0, 3.0;
-  return x0;
-}
-
 TEST(Simulator, EulerIsExactlyTheFormulaOfSection6) {
   SignalGenerator sig(test::paper_signals(), 3, 42);
   LinearFeedback c(test::paper_K() * 0.01);
   SimulationSpec spec;
   spec.duration = 0.05;
-  Simulator sim(spec, paper_x0(), sig, {&c});
+  Simulator sim(spec, test::paper_x0(), sig, {&c});
   test::Recorder rec;
   sim.run(rec);
   const auto& rows = rec.loops[0];
@@ -59,7 +53,7 @@ TEST(Simulator, Rk4IsExactForTheSampledChainWithLinearFeedback) {
   spec.step = h;
   spec.duration = 1.0;
   spec.method = Method::kRk4;
-  Simulator sim(spec, paper_x0(), sig, {&c});
+  Simulator sim(spec, test::paper_x0(), sig, {&c});
   test::Recorder rec;
   sim.run(rec);
   const Matrix A = shift_matrix(n);
@@ -72,7 +66,7 @@ TEST(Simulator, Rk4IsExactForTheSampledChainWithLinearFeedback) {
     Ak = Ak * A;
     fact *= j + 1;
   }
-  Vector x = paper_x0();
+  Vector x = test::paper_x0();
   for (const auto& row : rec.loops[0]) {
     EXPECT_LE((row.x - x).norm(), 1e-12 * (1 + x.norm()));
     x = Phi * x + Gamma * (K.dot(x) + 0.7);
@@ -93,7 +87,7 @@ TEST(Simulator, Rk4ConvergesWithOrderFourInTheSubsteps) {
     spec.duration = 2.0;
     spec.method = Method::kRk4;
     spec.substeps = substeps;
-    Simulator sim(spec, paper_x0(), sig, {&c});
+    Simulator sim(spec, test::paper_x0(), sig, {&c});
     test::Recorder rec;
     sim.run(rec);
     return Vector(rec.loops[0].back().x);
@@ -112,7 +106,7 @@ TEST(Simulator, SameSeedSameRunAndEveryControllerSeesTheSameNoise) {
     Hosmc h(HosmcParams{{test::paper_K(), test::paper_P()}, 0.1});
     SimulationSpec spec;
     spec.duration = 1.0;
-    Simulator sim(spec, paper_x0(), sig, {&d, &h});
+    Simulator sim(spec, test::paper_x0(), sig, {&d, &h});
     test::Recorder rec;
     sim.run(rec);
     return rec;
@@ -154,7 +148,7 @@ TEST(Simulator, PairedNormsGiveEachLoopExactlyWhatItGivesAlone) {
     std::vector<Controller*> loops;
     for (int w : which) loops.push_back((owned.push_back(make(w)), owned.back().get()));
     SignalGenerator sig(test::paper_signals(), 3, 7);
-    Simulator sim(spec, paper_x0(), sig, loops);
+    Simulator sim(spec, test::paper_x0(), sig, loops);
     test::Recorder rec;
     sim.run(rec);
     return rec;
@@ -179,7 +173,7 @@ TEST(Simulator, ReportsDivergenceWithItsTime) {
   SimulationSpec spec;
   spec.duration = 100.0;
   spec.divergence_limit = 1e3;
-  Simulator sim(spec, paper_x0(), sig, {&unstable, &stable});
+  Simulator sim(spec, test::paper_x0(), sig, {&unstable, &stable});
   test::Recorder rec;
   const auto& st = sim.run(rec);
   EXPECT_TRUE(st[0].diverged);
@@ -195,10 +189,10 @@ TEST(Simulator, RejectsBadSettings) {
   LinearFeedback c(Vector::Zero(3));
   SimulationSpec spec;
   spec.step = 0;
-  EXPECT_THROW(Simulator(spec, paper_x0(), sig, {&c}), std::invalid_argument);
+  EXPECT_THROW(Simulator(spec, test::paper_x0(), sig, {&c}), std::invalid_argument);
   spec = SimulationSpec{};
   spec.duration = -1;
-  EXPECT_THROW(Simulator(spec, paper_x0(), sig, {&c}), std::invalid_argument);
+  EXPECT_THROW(Simulator(spec, test::paper_x0(), sig, {&c}), std::invalid_argument);
   spec = SimulationSpec{};
   EXPECT_THROW(Simulator(spec, Vector::Zero(2), sig, {&c}), std::invalid_argument);
 }
