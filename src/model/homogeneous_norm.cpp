@@ -244,9 +244,10 @@ struct NewtonLane {
       polynomial_forms<N>(C, n, inv, q, g, h);
     }
     if (q == 1.0) return finish(scale2(1.0 / inv, k), it);
-    // q > 1: inv too large. An overflowed or NaN (0·inf) q also means inv is far too large.
-    // (q < 0 can only be rounding where q ≈ 0, i.e. inv too small.)
-    const bool above = q > 1.0 || std::isnan(q);  // selects, not branches: the side is random
+    // q > 1: inv too large. An overflowed q (±inf: Estrin's partial sums can overflow with
+    // either sign) or NaN (0·inf) also means inv is far too large. (A finite q < 0 can only be
+    // rounding where q ≈ 0, i.e. inv too small.)
+    const bool above = q > 1.0 || !(q > -kInf);  // selects, not branches: the side is random
     hi = above ? inv : hi;
     lo = above ? lo : inv;
     // Newton on ln q(t), t = −ln inv: d ln q/dt = −g/q, so t ← t + ln(q)·q/g.

@@ -250,6 +250,26 @@ TEST(HomogeneousNormRegression, IndefinitePWithExtremeEntriesIsRefused) {
   EXPECT_THROW(HomogeneousNorm{P}, std::invalid_argument);
 }
 
+// Fuzzer finding: from a guess 10¹²⁵ too small, Estrin's partial sums overflowed to −inf, which
+// read as "q < 1" and walked the bracket to V = 1e-63. Overflow of either sign means inv is too
+// large.
+TEST(HomogeneousNormRegression, NegativeOverflowOfTheFormsIsNotBelowTheRoot) {
+  Matrix P(4, 4);
+  P << 1.97799e+39, 1.00175, 7.04088e-09, 7.04153e-09,     //
+      1.00175, 7.04153e-09, 7.04153e-09, 4.40096e-09,      //
+      7.04088e-09, 7.04153e-09, 3.05175e-05, 7.04153e-09,  //
+      7.04153e-09, 4.40096e-09, 7.04153e-09, 7.04153e-09;
+  const HomogeneousNorm V(P);
+  Vector y(4);
+  y << 6.55841e+145, 1.97799e+39, -3.43586e+184, 1.06847e-196;
+  const double cold = V(y);
+  for (double guess : {1.33729e-34, 1e-300, 1e-100, 1.0, 1e100, 1e300}) {
+    const double warm = V.evaluate(y, guess);
+    EXPECT_LE(std::abs(warm / cold - 1.0), 1e-13) << guess;
+    EXPECT_LE(std::abs(V.Q(warm, y)), 1e-12) << guess;
+  }
+}
+
 TEST(HomogeneousNormRegression, ExtremeButDefinitePWithFarWarmStarts) {
   // P = D P0 D with D = diag(1e60, 1, 1e-60): definite, entries from 1e118 to 3e-122, eigenvalues
   // inexact; the bracket is built from evaluated points, so every start reaches Q = 0.
