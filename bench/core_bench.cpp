@@ -167,6 +167,23 @@ void BM_NormPaperLoopPair(benchmark::State& state) {  // two loops' norms, inter
   state.counters["per_norm_Q_evals"] = state.counters["Q_evals"] / 2;
 }
 
+void BM_NormPaperLoopQuad(benchmark::State& state) {  // four loops' norms, one vector
+  HomogeneousNorm V(test::paper_P());
+  const auto ys = paper_loop_measurements();
+  const double q = ns_per_Q(V, trajectory(3, 1024));
+  const std::size_t m = ys.size();
+  std::size_t i = 0;
+  double v[4] = {0, 0, 0, 0};
+  NormJob jobs[4];
+  timed(state, q, [&] {
+    for (int l = 0; l < 4; ++l) jobs[l] = NormJob{&V, ys[(i + l * m / 4) % m].data(), v[l], &v[l]};
+    HomogeneousNorm::evaluate_batch(jobs, 4);
+    benchmark::DoNotOptimize(v);
+    if (++i == m) i = 0, v[0] = v[1] = v[2] = v[3] = 0.0;
+  });
+  state.counters["per_norm_Q_evals"] = state.counters["Q_evals"] / 4;
+}
+
 void BM_NormBisectionToolbox(benchmark::State& state) {  // the toolbox's |Q| ≤ 1e-6, ≤ 20 steps
   const int n = static_cast<int>(state.range(0));
   HomogeneousNorm V(bench_P(n), NormOptions{NormMethod::kBisection, 1e-6, 20});
@@ -215,6 +232,7 @@ BENCHMARK(BM_Norm)->Arg(3)->Arg(6)->Arg(10);
 BENCHMARK(BM_NormWarm)->Arg(3)->Arg(6)->Arg(10);
 BENCHMARK(BM_NormPaperLoop);
 BENCHMARK(BM_NormPaperLoopPair);
+BENCHMARK(BM_NormPaperLoopQuad);
 BENCHMARK(BM_NormBisectionToolbox)->Arg(3);
 BENCHMARK(BM_DelayedStep)->Arg(3);
 BENCHMARK(BM_PaperClosedLoopStep);

@@ -170,6 +170,58 @@ TEST(HomogeneousNorm, PairIsBitIdenticalToTwoEvaluations) {
   }
 }
 
+// evaluate_batch is evaluate() per job, bit for bit: four-lane vectors (n ≤ 7), pairs and single
+// solves; norms shared or not; guesses good, poor and absent; inputs answered without iterating;
+// inputs that leave the vector for the scalar solver (safeguarding: tiny and huge scales, guesses
+// 1e±100 away); batch sizes 1 … 9 so that every split occurs.
+TEST(HomogeneousNorm, BatchIsBitIdenticalToEvaluations) {
+  std::mt19937_64 rng(23);
+  std::uniform_real_distribution<> unit(0.0, 1.0);
+  int left_the_vector = 0;
+  for (int n : {1, 2, 3, 4, 5, 6, 7, 8, 11}) {
+    const HomogeneousNorm A(n == 3 ? test::paper_P() : test::random_admissible_P(n, rng));
+    const HomogeneousNorm B(test::random_admissible_P(n, rng));
+    for (int k = 0; k < 300; ++k) {
+      const int count = 1 + k % 9;
+      std::vector<Vector> ys;
+      std::vector<double> guesses, got(count), want(count);
+      std::vector<NormJob> jobs;
+      for (int j = 0; j < count; ++j) {
+        Vector y = test::random_direction(n, rng) * std::pow(10.0, 12.0 * unit(rng) - 6.0);
+        const int kind = static_cast<int>(unit(rng) * 40);
+        if (kind == 0) y.setZero();
+        if (kind == 1) y[0] = std::numeric_limits<double>::quiet_NaN();
+        if (kind == 2) y[n - 1] = -std::numeric_limits<double>::infinity();
+        if (kind == 3) y *= 1e-150;
+        if (kind == 4) y *= 1e150;
+        ys.push_back(y);
+        double g = 0.0;  // cold
+        const double r = unit(rng);
+        if (r < 0.4)
+          g = A(y) * std::exp(0.6 * (unit(rng) - 0.5));  // as a controller's guess
+        else if (r < 0.5)
+          g = std::pow(10.0, unit(rng) < 0.5 ? -100.0 : 100.0);
+        else if (r < 0.7)
+          g = 1.3;
+        guesses.push_back(g);
+      }
+      for (int j = 0; j < count; ++j) {
+        const HomogeneousNorm& V = (j + k) % 3 ? A : B;
+        jobs.push_back(NormJob{&V, ys[j].data(), guesses[j], &got[j]});
+        NormStats st;
+        want[j] = V.evaluate(ys[j], guesses[j], &st);
+        left_the_vector += st.bisections > 0;
+      }
+      HomogeneousNorm::evaluate_batch(jobs.data(), count);
+      for (int j = 0; j < count; ++j)
+        ASSERT_TRUE(std::bit_cast<std::uint64_t>(got[j]) == std::bit_cast<std::uint64_t>(want[j]))
+            << "n=" << n << " k=" << k << " job " << j << " of " << count << ": " << got[j]
+            << " vs " << want[j];
+    }
+  }
+  EXPECT_GT(left_the_vector, 100);  // the scalar hand-over was exercised
+}
+
 TEST(HomogeneousNorm, MonotoneAlongRays) {
   std::mt19937_64 rng(13);
   HomogeneousNorm V(test::paper_P());

@@ -33,6 +33,16 @@ struct NormStats {
   int bisections = 0;  ///< of which safeguarding bisection steps
 };
 
+class HomogeneousNorm;
+
+/// One evaluation of a batch: *V = norm->evaluate(y, guess), y of size norm->order().
+struct NormJob {
+  const HomogeneousNorm* norm = nullptr;
+  const double* y = nullptr;
+  double guess = 0.0;
+  double* V = nullptr;
+};
+
 /// Immutable: construct once from P (validated), evaluate from any thread; no heap per call.
 class HomogeneousNorm {
  public:
@@ -61,7 +71,13 @@ class HomogeneousNorm {
                             double guess_a, double& Va, const HomogeneousNorm& b,
                             const Eigen::Ref<const Vector>& yb, double guess_b, double& Vb);
 
+  /// Many evaluations, each bit for bit what evaluate() gives: for orders n ≤ 7, four solves at
+  /// a time in the lanes of one vector (AVX2 when the CPU has it), so that four latency chains
+  /// cost about one; else two at a time as evaluate_pair. Allocates nothing.
+  static void evaluate_batch(const NormJob* jobs, int count);
+
  private:
+  static void evaluate_quad(const NormJob* jobs, int count);
   // An evaluation reduced to solving q(inv) = 1 for inv = V0/V, V0 = 2^k (or already answered).
   struct Start {
     double ys[kMaxOrder];  // D_r(V0⁻¹) y, exact

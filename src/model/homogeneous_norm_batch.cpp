@@ -1,0 +1,150 @@
+// HomogeneousNorm::evaluate_batch: four solves in the lanes of one vector. Each lane performs the
+// IEEE operations of the scalar solve (norm_kernels.hpp, one source for both), and a lane leaves
+// the vector for the scalar solver whenever its next step is not the plain Newton/Chebyshev step
+// (safeguarding, a rare libm path): results are the scalar ones, bit for bit.
+#include <algorithm>
+
+#include "dhosmc/model/homogeneous_norm.hpp"
+#include "norm_kernels.hpp"
+
+#pragma GCC diagnostic ignored "-Wpsabi"  // v4d never crosses a function boundary
+
+namespace dhosmc {
+namespace {
+using namespace norm_detail;
+
+// What a lane needs: the solve after HomogeneousNorm::prepare (Start's fields).
+struct QuadLane {
+  const double* P;
+  const double* ys;
+  AprioriData apriori;
+  double inv0;
+  int k;
+};
+
+template <int N>
+[[gnu::always_inline]] inline void solve_quad_body(const QuadLane* lanes, int count, int n,
+                                                   double* const* out) {
+  using Forms = EstrinForms<N, v4d>;
+  Forms f;
+  alignas(32) double inv0[4];
+  for (int l = 0; l < 4; ++l) {  // unused lanes repeat lane 0 (their results are dropped)
+    const QuadLane& L = lanes[l < count ? l : 0];
+    double C[2 * kMaxOrder + 1];
+    dilation_polynomial<N>(L.P, n, L.ys, C);
+    const EstrinForms<N> fl(C);
+    for (int r = 0; r < 3; ++r)
+      for (int i = 0; i < Forms::kTerms; ++i) f.c[r][i][l] = fl.c[r][i];
+    inv0[l] = L.inv0;
+  }
+  v4d inv = {inv0[0], inv0[1], inv0[2], inv0[3]};
+  v4d lo = {0.0, 0.0, 0.0, 0.0}, hi = lo + kInf, last = hi;
+  v4i active = {count > 0 ? -1 : 0, count > 1 ? -1 : 0, count > 2 ? -1 : 0, count > 3 ? -1 : 0};
+  constexpr double kMin = std::numeric_limits<double>::min();
+  for (int it = 1;; ++it) {  // NewtonLane::iterate, lane-wise
+    v4d q, g, h;
+    f(inv, q, g, h);
+    const v4i above = (q > 1.0) | ~(q > -kInf);
+    const v4d hi2 = select(above, inv, hi), lo2 = select(above, lo, inv);
+    const v4i valid = (q > 0.0) & (q < kInf) & (g > 0.0);
+    const v4d step = select(valid, chebyshev_step(q, g, h, log_q_core(q)), lo + kNaN);
+    const v4d astep = abs_of(step);
+    const v4d e = exp_minus_core(step);
+    const v4d next = inv * e;
+    const v4i done = (q == 1.0) | (astep <= kStepTol);
+    // Rare libm paths of the scalar solve (log of a subnormal q; exp of a huge or NaN step),
+    // safeguarding (the step leaves the bracket or stops shrinking fast) and the iteration cap.
+    const v4i rare = (valid & (q < kMin)) | ~(astep < 700.0);
+    v4i guard = ~((next > lo2) & (next < hi2));
+    if (it > 3) guard |= ~(astep < 0.5 * last);
+    const v4i leave = active & (done | rare | guard | (it >= kMaxIterations ? -1 : 0));
+    const v4i commit = active & ~leave;
+    inv = select(commit, next, inv);
+    lo = select(commit, lo2, lo);
+    hi = select(commit, hi2, hi);
+    last = select(commit, astep, last);
+    if (!(leave[0] | leave[1] | leave[2] | leave[3])) continue;
+    for (int l = 0; l < count; ++l) {
+      if (!leave[l]) continue;
+      const QuadLane& L = lanes[l];
+      if (q[l] == 1.0) {
+        *out[l] = scale2(1.0 / inv[l], L.k);
+      } else if (done[l] && !rare[l]) {
+        *out[l] = scale2(1.0 / (inv[l] * e[l]), L.k);
+      } else {  // this iteration again, in the scalar solver, from the lane's state before it
+        NewtonLane<N> s(L.P, n, L.ys, L.apriori, inv[l], L.k);
+        s.lo = lo[l];
+        s.hi = hi[l];
+        s.last_step = last[l];
+        s.it = it - 1;
+        while (!s.done) s.iterate();
+        *out[l] = s.result;
+      }
+    }
+    active &= ~leave;
+    if (!(active[0] | active[1] | active[2] | active[3])) return;
+  }
+}
+
+template <int N>
+[[gnu::target("avx2")]] void solve_quad_avx2(const QuadLane* lanes, int count, int n,
+                                             double* const* out) {
+  solve_quad_body<N>(lanes, count, n, out);
+}
+template <int N>
+void solve_quad_generic(const QuadLane* lanes, int count, int n, double* const* out) {
+  solve_quad_body<N>(lanes, count, n, out);  // v4d as two SSE2 halves
+}
+
+const bool kHasAvx2 = __builtin_cpu_supports("avx2");
+
+}  // namespace
+
+void HomogeneousNorm::evaluate_quad(const NormJob* jobs, int count) {
+  Start s[4];
+  QuadLane lanes[4];
+  double* out[4];
+  int m = 0, n = 0;
+  for (int j = 0; j < count; ++j) {
+    const HomogeneousNorm& V = *jobs[j].norm;
+    V.prepare(Eigen::Map<const Vector>(jobs[j].y, V.n_), jobs[j].guess, s[m], nullptr);
+    if (s[m].answered) {
+      *jobs[j].V = s[m].answer;
+      continue;
+    }
+    lanes[m] = QuadLane{V.P_.data(), s[m].ys, s[m].apriori, s[m].inv0, s[m].k};
+    out[m] = jobs[j].V;
+    n = V.n_;
+    ++m;
+  }
+  if (m == 0) return;
+  dispatch_order(n, [&]<int N>() {
+    if constexpr (N >= 1 && N < 8) {
+      (kHasAvx2 ? solve_quad_avx2<N> : solve_quad_generic<N>)(lanes, m, n, out);
+    }
+    return 0;
+  });
+}
+
+void HomogeneousNorm::evaluate_batch(const NormJob* jobs, int count) {
+  int j = 0;
+  while (j < count) {
+    // Four (or the rest) of one order n ≤ 7 share a vector; others go two at a time.
+    const int n = jobs[j].norm->n_;
+    int m = 1;
+    while (m < 4 && j + m < count && jobs[j + m].norm->n_ == n) ++m;
+    if (n < 8 && m >= 3) {
+      evaluate_quad(jobs + j, m);
+    } else if (m >= 2) {
+      const NormJob &a = jobs[j], &b = jobs[j + 1];
+      m = 2;
+      evaluate_pair(*a.norm, Eigen::Map<const Vector>(a.y, n), a.guess, *a.V, *b.norm,
+                    Eigen::Map<const Vector>(b.y, n), b.guess, *b.V);
+    } else {
+      *jobs[j].V = jobs[j].norm->evaluate(Eigen::Map<const Vector>(jobs[j].y, n), jobs[j].guess);
+    }
+    j += m;
+  }
+}
+
+}  // namespace dhosmc

@@ -1,0 +1,379 @@
+// Internal: the kernels of the homogeneous norm's solver, shared by HomogeneousNorm's one-at-a-time
+// evaluation (homogeneous_norm.cpp) and its four-lane batch (homogeneous_norm_batch.cpp). Written
+// once for T = double and for T = v4d (four doubles, GCC vector extensions), so that a lane of
+// the batch performs exactly the IEEE operations of a scalar solve: the same bits.
+#pragma once
+
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <type_traits>
+
+#include "dhosmc/model/chain.hpp"
+#include "dhosmc/model/homogeneous_norm.hpp"
+
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi"  // v4d is only passed between inlined functions
+
+namespace dhosmc::norm_detail {
+
+typedef double v4d __attribute__((vector_size(32)));
+typedef std::int64_t v4i __attribute__((vector_size(32)));
+template <class T>
+using IntOf = std::conditional_t<std::is_same_v<T, double>, std::int64_t, v4i>;
+
+// Lane-wise helpers, scalar and vector: comparisons give bool or a v4i mask (all ones / zero).
+inline std::int64_t to_bits(double x) {
+  return std::bit_cast<std::int64_t>(x);
+}
+inline v4i to_bits(v4d x) {
+  return (v4i)x;
+}
+template <class T>
+inline T from_bits(IntOf<T> b) {
+  if constexpr (std::is_same_v<T, double>)
+    return std::bit_cast<double>(b);
+  else
+    return (v4d)b;
+}
+inline double select(bool m, double a, double b) {
+  return m ? a : b;
+}
+inline std::int64_t select(bool m, std::int64_t a, std::int64_t b) {
+  return m ? a : b;
+}
+inline v4d select(v4i m, v4d a, v4d b) {
+  return m ? a : b;
+}
+inline v4i select(v4i m, v4i a, v4i b) {
+  return m ? a : b;
+}
+inline double abs_of(double x) {
+  return std::abs(x);
+}
+inline v4d abs_of(v4d x) {
+  return (v4d)((v4i)x & 0x7FFFFFFFFFFFFFFFll);
+}
+// double(i), exact for |i| < 2^51 (the vector form adds to 1.5·2^52 in the integer domain).
+inline double exact_double(std::int64_t i) {
+  return static_cast<double>(i);
+}
+inline v4d exact_double(v4i i) {
+  return (v4d)(i + 0x4338000000000000ll) - 6755399441055744.0;
+}
+// Nearest integer, ties to even, as k and as a double, for |a| < 2^51 (default rounding mode).
+inline double round_nearest(double a, std::int64_t& k) {
+  k = std::lrint(a);
+  return static_cast<double>(k);
+}
+inline v4d round_nearest(v4d a, v4i& k) {
+  const v4d t = a + 6755399441055744.0;  // 1.5·2^52: the sum's last bits are the integer
+  k = (v4i)t - 0x4338000000000000ll;
+  return t - 6755399441055744.0;
+}
+
+constexpr double kLn2 = 0.69314718055994530942;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// The cubic iteration stops once a step is below this (the error after it is ~C·step³ < 1e-16).
+constexpr double kStepTol = 1e-6;
+constexpr int kMaxIterations = 200;  // never reached: expansion plus bisection need < 80 steps
+
+// Exact binary scaling without libm calls: y·2^e is correctly rounded by one multiplication
+// whenever 2^e is a normal double, exactly as ldexp would round it.
+inline double scale2(double y, int e) {
+  if (e >= -1022 && e <= 1023) return y * std::bit_cast<double>(std::uint64_t(e + 1023) << 52);
+  return std::ldexp(y, e);
+}
+// ⌊log2 |y|⌋ for finite y ≠ 0.
+inline int binary_exponent(double y) {
+  const int biased = static_cast<int>((std::bit_cast<std::uint64_t>(y) >> 52) & 0x7ff);
+  return biased != 0 ? biased - 1023 : std::ilogb(y);  // subnormal: rare path
+}
+
+// ln q and e^{−s} for the Newton/Chebyshev update, without libm on the usual path. An inexact
+// value only moves the next iterate (q is re-evaluated there), so far from the root short
+// approximations do (relative error < 1e-6); near it (|q − 1|, |s| ≤ 1/8) the Taylor series are
+// used, exact to rounding once |q − 1|, |s| < 1e-2, so the last step (|s| ≤ kStepTol) is exact.
+// Latency matters more than throughput here (each iterate depends on the last): Estrin's scheme,
+// and both branches computed and selected (which one applies is data-dependent, a guess misses).
+template <class T>
+[[gnu::always_inline]] inline T log_q_core(T q) {  // q a normal double (> 0)
+  const T e = q - 1.0;
+  // |e| ≤ 1/8: ln(1 + e) to e⁷ (truncation e⁸/8 < 6e-8|e|; < 1e-17|e| once |e| < 1e-2).
+  const T e2 = e * e, e4 = e2 * e2;
+  const T near = (e - 0.5 * e2) + e2 * e * (1.0 / 3.0 - 0.25 * e) +
+                 e4 * e * ((0.2 - e * (1.0 / 6.0)) + e2 * (1.0 / 7.0));
+  // Else q = m 2^ex with m ∈ [√½, √2): ln m = 2 atanh u, u = (m − 1)/(m + 1), |u| ≤ 0.172.
+  using I = IntOf<T>;
+  const I bits = to_bits(q);
+  T m = from_bits<T>((bits & 0x000FFFFFFFFFFFFFll) | 0x3FF0000000000000ll);
+  I ex = (bits >> 52) - 1023;
+  const auto high = m > 1.4142135623730951;
+  m = select(high, 0.5 * m, m);
+  ex = select(high, ex + 1, ex);
+  const T u = (m - 1.0) / (m + 1.0), u2 = u * u;
+  const T far = exact_double(ex) * kLn2 +
+                2.0 * u * ((1.0 + u2 * (1.0 / 3.0)) + u2 * u2 * (0.2 + u2 * (1.0 / 7.0)));
+  return select(abs_of(e) <= 0.125, near, far);
+}
+[[gnu::always_inline]] inline double log_q(double q) {
+  if (!(q >= std::numeric_limits<double>::min() && q <= std::numeric_limits<double>::max()))
+    return std::log(q);  // rare: 0, subnormal, inf, NaN
+  return log_q_core(q);
+}
+template <class T>
+[[gnu::always_inline]] inline T exp_minus_core(T s) {  // |s| < 700
+  // |s| ≤ 1/8: e^{−s} to s⁶ (truncation s⁷/5040 < 5e-11; < 1e-17 once |s| < 1e-2).
+  const T s2 = s * s, s4 = s2 * s2;
+  const T near = (1.0 - s) + s2 * (0.5 - s * (1.0 / 6.0)) +
+                 s4 * ((1.0 / 24.0 - s * (1.0 / 120.0)) + s2 * (1.0 / 720.0));
+  // Else e^{−s} = 2^k e^x, k = round(−s log₂e), |x| ≤ ½ln2 (truncation x⁷/5040 < 1e-6).
+  const T a = -s * 1.4426950408889634;
+  IntOf<T> k;
+  const T kd = round_nearest(a, k);  // |a| < 1011
+  const T x = (a - kd) * kLn2, x2 = x * x, x4 = x2 * x2;
+  const T p = (1.0 + x) + x2 * (0.5 + x * (1.0 / 6.0)) +
+              x4 * ((1.0 / 24.0 + x * (1.0 / 120.0)) + x2 * (1.0 / 720.0));
+  const T far = p * from_bits<T>((k + 1023) << 52);  // |k| ≤ 1010
+  return select(abs_of(s) <= 0.125, near, far);
+}
+[[gnu::always_inline]] inline double exp_minus(double s) {
+  if (!(std::abs(s) < 700.0)) return std::exp(-s);  // rare: huge or NaN
+  return exp_minus_core(s);
+}
+
+// The Newton/Chebyshev step in t = −ln inv from q, g, h at inv and lq = ln q (q, g > 0):
+// d ln q/dt = −g/q gives the Newton step s = ln(q)·q/g; Chebyshev's cubic correction is
+// s(1 − ½s·φ''/φ'), φ''/φ' = g/q − h/g for φ = ln q; one division for both.
+template <class T>
+[[gnu::always_inline]] inline T chebyshev_step(T q, T g, T h, T lq) {
+  const T iqg = 1.0 / (q * g);
+  const T step = lq * q * q * iqg;
+  const T x = 0.5 * step * (g * g - h * q) * iqg;
+  return select(abs_of(x) < 0.25, step * (1.0 - x), step);
+}
+
+// q = zᵀPz for z_i = ys_i·inv^{r_i}: the direct evaluation of eq. (Q).
+// N > 0 fixes the order at compile time (unrolled loops for small n); N = 0 reads it from n.
+// P is column-major with leading dimension n (symmetric: column i = row i).
+template <int N>
+inline double quadratic_form(const double* P, int n_runtime, const double* ys, double inv) {
+  const int n = N > 0 ? N : n_runtime;
+  double z[N > 0 ? N : kMaxOrder];
+  double p = inv;  // inv^{r} for r = 1 (last component) upward
+  for (int i = n - 1; i >= 0; --i) {
+    z[i] = ys[i] * p;
+    p *= inv;
+  }
+  double q = 0.0;
+  for (int i = 0; i < n; ++i) {
+    double pz = 0.0;
+    for (int j = 0; j < n; ++j) pz += P[j + i * n] * z[j];
+    q += z[i] * pz;
+  }
+  return q;
+}
+
+// q as a polynomial in inv: z_i = ys_i inv^{r_i} gives zᵀPz = Σ_{m=2}^{2n} C_m inv^m with
+// C_m = Σ_{r_i + r_j = m} P_ij ys_i ys_j — formed once per evaluation (n(n+1)/2 products), after
+// which each iteration costs O(n) instead of a matrix–vector product.
+template <int N>
+inline void dilation_polynomial(const double* P, int n_runtime, const double* ys, double* C) {
+  const int n = N > 0 ? N : n_runtime;
+  for (int m = 0; m <= 2 * n; ++m) C[m] = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const int ri = n - i;
+    C[2 * ri] += P[i + i * n] * ys[i] * ys[i];
+    for (int j = i + 1; j < n; ++j) C[ri + n - j] += 2.0 * P[j + i * n] * ys[i] * ys[j];
+  }
+}
+
+// q = Σ C_m x^m, g = Σ m C_m x^m (= −dq/dt) and h = Σ m² C_m x^m (= d²q/dt²) by Horner.
+template <int N>
+inline void polynomial_forms(const double* C, int n_runtime, double x, double& q, double& g,
+                             double& h) {
+  const int n = N > 0 ? N : n_runtime;
+  double a = 0.0, b = 0.0, c = 0.0;
+  for (int m = 2 * n; m >= 2; --m) {
+    a = a * x + C[m];
+    b = b * x + m * C[m];
+    c = c * x + (m * m) * C[m];
+  }
+  const double x2 = x * x;
+  q = a * x2;
+  g = b * x2;
+  h = c * x2;
+}
+
+// Small fixed orders: the same three sums by Estrin's scheme (pairs combined with x, x², x⁴, …),
+// whose dependency chain is log₂ of Horner's; coefficients c = C_m, m C_m, m² C_m (m = 2 … 2N).
+template <int N, class T = double>
+struct EstrinForms {
+  static constexpr int kTerms = 2 * N - 1;  // m = 2 … 2N
+  T c[3][kTerms];
+  EstrinForms() = default;
+  explicit EstrinForms(const double* C) {
+    for (int i = 0; i < kTerms; ++i) {
+      const double m = i + 2;
+      c[0][i] = C[i + 2];
+      c[1][i] = m * C[i + 2];
+      c[2][i] = (m * m) * C[i + 2];
+    }
+  }
+  [[gnu::always_inline]] void operator()(T x, T& q, T& g, T& h) const {
+    T a[3][kTerms];
+    for (int k = 0; k < 3; ++k)
+      for (int i = 0; i < kTerms; ++i) a[k][i] = c[k][i];
+    T p = x;
+    for (int len = kTerms; len > 1; len = (len + 1) / 2, p *= p)
+      for (int i = 0; i < (len + 1) / 2; ++i)
+        for (int k = 0; k < 3; ++k)
+          a[k][i] = 2 * i + 1 < len ? a[k][2 * i] + a[k][2 * i + 1] * p : a[k][2 * i];
+    const T x2 = x * x;
+    q = a[0][0] * x2;
+    g = a[1][0] * x2;
+    h = a[2][0] * x2;
+  }
+};
+
+// Calls f.template operator()<N>() with N = n for the orders worth unrolling (≤ 10), else N = 0.
+template <class F>
+inline auto dispatch_order(int n, F&& f) {
+  switch (n) {
+    case 1:
+      return f.template operator()<1>();
+    case 2:
+      return f.template operator()<2>();
+    case 3:
+      return f.template operator()<3>();
+    case 4:
+      return f.template operator()<4>();
+    case 5:
+      return f.template operator()<5>();
+    case 6:
+      return f.template operator()<6>();
+    case 7:
+      return f.template operator()<7>();
+    case 8:
+      return f.template operator()<8>();
+    case 9:
+      return f.template operator()<9>();
+    case 10:
+      return f.template operator()<10>();
+    default:
+      return f.template operator()<0>();
+  }
+}
+
+// The a-priori bracket of s = ln(V/V0) from the eigenvalues of P, for ys = D_r(V0⁻¹) y: with
+// z = D_r(V⁻¹)y, λmin|z|² ≤ 1 ≤ n λmax max z_i², so s ∈ [max_i (ln|ys_i| + ½ln λmin)/r_i,
+// max_i (ln|ys_i| + ½ln(n λmax))/r_i], ln|ys_i| bounded by binary exponents. Needed only to
+// safeguard a step (and by the bisection), so it is not computed up front.
+inline void apriori_bracket(const double* ys, int n, const AprioriData& a, double& s_lo,
+                            double& s_hi) {
+  s_lo = s_hi = -kInf;
+  for (int i = 0; i < n; ++i) {
+    if (ys[i] == 0.0) continue;
+    const double e = binary_exponent(ys[i]) * kLn2;
+    s_lo = std::max(s_lo, (e + a.half_log_lmin) * a.inv_weight[i]);
+    s_hi = std::max(s_hi, (e + kLn2 + a.half_log_nlmax) * a.inv_weight[i]);
+  }
+}
+
+// One safeguarded Newton/Chebyshev solve of q(inv) = 1, one iteration per iterate() call, so that
+// two solves can be interleaved (evaluate_pair) and give exactly what each gives alone.
+// q(inv) is increasing in inv = V0/V. [lo, hi] brackets the root, first from the samples only;
+// the a-priori bracket [s_lo, s_hi] of ln(V/V0) is brought in only when a step must be safeguarded.
+template <int N>
+struct NewtonLane {
+  static constexpr bool kEstrin = N > 0 && N < 8;  // small fixed orders; else Horner
+  int n, k;
+  const double* ys;
+  AprioriData apriori_data;
+  double C[2 * kMaxOrder + 1];
+  std::conditional_t<kEstrin, EstrinForms<kEstrin ? N : 1>, char> forms;
+  double inv, lo = 0.0, hi = kInf, last_step = kInf, a_lo = 0.0, a_hi = kInf, expand = 4.0;
+  bool apriori = false, done = false;
+  int it = 0, bisections = 0;
+  double result = 0.0;
+
+  NewtonLane(const double* P, int n_runtime, const double* ys_, const AprioriData& a, double inv0,
+             int k_)
+      : n(n_runtime), k(k_), ys(ys_), apriori_data(a), forms(make_forms(P)), inv(inv0) {}
+
+  auto make_forms(const double* P) {
+    dilation_polynomial<N>(P, n, ys, C);  // O(n²) once, O(n) per iteration after
+    if constexpr (kEstrin)
+      return EstrinForms<N>(C);
+    else
+      return char{};
+  }
+  void finish(double V, int iterations) {
+    result = V;
+    it = iterations;
+    done = true;
+  }
+  // Out of line for the interleaved pair (two inlined copies spill registers), inlined alone.
+  [[gnu::noinline]] void iterate_out_of_line() { iterate(); }
+  [[gnu::always_inline]] inline void iterate() {
+    if (++it > kMaxIterations) return finish(scale2(1.0 / inv, k), kMaxIterations);
+    double q, g, h;
+    if constexpr (kEstrin) {
+      forms(inv, q, g, h);
+    } else {
+      polynomial_forms<N>(C, n, inv, q, g, h);
+    }
+    if (q == 1.0) return finish(scale2(1.0 / inv, k), it);
+    // q > 1: inv too large. An overflowed q (±inf: Estrin's partial sums can overflow with
+    // either sign) or NaN (0·inf) also means inv is far too large. (A finite q < 0 can only be
+    // rounding where q ≈ 0, i.e. inv too small.)
+    const bool above = q > 1.0 || !(q > -kInf);  // selects, not branches: the side is random
+    hi = above ? inv : hi;
+    lo = above ? lo : inv;
+    double step = kNaN;
+    if (q > 0.0 && q < kInf && g > 0.0) step = chebyshev_step(q, g, h, log_q(q));
+    if (std::abs(step) <= kStepTol) return finish(scale2(1.0 / (inv * exp_minus(step)), k), it);
+    double next = inv * exp_minus(step);
+    // Safeguard (as rtsafe): bisect when the step leaves the bracket or stops shrinking fast.
+    // The bracket [lo, hi] holds only evaluated points, so it is right even when the a-priori
+    // bounds from λ(P) are not (P with entries spanning 1e±150 has inexact eigenvalues): while a
+    // side is missing, try the a-priori end once, then expand geometrically (doubly exponential).
+    if (!(next > lo && next < hi) || (it > 3 && !(std::abs(step) < 0.5 * last_step))) {
+      ++bisections;
+      if (lo > 0.0 && hi < kInf) {
+        next = std::sqrt(lo) * std::sqrt(hi);  // bisection of ln inv
+        if (hi <= lo * (1.0 + 4 * std::numeric_limits<double>::epsilon()))
+          return finish(scale2(1.0 / next, k), it);
+      } else {
+        if (!apriori) {  // inv ∈ [e^{−s_hi}, e^{−s_lo}] if λmin, λmax are accurate
+          double s_lo, s_hi;
+          apriori_bracket(ys, n, apriori_data, s_lo, s_hi);
+          a_lo = std::exp(-s_hi);
+          a_hi = std::exp(-s_lo);
+          apriori = true;
+        }
+        constexpr double kMax = std::numeric_limits<double>::max();
+        constexpr double kTiny = std::numeric_limits<double>::denorm_min();
+        // Out of the double range, V is 0 or +inf after scaling, as IEEE would round.
+        if (hi == kInf) {  // q < 1 everywhere seen: inv must grow
+          if (lo == kMax) return finish(scale2(1.0 / inv, k), kMaxIterations);  // V ≪ tiny
+          next = a_hi > lo ? a_hi : std::min(lo * expand, kMax);
+          a_hi = 0.0;
+        } else {  // q > 1 everywhere seen: inv must shrink
+          if (hi == kTiny) return finish(scale2(1.0 / inv, k), kMaxIterations);  // V ≫ huge
+          next = a_lo < hi ? a_lo : std::max(hi / expand, kTiny);
+          a_lo = kInf;
+        }
+        expand = std::min(expand * expand, 1e150);
+      }
+    }
+    last_step = std::abs(step);
+    inv = next;
+  }
+};
+
+}  // namespace dhosmc::norm_detail
+
+#pragma GCC diagnostic pop
