@@ -167,7 +167,8 @@ void BM_NormPaperLoopPair(benchmark::State& state) {  // two loops' norms, inter
   state.counters["per_norm_Q_evals"] = state.counters["Q_evals"] / 2;
 }
 
-void BM_NormPaperLoopQuad(benchmark::State& state) {  // four loops' norms, one vector
+void BM_NormPaperLoopBatch(benchmark::State& state) {  // range(0) loops' norms, one vector
+  const int lanes = static_cast<int>(state.range(0));
   HomogeneousNorm V(test::paper_P());
   const auto ys = paper_loop_measurements();
   const double q = ns_per_Q(V, trajectory(3, 1024));
@@ -181,7 +182,7 @@ void BM_NormPaperLoopQuad(benchmark::State& state) {  // four loops' norms, one 
     benchmark::DoNotOptimize(v);
     if (++i == m) i = 0, v[0] = v[1] = v[2] = v[3] = 0.0;
   });
-  state.counters["per_norm_Q_evals"] = state.counters["Q_evals"] / 4;
+  state.counters["per_norm_Q_evals"] = state.counters["Q_evals"] / lanes;
 }
 
 void BM_NormBisectionToolbox(benchmark::State& state) {  // the toolbox's |Q| ≤ 1e-6, ≤ 20 steps
@@ -232,7 +233,7 @@ BENCHMARK(BM_Norm)->Arg(3)->Arg(6)->Arg(10);
 BENCHMARK(BM_NormWarm)->Arg(3)->Arg(6)->Arg(10);
 BENCHMARK(BM_NormPaperLoop);
 BENCHMARK(BM_NormPaperLoopPair);
-BENCHMARK(BM_NormPaperLoopQuad);
+BENCHMARK(BM_NormPaperLoopBatch)->Arg(2)->Arg(4);
 BENCHMARK(BM_NormBisectionToolbox)->Arg(3);
 BENCHMARK(BM_DelayedStep)->Arg(3);
 BENCHMARK(BM_PaperClosedLoopStep);

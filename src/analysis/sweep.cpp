@@ -7,7 +7,9 @@
 #include <deque>
 #include <exception>
 #include <mutex>
+#include <stdexcept>
 #include <thread>
+#include <utility>
 
 #include "dhosmc/control/factory.hpp"
 #include "dhosmc/sim/simulator.hpp"
@@ -46,36 +48,64 @@ std::uint64_t run_seed(std::uint64_t base_seed, int seed_index) {
   return z ^ (z >> 31);
 }
 
-SweepRun SweepWorker::run(const std::vector<SweepPoint>& points, int seeds, std::int64_t index) {
+SweepRun SweepWorker::start(const std::vector<SweepPoint>& points, int seeds, std::int64_t index,
+                            Slot& slot) const {
   SweepRun r;
   r.index = index;
   r.point = static_cast<int>(index / seeds);
   r.seed_index = static_cast<int>(index % seeds);
   const SweepPoint& p = points.at(static_cast<std::size_t>(r.point));
-  SimulationSpec spec = p.scenario.simulation;
-  r.seed = run_seed(spec.seed, r.seed_index);
-  spec.seed = r.seed;
-  if (r.point != point_) {
-    signals_ = std::make_unique<SignalGenerator>(p.scenario.signals, p.scenario.order, r.seed);
+  r.seed = run_seed(p.scenario.simulation.seed, r.seed_index);
+  if (r.point != slot.point) {
+    slot.signals = std::make_unique<SignalGenerator>(p.scenario.signals, p.scenario.order, r.seed);
     // d and δ are the same for every seed of a point: evaluated once, replayed (≤ 32 MiB).
     const std::int64_t calls = disturbance_calls(p.scenario.simulation);
     const auto width =
         static_cast<std::int64_t>(p.scenario.order + 2 + p.scenario.signals.let.size());
     if (calls * width <= (std::int64_t{1} << 22))
-      signals_->record_deterministic(static_cast<std::size_t>(calls));
-    controllers_.clear();
+      slot.signals->record_deterministic(static_cast<std::size_t>(calls));
+    slot.controllers.clear();
     for (const auto& c : p.scenario.controllers)
-      controllers_.push_back(make_controller(c, p.scenario.simulation.step));
-    point_ = r.point;
+      slot.controllers.push_back(make_controller(c, p.scenario.simulation.step));
+    slot.loops.clear();
+    for (auto& c : slot.controllers) slot.loops.push_back(c.get());
+    slot.point = r.point;
   }
-  signals_->reseed(r.seed);
-  std::vector<Controller*> loops;
-  for (auto& c : controllers_) loops.push_back(c.get());
-  Simulator sim(spec, p.scenario.x0, *signals_, loops);  // resets the controllers
+  slot.signals->reseed(r.seed);
+  return r;
+}
+
+SweepRun SweepWorker::run(const std::vector<SweepPoint>& points, int seeds, std::int64_t index) {
+  SweepRun r = start(points, seeds, index, slots_[0]);
+  const SweepPoint& p = points[static_cast<std::size_t>(r.point)];
+  SimulationSpec spec = p.scenario.simulation;
+  spec.seed = r.seed;
+  Simulator sim(spec, p.scenario.x0, *slots_[0].signals, slots_[0].loops);  // resets them
   MetricsObserver obs(p);
   r.status = sim.run(obs);
   r.metrics = obs.result();
   return r;
+}
+
+std::pair<SweepRun, SweepRun> SweepWorker::run_pair(const std::vector<SweepPoint>& points,
+                                                    int seeds, std::int64_t a, std::int64_t b) {
+  SweepRun ra = start(points, seeds, a, slots_[0]), rb = start(points, seeds, b, slots_[1]);
+  if (ra.point != rb.point) throw std::invalid_argument("run_pair: runs of different points");
+  const SweepPoint& p = points[static_cast<std::size_t>(ra.point)];
+  SimulationSpec sa = p.scenario.simulation, sb = sa;
+  sa.seed = ra.seed;
+  sb.seed = rb.seed;
+  Simulator sim_a(sa, p.scenario.x0, *slots_[0].signals, slots_[0].loops);
+  Simulator sim_b(sb, p.scenario.x0, *slots_[1].signals, slots_[1].loops);
+  MetricsObserver obs_a(p), obs_b(p);
+  jobs_.reserve(slots_[0].loops.size() + slots_[1].loops.size());
+  while (step_lockstep(sim_a, obs_a, sim_b, obs_b, jobs_)) {
+  }
+  ra.status = sim_a.status();
+  rb.status = sim_b.status();
+  ra.metrics = obs_a.result();
+  rb.metrics = obs_b.result();
+  return {std::move(ra), std::move(rb)};
 }
 
 void run_sweep(const std::vector<SweepPoint>& points, int seeds,
@@ -97,12 +127,22 @@ void run_sweep(const std::vector<SweepPoint>& points, int seeds,
       pool.emplace_back([&] {
         SweepWorker worker;
         try {
-          for (std::size_t k; !stop && (k = next++) < tasks.size();) {
-            SweepRun r = worker.run(points, seeds, tasks[k]);
+          auto finished = [&](SweepRun&& r) {
             std::lock_guard lock(mu);
             done.push_back(std::move(r));
             // Wake the collector for batches only: a wake-up per run costs a futex round trip.
             if (done.size() == kBatch) cv.notify_one();
+          };
+          // Two runs at a time, in lockstep when they share a point (see SweepWorker::run_pair).
+          for (std::size_t k; !stop && (k = next.fetch_add(2)) < tasks.size();) {
+            if (k + 1 < tasks.size() && tasks[k] / seeds == tasks[k + 1] / seeds) {
+              auto [a, b] = worker.run_pair(points, seeds, tasks[k], tasks[k + 1]);
+              finished(std::move(a));
+              finished(std::move(b));
+            } else {
+              finished(worker.run(points, seeds, tasks[k]));
+              if (k + 1 < tasks.size() && !stop) finished(worker.run(points, seeds, tasks[k + 1]));
+            }
           }
         } catch (...) {
           std::lock_guard lock(mu);

@@ -8,8 +8,8 @@ namespace dhosmc {
 
 void check_order(int n) {
   if (n < 1 || n > kMaxOrder)
-    throw std::invalid_argument("order " + std::to_string(n) + " is outside the supported range 1.." +
-                                std::to_string(kMaxOrder));
+    throw std::invalid_argument("order " + std::to_string(n) +
+                                " is outside the supported range 1.." + std::to_string(kMaxOrder));
 }
 
 Matrix shift_matrix(int n) {

@@ -1,6 +1,6 @@
 // HomogeneousNorm::evaluate_batch: four solves in the lanes of one vector. Each lane performs the
 // IEEE operations of the scalar solve (norm_kernels.hpp, one source for both), and a lane leaves
-// the vector for the scalar solver whenever its next step is not the plain Newton/Chebyshev step
+// the vector for the scalar solver whenever its next step is not the plain series step
 // (safeguarding, a rare libm path): results are the scalar ones, bit for bit.
 #include <algorithm>
 
@@ -33,7 +33,7 @@ template <int N>
     double C[2 * kMaxOrder + 1];
     dilation_polynomial<N>(L.P, n, L.ys, C);
     const EstrinForms<N> fl(C);
-    for (int r = 0; r < 3; ++r)
+    for (int r = 0; r < kSums; ++r)
       for (int i = 0; i < Forms::kTerms; ++i) f.c[r][i][l] = fl.c[r][i];
     inv0[l] = L.inv0;
   }
@@ -42,12 +42,13 @@ template <int N>
   v4i active = {count > 0 ? -1 : 0, count > 1 ? -1 : 0, count > 2 ? -1 : 0, count > 3 ? -1 : 0};
   constexpr double kMin = std::numeric_limits<double>::min();
   for (int it = 1;; ++it) {  // NewtonLane::iterate, lane-wise
-    v4d q, g, h;
-    f(inv, q, g, h);
+    v4d S[kSums];
+    f(inv, S);
+    const v4d q = S[0], g = S[1];
     const v4i above = (q > 1.0) | ~(q > -kInf);
     const v4d hi2 = select(above, inv, hi), lo2 = select(above, lo, inv);
-    const v4i valid = (q > 0.0) & (q < kInf) & (g > 0.0);
-    const v4d step = select(valid, chebyshev_step(q, g, h, log_q_core(q)), lo + kNaN);
+    const v4i valid = step_defined(q, g);
+    const v4d step = select(valid, series_step(S, log_q_core(q)), lo + kNaN);
     const v4d astep = abs_of(step);
     const v4d e = exp_minus_core(step);
     const v4d next = inv * e;
@@ -129,11 +130,11 @@ void HomogeneousNorm::evaluate_quad(const NormJob* jobs, int count) {
 void HomogeneousNorm::evaluate_batch(const NormJob* jobs, int count) {
   int j = 0;
   while (j < count) {
-    // Four (or the rest) of one order n ≤ 7 share a vector; others go two at a time.
+    // Up to four of one order n ≤ 7 share a vector; others go two at a time.
     const int n = jobs[j].norm->n_;
     int m = 1;
     while (m < 4 && j + m < count && jobs[j + m].norm->n_ == n) ++m;
-    if (n < 8 && m >= 3) {
+    if (n < 8 && m >= 2) {
       evaluate_quad(jobs + j, m);
     } else if (m >= 2) {
       const NormJob &a = jobs[j], &b = jobs[j + 1];

@@ -76,8 +76,10 @@ inline v4d round_nearest(v4d a, v4i& k) {
 constexpr double kLn2 = 0.69314718055994530942;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
-// The cubic iteration stops once a step is below this (the error after it is ~C·step³ < 1e-16).
-constexpr double kStepTol = 1e-6;
+// The fifth-order iteration stops once a step is below this: the error after it, O(step⁵), is
+// below 1e-18 (the step itself, ln q/κ₁ near the root, is exact to rounding).
+constexpr double kStepTol = 2e-4;
+constexpr int kSums = 5;  // power sums S_0 … S_4 of the dilation polynomial per iteration
 constexpr int kMaxIterations = 200;  // never reached: expansion plus bisection need < 80 steps
 
 // Exact binary scaling without libm calls: y·2^e is correctly rounded by one multiplication
@@ -144,15 +146,42 @@ template <class T>
   return exp_minus_core(s);
 }
 
-// The Newton/Chebyshev step in t = −ln inv from q, g, h at inv and lq = ln q (q, g > 0):
-// d ln q/dt = −g/q gives the Newton step s = ln(q)·q/g; Chebyshev's cubic correction is
-// s(1 − ½s·φ''/φ'), φ''/φ' = g/q − h/g for φ = ln q; one division for both.
+// The step δ of t = ln(V/V0) (inv ← inv·e^{−δ}) towards φ(t) = ln q = 0, from the power sums
+// S_j = Σ_m m^j C_m inv^m, j = 0 … 4 (S_0 = q > 0, S_1 > 0) and lq = ln q. The derivatives of φ are
+// the cumulants of the weights C_m inv^m / q over m, φ^(j) = (−1)^j κ_j; the inverse series of
+// φ(t + δ) = 0 to fourth power gives δ = N − AN² + (2A² − B)N³ + (5AB − 5A³ − C)N⁴ + O(N⁵) with
+// the Newton step N = ln q/κ₁, A = −κ₂/(2κ₁), B = κ₃/(6κ₁), C = −κ₄/(24κ₁): fifth order, one
+// division. Where |AN| ≥ ¼ the series is not trusted and δ = N.
+// Where series_step is defined: q, S_1 > 0 with q·S_1 a normal double (its inverse is the one
+// division), so that nothing in it overflows or underflows; else the step is safeguarded.
+[[gnu::always_inline]] inline bool step_defined(double q, double g) {
+  const double qg = q * g;
+  return g > 0.0 && qg >= std::numeric_limits<double>::min() && qg < kInf;
+}
+[[gnu::always_inline]] inline v4i step_defined(v4d q, v4d g) {
+  const v4d qg = q * g;
+  return (g > 0.0) & (qg >= std::numeric_limits<double>::min()) & (qg < kInf);
+}
 template <class T>
-[[gnu::always_inline]] inline T chebyshev_step(T q, T g, T h, T lq) {
-  const T iqg = 1.0 / (q * g);
-  const T step = lq * q * q * iqg;
-  const T x = 0.5 * step * (g * g - h * q) * iqg;
-  return select(abs_of(x) < 0.25, step * (1.0 - x), step);
+[[gnu::always_inline]] inline T series_step(const T* S, T lq) {
+  // κ_j/κ₁ over powers of 1/(q S_1), so that the one division runs alongside the numerators:
+  // κ₂/κ₁ = K₂ iqg, κ₃/κ₁ = K₃ S_1 iqg², κ₄/κ₁ = K₄ S_1² iqg³ and 1/κ₁ = q² iqg.
+  const T q = S[0], s1 = S[1], s2 = S[2], s3 = S[3], s4 = S[4];
+  const T iqg = 1.0 / (q * s1);
+  const T qq = q * q, s11 = s1 * s1;
+  const T K2 = s2 * q - s11;
+  const T K3 = (s3 * qq - 3.0 * s1 * s2 * q) + 2.0 * s11 * s1;
+  const T K4 =
+      ((s4 * qq - 4.0 * s1 * s3 * q) * q - 3.0 * s2 * s2 * qq) + s11 * (12.0 * s2 * q - 6.0 * s11);
+  const T i2 = iqg * iqg;
+  const T A = -0.5 * K2 * iqg, B = (1.0 / 6.0) * (K3 * s1) * i2;
+  const T C = (-1.0 / 24.0) * (K4 * s11) * (i2 * iqg);
+  const T c3 = 2.0 * A * A - B, c4 = A * (5.0 * B - 5.0 * A * A) - C;
+  const T N = lq * (qq * iqg);
+  const T N2 = N * N;
+  const T d = (N + N2 * (c3 * N - A)) + (N2 * N2) * c4;
+  // Far from the root, or where a numerator left the double range: the Newton step.
+  return select((abs_of(A * N) < 0.25) & (abs_of(d) < kInf), d, N);
 }
 
 // q = zᵀPz for z_i = ys_i·inv^{r_i}: the direct evaluation of eq. (Q).
@@ -190,51 +219,43 @@ inline void dilation_polynomial(const double* P, int n_runtime, const double* ys
   }
 }
 
-// q = Σ C_m x^m, g = Σ m C_m x^m (= −dq/dt) and h = Σ m² C_m x^m (= d²q/dt²) by Horner.
+// S_j = Σ m^j C_m x^m, j = 0 … kSums − 1 (S_0 = q, S_j = (−d/dt)^j q for x = e^{−t}) by Horner.
 template <int N>
-inline void polynomial_forms(const double* C, int n_runtime, double x, double& q, double& g,
-                             double& h) {
+inline void polynomial_forms(const double* C, int n_runtime, double x, double* S) {
   const int n = N > 0 ? N : n_runtime;
-  double a = 0.0, b = 0.0, c = 0.0;
+  double a[kSums] = {};
   for (int m = 2 * n; m >= 2; --m) {
-    a = a * x + C[m];
-    b = b * x + m * C[m];
-    c = c * x + (m * m) * C[m];
+    double c = C[m];
+    for (int j = 0; j < kSums; ++j, c *= m) a[j] = a[j] * x + c;
   }
   const double x2 = x * x;
-  q = a * x2;
-  g = b * x2;
-  h = c * x2;
+  for (int j = 0; j < kSums; ++j) S[j] = a[j] * x2;
 }
 
-// Small fixed orders: the same three sums by Estrin's scheme (pairs combined with x, x², x⁴, …),
-// whose dependency chain is log₂ of Horner's; coefficients c = C_m, m C_m, m² C_m (m = 2 … 2N).
+// Small fixed orders: the same sums by Estrin's scheme (pairs combined with x, x², x⁴, …),
+// whose dependency chain is log₂ of Horner's; coefficients m^j C_m (m = 2 … 2N).
 template <int N, class T = double>
 struct EstrinForms {
   static constexpr int kTerms = 2 * N - 1;  // m = 2 … 2N
-  T c[3][kTerms];
+  T c[kSums][kTerms];
   EstrinForms() = default;
   explicit EstrinForms(const double* C) {
     for (int i = 0; i < kTerms; ++i) {
-      const double m = i + 2;
-      c[0][i] = C[i + 2];
-      c[1][i] = m * C[i + 2];
-      c[2][i] = (m * m) * C[i + 2];
+      double c_ = C[i + 2];
+      for (int j = 0; j < kSums; ++j, c_ *= i + 2) c[j][i] = c_;
     }
   }
-  [[gnu::always_inline]] void operator()(T x, T& q, T& g, T& h) const {
-    T a[3][kTerms];
-    for (int k = 0; k < 3; ++k)
-      for (int i = 0; i < kTerms; ++i) a[k][i] = c[k][i];
+  [[gnu::always_inline]] void operator()(T x, T* S) const {
+    T a[kSums][kTerms];
+    for (int j = 0; j < kSums; ++j)
+      for (int i = 0; i < kTerms; ++i) a[j][i] = c[j][i];
     T p = x;
     for (int len = kTerms; len > 1; len = (len + 1) / 2, p *= p)
       for (int i = 0; i < (len + 1) / 2; ++i)
-        for (int k = 0; k < 3; ++k)
-          a[k][i] = 2 * i + 1 < len ? a[k][2 * i] + a[k][2 * i + 1] * p : a[k][2 * i];
+        for (int j = 0; j < kSums; ++j)
+          a[j][i] = 2 * i + 1 < len ? a[j][2 * i] + a[j][2 * i + 1] * p : a[j][2 * i];
     const T x2 = x * x;
-    q = a[0][0] * x2;
-    g = a[1][0] * x2;
-    h = a[2][0] * x2;
+    for (int j = 0; j < kSums; ++j) S[j] = a[j][0] * x2;
   }
 };
 
@@ -282,8 +303,8 @@ inline void apriori_bracket(const double* ys, int n, const AprioriData& a, doubl
   }
 }
 
-// One safeguarded Newton/Chebyshev solve of q(inv) = 1, one iteration per iterate() call, so that
-// two solves can be interleaved (evaluate_pair) and give exactly what each gives alone.
+// One safeguarded fifth-order (series_step) solve of q(inv) = 1, one iteration per iterate() call,
+// so that two solves can be interleaved (evaluate_pair) and give exactly what each gives alone.
 // q(inv) is increasing in inv = V0/V. [lo, hi] brackets the root, first from the samples only;
 // the a-priori bracket [s_lo, s_hi] of ln(V/V0) is brought in only when a step must be safeguarded.
 template <int N>
@@ -319,12 +340,13 @@ struct NewtonLane {
   [[gnu::noinline]] void iterate_out_of_line() { iterate(); }
   [[gnu::always_inline]] inline void iterate() {
     if (++it > kMaxIterations) return finish(scale2(1.0 / inv, k), kMaxIterations);
-    double q, g, h;
+    double S[kSums];
     if constexpr (kEstrin) {
-      forms(inv, q, g, h);
+      forms(inv, S);
     } else {
-      polynomial_forms<N>(C, n, inv, q, g, h);
+      polynomial_forms<N>(C, n, inv, S);
     }
+    const double q = S[0], g = S[1];
     if (q == 1.0) return finish(scale2(1.0 / inv, k), it);
     // q > 1: inv too large. An overflowed q (±inf: Estrin's partial sums can overflow with
     // either sign) or NaN (0·inf) also means inv is far too large. (A finite q < 0 can only be
@@ -333,7 +355,7 @@ struct NewtonLane {
     hi = above ? inv : hi;
     lo = above ? lo : inv;
     double step = kNaN;
-    if (q > 0.0 && q < kInf && g > 0.0) step = chebyshev_step(q, g, h, log_q(q));
+    if (step_defined(q, g)) step = series_step(S, log_q(q));
     if (std::abs(step) <= kStepTol) return finish(scale2(1.0 / (inv * exp_minus(step)), k), it);
     double next = inv * exp_minus(step);
     // Safeguard (as rtsafe): bisect when the step leaves the bracket or stops shrinking fast.

@@ -68,7 +68,7 @@ Simulator::Simulator(const SimulationSpec& spec, const Eigen::Ref<const Vector>&
   stage_delta_.assign(stages, StateVector::Zero(n_));
   y_.assign(controllers_.size(), StateVector::Zero(n_));
   V_.assign(controllers_.size(), 0.0);
-  pending_.reserve(controllers_.size());
+  jobs_.reserve(controllers_.size());
   requests_.assign(controllers_.size(), NormRequest{});
   w_.setZero(n_);
   steps_ = step_count(spec_);
@@ -101,39 +101,36 @@ void Simulator::integrate(StateVector& x, double u) const {
   }
 }
 
-bool Simulator::step(Observer& observer) {
-  if (k_ > steps_ || alive_ == 0) return false;
+bool Simulator::finished() const {
+  return k_ > steps_ || alive_ == 0;
+}
+
+void Simulator::sample(std::vector<NormJob>& jobs) {
   const double h = spec_.step;
   const double t = static_cast<double>(k_) * h;
   signals_.disturbances(t, stage_d_[0], stage_delta_[0]);
   signals_.noise(w_);
-  const bool last = k_ == steps_;
-  if (!last) {  // d and δ at the remaining stage times, shared by all loops
+  if (k_ != steps_) {  // d and δ at the remaining stage times, shared by all loops
     const double dt = spec_.method == Method::kRk4 ? 0.5 * h / spec_.substeps : h / spec_.substeps;
     for (std::size_t i = 1; i < stage_d_.size(); ++i)
       signals_.disturbances(t + static_cast<double>(i) * dt, stage_d_[i], stage_delta_[i]);
   }
-  // The norms the ILF controllers begin with, two loops at a time (their latencies overlap).
+  // The norms the ILF controllers begin with, evaluated together (their latencies overlap).
   const int loops = static_cast<int>(controllers_.size());
-  pending_.clear();
   for (int j = 0; j < loops; ++j) {
     if (status_[j].diverged) continue;
     y_[j] = x_[j] + w_;
     requests_[j] = controllers_[j]->norm_request();
-    if (requests_[j].norm) pending_.push_back(j);
+    if (requests_[j].norm)
+      jobs.push_back(NormJob{requests_[j].norm, y_[j].data(), requests_[j].guess, &V_[j]});
   }
-  for (std::size_t p = 0; p < pending_.size(); p += 2) {
-    const int a = pending_[p];
-    const NormRequest& ra = requests_[a];
-    if (p + 1 == pending_.size()) {
-      V_[a] = ra.norm->evaluate(y_[a], ra.guess);
-      break;
-    }
-    const int b = pending_[p + 1];
-    const NormRequest& rb = requests_[b];
-    HomogeneousNorm::evaluate_pair(*ra.norm, y_[a], ra.guess, V_[a], *rb.norm, y_[b], rb.guess,
-                                   V_[b]);
-  }
+}
+
+bool Simulator::advance(Observer& observer) {
+  const double h = spec_.step;
+  const double t = static_cast<double>(k_) * h;
+  const bool last = k_ == steps_;
+  const int loops = static_cast<int>(controllers_.size());
   for (int j = 0; j < loops; ++j) {
     if (status_[j].diverged) continue;
     StateVector& x = x_[j];
@@ -157,7 +154,31 @@ bool Simulator::step(Observer& observer) {
     }
   }
   ++k_;
-  return k_ <= steps_ && alive_ > 0;
+  return !finished();
+}
+
+bool Simulator::step(Observer& observer) {
+  if (finished()) return false;
+  jobs_.clear();
+  sample(jobs_);
+  HomogeneousNorm::evaluate_batch(jobs_.data(), static_cast<int>(jobs_.size()));
+  return advance(observer);
+}
+
+bool step_lockstep(Simulator& a, Observer& oa, Simulator& b, Observer& ob,
+                   std::vector<NormJob>& jobs) {
+  if (a.finished() || b.finished()) {  // the other one alone
+    a.step(oa);
+    b.step(ob);
+    return !(a.finished() && b.finished());
+  }
+  jobs.clear();
+  a.sample(jobs);
+  b.sample(jobs);
+  HomogeneousNorm::evaluate_batch(jobs.data(), static_cast<int>(jobs.size()));
+  a.advance(oa);
+  b.advance(ob);
+  return !(a.finished() && b.finished());
 }
 
 const std::vector<LoopStatus>& Simulator::run(Observer& observer) {

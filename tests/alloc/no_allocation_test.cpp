@@ -132,5 +132,22 @@ TEST(NoAllocation, SimulatorStepWithSignalsAndBothIlfControllers) {
   }
 }
 
+TEST(NoAllocation, LockstepStepOfTwoSimulators) {
+  DelayedHosmc d1(DelayedHosmcParams{{test::paper_K(), test::paper_P()}, 1.1, 0.1, 5e-3});
+  Hosmc h1(HosmcParams{{test::paper_K(), test::paper_P()}, 0.1});
+  DelayedHosmc d2(DelayedHosmcParams{{test::paper_K(), test::paper_P()}, 1.1, 0.1, 5e-3});
+  Hosmc h2(HosmcParams{{test::paper_K(), test::paper_P()}, 0.1});
+  SignalGenerator s1(test::paper_signals(), 3, 1), s2(test::paper_signals(), 3, 2);
+  SimulationSpec spec;
+  Simulator a(spec, test::paper_x0(), s1, {&d1, &h1}), b(spec, test::paper_x0(), s2, {&d2, &h2});
+  NullObserver oa, ob;
+  std::vector<NormJob> jobs;
+  jobs.reserve(4);
+  for (int k = 0; k < 5; ++k) step_lockstep(a, oa, b, ob, jobs);  // warm up
+  test::CountingScope scope;
+  for (int k = 0; k < 1000; ++k) ASSERT_TRUE(step_lockstep(a, oa, b, ob, jobs));
+  EXPECT_EQ(scope.count(), 0);
+}
+
 }  // namespace
 }  // namespace dhosmc

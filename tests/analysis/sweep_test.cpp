@@ -6,6 +6,7 @@
 #include <cmath>
 #include <set>
 
+#include "../test_util.hpp"
 #include "dhosmc/io/sweep.hpp"
 
 namespace dhosmc {
@@ -107,6 +108,38 @@ TEST(Sweep, ResultsDoNotDependOnTheThreadCount) {
   EXPECT_EQ(a.seed, b.seed);
   EXPECT_EQ(a.metrics[0].final_norm, again.metrics[0].final_norm);
   EXPECT_NE(a.metrics[0].final_norm, b.metrics[0].final_norm);
+}
+
+// Two runs in lockstep (what run_sweep does for consecutive runs of a point) are bit for bit the
+// runs alone, for ILF controllers whose norms share a vector.
+TEST(Sweep, RunPairIsExactlyTwoRuns) {
+  SweepPoint p;
+  p.scenario.order = 3;
+  p.scenario.x0 = test::paper_x0();
+  p.scenario.signals = test::paper_signals();
+  p.scenario.simulation.duration = 1.0;
+  ControllerSpec d;
+  d.name = d.kind = "delayed-hosmc";
+  d.K = test::paper_K();
+  d.P = test::paper_P();
+  ControllerSpec h = d;
+  h.name = h.kind = "hosmc";
+  p.scenario.controllers = {d, h};
+  p.metrics.step = p.scenario.simulation.step;
+  const std::vector<SweepPoint> points{p};
+  SweepWorker paired, single;
+  const auto [a, b] = paired.run_pair(points, 4, 1, 2);
+  for (const SweepRun* r : {&a, &b}) {
+    const SweepRun alone = single.run(points, 4, r->index);
+    ASSERT_EQ(r->metrics.size(), 2u);
+    for (std::size_t c = 0; c < 2; ++c) {
+      const auto got = metric_values(r->metrics[c]), want = metric_values(alone.metrics[c]);
+      for (std::size_t i = 0; i < got.size(); ++i)
+        EXPECT_TRUE(got[i] == want[i] || (std::isnan(got[i]) && std::isnan(want[i])))
+            << "run " << r->index << " controller " << c << " metric " << i;
+    }
+  }
+  EXPECT_NE(a.metrics[0].final_norm, b.metrics[0].final_norm);  // two realizations
 }
 
 }  // namespace

@@ -127,8 +127,8 @@ TEST(Simulator, SameSeedSameRunAndEveryControllerSeesTheSameNoise) {
   EXPECT_TRUE(differs);
 }
 
-// The lockstep simulator evaluates the ILF controllers' norms two at a time
-// (HomogeneousNorm::evaluate_pair): every loop must still be exactly what it is alone, for an odd
+// The lockstep simulator evaluates the ILF controllers' norms together
+// (HomogeneousNorm::evaluate_batch): every loop must still be exactly what it is alone, for an odd
 // number of ILF loops and with another controller between them.
 TEST(Simulator, PairedNormsGiveEachLoopExactlyWhatItGivesAlone) {
   auto make = [](int which) -> std::unique_ptr<Controller> {
@@ -162,6 +162,65 @@ TEST(Simulator, PairedNormsGiveEachLoopExactlyWhatItGivesAlone) {
       ASSERT_EQ(together.loops[j][k].u, alone.loops[0][k].u) << "loop " << j << " sample " << k;
     }
   }
+}
+
+// Two simulators in lockstep (step_lockstep: one norm batch for both, here 3 + 2 ILF loops) give
+// each of their loops exactly what it gets alone, also when one run is shorter than the other and
+// when a loop diverges early.
+TEST(Simulator, LockstepRunsAreExactlyTheRunsAlone) {
+  auto delayed = [] {
+    return std::make_unique<DelayedHosmc>(
+        DelayedHosmcParams{{test::paper_K(), test::paper_P()}, 1.1, 0.1, 5e-3});
+  };
+  auto hosmc = [] {
+    return std::make_unique<Hosmc>(HosmcParams{{test::paper_K(), test::paper_P()}, 0.1});
+  };
+  struct Run {
+    std::vector<std::unique_ptr<Controller>> owned;
+    std::unique_ptr<SignalGenerator> sig;
+    std::unique_ptr<Simulator> sim;
+    test::Recorder rec;
+  };
+  auto make = [&](int which, Run& r) {
+    SimulationSpec spec;
+    spec.duration = which == 0 ? 2.0 : 1.3;
+    spec.divergence_limit = 50.0;
+    r.owned.clear();
+    r.owned.push_back(delayed());
+    r.owned.push_back(hosmc());
+    if (which == 0) {
+      r.owned.push_back(std::make_unique<LinearFeedback>(Vector::Ones(3) * 5.0));  // diverges
+      r.owned.push_back(delayed());
+    }
+    std::vector<Controller*> loops;
+    for (auto& c : r.owned) loops.push_back(c.get());
+    r.sig = std::make_unique<SignalGenerator>(test::paper_signals(), 3, 11 + which);
+    r.sim = std::make_unique<Simulator>(spec, test::paper_x0(), *r.sig, loops);
+  };
+  Run a, b, a_alone, b_alone;
+  make(0, a);
+  make(1, b);
+  make(0, a_alone);
+  make(1, b_alone);
+  std::vector<NormJob> jobs;
+  while (step_lockstep(*a.sim, a.rec, *b.sim, b.rec, jobs)) {
+  }
+  a_alone.sim->run(a_alone.rec);
+  b_alone.sim->run(b_alone.rec);
+  EXPECT_TRUE(a.sim->status()[2].diverged);
+  EXPECT_FALSE(a.sim->status()[0].diverged);
+  for (auto [together, alone] : {std::pair{&a, &a_alone}, std::pair{&b, &b_alone}}) {
+    ASSERT_EQ(together->rec.loops.size(), alone->rec.loops.size());
+    for (std::size_t j = 0; j < alone->rec.loops.size(); ++j) {
+      ASSERT_EQ(together->rec.loops[j].size(), alone->rec.loops[j].size()) << "loop " << j;
+      for (std::size_t k = 0; k < alone->rec.loops[j].size(); ++k) {
+        ASSERT_EQ(together->rec.loops[j][k].x, alone->rec.loops[j][k].x) << j << " " << k;
+        ASSERT_EQ(together->rec.loops[j][k].u, alone->rec.loops[j][k].u) << j << " " << k;
+      }
+    }
+  }
+  EXPECT_EQ(a.rec.loops[0].size(), 401u);
+  EXPECT_EQ(b.rec.loops[0].size(), 261u);
 }
 
 TEST(Simulator, ReportsDivergenceWithItsTime) {

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "dhosmc/analysis/metrics.hpp"
@@ -32,16 +33,27 @@ struct SweepRun {
 /// realization for every controller, every grid point and every schedule.
 std::uint64_t run_seed(std::uint64_t base_seed, int seed_index);
 
-/// Simulates one run. Keeps the signal generator and the controllers of the last point it saw,
-/// so consecutive runs of one point only reseed. One per thread.
+/// Simulates runs. Keeps the signal generators and the controllers of the last point it saw, so
+/// consecutive runs of one point only reseed. One per thread.
 class SweepWorker {
  public:
   SweepRun run(const std::vector<SweepPoint>& points, int seeds, std::int64_t index);
+  /// Two runs of one point in lockstep (step_lockstep: their ILF norms share a vector); each is
+  /// bit for bit what run() gives it.
+  std::pair<SweepRun, SweepRun> run_pair(const std::vector<SweepPoint>& points, int seeds,
+                                         std::int64_t a, std::int64_t b);
 
  private:
-  int point_ = -1;
-  std::unique_ptr<SignalGenerator> signals_;
-  std::vector<std::unique_ptr<Controller>> controllers_;
+  struct Slot {  // one realization's signals and controllers
+    int point = -1;
+    std::unique_ptr<SignalGenerator> signals;
+    std::vector<std::unique_ptr<Controller>> controllers;
+    std::vector<Controller*> loops;
+  };
+  SweepRun start(const std::vector<SweepPoint>& points, int seeds, std::int64_t index,
+                 Slot& slot) const;
+  Slot slots_[2];
+  std::vector<NormJob> jobs_;
 };
 
 /// Runs `tasks` (run indices) on `threads` threads. `on_run` and `idle` are called on the calling

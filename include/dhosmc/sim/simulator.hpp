@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "dhosmc/control/controller.hpp"
+#include "dhosmc/model/homogeneous_norm.hpp"
 #include "dhosmc/sim/signals.hpp"
 
 namespace dhosmc {
@@ -65,6 +66,13 @@ class Simulator {
   /// Takes sample k (all loops), then integrates to t_{k+1}; false once the run is over.
   /// Allocates nothing.
   bool step(Observer& observer);
+  /// Whether the run is over (every sample taken, or every loop diverged).
+  bool finished() const;
+  /// step() in two halves around the norm evaluations, for lockstep runs (step_lockstep): takes
+  /// sample k's signals and measurements and appends the norm evaluations its controllers begin
+  /// with; advance() then runs the controllers (with those norms) and integrates to t_{k+1}.
+  void sample(std::vector<NormJob>& jobs);
+  bool advance(Observer& observer);
   /// Runs to the end; returns the status of each loop.
   const std::vector<LoopStatus>& run(Observer& observer);
 
@@ -88,9 +96,15 @@ class Simulator {
   std::vector<StateVector> y_;  // per loop: y = x + w
   std::vector<double> V_;       // per loop: V_y(y) when its controller asked for it
   std::vector<NormRequest> requests_;
-  std::vector<int> pending_;  // loops whose norm is still to be evaluated
+  std::vector<NormJob> jobs_;  // the norms of the current sample
   std::int64_t k_ = 0, steps_;
   int alive_;
 };
+
+/// One step of two simulators (two realizations) in lockstep: the norms of all their loops in one
+/// batch, so that four ILF controllers share a vector. Each run is exactly what step() gives it
+/// alone. `jobs` is scratch (reserve it once: no allocation then). False once both are finished.
+bool step_lockstep(Simulator& a, Observer& oa, Simulator& b, Observer& ob,
+                   std::vector<NormJob>& jobs);
 
 }  // namespace dhosmc
