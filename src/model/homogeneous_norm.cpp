@@ -125,6 +125,11 @@ void HomogeneousNorm::evaluate_pair(const HomogeneousNorm& a, const Eigen::Ref<c
                                     double guess_a, double& Va, const HomogeneousNorm& b,
                                     const Eigen::Ref<const Vector>& yb, double guess_b,
                                     double& Vb) {
+  if (a.n_ == b.n_ && a.n_ < 8) {  // the vector solver is faster for these orders
+    const NormJob jobs[2] = {{&a, ya.data(), guess_a, &Va}, {&b, yb.data(), guess_b, &Vb}};
+    evaluate_batch(jobs, 2);
+    return;
+  }
   Start sa, sb;
   a.prepare(ya, guess_a, sa, nullptr);
   b.prepare(yb, guess_b, sb, nullptr);

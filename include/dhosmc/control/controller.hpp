@@ -23,7 +23,7 @@ struct ControlSample {
 };
 
 /// The norm evaluation a controller's step begins with, V_y(y_k) = norm->evaluate(y_k, guess):
-/// a lockstep simulator evaluates those of two loops at once (HomogeneousNorm::evaluate_pair).
+/// a lockstep simulator evaluates those of its loops together (HomogeneousNorm::evaluate_batch).
 struct NormRequest {
   const HomogeneousNorm* norm = nullptr;  ///< none: the step is not of this form
   double guess = 0.0;

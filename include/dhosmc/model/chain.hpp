@@ -24,7 +24,9 @@ Vector input_vector(int n);
 /// G_r = diag(r) with r = (n, n−1, …, 1): the generator of D_r.
 Matrix dilation_generator(int n);
 /// Weight r_i = n − i (0-based i) of component i.
-inline constexpr int weight(int n, int i) { return n - i; }
+inline constexpr int weight(int n, int i) {
+  return n - i;
+}
 /// D_r(λ) as a dense matrix.
 Matrix dilation(int n, double lambda);
 

@@ -65,8 +65,8 @@ class HomogeneousNorm {
   double Q(double V, const Eigen::Ref<const Vector>& y) const;
 
   /// Two evaluations at once, Va = a.evaluate(ya, guess_a) and Vb = b.evaluate(yb, guess_b) bit
-  /// for bit, with the two solves interleaved so that their latencies overlap (two loops of a
-  /// lockstep simulation). The norms may be the same object or differ.
+  /// for bit, with the two solves overlapping (two lanes of evaluate_batch's vector for n ≤ 7,
+  /// interleaved scalar solves above). The norms may be the same object or differ.
   static void evaluate_pair(const HomogeneousNorm& a, const Eigen::Ref<const Vector>& ya,
                             double guess_a, double& Va, const HomogeneousNorm& b,
                             const Eigen::Ref<const Vector>& yb, double guess_b, double& Vb);
