@@ -100,7 +100,10 @@ void HomogeneousNorm::prepare(const Eigen::Ref<const Vector>& y, double guess, S
   st.inv0 = 1.0;
   if (guess > 0.0 && std::isfinite(guess)) {
     st.inv0 = scale2(1.0 / guess, k);
-    if (!(st.inv0 > 0.0 && st.inv0 < kInf)) st.inv0 = 1.0;
+    // A guess 2^64 or more away from V0 starts cold: the root is within the a-priori bracket,
+    // a few powers of two from V0 unless P is extremely ill-conditioned, and far from it the
+    // polynomial form's coefficients can have lost terms to underflow.
+    if (!(st.inv0 > 0x1p-64 && st.inv0 < 0x1p64)) st.inv0 = 1.0;
   }
   st.answered = false;
 }

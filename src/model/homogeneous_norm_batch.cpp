@@ -25,19 +25,19 @@ struct QuadLane {
 template <int N>
 [[gnu::always_inline]] inline void solve_quad_body(const QuadLane* lanes, int count, int n,
                                                    double* const* out) {
-  using Forms = EstrinForms<N, v4d>;
-  Forms f;
-  alignas(32) double inv0[4];
-  for (int l = 0; l < 4; ++l) {  // unused lanes repeat lane 0 (their results are dropped)
-    const QuadLane& L = lanes[l < count ? l : 0];
-    double C[2 * kMaxOrder + 1];
-    dilation_polynomial<N>(L.P, n, L.ys, C);
-    const EstrinForms<N> fl(C);
-    for (int r = 0; r < kSums; ++r)
-      for (int i = 0; i < Forms::kTerms; ++i) f.c[r][i][l] = fl.c[r][i];
-    inv0[l] = L.inv0;
-  }
-  v4d inv = {inv0[0], inv0[1], inv0[2], inv0[3]};
+  // The lanes' dilation polynomials and power-sum coefficients, formed lane-wise in vectors
+  // (the scalar solver's operations); unused lanes repeat lane 0 (their results are dropped).
+  const QuadLane* L[4];
+  for (int l = 0; l < 4; ++l) L[l] = &lanes[l < count ? l : 0];
+  v4d ys[N];
+  for (int i = 0; i < N; ++i) ys[i] = v4d{L[0]->ys[i], L[1]->ys[i], L[2]->ys[i], L[3]->ys[i]};
+  const LaneEntries entry{{L[0]->P, L[1]->P, L[2]->P, L[3]->P},
+                          n,
+                          L[1]->P == L[0]->P && L[2]->P == L[0]->P && L[3]->P == L[0]->P};
+  v4d C[2 * N + 1];
+  dilation_polynomial<N, v4d>(entry, n, ys, C);
+  const EstrinForms<N, v4d> f(C);
+  v4d inv = {L[0]->inv0, L[1]->inv0, L[2]->inv0, L[3]->inv0};
   v4d lo = {0.0, 0.0, 0.0, 0.0}, hi = lo + kInf, last = hi;
   v4i active = {count > 0 ? -1 : 0, count > 1 ? -1 : 0, count > 2 ? -1 : 0, count > 3 ? -1 : 0};
   constexpr double kMin = std::numeric_limits<double>::min();
@@ -53,9 +53,10 @@ template <int N>
     const v4d e = exp_minus_core(step);
     const v4d next = inv * e;
     const v4i done = (q == 1.0) | (astep <= kStepTol);
-    // Rare libm paths of the scalar solve (log of a subnormal q; exp of a huge or NaN step),
+    // Rare paths of the scalar solve (log of a subnormal q; exp of a huge or NaN step; a
+    // negative q, decided by the direct form),
     // safeguarding (the step leaves the bracket or stops shrinking fast) and the iteration cap.
-    const v4i rare = (valid & (q < kMin)) | ~(astep < 700.0);
+    const v4i rare = (valid & (q < kMin)) | ~(astep < 700.0) | ((q < 0.0) & (q > -kInf));
     v4i guard = ~((next > lo2) & (next < hi2));
     if (it > 3) guard |= ~(astep < 0.5 * last);
     const v4i leave = active & (done | rare | guard | (it >= kMaxIterations ? -1 : 0));
@@ -97,9 +98,11 @@ void solve_quad_generic(const QuadLane* lanes, int count, int n, double* const* 
   solve_quad_body<N>(lanes, count, n, out);  // v4d as two SSE2 halves
 }
 
-const bool kHasAvx2 = __builtin_cpu_supports("avx2");
-
 }  // namespace
+
+namespace norm_detail {
+bool g_vector_avx2 = __builtin_cpu_supports("avx2");
+}  // namespace norm_detail
 
 void HomogeneousNorm::evaluate_quad(const NormJob* jobs, int count) {
   Start s[4];
@@ -121,7 +124,7 @@ void HomogeneousNorm::evaluate_quad(const NormJob* jobs, int count) {
   if (m == 0) return;
   dispatch_order(n, [&]<int N>() {
     if constexpr (N >= 1 && N < 8) {
-      (kHasAvx2 ? solve_quad_avx2<N> : solve_quad_generic<N>)(lanes, m, n, out);
+      (g_vector_avx2 ? solve_quad_avx2<N> : solve_quad_generic<N>)(lanes, m, n, out);
     }
     return 0;
   });

@@ -18,6 +18,10 @@
 
 namespace dhosmc::norm_detail {
 
+// Whether evaluate_batch runs its vectors as AVX2 (the CPU has it) or as SSE2 halves; the bits
+// are the same either way (tests switch it).
+extern bool g_vector_avx2;
+
 typedef double v4d __attribute__((vector_size(32)));
 typedef std::int64_t v4i __attribute__((vector_size(32)));
 template <class T>
@@ -208,16 +212,33 @@ inline double quadratic_form(const double* P, int n_runtime, const double* ys, d
 // q as a polynomial in inv: z_i = ys_i inv^{r_i} gives zᵀPz = Σ_{m=2}^{2n} C_m inv^m with
 // C_m = Σ_{r_i + r_j = m} P_ij ys_i ys_j — formed once per evaluation (n(n+1)/2 products), after
 // which each iteration costs O(n) instead of a matrix–vector product.
-template <int N>
-inline void dilation_polynomial(const double* P, int n_runtime, const double* ys, double* C) {
+template <int N, class T = double, class Entry>
+inline void dilation_polynomial(Entry P, int n_runtime, const T* ys, T* C) {
   const int n = N > 0 ? N : n_runtime;
-  for (int m = 0; m <= 2 * n; ++m) C[m] = 0.0;
+  for (int m = 0; m <= 2 * n; ++m) C[m] = T{} + 0.0;
   for (int i = 0; i < n; ++i) {
     const int ri = n - i;
-    C[2 * ri] += P[i + i * n] * ys[i] * ys[i];
-    for (int j = i + 1; j < n; ++j) C[ri + n - j] += 2.0 * P[j + i * n] * ys[i] * ys[j];
+    C[2 * ri] += P(i, i) * ys[i] * ys[i];
+    for (int j = i + 1; j < n; ++j) C[ri + n - j] += 2.0 * P(j, i) * ys[i] * ys[j];
   }
 }
+// P(i, j) of a column-major n×n matrix.
+struct Entries {
+  const double* P;
+  int n;
+  double operator()(int i, int j) const { return P[i + j * n]; }
+};
+// The same entry of four lanes' matrices (one broadcast when the lanes share P).
+struct LaneEntries {
+  const double* P[4];
+  int n;
+  bool shared;
+  [[gnu::always_inline]] v4d operator()(int i, int j) const {
+    const int at = i + j * n;
+    if (shared) return v4d{} + P[0][at];
+    return v4d{P[0][at], P[1][at], P[2][at], P[3][at]};
+  }
+};
 
 // S_j = Σ m^j C_m x^m, j = 0 … kSums − 1 (S_0 = q, S_j = (−d/dt)^j q for x = e^{−t}) by Horner.
 template <int N>
@@ -239,9 +260,9 @@ struct EstrinForms {
   static constexpr int kTerms = 2 * N - 1;  // m = 2 … 2N
   T c[kSums][kTerms];
   EstrinForms() = default;
-  explicit EstrinForms(const double* C) {
+  explicit EstrinForms(const T* C) {
     for (int i = 0; i < kTerms; ++i) {
-      double c_ = C[i + 2];
+      T c_ = C[i + 2];
       for (int j = 0; j < kSums; ++j, c_ *= i + 2) c[j][i] = c_;
     }
   }
@@ -311,6 +332,7 @@ template <int N>
 struct NewtonLane {
   static constexpr bool kEstrin = N > 0 && N < 8;  // small fixed orders; else Horner
   int n, k;
+  const double* P;
   const double* ys;
   AprioriData apriori_data;
   double C[2 * kMaxOrder + 1];
@@ -320,12 +342,12 @@ struct NewtonLane {
   int it = 0, bisections = 0;
   double result = 0.0;
 
-  NewtonLane(const double* P, int n_runtime, const double* ys_, const AprioriData& a, double inv0,
+  NewtonLane(const double* P_, int n_runtime, const double* ys_, const AprioriData& a, double inv0,
              int k_)
-      : n(n_runtime), k(k_), ys(ys_), apriori_data(a), forms(make_forms(P)), inv(inv0) {}
+      : n(n_runtime), k(k_), P(P_), ys(ys_), apriori_data(a), forms(make_forms()), inv(inv0) {}
 
-  auto make_forms(const double* P) {
-    dilation_polynomial<N>(P, n, ys, C);  // O(n²) once, O(n) per iteration after
+  auto make_forms() {
+    dilation_polynomial<N>(Entries{P, n}, n, ys, C);  // O(n²) once, O(n) per iteration after
     if constexpr (kEstrin)
       return EstrinForms<N>(C);
     else
@@ -349,13 +371,19 @@ struct NewtonLane {
     const double q = S[0], g = S[1];
     if (q == 1.0) return finish(scale2(1.0 / inv, k), it);
     // q > 1: inv too large. An overflowed q (±inf: Estrin's partial sums can overflow with
-    // either sign) or NaN (0·inf) also means inv is far too large. (A finite q < 0 can only be
-    // rounding where q ≈ 0, i.e. inv too small.)
-    const bool above = q > 1.0 || !(q > -kInf);  // selects, not branches: the side is random
-    hi = above ? inv : hi;
-    lo = above ? lo : inv;
+    // either sign) or NaN (0·inf) also means inv is far too large.
+    bool above = q > 1.0 || !(q > -kInf);
     double step = kNaN;
-    if (step_defined(q, g)) step = series_step(S, log_q(q));
+    if (q < 0.0 && q > -kInf) [[unlikely]] {
+      // The polynomial lost a coefficient's term to underflow (a component tiny at the scale V0
+      // whose cross terms survive): far from the root that can outweigh the rest. The direct
+      // form zᵀPz decides the side, and the step is safeguarded.
+      above = quadratic_form<N>(P, n, ys, inv) > 1.0;
+    } else if (step_defined(q, g)) {
+      step = series_step(S, log_q(q));
+    }
+    hi = above ? inv : hi;  // selects, not branches: the side is random
+    lo = above ? lo : inv;
     if (std::abs(step) <= kStepTol) return finish(scale2(1.0 / (inv * exp_minus(step)), k), it);
     double next = inv * exp_minus(step);
     // Safeguard (as rtsafe): bisect when the step leaves the bracket or stops shrinking fast.

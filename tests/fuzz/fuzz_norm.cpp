@@ -1,5 +1,6 @@
 // libFuzzer: the homogeneous norm on arbitrary doubles (subnormals, ±inf, NaN, huge and tiny P).
 // Input: order byte, then doubles for P (n×n, symmetrized), y (n) and a warm-start guess.
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -55,6 +56,19 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       if (std::isfinite(cold) && std::isfinite(warm))
         REQUIRE(std::abs(cold - warm) <= 1e-9 * cold);  // both converge to the same root
     }
+    // The batch (four lanes of one vector for n ≤ 7) is evaluate() bit for bit, lane by lane.
+    const Vector y2 = -y, y3 = 0.5 * y;
+    double out[4];
+    const NormJob jobs[4] = {{&V, y.data(), 0.0, &out[0]},
+                             {&V, y.data(), guess, &out[1]},
+                             {&V, y2.data(), guess, &out[2]},
+                             {&V, y3.data(), 2.0 * guess, &out[3]}};
+    HomogeneousNorm::evaluate_batch(jobs, 4);
+    auto same = [](double a, double b) {
+      return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
+    };
+    REQUIRE(same(out[0], cold) && same(out[1], warm));
+    REQUIRE(same(out[2], V.evaluate(y2, guess)) && same(out[3], V.evaluate(y3, 2.0 * guess)));
   } catch (const std::invalid_argument&) {  // inadmissible P: refused, as documented
   }
   return 0;

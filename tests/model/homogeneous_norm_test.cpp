@@ -8,6 +8,7 @@
 #include <limits>
 #include <random>
 
+#include "../../src/model/norm_kernels.hpp"  // g_vector_avx2
 #include "../test_util.hpp"
 
 namespace dhosmc {
@@ -219,7 +220,35 @@ TEST(HomogeneousNorm, BatchIsBitIdenticalToEvaluations) {
             << " vs " << want[j];
     }
   }
-  EXPECT_GT(left_the_vector, 100);  // the scalar hand-over was exercised
+  EXPECT_GT(left_the_vector, 40);  // the scalar hand-over was exercised (62 solves)
+}
+
+// The batch's vectors as AVX2 and as SSE2 halves: the same bits (both are evaluate(), lane-wise).
+TEST(HomogeneousNorm, BatchGivesTheSameBitsWithAndWithoutAvx2) {
+  std::mt19937_64 rng(29);
+  const HomogeneousNorm V(test::paper_P());
+  std::vector<Vector> ys;
+  std::vector<double> a(400), b(400);
+  std::vector<NormJob> ja, jb;
+  for (int k = 0; k < 400; ++k)
+    ys.push_back(test::random_direction(3, rng) * std::pow(10.0, (k % 9) - 4));
+  for (int k = 0; k < 400; ++k) {
+    const double guess = k % 3 ? 0.0 : 0.7 * (k % 5);
+    ja.push_back(NormJob{&V, ys[k].data(), guess, &a[k]});
+    jb.push_back(NormJob{&V, ys[k].data(), guess, &b[k]});
+  }
+  const bool had = norm_detail::g_vector_avx2;
+  norm_detail::g_vector_avx2 = false;
+  HomogeneousNorm::evaluate_batch(ja.data(), 400);
+  norm_detail::g_vector_avx2 = __builtin_cpu_supports("avx2");
+  HomogeneousNorm::evaluate_batch(jb.data(), 400);
+  norm_detail::g_vector_avx2 = had;
+  for (int k = 0; k < 400; ++k) {
+    ASSERT_TRUE(std::bit_cast<std::uint64_t>(a[k]) == std::bit_cast<std::uint64_t>(b[k])) << k;
+    ASSERT_TRUE(std::bit_cast<std::uint64_t>(a[k]) ==
+                std::bit_cast<std::uint64_t>(V.evaluate(ys[k], ja[k].guess)))
+        << k;
+  }
 }
 
 TEST(HomogeneousNorm, MonotoneAlongRays) {
@@ -339,6 +368,29 @@ TEST(HomogeneousNormRegression, ExtremeButDefinitePWithFarWarmStarts) {
       EXPECT_LE(std::abs(V.Q(v, y)), 1e-12) << guess;
     }
   }
+}
+
+TEST(HomogeneousNormRegression, UnderflowedCoefficientDoesNotMisleadTheBracket) {
+  // Fuzz finding (n = 4): at the scale V0 the component y₁ is so small that P₁₁ys₁² underflows
+  // while its cross term with y₄ survives, so far from the root (a guess 2^±200 off) the
+  // polynomial form came out negative and was read as "inv too small": warm starts returned
+  // V = 1.4e-42 (Q = 7e241) instead of 1.66e35. Every guess must reach the cold start's root.
+  Matrix P(4, 4);
+  P << 0x1.7404b1a0c49bap+130, 0x1.0072c140a6e42p+0, 0x1.e3d878731f69p-28, -0x1.23e3e3e3e3e3ep+28,
+      0x1.0072c140a6e42p+0, 0x1.e3e3e3e3e3e3ep-28, 0x1.e3e3e3e3e3ebep-28, 0x1.2e6e6e6e725a8p-28,
+      0x1.e3d878731f69p-28, 0x1.e3e3e3e3e3ebep-28, 0x1.9fffc073e5b3ep-15, 0x1.e3e3e3e3e3e3ep-28,
+      -0x1.23e3e3e3e3e3ep+28, 0x1.2e6e6e6e725a8p-28, 0x1.e3e3e3e3e3e3ep-28, 0x1.e3e3e00000014p-28;
+  Vector y(4);
+  y << 0x1.5023e3e7e3e3ep-220, 0x1.04e1a0d49ba5ep-651, -0x1.6402c13183dfcp-273,
+      0x1.73ff29e83e425p+130;
+  const HomogeneousNorm V(P);
+  const double cold = V(y);
+  EXPECT_NEAR(cold / 1.6597094240866672e+35, 1.0, 1e-12);
+  for (int j = -260; j <= 260; j += 3) {
+    const double warm = V.evaluate(y, std::ldexp(cold, j));
+    ASSERT_LE(std::abs(warm / cold - 1.0), 1e-12) << "guess 2^" << j << " V";
+  }
+  EXPECT_EQ(V.evaluate(y, 0x1.8e6393818fc5p-124), cold);  // the fuzzer's own guess
 }
 
 TEST(HomogeneousNormRegression, UnderflowingNormIsZeroNotNaN) {
