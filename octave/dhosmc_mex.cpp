@@ -119,11 +119,8 @@ void norm(int nrhs, const mxArray* prhs[], mxArray* plhs[]) {
     throw InputError("Y must be an n-vector or m x n (one point per row), n = " +
                      std::to_string(n));
   std::vector<double> out(Y.rows());
-  StateVector y(n);
-  for (Eigen::Index i = 0; i < Y.rows(); ++i) {
-    y = Y.row(i).transpose();
-    out[i] = V(y);
-  }
+  const Matrix rows = Y.transpose();  // one point per column: contiguous
+  V.evaluate_rows(rows.data(), out.size(), out.data());
   plhs[0] = column(out);
 }
 

@@ -43,8 +43,7 @@ py::object evaluate(const HomogeneousNorm& V, const Array& y, double guess) {
   std::vector<double> out(static_cast<std::size_t>(rows));
   {
     py::gil_scoped_release release;
-    for (py::ssize_t i = 0; i < rows; ++i)
-      out[i] = V.evaluate(Eigen::Map<const Vector>(y.data() + i * n, n), guess);
+    V.evaluate_rows(y.data(), static_cast<std::size_t>(rows), out.data(), guess);
   }
   return to_numpy(std::move(out), {rows});
 }

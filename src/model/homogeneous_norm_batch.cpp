@@ -151,4 +151,14 @@ void HomogeneousNorm::evaluate_batch(const NormJob* jobs, int count) {
   }
 }
 
+void HomogeneousNorm::evaluate_rows(const double* rows, std::size_t count, double* out,
+                                    double guess) const {
+  NormJob jobs[4];
+  for (std::size_t i = 0; i < count; i += 4) {
+    const int m = static_cast<int>(std::min<std::size_t>(4, count - i));
+    for (int l = 0; l < m; ++l) jobs[l] = NormJob{this, rows + (i + l) * n_, guess, out + i + l};
+    evaluate_batch(jobs, m);
+  }
+}
+
 }  // namespace dhosmc

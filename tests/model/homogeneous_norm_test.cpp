@@ -223,6 +223,28 @@ TEST(HomogeneousNorm, BatchIsBitIdenticalToEvaluations) {
   EXPECT_GT(left_the_vector, 40);  // the scalar hand-over was exercised (62 solves)
 }
 
+// evaluate_rows (the bindings' vectorized norm): each row is evaluate(row, guess), bit for bit,
+// for counts that leave 1, 2 and 3 rows after the groups of four.
+TEST(HomogeneousNorm, RowsAreEvaluationsBitForBit) {
+  std::mt19937_64 rng(31);
+  for (int n : {2, 3, 9}) {
+    const HomogeneousNorm V(n == 3 ? test::paper_P() : test::random_admissible_P(n, rng));
+    for (std::size_t count : {1u, 5u, 10u, 15u, 40u}) {
+      std::vector<double> rows(count * n), out(count);
+      for (double& v : rows) v = std::normal_distribution<>(0.0, 1.0)(rng);
+      rows[0] = 0.0;
+      for (double guess : {0.0, 0.8}) {
+        V.evaluate_rows(rows.data(), count, out.data(), guess);
+        for (std::size_t i = 0; i < count; ++i) {
+          const double want = V.evaluate(Eigen::Map<const Vector>(rows.data() + i * n, n), guess);
+          ASSERT_EQ(std::bit_cast<std::uint64_t>(out[i]), std::bit_cast<std::uint64_t>(want))
+              << "n=" << n << " count=" << count << " row " << i;
+        }
+      }
+    }
+  }
+}
+
 // The batch's vectors as AVX2 and as SSE2 halves: the same bits (both are evaluate(), lane-wise).
 TEST(HomogeneousNorm, BatchGivesTheSameBitsWithAndWithoutAvx2) {
   std::mt19937_64 rng(29);

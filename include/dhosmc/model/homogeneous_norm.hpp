@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstddef>
 
 #include "dhosmc/model/chain.hpp"
 
@@ -75,6 +76,9 @@ class HomogeneousNorm {
   /// a time in the lanes of one vector (AVX2 when the CPU has it), so that four latency chains
   /// cost about one; else two at a time as evaluate_pair. Allocates nothing.
   static void evaluate_batch(const NormJob* jobs, int count);
+  /// out[i] = evaluate(row i, guess) for `count` rows of n values each (row-major), through
+  /// evaluate_batch: the vectorized norm of the bindings.
+  void evaluate_rows(const double* rows, std::size_t count, double* out, double guess = 0.0) const;
 
  private:
   static void evaluate_quad(const NormJob* jobs, int count);
