@@ -101,7 +101,7 @@ void solve_quad_generic(const QuadLane* lanes, int count, int n, double* const* 
 }  // namespace
 
 namespace norm_detail {
-bool g_vector_avx2 = __builtin_cpu_supports("avx2");
+bool g_vector_avx2 = (__builtin_cpu_init(), __builtin_cpu_supports("avx2"));  // init: may run first
 }  // namespace norm_detail
 
 void HomogeneousNorm::evaluate_quad(const NormJob* jobs, int count) {
