@@ -98,7 +98,7 @@ inline int binary_exponent(double y) {
   return biased != 0 ? biased - 1023 : std::ilogb(y);  // subnormal: rare path
 }
 
-// ln q and e^{−s} for the Newton/Chebyshev update, without libm on the usual path. An inexact
+// ln q and e^{−s} for the iteration (series_step), without libm on the usual path. An inexact
 // value only moves the next iterate (q is re-evaluated there), so far from the root short
 // approximations do (relative error < 1e-6); near it (|q − 1|, |s| ≤ 1/8) the Taylor series are
 // used, exact to rounding once |q − 1|, |s| < 1e-2, so the last step (|s| ≤ kStepTol) is exact.
