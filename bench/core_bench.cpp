@@ -151,7 +151,7 @@ void BM_NormPaperLoop(
   });
 }
 
-void BM_NormPaperLoopPair(benchmark::State& state) {  // two loops' norms, interleaved
+void BM_NormPaperLoopPair(benchmark::State& state) {  // two loops' norms, evaluate_pair
   HomogeneousNorm V(test::paper_P());
   const auto ys = paper_loop_measurements();
   const double q = ns_per_Q(V, trajectory(3, 1024));

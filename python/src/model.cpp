@@ -39,7 +39,6 @@ py::object evaluate(const HomogeneousNorm& V, const Array& y, double guess) {
   if (y.ndim() != 2) throw InputError("y must be a vector (n,) or an array of rows (m, n)");
   check_width(V, y.shape(1));
   const py::ssize_t rows = y.shape(0);
-  const int n = V.order();
   std::vector<double> out(static_cast<std::size_t>(rows));
   {
     py::gil_scoped_release release;

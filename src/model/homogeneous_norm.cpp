@@ -128,32 +128,8 @@ void HomogeneousNorm::evaluate_pair(const HomogeneousNorm& a, const Eigen::Ref<c
                                     double guess_a, double& Va, const HomogeneousNorm& b,
                                     const Eigen::Ref<const Vector>& yb, double guess_b,
                                     double& Vb) {
-  if (a.n_ == b.n_ && a.n_ < 8) {  // the vector solver is faster for these orders
-    const NormJob jobs[2] = {{&a, ya.data(), guess_a, &Va}, {&b, yb.data(), guess_b, &Vb}};
-    evaluate_batch(jobs, 2);
-    return;
-  }
-  Start sa, sb;
-  a.prepare(ya, guess_a, sa, nullptr);
-  b.prepare(yb, guess_b, sb, nullptr);
-  if (sa.answered || sb.answered || a.n_ != b.n_) {
-    Va = sa.answered ? sa.answer : a.evaluate(ya, guess_a);
-    Vb = sb.answered ? sb.answer : b.evaluate(yb, guess_b);
-    return;
-  }
-  dispatch_order(a.n_, [&]<int N>() {
-    NewtonLane<N> la(a.P_.data(), a.n_, sa.ys, sa.apriori, sa.inv0, sa.k);
-    NewtonLane<N> lb(b.P_.data(), b.n_, sb.ys, sb.apriori, sb.inv0, sb.k);
-    while (!la.done && !lb.done) {  // both chains in flight
-      la.iterate_out_of_line();
-      lb.iterate_out_of_line();
-    }
-    while (!la.done) la.iterate();
-    while (!lb.done) lb.iterate();
-    Va = la.result;
-    Vb = lb.result;
-    return 0;
-  });
+  const NormJob jobs[2] = {{&a, ya.data(), guess_a, &Va}, {&b, yb.data(), guess_b, &Vb}};
+  evaluate_batch(jobs, 2);
 }
 
 double HomogeneousNorm::bisection(const double* ys, double t_lo, double t_hi, int k,

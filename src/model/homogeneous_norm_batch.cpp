@@ -53,9 +53,9 @@ template <int N>
     const v4d e = exp_minus_core(step);
     const v4d next = inv * e;
     const v4i done = (q == 1.0) | (astep <= kStepTol);
-    // Rare paths of the scalar solve (log of a subnormal q; exp of a huge or NaN step; a
-    // negative q, decided by the direct form),
-    // safeguarding (the step leaves the bracket or stops shrinking fast) and the iteration cap.
+    // The lane leaves for the scalar solver on its rare paths (log of a subnormal q; exp of a
+    // huge or NaN step; a negative q, decided by the direct form), on safeguarding (the step
+    // leaves the bracket or stops shrinking fast) and at the iteration cap.
     const v4i rare = (valid & (q < kMin)) | ~(astep < 700.0) | ((q < 0.0) & (q > -kInf));
     v4i guard = ~((next > lo2) & (next < hi2));
     if (it > 3) guard |= ~(astep < 0.5 * last);
@@ -71,7 +71,7 @@ template <int N>
       const QuadLane& L = lanes[l];
       if (q[l] == 1.0) {
         *out[l] = scale2(1.0 / inv[l], L.k);
-      } else if (done[l] && !rare[l]) {
+      } else if (done[l]) {  // (never rare: a done step is tiny and q is normal)
         *out[l] = scale2(1.0 / (inv[l] * e[l]), L.k);
       } else {  // this iteration again, in the scalar solver, from the lane's state before it
         NewtonLane<N> s(L.P, n, L.ys, L.apriori, inv[l], L.k);
@@ -131,22 +131,16 @@ void HomogeneousNorm::evaluate_quad(const NormJob* jobs, int count) {
 }
 
 void HomogeneousNorm::evaluate_batch(const NormJob* jobs, int count) {
-  int j = 0;
-  while (j < count) {
-    // Up to four of one order n ≤ 7 share a vector; others go two at a time.
+  for (int j = 0; j < count;) {
+    // Up to four consecutive jobs of one order n ≤ 7 share a vector; others go one at a time
+    // (interleaving two scalar solves gained ≤ 6 % for n = 8, 10 and lost for n = 13).
     const int n = jobs[j].norm->n_;
     int m = 1;
-    while (m < 4 && j + m < count && jobs[j + m].norm->n_ == n) ++m;
-    if (n < 8 && m >= 2) {
+    while (n < 8 && m < 4 && j + m < count && jobs[j + m].norm->n_ == n) ++m;
+    if (m > 1)
       evaluate_quad(jobs + j, m);
-    } else if (m >= 2) {
-      const NormJob &a = jobs[j], &b = jobs[j + 1];
-      m = 2;
-      evaluate_pair(*a.norm, Eigen::Map<const Vector>(a.y, n), a.guess, *a.V, *b.norm,
-                    Eigen::Map<const Vector>(b.y, n), b.guess, *b.V);
-    } else {
+    else
       *jobs[j].V = jobs[j].norm->evaluate(Eigen::Map<const Vector>(jobs[j].y, n), jobs[j].guess);
-    }
     j += m;
   }
 }

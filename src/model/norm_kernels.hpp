@@ -324,8 +324,8 @@ inline void apriori_bracket(const double* ys, int n, const AprioriData& a, doubl
   }
 }
 
-// One safeguarded fifth-order (series_step) solve of q(inv) = 1, one iteration per iterate() call,
-// so that two solves can be interleaved (evaluate_pair) and give exactly what each gives alone.
+// One safeguarded fifth-order (series_step) solve of q(inv) = 1, one iteration per iterate()
+// call, so that a vector lane can hand over to it mid-solve (evaluate_batch).
 // q(inv) is increasing in inv = V0/V. [lo, hi] brackets the root, first from the samples only;
 // the a-priori bracket [s_lo, s_hi] of ln(V/V0) is brought in only when a step must be safeguarded.
 template <int N>
@@ -358,8 +358,6 @@ struct NewtonLane {
     it = iterations;
     done = true;
   }
-  // Out of line for the interleaved pair (two inlined copies spill registers), inlined alone.
-  [[gnu::noinline]] void iterate_out_of_line() { iterate(); }
   [[gnu::always_inline]] inline void iterate() {
     if (++it > kMaxIterations) return finish(scale2(1.0 / inv, k), kMaxIterations);
     double S[kSums];

@@ -66,15 +66,15 @@ class HomogeneousNorm {
   double Q(double V, const Eigen::Ref<const Vector>& y) const;
 
   /// Two evaluations at once, Va = a.evaluate(ya, guess_a) and Vb = b.evaluate(yb, guess_b) bit
-  /// for bit, with the two solves overlapping (two lanes of evaluate_batch's vector for n ≤ 7,
-  /// interleaved scalar solves above). The norms may be the same object or differ.
+  /// for bit: evaluate_batch of the two (two lanes of one vector when both are of one order
+  /// n ≤ 7). The norms may be the same object or differ.
   static void evaluate_pair(const HomogeneousNorm& a, const Eigen::Ref<const Vector>& ya,
                             double guess_a, double& Va, const HomogeneousNorm& b,
                             const Eigen::Ref<const Vector>& yb, double guess_b, double& Vb);
 
-  /// Many evaluations, each bit for bit what evaluate() gives: for orders n ≤ 7, four solves at
-  /// a time in the lanes of one vector (AVX2 when the CPU has it), so that four latency chains
-  /// cost about one; else two at a time as evaluate_pair. Allocates nothing.
+  /// Many evaluations, each bit for bit what evaluate() gives: consecutive jobs of one order
+  /// n ≤ 7 four at a time in the lanes of one vector (AVX2 when the CPU has it), so that four
+  /// latency chains cost about one; others one at a time. Allocates nothing.
   static void evaluate_batch(const NormJob* jobs, int count);
   /// out[i] = evaluate(row i, guess) for `count` rows of n values each (row-major), through
   /// evaluate_batch: the vectorized norm of the bindings.
