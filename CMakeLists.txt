@@ -49,6 +49,7 @@ file(GLOB DHOSMC_APP_SOURCES CONFIGURE_DEPENDS apps/*.cpp)
 add_executable(dhosmc_cli ${DHOSMC_APP_SOURCES})
 set_target_properties(dhosmc_cli PROPERTIES OUTPUT_NAME dhosmc)
 target_link_libraries(dhosmc_cli PRIVATE dhosmc CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_compile_definitions(dhosmc_cli PRIVATE DHOSMC_VERSION="${PROJECT_VERSION}")
 
 # `dhosmc simulate --format mat` writes MAT-files with libmatio (optional).
 find_package(PkgConfig QUIET)

@@ -118,7 +118,9 @@ void register_design(CLI::App& app, Action& run) {
   cert->add_option("--rho", args->rho12, "rho1,rho2 overriding the design's")
       ->delimiter(',')
       ->expected(2);
-  cert->add_option("--out", args->out, "write the certificate JSON here");
+  cert->add_option("--out", args->out,
+                   "write the certificate JSON here and the summary to stdout (default: the JSON "
+                   "to stdout, the summary to stderr)");
   CLI::Option* w_opt =
       cert->add_option("--w-sup", args->w_sup,
                        "sup |w|: also print the certified ultimate bound (with --delta-sup)");
@@ -151,9 +153,10 @@ void register_design(CLI::App& app, Action& run) {
                       args->w_sup, args->delta_sup, b.V, b.x);
         summary += line;
       }
+      // The JSON alone on stdout (so that it can be piped), the summary beside it on stderr.
       if (args->out.empty()) {
-        std::fputs(summary.c_str(), stdout);
         std::fputs(json.c_str(), stdout);
+        std::fputs(summary.c_str(), stderr);
       } else {
         write_file_atomically(args->out, json);
         std::fputs(summary.c_str(), stdout);

@@ -7,6 +7,7 @@
 
 int main(int argc, char** argv) {
   CLI::App app{"dhosmc: delayed higher-order sliding mode control"};
+  app.set_version_flag("--version", "dhosmc " DHOSMC_VERSION);
   app.require_subcommand(1);
   dhosmc::cli::Action run;
   dhosmc::cli::register_simulate(app, run);

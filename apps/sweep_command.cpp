@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -43,13 +44,16 @@ struct SweepOptions {
   bool no_figures = false, quiet = false;
 };
 
-// Runs done, rate and time left on stderr: one updated line on a terminal, else a line every 10 %
-// or 10 s.
+// Progress on stderr, counted as runs.csv counts (a run = one controller on one realization):
+// one updated line on a terminal, else a line every 10 % (at most one a second). A rate and the
+// time left are shown only once measured (a second of work), never as "0 runs/s".
 class Progress {
  public:
-  Progress(std::int64_t total, std::int64_t already, bool quiet)
+  // total and already count realizations; each holds `controllers` runs.
+  Progress(std::int64_t total, std::int64_t already, int controllers, bool quiet)
       : total_(total),
         start_done_(already),
+        per_(controllers),
         quiet_(quiet),
         tty_(::isatty(2) != 0),
         t0_(std::chrono::steady_clock::now()),
@@ -61,31 +65,42 @@ class Progress {
     const int decile = static_cast<int>(10 * done / total_);
     if (!final) {
       if (tty_ && since_last < 0.2) return;
-      if (!tty_ && decile == last_decile_ && since_last < 10) return;
+      if (!tty_ && (decile == last_decile_ || since_last < 1) && since_last < 10) return;
     }
     last_ = now;
     last_decile_ = decile;
     last_done_ = done;
     const double el = std::chrono::duration<double>(now - t0_).count();
-    const double rate = el > 0 ? static_cast<double>(done - start_done_) / el : 0;
-    const double left = rate > 0 ? static_cast<double>(total_ - done) / rate : 0;
-    char line[200];
+    const std::int64_t ran = (done - start_done_) * per_;
+    const long long runs = static_cast<long long>(done * per_),
+                    all = static_cast<long long>(total_ * per_);
+    char rate[80] = "";
+    if (final) {
+      std::snprintf(rate, sizeof rate, ", %lld run%s in %.1f s", static_cast<long long>(ran),
+                    ran == 1 ? "" : "s", el);
+    } else if (el >= 1 && ran > 0) {
+      const double r = static_cast<double>(ran) / el;
+      std::snprintf(rate, sizeof rate, ", %.3g runs/s, %.0f s left", r,
+                    std::ceil(static_cast<double>(all - runs) / r));
+    }
+    const int pct = static_cast<int>(100 * done / total_);
+    char line[240];
     if (tty_) {
       const int w = 30, fill = static_cast<int>(w * done / total_);
-      std::snprintf(line, sizeof line, "\r[%s%s] %lld/%lld runs  %.0f runs/s  %.1f s left ",
-                    std::string(fill, '#').c_str(), std::string(w - fill, '.').c_str(),
-                    static_cast<long long>(done), static_cast<long long>(total_), rate, left);
+      std::snprintf(line, sizeof line, "\r[%s%s] %lld/%lld runs (%d %%)%s\033[K",
+                    std::string(fill, '#').c_str(), std::string(w - fill, '.').c_str(), runs,
+                    all, pct, rate);
       std::fputs(line, stderr);
       if (final) std::fputc('\n', stderr);
     } else {
-      std::snprintf(line, sizeof line, "sweep: %lld/%lld runs, %.0f runs/s, %.1f s left\n",
-                    static_cast<long long>(done), static_cast<long long>(total_), rate, left);
+      std::snprintf(line, sizeof line, "sweep: %lld/%lld runs (%d %%)%s\n", runs, all, pct, rate);
       std::fputs(line, stderr);
     }
   }
 
  private:
   std::int64_t total_, start_done_;
+  int per_;
   bool quiet_, tty_;
   std::chrono::steady_clock::time_point t0_, last_;
   int last_decile_ = -1;
@@ -197,11 +212,12 @@ int sweep(const SweepOptions& o, const World& world) {
     if (!done[r] && (r / spec.seeds) % world.size == world.rank) tasks.push_back(r);
   std::int64_t finished =
       table ? table->done_count() : 0;  // on rank 0: runs in the table, all ranks
-  Progress progress(runs, finished, o.quiet || world.rank != 0);
+  const int controllers = static_cast<int>(base.controllers.size());
+  Progress progress(runs, finished, controllers, o.quiet || world.rank != 0);
   if (world.rank == 0 && !o.quiet && finished > 0)
     std::fprintf(stderr, "sweep: %lld of %lld runs already in %s, resuming\n",
-                 static_cast<long long>(finished), static_cast<long long>(runs),
-                 table->path().c_str());
+                 static_cast<long long>(finished * controllers),
+                 static_cast<long long>(runs * controllers), table->path().c_str());
 
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
@@ -268,7 +284,8 @@ int sweep(const SweepOptions& o, const World& world) {
     std::fprintf(stderr,
                  "sweep: interrupted with %lld of %lld runs in %s; rerun the same command to "
                  "continue\n",
-                 static_cast<long long>(finished), static_cast<long long>(runs),
+                 static_cast<long long>(finished * controllers),
+                 static_cast<long long>(runs * controllers),
                  table->path().c_str());
     return 130;
   }
@@ -282,8 +299,9 @@ int sweep(const SweepOptions& o, const World& world) {
     write_sweep_figures(o.out, spec, base, references);
   }
   if (!o.quiet)
-    std::fprintf(stderr, "sweep: %lld runs (%zu points x %d seeds) in %s\n",
-                 static_cast<long long>(runs), points.size(), spec.seeds, o.out.c_str());
+    std::fprintf(stderr, "sweep: %lld runs (%zu points x %d seeds x %d controllers) in %s\n",
+                 static_cast<long long>(runs * controllers), points.size(), spec.seeds,
+                 controllers, o.out.c_str());
   return 0;
 }
 

@@ -8,7 +8,8 @@ add_executable(dhosmc_tests ${DHOSMC_TEST_SOURCES})
 target_link_libraries(dhosmc_tests PRIVATE dhosmc GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_definitions(dhosmc_tests PRIVATE
   DHOSMC_CLI="$<TARGET_FILE:dhosmc_cli>"
-  DHOSMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  DHOSMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  DHOSMC_VERSION="${PROJECT_VERSION}")
 add_dependencies(dhosmc_tests dhosmc_cli)
 gtest_discover_tests(dhosmc_tests DISCOVERY_TIMEOUT 60)
 
@@ -30,3 +31,13 @@ add_test(NAME package.consumer
                  ${PROJECT_SOURCE_DIR} ${Python3_EXECUTABLE})
 set_tests_properties(package.consumer PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
 endif()
+
+# Everything the sources call is installed by scripts/setup.sh (tests/setup/requirements_test.py).
+if(Python3_EXECUTABLE)
+  set(DHOSMC_TEST_PYTHON ${Python3_EXECUTABLE})
+else()
+  set(DHOSMC_TEST_PYTHON /usr/bin/python3)
+endif()
+add_test(NAME setup.requirements
+         COMMAND ${DHOSMC_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/setup/requirements_test.py
+                 ${PROJECT_SOURCE_DIR})

@@ -89,6 +89,8 @@ RunMetrics MetricsAccumulator::result() const {
   r.chattering = span > 0 ? tv_ / span : 0.0;
   r.rms_u_plus_d = n2_ > 0 ? std::sqrt(sum_sq_ / static_cast<double>(n2_)) : 0.0;
   r.ultimate = ultimate_;
+  if (!(last_t_ - r.settle_time >= opt_.settle_dwell))
+    r.settle_time = std::numeric_limits<double>::infinity();
   r.u_l1 = l1_;
   r.u_l2 = std::sqrt(l2sq_);
   if (hp_ok_ && n2_ > 0) r.hf_share = hf_den_ > 0 ? hf_num_ / hf_den_ : 0.0;

@@ -96,7 +96,10 @@ std::filesystem::path OutputWriter::csv_path(int loop) const {
 }
 
 MetricsOptions metrics_options(const ScenarioFile& f) {
-  return MetricsOptions{f.output.settle_radius, f.output.hf_cutoff, f.scenario.simulation.step};
+  const double dwell = std::isnan(f.output.settle_dwell) ? 0.1 * f.scenario.simulation.duration
+                                                        : f.output.settle_dwell;
+  return MetricsOptions{f.output.settle_radius, f.output.hf_cutoff, f.scenario.simulation.step,
+                        dwell};
 }
 
 void write_metrics_json(const std::filesystem::path& file, const Scenario& s,

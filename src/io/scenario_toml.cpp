@@ -28,7 +28,7 @@ const std::map<std::string, std::vector<std::string>>& section_keys() {
       {"plant", {"order", "x0"}},
       {"signals", {"d", "delta", "w", "let", "d_scale", "delta_scale", "w_scale"}},
       {"simulation", {"step", "duration", "method", "substeps", "seed", "divergence_limit"}},
-      {"output", {"every", "figures", "settle_radius", "hf_cutoff"}},
+      {"output", {"every", "figures", "settle_radius", "settle_dwell", "hf_cutoff"}},
   };
   return keys;
 }
@@ -550,6 +550,13 @@ void convert(const toml::table& root, ScenarioFile& f) {
         throw InputError(name + " must be a finite number > 0, got " + std::to_string(*field));
     });
   }
+
+  if_present(out, "settle_dwell", [&](auto& v) {
+    f.output.settle_dwell = number(v, "output.settle_dwell");
+    if (!(f.output.settle_dwell >= 0) || !std::isfinite(f.output.settle_dwell))
+      throw InputError("output.settle_dwell must be a finite number >= 0 (seconds), got " +
+                       std::to_string(f.output.settle_dwell));
+  });
 
   const toml::node* ctl = root.get("controller");
   if (ctl == nullptr) throw InputError("the scenario has no [[controller]] table");

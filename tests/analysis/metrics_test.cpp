@@ -49,6 +49,24 @@ TEST(Metrics, SettlingTimeIsTheFirstSampleAfterTheLastExit) {
             0.0);
 }
 
+TEST(Metrics, ARunThatOnlyDipsIntoTheBallAtItsEndHasNotSettled) {
+  MetricsOptions o;
+  o.settle_radius = 0.5;
+  o.settle_dwell = 0.5;
+  // Outside until t = 4.8, inside for the last 0.2 s: less than the dwell, not settled.
+  auto late = [](double t) { return t < 4.8 - 1e-9 ? 0.7 : 0.1; };
+  EXPECT_TRUE(std::isinf(feed(0.01, 5, late, zero, o).settle_time));
+  // Inside from t = 4.5 on: exactly the dwell, settled at 4.5.
+  auto dwell = [](double t) { return t < 4.5 - 1e-9 ? 0.7 : 0.1; };
+  EXPECT_NEAR(feed(0.01, 5, dwell, zero, o).settle_time, 4.5, 1e-9);
+  // The last sample alone inside (the case the dwell exists for), with no dwell: settled at T.
+  o.settle_dwell = 0;
+  auto last = [](double t) { return t < 5 - 1e-9 ? 0.7 : 0.1; };
+  EXPECT_NEAR(feed(0.01, 5, last, zero, o).settle_time, 5.0, 1e-9);
+  o.settle_dwell = 1e-3;
+  EXPECT_TRUE(std::isinf(feed(0.01, 5, last, zero, o).settle_time));
+}
+
 TEST(Metrics, ControlEffortIsExactForAHeldControl) {
   // u_k = ±2 alternating, held over each sample: ∫|u| = 2T, (∫u²)^½ = 2√T, max |u| = 2.
   const double h = 0.01, T = 4;

@@ -41,6 +41,12 @@ TEST(SweepCli, WritesOneRowPerPointSeedAndController) {
   ASSERT_EQ(r.code, 0) << r.err;
   const auto rows = read_csv(dir / "out" / "runs.csv");
   ASSERT_EQ(rows.size(), 1u + 4 * 3 * 2);
+  // The progress counts what runs.csv counts, and shows no rate it has not measured.
+  EXPECT_NE(r.err.find("sweep: 24/24 runs (100 %), 24 runs in "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("sweep: 24 runs (4 points x 3 seeds x 2 controllers)"), std::string::npos)
+      << r.err;
+  EXPECT_EQ(r.err.find(" 0 runs/s"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("0.0 s left"), std::string::npos) << r.err;
   EXPECT_EQ(rows[0][4], "signals.w_scale");
   EXPECT_EQ(rows[0][5], "simulation.step");
   // Canonical order; the two controllers of a run share its seed.
@@ -77,7 +83,8 @@ TEST(SweepCli, TablesDoNotDependOnTheThreadCount) {
 }
 
 TEST(SweepCli, MpiRanksWriteTheSameTables) {
-  if (find_program("mpirun").empty()) GTEST_SKIP() << "mpirun is not on PATH (openmpi-bin)";
+  // scripts/setup.sh installs openmpi-bin: a missing mpirun is a broken setup, not a skip.
+  ASSERT_FALSE(find_program("mpirun").empty()) << "mpirun is not on PATH: install openmpi-bin";
   const auto dir = fresh_dir("mpi");
   const auto toml = paper_file(dir);
   ASSERT_EQ(run_cli(sweep_args(toml, dir / "single", 2), dir).code, 0);
@@ -107,7 +114,7 @@ TEST(SweepCli, ResumesAnInterruptedTable) {
                                             lines[7] + "\n" + lines[8].substr(0, 20));
   const auto r = run_cli(sweep_args(toml, dir / "part", 2), dir);
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_NE(r.err.find("2 of 12 runs already in"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("4 of 24 runs already in"), std::string::npos) << r.err;
   EXPECT_EQ(read_file(dir / "part" / "runs.csv"), full);
   // A rerun of a complete sweep changes nothing.
   ASSERT_EQ(run_cli(sweep_args(toml, dir / "full", 2), dir).code, 0);

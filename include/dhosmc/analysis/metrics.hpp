@@ -13,6 +13,9 @@ struct MetricsOptions {
   double settle_radius = 0.1;  ///< r of the settling time (ball |x| ≤ r, Euclidean norm)
   double hf_cutoff = 10.0;     ///< cutoff f_c [Hz] of the high-frequency share of u
   double step = 0.0;           ///< sampling step h of u (0: the high-frequency share is NaN)
+  /// The least time the run must stay in the ball after settle_time for it to count: a run
+  /// that only dips into the ball in its last samples has not settled.
+  double settle_dwell = 0.0;
 };
 
 struct RunMetrics {
@@ -23,7 +26,8 @@ struct RunMetrics {
   double rms_u_plus_d = 0;    ///< RMS of u + d over the second half (how well u identifies −d)
   Vector ultimate;            ///< max |x_i| per component over the second half
   double ultimate_bound = 0;  ///< max |x| over the second half (the empirical ultimate bound)
-  /// First sample time after which |x| ≤ settle_radius for the rest of the run; +∞ if |x(T)| > r.
+  /// First sample time after which |x| ≤ settle_radius for the rest of the run; +∞ if |x(T)| > r
+  /// or if the run stays in the ball for less than settle_dwell after it.
   double settle_time = std::numeric_limits<double>::infinity();
   double u_l1 = 0, u_l2 = 0;  ///< ∫|u| dt and (∫u² dt)^½, exact for u held over each sample
   /// Energy of the high-pass filtered u over the energy of u, second half; see MetricsAccumulator.

@@ -10,6 +10,8 @@
 //                 seed (integer ≥ 0), divergence_limit (number > 0)
 //   [output]      every (integer ≥ 1: write every k-th sample), figures (bool, default true),
 //                 settle_radius (number > 0, default 0.1: the ball of the settling time),
+//                 settle_dwell (seconds >= 0, default 10 % of the duration: the least stay in
+//                 the ball after the settling time for the run to count as settled),
 //                 hf_cutoff (number > 0 [Hz], default 10: the high-frequency share of u)
 //   [[controller]] (one table per controller, at least one)
 //                 name (string, unique, a file name: [A-Za-z0-9_][A-Za-z0-9_.-]*, not all digits;
@@ -36,6 +38,7 @@
 // all-digit selector is always an index, which is why names may not be all digits).
 #pragma once
 
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -51,6 +54,8 @@ struct OutputSpec {
   int every = 1;        ///< write every k-th sample to the CSV files
   bool figures = true;  ///< run gnuplot for the figures
   double settle_radius = 0.1;  ///< r of the settling time (MetricsOptions)
+  /// Least stay in the ball after the settling time [s]; NaN: 10 % of simulation.duration.
+  double settle_dwell = std::numeric_limits<double>::quiet_NaN();
   double hf_cutoff = 10.0;     ///< cutoff [Hz] of the high-frequency share of u
 };
 
