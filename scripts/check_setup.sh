@@ -22,26 +22,39 @@ if [ "${1:-}" = --trace ]; then
     dpkg-query -W -f='${Package} ${Priority} ${Essential}\n' |
       awk '$2 == "required" || $3 == "yes" {print $1}')
   bad=0
-  declare -A seen=()
-  while read -r path; do
-    [ -n "${seen[$path]:-}" ] && continue
-    seen[$path]=1
+  # Programs that ran (an execve that did not fail with ENOENT: "<unfinished ...>" lines count),
+  # and names that were looked for on PATH and never found.
+  mapfile -t ran < <(awk '/execve\("/ && !/= -1 ENOENT/ {
+      match($0, /execve\("[^"]*"/); print substr($0, RSTART + 8, RLENGTH - 9) }' "$trace" |
+    sort -u)
+  while read -r name; do
+    echo "check_setup: the tests looked for the program $name and it is not installed:" \
+         "add its package to scripts/requirements.txt" >&2; bad=1
+  done < <(awk '/execve\("/ { match($0, /execve\("[^"]*"/); p = substr($0, RSTART + 8, RLENGTH - 9)
+      n = p; sub(/.*\//, "", n); seen[n] = 1; if ($0 !~ /= -1 ENOENT/) found[n] = 1 }
+      END { for (n in seen) if (!(n in found)) print n }' "$trace" | sort)
+  declare -A owner_of=()
+  count=0
+  for path in "${ran[@]}"; do
     real=$(readlink -f "$path" 2>/dev/null || echo "$path")
     case "$real" in "$root"/* | /tmp/* | /work/*) continue ;; esac  # our own programs
-    [ -e "$real" ] || continue  # a temporary program that is gone (a test's own script)
+    [ -e "$real" ] || continue  # a test's temporary program, gone since
+    count=$((count + 1))
     owner=""
     for cand in "$real" "$path" "${real#/usr}" "${path#/usr}"; do  # usrmerge: /usr/bin = /bin
-      owner=$(dpkg-query -S "$cand" 2>/dev/null | head -1 | sed 's/:.*//; s/, .*//') || true
+      owner=$(dpkg-query -S "$cand" 2>/dev/null | grep -v '^diversion by' | head -1 |
+                sed 's/:.*//; s/, .*//') || true
       [ -n "$owner" ] && break
     done
     if [ -z "$owner" ]; then
-      echo "check_setup: $path ($real) belongs to no Debian package" >&2; bad=1
+      echo "check_setup: the tests ran $path ($real), which belongs to no Debian package" >&2
+      bad=1
     elif [ -z "${allowed[$owner]:-}" ]; then
       echo "check_setup: the tests ran $path from the package $owner, which" \
            "scripts/requirements.txt does not bring: add it there" >&2; bad=1
     fi
-  done < <(grep -o 'execve("[^"]*"' "$trace" | sed 's/^execve("//; s/"$//' | sort -u)
-  [ $bad -eq 0 ] && echo "check_setup: every program the tests ran (${#seen[@]}) is installed by scripts/requirements.txt"
+  done
+  [ $bad -eq 0 ] && echo "check_setup: every program the tests ran ($count) is installed by scripts/requirements.txt"
   exit $bad
 fi
 
