@@ -82,7 +82,7 @@ int simulate(const SimulateOptions& o) {
     throw InputError("--out " + o.out + ": " + e.what());
   }
   write_metrics_json(dir / "metrics.json", s, metrics, status);
-  if (figures) write_figures(dir, s, metrics);
+  if (figures) write_figures(dir, s, metrics, status);
   if (!o.quiet) std::fputs(metrics_table(s, metrics, status).c_str(), stdout);
 
   std::string diverged;

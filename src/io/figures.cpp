@@ -1,60 +1,408 @@
-// The figures of Section 6 (Figs 1–3), drawn by gnuplot from the CSV files.
+// The figures of Section 6 drawn by gnuplot from the CSV files: per controller the states and the
+// control (Figs 1–2), all controls with −d (Fig 3), u + d (the identification of d) and |x|, V, Ψ
+// on log scales. The y-ranges are computed here from the CSV files so that the figures of one
+// scenario share them and can be compared side by side.
+#include <fcntl.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cerrno>
+#include <charconv>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <limits>
+#include <sstream>
 #include <stdexcept>
 
 #include "dhosmc/io/outputs.hpp"
+#include "plot_text.hpp"
 
 extern char** environ;
 
 namespace dhosmc {
 namespace {
 
-// A gnuplot single-quoted string: no escapes, '' stands for '.
-std::string quoted(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("''") : std::string(1, c);
-  return out + "'";
+namespace fs = std::filesystem;
+using plot::number;
+using plot::quoted;
+using plot::Range;
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kMeanWindow = 0.2;  // [s] the moving mean of u + d
+
+struct Stats {
+  double lo = kInf, hi = -kInf, pos = kInf;  // pos: the smallest positive value
+  void add(double v) {
+    if (!std::isfinite(v)) return;
+    lo = std::min(lo, v), hi = std::max(hi, v);
+    if (v > 0) pos = std::min(pos, v);
+  }
+  void add(const Stats& o) {
+    lo = std::min(lo, o.lo), hi = std::max(hi, o.hi), pos = std::min(pos, o.pos);
+  }
+  bool any() const { return lo <= hi; }
+  bool any_positive() const { return pos < kInf; }
+};
+
+// What one CSV holds, column by column, as far as the figures need it.
+struct Run {
+  std::int64_t rows = 0;
+  double t0 = 0, dt = 0;  // the first time and the spacing of the first two rows
+  bool estimates = false;
+  std::vector<Stats> x;
+  Stats u_and_minus_d, norm, V, psi, d_abs, u_plus_d_late;  // late: t ≥ T/2
+};
+
+bool parse(const char* b, const char* e, double& v) {
+  const auto r = std::from_chars(b, e, v);
+  return r.ec == std::errc() && r.ptr == e;
 }
 
-void plot_terminal(std::ofstream& gp, const Scenario& s, const std::vector<bool>& has_data,
-                   const std::string& terminal, const std::string& ext) {
-  const int n = s.order;
-  const int u_col = 2 * n + 2, d_col = 2 * n + 3;
-  gp << "set terminal " << terminal << " size 1000,800 noenhanced\n";
-  int reference = -1;  // a CSV holding d(t) over the longest run
-  for (std::size_t i = 0; i < s.controllers.size(); ++i) {
-    if (!has_data[i]) continue;
-    if (reference < 0) reference = static_cast<int>(i);
-    const std::string& name = s.controllers[i].name;
-    const std::string csv = quoted(name + ".csv");
-    // Figs 1 and 2: states (top) and control (bottom).
-    gp << "set output " << quoted(name + ext) << "\n"
-       << "set multiplot layout 2,1 title " << quoted(name + " (" + s.controllers[i].kind + ")")
-       << "\n"
-       << "set ylabel 'states'\n"
-       << "plot for [i=2:" << n + 1 << "] " << csv << " using 1:i with lines lw 1.5\n"
-       << "set ylabel 'u'\n"
-       << "plot " << csv << " using 1:" << u_col << " with lines lw 1.2 title 'u'\n"
-       << "unset multiplot\n";
+Run scan_csv(const fs::path& path, int n, double t_half) {
+  Run r;
+  r.x.resize(n);
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  if (!std::getline(in, line)) return r;
+  r.estimates = line.find(",xhat1") != std::string::npos;
+  const std::size_t cols = 2 * n + 5 + (r.estimates ? n : 0);
+  std::vector<double> v(cols);
+  while (std::getline(in, line)) {
+    std::size_t k = 0;
+    const char* p = line.data();
+    const char* end = p + line.size();
+    bool ok = true;
+    while (ok && k < cols) {
+      const char* q = std::find(p, end, ',');
+      ok = parse(p, q, v[k++]);
+      p = q + (q < end);
+      if (q == end) break;
+    }
+    if (!ok || k != cols) continue;
+    const double t = v[0], u = v[2 * n + 1], d = v[2 * n + 2];
+    double sq = 0;
+    for (int i = 0; i < n; ++i) r.x[i].add(v[1 + i]), sq += v[1 + i] * v[1 + i];
+    r.norm.add(std::sqrt(sq));
+    r.u_and_minus_d.add(u), r.u_and_minus_d.add(-d);
+    r.d_abs.add(std::abs(d));
+    r.V.add(v[2 * n + 3]), r.psi.add(v[2 * n + 4]);
+    if (t >= t_half) r.u_plus_d_late.add(u + d);
+    if (r.rows == 0) r.t0 = t;
+    if (r.rows == 1) r.dt = t - r.t0;
+    ++r.rows;
   }
-  if (reference < 0) return;
-  // Fig 3: all controls with −d(t).
-  gp << "set output " << quoted("controls" + ext) << "\n"
-     << "set title 'control inputs'\nset ylabel 'u'\nplot ";
-  for (std::size_t i = 0; i < s.controllers.size(); ++i)
-    if (has_data[i])
-      gp << quoted(s.controllers[i].name + ".csv") << " using 1:" << u_col
-         << " with lines lw 1.2 title " << quoted(s.controllers[i].name) << ", ";
-  gp << quoted(s.controllers[reference].name + ".csv") << " using 1:(-column(" << d_col
-     << ")) with lines dt 2 lw 1.5 lc rgb 'black' title '-d(t)'\n"
-     << "unset title\nunset output\n";
+  return r;
+}
+
+// Panels stacked in a grid, in screen coordinates computed from pixel sizes.
+struct Layout {
+  int rows = 1, cols = 1, width = 1000, panel = 150, top = 80, bottom = 55, gap = 10;
+  int key = 0;  // pixels below the x labels reserved for a key
+  int height() const { return top + rows * panel + (rows - 1) * gap + bottom + key; }
+  std::string place(int k) const {
+    const int r = k / cols, c = k % cols;
+    const double h = height();
+    const double t = 1 - (top + r * (panel + gap)) / h, b = t - panel / h;
+    const double l0 = 0.075, r0 = 0.985, w = (r0 - l0) / cols;
+    char buf[200];
+    std::snprintf(buf, sizeof buf,
+                  "set lmargin at screen %.4f\nset rmargin at screen %.4f\n"
+                  "set tmargin at screen %.4f\nset bmargin at screen %.4f\n",
+                  l0 + c * w + (c ? 0.05 : 0), l0 + (c + 1) * w - (c + 1 < cols ? 0.01 : 0), t, b);
+    return buf;
+  }
+  bool bottom_row(int k, int count) const {
+    return k / cols == (count - 1) / cols || k + cols >= count;
+  }
+};
+
+// The context of one script: the scenario, what each CSV holds and the shared ranges.
+struct Figures {
+  const Scenario& s;
+  std::vector<Run> runs;
+  std::vector<LoopStatus> status;
+  std::vector<std::size_t> drawn;  // controllers with samples
+  int n;
+  int u_col, d_col, v_col, psi_col;
+
+  std::string csv(std::size_t i) const { return quoted(s.controllers[i].name + ".csv"); }
+  bool diverged(std::size_t i) const { return i < status.size() && status[i].diverged; }
+  std::string label(std::size_t i) const {
+    std::string l = plot::controller_label(s.controllers[i]);
+    if (diverged(i)) l += " — diverged at t = " + number(status[i].time) + " s (own y-scale)";
+    return l;
+  }
+  // The ranges are shared by the controllers that did not diverge (a diverged loop's values
+  // would flatten every other curve); a diverged loop gets its own.
+  template <class F>
+  Stats shared(F get) const {
+    Stats all, ok;
+    for (std::size_t i : drawn) {
+      all.add(get(runs[i]));
+      if (!diverged(i)) ok.add(get(runs[i]));
+    }
+    return ok.any() ? ok : all;
+  }
+  // A linear y-range with room above the data for a key inside the panel.
+  static Range with_key_room(Stats st) {
+    const Range r = plot::padded(st.lo, st.hi);
+    return {r.lo, r.hi + 0.25 * (r.hi - r.lo)};
+  }
+};
+
+std::string titles(const std::string& title, const std::string& subtitle, int height) {
+  const double h = height;
+  char buf[64];
+  std::string out;
+  std::snprintf(buf, sizeof buf, " at screen 0.5,%.4f center font ',14'\n", 1 - 24 / h);
+  out += "set label 1 " + quoted(title) + buf;
+  std::snprintf(buf, sizeof buf, " at screen 0.5,%.4f center font ',10'\n", 1 - 48 / h);
+  out += "set label 2 " + quoted(subtitle) + buf;
+  return out;
+}
+
+// A short y label written horizontally, next to the axis.
+std::string short_ylabel(const std::string& text) {
+  return "set ylabel " + quoted(text) + " norotate offset 1,0\n";
+}
+
+const char* kTimeAxis = "set format x '% h'\nset xlabel 't [s]'\n";
+const char* kNoTimeAxis = "set format x ''\nunset xlabel\n";
+
+// Figs 1–2: one panel per state (n ≤ 4; else all states in one) and the control with −d.
+void controller_figure(std::ostream& gp, const Figures& f, std::size_t i,
+                       const std::vector<Range>& x_ranges, Range u_range) {
+  const int n = f.n;
+  const bool split = n <= 4;
+  Layout lay;
+  lay.rows = (split ? n : 1) + 1;
+  lay.panel = split ? 150 : 300;
+  lay.gap = 12;
+  const ControllerSpec& c = f.s.controllers[i];
+  const std::string color = plot::color(i);
+  std::string sub = plot::scenario_label(f.s);
+  if (f.runs[i].estimates) sub += "; dashed: x̂ᵢ (differentiator)";
+  gp << "eval terminal(ext, " << lay.width << ", " << lay.height() << ")\n"
+     << "set output " << quoted(c.name + ".") << ".ext\nset multiplot\n"
+     << titles(f.label(i), sub, lay.height());
+  const std::string csv = f.csv(i);
+  for (int p = 0; p + 1 < lay.rows; ++p) {
+    gp << lay.place(p) << kNoTimeAxis << "unset key\n";
+    if (split) {
+      gp << plot::range("y", f.diverged(i) ? plot::padded(f.runs[i].x[p].lo, f.runs[i].x[p].hi)
+                                           : x_ranges[p])
+         << short_ylabel("x" + plot::subscript(p + 1)) << "plot " << csv << " using 1:" << 2 + p
+         << " with lines lw 1.5 lc rgb '" << color << "' notitle";
+      if (f.runs[i].estimates)
+        gp << ", " << csv << " using 1:" << 2 * n + 6 + p
+           << " with lines lw 1 dt 2 lc rgb '#444444' notitle";
+      gp << "\n";
+    } else {
+      gp << "set autoscale y\n" << short_ylabel("x") << "set key top right horizontal\nplot ";
+      for (int j = 0; j < n; ++j)
+        gp << (j ? ", " : "") << csv << " using 1:" << 2 + j << " with lines lw 1.2 lc rgb '"
+           << plot::color(j) << "' title " << quoted("x" + plot::subscript(j + 1));
+      gp << "\n";
+    }
+    if (p == 0) gp << "unset label 1\nunset label 2\n";
+  }
+  const Range ur = f.diverged(i) ? Figures::with_key_room(f.runs[i].u_and_minus_d) : u_range;
+  gp << lay.place(lay.rows - 1) << kTimeAxis << plot::range("y", ur) << short_ylabel("u")
+     << "set key inside top right horizontal samplen 2\n"
+     << "plot " << csv << " using 1:" << f.u_col << " with lines lw 1 lc rgb '" << color
+     << "' title 'u', " << csv << " using 1:(-column(" << f.d_col
+     << ")) with lines lw 1.5 dt 2 lc rgb 'black' title '−d'\n"
+     << "unset multiplot\n";
+}
+
+Layout panel_grid(std::size_t count, int panel) {
+  Layout lay;
+  lay.cols = count > 6 ? 2 : 1;
+  lay.rows = static_cast<int>((count + lay.cols - 1) / lay.cols);
+  lay.panel = panel;
+  lay.gap = 34;  // room for each panel's title
+  lay.top = 104;
+  return lay;
+}
+
+// Fig 3: one panel per controller (shared y-range), u with −d.
+void controls_figure(std::ostream& gp, const Figures& f, Range u_range) {
+  const Layout lay = panel_grid(f.drawn.size(), 130);
+  gp << "eval terminal(ext, " << lay.width << ", " << lay.height() << ")\n"
+     << "set output 'controls.'.ext\nset multiplot\n"
+     << titles("Control inputs u(t) with −d(t)", plot::scenario_label(f.s), lay.height())
+     << short_ylabel("u") << "set key inside top right horizontal samplen 2\n";
+  for (std::size_t k = 0; k < f.drawn.size(); ++k) {
+    const std::size_t i = f.drawn[k];
+    const Range ur = f.diverged(i) ? Figures::with_key_room(f.runs[i].u_and_minus_d) : u_range;
+    gp << lay.place(static_cast<int>(k))
+       << (lay.bottom_row(static_cast<int>(k), static_cast<int>(f.drawn.size())) ? kTimeAxis
+                                                                                 : kNoTimeAxis)
+       << plot::range("y", ur) << "set title " << quoted(f.label(i)) << "\n"
+       << "plot " << f.csv(i) << " using 1:" << f.u_col << " with lines lw 1 lc rgb '"
+       << plot::color(i) << "' title 'u', " << f.csv(i) << " using 1:(-column(" << f.d_col
+       << ")) with lines lw 1.5 dt 2 lc rgb 'black' title '−d'\n";
+    if (k == 0) gp << "unset label 1\nunset label 2\n";
+  }
+  gp << "unset title\nunset multiplot\n";
+}
+
+// u + d per controller: the paper reads u ≈ −d after the transient. Its y-range is that of the
+// second half (the transient's u is an order of magnitude larger), with ±max|d| for scale.
+void identification_figure(std::ostream& gp, const Figures& f) {
+  const Stats late = f.shared([](const Run& r) { return r.u_plus_d_late; });
+  const double dmax = f.shared([](const Run& r) { return r.d_abs; }).hi;
+  Stats st = late;
+  if (dmax > 0) st.add(-1.3 * dmax), st.add(1.3 * dmax);
+  if (!st.any()) st.add(-1), st.add(1);
+  const Range yr = Figures::with_key_room(st);
+  const Layout lay = panel_grid(f.drawn.size(), 130);
+  const double t_half = 0.5 * f.s.simulation.duration;
+  gp << "eval terminal(ext, " << lay.width << ", " << lay.height() << ")\n"
+     << "set output 'identification.'.ext\nset multiplot\n"
+     << titles("Identification of the matched disturbance: u + d ≈ 0 ⇔ u ≈ −d",
+               plot::scenario_label(f.s) + "; y-range from t ≥ " + number(t_half) + " s",
+               lay.height())
+     << "set ylabel 'u + d' rotate by 90 offset 0,0\nset key inside top right horizontal samplen "
+        "2\n";
+  for (std::size_t k = 0; k < f.drawn.size(); ++k) {
+    const std::size_t i = f.drawn[k];
+    const std::string c = plot::color(i);
+    const std::string light = "#99" + c.substr(1);  // 60 % transparent
+    Range r = yr;
+    if (f.diverged(i)) {
+      Stats own = f.runs[i].u_plus_d_late;
+      if (!own.any()) own = f.runs[i].u_and_minus_d;
+      r = Figures::with_key_room(own);
+    }
+    gp << lay.place(static_cast<int>(k))
+       << (lay.bottom_row(static_cast<int>(k), static_cast<int>(f.drawn.size())) ? kTimeAxis
+                                                                                 : kNoTimeAxis)
+       << plot::range("y", r) << "set title " << quoted(f.label(i)) << "\n"
+       << "mean_k = 0; mean_c = 0; mean_s = 0\n"
+       << "plot " << f.csv(i) << " using 1:(column(" << f.u_col << ") + column(" << f.d_col
+       << ")) with lines lw 0.8 lc rgb '" << light << "' title 'u + d', " << f.csv(i)
+       << " using (column(1) - mean_w / 2):(mean(column(" << f.u_col << ") + column(" << f.d_col
+       << "))) with lines lw 2 lc rgb '" << c << "' title "
+       << quoted("mean over " + number(kMeanWindow) + " s");
+    if (dmax > 0)
+      gp << ", " << dmax << " with lines lw 1 dt 3 lc rgb 'black' title '±max |d|', " << -dmax
+         << " with lines lw 1 dt 3 lc rgb 'black' notitle";
+    gp << "\n";
+    if (k == 0) gp << "unset label 1\nunset label 2\n";
+  }
+  gp << "unset title\nunset multiplot\n";
+}
+
+// |x(t)|, V(t) and Ψ(t) on log scales: hyperexponential decay (the delayed HOSMC) bends down
+// ever faster there, exponential decay is a straight line. Zeros (V = 0 at the origin) are skipped.
+void convergence_figure(std::ostream& gp, const Figures& f) {
+  Stats nx, lv, lp;
+  for (std::size_t i : f.drawn) {
+    nx.add(f.runs[i].norm);
+    lv.add(f.runs[i].V), lp.add(f.runs[i].psi);
+  }
+  if (!nx.any_positive()) return;
+  const bool has_v = lv.any_positive(), has_psi = lp.any_positive();
+  Layout lay;
+  lay.rows = 1 + has_v + has_psi;
+  lay.panel = lay.rows == 1 ? 320 : 210;
+  lay.gap = 12;
+  lay.top = 70;
+  // The key below the panels: two columns if the labels fit (about 6.5 px a character).
+  std::size_t longest = 0;
+  for (std::size_t i : f.drawn) {
+    const std::string l = f.label(i);
+    longest = std::max<std::size_t>(
+        longest, std::count_if(l.begin(), l.end(), [](char c) { return (c & 0xC0) != 0x80; }));
+  }
+  const int key_cols = longest * 6.5 + 60 < lay.width / 2 - 40 && f.drawn.size() > 1 ? 2 : 1;
+  lay.key = 18 * static_cast<int>((f.drawn.size() + key_cols - 1) / key_cols) + 14;
+  const double key_y = (lay.key - 2.0) / lay.height();  // the top of the key, below t [s]
+  std::string what = "|x(t)|";
+  if (has_v) what += has_psi ? ", V(y(t)) and Ψ(t)" : " and V(y(t))";
+  gp << "eval terminal(ext, " << lay.width << ", " << lay.height() << ")\n"
+     << "set output 'convergence.'.ext\nset multiplot\n"
+     << titles("Convergence on log scales: " + what, plot::scenario_label(f.s), lay.height())
+     << "set logscale y\n";
+  std::string norm = "sqrt(";
+  for (int j = 0; j < f.n; ++j)
+    norm += (j ? " + " : "") + ("column(" + std::to_string(2 + j) + ")**2");
+  norm += ")";
+  const Range rx = plot::decades(nx.pos, nx.hi);
+  gp << lay.place(0) << (lay.rows == 1 ? kTimeAxis : kNoTimeAxis) << plot::range("y", rx)
+     << plot::log_tics("y", rx.lo, rx.hi) << short_ylabel("|x|") << "set key at screen 0.075,"
+     << key_y << " left top horizontal maxcols " << key_cols << " reverse Left samplen 3\nplot ";
+  for (std::size_t k = 0; k < f.drawn.size(); ++k) {
+    const std::size_t i = f.drawn[k];
+    gp << (k ? ", " : "") << f.csv(i) << " using 1:(pos(" << norm << ")) with lines lw 1.2 lc rgb '"
+       << plot::color(i) << "' title " << quoted(f.label(i));
+  }
+  gp << "\nunset label 1\nunset label 2\nunset key\n";
+  // V and Ψ of the ILF controllers; kinds without them (NaN columns) are left out.
+  auto log_panel = [&](int row, const Stats& all, int col, const char* name,
+                       const Stats Run::*member) {
+    const Range r = plot::decades(all.pos, all.hi);
+    gp << lay.place(row) << (row + 1 == lay.rows ? kTimeAxis : kNoTimeAxis) << plot::range("y", r)
+       << plot::log_tics("y", r.lo, r.hi) << short_ylabel(name) << "plot ";
+    bool first = true;
+    for (std::size_t i : f.drawn)
+      if ((f.runs[i].*member).any_positive()) {
+        gp << (first ? "" : ", ") << f.csv(i) << " using 1:(pos(column(" << col
+           << "))) with lines lw 1.2 lc rgb '" << plot::color(i) << "' notitle";
+        first = false;
+      }
+    gp << "\n";
+  };
+  int row = 1;
+  if (has_v) log_panel(row++, lv, f.v_col, "V(y)", &Run::V);
+  if (has_psi) log_panel(row++, lp, f.psi_col, "Ψ", &Run::psi);
+  gp << "unset logscale y\nset ytics autofreq\nset mytics default\nunset multiplot\n";
+}
+
+// Captures the child's stderr in a pipe: gnuplot's warnings stay off the user's terminal and
+// become part of the error if it fails.
+std::string run_capturing(const std::string& program, const fs::path& cwd,
+                          const std::string& script, int& status) {
+  int fds[2];
+  if (::pipe(fds) != 0) throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addclose(&actions, fds[0]);
+  posix_spawn_file_actions_adddup2(&actions, fds[1], 2);
+  posix_spawn_file_actions_addclose(&actions, fds[1]);
+  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+  const std::string dir = cwd.empty() ? std::string(".") : cwd.string();
+  posix_spawn_file_actions_addchdir_np(&actions, dir.c_str());
+  char* argv[] = {const_cast<char*>("gnuplot"), const_cast<char*>(script.c_str()), nullptr};
+  pid_t pid;
+  const int rc = posix_spawn(&pid, program.c_str(), &actions, nullptr, argv, environ);
+  posix_spawn_file_actions_destroy(&actions);
+  ::close(fds[1]);
+  if (rc != 0) {
+    ::close(fds[0]);
+    throw std::runtime_error("cannot run " + program + ": " + std::strerror(rc));
+  }
+  std::string err;
+  char buf[4096];
+  for (;;) {
+    const ssize_t k = ::read(fds[0], buf, sizeof buf);
+    if (k > 0) {
+      err.append(buf, static_cast<std::size_t>(k));
+      if (err.size() > (1u << 16)) err.erase(0, err.size() - (1u << 15));  // keep the tail
+    } else if (k == 0 || errno != EINTR) {
+      break;
+    }
+  }
+  ::close(fds[0]);
+  while (waitpid(pid, &status, 0) < 0)
+    if (errno != EINTR) throw std::runtime_error("waiting for gnuplot failed");
+  return err;
 }
 
 }  // namespace
@@ -80,33 +428,65 @@ void run_gnuplot(const std::filesystem::path& script) {
     throw std::runtime_error(
         "gnuplot was not found on PATH: install it, or pass --no-figures (or set "
         "[output] figures = false)");
-  const std::string script_path = script.string();
-  char* argv[] = {const_cast<char*>("gnuplot"), const_cast<char*>(script_path.c_str()), nullptr};
-  pid_t pid;
-  if (const int rc = posix_spawn(&pid, gnuplot.c_str(), nullptr, nullptr, argv, environ))
-    throw std::runtime_error("cannot run " + gnuplot + ": " + std::strerror(rc));
   int wstatus = 0;
-  while (waitpid(pid, &wstatus, 0) < 0)
-    if (errno != EINTR) throw std::runtime_error("waiting for gnuplot failed");
-  if (!WIFEXITED(wstatus) || WEXITSTATUS(wstatus) != 0)
-    throw std::runtime_error("gnuplot failed on " + script_path + " (exit status " +
-                             std::to_string(WIFEXITED(wstatus) ? WEXITSTATUS(wstatus) : -1) + ")");
+  // In the script's folder, as a user would run it: the script's paths are relative.
+  std::string err = run_capturing(fs::absolute(gnuplot).string(), script.parent_path(),
+                                  script.filename().string(), wstatus);
+  if (!WIFEXITED(wstatus) || WEXITSTATUS(wstatus) != 0) {
+    std::string msg = "gnuplot failed on " + script.string() + " (exit status " +
+                      std::to_string(WIFEXITED(wstatus) ? WEXITSTATUS(wstatus) : -1) + ")";
+    while (!err.empty() && std::isspace(static_cast<unsigned char>(err.back()))) err.pop_back();
+    if (!err.empty()) msg += ":\n" + err;
+    throw std::runtime_error(msg);
+  }
 }
 
 void write_figures(const std::filesystem::path& dir, const Scenario& s,
-                   const std::vector<RunMetrics>& metrics) {
-  std::vector<bool> has_data;
-  for (const auto& m : metrics) has_data.push_back(m.samples > 0);
-  const std::filesystem::path script = dir / "figures.gp";
+                   const std::vector<RunMetrics>& metrics, const std::vector<LoopStatus>& status) {
+  const int n = s.order;
+  Figures f{s, {}, status, {}, n, 2 * n + 2, 2 * n + 3, 2 * n + 4, 2 * n + 5};
+  const double t_half = 0.5 * s.simulation.duration;
+  for (std::size_t i = 0; i < s.controllers.size(); ++i) {
+    f.runs.push_back(i < metrics.size() && metrics[i].samples == 0
+                         ? Run{}
+                         : scan_csv(dir / (s.controllers[i].name + ".csv"), n, t_half));
+    if (f.runs.back().rows > 0) f.drawn.push_back(i);
+  }
+  std::ostringstream gp;
+  gp << plot::script_prelude("Figures of Section 6 (dhosmc simulate)")
+     << "set datafile separator ','\nset datafile columnheaders\nset grid\n"
+     << "set xrange [0:" << s.simulation.duration << "]\n"
+     << "pos(v) = v > 0 ? v : NaN  # log axes: skip zeros (V = 0 at the origin)\n";
+  if (!f.drawn.empty()) {
+    double dt = s.simulation.step;  // the CSV's sample spacing ([output] every)
+    for (std::size_t i : f.drawn)
+      if (f.runs[i].dt > 0) dt = f.runs[i].dt;
+    const int mean_n = std::max(1, static_cast<int>(std::lround(kMeanWindow / dt)));
+    gp << "# Moving mean of the last mean_n values (a ring buffer), for u + d.\n"
+       << "mean_w = " << kMeanWindow << "; mean_n = " << mean_n << "\narray mbuf[mean_n]\n"
+       << "mean(v) = (mean_k = mean_k % mean_n + 1, mean_s = mean_s + v - (mean_c >= mean_n ? "
+          "mbuf[mean_k] : 0), mbuf[mean_k] = v, mean_c = mean_c + 1, mean_c < mean_n ? NaN : "
+          "mean_s / mean_n)\n";
+    std::vector<Range> x_ranges;
+    for (int j = 0; j < n; ++j) {
+      const Stats st = f.shared([j](const Run& r) { return r.x[j]; });
+      x_ranges.push_back(plot::padded(st.lo, st.hi));
+    }
+    const Range u_range =
+        Figures::with_key_room(f.shared([](const Run& r) { return r.u_and_minus_d; }));
+    gp << "do for [ext in formats] {\n";
+    for (std::size_t i : f.drawn) controller_figure(gp, f, i, x_ranges, u_range);
+    controls_figure(gp, f, u_range);
+    identification_figure(gp, f);
+    convergence_figure(gp, f);
+    gp << "}\n";
+  }
+  gp << "unset output\n";
+  const fs::path script = dir / "figures.gp";
   {
-    std::ofstream gp(script);
-    gp << "# Figures of Section 6, generated by dhosmc simulate.\n"
-       << "cd " << quoted(std::filesystem::absolute(dir).string()) << "\n"
-       << "set datafile separator ','\nset key autotitle columnhead\nset grid\n"
-       << "set xlabel 't'\n";
-    plot_terminal(gp, s, has_data, "pngcairo", ".png");
-    plot_terminal(gp, s, has_data, "svg dynamic", ".svg");
-    if (!gp) throw std::runtime_error("cannot write " + script.string());
+    std::ofstream out(script, std::ios::binary);
+    out << gp.str();
+    if (!out) throw std::runtime_error("cannot write " + script.string());
   }
   run_gnuplot(script);
 }

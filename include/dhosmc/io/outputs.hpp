@@ -68,13 +68,20 @@ std::string metrics_table(const Scenario& scenario, const std::vector<RunMetrics
 /// Full path of `program` found on PATH, or "" if it is not there.
 std::string find_program(const std::string& program);
 
-/// Runs gnuplot on `script`; throws std::runtime_error if gnuplot is missing or fails.
+/// Runs gnuplot on `script` with the script's folder as working directory, its stderr captured;
+/// throws std::runtime_error if gnuplot is missing or fails (the message holds gnuplot's stderr).
 void run_gnuplot(const std::filesystem::path& script);
 
-/// Writes `<dir>/figures.gp` and runs gnuplot on it: `<name>.png/.svg` per controller (states
-/// top, control bottom) and `controls.png/.svg` (every u with −d). Reads the CSVs of `dir`.
-/// Throws std::runtime_error if gnuplot is missing or fails.
+/// Writes `<dir>/figures.gp` and runs gnuplot on it in `dir` (the script uses relative paths
+/// only, so a copied folder redraws where it is). In PNG, SVG and PDF: `<name>` per controller
+/// (one panel per state for n ≤ 4, then u with −d; Figs 1–2), `controls` (one panel per
+/// controller: u with −d; Fig 3), `identification` (u + d and its moving mean over 0.2 s, with
+/// ±max|d|) and `convergence` (|x|, V and Ψ on log scales). The y-ranges are computed from the
+/// CSVs of `dir` and shared by the controllers that did not diverge (`status`; a diverged loop
+/// gets its own); controllers without samples are left out. Throws std::runtime_error if
+/// gnuplot is missing or fails, with gnuplot's stderr (which is otherwise discarded).
 void write_figures(const std::filesystem::path& dir, const Scenario& scenario,
-                   const std::vector<RunMetrics>& metrics);
+                   const std::vector<RunMetrics>& metrics,
+                   const std::vector<LoopStatus>& status = {});
 
 }  // namespace dhosmc
