@@ -155,17 +155,6 @@ struct Figures {
   }
 };
 
-std::string titles(const std::string& title, const std::string& subtitle, int height) {
-  const double h = height;
-  char buf[64];
-  std::string out;
-  std::snprintf(buf, sizeof buf, " at screen 0.5,%.4f center font ',14'\n", 1 - 24 / h);
-  out += "set label 1 " + quoted(title) + buf;
-  std::snprintf(buf, sizeof buf, " at screen 0.5,%.4f center font ',10'\n", 1 - 48 / h);
-  out += "set label 2 " + quoted(subtitle) + buf;
-  return out;
-}
-
 // A short y label written horizontally, next to the axis.
 std::string short_ylabel(const std::string& text) {
   return "set ylabel " + quoted(text) + " norotate offset 1,0\n";
@@ -189,7 +178,7 @@ void controller_figure(std::ostream& gp, const Figures& f, std::size_t i,
   if (f.runs[i].estimates) sub += "; dashed: x̂ᵢ (differentiator)";
   gp << "eval terminal(ext, " << lay.width << ", " << lay.height() << ")\n"
      << "set output " << quoted(c.name + ".") << ".ext\nset multiplot\n"
-     << titles(f.label(i), sub, lay.height());
+     << plot::titles(f.label(i), sub, lay.height());
   const std::string csv = f.csv(i);
   for (int p = 0; p + 1 < lay.rows; ++p) {
     gp << lay.place(p) << kNoTimeAxis << "unset key\n";
@@ -209,7 +198,7 @@ void controller_figure(std::ostream& gp, const Figures& f, std::size_t i,
            << plot::color(j) << "' title " << quoted("x" + plot::subscript(j + 1));
       gp << "\n";
     }
-    if (p == 0) gp << "unset label 1\nunset label 2\n";
+    if (p == 0) gp << "unset label\n";
   }
   const Range ur = f.diverged(i) ? Figures::with_key_room(f.runs[i].u_and_minus_d) : u_range;
   gp << lay.place(lay.rows - 1) << kTimeAxis << plot::range("y", ur) << short_ylabel("u")
@@ -235,7 +224,7 @@ void controls_figure(std::ostream& gp, const Figures& f, Range u_range) {
   const Layout lay = panel_grid(f.drawn.size(), 130);
   gp << "eval terminal(ext, " << lay.width << ", " << lay.height() << ")\n"
      << "set output 'controls.'.ext\nset multiplot\n"
-     << titles("Control inputs u(t) with −d(t)", plot::scenario_label(f.s), lay.height())
+     << plot::titles("Control inputs u(t) with −d(t)", plot::scenario_label(f.s), lay.height())
      << short_ylabel("u") << "set key inside top right horizontal samplen 2\n";
   for (std::size_t k = 0; k < f.drawn.size(); ++k) {
     const std::size_t i = f.drawn[k];
@@ -247,7 +236,7 @@ void controls_figure(std::ostream& gp, const Figures& f, Range u_range) {
        << "plot " << f.csv(i) << " using 1:" << f.u_col << " with lines lw 1 lc rgb '"
        << plot::color(i) << "' title 'u', " << f.csv(i) << " using 1:(-column(" << f.d_col
        << ")) with lines lw 1.5 dt 2 lc rgb 'black' title '−d'\n";
-    if (k == 0) gp << "unset label 1\nunset label 2\n";
+    if (k == 0) gp << "unset label\n";
   }
   gp << "unset title\nunset multiplot\n";
 }
@@ -265,9 +254,9 @@ void identification_figure(std::ostream& gp, const Figures& f) {
   const double t_half = 0.5 * f.s.simulation.duration;
   gp << "eval terminal(ext, " << lay.width << ", " << lay.height() << ")\n"
      << "set output 'identification.'.ext\nset multiplot\n"
-     << titles("Identification of the matched disturbance: u + d ≈ 0 ⇔ u ≈ −d",
-               plot::scenario_label(f.s) + "; y-range from t ≥ " + number(t_half) + " s",
-               lay.height())
+     << plot::titles("Identification of the matched disturbance: u + d ≈ 0 ⇔ u ≈ −d",
+                     plot::scenario_label(f.s) + "; y-range from t ≥ " + number(t_half) + " s",
+                     lay.height())
      << "set ylabel 'u + d' rotate by 90 offset 0,0\nset key inside top right horizontal samplen "
         "2\n";
   for (std::size_t k = 0; k < f.drawn.size(); ++k) {
@@ -294,7 +283,7 @@ void identification_figure(std::ostream& gp, const Figures& f) {
       gp << ", " << dmax << " with lines lw 1 dt 3 lc rgb 'black' title '±max |d|', " << -dmax
          << " with lines lw 1 dt 3 lc rgb 'black' notitle";
     gp << "\n";
-    if (k == 0) gp << "unset label 1\nunset label 2\n";
+    if (k == 0) gp << "unset label\n";
   }
   gp << "unset title\nunset multiplot\n";
 }
@@ -318,8 +307,7 @@ void convergence_figure(std::ostream& gp, const Figures& f) {
   std::size_t longest = 0;
   for (std::size_t i : f.drawn) {
     const std::string l = f.label(i);
-    longest = std::max<std::size_t>(
-        longest, std::count_if(l.begin(), l.end(), [](char c) { return (c & 0xC0) != 0x80; }));
+    longest = std::max(longest, plot::width(l));
   }
   const int key_cols = longest * 6.5 + 60 < lay.width / 2 - 40 && f.drawn.size() > 1 ? 2 : 1;
   lay.key = 18 * static_cast<int>((f.drawn.size() + key_cols - 1) / key_cols) + 14;
@@ -328,7 +316,7 @@ void convergence_figure(std::ostream& gp, const Figures& f) {
   if (has_v) what += has_psi ? ", V(y(t)) and Ψ(t)" : " and V(y(t))";
   gp << "eval terminal(ext, " << lay.width << ", " << lay.height() << ")\n"
      << "set output 'convergence.'.ext\nset multiplot\n"
-     << titles("Convergence on log scales: " + what, plot::scenario_label(f.s), lay.height())
+     << plot::titles("Convergence on log scales: " + what, plot::scenario_label(f.s), lay.height())
      << "set logscale y\n";
   std::string norm = "sqrt(";
   for (int j = 0; j < f.n; ++j)
@@ -343,7 +331,7 @@ void convergence_figure(std::ostream& gp, const Figures& f) {
     gp << (k ? ", " : "") << f.csv(i) << " using 1:(pos(" << norm << ")) with lines lw 1.2 lc rgb '"
        << plot::color(i) << "' title " << quoted(f.label(i));
   }
-  gp << "\nunset label 1\nunset label 2\nunset key\n";
+  gp << "\nunset label\nunset key\n";
   // V and Ψ of the ILF controllers; kinds without them (NaN columns) are left out.
   auto log_panel = [&](int row, const Stats& all, int col, const char* name,
                        const Stats Run::*member) {

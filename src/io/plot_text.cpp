@@ -129,10 +129,40 @@ std::string script_prelude(const std::string& what) {
          "noenhanced\", w / 144.0, h / 144.0, font)\n";
 }
 
-std::string controller_label(const ControllerSpec& c) {
+std::size_t width(const std::string& s) {
+  return static_cast<std::size_t>(
+      std::count_if(s.begin(), s.end(), [](char c) { return (c & 0xC0) != 0x80; }));
+}
+
+std::string titles(const std::string& title, const std::string& subtitle, int height,
+                   const std::string& third) {
+  const double h = height;
+  char buf[64];
+  std::string out;
+  std::snprintf(buf, sizeof buf, " at screen 0.5,%.4f center font ',14'\n", 1 - 24 / h);
+  out += "set label 1 " + quoted(title) + buf;
+  std::snprintf(buf, sizeof buf, " at screen 0.5,%.4f center font ',10'\n", 1 - 48 / h);
+  out += "set label 2 " + quoted(subtitle) + buf;
+  if (!third.empty()) {
+    std::snprintf(buf, sizeof buf, " at screen 0.5,%.4f center font ',10'\n", 1 - 66 / h);
+    out += "set label 3 " + quoted(third) + buf;
+  }
+  return out;
+}
+
+std::string controller_label(const ControllerSpec& c, bool parameters) {
   const std::string semi = c.discretization == "semi-implicit" ? ", semi-implicit" : "";
   std::string d;
-  if (c.kind == "delayed-hosmc") {
+  if (!parameters) {
+    static const char* const names[][2] = {
+        {"delayed-hosmc", "delayed HOSMC"},      {"hosmc", "ILF HOSMC"},
+        {"linear", "linear feedback"},           {"smc", "first-order SMC"},
+        {"super-twisting", "super-twisting"},    {"twisting", "twisting"},
+        {"quasi-continuous", "quasi-continuous"}};
+    d = c.kind;
+    for (const auto& k : names)
+      if (c.kind == k[0]) d = k[1];
+  } else if (c.kind == "delayed-hosmc") {
     d = "delayed HOSMC (χ = " + number(c.chi) + ", η = " + number(c.eta) + " s" + semi + ")";
   } else if (c.kind == "hosmc") {
     std::string p;
@@ -165,45 +195,62 @@ std::string controller_label(const ControllerSpec& c) {
   return c.name + ": " + d;
 }
 
-std::string scenario_label(const Scenario& s) {
+std::string scenario_label(const Scenario& s, const std::vector<std::string>& swept) {
   const int n = s.order;
+  auto is_swept = [&](const char* key) {
+    return std::find(swept.begin(), swept.end(), key) != swept.end();
+  };
   auto tuple = [](const std::vector<std::string>& v) {
     std::string out = "(";
     for (std::size_t i = 0; i < v.size(); ++i) out += (i ? ", " : "") + cut(v[i], 24);
     return out + ")";
   };
   std::string out = "n = " + std::to_string(n);
-  if (n <= 5) {
+  if (is_swept("plant.x0")) {
+    out += ", x₀ swept";
+  } else if (n <= 5) {
     std::vector<std::string> x0;
     for (int i = 0; i < n; ++i) x0.push_back(number(s.x0[i]));
     out += ", x₀ = " + tuple(x0);
   }
   const SignalSpec& g = s.signals;
-  auto scaled = [](double k, const std::string& e) {
-    return k == 1 ? e : number(k) + "·(" + e + ")";
+  auto scaled = [&](const char* key, double k, const std::string& e) {
+    return k == 1 || is_swept(key) ? e : number(k) + "·(" + e + ")";
   };
-  out += ", d = " + scaled(g.d_scale, cut(g.d));
+  out += is_swept("signals.d") ? ", d swept"
+                               : ", d = " + scaled("signals.d_scale", g.d_scale, cut(g.d));
   auto all_zero = [](const std::vector<std::string>& v) {
     return std::all_of(v.begin(), v.end(), [](const std::string& e) { return e == "0"; });
   };
-  if (!g.delta.empty() && !all_zero(g.delta))
-    out += ", δ = " + scaled(g.delta_scale, n <= 4 ? tuple(g.delta) : std::string("(…)"));
-  if (g.w.empty() || all_zero(g.w)) {
+  if (is_swept("signals.delta"))
+    out += ", δ swept";
+  else if (!g.delta.empty() && !all_zero(g.delta))
+    out += ", δ = " + scaled("signals.delta_scale", g.delta_scale,
+                             n <= 4 ? tuple(g.delta) : std::string("(…)"));
+  if (is_swept("signals.w")) {
+    out += ", w swept";
+  } else if (g.w.empty() || all_zero(g.w)) {
     out += ", no noise";
   } else if (std::all_of(g.w.begin(), g.w.end(),
                          [&](const std::string& e) { return e == g.w[0]; })) {
     std::string w;  // as the paper writes it: w₁ = w₂ = w₃ = 0.1 rnd(1)
     for (int i = 1; i <= std::min(n, 4); ++i) w += "w" + subscript(i) + " = ";
     if (n > 4) w += "… = w" + subscript(n) + " = ";
-    out += ", " + w + scaled(g.w_scale, cut(g.w[0]));
+    out += ", " + w + scaled("signals.w_scale", g.w_scale, cut(g.w[0]));
   } else {
-    out += ", w = " + scaled(g.w_scale, n <= 4 ? tuple(g.w) : std::string("(…)"));
+    out +=
+        ", w = " + scaled("signals.w_scale", g.w_scale, n <= 4 ? tuple(g.w) : std::string("(…)"));
   }
   const SimulationSpec& sim = s.simulation;
-  out += ", h = " + number(sim.step) + " s (" +
-         (sim.method == Method::kRk4 ? "RK4" : "explicit Euler") +
-         (sim.substeps > 1 ? ", " + std::to_string(sim.substeps) + " substeps" : "") +
-         "), T = " + number(sim.duration) + " s, seed " + std::to_string(sim.seed);
+  out += is_swept("simulation.step") ? ", h swept (" : ", h = " + number(sim.step) + " s (";
+  out += is_swept("simulation.method") ? "method swept"
+         : sim.method == Method::kRk4  ? "RK4"
+                                       : "explicit Euler";
+  if (is_swept("simulation.substeps") || sim.substeps > 1)
+    out += is_swept("simulation.substeps") ? ", substeps swept"
+                                           : ", " + std::to_string(sim.substeps) + " substeps";
+  out += is_swept("simulation.duration") ? "), T swept" : "), T = " + number(sim.duration) + " s";
+  out += is_swept("simulation.seed") ? ", seed swept" : ", seed " + std::to_string(sim.seed);
   return out;
 }
 

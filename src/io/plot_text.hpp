@@ -48,8 +48,17 @@ std::string script_prelude(const std::string& what);
 /// The controller as the paper names it, with the parameters that matter:
 /// "delayed HOSMC (χ = 1.1, η = 0.1 s)", "ILF HOSMC (V_min = 0.1)", "super-twisting (L = 12)".
 /// The file name is prefixed ("delayed-output: …") unless the description starts with it.
-std::string controller_label(const ControllerSpec& c);
+/// Without `parameters` only the law: "delayed HOSMC" (for a sweep that changes them).
+std::string controller_label(const ControllerSpec& c, bool parameters = true);
+/// Labels of a figure: its title (14 pt), a subtitle and an optional third line (10 pt) at the
+/// top centre of a canvas `height` pixels high; "unset label" after the first plot of a multiplot.
+std::string titles(const std::string& title, const std::string& subtitle, int height,
+                   const std::string& third = "");
+/// Number of characters (UTF-8 code points) of s, for layouts.
+std::size_t width(const std::string& s);
 /// "n = 3, x₀ = (0.1, 1, 3), d = sin(10*t), …, h = 5·10⁻³ s (explicit Euler), T = 10 s, seed 1".
-std::string scenario_label(const Scenario& s);
+/// The quantities of the `swept` keys (a sweep's grid) read "h swept" etc., and swept scales are
+/// left out: the scenario shown is the sweep's, not its first point.
+std::string scenario_label(const Scenario& s, const std::vector<std::string>& swept = {});
 
 }  // namespace dhosmc::plot

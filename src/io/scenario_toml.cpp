@@ -540,7 +540,7 @@ void convert(const toml::table& root, ScenarioFile& f) {
   });
   if_present(out, "figures", [&](auto& v) { f.output.figures = boolean(v, "output.figures"); });
   for (const auto& entry : {std::pair{"settle_radius", &f.output.settle_radius},
-                             std::pair{"hf_cutoff", &f.output.hf_cutoff}}) {
+                            std::pair{"hf_cutoff", &f.output.hf_cutoff}}) {
     const char* key = entry.first;  // no structured binding: clang 14 cannot capture one
     double* field = entry.second;
     if_present(out, key, [&](auto& v) {
