@@ -113,7 +113,7 @@ struct Layout {
     std::snprintf(buf, sizeof buf,
                   "set lmargin at screen %.4f\nset rmargin at screen %.4f\n"
                   "set tmargin at screen %.4f\nset bmargin at screen %.4f\n",
-                  l0 + c * w + (c ? 0.05 : 0), l0 + (c + 1) * w - (c + 1 < cols ? 0.01 : 0), t, b);
+                  l0 + c * w + (c ? 0.07 : 0), l0 + (c + 1) * w - (c + 1 < cols ? 0.015 : 0), t, b);
     return buf;
   }
   bool bottom_row(int k, int count) const {
@@ -134,7 +134,7 @@ struct Figures {
   bool diverged(std::size_t i) const { return i < status.size() && status[i].diverged; }
   std::string label(std::size_t i) const {
     std::string l = plot::controller_label(s.controllers[i]);
-    if (diverged(i)) l += " — diverged at t = " + number(status[i].time) + " s (own y-scale)";
+    if (diverged(i)) l += " — diverged at t = " + number(status[i].time) + " s, own y-scale";
     return l;
   }
   // The ranges are shared by the controllers that did not diverge (a diverged loop's values
@@ -171,7 +171,7 @@ void controller_figure(std::ostream& gp, const Figures& f, std::size_t i,
   Layout lay;
   lay.rows = (split ? n : 1) + 1;
   lay.panel = split ? 150 : 300;
-  lay.gap = 12;
+  lay.gap = 18;  // the end tics of neighbouring panels do not touch
   const ControllerSpec& c = f.s.controllers[i];
   const std::string color = plot::color(i);
   std::string sub = plot::scenario_label(f.s);
@@ -202,7 +202,7 @@ void controller_figure(std::ostream& gp, const Figures& f, std::size_t i,
   }
   const Range ur = f.diverged(i) ? Figures::with_key_room(f.runs[i].u_and_minus_d) : u_range;
   gp << lay.place(lay.rows - 1) << kTimeAxis << plot::range("y", ur) << short_ylabel("u")
-     << "set key inside top right horizontal samplen 2\n"
+     << "set key inside top right horizontal samplen 3\n"
      << "plot " << csv << " using 1:" << f.u_col << " with lines lw 1 lc rgb '" << color
      << "' title 'u', " << csv << " using 1:(-column(" << f.d_col
      << ")) with lines lw 1.5 dt 2 lc rgb 'black' title '−d'\n"
@@ -225,7 +225,7 @@ void controls_figure(std::ostream& gp, const Figures& f, Range u_range) {
   gp << "eval terminal(ext, " << lay.width << ", " << lay.height() << ")\n"
      << "set output 'controls.'.ext\nset multiplot\n"
      << plot::titles("Control inputs u(t) with −d(t)", plot::scenario_label(f.s), lay.height())
-     << short_ylabel("u") << "set key inside top right horizontal samplen 2\n";
+     << short_ylabel("u") << "set key inside top right horizontal samplen 3\n";
   for (std::size_t k = 0; k < f.drawn.size(); ++k) {
     const std::size_t i = f.drawn[k];
     const Range ur = f.diverged(i) ? Figures::with_key_room(f.runs[i].u_and_minus_d) : u_range;

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "../io/test_util.hpp"
+#include "dhosmc/io/outputs.hpp"
 
 namespace dhosmc {
 namespace {
@@ -18,6 +19,7 @@ using testing::read_csv;
 using testing::read_file;
 using testing::replaced;
 using testing::run_cli;
+using testing::sh_quote;
 using testing::write_file;
 
 // ---- bad input ---------------------------------------------------------------------------------
@@ -477,6 +479,185 @@ TEST(Simulate, DivergingIlfLoopHasNoNaNAnywhere) {
       for (std::size_t j = 0; j < 10; ++j)
         ASSERT_TRUE(std::isfinite(std::strtod(row[j].c_str(), nullptr))) << row[j];
   EXPECT_TRUE(fs::exists(dir / "out" / "controls.png"));
+}
+
+// ---- figures -----------------------------------------------------------------------------------
+
+int shell(const std::string& cmd) {
+  const int status = std::system(cmd.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// The "set yrange [lo:hi]" in force at the first `plot` command that starts with `plot`.
+std::pair<double, double> yrange_at(const std::string& gp, const std::string& plot) {
+  const auto at = gp.find("\n" + plot);
+  if (at == std::string::npos) return {NAN, NAN};
+  const auto r = gp.rfind("set yrange [", at);
+  if (r == std::string::npos) return {NAN, NAN};
+  const char* p = gp.c_str() + r + 12;
+  char* end = nullptr;
+  const double lo = std::strtod(p, &end);
+  return {lo, std::strtod(end + 1, nullptr)};
+}
+
+// min and max of a CSV column (0-based).
+std::pair<double, double> column_range(const fs::path& csv, std::size_t col) {
+  double lo = INFINITY, hi = -INFINITY;
+  for (const auto& row : read_csv(csv))
+    if (row[0] != "t") {
+      const double v = std::strtod(row[col].c_str(), nullptr);
+      lo = std::min(lo, v), hi = std::max(hi, v);
+    }
+  return {lo, hi};
+}
+
+TEST(SimulateFigures, ScriptIsRelocatableAndDrawsPngSvgPdf) {
+  if (find_program("gnuplot").empty()) GTEST_SKIP() << "gnuplot is not on PATH";
+  const auto dir = fresh_dir("");
+  const auto r = simulate(dir, paper_toml(), {"--set", "simulation.duration=0.5", "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err, "");  // gnuplot's warnings, if any, are not the user's business
+  const std::string gp = read_file(dir / "out" / "figures.gp");
+  // No absolute path: the only cd is to the script's own folder, computed from ARG0.
+  EXPECT_EQ(gp.find("cd '"), std::string::npos) << gp.substr(0, 2000);
+  EXPECT_EQ(gp.find(dir.string()), std::string::npos);
+  EXPECT_NE(gp.find("cd script_dir"), std::string::npos);
+  const char* figures[] = {"delayed", "hosmc", "controls", "identification", "convergence"};
+  for (const char* f : figures) {
+    const fs::path base = dir / "out" / f;
+    EXPECT_EQ(read_file(base.string() + ".png").substr(0, 8), "\x89PNG\r\n\x1a\n") << f;
+    EXPECT_NE(read_file(base.string() + ".svg").find("</svg>"), std::string::npos) << f;
+    EXPECT_EQ(read_file(base.string() + ".pdf").substr(0, 5), "%PDF-") << f;
+  }
+  // A copy of the folder redraws where it is, the original gone: run inside it, from its
+  // parent with a relative path, and from / with an absolute one.
+  const fs::path copy = dir / "copy";
+  fs::copy(dir / "out", copy, fs::copy_options::recursive);
+  fs::remove_all(dir / "out");
+  auto clear = [&] {
+    for (const auto& e : fs::directory_iterator(copy))
+      if (e.path().extension() != ".csv" && e.path().extension() != ".gp" &&
+          e.path().extension() != ".json")
+        fs::remove(e.path());
+  };
+  const std::string err = sh_quote((dir / "gnuplot.err").string());
+  clear();
+  ASSERT_EQ(shell("cd " + sh_quote(copy.string()) +
+                  " && gnuplot -e \"formats='png'\" figures.gp 2>" + err),
+            0)
+      << read_file(dir / "gnuplot.err");
+  EXPECT_TRUE(fs::exists(copy / "controls.png"));
+  EXPECT_FALSE(fs::exists(copy / "controls.pdf"));  // formats='png' draws PNG only
+  clear();
+  ASSERT_EQ(shell("cd " + sh_quote(dir.string()) + " && gnuplot copy/figures.gp 2>" + err), 0)
+      << read_file(dir / "gnuplot.err");
+  for (const char* f : figures) EXPECT_TRUE(fs::exists(copy / (std::string(f) + ".pdf"))) << f;
+  clear();
+  ASSERT_EQ(shell("cd / && gnuplot " + sh_quote((copy / "figures.gp").string()) + " 2>" + err), 0)
+      << read_file(dir / "gnuplot.err");
+  for (const char* f : figures) EXPECT_TRUE(fs::exists(copy / (std::string(f) + ".png"))) << f;
+  EXPECT_FALSE(fs::exists(dir / "controls.png"));
+  EXPECT_FALSE(fs::exists(fs::path("/controls.png")));
+}
+
+TEST(SimulateFigures, ControllersShareYRangesThatHoldTheData) {
+  if (find_program("gnuplot").empty()) GTEST_SKIP() << "gnuplot is not on PATH";
+  const auto dir = fresh_dir("");
+  const auto r = simulate(dir, paper_toml(), {"--set", "simulation.duration=2", "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string gp = read_file(dir / "out" / "figures.gp");
+  // x₁, x₂, x₃ (CSV columns 2..4 for gnuplot) and u (column 8): one panel each, same range.
+  for (int col : {2, 3, 4, 8}) {
+    const std::string using_col = " using 1:" + std::to_string(col) + " ";
+    const auto a = yrange_at(gp, "plot 'delayed.csv'" + using_col);
+    const auto b = yrange_at(gp, "plot 'hosmc.csv'" + using_col);
+    ASSERT_TRUE(std::isfinite(a.first) && std::isfinite(a.second)) << col;
+    EXPECT_EQ(a, b) << "column " << col;
+    for (const char* name : {"delayed", "hosmc"}) {
+      const auto data = column_range(dir / "out" / (std::string(name) + ".csv"), col - 1);
+      EXPECT_LE(a.first, data.first) << name << " column " << col;
+      EXPECT_GE(a.second, data.second) << name << " column " << col;
+    }
+  }
+  // Labels as the paper writes them, UTF-8 on a noenhanced terminal.
+  for (const char* text :
+       {"'delayed HOSMC (χ = 1.1, η = 0.1 s)'", "'ILF HOSMC (V_min = 0.1)'", "'t [s]'", "'x₁'",
+        "'x₃'", "h = 5·10⁻³ s", "seed 1", "noenhanced", "font = 'FreeSans'"})
+    EXPECT_NE(gp.find(text), std::string::npos) << text;
+  // |x|, V, Ψ on log axes, zeros skipped (pos), log tics without enhanced text.
+  const auto conv = gp.find("set output 'convergence.'.ext");
+  ASSERT_NE(conv, std::string::npos);
+  EXPECT_NE(gp.find("set logscale y", conv), std::string::npos);
+  EXPECT_NE(gp.find("using 1:(pos(sqrt(column(2)**2 + column(3)**2 + column(4)**2)))", conv),
+            std::string::npos);
+  EXPECT_NE(gp.find("using 1:(pos(column(10)))", conv), std::string::npos);  // V
+  EXPECT_NE(gp.find("using 1:(pos(column(11)))", conv), std::string::npos);  // Ψ
+  EXPECT_NE(gp.find("set ytics ('10⁻", conv), std::string::npos);
+  // u + d on its own figure, with the moving mean.
+  EXPECT_NE(gp.find("(column(8) + column(9))"), std::string::npos);
+  EXPECT_NE(gp.find("mean(column(8) + column(9))"), std::string::npos);
+}
+
+TEST(SimulateFigures, GnuplotsStderrOnlyWhenItFails) {
+  const auto dir = fresh_dir("");
+  write_file(dir / "scenario.toml", paper_toml());
+  fs::create_directories(dir / "bin");
+  const std::vector<std::string> args{
+      "simulate", (dir / "scenario.toml").string(), "--out",  (dir / "out").string(),
+      "--set",    "simulation.duration=0.05",       "--quiet"};
+  auto fake = [&](const std::string& body) {
+    write_file(dir / "bin" / "gnuplot", "#!/bin/sh\n" + body);
+    fs::permissions(dir / "bin" / "gnuplot", fs::perms::owner_all);
+    return run_cli(args, dir, "/usr/bin/env PATH=" + (dir / "bin").string() + ":/usr/bin:/bin");
+  };
+  const auto warns = fake("echo 'warning: Skipping data file with no valid points' >&2\nexit 0\n");
+  EXPECT_EQ(warns.code, 0) << warns.err;
+  EXPECT_EQ(warns.err, "");
+  const auto fails = fake("echo \"figures.gp line 7: something broke in $(pwd -P)\" >&2\nexit 1\n");
+  EXPECT_NE(fails.code, 0);
+  EXPECT_NE(fails.err.find("gnuplot failed on"), std::string::npos) << fails.err;
+  EXPECT_NE(fails.err.find("line 7: something broke"), std::string::npos) << fails.err;
+  // gnuplot runs in the output folder (the script's paths are relative to it).
+  EXPECT_NE(fails.err.find("something broke in " + fs::canonical(dir / "out").string()),
+            std::string::npos)
+      << fails.err;
+}
+
+TEST(SimulateFigures, ZeroStatesOneControllerAndADivergedLoop) {
+  if (find_program("gnuplot").empty()) GTEST_SKIP() << "gnuplot is not on PATH";
+  // At the origin with no signals: x, u, V, Ψ are 0 throughout (nothing for a log axis).
+  const auto zero = fresh_dir("zero");
+  auto r = simulate(zero, paper_toml(),
+                    {"--set", "plant.x0=[0, 0, 0]", "--set", R"(signals.w=["0", "0", "0"])",
+                     "--set", R"(signals.d="0")", "--set", R"(signals.delta=["0", "0", "0"])",
+                     "--set", "simulation.duration=0.2", "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  EXPECT_TRUE(fs::exists(zero / "out" / "delayed.png"));
+  EXPECT_TRUE(fs::exists(zero / "out" / "identification.pdf"));
+  EXPECT_FALSE(fs::exists(zero / "out" / "convergence.png"));  // |x| = 0: no log figure
+  // One controller.
+  const auto one = fresh_dir("one");
+  const std::string paper = paper_toml();
+  r = simulate(one, paper.substr(0, paper.find("[[controller]]\nname = \"hosmc\"")),
+               {"--set", "simulation.duration=0.2", "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* f : {"delayed.png", "controls.png", "identification.png", "convergence.png"})
+    EXPECT_TRUE(fs::exists(one / "out" / f)) << f;
+  // A diverged loop: drawn on its own y-scale, the others keep theirs.
+  const auto div = fresh_dir("diverged");
+  r = simulate(div,
+               paper + "[[controller]]\nname = \"unstable\"\nkind = \"linear\"\nK = [1, 1, 1]\n",
+               {"--quiet"});
+  ASSERT_EQ(r.code, 3) << r.err;
+  EXPECT_EQ(r.err.find("gnuplot"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::exists(div / "out" / "unstable.png"));
+  const std::string gp = read_file(div / "out" / "figures.gp");
+  EXPECT_NE(gp.find("diverged at t = "), std::string::npos);
+  const auto shared = yrange_at(gp, "plot 'delayed.csv' using 1:8 ");
+  EXPECT_EQ(shared, yrange_at(gp, "plot 'hosmc.csv' using 1:8 "));
+  EXPECT_LT(shared.second, 1000.0);  // not stretched to the diverged loop's 10⁶
+  EXPECT_GT(yrange_at(gp, "plot 'unstable.csv' using 1:8 ").second, 1000.0);
 }
 
 // ---- docs/errors.md: the catalogue of CLI error messages, checked so it cannot drift -----------

@@ -234,15 +234,73 @@ TEST(SweepCli, ADirectoryOfAnotherSweepIsAnErrorAndLeftAlone) {
   EXPECT_EQ(read_file(dir / "foreign" / "runs.csv"), "a,b\n1,2\n");
 }
 
-TEST(SweepCli, DrawsEachMetricAgainstEachKey) {
+TEST(SweepCli, TwoKeysDrawAHeatMapPerMetricAndController) {
   if (find_program("gnuplot").empty()) GTEST_SKIP() << "gnuplot is not on PATH";
   const auto dir = fresh_dir("figures");
   auto args = sweep_args(paper_file(dir), dir / "out", 2);
   args.pop_back();  // figures on
-  ASSERT_EQ(run_cli(args, dir).code, 0);
-  for (const char* f : {"ultimate_bound_vs_signals.w_scale", "chattering_vs_simulation.step"})
-    for (const char* ext : {".png", ".svg"})
-      EXPECT_GT(fs::file_size(dir / "out" / "figures" / (std::string(f) + ext)), 1000u) << f;
+  const auto r = run_cli(args, dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err.find("warning"), std::string::npos) << r.err;
+  const fs::path fig = dir / "out" / "figures";
+  for (const char* c : {"delayed", "hosmc"})
+    for (const char* m : {"ultimate_bound", "chattering"})
+      for (const char* ext : {".png", ".svg", ".pdf"}) {
+        const std::string f =
+            std::string(m) + "_vs_signals.w_scale_and_simulation.step__" + c + ext;
+        EXPECT_GT(fs::file_size(fig / f), 1000u) << f;
+      }
+  // Instead of 1-D plots pooled over the other key.
+  EXPECT_FALSE(fs::exists(fig / "ultimate_bound_vs_signals.w_scale.png"));
+  const std::string gp = read_file(fig / "sweep.gp");
+  EXPECT_EQ(gp.find("cd '"), std::string::npos);
+  for (const char* text : {"set xlabel 'noise scale (w → scale·w)'", "set ylabel 'step h [s]'",
+                           "with boxxyerror fc palette", "with labels tc rgb variable",
+                           "'ultimate bound: max |x(t)|, t ≥ T/2 — delayed HOSMC (χ = 1.1, "
+                           "η = 0.1 s)'"})
+    EXPECT_NE(gp.find(text), std::string::npos) << text;
+  // One colour range per metric, shared by the controllers.
+  auto cbrange = [&](const std::string& out) {
+    const auto at = gp.find("set output '" + out + ".'.ext");
+    EXPECT_NE(at, std::string::npos) << out;
+    const auto r = gp.find("set cbrange", at);
+    return gp.substr(r, gp.find('\n', r) - r);
+  };
+  const std::string base = "ultimate_bound_vs_signals.w_scale_and_simulation.step__";
+  EXPECT_EQ(cbrange(base + "delayed"), cbrange(base + "hosmc"));
+}
+
+TEST(SweepCli, OneKeyDrawsLabelledLinesAndTheFolderRedrawsElsewhere) {
+  if (find_program("gnuplot").empty()) GTEST_SKIP() << "gnuplot is not on PATH";
+  const auto dir = fresh_dir("one");
+  const auto r = run_cli(
+      {"sweep", paper_file(dir).string(), "--grid", "controller.delayed.eta=0.05,0.1", "--seeds",
+       "2", "--set", "simulation.duration=0.4", "--out", (dir / "out").string(), "--quiet"},
+      dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  const fs::path fig = dir / "out" / "figures";
+  for (const char* ext : {".png", ".svg", ".pdf"})
+    EXPECT_GT(fs::file_size(fig / (std::string("chattering_vs_controller.delayed.eta") + ext)),
+              1000u)
+        << ext;
+  const std::string gp = read_file(fig / "sweep.gp");
+  // η of the swept controller as a symbol; its legend drops the parameters the grid changes.
+  EXPECT_NE(gp.find("set xlabel 'η [s] of delayed'"), std::string::npos);
+  EXPECT_NE(gp.find("title 'delayed HOSMC'"), std::string::npos);
+  EXPECT_NE(gp.find("title 'ILF HOSMC (V_min = 0.1)'"), std::string::npos);
+  EXPECT_NE(gp.find("set xtics ('0.05' 0.05"), std::string::npos);  // the grid values as tics
+  EXPECT_NE(gp.find("set key below"), std::string::npos);           // not over the data
+  // The folder copied elsewhere redraws there (relative paths), run from another directory.
+  fs::copy(fig, dir / "copy", fs::copy_options::recursive);
+  fs::remove_all(dir / "out");
+  for (const auto& e : fs::directory_iterator(dir / "copy"))
+    if (e.path().extension() == ".png") fs::remove(e.path());
+  const std::string cmd = "cd / && gnuplot -e \"formats='png'\" " +
+                          testing::sh_quote((dir / "copy" / "sweep.gp").string()) + " 2>" +
+                          testing::sh_quote((dir / "gnuplot.err").string());
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << read_file(dir / "gnuplot.err");
+  EXPECT_TRUE(fs::exists(dir / "copy" / "chattering_vs_controller.delayed.eta.png"));
 }
 
 TEST(SweepCli, DrawsTheTheorem3CertificateWithoutChangingTheTables) {
@@ -268,7 +326,7 @@ TEST(SweepCli, DrawsTheTheorem3CertificateWithoutChangingTheTables) {
   const std::string gp = read_file(dir / "with" / "figures" / "sweep.gp");
   EXPECT_NE(gp.find("'Theorem 3 certificate (delayed-lmi)'"), std::string::npos);
   // Log y axis on that figure: the certificate is far above the measured bound.
-  const auto at = gp.find("set output 'ultimate_bound_vs_signals.w_scale.png'");
+  const auto at = gp.find("set output 'ultimate_bound_vs_signals.w_scale.'.ext");
   ASSERT_NE(at, std::string::npos);
   EXPECT_NE(gp.find("set logscale y", at), std::string::npos);
   EXPECT_LT(gp.find("set logscale y", at), gp.find("plot ", at));
