@@ -442,7 +442,7 @@ void write_figures(const std::filesystem::path& dir, const Scenario& s,
   }
   std::ostringstream gp;
   gp << plot::script_prelude("Figures of Section 6 (dhosmc simulate)")
-     << "set datafile separator ','\nset datafile columnheaders\nset grid\n"
+     << "set datafile separator ','\nset datafile columnheaders\n"
      << "set xrange [0:" << s.simulation.duration << "]\n"
      << "pos(v) = v > 0 ? v : NaN  # log axes: skip zeros (V = 0 at the origin)\n";
   if (!f.drawn.empty()) {

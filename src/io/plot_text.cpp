@@ -121,6 +121,8 @@ std::string script_prelude(const std::string& what) {
          "# FreeSans (fonts-freefont-otf) has x₁, χ, η, Ψ, 10⁻³; noenhanced: names may hold _ or "
          "^.\n"
          "font = 'FreeSans'\n"
+         "# A light grid: the PDF's default grid is black.\n"
+         "set grid lc rgb '#c0c0c0' lw 1 dt 3\n"
          "terminal(ext, w, h) = ext eq 'png' ? "
          "sprintf(\"set terminal pngcairo size %d,%d font '%s,11' noenhanced\", w, h, font) : "
          "ext eq 'svg' ? "

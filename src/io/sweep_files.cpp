@@ -824,7 +824,7 @@ void write_sweep_figures(const fs::path& dir, const SweepSpec& spec, const Scena
   }
 
   std::ostringstream head, body;  // body: the plots, drawn once per format
-  head << plot::script_prelude("Sweep figures (dhosmc sweep)") << "set grid\nset tmargin 6.5\n";
+  head << plot::script_prelude("Sweep figures (dhosmc sweep)") << "set tmargin 6.5\n";
   std::vector<std::string> keys;
   for (const auto& a : spec.axes) keys.push_back(a.key);
   const std::string scenario = plot::scenario_label(s, keys);
@@ -952,7 +952,7 @@ void write_sweep_figures(const fs::path& dir, const SweepSpec& spec, const Scena
         const std::size_t key_rows =
             (std::count(drawn.begin(), drawn.end(), true) + nref + key_cols - 1) / key_cols;
         body << "set key below horizontal maxcols " << key_cols
-             << " reverse Left samplen 3\nset bmargin " << 4 + 1.4 * key_rows << "\nplot ";
+             << " reverse Left samplen 3\nset bmargin " << 4.5 + 1.5 * key_rows << "\nplot ";
         for (std::size_t i = 0; i < plots.size(); ++i) body << (i ? ", " : "") << plots[i];
         body << "\nunset label\n";
       }
