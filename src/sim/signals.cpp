@@ -2,6 +2,7 @@
 
 #include <muParser.h>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -52,6 +53,26 @@ bool valid_name(const std::string& s) {
   return true;
 }
 
+// The grammar of a signal expression, enforced here for every key: one muparser expression in t
+// (and the let names) with one value; no assignment (muparser's "x = …" would write a variable
+// mid-run) and no comma list (muparser returns several values, of which we would read one).
+void check_expression(const std::string& expr, const std::string& key) {
+  if (trim(expr).empty())
+    throw std::invalid_argument(key + " is empty: write an expression in t, e.g. \"0\"");
+  for (std::size_t i = 0; i < expr.size(); ++i) {
+    if (expr[i] != '=') continue;
+    const char before = i > 0 ? expr[i - 1] : ' ', after = i + 1 < expr.size() ? expr[i + 1] : ' ';
+    if (after == '=') {  // "=="
+      ++i;
+      continue;
+    }
+    if (before != '<' && before != '>' && before != '!')
+      throw std::invalid_argument(key + " = \"" + expr +
+                                  "\": '=' assigns; compare with '==', or define a name in "
+                                  "signals.let");
+  }
+}
+
 }  // namespace
 
 SignalGenerator::SignalGenerator(const SignalSpec& spec, int n, std::uint64_t seed)
@@ -70,30 +91,49 @@ SignalGenerator::SignalGenerator(const SignalSpec& spec, int n, std::uint64_t se
                             {spec.w_scale, "signals.w_scale"}})
     if (!std::isfinite(scale)) throw std::invalid_argument(std::string(key) + " must be finite");
 
-  // let: "name = expr"; each name becomes a variable visible to later lets and to d, δ, w.
+  // let: "name = expr"; each name becomes a variable visible to later lets and to d, δ, w. A name
+  // must be new: not t, not a muparser constant or function (_pi, _e, sin, …), not a let before.
   std::vector<std::string> let_names;
+  const mu::Parser builtins = [&] {
+    mu::Parser p;
+    p.DefineVar("t", &t_);
+    define_functions(p);
+    return p;
+  }();
   for (std::size_t i = 0; i < spec.let.size(); ++i) {
     const std::string key = "signals.let[" + std::to_string(i) + "]";
     const auto eq = spec.let[i].find('=');
     const std::string name = eq == std::string::npos ? "" : trim(spec.let[i].substr(0, eq));
-    if (!valid_name(name) || name == "t")
+    if (!valid_name(name))
       throw std::invalid_argument(key + " = \"" + spec.let[i] +
-                                  "\": expected \"name = expression\" with a new variable name");
+                                  "\": expected \"name = expression\" with a variable name");
+    const bool taken = builtins.GetConst().count(name) || builtins.GetFunDef().count(name) ||
+                       builtins.GetVar().count(name) ||
+                       std::find(let_names.begin(), let_names.end(), name) != let_names.end();
+    if (taken)
+      throw std::invalid_argument(key + " = \"" + spec.let[i] + "\": the name " + name +
+                                  " is taken (t, a constant or function of the expressions, or "
+                                  "an earlier let): choose another");
     let_names.push_back(name);
     let_values_.push_back(0.0);
   }
   auto make = [&](const std::string& expr, const std::string& key, std::size_t visible_lets) {
+    check_expression(expr, key);
     auto p = std::make_unique<mu::Parser>();
-    p->DefineVar("t", &t_);
-    for (std::size_t j = 0; j < visible_lets; ++j) p->DefineVar(let_names[j], &let_values_[j]);
+    try {
+      p->DefineVar("t", &t_);
+      for (std::size_t j = 0; j < visible_lets; ++j) p->DefineVar(let_names[j], &let_values_[j]);
+    } catch (const mu::Parser::exception_type& e) {
+      throw std::invalid_argument(key + " = \"" + expr + "\": " + e.GetMsg());
+    }
     bind(*p, expr, key);
     return p;
   };
   for (std::size_t i = 0; i < spec.let.size(); ++i) {
-    const std::string expr = trim(spec.let[i].substr(spec.let[i].find('=') + 1));
+    const std::string expr = spec.let[i].substr(spec.let[i].find('=') + 1);
     lets_.push_back(make(expr, "signals.let[" + std::to_string(i) + "]", i));
   }
-  d_ = make(spec.d.empty() ? "0" : spec.d, "signals.d", let_names.size());
+  d_ = make(spec.d, "signals.d", let_names.size());
   for (std::size_t i = 0; i < spec.delta.size(); ++i)
     delta_.push_back(
         make(spec.delta[i], "signals.delta[" + std::to_string(i) + "]", let_names.size()));
@@ -122,13 +162,21 @@ SignalGenerator::SignalGenerator(const SignalSpec& spec, int n, std::uint64_t se
 
 SignalGenerator::~SignalGenerator() = default;
 
-void SignalGenerator::bind(mu::Parser& p, const std::string& expr, const std::string& key) {
+void SignalGenerator::define_functions(mu::Parser& p) {
   p.DefineConst("pi", 3.14159265358979323846);
   p.DefineFunUserData("rand", rand_callback, &rng_, false);
   p.DefineFunUserData("randn", randn_callback, &rng_, false);
+}
+
+void SignalGenerator::bind(mu::Parser& p, const std::string& expr, const std::string& key) {
   try {
+    define_functions(p);
     p.SetExpr(expr);
     p.Eval();  // syntax and unknown variables surface here
+    if (p.GetNumResults() != 1)
+      throw std::invalid_argument(key + " = \"" + expr + "\" has " +
+                                  std::to_string(p.GetNumResults()) +
+                                  " comma-separated values: one expression gives one value");
   } catch (const mu::Parser::exception_type& e) {
     throw std::invalid_argument(key + " = \"" + expr + "\": " + e.GetMsg());
   }

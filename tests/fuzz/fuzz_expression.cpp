@@ -8,8 +8,12 @@
 using namespace dhosmc;
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const std::string text(reinterpret_cast<const char*>(data), size);
+  // "let\nexpression" or an expression alone: the let names are fuzzed too (_pi, sin, t).
+  const std::string input(reinterpret_cast<const char*>(data), size);
+  const auto nl = input.find('\n');
+  const std::string text = nl == std::string::npos ? input : input.substr(nl + 1);
   SignalSpec spec;
+  if (nl != std::string::npos) spec.let = {input.substr(0, nl)};
   spec.d = text;
   spec.w = {text, "0.1*rand()"};
   try {
@@ -20,7 +24,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       g.disturbances(0.01 * k, d, delta);
       g.noise(w);
     }
-  } catch (const std::invalid_argument&) {  // parse error, unknown name: reported
+  } catch (const std::invalid_argument&) {  // parse error, unknown or taken name: reported
   }
   return 0;
 }

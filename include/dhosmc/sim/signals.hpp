@@ -74,6 +74,7 @@ class SignalGenerator {
   std::size_t replayed() const { return replayed_; }
 
  private:
+  void define_functions(mu::Parser& p);  // pi, rand(), randn() (this generator's draws)
   void bind(mu::Parser& p, const std::string& expr, const std::string& key);
 
   int n_;
