@@ -91,6 +91,7 @@ std::string design_to_json_string(const Design& d) {
   j["P"] = matrix_json(d.P);
   if (d.X) j["X"] = matrix_json(*d.X);
   if (d.Y) j["Y"] = vector_json(*d.Y);
+  if (d.T) j["T"] = matrix_json(*d.T);
   if (d.rho) j["rho"] = *d.rho;
   if (d.rho1) j["rho1"] = *d.rho1;
   if (d.rho2) j["rho2"] = *d.rho2;
@@ -135,6 +136,7 @@ Design design_from_json_string(const std::string& text, const std::string& sourc
     check_symmetric(*d.X, source, "X");
   }
   if (j.contains("Y")) d.Y = read_vector(j["Y"], d.n, source, "Y");
+  if (j.contains("T")) d.T = read_matrix(j["T"], d.n, source, "T");
   d.rho = optional_number(j, source, "rho");
   d.rho1 = optional_number(j, source, "rho1");
   d.rho2 = optional_number(j, source, "rho2");

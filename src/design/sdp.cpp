@@ -8,6 +8,15 @@
 #include <limits>
 #include <mutex>
 #include <stdexcept>
+#include <vector>
+
+#include <poll.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
 
 #include "dhosmc/error.hpp"
 
@@ -213,6 +222,8 @@ const char* to_string(Status s) {
       return "numerical trouble";
     case Status::kVerificationFailed:
       return "verification failed";
+    case Status::kTimeout:
+      return "time limit";
   }
   return "unknown";
 }
@@ -302,6 +313,92 @@ paramstruc csdp_parameters(const SolverOptions& o) {
   return p;
 }
 
+constexpr int kChildTimeout = -2, kChildDied = -3;
+
+bool write_all(int fd, const void* data, std::size_t size) {
+  const char* p = static_cast<const char*>(data);
+  while (size > 0) {
+    const ssize_t w = ::write(fd, p, size);
+    if (w < 0 && errno == EINTR) continue;
+    if (w <= 0) return false;
+    p += w;
+    size -= static_cast<std::size_t>(w);
+  }
+  return true;
+}
+
+// Runs f() (a CSDP solve writing y[1..k]) in a forked child that sends its code and y through a
+// pipe; the parent waits at most limit_s seconds, then kills it. On failure returns kChildTimeout
+// or kChildDied and says why in `failure`. A child never returns into the caller's code: it ends
+// with _exit (no atexit handlers, no flushing of the parent's buffered output).
+template <class F>
+int run_in_child(F&& f, double* y, int k, double limit_s, std::string& failure) {
+  int fds[2];
+  if (::pipe(fds) != 0) {
+    failure = std::string("CSDP child process: pipe failed: ") + std::strerror(errno);
+    return kChildDied;
+  }
+  std::fflush(nullptr);
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    ::close(fds[0]);
+    ::close(fds[1]);
+    failure = std::string("CSDP child process: fork failed: ") + std::strerror(errno);
+    return kChildDied;
+  }
+  if (pid == 0) {
+    ::close(fds[0]);
+    const int code = f();
+    const bool ok = write_all(fds[1], &code, sizeof code) &&
+                    write_all(fds[1], y + 1, sizeof(double) * static_cast<std::size_t>(k));
+    ::_exit(ok ? 0 : 1);
+  }
+  ::close(fds[1]);
+  std::vector<char> buffer(sizeof(int) + sizeof(double) * static_cast<std::size_t>(k));
+  std::size_t got = 0;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(limit_s);
+  bool timed_out = false;
+  while (got < buffer.size()) {
+    const double left =
+        std::chrono::duration<double>(deadline - std::chrono::steady_clock::now()).count();
+    if (left <= 0) {
+      timed_out = true;
+      break;
+    }
+    pollfd pfd{fds[0], POLLIN, 0};
+    const int ready = ::poll(&pfd, 1, static_cast<int>(std::ceil(left * 1000)));
+    if (ready < 0 && errno == EINTR) continue;
+    if (ready <= 0) continue;  // re-check the deadline
+    const ssize_t r = ::read(fds[0], buffer.data() + got, buffer.size() - got);
+    if (r < 0 && errno == EINTR) continue;
+    if (r <= 0) break;  // EOF: the child ended without a full answer
+    got += static_cast<std::size_t>(r);
+  }
+  ::close(fds[0]);
+  if (got < buffer.size()) ::kill(pid, SIGKILL);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (timed_out) {
+    char text[160];
+    std::snprintf(text, sizeof text, "CSDP did not finish within the time limit of %g s (killed)",
+                  limit_s);
+    failure = text;
+    return kChildTimeout;
+  }
+  if (got < buffer.size()) {
+    failure = WIFSIGNALED(status)
+                  ? "CSDP child process died (signal " + std::to_string(WTERMSIG(status)) + ")"
+                  : "CSDP child process ended without an answer (exit status " +
+                        std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ")";
+    return kChildDied;
+  }
+  int code = 0;
+  std::memcpy(&code, buffer.data(), sizeof code);
+  std::memcpy(y + 1, buffer.data() + sizeof code, sizeof(double) * static_cast<std::size_t>(k));
+  return code;
+}
+
 }  // namespace
 
 Result Problem::solve(const SolverOptions& options) const {
@@ -376,6 +473,8 @@ Result Problem::solve(const SolverOptions& options) const {
 
   // --- Build the CSDP problem: dual form  min aᵀy  s.t.  Σ y_i A_i − C ⪰ 0,
   //     with A_i = blockdiag_b(F_bi) and C = −blockdiag_b(F_b0 − m_b I) (all blocks scaled).
+  // One solve at a time (CSDP's static state; a fork while another thread is inside CSDP would
+  // copy that state half-updated).
   std::lock_guard<std::mutex> lock(csdp_mutex);
   blockmatrix C;
   C.nblocks = nb;
@@ -430,10 +529,9 @@ Result Problem::solve(const SolverOptions& options) const {
   blockmatrix X, Z;
   double* y = nullptr;
   initsoln(total, k, C, a, cons, &X, &y, &Z);
-  double pobj = 0, dobj = 0;
-  int code = -1;
-  const auto t0 = std::chrono::steady_clock::now();
-  {
+  // The CSDP run proper: fills y[1..k], returns CSDP's code.
+  auto run_csdp = [&]() {
+    double pobj = 0, dobj = 0;
     Workspace w(total, k, C);
     // Cross links of the constraint blocks (sparse flags, next block of the same number).
     for (int i = 1; i <= k; ++i)
@@ -455,16 +553,29 @@ Result Problem::solve(const SolverOptions& options) const {
     }
     makefill(k, C, cons, &w.fill, w.work1, 0);
     sort_entries(k, C, cons);
-    code = ::sdp(total, k, C, a, 0.0, cons, w.byblocks, w.fill, X, y, Z, w.cholxinv, w.cholzinv,
+    return ::sdp(total, k, C, a, 0.0, cons, w.byblocks, w.fill, X, y, Z, w.cholxinv, w.cholzinv,
                  &pobj, &dobj, w.work1, w.work2, w.work3, w.workvec[0], w.workvec[1], w.workvec[2],
                  w.workvec[3], w.workvec[4], w.workvec[5], w.workvec[6], w.workvec[7], w.diagO,
                  w.bestx, w.besty, w.bestz, w.Zi, w.O, w.rhs, w.dZ, w.dX, w.dy, w.dy1, w.Fp, 0,
                  csdp_parameters(options));
-  }
+  };
+  int code = -1;
+  std::string child_failure;
+  const auto t0 = std::chrono::steady_clock::now();
+  if (options.time_limit_s > 0)
+    code = run_in_child(run_csdp, y, k, options.time_limit_s, child_failure);
+  else
+    code = run_csdp();
   result.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   for (int v = 0; v < k; ++v) result.y(vars[v]) = y[v + 1];
   free_prob(total, k, C, a, cons, X, y, Z);
   result.csdp_code = code;
+  if (!child_failure.empty()) {
+    result.status = code == kChildTimeout ? Status::kTimeout : Status::kNumericalTrouble;
+    result.csdp_code = -1;
+    result.message = child_failure;
+    return result;
+  }
 
   switch (code) {
     case 0:

@@ -6,6 +6,7 @@
 //   "K"         [n numbers], the gain row: u = K D_r(Ψ⁻¹) y             (required)
 //   "P"         [[n numbers] × n], symmetric, the ILF matrix of eq. (Q)   (required)
 //   "X", "Y"    X = P⁻¹ (n×n) and Y = K X (n numbers)                     (optional)
+//   "T"         [[n numbers] × n], the coordinates x = Tz in which "margins" hold (optional)
 //   "rho"       ρ of the homogeneous design (dV/dt = −ρ)                  (optional)
 //   "rho1", "rho2", "Delta"   ϱ1, ϱ2, Δ of (LMI_imp_Rn)                  (optional)
 //   "objective" the LMI objective used                                    (optional)
@@ -35,6 +36,7 @@ struct Design {
   Matrix P;  ///< n×n
   std::optional<Matrix> X;
   std::optional<Vector> Y;
+  std::optional<Matrix> T;  ///< coordinates of the LMI certificate (lmi_design.hpp)
   std::optional<double> rho, rho1, rho2, Delta;
   std::optional<std::string> objective;
   std::map<std::string, double> margins;

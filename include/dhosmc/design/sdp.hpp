@@ -60,6 +60,7 @@ enum class Status {
   kIterationLimit,      ///< CSDP 4
   kNumericalTrouble,    ///< CSDP 5–9
   kVerificationFailed,  ///< CSDP 0 but an LMI does not hold at the returned point
+  kTimeout,             ///< CSDP did not return within SolverOptions::time_limit_s
 };
 const char* to_string(Status s);
 
@@ -69,6 +70,11 @@ struct SolverOptions {
   /// Non-strict constraints (margin 0) must hold to λmin ≥ −verify_tolerance·(1 + ‖F‖∞); strict
   /// ones (margin m > 0) to λmin ≥ max(m/2, 1e4·eps·(1 + ‖F‖∞)) (far above eigenvalue rounding).
   double verify_tolerance = 1e-7;
+  /// Wall-time limit of the CSDP run. CSDP cannot be interrupted (its step-shortening loop can
+  /// run for ever) and keeps static state, so with a limit > 0 it runs in a child process that
+  /// sends its answer through a pipe and is killed at the deadline (status kTimeout). 0: in this
+  /// process, no limit.
+  double time_limit_s = 30.0;
 };
 
 /// The verified state of one constraint at the returned point.
@@ -111,7 +117,8 @@ class Problem {
   int num_variables() const { return static_cast<int>(names_.size()); }
   int num_constraints() const { return static_cast<int>(constraints_.size()); }
 
-  /// Solves with CSDP (serialized: CSDP is not reentrant) and verifies. Never exits the process;
+  /// Solves with CSDP (in a child process under options.time_limit_s, else serialized: CSDP is not
+  /// reentrant) and verifies. Never exits the process;
   /// a malformed model (linearly dependent variables) throws std::invalid_argument.
   Result solve(const SolverOptions& options = {}) const;
   /// solve(), then throws NumericalError with the status and the failing constraints unless
