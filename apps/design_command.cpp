@@ -1,4 +1,5 @@
 // dhosmc design homogeneous|lmi … and dhosmc certify …: the design side of the library.
+#include <algorithm>
 #include <cstdio>
 #include <memory>
 #include <sstream>
@@ -22,6 +23,7 @@ namespace {
 struct DesignArgs {
   int order = 0;
   double rho = 0, rho1 = 0, rho2 = 0, delta = 0, chi = 0, w_sup = 0, delta_sup = 0;
+  double time_limit = LmiOptions{}.time_limit_s;
   std::string x0, objective = "balanced", out, design_file;
   bool have_delta = false;
   std::vector<double> rho12;
@@ -98,12 +100,22 @@ void register_design(CLI::App& app, Action& run) {
   lmi->add_option("--objective", args->objective,
                   "balanced (default: min tr(W)+t, W >= X~^-1, t >= |Y~|^2), trace, gain, "
                   "feasibility");
+  lmi->add_option("--time-limit", args->time_limit,
+                  "CPU-time limit in seconds (default 0.95); exceeding it is a numerical failure");
   lmi->add_option("--out", args->out, "write the design JSON here (default: stdout)");
   lmi->callback([args, &run] {
     run = [args] {
       check_order_arg(args->order);
+      if (!std::isfinite(args->time_limit) || !(args->time_limit > 0))
+        throw InputError("--time-limit must be a finite number > 0, got " +
+                         std::to_string(args->time_limit));
       LmiOptions o;
       o.objective = parse_lmi_objective(args->objective);
+      // Each CSDP run gets part of the budget, so that one that hangs leaves time for the next
+      // scaling.
+      const LmiOptions defaults;
+      o.time_limit_s = args->time_limit;
+      o.solve_time_limit_s = defaults.solve_time_limit_s / defaults.time_limit_s * args->time_limit;
       const LmiDesign d = design_lmi(args->order, args->rho1, args->rho2, args->delta, o);
       emit(design_to_json_string(to_design(d)), args->out);
       return 0;

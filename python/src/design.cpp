@@ -1,4 +1,5 @@
 // dhosmc/design: the homogeneous and the LMI designs, the Theorem 3 certificate, design files.
+#include <cmath>
 #include <optional>
 #include <string>
 
@@ -19,6 +20,7 @@ py::dict design_to_dict(const Design& d) {
   out["P"] = py::cast(d.P);
   if (d.X) out["X"] = py::cast(*d.X);
   if (d.Y) out["Y"] = py::cast(*d.Y);
+  if (d.T) out["T"] = py::cast(*d.T);
   return out;
 }
 
@@ -53,11 +55,17 @@ void bind_design(py::module_& m) {
   m.def(
       "design_lmi",
       [](int n, double rho1, double rho2, double Delta, const std::string& objective, double margin,
-         double upsilon_margin, std::optional<std::vector<double>> scalings) {
+         double upsilon_margin, std::optional<std::vector<double>> scalings, double schur_margin,
+         double time_limit) {
         LmiOptions o;
         o.objective = parse_lmi_objective(objective);
         o.margin = margin;
         o.upsilon_margin = upsilon_margin;
+        o.schur_margin = schur_margin;
+        if (!(time_limit > 0) || !std::isfinite(time_limit))
+          throw InputError("time_limit must be finite and > 0");
+        o.solve_time_limit_s *= time_limit / o.time_limit_s;
+        o.time_limit_s = time_limit;
         if (scalings) o.scalings = *scalings;
         Design d;
         {
@@ -68,9 +76,11 @@ void bind_design(py::module_& m) {
       },
       "n"_a, "rho1"_a, "rho2"_a, "Delta"_a, py::kw_only(), "objective"_a = "balanced",
       "margin"_a = LmiOptions{}.margin, "upsilon_margin"_a = LmiOptions{}.upsilon_margin,
-      "scalings"_a = py::none(),
-      "LMI design of Theorem 1, (LMI_imp_Rn), solved with CSDP and verified. Returns a dict with "
-      "kind, n, K, P, X, Y, rho1, rho2, Delta, objective, margins, solver.");
+      "scalings"_a = py::none(), "schur_margin"_a = LmiOptions{}.schur_margin,
+      "time_limit"_a = LmiOptions{}.time_limit_s,
+      "LMI design of Theorem 1, (LMI_imp_Rn), solved with CSDP and certified. Returns a dict with "
+      "kind, n, K, P, X, Y, T (the coordinates of the certified margins), rho1, rho2, Delta, "
+      "objective, margins, solver.");
 
   m.def(
       "certify",

@@ -80,17 +80,17 @@ Certificate certify(const Design& d, const CertificateOptions& o) {
     throw InputError("rho1 must exceed rho2*Delta^2: rho1 = " + std::to_string(c.rho1) +
                      ", rho2*Delta^2 = " + std::to_string(c.rho2 * c.Delta * c.Delta));
 
-  // (LMI_imp_Rn) for X = P⁻¹, Y = KX (Theorem 1's hypotheses).
-  if (c.P_positive) {
-    Eigen::LLT<Matrix> llt(P);
-    const Matrix X = llt.solve(Matrix::Identity(n, n));
-    const Vector Y = X * d.K;
-    auto m = lmi_margins(X, Y, c.rho1, c.rho2);
-    c.lmi_X = m["X"];
-    c.lmi_Upsilon = m["Upsilon"];
-    c.lmi_Schur = m["Schur"];
-    c.lmi_imp_Rn = m["X"] > 0 && m["Upsilon"] >= -1e-7 * (1 + m["Upsilon_scale"]) &&
-                   m["Schur"] >= -1e-7 * (1 + m["Schur_scale"]);
+  // (LMI_imp_Rn) for X = P⁻¹, Y = KX (Theorem 1's hypotheses), certified for the K, P of the
+  // design in its coordinates T (lmi_design.hpp), else in the power-of-two diagonal scaling.
+  {
+    const Matrix T = d.T ? *d.T : power_of_two_scaling(P);
+    const LmiCertificate m = certify_lmi(d.K, P, T, c.rho1, c.rho2);
+    c.lmi_X = m.X;
+    c.lmi_Upsilon = m.Upsilon;
+    c.lmi_Schur = m.Schur;
+    c.lmi_error_bound = m.error_bound;
+    c.lmi_coordinates = d.T ? "design T" : "power-of-two diagonal scaling";
+    c.lmi_imp_Rn = m.ok;
   }
   c.theorem1 = c.lmi_imp_Rn && c.rho_condition;
 
@@ -344,16 +344,20 @@ std::string certificate_to_json_string(const Certificate& c) {
   j["rhoV_factor"] = num(c.rhoV_factor);
   j["chi_min"] = num(c.chi_min);
   j["rhoV_contracts"] = c.rhoV_contracts;
-  j["hypotheses"] = {
-      {"P_positive", c.P_positive},
-      {"PG_positive", c.PG_positive},
-      {"PG_min_eig", c.PG_min_eig},
-      {"PG_at_least_identity", c.PG_at_least_identity},
-      {"rho1_gt_rho2_Delta2", c.rho_condition},
-      {"LMI_imp_Rn", c.lmi_imp_Rn},
-      {"LMI_min_eig", {{"X", c.lmi_X}, {"Upsilon", c.lmi_Upsilon}, {"Schur", c.lmi_Schur}}},
-      {"theorem1", c.theorem1},
-      {"theorem3", c.theorem3}};
+  j["hypotheses"] = {{"P_positive", c.P_positive},
+                     {"PG_positive", c.PG_positive},
+                     {"PG_min_eig", c.PG_min_eig},
+                     {"PG_at_least_identity", c.PG_at_least_identity},
+                     {"rho1_gt_rho2_Delta2", c.rho_condition},
+                     {"LMI_imp_Rn", c.lmi_imp_Rn},
+                     {"LMI_min_eig",
+                      {{"X", c.lmi_X},
+                       {"Upsilon", c.lmi_Upsilon},
+                       {"Schur", c.lmi_Schur},
+                       {"error_bound", c.lmi_error_bound},
+                       {"coordinates", c.lmi_coordinates}}},
+                     {"theorem1", c.theorem1},
+                     {"theorem3", c.theorem3}};
   j["solver"] = {{"status", c.solver_status}, {"time_s", c.solver_time_s}};
   j["gains"] = {
       {"valid", c.gains},
@@ -396,8 +400,9 @@ std::string certificate_summary(const Certificate& c) {
   s << "  P > 0: " << yn(c.P_positive) << ", PG+GP > 0: " << yn(c.PG_positive) << " (lambda_min "
     << c.PG_min_eig << ", >= I: " << yn(c.PG_at_least_identity) << ")\n";
   s << "  rho1 > rho2 Delta^2: " << yn(c.rho_condition) << "\n";
-  s << "  LMI_imp_Rn with X = P^-1, Y = KX: " << yn(c.lmi_imp_Rn) << " (min eig X " << c.lmi_X
-    << ", -[Ups b; b' -rho2] " << c.lmi_Upsilon << ", [XG+GX X; X I] " << c.lmi_Schur << ")\n";
+  s << "  LMI_imp_Rn with X = P^-1, Y = KX: " << yn(c.lmi_imp_Rn) << " (certified margins in "
+    << c.lmi_coordinates << ": T'PT " << c.lmi_X << ", -[Pi Pb; b'P -rho2] " << c.lmi_Upsilon
+    << ", PG+GP-I " << c.lmi_Schur << ")\n";
   s << "  Theorem 1/2 hypotheses: " << yn(c.theorem1)
     << "; Theorem 3 ISS-LRF conditions of its proof (Q <= 0, rho_V < 1): " << yn(c.theorem3)
     << "\n";

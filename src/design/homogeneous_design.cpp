@@ -2,10 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "dhosmc/error.hpp"
+#include "dhosmc/model/homogeneous_norm.hpp"
 
 namespace dhosmc {
 namespace {
@@ -145,6 +148,85 @@ double relative_change(const Raw<Quad>& a, const Raw<Quad>& b) {
   return worst;
 }
 
+// A certified answer to "is the symmetric M ≻ 0?" for M = S A S, S = diag(s) (exact powers of
+// two) and A given in binary128 (exactly: the entries checked below are doubles times small
+// integers). Cholesky in binary128: the computed R is exact for M + E, |E| ≤ γ_{m+1}|Rᵀ||R|
+// (Demmel), and λmin(RᵀR) ≥ 1/‖R⁻¹‖_F², so M ≻ 0 when that bound (halved for the rounding of
+// R⁻¹) exceeds ‖E‖_F. Returns the bound 1/‖R⁻¹‖_F² on λmin(M) (an estimate within a factor m),
+// or ≤ 0 if not certified.
+Quad abs_q(Quad v) {
+  return v < 0 ? -v : v;
+}
+Quad sqrt_q(Quad v) {  // Newton from the double root (no libquadmath)
+  Quad x = std::sqrt(static_cast<double>(v));
+  for (int i = 0; i < 2; ++i) x = (x + v / x) / 2;
+  return x;
+}
+
+double certified_lambda_min(const Square<Quad>& A, const std::vector<Quad>& s) {
+  const int m = A.n;
+  Square<Quad> R(m);  // upper triangular, M = RᵀR
+  for (int j = 0; j < m; ++j) {
+    for (int i = 0; i <= j; ++i) {
+      Quad v = s[i] * A(i, j) * s[j];
+      for (int k = 0; k < i; ++k) v -= R(k, i) * R(k, j);
+      if (i < j) {
+        R(i, j) = v / R(i, i);
+      } else {
+        if (!(v > 0)) return -1;
+        R(j, j) = sqrt_q(v);
+      }
+    }
+  }
+  Square<Quad> Ri(m);  // R⁻¹, upper triangular
+  for (int j = m - 1; j >= 0; --j) {
+    Ri(j, j) = 1 / R(j, j);
+    for (int i = j - 1; i >= 0; --i) {
+      Quad v = 0;
+      for (int k = i + 1; k <= j; ++k) v += R(i, k) * Ri(k, j);
+      Ri(i, j) = -v / R(i, i);
+    }
+  }
+  Quad inv_f2 = 0, abs_f2 = 0;
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j < m; ++j) {
+      inv_f2 += Ri(i, j) * Ri(i, j);
+      Quad e = 0;  // (|Rᵀ||R|)_ij
+      for (int k = 0; k <= std::min(i, j); ++k) e += abs_q(R(k, i)) * abs_q(R(k, j));
+      abs_f2 += e * e;
+    }
+  const double u = std::ldexp(1.0, -113), gamma = (m + 1) * u / (1 - (m + 1) * u);
+  const double lower = static_cast<double>(1 / inv_f2);
+  const double error = 2 * gamma * std::sqrt(static_cast<double>(abs_f2));
+  return 0.5 * lower > error ? lower : -1;
+}
+
+// The power-of-two scaling s_i ≈ M_ii^{-1/2} (a dilation D_r(c) is the same up to a constant
+// for the graded matrices of this design; powers of two keep S M S exact).
+std::vector<Quad> jacobi_scaling(const Square<Quad>& M) {
+  std::vector<Quad> s(M.n);
+  for (int i = 0; i < M.n; ++i) {
+    const double d = static_cast<double>(M(i, i));
+    s[i] = d > 0 ? std::ldexp(1.0, -static_cast<int>(std::lround(std::log2(d) / 2))) : 1.0;
+  }
+  return s;
+}
+
+// λmin bounds of P and PG + GP for P given in binary128 (certified_lambda_min of each).
+std::pair<double, double> definiteness(const Square<Quad>& P) {
+  const int n = P.n;
+  Square<Quad> PG(n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) PG(i, j) = P(i, j) * Quad(weight(n, i) + weight(n, j));
+  return {certified_lambda_min(P, jacobi_scaling(P)), certified_lambda_min(PG, jacobi_scaling(PG))};
+}
+
+std::string num(double v) {
+  char s[32];
+  std::snprintf(s, sizeof s, "%.2g", v);
+  return s;
+}
+
 // Accept the binary128 result only if a relative perturbation of ρ by 2⁻⁹⁰ changes it by less
 // than this: the change estimates the rounding error's amplification (the true change is ~1e-27).
 constexpr double kSensitivityTolerance = 1e-13;
@@ -173,14 +255,39 @@ HomogeneousDesign design_homogeneous(int n, double rho) {
   d.K.resize(n);
   d.P.resize(n, n);
   d.X.resize(n, n);
+  Square<Quad> Pd(n);  // P as written: each entry rounded once (upper triangle, mirrored)
   for (int i = 0; i < n; ++i) {
     d.K(i) = to_double(r.K[i]);
     for (int j = 0; j < n; ++j) {
-      d.P(i, j) = to_double(r.P(i, j));
-      d.X(i, j) = to_double(r.X(i, j));
+      d.P(i, j) = to_double(i <= j ? r.P(i, j) : r.P(j, i));
+      d.X(i, j) = to_double(i <= j ? r.X(i, j) : r.X(j, i));
+      Pd(i, j) = d.P(i, j);
     }
   }
-  d.P = 0.5 * (d.P + d.P.transpose());
+  // What is written must be what the rest of dhosmc accepts: P ≻ 0 and PG + GP ≻ 0 (V is a
+  // norm) for the double P itself, certified in the dilation-scaled coordinates, and the
+  // homogeneous norm's own checks. From n ≈ 9 the exact design's PG + GP has a relative margin
+  // below the rounding of P's entries: then no double P represents it, and the design refuses.
+  const auto [lp, lpg] = definiteness(Pd);
+  std::string why;
+  if (!(lp > 0) || !(lpg > 0)) {
+    const auto [ep, epg] = definiteness(r.P);
+    const double exact = !(lp > 0) ? ep : epg;
+    why = std::string(!(lp > 0) ? "P" : "P G_r + G_r P") +
+          " of the design rounded to double is not positive definite (exact check in "
+          "dilation-scaled coordinates; there the exact design's smallest eigenvalue is " +
+          (exact > 0 ? "about " + num(exact) + ", below the rounding of the entries, ~1e-16)"
+                     : std::string("below what binary128 resolves)"));
+  } else {
+    try {
+      HomogeneousNorm check(d.P);
+    } catch (const std::exception& e) {
+      why = std::string("the homogeneous norm refuses its P: ") + e.what();
+    }
+  }
+  if (!why.empty())
+    throw NumericalError("homogeneous design for n = " + std::to_string(n) + ", rho = " + num(rho) +
+                         " cannot be written: " + why);
   return d;
 }
 

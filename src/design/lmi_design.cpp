@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <limits>
 #include <string>
 
@@ -262,10 +263,17 @@ LmiDesign design_lmi(int n, double rho1, double rho2, double Delta, const LmiOpt
     throw InputError("rho1 must exceed rho2*Delta^2 (Theorem 1): rho1 = " + std::to_string(rho1) +
                      ", rho2*Delta^2 = " + std::to_string(rho2 * Delta * Delta));
 
-  const auto t0 = std::chrono::steady_clock::now();
-  auto elapsed = [&] {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // The budget counts CPU time (this process's and the CSDP children's), not wall time, so that
+  // a result does not depend on the load of the machine.
+  auto own_cpu = [] {
+    timespec ts{};
+    ::clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
   };
+  const auto t0 = std::chrono::steady_clock::now();
+  const double cpu0 = own_cpu();
+  double children_cpu = 0;
+  auto elapsed = [&] { return own_cpu() - cpu0 + children_cpu; };
   const Matrix A = shift_matrix(n), G = dilation_generator(n);
   const Vector b = input_vector(n);
   const Matrix I = Matrix::Identity(n, n);
@@ -277,10 +285,10 @@ LmiDesign design_lmi(int n, double rho1, double rho2, double Delta, const LmiOpt
     Vector Yt;
     bool usable = false;  // X̃ positive definite (good enough to build the next T from)
   };
-  auto solve = [&](const Matrix& T, const Matrix& W, bool rough) {
+  auto solve = [&](const Matrix& T, const Matrix& W, bool rough, double boost) {
     // The first solve only supplies T: its coordinates are ill-conditioned (X̃'s eigenvalues
     // spread over ~10⁶ at n = 9), so it asks for no margins worth the name and no objective.
-    const double shrink = rough ? 1e-6 : 1.0;
+    const double shrink = rough ? 1e-6 : boost;
     const LmiObjective objective = rough ? LmiObjective::kFeasibility : options.objective;
     const Matrix At = quad_product({W, A, T}), Gt = quad_product({W, G, T});
     const Vector bt = quad_product({W, Matrix(b)});
@@ -316,6 +324,7 @@ LmiDesign design_lmi(int n, double rho1, double rho2, double Delta, const LmiOpt
         std::max(1e-3, std::min(options.solve_time_limit_s, options.time_limit_s - elapsed()));
     Solve s;
     s.r = pb.solve(so);
+    children_cpu += s.r.cpu_time_s;
     if (s.r.y.allFinite() && (s.r.csdp_code >= 0)) {
       s.Xt = s.r.value(Xt);
       s.Xt = 0.5 * (s.Xt + s.Xt.transpose());
@@ -339,9 +348,12 @@ LmiDesign design_lmi(int n, double rho1, double rho2, double Delta, const LmiOpt
     if (elapsed() >= options.time_limit_s) break;
     Matrix T = dilation(n, c), W = dilation(n, 1.0 / c);
     const std::string at = "c=" + num(c);
+    // Margins are raised after a certificate fails: the rounding of K and P to double can eat
+    // more than the solver's margin (notably at n = 12, ϱ1 = 2).
+    double boost = 1;
     for (int round = 0; round <= options.rounds; ++round) {
       if (elapsed() >= options.time_limit_s) break;
-      const Solve s = solve(T, W, round == 0);
+      const Solve s = solve(T, W, round == 0, boost);
       const std::string where = at + " round " + std::to_string(round);
       if (!s.usable) {
         note(where + ": " + s.r.message);
@@ -387,12 +399,14 @@ LmiDesign design_lmi(int n, double rho1, double rho2, double Delta, const LmiOpt
                        {"error_bound", cert.error_bound}};
           d.solver.status = s.r.message;
           d.solver.code = s.r.csdp_code;
-          d.solver.time_s = elapsed();
+          d.solver.time_s =
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
           return d;
         }
-        if (!cert.ok)
+        if (!cert.ok) {
           note(where + ": " + cert.failure);
-        else if (!norm_failure.empty())
+          boost = std::min(4 * boost, 16.0);
+        } else if (!norm_failure.empty())
           note(where + ": the homogeneous norm refuses P: " + norm_failure);
       } else if (round > 0) {
         note(where + ": " + s.r.message);

@@ -14,9 +14,11 @@
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 
 #include "dhosmc/error.hpp"
 
@@ -332,7 +334,7 @@ bool write_all(int fd, const void* data, std::size_t size) {
 // or kChildDied and says why in `failure`. A child never returns into the caller's code: it ends
 // with _exit (no atexit handlers, no flushing of the parent's buffered output).
 template <class F>
-int run_in_child(F&& f, double* y, int k, double limit_s, std::string& failure) {
+int run_in_child(F&& f, double* y, int k, double limit_s, std::string& failure, double& cpu_s) {
   int fds[2];
   if (::pipe(fds) != 0) {
     failure = std::string("CSDP child process: pipe failed: ") + std::strerror(errno);
@@ -356,17 +358,27 @@ int run_in_child(F&& f, double* y, int k, double limit_s, std::string& failure) 
   ::close(fds[1]);
   std::vector<char> buffer(sizeof(int) + sizeof(double) * static_cast<std::size_t>(k));
   std::size_t got = 0;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(limit_s);
+  // The limit is on the child's CPU time (wall time on a loaded machine would make the outcome
+  // depend on the neighbours), with a wall-clock backstop of 4× + 1 s.
+  clockid_t cpu_clock;
+  const bool have_cpu_clock = ::clock_getcpuclockid(pid, &cpu_clock) == 0;
+  auto child_cpu = [&] {
+    timespec ts{};
+    if (!have_cpu_clock || ::clock_gettime(cpu_clock, &ts) != 0) return 0.0;
+    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+  };
+  const auto wall_deadline =
+      std::chrono::steady_clock::now() + std::chrono::duration<double>(4 * limit_s + 1);
   bool timed_out = false;
   while (got < buffer.size()) {
-    const double left =
-        std::chrono::duration<double>(deadline - std::chrono::steady_clock::now()).count();
-    if (left <= 0) {
+    const double cpu = child_cpu();
+    if (cpu >= limit_s || std::chrono::steady_clock::now() >= wall_deadline) {
       timed_out = true;
       break;
     }
+    const double left = have_cpu_clock ? limit_s - cpu : limit_s;
     pollfd pfd{fds[0], POLLIN, 0};
-    const int ready = ::poll(&pfd, 1, static_cast<int>(std::ceil(left * 1000)));
+    const int ready = ::poll(&pfd, 1, std::clamp(static_cast<int>(std::ceil(left * 1000)), 1, 20));
     if (ready < 0 && errno == EINTR) continue;
     if (ready <= 0) continue;  // re-check the deadline
     const ssize_t r = ::read(fds[0], buffer.data() + got, buffer.size() - got);
@@ -376,12 +388,14 @@ int run_in_child(F&& f, double* y, int k, double limit_s, std::string& failure) 
   }
   ::close(fds[0]);
   if (got < buffer.size()) ::kill(pid, SIGKILL);
+  cpu_s = child_cpu();
   int status = 0;
   while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
   }
   if (timed_out) {
     char text[160];
-    std::snprintf(text, sizeof text, "CSDP did not finish within the time limit of %g s (killed)",
+    std::snprintf(text, sizeof text,
+                  "CSDP did not finish within the time limit of %.3g s of CPU time (killed)",
                   limit_s);
     failure = text;
     return kChildTimeout;
@@ -563,7 +577,7 @@ Result Problem::solve(const SolverOptions& options) const {
   std::string child_failure;
   const auto t0 = std::chrono::steady_clock::now();
   if (options.time_limit_s > 0)
-    code = run_in_child(run_csdp, y, k, options.time_limit_s, child_failure);
+    code = run_in_child(run_csdp, y, k, options.time_limit_s, child_failure, result.cpu_time_s);
   else
     code = run_csdp();
   result.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

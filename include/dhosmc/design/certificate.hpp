@@ -50,9 +50,13 @@ struct Certificate {
   double PG_min_eig = 0;  ///< λmin(PG+GP); the proof of ξ uses PG+GP ⪰ I
   bool PG_at_least_identity = false;
   bool rho_condition = false;  ///< ϱ1 > ϱ2Δ² > 0
-  bool lmi_imp_Rn = false;     ///< X = P⁻¹, Y = KX satisfy (LMI_imp_Rn) (to 1e-7 relative)
-  double lmi_X = 0, lmi_Upsilon = 0, lmi_Schur = 0;  ///< their min eigenvalues (see lmi_design)
-  bool theorem1 = false;                             ///< lmi_imp_Rn && rho_condition
+  /// X = P⁻¹, Y = KX satisfy (LMI_imp_Rn) strictly, certified (certify_lmi in lmi_design.hpp)
+  bool lmi_imp_Rn = false;
+  /// The certified margins of certify_lmi (≤ 0: not certified) in lmi_coordinates: the design's
+  /// T, or the power-of-two diagonal scaling of P for a design without one.
+  double lmi_X = 0, lmi_Upsilon = 0, lmi_Schur = 0, lmi_error_bound = 0;
+  std::string lmi_coordinates;
+  bool theorem1 = false;  ///< lmi_imp_Rn && rho_condition
   bool theorem3 =
       false;  ///< Q_feasible && rho_condition && P, PG+GP ≻ 0 && rhoV_contracts && χ > 1
   std::string solver_status;

@@ -59,8 +59,8 @@ struct LmiOptions {
   /// Congruence rounds after the first solve (T ← T V Λ^{1/2}); stops early once X̃ is
   /// well-conditioned and the certificate holds.
   int rounds = 3;
-  /// Wall-time limit of each CSDP run (it runs in a child process, see sdp::SolverOptions) and of
-  /// the whole design; exceeding either is a numerical failure.
+  /// CPU-time limit of each CSDP run (it runs in a child process, see sdp::SolverOptions) and of
+  /// the whole design (this process and the CSDP children); exceeding it is a numerical failure.
   double solve_time_limit_s = 0.4;
   double time_limit_s = 0.95;
 };
@@ -93,7 +93,7 @@ struct LmiDesign {
   /// Certified margins (LmiCertificate) in the coordinates T: "X", "Upsilon", "Schur", "PG+GP",
   /// and their "error_bound".
   std::map<std::string, double> margins;
-  SolverInfo solver;  ///< the last CSDP run; time_s: the whole design
+  SolverInfo solver;  ///< the last CSDP run; time_s: wall time of the whole design
 };
 
 /// Throws InputError for bad parameters (n outside 1..kMaxOrder, non-positive or non-finite ϱ1,

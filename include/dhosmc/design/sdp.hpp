@@ -70,10 +70,10 @@ struct SolverOptions {
   /// Non-strict constraints (margin 0) must hold to λmin ≥ −verify_tolerance·(1 + ‖F‖∞); strict
   /// ones (margin m > 0) to λmin ≥ max(m/2, 1e4·eps·(1 + ‖F‖∞)) (far above eigenvalue rounding).
   double verify_tolerance = 1e-7;
-  /// Wall-time limit of the CSDP run. CSDP cannot be interrupted (its step-shortening loop can
-  /// run for ever) and keeps static state, so with a limit > 0 it runs in a child process that
-  /// sends its answer through a pipe and is killed at the deadline (status kTimeout). 0: in this
-  /// process, no limit.
+  /// Limit on the CPU time of the CSDP run (wall-clock backstop: 4× + 1 s). CSDP cannot be
+  /// interrupted (its step-shortening loop can run for ever) and keeps static state, so with a
+  /// limit > 0 it runs in a child process that sends its answer through a pipe and is killed at
+  /// the limit (status kTimeout). 0: in this process, no limit.
   double time_limit_s = 30.0;
 };
 
@@ -88,11 +88,12 @@ struct ConstraintReport {
 
 struct Result {
   Status status = Status::kNumericalTrouble;
-  int csdp_code = -1;    ///< CSDP's return code, −1 if CSDP was not called
-  std::string message;   ///< human-readable status (what failed)
-  double objective = 0;  ///< cᵀy + constant at y
-  double time_s = 0;     ///< wall time of the CSDP call
-  Vector y;              ///< every variable (those in no constraint and no cost: 0)
+  int csdp_code = -1;     ///< CSDP's return code, −1 if CSDP was not called
+  std::string message;    ///< human-readable status (what failed)
+  double objective = 0;   ///< cᵀy + constant at y
+  double time_s = 0;      ///< wall time of the CSDP call
+  double cpu_time_s = 0;  ///< CPU time of the CSDP child process (0 when run in this process)
+  Vector y;               ///< every variable (those in no constraint and no cost: 0)
   std::vector<ConstraintReport> constraints;
 
   bool ok() const { return status == Status::kSolved; }
