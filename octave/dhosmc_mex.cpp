@@ -88,6 +88,8 @@ mxArray* design_struct(const Design& d) {
                                                   {"P", matrix(d.P)}};
   if (d.X) f.emplace_back("X", matrix(*d.X));
   if (d.Y) f.emplace_back("Y", row(*d.Y));
+  if (d.T) f.emplace_back("T", matrix(*d.T));
+  if (d.certificate) f.emplace_back("certificate", mxCreateString(d.certificate->c_str()));
   if (d.rho) f.emplace_back("rho", scalar(*d.rho));
   if (d.rho1) f.emplace_back("rho1", scalar(*d.rho1));
   if (d.rho2) f.emplace_back("rho2", scalar(*d.rho2));

@@ -30,3 +30,13 @@ add_test(NAME package.consumer
                  ${PROJECT_SOURCE_DIR} ${Python3_EXECUTABLE})
 set_tests_properties(package.consumer PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
 endif()
+
+# An independent check of `design lmi` (orders 2…12): the K, P written satisfy the LMIs of
+# Theorem 1 in exact rational arithmetic (Python's fractions; no dhosmc code involved).
+find_program(DHOSMC_TEST_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(DHOSMC_TEST_PYTHON)
+  add_test(NAME design.lmi_exact_check
+           COMMAND ${DHOSMC_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/design/lmi_exact_check.py
+                   $<TARGET_FILE:dhosmc_cli>)
+  set_tests_properties(design.lmi_exact_check PROPERTIES TIMEOUT 300)
+endif()

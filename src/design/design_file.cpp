@@ -98,6 +98,7 @@ std::string design_to_json_string(const Design& d) {
   if (d.Delta) j["Delta"] = *d.Delta;
   if (d.objective) j["objective"] = *d.objective;
   if (!d.margins.empty()) j["margins"] = d.margins;
+  if (d.certificate) j["certificate"] = *d.certificate;
   if (d.solver)
     j["solver"] = {
         {"status", d.solver->status}, {"code", d.solver->code}, {"time_s", d.solver->time_s}};
@@ -144,6 +145,10 @@ Design design_from_json_string(const std::string& text, const std::string& sourc
   if (j.contains("objective")) {
     if (!j["objective"].is_string()) fail(source, "\"objective\" must be a string");
     d.objective = j["objective"].get<std::string>();
+  }
+  if (j.contains("certificate")) {
+    if (!j["certificate"].is_string()) fail(source, "\"certificate\" must be a string");
+    d.certificate = j["certificate"].get<std::string>();
   }
   if (j.contains("margins")) {
     if (!j["margins"].is_object()) fail(source, "\"margins\" must be an object");

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <ctime>
 #include <limits>
+#include <optional>
 #include <string>
 
 #include "dhosmc/design/sdp.hpp"
@@ -348,6 +349,7 @@ LmiDesign design_lmi(int n, double rho1, double rho2, double Delta, const LmiOpt
     if (elapsed() >= options.time_limit_s) break;
     Matrix T = dilation(n, c), W = dilation(n, 1.0 / c);
     const std::string at = "c=" + num(c);
+    std::optional<LmiDesign> best;
     // Margins are raised after a certificate fails: the rounding of K and P to double can eat
     // more than the solver's margin (notably at n = 12, ϱ1 = 2).
     double boost = 1;
@@ -391,7 +393,7 @@ LmiDesign design_lmi(int n, double rho1, double rho2, double Delta, const LmiOpt
             norm_failure = e.what();
           }
         }
-        if (cert.ok && norm_failure.empty() && (cond <= 1e3 || round == options.rounds)) {
+        if (cert.ok && norm_failure.empty()) {
           d.margins = {{"X", cert.X},
                        {"Upsilon", cert.Upsilon},
                        {"Schur", cert.Schur},
@@ -401,7 +403,10 @@ LmiDesign design_lmi(int n, double rho1, double rho2, double Delta, const LmiOpt
           d.solver.code = s.r.csdp_code;
           d.solver.time_s =
               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-          return d;
+          // A well-conditioned X̃ ends the rounds; otherwise one more may do better, and this
+          // one is kept in case it does not.
+          if (cond <= 1e3 || round == options.rounds) return d;
+          if (!best) best = d;
         }
         if (!cert.ok) {
           note(where + ": " + cert.failure);
@@ -417,6 +422,7 @@ LmiDesign design_lmi(int n, double rho1, double rho2, double Delta, const LmiOpt
       T = T * es.eigenvectors() * l.asDiagonal();
       W = accurate_inverse(T);
     }
+    if (best) return *best;
   }
   if (elapsed() >= options.time_limit_s)
     note("time limit of " + num(options.time_limit_s) + " s reached");
@@ -439,6 +445,11 @@ Design to_design(const LmiDesign& l) {
   d.margins = l.margins;
   d.margins["scaling_c"] = l.scaling;
   d.margins["rounds"] = l.rounds;
+  d.certificate =
+      "(LMI_imp_Rn) for X = P^-1, Y = K X, certified for these K, P (doubles) in the coordinates "
+      "x = T z: margins X, Schur, Upsilon, PG+GP are the smallest eigenvalues of T'PT, "
+      "T'(PG+GP-I)T, -diag(T,1)'[Pi Pb; b'P -rho2]diag(T,1), T'(PG+GP)T (Pi = (A+bK)'P + P(A+bK) "
+      "+ rho1(PG+GP)), each minus error_bound, a bound on its rounding errors";
   d.solver = l.solver;
   return d;
 }

@@ -20,6 +20,8 @@ TEST(DesignFile, RoundTripIsExact) {
   d.margins["X"] = 1.25e-3;
   d.solver = SolverInfo{"solved", 0, 0.5};
   d.objective = "trace";
+  d.T = Matrix::Identity(3, 3);
+  (*d.T)(0, 2) = -0.1;  // not symmetric: coordinates, not a quadratic form
   const Design e = design_from_json_string(design_to_json_string(d), "test");
   EXPECT_EQ(e.kind, "homogeneous");
   EXPECT_EQ(e.n, 3);
@@ -32,6 +34,8 @@ TEST(DesignFile, RoundTripIsExact) {
   EXPECT_EQ(e.margins.at("X"), 1.25e-3);
   EXPECT_EQ(e.solver->status, "solved");
   EXPECT_EQ(*e.objective, "trace");
+  ASSERT_TRUE(e.T);
+  EXPECT_EQ(*e.T, *d.T);
   EXPECT_FALSE(e.rho1);
 }
 

@@ -4,6 +4,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <string>
 
 #include "dhosmc/error.hpp"
 #include "dhosmc/model/homogeneous_norm.hpp"
@@ -46,11 +47,26 @@ TEST(DesignHomogeneous, PaperPrintedP) {
     for (int j = 0; j < 3; ++j) EXPECT_NEAR(d.P(i, j), P(i, j), 0.5e-4) << i << "," << j;
 }
 
+// The designs that cannot be written: the exact design's P, rounded to double (correctly: the
+// binary128 construction rounds each entry once), has PG + GP indefinite — confirmed in 80-digit
+// arithmetic with an exact rational LDLᵀ of the rounded P (issue 13).
+bool known_unrepresentable(int n, double rho) {
+  return (n == 9 && rho == 2.0) || (n == 10 && (rho == 1.0 || rho == 2.0)) ||
+         (n == 11 && (rho == 1.0 || rho == 2.0)) || (n == 12 && rho >= 0.5);
+}
+
 // (A + bK + ρG)X + X(A + bK + ρG)ᵀ = 0: the identity behind dV/dt = −ρ.
 TEST(DesignHomogeneous, ClosedLoopIdentityHolds) {
   for (double rho : {0.5, 1.0, 2.0}) {
     for (int n = 1; n <= 12; ++n) {
-      const HomogeneousDesign d = design_homogeneous(n, rho);
+      HomogeneousDesign d;
+      try {
+        d = design_homogeneous(n, rho);
+      } catch (const NumericalError& e) {
+        EXPECT_TRUE(known_unrepresentable(n, rho)) << "n=" << n << " rho=" << rho << e.what();
+        continue;
+      }
+      EXPECT_FALSE(known_unrepresentable(n, rho)) << "n=" << n << " rho=" << rho;
       const Matrix F =
           shift_matrix(n) + input_vector(n) * d.K.transpose() + rho * dilation_generator(n);
       const Matrix R = F * d.X + d.X * F.transpose();
@@ -63,19 +79,24 @@ TEST(DesignHomogeneous, ClosedLoopIdentityHolds) {
   }
 }
 
-// Every order either yields a design or reports NumericalError (beyond the precision of the
-// binary128 construction: n ≥ 14 for ρ = 2); n ≤ 13 must succeed. Rounded to double, X and P are
-// certifiably positive definite up to n = 6 (condition numbers pass 1e16 at n ≈ 7), and the
-// homogeneous norm accepts P up to n = 8.
-TEST(DesignHomogeneous, PositiveDefiniteAndNormConstructs) {
+// Every order either yields a design whose P the homogeneous norm accepts (what every scenario
+// using it needs) or reports NumericalError naming the reason; with ρ = 2, n ≤ 8 must succeed
+// and n = 9, 10, 11 must be refused (their rounded P are not admissible, see above). Rounded to
+// double, X and P are certifiably positive definite up to n = 6 by plain (scaled) eigenvalues.
+TEST(DesignHomogeneous, WrittenDesignsAreAdmissibleOrRefused) {
   for (int n = 1; n <= kMaxOrder; ++n) {
     HomogeneousDesign d;
     try {
       d = design_homogeneous(n, 2.0);
-    } catch (const NumericalError&) {
-      EXPECT_GT(n, 13) << "design failed at n = " << n;
+    } catch (const NumericalError& e) {
+      EXPECT_GT(n, 8) << "design failed at n = " << n;
+      const std::string what = e.what();
+      EXPECT_TRUE(what.find("cannot be written") != std::string::npos ||
+                  what.find("exceeds the working precision") != std::string::npos)
+          << what;
       continue;
     }
+    EXPECT_LE(n, 8) << n;
     const Matrix G = dilation_generator(n);
     if (n <= 6) {
       EXPECT_GT(min_eig_scaled(d.X), 0.0) << n;
@@ -84,7 +105,14 @@ TEST(DesignHomogeneous, PositiveDefiniteAndNormConstructs) {
       EXPECT_GT(min_eig_scaled(d.X * G + G * d.X), 0.0) << n;
       EXPECT_LE((d.P * d.X - Matrix::Identity(n, n)).norm(), 1e-6) << n;
     }
-    if (n <= 8) EXPECT_NO_THROW(HomogeneousNorm{d.P}) << n;
+    EXPECT_EQ(d.P, d.P.transpose()) << n;
+    EXPECT_NO_THROW(HomogeneousNorm{d.P}) << n;
+  }
+  try {
+    design_homogeneous(10, 1.0);
+    ADD_FAILURE() << "n = 10, rho = 1 written";
+  } catch (const NumericalError& e) {
+    EXPECT_NE(std::string(e.what()).find("P G_r + G_r P"), std::string::npos) << e.what();
   }
 }
 

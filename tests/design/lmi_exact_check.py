@@ -5,12 +5,17 @@ For the K and P of a design file (their double values, taken exactly as rational
 Y = KX, the LMIs of Theorem 1 (LMI_imp_Rn) are equivalent to (congruence by diag(P, 1), diag(P, P))
     P > 0,   PG + GP - I > 0,   -[Pi Pb; b'P -rho2] > 0,
     Pi = (A + bK)'P + P(A + bK) + rho1 (PG + GP),
-checked here by LDL' in exact rational arithmetic (Sylvester: a symmetric matrix is positive
+checked here by LDL' in exact rational arithmetic (for n <= 6 also the X, Y written, in the LMIs
+as the paper states them) (Sylvester: a symmetric matrix is positive
 definite iff all pivots of its LDL' without pivoting are > 0). Nothing of dhosmc's own certificate
 (its coordinates T, its error bounds) is used.
 
+The same exact LDL' checks P > 0 and PG + GP > 0 (V is a norm) for every P that `design
+homogeneous` writes (n <= 12).
+
 Usage: lmi_exact_check.py DHOSMC_CLI  -- runs the designs below and checks each one (exit 1 on
-       any failure); lmi_exact_check.py --file design.json -- checks one file.
+       any failure or refusal of an LMI point); lmi_exact_check.py --file design.json -- checks
+       one LMI design file.
 """
 import json
 import os
@@ -58,8 +63,21 @@ def check(design):
     U = [[-(FtP[i][j] + FtP[j][i] + rho1 * PG[i][j]) for j in range(n)] + [-P[i][n - 1]]
          for i in range(n)]
     U.append([-P[i][n - 1] for i in range(n)] + [rho2])
+    checks = [("P > 0", P), ("PG+GP-I > 0", S), ("-[Pi Pb; b'P -rho2] > 0", U)]
+    if n <= 6 and "X" in design:  # the X, Y written, in the LMIs as the paper states them
+        X = [[Fraction(v) for v in row] for row in design["X"]]
+        Y = [Fraction(v) for v in design["Y"]]
+        XG = [[X[i][j] * (g[i] + g[j]) for j in range(n)] for i in range(n)]
+        AX = [[X[i + 1][j] if i + 1 < n else 0 for j in range(n)] for i in range(n)]
+        b = [1 if i == n - 1 else 0 for i in range(n)]
+        Ups = [[AX[i][j] + AX[j][i] + Y[i] * b[j] + b[i] * Y[j] + rho1 * XG[i][j]
+                for j in range(n)] for i in range(n)]
+        L1 = [[-Ups[i][j] for j in range(n)] + [-b[i]] for i in range(n)] + [[-v for v in b] + [rho2]]
+        L2 = [XG[i] + X[i] for i in range(n)] + [X[i] + [int(i == j) for j in range(n)]
+                                                 for i in range(n)]
+        checks += [("X > 0", X), ("-[Ups b; b' -rho2] > 0", L1), ("[XG+GX X; X I] > 0", L2)]
     result = {}
-    for name, M in (("P > 0", P), ("PG+GP-I > 0", S), ("-[Pi Pb; b'P -rho2] > 0", U)):
+    for name, M in checks:
         p = pivots(M)
         result[name] = (len(p) == len(M) and p[-1] > 0, float(min(p)))
     return result
@@ -85,10 +103,9 @@ def main():
                     "--delta", str(d), "--out", out]
             p = subprocess.run(args, capture_output=True, text=True, env=env)
             label = f"n={n} rho1={r1} rho2={r2} Delta={d}"
-            if p.returncode == 3:  # refused: must say why and write nothing
-                ok = not os.path.exists(out) and "numerical failure" in p.stderr
-                print(f"{label}: refused ({'ok' if ok else 'BAD'}): {p.stderr.strip()[:120]}")
-                failures += not ok
+            if p.returncode == 3:  # the LMIs are strictly feasible here: a refusal is a failure
+                print(f"{label}: REFUSED: {p.stderr.strip()[:200]}")
+                failures += 1
                 continue
             if p.returncode != 0:
                 print(f"{label}: exit {p.returncode}: {p.stderr.strip()}")
@@ -101,7 +118,31 @@ def main():
             failures += not ok
             print(f"{label}: {'exact check passed' if ok else 'EXACT CHECK FAILED'} " +
                   ", ".join(f"{k}: min pivot {v:.3g}" for k, (_, v) in r.items()))
-    # Every point above must be a design, not a refusal (the LMIs are strictly feasible there).
+        # design homogeneous: what it writes has P > 0 and PG + GP > 0 exactly; a refusal writes
+        # nothing.
+        for n in range(1, 13):
+            for rho in (0.5, 1.0, 2.0):
+                out = os.path.join(tmp, "h.json")
+                p = subprocess.run([cli, "design", "homogeneous", "--order", str(n), "--rho",
+                                    str(rho), "--out", out], capture_output=True, text=True)
+                label = f"homogeneous n={n} rho={rho}"
+                if p.returncode == 3:
+                    ok = not os.path.exists(out) and "cannot be written" in p.stderr
+                    failures += not ok
+                    print(f"{label}: refused ({'ok' if ok else 'BAD'})")
+                    continue
+                if p.returncode != 0:
+                    print(f"{label}: exit {p.returncode}: {p.stderr.strip()}")
+                    failures += 1
+                    continue
+                with open(out) as f:
+                    d = json.load(f)
+                os.remove(out)
+                P = [[Fraction(v) for v in row] for row in d["P"]]
+                PG = [[P[i][j] * (2 * n - i - j) for j in range(n)] for i in range(n)]
+                ok = all(len(pivots(M)) == n and pivots(M)[-1] > 0 for M in (P, PG))
+                failures += not ok
+                print(f"{label}: {'exact check passed' if ok else 'EXACT CHECK FAILED'}")
     return 1 if failures else 0
 
 

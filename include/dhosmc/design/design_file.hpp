@@ -11,6 +11,7 @@
 //   "rho1", "rho2", "Delta"   ϱ1, ϱ2, Δ of (LMI_imp_Rn)                  (optional)
 //   "objective" the LMI objective used                                    (optional)
 //   "margins"   {name: verified smallest eigenvalue}                      (optional)
+//   "certificate"  what the margins are and in which coordinates          (optional)
 //   "solver"    {"status": string, "code": int, "time_s": number}         (optional)
 #pragma once
 
@@ -40,6 +41,7 @@ struct Design {
   std::optional<double> rho, rho1, rho2, Delta;
   std::optional<std::string> objective;
   std::map<std::string, double> margins;
+  std::optional<std::string> certificate;  ///< what "margins" certify, in words
   std::optional<SolverInfo> solver;
 };
 
