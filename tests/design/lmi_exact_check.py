@@ -53,7 +53,8 @@ def check(design):
     K = [Fraction(v) for v in design["K"]]
     P = [[Fraction(v) for v in row] for row in design["P"]]
     rho1, rho2 = Fraction(design["rho1"]), Fraction(design["rho2"])
-    assert all(P[i][j] == P[j][i] for i in range(n) for j in range(n)), "P not symmetric"
+    # dhosmc uses (P + P')/2 (older design files were not symmetric to the last bit).
+    P = [[(P[i][j] + P[j][i]) / 2 for j in range(n)] for i in range(n)]
     g = [n - i for i in range(n)]
     PG = [[P[i][j] * (g[i] + g[j]) for j in range(n)] for i in range(n)]
     S = [[PG[i][j] - (1 if i == j else 0) for j in range(n)] for i in range(n)]

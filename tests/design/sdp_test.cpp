@@ -145,6 +145,36 @@ TEST(Sdp, RejectsMalformedModels) {
   EXPECT_THROW(dep.solve(), std::invalid_argument);
 }
 
+// The child process changes nothing but the time limit: the same answer to the last bit as in
+// this process; a limit too small for the solve is a kTimeout, reported, not waited for.
+TEST(Sdp, ChildProcessGivesTheSameAnswerAndHonoursItsLimit) {
+  const int n = 10;
+  Matrix A = -2.0 * Matrix::Identity(n, n);
+  for (int i = 0; i + 1 < n; ++i) A(i, i + 1) = 1.0;
+  Problem pb;
+  const Expr P = pb.symmetric(n, "P");
+  pb.add_nsd(A.transpose() * P + P * A + Matrix::Identity(n, n), 0.0, "Lyapunov");
+  pb.add_psd(P, 0.0, "P");
+  Expr tr = Expr::zero(1, 1);
+  for (int i = 0; i < n; ++i) tr = tr + Vector::Unit(n, i).transpose() * P * Vector::Unit(n, i);
+  pb.minimize(tr);
+  SolverOptions here, child;
+  here.time_limit_s = 0;
+  child.time_limit_s = 30;
+  const Result a = pb.solve(here), b = pb.solve(child);
+  ASSERT_TRUE(a.ok()) << a.message;
+  ASSERT_TRUE(b.ok()) << b.message;
+  EXPECT_EQ(a.y, b.y);
+  EXPECT_EQ(a.csdp_code, b.csdp_code);
+  EXPECT_GT(b.cpu_time_s, 0.0);
+  SolverOptions tiny;
+  tiny.time_limit_s = 1e-6;
+  const Result c = pb.solve(tiny);
+  EXPECT_EQ(c.status, Status::kTimeout) << c.message;
+  EXPECT_NE(c.message.find("time limit"), std::string::npos) << c.message;
+  EXPECT_LT(c.time_s, 2.0);
+}
+
 TEST(Sdp, ConcurrentSolvesAreSerialized) {
   const Matrix A = Vector(Eigen::Vector3d(-1, -2, -5)).asDiagonal();
   double v1 = 0, v2 = 0;
