@@ -337,8 +337,8 @@ LmiDesign design_lmi(int n, double rho1, double rho2, double Delta, const LmiOpt
 
   std::string failures;
   auto note = [&](const std::string& what) { failures += " " + what + ";"; };
-  // Natural scaling: X₁₁ ≤ 2/(ϱ1ⁿ⁻¹n!)² for every feasible X (notes on (LMI_imp_Rn)), and
-  // X̃ = D_r(c)⁻¹XD_r(c)⁻¹ has X̃₁₁ = c⁻²ⁿX₁₁: c₀ = (ϱ1ⁿ⁻¹n!)^(−1/n) makes that bound ≈ 1.
+  // Natural scaling: X₁₁ ≤ 2/(ϱ1ⁿ⁻¹n!)² for every X feasible in (LMI_imp_Rn), and
+  // X̃ = D_r(c)⁻¹XD_r(c)⁻¹ has X̃₁₁ = c⁻²ⁿX₁₁: c₀ = (ϱ1ⁿ⁻¹n!)^(−1/n) makes its bound 2.
   double log_c0 = (n - 1) * std::log(rho1);
   for (int k = 2; k <= n; ++k) log_c0 += std::log(static_cast<double>(k));
   const double c0 = std::exp(-log_c0 / n);

@@ -46,7 +46,8 @@ TEST(LmiDesign, SmallOrdersHoldStrictlyInOriginalVariables) {
     }
 }
 
-// Every order 2…12 is strictly feasible (notes §8): each gives a certified design whose P the
+// Every order 2…12 is strictly feasible (eliminating Y and the change X = D_r(c)X̃D_r(c) show that
+// feasibility depends on n alone): each gives a certified design whose P the
 // homogeneous norm accepts, in well under the default CPU budget. The certificate's margins are
 // those written, far above their error bound. (tests/design/lmi_exact_check.py re-checks such
 // designs in exact rational arithmetic, independently of this certificate.)
@@ -70,7 +71,8 @@ TEST(LmiDesign, CertifiedForEveryOrderUpTo12) {
 }
 
 // The certificate fails when the mathematics does: the paper's (homogeneous) K, P violate
-// (LMI_imp_Rn) (notes §1), and halving a certified P breaks PG + GP ⪰ I.
+// (LMI_imp_Rn) (they are a closed form, not an LMI solution), and halving a certified P breaks PG +
+// GP ⪰ I.
 TEST(LmiDesign, CertificateRejectsViolations) {
   const HomogeneousDesign h = design_homogeneous(3, 2.0);
   const LmiCertificate ch = certify_lmi(h.K, h.P, power_of_two_scaling(h.P), 1.0, 0.5);

@@ -54,7 +54,7 @@ struct LmiOptions {
   /// its boundary, which rounding puts on either side.
   double schur_margin = 1e-2;
   /// The first solve's T = D_r(c), c = factor·c₀ with c₀ = (ϱ1ⁿ⁻¹n!)^(−1/n) (the scaling that
-  /// makes the bound on X₁₁ ≈ 1); these factors are tried in turn.
+  /// makes the bound 2/(ϱ1ⁿ⁻¹n!)² on X₁₁ the bound 2 on X̃₁₁); these factors are tried in turn.
   std::vector<double> scalings = {1.0, 0.5, 2.0, 0.25, 4.0};
   /// Congruence rounds after the first solve (T ← T V Λ^{1/2}); stops early once X̃ is
   /// well-conditioned and the certificate holds.
