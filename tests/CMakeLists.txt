@@ -41,3 +41,10 @@ endif()
 add_test(NAME setup.requirements
          COMMAND ${DHOSMC_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/setup/requirements_test.py
                  ${PROJECT_SOURCE_DIR})
+
+# An independent check of `design lmi` (orders 2…12): the K, P written satisfy the LMIs of
+# Theorem 1 in exact rational arithmetic (Python's fractions; no dhosmc code involved).
+add_test(NAME design.lmi_exact_check
+         COMMAND ${DHOSMC_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/design/lmi_exact_check.py
+                 $<TARGET_FILE:dhosmc_cli>)
+set_tests_properties(design.lmi_exact_check PROPERTIES TIMEOUT 300)

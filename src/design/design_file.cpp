@@ -91,12 +91,14 @@ std::string design_to_json_string(const Design& d) {
   j["P"] = matrix_json(d.P);
   if (d.X) j["X"] = matrix_json(*d.X);
   if (d.Y) j["Y"] = vector_json(*d.Y);
+  if (d.T) j["T"] = matrix_json(*d.T);
   if (d.rho) j["rho"] = *d.rho;
   if (d.rho1) j["rho1"] = *d.rho1;
   if (d.rho2) j["rho2"] = *d.rho2;
   if (d.Delta) j["Delta"] = *d.Delta;
   if (d.objective) j["objective"] = *d.objective;
   if (!d.margins.empty()) j["margins"] = d.margins;
+  if (d.certificate) j["certificate"] = *d.certificate;
   if (d.solver)
     j["solver"] = {
         {"status", d.solver->status}, {"code", d.solver->code}, {"time_s", d.solver->time_s}};
@@ -135,6 +137,7 @@ Design design_from_json_string(const std::string& text, const std::string& sourc
     check_symmetric(*d.X, source, "X");
   }
   if (j.contains("Y")) d.Y = read_vector(j["Y"], d.n, source, "Y");
+  if (j.contains("T")) d.T = read_matrix(j["T"], d.n, source, "T");
   d.rho = optional_number(j, source, "rho");
   d.rho1 = optional_number(j, source, "rho1");
   d.rho2 = optional_number(j, source, "rho2");
@@ -142,6 +145,10 @@ Design design_from_json_string(const std::string& text, const std::string& sourc
   if (j.contains("objective")) {
     if (!j["objective"].is_string()) fail(source, "\"objective\" must be a string");
     d.objective = j["objective"].get<std::string>();
+  }
+  if (j.contains("certificate")) {
+    if (!j["certificate"].is_string()) fail(source, "\"certificate\" must be a string");
+    d.certificate = j["certificate"].get<std::string>();
   }
   if (j.contains("margins")) {
     if (!j["margins"].is_object()) fail(source, "\"margins\" must be an object");

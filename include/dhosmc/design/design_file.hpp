@@ -6,10 +6,12 @@
 //   "K"         [n numbers], the gain row: u = K D_r(Ψ⁻¹) y             (required)
 //   "P"         [[n numbers] × n], symmetric, the ILF matrix of eq. (Q)   (required)
 //   "X", "Y"    X = P⁻¹ (n×n) and Y = K X (n numbers)                     (optional)
+//   "T"         [[n numbers] × n], the coordinates x = Tz in which "margins" hold (optional)
 //   "rho"       ρ of the homogeneous design (dV/dt = −ρ)                  (optional)
 //   "rho1", "rho2", "Delta"   ϱ1, ϱ2, Δ of (LMI_imp_Rn)                  (optional)
 //   "objective" the LMI objective used                                    (optional)
 //   "margins"   {name: verified smallest eigenvalue}                      (optional)
+//   "certificate"  what the margins are and in which coordinates          (optional)
 //   "solver"    {"status": string, "code": int, "time_s": number}         (optional)
 #pragma once
 
@@ -35,9 +37,11 @@ struct Design {
   Matrix P;  ///< n×n
   std::optional<Matrix> X;
   std::optional<Vector> Y;
+  std::optional<Matrix> T;  ///< coordinates of the LMI certificate (lmi_design.hpp)
   std::optional<double> rho, rho1, rho2, Delta;
   std::optional<std::string> objective;
   std::map<std::string, double> margins;
+  std::optional<std::string> certificate;  ///< what "margins" certify, in words
   std::optional<SolverInfo> solver;
 };
 

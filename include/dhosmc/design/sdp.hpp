@@ -60,6 +60,7 @@ enum class Status {
   kIterationLimit,      ///< CSDP 4
   kNumericalTrouble,    ///< CSDP 5–9
   kVerificationFailed,  ///< CSDP 0 but an LMI does not hold at the returned point
+  kTimeout,             ///< CSDP did not return within SolverOptions::time_limit_s
 };
 const char* to_string(Status s);
 
@@ -69,6 +70,11 @@ struct SolverOptions {
   /// Non-strict constraints (margin 0) must hold to λmin ≥ −verify_tolerance·(1 + ‖F‖∞); strict
   /// ones (margin m > 0) to λmin ≥ max(m/2, 1e4·eps·(1 + ‖F‖∞)) (far above eigenvalue rounding).
   double verify_tolerance = 1e-7;
+  /// Limit on the CPU time of the CSDP run (wall-clock backstop: 4× + 1 s). CSDP cannot be
+  /// interrupted (its step-shortening loop can run for ever) and keeps static state, so with a
+  /// limit > 0 it runs in a child process that sends its answer through a pipe and is killed at
+  /// the limit (status kTimeout). 0: in this process, no limit.
+  double time_limit_s = 30.0;
 };
 
 /// The verified state of one constraint at the returned point.
@@ -82,11 +88,12 @@ struct ConstraintReport {
 
 struct Result {
   Status status = Status::kNumericalTrouble;
-  int csdp_code = -1;    ///< CSDP's return code, −1 if CSDP was not called
-  std::string message;   ///< human-readable status (what failed)
-  double objective = 0;  ///< cᵀy + constant at y
-  double time_s = 0;     ///< wall time of the CSDP call
-  Vector y;              ///< every variable (those in no constraint and no cost: 0)
+  int csdp_code = -1;     ///< CSDP's return code, −1 if CSDP was not called
+  std::string message;    ///< human-readable status (what failed)
+  double objective = 0;   ///< cᵀy + constant at y
+  double time_s = 0;      ///< wall time of the CSDP call
+  double cpu_time_s = 0;  ///< CPU time of the CSDP child process (0 when run in this process)
+  Vector y;               ///< every variable (those in no constraint and no cost: 0)
   std::vector<ConstraintReport> constraints;
 
   bool ok() const { return status == Status::kSolved; }
@@ -111,7 +118,8 @@ class Problem {
   int num_variables() const { return static_cast<int>(names_.size()); }
   int num_constraints() const { return static_cast<int>(constraints_.size()); }
 
-  /// Solves with CSDP (serialized: CSDP is not reentrant) and verifies. Never exits the process;
+  /// Solves with CSDP (in a child process under options.time_limit_s, else serialized: CSDP is not
+  /// reentrant) and verifies. Never exits the process;
   /// a malformed model (linearly dependent variables) throws std::invalid_argument.
   Result solve(const SolverOptions& options = {}) const;
   /// solve(), then throws NumericalError with the status and the failing constraints unless
