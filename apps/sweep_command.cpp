@@ -88,8 +88,8 @@ class Progress {
     if (tty_) {
       const int w = 30, fill = static_cast<int>(w * done / total_);
       std::snprintf(line, sizeof line, "\r[%s%s] %lld/%lld runs (%d %%)%s\033[K",
-                    std::string(fill, '#').c_str(), std::string(w - fill, '.').c_str(), runs,
-                    all, pct, rate);
+                    std::string(fill, '#').c_str(), std::string(w - fill, '.').c_str(), runs, all,
+                    pct, rate);
       std::fputs(line, stderr);
       if (final) std::fputc('\n', stderr);
     } else {
@@ -169,7 +169,8 @@ int sweep(const SweepOptions& o, const World& world) {
   spec.seeds = o.seeds;
   for (const auto& g : o.grids) spec.axes.push_back(parse_grid(g));
   OutputSpec output;
-  const auto points = load_sweep_points(spec, &output);  // validates everything
+  std::vector<SweepSource> sources;
+  const auto points = load_sweep_points(spec, &output, &sources);  // validates everything
   const Scenario& base = points.front().scenario;
   const bool figures = output.figures && !o.no_figures && !spec.axes.empty();
   if (figures && find_program("gnuplot").empty())
@@ -180,7 +181,7 @@ int sweep(const SweepOptions& o, const World& world) {
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const int threads = o.threads > 0 ? o.threads : std::max(1, cores / world.local_size);
   const std::int64_t runs = point_count(spec) * spec.seeds;
-  const std::string hash = sweep_hash(spec);
+  const std::string hash = sweep_hash(spec, sources);
 
   // Rank 0 owns the directory; the others learn what is done.
   std::unique_ptr<SweepTable> table;
@@ -189,7 +190,7 @@ int sweep(const SweepOptions& o, const World& world) {
     int code = 0;
     std::string message;
     try {
-      table = std::make_unique<SweepTable>(fs::path(o.out), spec, base);
+      table = std::make_unique<SweepTable>(fs::path(o.out), spec, base, sources);
       for (std::int64_t r = 0; r < runs; ++r) done[r] = table->done()[r];
     } catch (const InputError& e) {
       code = 2, message = e.what();
@@ -285,8 +286,7 @@ int sweep(const SweepOptions& o, const World& world) {
                  "sweep: interrupted with %lld of %lld runs in %s; rerun the same command to "
                  "continue\n",
                  static_cast<long long>(finished * controllers),
-                 static_cast<long long>(runs * controllers),
-                 table->path().c_str());
+                 static_cast<long long>(runs * controllers), table->path().c_str());
     return 130;
   }
   table->finish();
@@ -300,8 +300,8 @@ int sweep(const SweepOptions& o, const World& world) {
   }
   if (!o.quiet)
     std::fprintf(stderr, "sweep: %lld runs (%zu points x %d seeds x %d controllers) in %s\n",
-                 static_cast<long long>(runs * controllers), points.size(), spec.seeds,
-                 controllers, o.out.c_str());
+                 static_cast<long long>(runs * controllers), points.size(), spec.seeds, controllers,
+                 o.out.c_str());
   return 0;
 }
 

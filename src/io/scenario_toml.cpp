@@ -369,7 +369,7 @@ void if_present(const toml::table* t, const char* key, F&& f) {
   if (const toml::node* n = t->get(key)) f(*n);
 }
 
-void read_controller(const toml::table& t, std::size_t index, const ScenarioFile& file,
+void read_controller(const toml::table& t, std::size_t index, ScenarioFile& file,
                      ControllerSpec& c) {
   const std::string tag = "controller[" + std::to_string(index) + "]";
   if (const toml::node* n = t.get("name")) c.name = string(*n, tag + ".name");
@@ -467,7 +467,14 @@ void read_controller(const toml::table& t, std::size_t index, const ScenarioFile
     std::filesystem::path path(rel);
     if (path.is_relative()) path = std::filesystem::path(file.path).parent_path() / path;
     try {
-      const Design g = read_design_file(path.string(), file.scenario.order);
+      std::ifstream in(path, std::ios::binary);
+      if (!in) throw InputError("design file \"" + path.string() + "\" cannot be opened");
+      std::ostringstream bytes;
+      bytes << in.rdbuf();
+      if (in.bad()) throw InputError("design file \"" + path.string() + "\" cannot be read");
+      file.sources.emplace_back(path.string(), bytes.str());
+      const Design g = design_from_json_string(
+          file.sources.back().second, "file \"" + path.string() + "\"", file.scenario.order);
       c.K = g.K;
       c.P = g.P;
     } catch (const InputError& e) {
@@ -622,7 +629,9 @@ ScenarioFile read_scenario_file(const std::string& path,
     throw InputError(path + ": cannot read the scenario file");
   std::stringstream text;
   text << in.rdbuf();
-  return read_scenario_text(text.str(), path, overrides);
+  ScenarioFile f = read_scenario_text(text.str(), path, overrides);
+  f.sources.insert(f.sources.begin(), {path, text.str()});
+  return f;
 }
 
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides) {

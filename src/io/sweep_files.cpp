@@ -4,10 +4,13 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <map>
@@ -46,15 +49,80 @@ std::string read_text(const fs::path& p) {  // whole file, one read (tables are 
   return text;
 }
 
+std::string fnv1a(const std::string& text) {
+  std::uint64_t h = 0xcbf29ce484222325ull;  // FNV-1a, 64 bits
+  for (unsigned char c : text) h = (h ^ c) * 0x100000001b3ull;
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+// DHOSMC_FAULT_AT=<boundary>[#n]: true the n-th time `boundary` is reached (see sweep.hpp).
+bool fault_due(const char* boundary) {
+  static const std::pair<std::string, long> target = [] {
+    const char* e = std::getenv("DHOSMC_FAULT_AT");
+    std::string t = e ? e : "";
+    long n = 1;
+    if (const auto h = t.rfind('#'); h != std::string::npos) {
+      n = std::strtol(t.c_str() + h + 1, nullptr, 10);
+      t.resize(h);
+    }
+    return std::pair<std::string, long>(t, n);
+  }();
+  static const char* trace = std::getenv("DHOSMC_FAULT_TRACE");
+  if (trace && *trace) {
+    const int fd = ::open(trace, O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+    if (fd >= 0) {
+      const std::string line = std::string(boundary) + "\n";
+      [[maybe_unused]] const ssize_t k = ::write(fd, line.data(), line.size());
+      ::close(fd);
+    }
+  }
+  if (target.first.empty() || target.first != boundary) return false;
+  static std::atomic<long> hits{0};
+  return ++hits == target.second;
+}
+
+[[noreturn]] void die() {
+  ::raise(SIGKILL);
+  ::_exit(137);  // not reached
+}
+
+void write_all(int fd, const char* data, std::size_t size, const fs::path& p) {
+  for (std::size_t off = 0; off < size;) {
+    const ssize_t k = ::write(fd, data + off, size - off);
+    if (k < 0 && errno == EINTR) continue;
+    if (k <= 0)
+      throw std::runtime_error("cannot write " + p.string() + ": " + std::strerror(errno));
+    off += static_cast<std::size_t>(k);
+  }
+}
+
+void fsync_dir(const fs::path& dir) {
+  const int fd = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd >= 0) ::fsync(fd), ::close(fd);
+}
+
+// Written to p.tmp, fsynced, renamed over p: p is either the old or the new file, never a part.
 void write_atomically(const fs::path& p, const std::string& text) {
   const fs::path tmp = p.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << text;
-    out.flush();
-    if (!out) throw std::runtime_error("cannot write " + tmp.string());
+  const std::string name = p.filename().string();
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0)
+    throw std::runtime_error("cannot write " + tmp.string() + ": " + std::strerror(errno));
+  try {
+    write_all(fd, text.data(), text.size(), tmp);
+    if (::fsync(fd) != 0)
+      throw std::runtime_error("cannot write " + tmp.string() + ": " + std::strerror(errno));
+  } catch (...) {
+    ::close(fd);
+    throw;
   }
+  ::close(fd);
+  sweep_fault_point((name + ".tmp").c_str());
   fs::rename(tmp, p);
+  fsync_dir(p.parent_path());
+  sweep_fault_point(name.c_str());
 }
 
 std::string number_text(double v) {
@@ -205,7 +273,28 @@ std::string file_name_part(const std::string& s) {
 }  // namespace
 
 GridAxis parse_grid(const std::string& arg) {
-  const std::string where = "--grid '" + arg + "'";
+  std::string shown;  // control characters as C escapes: the message stays on one line
+  bool control = false;
+  for (unsigned char c : arg) {
+    if (c >= 0x20 && c != 0x7f) {
+      shown += static_cast<char>(c);
+      continue;
+    }
+    control = true;
+    char buf[8];
+    if (c == '\n' || c == '\r' || c == '\t')
+      std::snprintf(buf, sizeof buf, "\\%c", c == '\n' ? 'n' : c == '\r' ? 'r' : 't');
+    else
+      std::snprintf(buf, sizeof buf, "\\x%02x", c);
+    shown += buf;
+  }
+  const std::string where = "--grid '" + shown + "'";
+  // A line break would split the rows of runs.csv (read line by line): refused, like all control
+  // characters, so that the table round-trips.
+  if (control)
+    throw InputError(where +
+                     ": control characters (line breaks, tabs) are not allowed in a grid; write "
+                     "each value on one line");
   const auto eq = arg.find('=');
   if (eq == std::string::npos) throw InputError(where + ": expected key=v1,v2,...");
   GridAxis a;
@@ -257,7 +346,8 @@ std::vector<int> point_coordinates(const SweepSpec& spec, std::int64_t point) {
   return c;
 }
 
-std::vector<SweepPoint> load_sweep_points(const SweepSpec& spec, OutputSpec* output) {
+std::vector<SweepPoint> load_sweep_points(const SweepSpec& spec, OutputSpec* output,
+                                          std::vector<SweepSource>* sources) {
   if (spec.seeds < 1)
     throw InputError("--seeds must be an integer >= 1, got " + std::to_string(spec.seeds));
   for (std::size_t i = 0; i < spec.axes.size(); ++i) {
@@ -275,7 +365,35 @@ std::vector<SweepPoint> load_sweep_points(const SweepSpec& spec, OutputSpec* out
     throw InputError("--seeds " + std::to_string(spec.seeds) + ": " +
                      std::to_string(point_count(spec) * spec.seeds) + " runs exceed the limit of " +
                      std::to_string(kMaxSweepRuns));
+  // Every file read, each read checked against the first: the identity of the sweep must be
+  // the bytes its points were built from.
+  std::vector<SweepSource> files;
+  std::map<std::string, std::size_t> file_index;
+  auto note_sources = [&](const ScenarioFile& f) {
+    for (const auto& [path, bytes] : f.sources) {
+      const std::string h = fnv1a(bytes);
+      const auto [it, added] = file_index.emplace(path, files.size());
+      if (added)
+        files.push_back({path, h});
+      else if (files[it->second].hash != h)
+        throw InputError(path + ": changed while the sweep was reading it; rerun once it is saved");
+    }
+  };
+  // The columns of runs.csv and the summary come from the base scenario: a grid value must not
+  // rename, reorder or change the kind of a controller, nor change plant.order.
+  auto same_columns = [](const Scenario& a, const Scenario& b) {
+    if (a.order != b.order || a.controllers.size() != b.controllers.size()) return false;
+    for (std::size_t c = 0; c < a.controllers.size(); ++c)
+      if (a.controllers[c].name != b.controllers[c].name ||
+          a.controllers[c].kind != b.controllers[c].kind)
+        return false;
+    return true;
+  };
+  const std::string columns_msg =
+      "changes the controllers (names, kinds) or plant.order, which every point of a sweep "
+      "shares (the columns of runs.csv); sweep another key, or run one sweep per value";
   const ScenarioFile base = read_scenario_file(spec.scenario_path, spec.sets);  // as is
+  note_sources(base);
   if (output) *output = base.output;
   // Each value alone, so that an error names its --grid argument.
   for (const auto& a : spec.axes)
@@ -283,14 +401,18 @@ std::vector<SweepPoint> load_sweep_points(const SweepSpec& spec, OutputSpec* out
       const std::string set = a.key + "=" + v;
       auto sets = spec.sets;
       sets.push_back(set);
+      ScenarioFile f;
       try {
-        read_scenario_file(spec.scenario_path, sets);
+        f = read_scenario_file(spec.scenario_path, sets);
       } catch (const InputError& e) {
         std::string msg = e.what();
         const std::string prefix = "--set '" + set + "': ";
         if (msg.rfind(prefix, 0) == 0) msg = msg.substr(prefix.size());
         throw InputError("--grid " + a.key + ": value " + v + ": " + msg);
       }
+      note_sources(f);
+      if (!same_columns(base.scenario, f.scenario))
+        throw InputError("--grid " + a.key + ": value " + v + " " + columns_msg);
     }
   const std::int64_t n = point_count(spec);
   if (n > 1000000) throw InputError("--grid: more than 10^6 points");
@@ -303,30 +425,36 @@ std::vector<SweepPoint> load_sweep_points(const SweepSpec& spec, OutputSpec* out
       sets.push_back(spec.axes[i].key + "=" + spec.axes[i].values[c[i]]);
       where += (i ? ", " : "") + sets.back();
     }
+    ScenarioFile f;
     try {
-      const ScenarioFile f = read_scenario_file(spec.scenario_path, sets);
-      points.push_back(SweepPoint{f.scenario, metrics_options(f)});
+      f = read_scenario_file(spec.scenario_path, sets);
     } catch (const InputError& e) {
       throw InputError("--grid: the point " + where + ": " + e.what());
     }
+    note_sources(f);
+    if (!same_columns(base.scenario, f.scenario))
+      throw InputError("--grid: the point " + where + " " + columns_msg);
+    points.push_back(SweepPoint{f.scenario, metrics_options(f)});
   }
+  if (sources) *sources = std::move(files);
   return points;
 }
 
-std::string sweep_hash(const SweepSpec& spec) {
-  std::string text = "dhosmc sweep 1";
-  text += '\0' + read_text(spec.scenario_path);
+std::string sweep_hash(const SweepSpec& spec, const std::vector<SweepSource>& sources) {
+  // Contents, not paths: the same sweep resumes from another working directory.
+  std::string text = "dhosmc sweep 2";
+  for (const auto& f : sources) text += '\0' + ("file " + f.hash);
   for (const auto& s : spec.sets) text += '\0' + ("set " + s);
   for (const auto& a : spec.axes) {
     text += '\0' + ("grid " + a.key);
     for (const auto& v : a.values) text += '\x1f' + v;
   }
   text += '\0' + ("seeds " + std::to_string(spec.seeds));
-  std::uint64_t h = 0xcbf29ce484222325ull;  // FNV-1a, 64 bits
-  for (unsigned char c : text) h = (h ^ c) * 0x100000001b3ull;
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-  return buf;
+  return fnv1a(text);
+}
+
+void sweep_fault_point(const char* boundary) {
+  if (fault_due(boundary)) die();
 }
 
 std::string sweep_rows(const SweepSpec& spec, const Scenario& s, const SweepRun& run) {
@@ -345,7 +473,8 @@ std::string sweep_rows(const SweepSpec& spec, const Scenario& s, const SweepRun&
   return out;
 }
 
-SweepTable::SweepTable(const fs::path& dir, const SweepSpec& spec, const Scenario& s)
+SweepTable::SweepTable(const fs::path& dir, const SweepSpec& spec, const Scenario& s,
+                       const std::vector<SweepSource>& sources)
     : dir_(dir),
       path_(dir / "runs.csv"),
       header_(table_header(spec, s)),
@@ -355,26 +484,73 @@ SweepTable::SweepTable(const fs::path& dir, const SweepSpec& spec, const Scenari
   if (dir.empty()) throw InputError("--out must not be empty");
   if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
     throw InputError(out + ": exists and is not a directory");
-  const std::string hash = sweep_hash(spec);
-  const fs::path manifest = dir / "sweep.json";
+  if (!fs::exists(dir, ec)) {
+    fs::create_directories(dir, ec);
+    if (ec) throw InputError(out + ": cannot create the directory: " + ec.message());
+  }
+  // The lock comes first: a second sweep must not read, prune or rename anything the first one
+  // is writing. It is on the directory (not on runs.csv, which is replaced by renames).
+  lock_fd_ = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (lock_fd_ < 0) throw InputError(out + ": cannot open the directory: " + std::strerror(errno));
+  if (::flock(lock_fd_, LOCK_EX | LOCK_NB) != 0) {
+    const int err = errno;
+    ::close(lock_fd_);
+    lock_fd_ = -1;
+    if (err == EWOULDBLOCK)
+      throw InputError(out +
+                       ": another sweep is running in this directory (it holds the lock); wait "
+                       "for it to finish or use another directory (nothing was changed)");
+    throw InputError(out + ": cannot lock the directory: " + std::strerror(err));
+  }
+  try {
+    open_table(spec, s, sources);
+  } catch (...) {
+    if (fd_ >= 0) ::close(fd_);
+    ::close(lock_fd_);
+    throw;
+  }
+}
+
+void SweepTable::open_table(const SweepSpec& spec, const Scenario& s,
+                            const std::vector<SweepSource>& sources) {
+  sweep_fault_point("locked");
+  const std::string out = "--out " + dir_.string();
+  std::error_code ec;
+  const std::string hash = sweep_hash(spec, sources);
+  const fs::path manifest = dir_ / "sweep.json";
   const bool has_manifest = fs::exists(manifest, ec), has_table = fs::exists(path_, ec);
   const std::int64_t runs = point_count(spec) * spec.seeds;
   if (has_manifest) {
     std::string other;
+    nlohmann::json m;
     try {
-      other = nlohmann::json::parse(read_text(manifest)).at("hash").get<std::string>();
+      m = nlohmann::json::parse(read_text(manifest));
+      other = m.at("hash").get<std::string>();
     } catch (const std::exception&) {
       other = "(unreadable)";
     }
-    if (other != hash)
+    if (other != hash) {
+      // Name what changed when it is a file this sweep reads (an edited design, say).
+      std::string why;
+      try {
+        std::map<std::string, std::string> before;
+        for (const auto& f : m.at("files")) before[f.at("path")] = f.at("hash");
+        for (const auto& f : sources)
+          if (const auto it = before.find(f.path); it != before.end() && it->second != f.hash)
+            why += (why.empty() ? "" : ", ") + f.path;
+        if (!why.empty()) why = "; changed since it started: " + why;
+      } catch (const std::exception&) {
+      }
       throw InputError(out + ": holds the table of a different sweep (sweep.json hash " + other +
-                       ", this sweep " + hash +
+                       ", this sweep " + hash + why +
                        "); use another directory or remove it (nothing was changed)");
+    }
   } else if (has_table) {
     throw InputError(out +
                      ": holds a runs.csv without sweep.json (not this sweep's table); use "
                      "another directory or remove it (nothing was changed)");
   }
+  done_.assign(static_cast<std::size_t>(runs), false);
   if (has_table) {
     bool header_ok = false;
     auto rows = read_rows(path_, spec, s, header_, header_ok);
@@ -383,7 +559,6 @@ SweepTable::SweepTable(const fs::path& dir, const SweepSpec& spec, const Scenari
     const std::size_t kept_before = rows.size();
     const std::string text = read_text(path_);
     rows = complete_runs(std::move(rows), s, runs);
-    done_.assign(static_cast<std::size_t>(runs), false);
     std::string kept = header_ + "\n";
     for (const Row& r : rows) {
       kept += r.line + "\n";
@@ -391,8 +566,6 @@ SweepTable::SweepTable(const fs::path& dir, const SweepSpec& spec, const Scenari
     }
     if (kept != text || rows.size() != kept_before) write_atomically(path_, kept);
   } else {
-    fs::create_directories(dir, ec);
-    if (ec) throw InputError(out + ": cannot create the directory: " + ec.message());
     nlohmann::ordered_json m;
     m["hash"] = hash;
     m["scenario"] = spec.scenario_path;
@@ -402,37 +575,34 @@ SweepTable::SweepTable(const fs::path& dir, const SweepSpec& spec, const Scenari
     m["grid"] = grid;
     m["seeds"] = spec.seeds;
     m["runs"] = runs;
+    nlohmann::ordered_json files = nlohmann::ordered_json::array();
+    for (const auto& f : sources) files.push_back({{"path", f.path}, {"hash", f.hash}});
+    m["files"] = files;
+    // sweep.json first: a kill before runs.csv exists leaves a directory this sweep resumes.
     try {
+      write_atomically(dir_ / "sweep.json", m.dump(2) + "\n");
       write_atomically(path_, header_ + "\n");
-      write_atomically(manifest, m.dump(2) + "\n");
     } catch (const std::exception& e) {
       throw InputError(out + ": " + e.what());
     }
-    done_.assign(static_cast<std::size_t>(runs), false);
   }
   fd_ = ::open(path_.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
   if (fd_ < 0) throw InputError(out + ": cannot open runs.csv: " + std::strerror(errno));
-  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-    ::close(fd_);
-    fd_ = -1;
-    throw InputError(out + ": another sweep is writing to this directory");
-  }
 }
 
 SweepTable::~SweepTable() {
   if (fd_ >= 0) ::close(fd_);
+  if (lock_fd_ >= 0) ::close(lock_fd_);  // releases the lock
 }
 
 void SweepTable::append(std::int64_t run, const std::string& rows) {
-  std::size_t off = 0;
-  while (off < rows.size()) {
-    const ssize_t k = ::write(fd_, rows.data() + off, rows.size() - off);
-    if (k < 0 && errno == EINTR) continue;
-    if (k <= 0)
-      throw std::runtime_error("cannot write " + path_.string() + ": " + std::strerror(errno));
-    off += static_cast<std::size_t>(k);
+  if (fault_due("append.torn")) {  // what a kill inside write(2) could leave
+    write_all(fd_, rows.data(), rows.size() / 2, path_);
+    die();
   }
+  write_all(fd_, rows.data(), rows.size(), path_);
   if (!done_[run]) done_[run] = true, ++done_count_;
+  sweep_fault_point("append");
 }
 
 void SweepTable::finish() {
@@ -453,10 +623,9 @@ void SweepTable::finish() {
   std::string out = header_ + "\n";
   out.reserve(text.size() + 1);
   for (const auto& l : lines) out += l.second;
-  write_atomically(path_, out);  // the lock stays on the old inode: reopen and relock
-  ::close(fd_);
-  fd_ = ::open(path_.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
-  if (fd_ >= 0) ::flock(fd_, LOCK_EX | LOCK_NB);
+  ::close(fd_);  // the directory's lock stays
+  fd_ = -1;
+  write_atomically(path_, out);
 }
 
 void write_sweep_summary(const fs::path& dir, const SweepSpec& spec, const Scenario& s,

@@ -30,6 +30,23 @@ TEST(Sweep, GridValuesSplitAtTopLevelCommasOnly) {
   EXPECT_THROW(parse_grid("signals.w_scale="), std::runtime_error);
   EXPECT_THROW(parse_grid("signals.w_scale=1,,2"), std::runtime_error);
   EXPECT_THROW(parse_grid("signals.w_scale"), std::runtime_error);
+  // A line break inside a TOML array is valid TOML but would split a row of runs.csv.
+  EXPECT_THROW(parse_grid("plant.x0=[0.1,\n1,3],[1,1,1]"), std::runtime_error);
+  EXPECT_THROW(parse_grid("signals.w_scale=1,\t2"), std::runtime_error);
+  EXPECT_THROW(parse_grid("signals.w_sc\x01ale=1"), std::runtime_error);
+}
+
+TEST(Sweep, TheIdentityCoversTheBytesOfEveryFileRead) {
+  SweepSpec s;
+  s.axes = {{"a", {"1", "2"}}};
+  const std::vector<SweepSource> files{{"s.toml", "0123"}, {"d.json", "4567"}};
+  auto edited = files;
+  edited[1].hash = "4568";
+  auto moved = files;
+  moved[1].path = "../elsewhere/d.json";
+  EXPECT_NE(sweep_hash(s, files), sweep_hash(s, edited));
+  EXPECT_EQ(sweep_hash(s, files), sweep_hash(s, moved));  // resumable from another directory
+  EXPECT_NE(sweep_hash(s, files), sweep_hash(s, {files[0]}));
 }
 
 TEST(Sweep, PointsAreRowMajorWithTheLastAxisFastest) {

@@ -723,6 +723,12 @@ TEST(ErrorCatalogue, MatchesDocs) {
        {"sweep", "scenario.toml", "--grid", "simulation.step=", "--seeds", "1", "--out", "sw"}},
       {"SweepNoSeeds", {"sweep", "scenario.toml", "--seeds", "0", "--out", "sw"}},
       {"SweepTooManyRuns", {"sweep", "scenario.toml", "--seeds", "200000000", "--out", "sw"}},
+      {"SweepGridLineBreak",
+       {"sweep", "scenario.toml", "--grid", "plant.x0=[0.1,\n1,3],[1,1,1]", "--seeds", "1", "--out",
+        "sw"}},
+      {"SweepGridRenamesController",
+       {"sweep", "scenario.toml", "--grid", "controller.0.name=\"a\",\"b\"", "--seeds", "1",
+        "--out", "sw"}},
       {"UnknownSubcommand", {"simulat", "scenario.toml"}},
   };
   for (const auto& [name, args] : others) {
@@ -730,6 +736,7 @@ TEST(ErrorCatalogue, MatchesDocs) {
     EXPECT_EQ(r.code, 2) << name;
     std::string shown;
     for (const auto& a : args) shown += (shown.empty() ? "" : " ") + a;
+    for (std::size_t i; (i = shown.find('\n')) != std::string::npos;) shown.replace(i, 1, "\\n");
     doc += catalogue_row(name, shown, r.code, r.err);
   }
   const fs::path file = fs::path(DHOSMC_SOURCE_DIR) / "docs" / "errors.md";

@@ -41,6 +41,7 @@
 #include <limits>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "dhosmc/control/controller.hpp"
@@ -51,12 +52,12 @@ namespace dhosmc {
 
 /// The [output] table: what the simulate command writes.
 struct OutputSpec {
-  int every = 1;        ///< write every k-th sample to the CSV files
-  bool figures = true;  ///< run gnuplot for the figures
+  int every = 1;               ///< write every k-th sample to the CSV files
+  bool figures = true;         ///< run gnuplot for the figures
   double settle_radius = 0.1;  ///< r of the settling time (MetricsOptions)
   /// Least stay in the ball after the settling time [s]; NaN: 10 % of simulation.duration.
   double settle_dwell = std::numeric_limits<double>::quiet_NaN();
-  double hf_cutoff = 10.0;     ///< cutoff [Hz] of the high-frequency share of u
+  double hf_cutoff = 10.0;  ///< cutoff [Hz] of the high-frequency share of u
 };
 
 /// A scenario file as read: the scenario itself plus the output settings.
@@ -64,6 +65,9 @@ struct ScenarioFile {
   std::string path;
   Scenario scenario;
   OutputSpec output;
+  /// Every file read, as (path, bytes): the scenario file (read_scenario_file only), then the
+  /// design files, so that a sweep's identity covers exactly what was parsed.
+  std::vector<std::pair<std::string, std::string>> sources;
 };
 
 /// Reads `path`, applies `overrides` in order, converts and validates everything

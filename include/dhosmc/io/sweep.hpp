@@ -29,8 +29,14 @@ struct SweepSpec {
   int seeds = 1;
 };
 
+/// A file a sweep reads (the scenario, design files) and the FNV-1a hash of its bytes.
+struct SweepSource {
+  std::string path, hash;
+};
+
 /// Parses "key=v1,v2,…" (commas inside [...], {...} or quotes do not split). Throws InputError
-/// naming the argument on a missing '=', an empty key or an empty value.
+/// naming the argument on a missing '=', an empty key, an empty value or a control character
+/// (a line break would split the rows of runs.csv).
 GridAxis parse_grid(const std::string& arg);
 
 std::int64_t point_count(const SweepSpec& spec);
@@ -39,22 +45,32 @@ std::vector<int> point_coordinates(const SweepSpec& spec, std::int64_t point);
 
 /// Reads the scenario at every point (sets, then key=value of each axis), validated. Throws
 /// InputError naming the --grid argument for unknown keys, wrong types or invalid values, and
-/// for duplicate keys, no values or seeds < 1. `output` receives the [output] table of the file.
-std::vector<SweepPoint> load_sweep_points(const SweepSpec& spec, OutputSpec* output = nullptr);
+/// for duplicate keys, no values, seeds < 1, and for a value that changes the controllers (names,
+/// kinds) or plant.order: the columns of runs.csv. `output` receives the [output] table of the
+/// file, `sources` every file read (in the order first read); a file whose bytes differ between
+/// two reads is an InputError.
+std::vector<SweepPoint> load_sweep_points(const SweepSpec& spec, OutputSpec* output = nullptr,
+                                          std::vector<SweepSource>* sources = nullptr);
 
-/// 16 hex digits identifying the sweep: the scenario file's bytes, the sets, the grid, the seeds.
-std::string sweep_hash(const SweepSpec& spec);
+/// 16 hex digits identifying the sweep: the bytes of every file it reads (`sources`, as from
+/// load_sweep_points), the sets, the grid, the seeds.
+std::string sweep_hash(const SweepSpec& spec, const std::vector<SweepSource>& sources);
 
 /// The CSV rows (one per controller, '\n'-terminated) of a finished run.
 std::string sweep_rows(const SweepSpec& spec, const Scenario& scenario, const SweepRun& run);
 
-/// DIR/runs.csv of one sweep, opened for appending and locked against a concurrent sweep.
+/// DIR/runs.csv of one sweep, opened for appending. DIR itself is locked (flock) before anything
+/// in it is read or written and stays locked while the object lives: a second sweep into DIR is
+/// refused, whatever its arguments. Every file but runs.csv's appends is written to a .tmp file,
+/// fsynced and renamed, so a kill at any point leaves a directory that a rerun resumes.
 class SweepTable {
  public:
-  /// Creates DIR, sweep.json and runs.csv (header only), or checks that they belong to this
+  /// Creates DIR, sweep.json, then runs.csv (header only), or checks that they belong to this
   /// sweep and reads which runs are done (all controllers' rows present); incomplete runs and a
-  /// torn last line are dropped. Throws InputError naming --out if DIR holds a different sweep.
-  SweepTable(const std::filesystem::path& dir, const SweepSpec& spec, const Scenario& scenario);
+  /// torn last line are dropped. Throws InputError naming --out if DIR holds a different sweep
+  /// (naming the file that changed) or another sweep holds its lock; nothing is changed then.
+  SweepTable(const std::filesystem::path& dir, const SweepSpec& spec, const Scenario& scenario,
+             const std::vector<SweepSource>& sources);
   ~SweepTable();
   SweepTable(const SweepTable&) = delete;
   SweepTable& operator=(const SweepTable&) = delete;
@@ -64,14 +80,16 @@ class SweepTable {
   std::int64_t done_count() const { return done_count_; }
   /// Appends the rows of one run with a single write(2): a killed sweep leaves whole rows only.
   void append(std::int64_t run, const std::string& rows);
-  /// Rewrites runs.csv in canonical order (run, then controller) via a rename.
+  /// Rewrites runs.csv in canonical order (run, then controller) via a rename; no appends after.
   void finish();
   const std::filesystem::path& path() const { return path_; }
 
  private:
+  void open_table(const SweepSpec& spec, const Scenario& scenario,
+                  const std::vector<SweepSource>& sources);
   std::filesystem::path dir_, path_;
   std::string header_;
-  int fd_ = -1;
+  int fd_ = -1, lock_fd_ = -1;
   std::vector<bool> done_;
   std::int64_t done_count_ = 0;
   int controllers_;
@@ -100,6 +118,14 @@ struct ReferenceCurve {
 std::vector<ReferenceCurve> certificate_curves(const SweepSpec& spec,
                                                const std::vector<SweepPoint>& points,
                                                std::vector<std::string>* notes = nullptr);
+
+/// Crash-consistency tests: with DHOSMC_FAULT_AT=<boundary>[#n] set, the process kills itself
+/// (SIGKILL) the n-th time (default 1) it reaches that write/rename boundary of the sweep's files;
+/// with DHOSMC_FAULT_TRACE=<file>, every boundary reached is appended to that file, one a line.
+/// Boundaries: "locked"; "<file>.tmp" (written, not renamed) and "<file>" (renamed) for
+/// sweep.json, runs.csv, summary.json and the figures' files; "append" (after a run's rows) and
+/// "append.torn" (half of them written). Inert unless set.
+void sweep_fault_point(const char* boundary);
 
 /// Writes DIR/summary.json from DIR/runs.csv: per point, its grid values and, per controller,
 /// runs, diverged and min / median / max of every metric (null when undefined).
