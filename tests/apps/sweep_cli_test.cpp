@@ -135,7 +135,7 @@ TEST(SweepCli, SigintLeavesAValidTableThatARerunCompletes) {
   for (const auto& a : cut) cmd += " " + testing::sh_quote(a);
   const std::string table = testing::sh_quote((dir / "cut" / "runs.csv").string());
   const std::string script =
-      cmd + " 2>/dev/null & pid=$!; i=0; while [ \"$(wc -l < " + table +
+      cmd + " 2>/dev/null & pid=$!; i=0; while [ \"$(wc -l 2>/dev/null < " + table +
       " 2>/dev/null || echo 0)\" -lt 5 ] && [ $i -lt 3000 ]; do sleep 0.01; i=$((i+1)); done; "
       "kill -INT $pid; wait $pid; exit $?";
   const int status = std::system(("sh -c " + testing::sh_quote(script)).c_str());

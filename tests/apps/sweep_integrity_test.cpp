@@ -165,9 +165,9 @@ TEST(SweepIntegrity, ALockedDirectoryIsRefusedAndLeftAlone) {
 
 TEST(SweepIntegrity, ASecondIdenticalSweepWhileTheFirstRunsIsRefused) {
   const auto dir = fresh_dir("concurrent");
-  // 4 points × 200 seeds of 4 s: long enough for the second to start while the first runs.
+  // 8 points × 200 seeds of 4 s: long enough for the second to start while the first runs.
   std::vector<std::string> args{"sweep",     paper_file(dir).string(),
-                                "--grid",    "signals.w_scale=0.25,0.5,1,2",
+                                "--grid",    "signals.w_scale=0.125,0.25,0.5,1,2,4,8,16",
                                 "--seeds",   "200",
                                 "--set",     "simulation.duration=4",
                                 "--out",     (dir / "out").string(),
@@ -179,7 +179,7 @@ TEST(SweepIntegrity, ASecondIdenticalSweepWhileTheFirstRunsIsRefused) {
   // The first in the background; the second once the first's table holds a few runs.
   const std::string script =
       cmd + " 2>" + sh_quote((dir / "first.err").string()) +
-      " & pid=$!; i=0; while [ \"$(wc -l < " + table +
+      " & pid=$!; i=0; while [ \"$(wc -l 2>/dev/null < " + table +
       " 2>/dev/null || echo 0)\" -lt 5 ] && [ $i -lt 3000 ]; do sleep 0.01; i=$((i+1)); done; " +
       cmd + " 2>" + sh_quote((dir / "second.err").string()) +
       "; second=$?; kill -0 $pid 2>/dev/null; running=$?; wait $pid; first=$?; "
@@ -196,7 +196,7 @@ TEST(SweepIntegrity, ASecondIdenticalSweepWhileTheFirstRunsIsRefused) {
       << read_file(dir / "second.err");
   // The first wrote every row and counted them all.
   const auto rows = testing::read_csv(dir / "out" / "runs.csv");
-  EXPECT_EQ(rows.size(), 1u + 4 * 200 * 2);
+  EXPECT_EQ(rows.size(), 1u + 8 * 200 * 2);
   const auto j = nlohmann::json::parse(read_file(dir / "out" / "summary.json"));
   for (const auto& p : j["points"])
     for (const auto& [name, c] : p["controllers"].items()) EXPECT_EQ(c["runs"], 200) << name;
