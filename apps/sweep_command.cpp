@@ -3,7 +3,8 @@
 // Runs every controller of the scenario at each grid point × seed (one Simulator per run, all
 // controllers in lockstep on one realization), appends DIR/runs.csv run by run, and once complete
 // writes it in canonical order with DIR/summary.json and DIR/figures/. A rerun of the same
-// command skips the runs already in the table. Under mpirun (built with DHOSMC_WITH_MPI) the
+// command skips the runs already in the table. DIR is locked from before its first read to the
+// end, so a second sweep into it is refused (exit 2). Under mpirun (built with DHOSMC_WITH_MPI) the
 // points are split over the ranks (point p on rank p mod size); rank 0 writes every file.
 #include <unistd.h>
 
