@@ -30,3 +30,8 @@ add_test(NAME package.consumer
                  ${PROJECT_SOURCE_DIR} ${Python3_EXECUTABLE})
 set_tests_properties(package.consumer PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
 endif()
+
+# The homogeneous norm's full-size randomized accuracy check (scripts/norm_accuracy.sh); the CI
+# test HomogeneousNorm.RandomizedAccuracyAgainstLongDouble runs a small one.
+add_executable(dhosmc_norm_accuracy model/norm_accuracy.cpp)
+target_link_libraries(dhosmc_norm_accuracy PRIVATE dhosmc)

@@ -52,11 +52,13 @@ template <int N>
     const v4d astep = abs_of(step);
     const v4d e = exp_minus_core(step);
     const v4d next = inv * e;
-    const v4i done = (q == 1.0) | (astep <= kStepTol);
+    const v4i done = (abs_of(q - 1.0) <= kResidualTol * g) & (g < kInf);  // residual verified
     // The lane leaves for the scalar solver on its rare paths (log of a subnormal q; exp of a
-    // huge or NaN step; a negative q, decided by the direct form), on safeguarding (the step
-    // leaves the bracket or stops shrinking fast) and at the iteration cap.
-    const v4i rare = (valid & (q < kMin)) | ~(astep < 700.0) | ((q < 0.0) & (q > -kInf));
+    // huge or NaN step; a negative q, decided by the direct form; a step within kNoiseStep whose
+    // residual the rounding bound decides), on safeguarding (the step leaves the bracket or
+    // stops shrinking fast) and at the iteration cap.
+    const v4i rare = (valid & (q < kMin)) | ~(astep < 700.0) | ((q < 0.0) & (q > -kInf)) |
+                     ((astep <= kNoiseStep) & (last <= kNoiseStep));
     v4i guard = ~((next > lo2) & (next < hi2));
     if (it > 3) guard |= ~(astep < 0.5 * last);
     const v4i leave = active & (done | rare | guard | (it >= kMaxIterations ? -1 : 0));
@@ -69,10 +71,8 @@ template <int N>
     for (int l = 0; l < count; ++l) {
       if (!leave[l]) continue;
       const QuadLane& L = lanes[l];
-      if (q[l] == 1.0) {
+      if (done[l]) {
         *out[l] = scale2(1.0 / inv[l], L.k);
-      } else if (done[l]) {  // (never rare: a done step is tiny and q is normal)
-        *out[l] = scale2(1.0 / (inv[l] * e[l]), L.k);
       } else {  // this iteration again, in the scalar solver, from the lane's state before it
         NewtonLane<N> s(L.P, n, L.ys, L.apriori, inv[l], L.k);
         s.lo = lo[l];

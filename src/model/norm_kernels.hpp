@@ -80,11 +80,17 @@ inline v4d round_nearest(v4d a, v4i& k) {
 constexpr double kLn2 = 0.69314718055994530942;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
-// The fifth-order iteration stops once a step is below this: the error after it, O(step⁵), is
-// below 1e-18 (the step itself, ln q/κ₁ near the root, is exact to rounding).
-constexpr double kStepTol = 2e-4;
+// An iterate is returned only once its own residual has been evaluated and is small: with
+// κ₁ = S_1/q = −d ln q/d ln V, |ln V − ln V*| ≈ |ln q|/κ₁ ≈ |q − 1|/S_1 ≤ kResidualTol. (A step
+// is never accepted on its size alone: far from the root the series' terms can cancel to a tiny
+// step while ln q is −4.)
+constexpr double kResidualTol = 0x1p-50;  // 8.9e-16
+// Where the residual test keeps failing although the step is below this, q's rounding error may
+// exceed kResidualTol·S_1 (P ill-conditioned): the rare path bounds that error and accepts the
+// iterate when its residual is within it (NewtonLane::accept_to_rounding).
+constexpr double kNoiseStep = 0x1p-36;  // 1.5e-11
 constexpr int kSums = 5;  // power sums S_0 … S_4 of the dilation polynomial per iteration
-constexpr int kMaxIterations = 200;  // never reached: expansion plus bisection need < 80 steps
+constexpr int kMaxIterations = 200;  // never reached: expansion plus bisection need < 130 steps
 
 // Exact binary scaling without libm calls: y·2^e is correctly rounded by one multiplication
 // whenever 2^e is a normal double, exactly as ldexp would round it.
@@ -101,7 +107,8 @@ inline int binary_exponent(double y) {
 // ln q and e^{−s} for the iteration (series_step), without libm on the usual path. An inexact
 // value only moves the next iterate (q is re-evaluated there), so far from the root short
 // approximations do (relative error < 1e-6); near it (|q − 1|, |s| ≤ 1/8) the Taylor series are
-// used, exact to rounding once |q − 1|, |s| < 1e-2, so the last step (|s| ≤ kStepTol) is exact.
+// used, exact to rounding once |q − 1|, |s| < 1e-2, so the steps near the root are exact. (What
+// is returned never depends on them: it is accepted on its evaluated residual.)
 // Latency matters more than throughput here (each iterate depends on the last): Estrin's scheme,
 // and both branches computed and selected (which one applies is data-dependent, a guess misses).
 template <class T>
@@ -155,7 +162,8 @@ template <class T>
 // the cumulants of the weights C_m inv^m / q over m, φ^(j) = (−1)^j κ_j; the inverse series of
 // φ(t + δ) = 0 to fourth power gives δ = N − AN² + (2A² − B)N³ + (5AB − 5A³ − C)N⁴ + O(N⁵) with
 // the Newton step N = ln q/κ₁, A = −κ₂/(2κ₁), B = κ₃/(6κ₁), C = −κ₄/(24κ₁): fifth order, one
-// division. Where |AN| ≥ ¼ the series is not trusted and δ = N.
+// division. Where |AN| ≥ ¼ or the correction δ − N exceeds |N|/2 the series is not trusted (far
+// from the root its terms can cancel: δ = 1.6e-4 for N = 0.38) and δ = N.
 // Where series_step is defined: q, S_1 > 0 with q·S_1 a normal double (its inverse is the one
 // division), so that nothing in it overflows or underflows; else the step is safeguarded.
 [[gnu::always_inline]] inline bool step_defined(double q, double g) {
@@ -185,7 +193,7 @@ template <class T>
   const T N2 = N * N;
   const T d = (N + N2 * (c3 * N - A)) + (N2 * N2) * c4;
   // Far from the root, or where a numerator left the double range: the Newton step.
-  return select((abs_of(A * N) < 0.25) & (abs_of(d) < kInf), d, N);
+  return select((abs_of(A * N) < 0.25) & (abs_of(d - N) < 0.5 * abs_of(N)), d, N);
 }
 
 // q = zᵀPz for z_i = ys_i·inv^{r_i}: the direct evaluation of eq. (Q).
@@ -358,8 +366,22 @@ struct NewtonLane {
     it = iterations;
     done = true;
   }
+  // A bound on the rounding error of q at inv (|C_m| and Estrin's or Horner's ~2n + 16 roundings
+  // of terms bounded by Σ|P_ij z_i z_j|): how far from 1 the computed q may be at the root.
+  double rounding_bound(double x) const {
+    double z[kMaxOrder];
+    double p = x;
+    for (int i = n - 1; i >= 0; --i, p *= x) z[i] = std::abs(ys[i]) * p;
+    double a = 0.0;
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) a += std::abs(P[i + j * n]) * z[i] * z[j];
+    return (2 * n + 16) * std::numeric_limits<double>::epsilon() * a;
+  }
   [[gnu::always_inline]] inline void iterate() {
-    if (++it > kMaxIterations) return finish(scale2(1.0 / inv, k), kMaxIterations);
+    if (++it > kMaxIterations) {  // (unreachable) the middle of the bracket if there is one
+      const bool bracket = lo > 0.0 && hi < kInf;
+      return finish(scale2(1.0 / (bracket ? std::sqrt(lo) * std::sqrt(hi) : inv), k), it - 1);
+    }
     double S[kSums];
     if constexpr (kEstrin) {
       forms(inv, S);
@@ -367,7 +389,7 @@ struct NewtonLane {
       polynomial_forms<N>(C, n, inv, S);
     }
     const double q = S[0], g = S[1];
-    if (q == 1.0) return finish(scale2(1.0 / inv, k), it);
+    if (std::abs(q - 1.0) <= kResidualTol * g && g < kInf) return finish(scale2(1.0 / inv, k), it);
     // q > 1: inv too large. An overflowed q (±inf: Estrin's partial sums can overflow with
     // either sign) or NaN (0·inf) also means inv is far too large.
     bool above = q > 1.0 || !(q > -kInf);
@@ -382,7 +404,14 @@ struct NewtonLane {
     }
     hi = above ? inv : hi;  // selects, not branches: the side is random
     lo = above ? lo : inv;
-    if (std::abs(step) <= kStepTol) return finish(scale2(1.0 / (inv * exp_minus(step)), k), it);
+    // At the root to within kNoiseStep after a step of that size already, but not within
+    // kResidualTol: accepted if the residual is within q's rounding error (ill-conditioned P),
+    // the best any evaluation of q can verify. (The bound is pessimistic: the first tiny step is
+    // taken, it is as good as q's actual rounding allows.)
+    if (std::abs(step) <= kNoiseStep && last_step <= kNoiseStep) [[unlikely]] {
+      if (std::abs(q - 1.0) <= kResidualTol * g + rounding_bound(inv))
+        return finish(scale2(1.0 / inv, k), it);
+    }
     double next = inv * exp_minus(step);
     // Safeguard (as rtsafe): bisect when the step leaves the bracket or stops shrinking fast.
     // The bracket [lo, hi] holds only evaluated points, so it is right even when the a-priori
