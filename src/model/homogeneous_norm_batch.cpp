@@ -59,9 +59,19 @@ template <int N>
     // stops shrinking fast) and at the iteration cap.
     const v4i rare = (valid & (q < kMin)) | ~(astep < 700.0) | ((q < 0.0) & (q > -kInf)) |
                      ((astep <= kNoiseStep) & (last <= kNoiseStep));
-    v4i guard = ~((next > lo2) & (next < hi2));
+    // A step below kStepTol proposes `next` as the root: verified by a sign change of q across
+    // next·(1 ± kVerifyWidth), else the scalar solver goes on from it (NewtonLane::iterate).
+    const v4i small = active & (astep <= kStepTol);
+    v4i verified = {}, unverified = {};
+    if (small[0] | small[1] | small[2] | small[3]) {
+      v4d q_lo, q_hi;
+      f.q_pair(next * (1.0 - kVerifyWidth), next * (1.0 + kVerifyWidth), q_lo, q_hi);
+      verified = small & (q_lo < 1.0) & (q_hi > 1.0);
+      unverified = small & ~verified;
+    }
+    v4i guard = unverified | ~((next > lo2) & (next < hi2));
     if (it > 3) guard |= ~(astep < 0.5 * last);
-    const v4i leave = active & (done | rare | guard | (it >= kMaxIterations ? -1 : 0));
+    const v4i leave = active & (done | verified | rare | guard | (it >= kMaxIterations ? -1 : 0));
     const v4i commit = active & ~leave;
     inv = select(commit, next, inv);
     lo = select(commit, lo2, lo);
@@ -73,6 +83,8 @@ template <int N>
       const QuadLane& L = lanes[l];
       if (done[l]) {
         *out[l] = scale2(1.0 / inv[l], L.k);
+      } else if (verified[l] && !rare[l]) {  // (the scalar solver's order)
+        *out[l] = scale2(1.0 / next[l], L.k);
       } else {  // this iteration again, in the scalar solver, from the lane's state before it
         NewtonLane<N> s(L.P, n, L.ys, L.apriori, inv[l], L.k);
         s.lo = lo[l];

@@ -80,10 +80,14 @@ inline v4d round_nearest(v4d a, v4i& k) {
 constexpr double kLn2 = 0.69314718055994530942;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
-// An iterate is returned only once its own residual has been evaluated and is small: with
-// κ₁ = S_1/q = −d ln q/d ln V, |ln V − ln V*| ≈ |ln q|/κ₁ ≈ |q − 1|/S_1 ≤ kResidualTol. (A step
-// is never accepted on its size alone: far from the root the series' terms can cancel to a tiny
-// step while ln q is −4.)
+// Nothing is returned unverified. A step below kStepTol proposes a root V*; it is returned only
+// if q changes sign across V*·(1 ± kVerifyWidth) (two evaluations of q, interleaved), which bounds
+// its error by kVerifyWidth whatever the step was (far from the root the series' terms can
+// cancel to a tiny step while ln q is −4). Else the solve goes on from V*.
+constexpr double kStepTol = 2e-4;
+constexpr double kVerifyWidth = 0x1p-44;  // 5.7e-14
+// An evaluated iterate is also returned when its residual is small: with κ₁ = S_1/q =
+// −d ln q/d ln V, |ln V − ln V*| ≈ |ln q|/κ₁ ≈ |q − 1|/S_1 ≤ kResidualTol.
 constexpr double kResidualTol = 0x1p-50;  // 8.9e-16
 // Where the residual test keeps failing although the step is below this, q's rounding error may
 // exceed kResidualTol·S_1 (P ill-conditioned): the rare path bounds that error and accepts the
@@ -260,6 +264,19 @@ inline void polynomial_forms(const double* C, int n_runtime, double x, double* S
   const double x2 = x * x;
   for (int j = 0; j < kSums; ++j) S[j] = a[j] * x2;
 }
+// S_0 = q alone at two points, interleaved (the verification of a root).
+template <int N>
+inline void polynomial_q_pair(const double* C, int n_runtime, double x, double y, double& qx,
+                              double& qy) {
+  const int n = N > 0 ? N : n_runtime;
+  double a = 0.0, b = 0.0;
+  for (int m = 2 * n; m >= 2; --m) {
+    a = a * x + C[m];
+    b = b * y + C[m];
+  }
+  qx = a * (x * x);
+  qy = b * (y * y);
+}
 
 // Small fixed orders: the same sums by Estrin's scheme (pairs combined with x, x², x⁴, …),
 // whose dependency chain is log₂ of Horner's; coefficients m^j C_m (m = 2 … 2N).
@@ -285,6 +302,19 @@ struct EstrinForms {
           a[j][i] = 2 * i + 1 < len ? a[j][2 * i] + a[j][2 * i + 1] * p : a[j][2 * i];
     const T x2 = x * x;
     for (int j = 0; j < kSums; ++j) S[j] = a[j][0] * x2;
+  }
+  // S_0 = q alone at two points, interleaved (the verification of a root).
+  [[gnu::always_inline]] void q_pair(T x, T y, T& qx, T& qy) const {
+    T a[kTerms], b[kTerms];
+    for (int i = 0; i < kTerms; ++i) a[i] = b[i] = c[0][i];
+    T p = x, r = y;
+    for (int len = kTerms; len > 1; len = (len + 1) / 2, p *= p, r *= r)
+      for (int i = 0; i < (len + 1) / 2; ++i) {
+        a[i] = 2 * i + 1 < len ? a[2 * i] + a[2 * i + 1] * p : a[2 * i];
+        b[i] = 2 * i + 1 < len ? b[2 * i] + b[2 * i + 1] * r : b[2 * i];
+      }
+    qx = a[0] * (x * x);
+    qy = b[0] * (y * y);
   }
 };
 
@@ -377,6 +407,15 @@ struct NewtonLane {
       for (int j = 0; j < n; ++j) a += std::abs(P[i + j * n]) * z[i] * z[j];
     return (2 * n + 16) * std::numeric_limits<double>::epsilon() * a;
   }
+  // q at x·(1 ∓ kVerifyWidth): a root at x is verified when they are below and above 1.
+  [[gnu::always_inline]] inline void verify_points(double x, double& q_lo, double& q_hi) const {
+    const double lo_x = x * (1.0 - kVerifyWidth), hi_x = x * (1.0 + kVerifyWidth);
+    if constexpr (kEstrin) {
+      forms.q_pair(lo_x, hi_x, q_lo, q_hi);
+    } else {
+      polynomial_q_pair<N>(C, n, lo_x, hi_x, q_lo, q_hi);
+    }
+  }
   [[gnu::always_inline]] inline void iterate() {
     if (++it > kMaxIterations) {  // (unreachable) the middle of the bracket if there is one
       const bool bracket = lo > 0.0 && hi < kInf;
@@ -413,6 +452,11 @@ struct NewtonLane {
         return finish(scale2(1.0 / inv, k), it);
     }
     double next = inv * exp_minus(step);
+    if (std::abs(step) <= kStepTol) {
+      double q_lo, q_hi;
+      verify_points(next, q_lo, q_hi);
+      if (q_lo < 1.0 && q_hi > 1.0) return finish(scale2(1.0 / next, k), it);
+    }
     // Safeguard (as rtsafe): bisect when the step leaves the bracket or stops shrinking fast.
     // The bracket [lo, hi] holds only evaluated points, so it is right even when the a-priori
     // bounds from λ(P) are not (P with entries spanning 1e±150 has inexact eigenvalues): while a
