@@ -10,6 +10,8 @@
 
 #include "../../src/model/norm_kernels.hpp"  // g_vector_avx2
 #include "../test_util.hpp"
+#include "dhosmc/design/homogeneous_design.hpp"
+#include "norm_reference.hpp"
 
 namespace dhosmc {
 namespace {
@@ -426,6 +428,119 @@ TEST(HomogeneousNormRegression, UnderflowingNormIsZeroNotNaN) {
   EXPECT_EQ(V.evaluate(y, 1.39067118226938e-309), 0.0);
   y << 1e-100;  // representable: V = 1e-100·√P ≈ 2e-256
   EXPECT_NEAR(V(y) / (1e-100 * std::sqrt(5.26257026397e-312)), 1.0, 1e-13);
+}
+
+}  // namespace
+}  // namespace dhosmc
+
+namespace dhosmc {
+namespace {
+
+// Issue 13: far from the root the fifth-order series' terms cancelled to a step below the
+// stopping threshold, which was accepted unchecked: V0 = 2^k or the guess came back (Q ≈ −1).
+struct Reproduction {
+  int n;
+  double rho;
+  std::vector<double> y;
+  double guess, V;  // V: the long-double root
+};
+const Reproduction kIssue13[] = {
+    {3,
+     2,
+     {-0.0072753359059941512, 0.54988204921017514, 0.30173837214387933},
+     508.49054441642892,
+     1.0062027266719829},
+    {6,
+     1,
+     {30.589625003560478, 0.0085703520344527096, -83.631853991946159, -0.00015747053960308462,
+      94.393847336313002, -0.004035303814889383},
+     0.0,
+     5.3434913156642184},
+    {6,
+     1,
+     {100141636.12929548, 4906216.0149486782, -471058.79441450135, -4331.9791660422252,
+      -152.78598281239988, -3.3461219752951705},
+     0.0,
+     49.465435448450751},
+    {10,
+     0.5,
+     {0.9440240544077183, 0.00015045269160699672, 0.07045297586146948, 0.027511036836682237,
+      -160.11586956535652, 0.0019205377760710299, -49.395357945410936, 2005.4698422506742,
+      -38.504451873021509, -0.0086036383822998934},
+     0.0,
+     4.5037215345186416},
+};
+
+TEST(HomogeneousNormRegression, CancelledSeriesStepIsNotTakenForTheRoot) {
+  for (const Reproduction& c : kIssue13) {
+    const HomogeneousNorm V(design_homogeneous(c.n, c.rho).P);
+    const test::LongDoubleNorm oracle(V.P());
+    const Eigen::Map<const Vector> y(c.y.data(), c.n);
+    ASSERT_NEAR(oracle.solve(c.y.data()) / c.V, 1.0, 1e-15) << "n=" << c.n;  // the table is right
+    // The reported start, cold, and guesses near and far: one root, with Q = 0 there.
+    for (double guess : {c.guess, 0.0, c.V, 1.01 * c.V, 1e-6 * c.V, 1e6 * c.V}) {
+      const double v = V.evaluate(y, guess);
+      EXPECT_NEAR(v / c.V, 1.0, 1e-13) << "n=" << c.n << " guess " << guess;
+      EXPECT_TRUE(oracle.brackets(v, 1e-13L, c.y.data())) << "n=" << c.n << " guess " << guess;
+      EXPECT_LE(std::abs(V.Q(v, y)), 1e-14) << "n=" << c.n << " guess " << guess;
+      // The batch: four lanes of one vector (n ≤ 7) or one at a time, bit for bit.
+      double out[4];
+      NormJob jobs[4];
+      for (int l = 0; l < 4; ++l) jobs[l] = NormJob{&V, c.y.data(), l % 2 ? guess : 0.0, &out[l]};
+      HomogeneousNorm::evaluate_batch(jobs, 4);
+      for (int l = 0; l < 4; ++l)
+        EXPECT_EQ(std::bit_cast<std::uint64_t>(out[l]),
+                  std::bit_cast<std::uint64_t>(V.evaluate(y, jobs[l].guess)))
+            << "n=" << c.n << " lane " << l;
+      EXPECT_NEAR(out[1] / c.V, 1.0, 1e-13);
+    }
+    // Homogeneity V(D_r(λ)y) = λV(y), λ = 2^e (exact scaling of y).
+    for (int e : {-9, -1, 1, 9}) {
+      Vector ys(c.n);
+      for (int i = 0; i < c.n; ++i) ys[i] = std::ldexp(c.y[i], weight(c.n, i) * e);
+      EXPECT_NEAR(std::ldexp(V(ys), -e) / c.V, 1.0, 1e-13) << "n=" << c.n << " e=" << e;
+    }
+  }
+}
+
+// 20 000 points of a smooth path at n = 6 (a rotating direction, magnitude swept over 1e±4 by
+// dilation), cold and warm from the previous point: every V has q's sign change across
+// V(1 ± 1e-12) in long double.
+TEST(HomogeneousNorm, SmoothPathCheckedPointByPoint) {
+  for (double rho : {1.0, 2.0}) {
+    const int n = 6;
+    const HomogeneousNorm V(design_homogeneous(n, rho).P);
+    const test::LongDoubleNorm oracle(V.P());
+    std::mt19937_64 rng(41);
+    Vector a = test::random_direction(n, rng), b = test::random_direction(n, rng);
+    double prev = 0.0;
+    int wrong = 0;
+    for (int k = 0; k < 20000; ++k) {
+      const double t = 1e-3 * k;
+      const Vector u = std::cos(3 * t) * a + std::sin(3 * t) * b;
+      const Vector y = dilation(n, std::exp(4 * std::log(10.0) * std::sin(0.5 * t))) * u;
+      const double cold = V(y), warm = V.evaluate(y, prev);
+      wrong += !oracle.brackets(cold, 1e-12L, y.data()) + !oracle.brackets(warm, 1e-12L, y.data());
+      prev = warm;
+    }
+    EXPECT_EQ(wrong, 0) << "rho=" << rho;
+  }
+}
+
+// The randomized accuracy test at CI size (scripts/norm_accuracy.sh runs 10⁷ per order): for
+// n = 1 … 12, 2·10⁴ inputs (components ±10^U(−4, 4), ±10^U(−150, 150), dilated directions), the
+// closed-form design's P and random admissible ones, cold and warm (near, e-folds and 10^±30
+// off): no answer off by more than 1e-12 against the long-double solver, batch = scalar bits.
+TEST(HomogeneousNorm, RandomizedAccuracyAgainstLongDouble) {
+  for (int n = 1; n <= 12; ++n) {
+    const test::AccuracyResult r = test::accuracy_run(n, 20000, 2);
+    EXPECT_EQ(r.evaluations, 40000);
+    EXPECT_EQ(r.wrong, 0) << "n=" << n << ": worst " << r.worst << " at V " << r.worst_V
+                          << " (reference " << static_cast<double>(r.worst_ref) << ", guess "
+                          << r.worst_guess << ")";
+    EXPECT_EQ(r.batch_mismatches, 0) << "n=" << n;
+    EXPECT_LE(r.max_iterations, 40) << "n=" << n;
+  }
 }
 
 }  // namespace

@@ -17,9 +17,10 @@ int main(int argc, char** argv) {
     const auto r = dhosmc::test::accuracy_run(n, count, seed);
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::printf(
-        "n=%2d P=%d inputs=%lld evaluations=%lld wrong=%lld batch_mismatches=%lld worst=%.3g"
-        " (%.1f s)\n",
-        n, r.norms, count, r.evaluations, r.wrong, r.batch_mismatches, r.worst, s);
+        "n=%2d designs=%d inputs=%lld evaluations=%lld wrong=%lld batch_mismatches=%lld worst=%.3g"
+        " slow=%lld max_iterations=%d (%.1f s)\n",
+        n, r.designs, count, r.evaluations, r.wrong, r.batch_mismatches, r.worst, r.slow,
+        r.max_iterations, s);
     if (r.wrong > 0) {
       std::printf("  worst: y =");
       for (double v : r.worst_y) std::printf(" %.17g", v);

@@ -99,12 +99,14 @@ inline void accuracy_test_y(int n, int kind, std::mt19937_64& rng, double* y) {
 
 /// What accuracy_run found.
 struct AccuracyResult {
-  int norms = 0;              // of the four P, those the library accepts
+  int designs = 0;  // of the four P, closed-form designs (the rest are random admissible P)
   long long evaluations = 0;  // scalar evaluations checked (cold and warm), as many batch lanes
   long long wrong = 0;        // relative error > tolerance against the long-double solver
   long long batch_mismatches = 0;  // batch result not bit-identical to the scalar one
-  double worst = 0;                // largest relative error seen among the checked ones
-  std::vector<double> worst_y;     // its input
+  long long slow = 0;              // evaluations that needed more than 8 iterations
+  int max_iterations = 0;
+  double worst = 0;  // largest relative error among those the sign-change check did not clear
+  std::vector<double> worst_y;  // its input
   double worst_guess = 0, worst_V = 0;
   long double worst_ref = 0;
 };
@@ -119,22 +121,24 @@ inline AccuracyResult accuracy_run(int n, long long count, std::uint64_t seed, d
   AccuracyResult r;
   std::vector<HomogeneousNorm> norms;
   std::vector<LongDoubleNorm> refs;
-  for (int w = 0; w < 4; ++w) {
-    const Matrix P = accuracy_test_P(n, w, rng);
+  for (int w = 0; norms.size() < 4; ++w) {
+    const Matrix P = accuracy_test_P(n, std::min(w, 3), rng);
     try {
-      norms.emplace_back(P);  // the design's P can be refused in double from n ≈ 9 (ρ = 2)
+      norms.emplace_back(P);  // the design's P is refused in double from n = 9 (ρ = 2) on
     } catch (const std::invalid_argument&) {
-      continue;
+      continue;  // then one more random P
     }
     refs.emplace_back(norms.back().P());
+    r.designs += w < 3;
   }
-  r.norms = static_cast<int>(norms.size());
   std::uniform_real_distribution<double> U(0.0, 1.0);
   std::normal_distribution<double> N;
   constexpr int kGroup = 4;  // inputs per batch, one norm per group
   double y[kGroup][kMaxOrder], guess[2 * kGroup], V[2 * kGroup], Vb[2 * kGroup];
-  auto check = [&](int w, const double* yy, double g, double v) {
+  auto check = [&](int w, const double* yy, double g, double v, const NormStats& st) {
     ++r.evaluations;
+    r.slow += st.iterations > 8;
+    r.max_iterations = std::max(r.max_iterations, st.iterations);
     if (refs[w].brackets(v, tol, yy)) return;
     const long double ref = refs[w].solve(yy);
     const double err = static_cast<double>(std::fabs(v - ref) / ref);
@@ -155,17 +159,18 @@ inline AccuracyResult accuracy_run(int n, long long count, std::uint64_t seed, d
     for (int l = 0; l < m; ++l) {
       accuracy_test_y(n, static_cast<int>((done + l) % 3), rng, y[l]);
       const Eigen::Map<const Vector> yv(y[l], n);
+      NormStats st[2];
       guess[2 * l] = 0.0;
-      V[2 * l] = norm.evaluate(yv, 0.0);
+      V[2 * l] = norm.evaluate(yv, 0.0, &st[0]);
       const double kind = U(rng), cold = V[2 * l];
       double g = cold * std::exp(1e-3 * N(rng));                    // near
       if (kind < 0.5) g = cold * std::exp(3.0 * (2 * U(rng) - 1));  // e-folds off
       if (kind < 0.2) g = cold * std::pow(10.0, (U(rng) < 0.5 ? -1 : 1) * (1 + 29 * U(rng)));
       guess[2 * l + 1] = g;
-      V[2 * l + 1] = norm.evaluate(yv, g);
+      V[2 * l + 1] = norm.evaluate(yv, g, &st[1]);
       for (int j = 0; j < 2; ++j) {
         jobs[2 * l + j] = NormJob{&norm, y[l], guess[2 * l + j], &Vb[2 * l + j]};
-        check(w, y[l], guess[2 * l + j], V[2 * l + j]);
+        check(w, y[l], guess[2 * l + j], V[2 * l + j], st[j]);
       }
     }
     HomogeneousNorm::evaluate_batch(jobs, 2 * m);
