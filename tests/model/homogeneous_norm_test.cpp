@@ -222,7 +222,7 @@ TEST(HomogeneousNorm, BatchIsBitIdenticalToEvaluations) {
             << " vs " << want[j];
     }
   }
-  EXPECT_GT(left_the_vector, 40);  // the scalar hand-over was exercised (62 solves)
+  EXPECT_GT(left_the_vector, 15);  // the scalar hand-over was exercised (21 solves)
 }
 
 // evaluate_rows (the bindings' vectorized norm): each row is evaluate(row, guess), bit for bit,

@@ -10,9 +10,9 @@
 #include <stdexcept>
 #include <vector>
 
+#include "../test_util.hpp"
 #include "dhosmc/design/homogeneous_design.hpp"
 #include "dhosmc/model/homogeneous_norm.hpp"
-#include "test_util.hpp"
 
 namespace dhosmc::test {
 
