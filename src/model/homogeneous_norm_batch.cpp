@@ -48,11 +48,11 @@ template <int N>
     const v4i above = (q > 1.0) | ~(q > -kInf);
     const v4d hi2 = select(above, inv, hi), lo2 = select(above, lo, inv);
     const v4i valid = step_defined(q, g);
-    const v4d step = select(valid, series_step(S, log_q_core(q)), lo + kNaN);
+    v4d bound;
+    const v4d step = select(valid, series_step(S, log_q_core(q), bound), lo + kNaN);
     const v4d astep = abs_of(step);
     const v4d e = exp_minus_core(step);
     const v4d next = inv * e;
-    const v4i done = (abs_of(q - 1.0) <= kResidualTol * g) & (g < kInf);  // residual verified
     // The lane leaves for the scalar solver on its rare paths (log of a subnormal q; exp of a
     // huge or NaN step; a negative q, decided by the direct form; a step within kNoiseStep whose
     // residual the rounding bound decides), on safeguarding (the step leaves the bracket or
@@ -61,17 +61,18 @@ template <int N>
                      ((astep <= kNoiseStep) & (last <= kNoiseStep));
     // A step below kStepTol proposes `next` as the root: verified by a sign change of q across
     // next·(1 ± kVerifyWidth), else the scalar solver goes on from it (NewtonLane::iterate).
-    const v4i small = active & (astep <= kStepTol);
-    v4i verified = {}, unverified = {};
+    const v4i bounded = valid & (bound <= kVerifyWidth);  // (series_step's Newton bound)
+    const v4i small = active & ~bounded & (astep <= kStepTol);
+    v4i verified = bounded, unverified = {};
     if (small[0] | small[1] | small[2] | small[3]) {
       v4d q_lo, q_hi;
       f.q_pair(next * (1.0 - kVerifyWidth), next * (1.0 + kVerifyWidth), q_lo, q_hi);
-      verified = small & (q_lo < 1.0) & (q_hi > 1.0);
+      verified |= small & (q_lo < 1.0) & (q_hi > 1.0);
       unverified = small & ~verified;
     }
     v4i guard = unverified | ~((next > lo2) & (next < hi2));
     if (it > 3) guard |= ~(astep < 0.5 * last);
-    const v4i leave = active & (done | verified | rare | guard | (it >= kMaxIterations ? -1 : 0));
+    const v4i leave = active & (verified | rare | guard | (it >= kMaxIterations ? -1 : 0));
     const v4i commit = active & ~leave;
     inv = select(commit, next, inv);
     lo = select(commit, lo2, lo);
@@ -81,9 +82,7 @@ template <int N>
     for (int l = 0; l < count; ++l) {
       if (!leave[l]) continue;
       const QuadLane& L = lanes[l];
-      if (done[l]) {
-        *out[l] = scale2(1.0 / inv[l], L.k);
-      } else if (verified[l] && !rare[l]) {  // (the scalar solver's order)
+      if (verified[l] && !rare[l]) {  // (the scalar solver's order)
         *out[l] = scale2(1.0 / next[l], L.k);
       } else {  // this iteration again, in the scalar solver, from the lane's state before it
         NewtonLane<N> s(L.P, n, L.ys, L.apriori, inv[l], L.k);

@@ -80,21 +80,23 @@ inline v4d round_nearest(v4d a, v4i& k) {
 constexpr double kLn2 = 0.69314718055994530942;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
-// Nothing is returned unverified. A step below kStepTol proposes a root V*; it is returned only
-// if q changes sign across V*·(1 ± kVerifyWidth) (two evaluations of q, interleaved), which bounds
-// its error by kVerifyWidth whatever the step was (far from the root the series' terms can
-// cancel to a tiny step while ln q is −4). Else the solve goes on from V*.
-constexpr double kStepTol = 2e-4;
+// No root is returned unverified (only V = 0 or +inf out of range). Where the evaluated residual
+// gives a tiny Newton step, the step's endpoint comes with series_step's error bound (returned if
+// ≤ kVerifyWidth). Else a step below kStepTol proposes a root V*; it is returned only if q changes
+// sign across V*·(1 ± kVerifyWidth) (two evaluations of q, interleaved), which bounds its error by
+// kVerifyWidth whatever the step was (far from the root the series' terms can cancel to a tiny step
+// while ln q is −4). Else the solve goes on from V*.
+constexpr double kStepTol = 1e-3;
 constexpr double kVerifyWidth = 0x1p-44;  // 5.7e-14
-// An evaluated iterate is also returned when its residual is small: with κ₁ = S_1/q =
-// −d ln q/d ln V, |ln V − ln V*| ≈ |ln q|/κ₁ ≈ |q − 1|/S_1 ≤ kResidualTol.
+// The residual an evaluated iterate may have in the rare path below (with κ₁ = S_1/q =
+// −d ln q/d ln V, |ln V − ln V*| ≈ |ln q|/κ₁ ≈ |q − 1|/S_1 ≤ kResidualTol).
 constexpr double kResidualTol = 0x1p-50;  // 8.9e-16
 // Where the residual test keeps failing although the step is below this, q's rounding error may
 // exceed kResidualTol·S_1 (P ill-conditioned): the rare path bounds that error and accepts the
-// iterate when its residual is within it (NewtonLane::accept_to_rounding).
+// iterate when its residual is within it (NewtonLane::rounding_bound).
 constexpr double kNoiseStep = 0x1p-36;  // 1.5e-11
 constexpr int kSums = 5;  // power sums S_0 … S_4 of the dilation polynomial per iteration
-constexpr int kMaxIterations = 200;  // never reached: expansion plus bisection need < 130 steps
+constexpr int kMaxIterations = 200;  // never reached: expansion plus bisection need < 140 steps
 
 // Exact binary scaling without libm calls: y·2^e is correctly rounded by one multiplication
 // whenever 2^e is a normal double, exactly as ldexp would round it.
@@ -179,7 +181,7 @@ template <class T>
   return (g > 0.0) & (qg >= std::numeric_limits<double>::min()) & (qg < kInf);
 }
 template <class T>
-[[gnu::always_inline]] inline T series_step(const T* S, T lq) {
+[[gnu::always_inline]] inline T series_step(const T* S, T lq, T& newton_bound) {
   // κ_j/κ₁ over powers of 1/(q S_1), so that the one division runs alongside the numerators:
   // κ₂/κ₁ = K₂ iqg, κ₃/κ₁ = K₃ S_1 iqg², κ₄/κ₁ = K₄ S_1² iqg³ and 1/κ₁ = q² iqg.
   const T q = S[0], s1 = S[1], s2 = S[2], s3 = S[3], s4 = S[4];
@@ -196,6 +198,10 @@ template <class T>
   const T N = lq * (qq * iqg);
   const T N2 = N * N;
   const T d = (N + N2 * (c3 * N - A)) + (N2 * N2) * c4;
+  // A bound on the error of t + δ where the Newton step is tiny (|N| ≤ 2^-30): the root is within
+  // |A|N²(1 + O(N)) of t + N (Kantorovich, with φ'' and φ' at t: over 2N they cannot change),
+  // and |δ − N| ≤ |A|N² + O(N³).
+  newton_bound = select(abs_of(N) <= 0x1p-30, 4.0 * (abs_of(A) + 1.0) * N2, N2 + kInf);
   // Far from the root, or where a numerator left the double range: the Newton step.
   return select((abs_of(A * N) < 0.25) & (abs_of(d - N) < 0.5 * abs_of(N)), d, N);
 }
@@ -264,18 +270,25 @@ inline void polynomial_forms(const double* C, int n_runtime, double x, double* S
   const double x2 = x * x;
   for (int j = 0; j < kSums; ++j) S[j] = a[j] * x2;
 }
-// S_0 = q alone at two points, interleaved (the verification of a root).
+// S_0 = q alone at two points, interleaved (the verification of a root), by Estrin's scheme:
+// Horner's chain of 2n − 1 dependent steps would cost half an iteration's latency again.
 template <int N>
 inline void polynomial_q_pair(const double* C, int n_runtime, double x, double y, double& qx,
                               double& qy) {
-  const int n = N > 0 ? N : n_runtime;
-  double a = 0.0, b = 0.0;
-  for (int m = 2 * n; m >= 2; --m) {
-    a = a * x + C[m];
-    b = b * y + C[m];
+  const int n = N > 0 ? N : n_runtime, terms = 2 * n - 1;  // m = 2 … 2n
+  double a[2 * kMaxOrder], b[2 * kMaxOrder];
+  for (int i = 0; i < terms; ++i) a[i] = b[i] = C[i + 2];
+  double p = x, r = y;
+  for (int len = terms; len > 1; len = (len + 1) / 2, p *= p, r *= r) {
+    const int half = len / 2;
+    for (int i = 0; i < half; ++i) {
+      a[i] = a[2 * i] + a[2 * i + 1] * p;
+      b[i] = b[2 * i] + b[2 * i + 1] * r;
+    }
+    if (len % 2) a[half] = a[len - 1], b[half] = b[len - 1];
   }
-  qx = a * (x * x);
-  qy = b * (y * y);
+  qx = a[0] * (x * x);
+  qy = b[0] * (y * y);
 }
 
 // Small fixed orders: the same sums by Estrin's scheme (pairs combined with x, x², x⁴, …),
@@ -428,18 +441,17 @@ struct NewtonLane {
       polynomial_forms<N>(C, n, inv, S);
     }
     const double q = S[0], g = S[1];
-    if (std::abs(q - 1.0) <= kResidualTol * g && g < kInf) return finish(scale2(1.0 / inv, k), it);
     // q > 1: inv too large. An overflowed q (±inf: Estrin's partial sums can overflow with
     // either sign) or NaN (0·inf) also means inv is far too large.
     bool above = q > 1.0 || !(q > -kInf);
-    double step = kNaN;
+    double step = kNaN, newton_bound = kInf;
     if (q < 0.0 && q > -kInf) [[unlikely]] {
       // The polynomial lost a coefficient's term to underflow (a component tiny at the scale V0
       // whose cross terms survive): far from the root that can outweigh the rest. The direct
       // form zᵀPz decides the side, and the step is safeguarded.
       above = quadratic_form<N>(P, n, ys, inv) > 1.0;
     } else if (step_defined(q, g)) {
-      step = series_step(S, log_q(q));
+      step = series_step(S, log_q(q), newton_bound);
     }
     hi = above ? inv : hi;  // selects, not branches: the side is random
     lo = above ? lo : inv;
@@ -452,6 +464,7 @@ struct NewtonLane {
         return finish(scale2(1.0 / inv, k), it);
     }
     double next = inv * exp_minus(step);
+    if (newton_bound <= kVerifyWidth) return finish(scale2(1.0 / next, k), it);
     if (std::abs(step) <= kStepTol) {
       double q_lo, q_hi;
       verify_points(next, q_lo, q_hi);
