@@ -448,8 +448,9 @@ struct NewtonLane {
     if (q < 0.0 && q > -kInf) [[unlikely]] {
       // The polynomial lost a coefficient's term to underflow (a component tiny at the scale V0
       // whose cross terms survive): far from the root that can outweigh the rest. The direct
-      // form zᵀPz decides the side, and the step is safeguarded.
-      above = quadratic_form<N>(P, n, ys, inv) > 1.0;
+      // form zᵀPz decides the side, and the step is safeguarded; NaN there (inf − inf: z
+      // overflowed) means inv is far too large, like an overflowed q.
+      above = !(quadratic_form<N>(P, n, ys, inv) <= 1.0);
     } else if (step_defined(q, g)) {
       step = series_step(S, log_q(q), newton_bound);
     }

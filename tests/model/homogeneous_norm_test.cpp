@@ -503,6 +503,38 @@ TEST(HomogeneousNormRegression, CancelledSeriesStepIsNotTakenForTheRoot) {
   }
 }
 
+// The full-size randomized run's finding: from a guess 10¹⁶ too large the first Newton step
+// overshot by 10⁴² and the polynomial form came out negative; the direct form zᵀPz, asked to
+// decide the side, overflowed to NaN, read as "below the root", and the bisection converged to
+// V = 1e-6 where q is +inf.
+TEST(HomogeneousNormRegression, OverflowedDirectFormIsAboveTheRoot) {
+  const double y10[] = {3.7020039491073363e-18,   -2.9665394828512681e-105,
+                        -4.3985528851281266e+123, -1.8469117426697636e-124,
+                        -3.172672187537819e+66,   -1.2237559381148798e-123,
+                        3.2467935478585805e+35,   7.8450090345349357e+116,
+                        7.4642218635634021e-91,   -1182439855790.4832};
+  const double y8[] = {-8.991821467833084e-81,  9.6510824754761178e+92, -1.064944520111393e+93,
+                       3.3523144695914475e-106, 1.15222585928397e+81,   -6.8524967258389022e+112,
+                       -196.07256032141703,     1.2393557887828678e+40};
+  struct Case {
+    int n;
+    double rho;
+    const double* y;
+    double guess, V;
+  } cases[] = {{10, 0.5, y10, 1.7310349482192233e+54, 4.7095092717494045e+38},
+               {8, 1.0, y8, 9.3013258727795174e+37, 2.2665450114389996e+37}};
+  for (const Case& c : cases) {
+    const HomogeneousNorm V(design_homogeneous(c.n, c.rho).P);
+    const Eigen::Map<const Vector> y(c.y, c.n);
+    EXPECT_NEAR(V.evaluate(y, c.guess) / c.V, 1.0, 1e-12) << "n=" << c.n;
+    EXPECT_NEAR(V(y) / c.V, 1.0, 1e-12) << "n=" << c.n;
+    double out;
+    const NormJob job{&V, c.y, c.guess, &out};
+    HomogeneousNorm::evaluate_batch(&job, 1);
+    EXPECT_NEAR(out / c.V, 1.0, 1e-12) << "n=" << c.n;
+  }
+}
+
 // 20 000 points of a smooth path at n = 6 (a rotating direction, magnitude swept over 1e±4 by
 // dilation), cold and warm from the previous point: every V has q's sign change across
 // V(1 ± 1e-12) in long double.
