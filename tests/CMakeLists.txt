@@ -48,3 +48,8 @@ add_test(NAME design.lmi_exact_check
          COMMAND ${DHOSMC_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/design/lmi_exact_check.py
                  $<TARGET_FILE:dhosmc_cli>)
 set_tests_properties(design.lmi_exact_check PROPERTIES TIMEOUT 300)
+
+# The homogeneous norm's full-size randomized accuracy check (scripts/norm_accuracy.sh); the CI
+# test HomogeneousNorm.RandomizedAccuracyAgainstLongDouble runs a small one.
+add_executable(dhosmc_norm_accuracy model/norm_accuracy.cpp)
+target_link_libraries(dhosmc_norm_accuracy PRIVATE dhosmc)

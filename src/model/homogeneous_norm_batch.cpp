@@ -48,18 +48,31 @@ template <int N>
     const v4i above = (q > 1.0) | ~(q > -kInf);
     const v4d hi2 = select(above, inv, hi), lo2 = select(above, lo, inv);
     const v4i valid = step_defined(q, g);
-    const v4d step = select(valid, series_step(S, log_q_core(q)), lo + kNaN);
+    v4d bound;
+    const v4d step = select(valid, series_step(S, log_q_core(q), bound), lo + kNaN);
     const v4d astep = abs_of(step);
     const v4d e = exp_minus_core(step);
     const v4d next = inv * e;
-    const v4i done = (q == 1.0) | (astep <= kStepTol);
     // The lane leaves for the scalar solver on its rare paths (log of a subnormal q; exp of a
-    // huge or NaN step; a negative q, decided by the direct form), on safeguarding (the step
-    // leaves the bracket or stops shrinking fast) and at the iteration cap.
-    const v4i rare = (valid & (q < kMin)) | ~(astep < 700.0) | ((q < 0.0) & (q > -kInf));
-    v4i guard = ~((next > lo2) & (next < hi2));
+    // huge or NaN step; a negative q, decided by the direct form; a step within kNoiseStep whose
+    // residual the rounding bound decides), on safeguarding (the step leaves the bracket or
+    // stops shrinking fast) and at the iteration cap.
+    const v4i rare = (valid & (q < kMin)) | ~(astep < 700.0) | ((q < 0.0) & (q > -kInf)) |
+                     ((astep <= kNoiseStep) & (last <= kNoiseStep));
+    // A step below kStepTol proposes `next` as the root: verified by a sign change of q across
+    // next·(1 ± kVerifyWidth), else the scalar solver goes on from it (NewtonLane::iterate).
+    const v4i bounded = valid & (bound <= kVerifyWidth);  // (series_step's Newton bound)
+    const v4i small = active & ~bounded & (astep <= kStepTol);
+    v4i verified = bounded, unverified = {};
+    if (small[0] | small[1] | small[2] | small[3]) {
+      v4d q_lo, q_hi;
+      f.q_pair(next * (1.0 - kVerifyWidth), next * (1.0 + kVerifyWidth), q_lo, q_hi);
+      verified |= small & (q_lo < 1.0) & (q_hi > 1.0);
+      unverified = small & ~verified;
+    }
+    v4i guard = unverified | ~((next > lo2) & (next < hi2));
     if (it > 3) guard |= ~(astep < 0.5 * last);
-    const v4i leave = active & (done | rare | guard | (it >= kMaxIterations ? -1 : 0));
+    const v4i leave = active & (verified | rare | guard | (it >= kMaxIterations ? -1 : 0));
     const v4i commit = active & ~leave;
     inv = select(commit, next, inv);
     lo = select(commit, lo2, lo);
@@ -69,10 +82,8 @@ template <int N>
     for (int l = 0; l < count; ++l) {
       if (!leave[l]) continue;
       const QuadLane& L = lanes[l];
-      if (q[l] == 1.0) {
-        *out[l] = scale2(1.0 / inv[l], L.k);
-      } else if (done[l]) {  // (never rare: a done step is tiny and q is normal)
-        *out[l] = scale2(1.0 / (inv[l] * e[l]), L.k);
+      if (verified[l] && !rare[l]) {  // (the scalar solver's order)
+        *out[l] = scale2(1.0 / next[l], L.k);
       } else {  // this iteration again, in the scalar solver, from the lane's state before it
         NewtonLane<N> s(L.P, n, L.ys, L.apriori, inv[l], L.k);
         s.lo = lo[l];

@@ -80,11 +80,23 @@ inline v4d round_nearest(v4d a, v4i& k) {
 constexpr double kLn2 = 0.69314718055994530942;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
-// The fifth-order iteration stops once a step is below this: the error after it, O(step⁵), is
-// below 1e-18 (the step itself, ln q/κ₁ near the root, is exact to rounding).
-constexpr double kStepTol = 2e-4;
+// No root is returned unverified (only V = 0 or +inf out of range). Where the evaluated residual
+// gives a tiny Newton step, the step's endpoint comes with series_step's error bound (returned if
+// ≤ kVerifyWidth). Else a step below kStepTol proposes a root V*; it is returned only if q changes
+// sign across V*·(1 ± kVerifyWidth) (two evaluations of q, interleaved), which bounds its error by
+// kVerifyWidth whatever the step was (far from the root the series' terms can cancel to a tiny step
+// while ln q is −4). Else the solve goes on from V*.
+constexpr double kStepTol = 1e-3;
+constexpr double kVerifyWidth = 0x1p-44;  // 5.7e-14
+// The residual an evaluated iterate may have in the rare path below (with κ₁ = S_1/q =
+// −d ln q/d ln V, |ln V − ln V*| ≈ |ln q|/κ₁ ≈ |q − 1|/S_1 ≤ kResidualTol).
+constexpr double kResidualTol = 0x1p-50;  // 8.9e-16
+// Where the residual test keeps failing although the step is below this, q's rounding error may
+// exceed kResidualTol·S_1 (P ill-conditioned): the rare path bounds that error and accepts the
+// iterate when its residual is within it (NewtonLane::rounding_bound).
+constexpr double kNoiseStep = 0x1p-36;  // 1.5e-11
 constexpr int kSums = 5;  // power sums S_0 … S_4 of the dilation polynomial per iteration
-constexpr int kMaxIterations = 200;  // never reached: expansion plus bisection need < 80 steps
+constexpr int kMaxIterations = 200;  // never reached: expansion plus bisection need < 140 steps
 
 // Exact binary scaling without libm calls: y·2^e is correctly rounded by one multiplication
 // whenever 2^e is a normal double, exactly as ldexp would round it.
@@ -101,7 +113,8 @@ inline int binary_exponent(double y) {
 // ln q and e^{−s} for the iteration (series_step), without libm on the usual path. An inexact
 // value only moves the next iterate (q is re-evaluated there), so far from the root short
 // approximations do (relative error < 1e-6); near it (|q − 1|, |s| ≤ 1/8) the Taylor series are
-// used, exact to rounding once |q − 1|, |s| < 1e-2, so the last step (|s| ≤ kStepTol) is exact.
+// used, exact to rounding once |q − 1|, |s| < 1e-2, so the steps near the root are exact. (What
+// is returned never depends on them: it is accepted on its evaluated residual.)
 // Latency matters more than throughput here (each iterate depends on the last): Estrin's scheme,
 // and both branches computed and selected (which one applies is data-dependent, a guess misses).
 template <class T>
@@ -155,7 +168,8 @@ template <class T>
 // the cumulants of the weights C_m inv^m / q over m, φ^(j) = (−1)^j κ_j; the inverse series of
 // φ(t + δ) = 0 to fourth power gives δ = N − AN² + (2A² − B)N³ + (5AB − 5A³ − C)N⁴ + O(N⁵) with
 // the Newton step N = ln q/κ₁, A = −κ₂/(2κ₁), B = κ₃/(6κ₁), C = −κ₄/(24κ₁): fifth order, one
-// division. Where |AN| ≥ ¼ the series is not trusted and δ = N.
+// division. Where |AN| ≥ ¼ or the correction δ − N exceeds |N|/2 the series is not trusted (far
+// from the root its terms can cancel: δ = 1.6e-4 for N = 0.38) and δ = N.
 // Where series_step is defined: q, S_1 > 0 with q·S_1 a normal double (its inverse is the one
 // division), so that nothing in it overflows or underflows; else the step is safeguarded.
 [[gnu::always_inline]] inline bool step_defined(double q, double g) {
@@ -167,7 +181,7 @@ template <class T>
   return (g > 0.0) & (qg >= std::numeric_limits<double>::min()) & (qg < kInf);
 }
 template <class T>
-[[gnu::always_inline]] inline T series_step(const T* S, T lq) {
+[[gnu::always_inline]] inline T series_step(const T* S, T lq, T& newton_bound) {
   // κ_j/κ₁ over powers of 1/(q S_1), so that the one division runs alongside the numerators:
   // κ₂/κ₁ = K₂ iqg, κ₃/κ₁ = K₃ S_1 iqg², κ₄/κ₁ = K₄ S_1² iqg³ and 1/κ₁ = q² iqg.
   const T q = S[0], s1 = S[1], s2 = S[2], s3 = S[3], s4 = S[4];
@@ -184,8 +198,12 @@ template <class T>
   const T N = lq * (qq * iqg);
   const T N2 = N * N;
   const T d = (N + N2 * (c3 * N - A)) + (N2 * N2) * c4;
+  // A bound on the error of t + δ where the Newton step is tiny (|N| ≤ 2^-30): the root is within
+  // |A|N²(1 + O(N)) of t + N (Kantorovich, with φ'' and φ' at t: over 2N they cannot change),
+  // and |δ − N| ≤ |A|N² + O(N³).
+  newton_bound = select(abs_of(N) <= 0x1p-30, 4.0 * (abs_of(A) + 1.0) * N2, N2 + kInf);
   // Far from the root, or where a numerator left the double range: the Newton step.
-  return select((abs_of(A * N) < 0.25) & (abs_of(d) < kInf), d, N);
+  return select((abs_of(A * N) < 0.25) & (abs_of(d - N) < 0.5 * abs_of(N)), d, N);
 }
 
 // q = zᵀPz for z_i = ys_i·inv^{r_i}: the direct evaluation of eq. (Q).
@@ -252,6 +270,26 @@ inline void polynomial_forms(const double* C, int n_runtime, double x, double* S
   const double x2 = x * x;
   for (int j = 0; j < kSums; ++j) S[j] = a[j] * x2;
 }
+// S_0 = q alone at two points, interleaved (the verification of a root), by Estrin's scheme:
+// Horner's chain of 2n − 1 dependent steps would cost half an iteration's latency again.
+template <int N>
+inline void polynomial_q_pair(const double* C, int n_runtime, double x, double y, double& qx,
+                              double& qy) {
+  const int n = N > 0 ? N : n_runtime, terms = 2 * n - 1;  // m = 2 … 2n
+  double a[2 * kMaxOrder], b[2 * kMaxOrder];
+  for (int i = 0; i < terms; ++i) a[i] = b[i] = C[i + 2];
+  double p = x, r = y;
+  for (int len = terms; len > 1; len = (len + 1) / 2, p *= p, r *= r) {
+    const int half = len / 2;
+    for (int i = 0; i < half; ++i) {
+      a[i] = a[2 * i] + a[2 * i + 1] * p;
+      b[i] = b[2 * i] + b[2 * i + 1] * r;
+    }
+    if (len % 2) a[half] = a[len - 1], b[half] = b[len - 1];
+  }
+  qx = a[0] * (x * x);
+  qy = b[0] * (y * y);
+}
 
 // Small fixed orders: the same sums by Estrin's scheme (pairs combined with x, x², x⁴, …),
 // whose dependency chain is log₂ of Horner's; coefficients m^j C_m (m = 2 … 2N).
@@ -277,6 +315,19 @@ struct EstrinForms {
           a[j][i] = 2 * i + 1 < len ? a[j][2 * i] + a[j][2 * i + 1] * p : a[j][2 * i];
     const T x2 = x * x;
     for (int j = 0; j < kSums; ++j) S[j] = a[j][0] * x2;
+  }
+  // S_0 = q alone at two points, interleaved (the verification of a root).
+  [[gnu::always_inline]] void q_pair(T x, T y, T& qx, T& qy) const {
+    T a[kTerms], b[kTerms];
+    for (int i = 0; i < kTerms; ++i) a[i] = b[i] = c[0][i];
+    T p = x, r = y;
+    for (int len = kTerms; len > 1; len = (len + 1) / 2, p *= p, r *= r)
+      for (int i = 0; i < (len + 1) / 2; ++i) {
+        a[i] = 2 * i + 1 < len ? a[2 * i] + a[2 * i + 1] * p : a[2 * i];
+        b[i] = 2 * i + 1 < len ? b[2 * i] + b[2 * i + 1] * r : b[2 * i];
+      }
+    qx = a[0] * (x * x);
+    qy = b[0] * (y * y);
   }
 };
 
@@ -358,8 +409,31 @@ struct NewtonLane {
     it = iterations;
     done = true;
   }
+  // A bound on the rounding error of q at inv (|C_m| and Estrin's or Horner's ~2n + 16 roundings
+  // of terms bounded by Σ|P_ij z_i z_j|): how far from 1 the computed q may be at the root.
+  double rounding_bound(double x) const {
+    double z[kMaxOrder];
+    double p = x;
+    for (int i = n - 1; i >= 0; --i, p *= x) z[i] = std::abs(ys[i]) * p;
+    double a = 0.0;
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) a += std::abs(P[i + j * n]) * z[i] * z[j];
+    return (2 * n + 16) * std::numeric_limits<double>::epsilon() * a;
+  }
+  // q at x·(1 ∓ kVerifyWidth): a root at x is verified when they are below and above 1.
+  [[gnu::always_inline]] inline void verify_points(double x, double& q_lo, double& q_hi) const {
+    const double lo_x = x * (1.0 - kVerifyWidth), hi_x = x * (1.0 + kVerifyWidth);
+    if constexpr (kEstrin) {
+      forms.q_pair(lo_x, hi_x, q_lo, q_hi);
+    } else {
+      polynomial_q_pair<N>(C, n, lo_x, hi_x, q_lo, q_hi);
+    }
+  }
   [[gnu::always_inline]] inline void iterate() {
-    if (++it > kMaxIterations) return finish(scale2(1.0 / inv, k), kMaxIterations);
+    if (++it > kMaxIterations) {  // (unreachable) the middle of the bracket if there is one
+      const bool bracket = lo > 0.0 && hi < kInf;
+      return finish(scale2(1.0 / (bracket ? std::sqrt(lo) * std::sqrt(hi) : inv), k), it - 1);
+    }
     double S[kSums];
     if constexpr (kEstrin) {
       forms(inv, S);
@@ -367,23 +441,36 @@ struct NewtonLane {
       polynomial_forms<N>(C, n, inv, S);
     }
     const double q = S[0], g = S[1];
-    if (q == 1.0) return finish(scale2(1.0 / inv, k), it);
     // q > 1: inv too large. An overflowed q (±inf: Estrin's partial sums can overflow with
     // either sign) or NaN (0·inf) also means inv is far too large.
     bool above = q > 1.0 || !(q > -kInf);
-    double step = kNaN;
+    double step = kNaN, newton_bound = kInf;
     if (q < 0.0 && q > -kInf) [[unlikely]] {
       // The polynomial lost a coefficient's term to underflow (a component tiny at the scale V0
       // whose cross terms survive): far from the root that can outweigh the rest. The direct
-      // form zᵀPz decides the side, and the step is safeguarded.
-      above = quadratic_form<N>(P, n, ys, inv) > 1.0;
+      // form zᵀPz decides the side, and the step is safeguarded; NaN there (inf − inf: z
+      // overflowed) means inv is far too large, like an overflowed q.
+      above = !(quadratic_form<N>(P, n, ys, inv) <= 1.0);
     } else if (step_defined(q, g)) {
-      step = series_step(S, log_q(q));
+      step = series_step(S, log_q(q), newton_bound);
     }
     hi = above ? inv : hi;  // selects, not branches: the side is random
     lo = above ? lo : inv;
-    if (std::abs(step) <= kStepTol) return finish(scale2(1.0 / (inv * exp_minus(step)), k), it);
+    // At the root to within kNoiseStep after a step of that size already, but not within
+    // kResidualTol: accepted if the residual is within q's rounding error (ill-conditioned P),
+    // the best any evaluation of q can verify. (The bound is pessimistic: the first tiny step is
+    // taken, it is as good as q's actual rounding allows.)
+    if (std::abs(step) <= kNoiseStep && last_step <= kNoiseStep) [[unlikely]] {
+      if (std::abs(q - 1.0) <= kResidualTol * g + rounding_bound(inv))
+        return finish(scale2(1.0 / inv, k), it);
+    }
     double next = inv * exp_minus(step);
+    if (newton_bound <= kVerifyWidth) return finish(scale2(1.0 / next, k), it);
+    if (std::abs(step) <= kStepTol) {
+      double q_lo, q_hi;
+      verify_points(next, q_lo, q_hi);
+      if (q_lo < 1.0 && q_hi > 1.0) return finish(scale2(1.0 / next, k), it);
+    }
     // Safeguard (as rtsafe): bisect when the step leaves the bracket or stops shrinking fast.
     // The bracket [lo, hi] holds only evaluated points, so it is right even when the a-priori
     // bounds from λ(P) are not (P with entries spanning 1e±150 has inexact eigenvalues): while a

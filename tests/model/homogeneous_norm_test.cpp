@@ -10,6 +10,8 @@
 
 #include "../../src/model/norm_kernels.hpp"  // g_vector_avx2
 #include "../test_util.hpp"
+#include "dhosmc/design/homogeneous_design.hpp"
+#include "norm_reference.hpp"
 
 namespace dhosmc {
 namespace {
@@ -220,7 +222,7 @@ TEST(HomogeneousNorm, BatchIsBitIdenticalToEvaluations) {
             << " vs " << want[j];
     }
   }
-  EXPECT_GT(left_the_vector, 40);  // the scalar hand-over was exercised (62 solves)
+  EXPECT_GT(left_the_vector, 15);  // the scalar hand-over was exercised (21 solves)
 }
 
 // evaluate_rows (the bindings' vectorized norm): each row is evaluate(row, guess), bit for bit,
@@ -426,6 +428,151 @@ TEST(HomogeneousNormRegression, UnderflowingNormIsZeroNotNaN) {
   EXPECT_EQ(V.evaluate(y, 1.39067118226938e-309), 0.0);
   y << 1e-100;  // representable: V = 1e-100·√P ≈ 2e-256
   EXPECT_NEAR(V(y) / (1e-100 * std::sqrt(5.26257026397e-312)), 1.0, 1e-13);
+}
+
+}  // namespace
+}  // namespace dhosmc
+
+namespace dhosmc {
+namespace {
+
+// Issue 13: far from the root the fifth-order series' terms cancelled to a step below the
+// stopping threshold, which was accepted unchecked: V0 = 2^k or the guess came back (Q ≈ −1).
+struct Reproduction {
+  int n;
+  double rho;
+  std::vector<double> y;
+  double guess, V;  // V: the long-double root
+};
+const Reproduction kIssue13[] = {
+    {3,
+     2,
+     {-0.0072753359059941512, 0.54988204921017514, 0.30173837214387933},
+     508.49054441642892,
+     1.0062027266719829},
+    {6,
+     1,
+     {30.589625003560478, 0.0085703520344527096, -83.631853991946159, -0.00015747053960308462,
+      94.393847336313002, -0.004035303814889383},
+     0.0,
+     5.3434913156642184},
+    {6,
+     1,
+     {100141636.12929548, 4906216.0149486782, -471058.79441450135, -4331.9791660422252,
+      -152.78598281239988, -3.3461219752951705},
+     0.0,
+     49.465435448450751},
+    {10,
+     0.5,
+     {0.9440240544077183, 0.00015045269160699672, 0.07045297586146948, 0.027511036836682237,
+      -160.11586956535652, 0.0019205377760710299, -49.395357945410936, 2005.4698422506742,
+      -38.504451873021509, -0.0086036383822998934},
+     0.0,
+     4.5037215345186416},
+};
+
+TEST(HomogeneousNormRegression, CancelledSeriesStepIsNotTakenForTheRoot) {
+  for (const Reproduction& c : kIssue13) {
+    const HomogeneousNorm V(design_homogeneous(c.n, c.rho).P);
+    const test::LongDoubleNorm oracle(V.P());
+    const Eigen::Map<const Vector> y(c.y.data(), c.n);
+    ASSERT_NEAR(oracle.solve(c.y.data()) / c.V, 1.0, 1e-15) << "n=" << c.n;  // the table is right
+    // The reported start, cold, and guesses near and far: one root, with Q = 0 there.
+    for (double guess : {c.guess, 0.0, c.V, 1.01 * c.V, 1e-6 * c.V, 1e6 * c.V}) {
+      const double v = V.evaluate(y, guess);
+      EXPECT_NEAR(v / c.V, 1.0, 1e-13) << "n=" << c.n << " guess " << guess;
+      EXPECT_TRUE(oracle.brackets(v, 1e-13L, c.y.data())) << "n=" << c.n << " guess " << guess;
+      EXPECT_LE(std::abs(V.Q(v, y)), 1e-14) << "n=" << c.n << " guess " << guess;
+      // The batch: four lanes of one vector (n ≤ 7) or one at a time, bit for bit.
+      double out[4];
+      NormJob jobs[4];
+      for (int l = 0; l < 4; ++l) jobs[l] = NormJob{&V, c.y.data(), l % 2 ? guess : 0.0, &out[l]};
+      HomogeneousNorm::evaluate_batch(jobs, 4);
+      for (int l = 0; l < 4; ++l)
+        EXPECT_EQ(std::bit_cast<std::uint64_t>(out[l]),
+                  std::bit_cast<std::uint64_t>(V.evaluate(y, jobs[l].guess)))
+            << "n=" << c.n << " lane " << l;
+      EXPECT_NEAR(out[1] / c.V, 1.0, 1e-13);
+    }
+    // Homogeneity V(D_r(λ)y) = λV(y), λ = 2^e (exact scaling of y).
+    for (int e : {-9, -1, 1, 9}) {
+      Vector ys(c.n);
+      for (int i = 0; i < c.n; ++i) ys[i] = std::ldexp(c.y[i], weight(c.n, i) * e);
+      EXPECT_NEAR(std::ldexp(V(ys), -e) / c.V, 1.0, 1e-13) << "n=" << c.n << " e=" << e;
+    }
+  }
+}
+
+// The full-size randomized run's finding: from a guess 10¹⁶ too large the first Newton step
+// overshot by 10⁴² and the polynomial form came out negative; the direct form zᵀPz, asked to
+// decide the side, overflowed to NaN, read as "below the root", and the bisection converged to
+// V = 1e-6 where q is +inf.
+TEST(HomogeneousNormRegression, OverflowedDirectFormIsAboveTheRoot) {
+  const double y10[] = {3.7020039491073363e-18,   -2.9665394828512681e-105,
+                        -4.3985528851281266e+123, -1.8469117426697636e-124,
+                        -3.172672187537819e+66,   -1.2237559381148798e-123,
+                        3.2467935478585805e+35,   7.8450090345349357e+116,
+                        7.4642218635634021e-91,   -1182439855790.4832};
+  const double y8[] = {-8.991821467833084e-81,  9.6510824754761178e+92, -1.064944520111393e+93,
+                       3.3523144695914475e-106, 1.15222585928397e+81,   -6.8524967258389022e+112,
+                       -196.07256032141703,     1.2393557887828678e+40};
+  struct Case {
+    int n;
+    double rho;
+    const double* y;
+    double guess, V;
+  } cases[] = {{10, 0.5, y10, 1.7310349482192233e+54, 4.7095092717494045e+38},
+               {8, 1.0, y8, 9.3013258727795174e+37, 2.2665450114389996e+37}};
+  for (const Case& c : cases) {
+    const HomogeneousNorm V(design_homogeneous(c.n, c.rho).P);
+    const Eigen::Map<const Vector> y(c.y, c.n);
+    EXPECT_NEAR(V.evaluate(y, c.guess) / c.V, 1.0, 1e-12) << "n=" << c.n;
+    EXPECT_NEAR(V(y) / c.V, 1.0, 1e-12) << "n=" << c.n;
+    double out;
+    const NormJob job{&V, c.y, c.guess, &out};
+    HomogeneousNorm::evaluate_batch(&job, 1);
+    EXPECT_NEAR(out / c.V, 1.0, 1e-12) << "n=" << c.n;
+  }
+}
+
+// 20 000 points of a smooth path at n = 6 (a rotating direction, magnitude swept over 1e±4 by
+// dilation), cold and warm from the previous point: every V has q's sign change across
+// V(1 ± 1e-12) in long double.
+TEST(HomogeneousNorm, SmoothPathCheckedPointByPoint) {
+  for (double rho : {1.0, 2.0}) {
+    const int n = 6;
+    const HomogeneousNorm V(design_homogeneous(n, rho).P);
+    const test::LongDoubleNorm oracle(V.P());
+    std::mt19937_64 rng(41);
+    Vector a = test::random_direction(n, rng), b = test::random_direction(n, rng);
+    double prev = 0.0;
+    int wrong = 0;
+    for (int k = 0; k < 20000; ++k) {
+      const double t = 1e-3 * k;
+      const Vector u = std::cos(3 * t) * a + std::sin(3 * t) * b;
+      const Vector y = dilation(n, std::exp(4 * std::log(10.0) * std::sin(0.5 * t))) * u;
+      const double cold = V(y), warm = V.evaluate(y, prev);
+      wrong += !oracle.brackets(cold, 1e-12L, y.data()) + !oracle.brackets(warm, 1e-12L, y.data());
+      prev = warm;
+    }
+    EXPECT_EQ(wrong, 0) << "rho=" << rho;
+  }
+}
+
+// The randomized accuracy test at CI size (scripts/norm_accuracy.sh runs 10⁷ per order): for
+// n = 1 … 12, 2·10⁴ inputs (components ±10^U(−4, 4), ±10^U(−150, 150), dilated directions), the
+// closed-form design's P and random admissible ones, cold and warm (near, e-folds and 10^±30
+// off): no answer off by more than 1e-12 against the long-double solver, batch = scalar bits.
+TEST(HomogeneousNorm, RandomizedAccuracyAgainstLongDouble) {
+  for (int n = 1; n <= 12; ++n) {
+    const test::AccuracyResult r = test::accuracy_run(n, 20000, 2);
+    EXPECT_EQ(r.evaluations, 40000);
+    EXPECT_EQ(r.wrong, 0) << "n=" << n << ": worst " << r.worst << " at V " << r.worst_V
+                          << " (reference " << static_cast<double>(r.worst_ref) << ", guess "
+                          << r.worst_guess << ")";
+    EXPECT_EQ(r.batch_mismatches, 0) << "n=" << n;
+    EXPECT_LE(r.max_iterations, 40) << "n=" << n;
+  }
 }
 
 }  // namespace
