@@ -41,6 +41,14 @@ HomogeneousNorm::HomogeneousNorm(const Eigen::Ref<const Matrix>& P, NormOptions 
     throw std::invalid_argument("P G_r + G_r P is not positive definite (smallest eigenvalue " +
                                 std::to_string(eg.eigenvalues().minCoeff()) +
                                 "): V would not be a norm");
+  // q's rounding bound over its slope, (2n + 16)ε Σ|P_ij z_i z_j| / zᵀ(GP + PG)z, is at most
+  // (2n + 16)ε λmax(|P|)/λmin(PG + GP) for every z: below kRoundingRatio (with a factor 2 for
+  // the computed eigenvalues) no root verified in double can be off by 1e-12, and the per-root
+  // check (accept_root) is skipped.
+  Eigen::SelfAdjointEigenSolver<Matrix> ea(Matrix(P_.cwiseAbs()), Eigen::EigenvaluesOnly);
+  check_rounding_ = !(2.0 * (2 * n_ + 16) * std::numeric_limits<double>::epsilon() *
+                          ea.eigenvalues().maxCoeff() <=
+                      kRoundingRatio * eg.eigenvalues().minCoeff());
   if (options_.method == NormMethod::kBisection &&
       (!(options_.bisection_tolerance >= 0.0) || options_.bisection_max_steps < 0))
     throw std::invalid_argument("bisection tolerance and step count must be non-negative");
@@ -90,7 +98,7 @@ void HomogeneousNorm::prepare(const Eigen::Ref<const Vector>& y, double guess, S
   const int k = static_cast<int>(std::lrint(kd));  // nearest integer (|kd| < 1100), no branch
   st.k = k;
   for (int i = 0; i < n_; ++i) st.ys[i] = scale2(y[i], -weight(n_, i) * k);
-  st.apriori = {half_log_lmin_, half_log_nlmax_, inv_weight_.data()};
+  st.apriori = {half_log_lmin_, half_log_nlmax_, inv_weight_.data(), check_rounding_};
   if (options_.method == NormMethod::kBisection) {
     double s_lo, s_hi;
     apriori_bracket(st.ys, n_, st.apriori, s_lo, s_hi);
@@ -148,6 +156,66 @@ double HomogeneousNorm::bisection(const double* ys, double t_lo, double t_hi, in
   if (stats) stats->iterations = steps;
   return scale2(std::exp(t), k);
 }
+
+namespace norm_detail {
+namespace {
+// q, S_1 = dq/d ln x and Σ|P_ij z_i z_j| at x in R (long double or __float128), directly.
+template <class R>
+void forms_in(const double* P, int n, const double* ys, R x, R& q, R& s1, R& a) {
+  R z[kMaxOrder], p = x;
+  for (int i = n - 1; i >= 0; --i, p *= x) z[i] = R(ys[i]) * p;
+  q = s1 = a = R(0);
+  for (int i = 0; i < n; ++i)
+    for (int j = i; j < n; ++j) {
+      const R t = R(i == j ? P[i + j * n] : 2.0 * P[i + j * n]) * z[i] * z[j];
+      q += t;
+      s1 += R(2 * n - i - j) * t;
+      a += t < R(0) ? -t : t;
+    }
+}
+// The root to within kVerifyWidth from x in precision R (epsilon eps): Newton steps in ln x, each
+// checked by a sign change of q across x(1 ± kVerifyWidth) beyond q's rounding bound in R (so the
+// check cannot pass on the wrong side). False if R does not get there.
+template <class R>
+bool refine_in(const double* P, int n, const double* ys, R eps, R& x) {
+  const R bound = R((n + 2) * (n + 2)) * eps;  // a sum of n(n+1)/2 terms of ~2n + 3 roundings
+  for (int it = 0; it < 6; ++it) {
+    R q, s1, a;
+    forms_in<R>(P, n, ys, x, q, s1, a);
+    if (!(s1 > R(0))) return false;
+    x *= R(1) + (R(1) - q) / s1;  // q(x e^δ) ≈ q + S_1 δ; δ ~ 1e-11, so δ²/2 is far below
+    R lo_q, hi_q, lo_s, hi_s, lo_a, hi_a;
+    forms_in<R>(P, n, ys, x * R(1.0 - kVerifyWidth), lo_q, lo_s, lo_a);
+    forms_in<R>(P, n, ys, x * R(1.0 + kVerifyWidth), hi_q, hi_s, hi_a);
+    if (lo_q + bound * lo_a < R(1) && hi_q - bound * hi_a > R(1)) return true;
+  }
+  return false;
+}
+}  // namespace
+
+double accept_root(const double* P, int n, const double* ys, double x, int k) {
+  // In double: the root's error is at most kVerifyWidth (or the Newton bound) plus q's rounding
+  // bound over S_1 (twice it for the rounding-bound acceptance): < 1e-12 while that ratio is
+  // below kRoundingRatio. Else redo the verification in long double, then in __float128.
+  double z[kMaxOrder], p = x, a = 0.0, s1 = 0.0;
+  for (int i = n - 1; i >= 0; --i, p *= x) z[i] = ys[i] * p;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      const double t = P[i + j * n] * z[i] * z[j];
+      a += std::abs(t);
+      s1 += (2 * n - i - j) * t;
+    }
+  if ((2 * n + 16) * std::numeric_limits<double>::epsilon() * a <= kRoundingRatio * s1)
+    return scale2(1.0 / x, k);
+  long double xl = x;
+  if (refine_in<long double>(P, n, ys, std::numeric_limits<long double>::epsilon(), xl))
+    return scale2(static_cast<double>(1.0L / xl), k);
+  __float128 xq = x;
+  if (refine_in<__float128>(P, n, ys, __float128(0x1p-112), xq))
+    return scale2(static_cast<double>(__float128(1) / xq), k);
+  return scale2(1.0 / x, k);  // (not seen) the double verification's root
+}
+}  // namespace norm_detail
 
 void inverse_dilate(double V, const Eigen::Ref<const Vector>& y, StateVector& z) {
   const int n = static_cast<int>(y.size());

@@ -535,6 +535,83 @@ TEST(HomogeneousNormRegression, OverflowedDirectFormIsAboveTheRoot) {
   }
 }
 
+// The full-size randomized run's finding with the closed-form design's P at n = 7 … 11
+// (condition numbers 1e7 … 1e19): roots verified in double (sign change, Newton bound or rounding
+// bound) were off by 1.6e-12 … 6.3e-12, q's rounding there exceeding the verification width.
+TEST(HomogeneousNormRegression, IllConditionedRootIsVerifiedBeyondRounding) {
+  struct Case {
+    int n;
+    double rho, guess;
+    double y[11];
+  } cases[] = {
+      {7,
+       1.0,
+       0.0,
+       {-0x1.157941aa1b97p-107, 0x1.0e3e67e435bfap-90, -0x1.48a536b3ed826p-74, 0x1.1d5d67134c2ap-59,
+        -0x1.03d420046bdf1p-46, -0x1.822280e337434p-31, -0x1.34e01dc9601b1p-16}},
+      {7,
+       1.0,
+       0x1.2d11089b15203p-69,
+       {0x1.e31d62367ac8bp-496, -0x1.1ed11baea9227p-423, 0x1.82f9e83b71ec1p-352,
+        -0x1.685c88923f7b1p-283, 0x1.913bb8d2c9403p-215, -0x1.958ab177dabfdp-144,
+        -0x1.07bd48a77760ap-74}},
+      {8,
+       1.0,
+       0.0,
+       {0x1.793071a4bd45p-86, -0x1.5697747bf32e5p-74, 0x1.4f29d98f0424dp-63, -0x1.15073b81a745p-55,
+        -0x1.a99ebf4e1d209p-44, 0x1.500d147d44238p-33, -0x1.b98612416ba04p-24,
+        0x1.0a686562b541fp-12}},
+      {9,
+       0.5,
+       0x1.7ae684e042c12p-51,
+       {-0x1.d9d6df81dd87p-459, 0x1.58e09031010f2p-407, -0x1.206e2abf8244dp-356,
+        0x1.f69c84bacf021p-308, -0x1.ddbcf878ece11p-257, 0x1.5bc80da3b2706p-207,
+        0x1.fa61dc297cdap-156, -0x1.ed981da6a6d74p-104, -0x1.0641eb9b2f6cdp-53}},
+      {9,
+       1.0,
+       0x1.3c333ff39a931p+18,
+       {0x1.402f18b2403f3p+157, -0x1.dc513629e3b1dp+140, 0x1.ae2f839af7be1p+123,
+        -0x1.cb3648e0c04f5p+105, 0x1.adf14668387dcp+88, -0x1.2a3ed20b0c386p+71,
+        0x1.a785bbd8b2b4cp+51, 0x1.446a9d6918521p+32, -0x1.3722fc4e86024p+13}},
+      {10,
+       0.5,
+       0x1.58c33674f34c8p+14,
+       {-0x1.ffef541aafcabp+137, 0x1.7f969543c252ep+124, -0x1.f472dabaf7e32p+109,
+        -0x1.34f9b6af906d9p+95, 0x1.e77c0bfd43083p+80, -0x1.962da28c94fedp+68,
+        -0x1.66179a7511c95p+52, 0x1.8b7503ebcde64p+40, 0x1.3396d728077e7p+26,
+        0x1.a09a6366bf52dp+10}},
+      {11,
+       0.5,
+       0x1.fc9693204e70bp-20,
+       {0x1.e581376358296p-19, -0x1.b950410596331p-17, 0x1.849b4287fd06dp-17, 0x1.ff3d671d3a084p-14,
+        -0x1.2a066049ead42p-12, -0x1.34901bc442895p-12, -0x1.820f15fa57e1ep-12,
+        -0x1.61ec6ef1cd103p-8, -0x1.c4f2e92e3aa7ap-6, -0x1.2853a30f3ce3dp-5, 0x1.39a3065cc417cp-3}},
+      {11,
+       0.5,
+       0.0,
+       {0x1.49082243e65acp-265, -0x1.23df3a7a7df9bp-240, 0x1.fc6f972eb658ap-216,
+        -0x1.a8e9b18fe68p-191, 0x1.926716fd295cbp-167, 0x1.62428af065ee8p-144,
+        0x1.c22d8bbd94292p-120, 0x1.8df3196a9aa1dp-97, -0x1.5bb3aef78534dp-75,
+        0x1.c61d516fab5d9p-49, 0x1.af3739cec9b1dp-29}},
+  };
+  for (const Case& c : cases) {
+    const HomogeneousNorm V(design_homogeneous(c.n, c.rho).P);
+    const test::LongDoubleNorm ref(V.P());
+    const Eigen::Map<const Vector> y(c.y, c.n);
+    for (double g : {0.0, c.guess}) {
+      const double v = V.evaluate(y, g);
+      EXPECT_TRUE(ref.brackets(v, 1e-12, c.y)) << "n=" << c.n << " guess " << g;
+      // Four lanes of one vector where n ≤ 7, one scalar solve else: the same bits.
+      double out[4];
+      NormJob jobs[4];
+      for (int l = 0; l < 4; ++l) jobs[l] = NormJob{&V, c.y, g, &out[l]};
+      HomogeneousNorm::evaluate_batch(jobs, 4);
+      for (double o : out)
+        EXPECT_EQ(std::bit_cast<std::uint64_t>(o), std::bit_cast<std::uint64_t>(v)) << c.n;
+    }
+  }
+}
+
 // 20 000 points of a smooth path at n = 6 (a rotating direction, magnitude swept over 1e±4 by
 // dilation), cold and warm from the previous point: every V has q's sign change across
 // V(1 ± 1e-12) in long double.

@@ -26,6 +26,11 @@ int main(int argc, char** argv) {
       for (double v : r.worst_y) std::printf(" %.17g", v);
       std::printf("  guess %.17g  V %.17g  reference %.17Lg\n", r.worst_guess, r.worst_V,
                   r.worst_ref);
+      for (const auto& f : r.failures) {
+        std::printf("  wrong: P#%d y =", f.norm);
+        for (double v : f.y) std::printf(" %a", v);
+        std::printf("  guess %a  V %.17g  reference %.17Lg\n", f.guess, f.V, f.ref);
+      }
     }
     std::fflush(stdout);
     ok = ok && r.wrong == 0 && r.batch_mismatches == 0;

@@ -109,6 +109,13 @@ struct AccuracyResult {
   std::vector<double> worst_y;  // its input
   double worst_guess = 0, worst_V = 0;
   long double worst_ref = 0;
+  struct Failure {  // the first few wrong answers (regression-test material)
+    std::vector<double> y;
+    int norm;  // index into accuracy_test_P's draws
+    double guess, V;
+    long double ref;
+  };
+  std::vector<Failure> failures;
 };
 
 /// `count` random inputs for order n, each evaluated cold and from one warm guess (near the
@@ -122,10 +129,9 @@ inline AccuracyResult accuracy_run(int n, long long count, std::uint64_t seed, d
   std::vector<HomogeneousNorm> norms;
   std::vector<LongDoubleNorm> refs;
   for (int w = 0; norms.size() < 4; ++w) {
-    const Matrix P = accuracy_test_P(n, std::min(w, 3), rng);
-    try {
-      norms.emplace_back(P);  // the design's P is refused in double from n = 9 (ρ = 2) on
-    } catch (const std::invalid_argument&) {
+    try {  // the design for ρ = 2 is refused in double from n = 9 on (NumericalError)
+      norms.emplace_back(accuracy_test_P(n, std::min(w, 3), rng));
+    } catch (const std::exception&) {
       continue;  // then one more random P
     }
     refs.emplace_back(norms.back().P());
@@ -142,7 +148,10 @@ inline AccuracyResult accuracy_run(int n, long long count, std::uint64_t seed, d
     if (refs[w].brackets(v, tol, yy)) return;
     const long double ref = refs[w].solve(yy);
     const double err = static_cast<double>(std::fabs(v - ref) / ref);
-    if (!(err <= tol)) ++r.wrong;
+    if (!(err <= tol)) {
+      ++r.wrong;
+      if (r.failures.size() < 32) r.failures.push_back({{yy, yy + n}, w, g, v, ref});
+    }
     if (!(err <= r.worst)) {
       r.worst = err;
       r.worst_y.assign(yy, yy + n);

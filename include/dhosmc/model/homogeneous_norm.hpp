@@ -14,6 +14,7 @@ namespace dhosmc {
 struct AprioriData {
   double half_log_lmin, half_log_nlmax;
   const double* inv_weight;
+  bool check_rounding;  // P so ill-conditioned that q's rounding in double may spoil a root
 };
 
 /// How V is computed. Both are bracketed in s = ln V, so they terminate for every finite y.
@@ -103,6 +104,7 @@ class HomogeneousNorm {
   double half_log_lmin_ = 0, half_log_nlmax_ = 0;  // ½ ln λmin(P), ½ ln(n λmax(P))
   StateVector half_log_diag_;                      // ½ ln P_ii
   StateVector inv_weight_;                         // 1/r_i
+  bool check_rounding_ = false;                    // AprioriData::check_rounding
 };
 
 /// z = D_r(V⁻¹) y computed without overflow for any V > 0 (exact power-of-two scaling).
