@@ -42,13 +42,33 @@ HomogeneousNorm::HomogeneousNorm(const Eigen::Ref<const Matrix>& P, NormOptions 
                                 std::to_string(eg.eigenvalues().minCoeff()) +
                                 "): V would not be a norm");
   // q's rounding bound over its slope, (2n + 16)ε Σ|P_ij z_i z_j| / zᵀ(GP + PG)z, is at most
-  // (2n + 16)ε λmax(|P|)/λmin(PG + GP) for every z: below kRoundingRatio (with a factor 2 for
-  // the computed eigenvalues) no root verified in double can be off by 1e-12, and the per-root
-  // check (accept_root) is skipped.
-  Eigen::SelfAdjointEigenSolver<Matrix> ea(Matrix(P_.cwiseAbs()), Eigen::EigenvaluesOnly);
-  check_rounding_ = !(2.0 * (2 * n_ + 16) * std::numeric_limits<double>::epsilon() *
-                          ea.eigenvalues().maxCoeff() <=
-                      kRoundingRatio * eg.eigenvalues().minCoeff());
+  // (2n + 16)ε c for every z, c = max over signs s of dₛᵀ(GP + PG)⁻¹dₛ, dₛ = s∘√diag(P)
+  // (|P_ij| ≤ √(P_ii P_jj), so Σ|P_ij z_i z_j| ≤ (Σ√P_ii |z_i|)² = max_s (dₛᵀz)²): below
+  // kRoundingRatio (1 % spare for the computed inverse) no root verified in double can be off by
+  // 1e-12, and the per-root check (accept_root) is skipped.
+  // (Sign patterns up to n = 12; above, the per-root check always runs.) Where that fails for
+  // n ≤ 8, the sharper c = max over signs σ of λmax(|P|, Σ(GP + PG)Σ), Σ = diag(σ), may not.
+  const Matrix Minv = Eigen::LLT<Matrix>(PG).solve(Matrix::Identity(n_, n_));
+  double c = n_ <= 12 ? 0.0 : kInf;
+  Vector d(n_);
+  for (long s = 0; n_ <= 12 && s < (1l << (n_ - 1)); ++s) {
+    for (int i = 0; i < n_; ++i)
+      d[i] = (i > 0 && (s >> (i - 1)) & 1 ? -1.0 : 1.0) * std::sqrt(P_(i, i));
+    c = std::max(c, d.dot(Minv * d));
+  }
+  const double ratio = 1.01 * (2 * n_ + 16) * std::numeric_limits<double>::epsilon();
+  if (!(ratio * c <= kRoundingRatio) && n_ <= 8) {
+    const Matrix absP = P_.cwiseAbs();
+    double c2 = 0.0;
+    for (long s = 0; s < (1l << (n_ - 1)); ++s) {
+      for (int i = 0; i < n_; ++i) d[i] = i > 0 && (s >> (i - 1)) & 1 ? -1.0 : 1.0;
+      const Matrix Ms = PG.cwiseProduct(d * d.transpose());
+      Eigen::GeneralizedSelfAdjointEigenSolver<Matrix> ge(absP, Ms, Eigen::EigenvaluesOnly);
+      c2 = std::max(c2, ge.eigenvalues().maxCoeff());
+    }
+    c = std::min(c, c2);
+  }
+  check_rounding_ = !(ratio * c <= kRoundingRatio);
   if (options_.method == NormMethod::kBisection &&
       (!(options_.bisection_tolerance >= 0.0) || options_.bisection_max_steps < 0))
     throw std::invalid_argument("bisection tolerance and step count must be non-negative");
@@ -193,20 +213,24 @@ bool refine_in(const double* P, int n, const double* ys, R eps, R& x) {
 }
 }  // namespace
 
-double accept_root(const double* P, int n, const double* ys, double x, int k) {
+double accept_root(const double* P, int n, const double* ys, double x, int k, double g) {
   // In double: the root's error is at most kVerifyWidth (or the Newton bound) plus q's rounding
   // bound over S_1 (twice it for the rounding-bound acceptance): < 1e-12 while that ratio is
-  // below kRoundingRatio. Else redo the verification in long double, then in __float128.
-  double z[kMaxOrder], p = x, a = 0.0, s1 = 0.0;
+  // below kRoundingRatio. First with Σ|P_ij z_i z_j| ≤ n Σ P_ii z_i² and g, S_1 at the last
+  // iterate (within e^{±0.05} of S_1 at x: half the ratio), O(n); then exactly, O(n²). Else
+  // redo the verification in long double, then in __float128.
+  constexpr double kEps = std::numeric_limits<double>::epsilon();
+  if (rounding_within<0>(P, n, ys, x, g)) return scale2(1.0 / x, k);
+  double z[kMaxOrder], p = x;
   for (int i = n - 1; i >= 0; --i, p *= x) z[i] = ys[i] * p;
+  double a = 0.0, s1 = 0.0;
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j) {
       const double t = P[i + j * n] * z[i] * z[j];
       a += std::abs(t);
       s1 += (2 * n - i - j) * t;
     }
-  if ((2 * n + 16) * std::numeric_limits<double>::epsilon() * a <= kRoundingRatio * s1)
-    return scale2(1.0 / x, k);
+  if ((2 * n + 16) * kEps * a <= kRoundingRatio * s1) return scale2(1.0 / x, k);
   long double xl = x;
   if (refine_in<long double>(P, n, ys, std::numeric_limits<long double>::epsilon(), xl))
     return scale2(static_cast<double>(1.0L / xl), k);

@@ -98,10 +98,22 @@ constexpr double kNoiseStep = 0x1p-36;  // 1.5e-11
 // Where q's rounding bound over S_1 = dq/d ln x exceeds this at a root verified in double, that
 // verification may be off by more than 1e-12: accept_root redoes it in extra precision.
 constexpr double kRoundingRatio = 0x1p-42;  // 2.3e-13
-// V = 2^k/x for a root x verified in double; where apriori.check_rounding, only after the
+// V = 2^k/x for a root x verified in double (g: S_1 at the last iterate, near x); where
+// apriori.check_rounding, only after the
 // rounding check above (and the extra-precision verification if it fails). Out of line: one
 // definition for the scalar and the batch solver, the same bits.
-double accept_root(const double* P, int n, const double* ys, double x, int k);
+double accept_root(const double* P, int n, const double* ys, double x, int k, double g);
+// accept_root's first, O(n) test, inline for the common case: q's rounding bound at x over S_1
+// below kRoundingRatio by Σ|P_ij z_i z_j| ≤ n Σ P_ii z_i² (g within e^{±0.05} of S_1 at x).
+template <int N>
+[[gnu::always_inline]] inline bool rounding_within(const double* P, int n_runtime, const double* ys,
+                                                   double x, double g) {
+  const int n = N > 0 ? N : n_runtime;
+  double p = x, diag = 0.0;
+  for (int i = n - 1; i >= 0; --i, p *= x) diag += P[i + i * n] * (ys[i] * p) * (ys[i] * p);
+  return (2 * n + 16) * std::numeric_limits<double>::epsilon() * n * diag <=
+         0.5 * kRoundingRatio * g;
+}
 constexpr int kSums = 5;  // power sums S_0 … S_4 of the dilation polynomial per iteration
 constexpr int kMaxIterations = 200;  // never reached: expansion plus bisection need < 140 steps
 
@@ -416,9 +428,9 @@ struct NewtonLane {
     it = iterations;
     done = true;
   }
-  void finish_root(double x, int iterations) {  // x verified in double
-    if (apriori_data.check_rounding) [[unlikely]]
-      return finish(accept_root(P, n, ys, x, k), iterations);
+  void finish_root(double x, int iterations, double g) {  // x verified in double
+    if (apriori_data.check_rounding && !rounding_within<N>(P, n, ys, x, g)) [[unlikely]]
+      return finish(accept_root(P, n, ys, x, k, g), iterations);
     finish(scale2(1.0 / x, k), iterations);
   }
   // A bound on the rounding error of q at inv (|C_m| and Estrin's or Horner's ~2n + 16 roundings
@@ -473,14 +485,15 @@ struct NewtonLane {
     // the best any evaluation of q can verify. (The bound is pessimistic: the first tiny step is
     // taken, it is as good as q's actual rounding allows.)
     if (std::abs(step) <= kNoiseStep && last_step <= kNoiseStep) [[unlikely]] {
-      if (std::abs(q - 1.0) <= kResidualTol * g + rounding_bound(inv)) return finish_root(inv, it);
+      if (std::abs(q - 1.0) <= kResidualTol * g + rounding_bound(inv))
+        return finish_root(inv, it, g);
     }
     double next = inv * exp_minus(step);
-    if (newton_bound <= kVerifyWidth) return finish_root(next, it);
+    if (newton_bound <= kVerifyWidth) return finish_root(next, it, g);
     if (std::abs(step) <= kStepTol) {
       double q_lo, q_hi;
       verify_points(next, q_lo, q_hi);
-      if (q_lo < 1.0 && q_hi > 1.0) return finish_root(next, it);
+      if (q_lo < 1.0 && q_hi > 1.0) return finish_root(next, it, g);
     }
     // Safeguard (as rtsafe): bisect when the step leaves the bracket or stops shrinking fast.
     // The bracket [lo, hi] holds only evaluated points, so it is right even when the a-priori
@@ -491,7 +504,7 @@ struct NewtonLane {
       if (lo > 0.0 && hi < kInf) {
         next = std::sqrt(lo) * std::sqrt(hi);  // bisection of ln inv
         if (hi <= lo * (1.0 + 4 * std::numeric_limits<double>::epsilon()))
-          return finish_root(next, it);
+          return finish_root(next, it, g);
       } else {
         if (!apriori) {  // inv ∈ [e^{−s_hi}, e^{−s_lo}] if λmin, λmax are accurate
           double s_lo, s_hi;
