@@ -6,9 +6,10 @@
 
 namespace {
 
+// ρ = 0.5: the closed form for ρ = 2 is refused from n = 9 on (not admissible in double).
 void BM_DesignHomogeneous(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
-  for (auto _ : state) benchmark::DoNotOptimize(dhosmc::design_homogeneous(n, 2.0));
+  for (auto _ : state) benchmark::DoNotOptimize(dhosmc::design_homogeneous(n, 0.5));
 }
 BENCHMARK(BM_DesignHomogeneous)->Arg(3)->Arg(6)->Arg(10)->Unit(benchmark::kMicrosecond);
 
@@ -26,7 +27,7 @@ void BM_DesignLmi(benchmark::State& state) {
 }
 BENCHMARK(BM_DesignLmi)->Arg(3)->Arg(6)->Arg(10)->Unit(benchmark::kMillisecond);
 
-// Certificate of the homogeneous design (ρ = 2) at χ = 1.1.
+// Certificate of the homogeneous design (ρ = 2) at χ = 1.1 (from n = 8 its certificate fails).
 void BM_Certify(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   const dhosmc::Design d = dhosmc::to_design(dhosmc::design_homogeneous(n, 2.0));
@@ -41,6 +42,6 @@ void BM_Certify(benchmark::State& state) {
     }
   }
 }
-BENCHMARK(BM_Certify)->Arg(3)->Arg(6)->Arg(10)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Certify)->Arg(3)->Arg(6)->Unit(benchmark::kMillisecond);
 
 }  // namespace
