@@ -54,11 +54,10 @@ template <int N>
     const v4d e = exp_minus_core(step);
     const v4d next = inv * e;
     // The lane leaves for the scalar solver on its rare paths (log of a subnormal q; exp of a
-    // huge or NaN step; a negative q, decided by the direct form; a step within kNoiseStep whose
-    // residual the rounding bound decides), on safeguarding (the step leaves the bracket or
-    // stops shrinking fast) and at the iteration cap.
-    const v4i rare = (valid & (q < kMin)) | ~(astep < 700.0) | ((q < 0.0) & (q > -kInf)) |
-                     ((astep <= kNoiseStep) & (last <= kNoiseStep));
+    // huge or NaN step; a negative q, decided by the direct form), on safeguarding (the step
+    // leaves the bracket or stops shrinking fast; an unverified step within kNoiseStep, whose
+    // residual the rounding bound decides, is one) and at the iteration cap.
+    const v4i rare = (valid & (q < kMin)) | ~(astep < 700.0) | ((q < 0.0) & (q > -kInf));
     // A step below kStepTol proposes `next` as the root: verified by a sign change of q across
     // next·(1 ± kVerifyWidth), else the scalar solver goes on from it (NewtonLane::iterate).
     const v4i bounded = valid & (bound <= kVerifyWidth);  // (series_step's Newton bound)

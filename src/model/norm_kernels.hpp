@@ -435,7 +435,7 @@ struct NewtonLane {
   }
   // A bound on the rounding error of q at inv (|C_m| and Estrin's or Horner's ~2n + 16 roundings
   // of terms bounded by Σ|P_ij z_i z_j|): how far from 1 the computed q may be at the root.
-  double rounding_bound(double x) const {
+  [[gnu::noinline, gnu::cold]] double rounding_bound(double x) const {
     double z[kMaxOrder];
     double p = x;
     for (int i = n - 1; i >= 0; --i, p *= x) z[i] = std::abs(ys[i]) * p;
@@ -480,20 +480,20 @@ struct NewtonLane {
     }
     hi = above ? inv : hi;  // selects, not branches: the side is random
     lo = above ? lo : inv;
-    // At the root to within kNoiseStep after a step of that size already, but not within
-    // kResidualTol: accepted if the residual is within q's rounding error (ill-conditioned P),
-    // the best any evaluation of q can verify. (The bound is pessimistic: the first tiny step is
-    // taken, it is as good as q's actual rounding allows.)
-    if (std::abs(step) <= kNoiseStep && last_step <= kNoiseStep) [[unlikely]] {
-      if (std::abs(q - 1.0) <= kResidualTol * g + rounding_bound(inv))
-        return finish_root(inv, it, g);
-    }
     double next = inv * exp_minus(step);
     if (newton_bound <= kVerifyWidth) return finish_root(next, it, g);
     if (std::abs(step) <= kStepTol) {
       double q_lo, q_hi;
       verify_points(next, q_lo, q_hi);
       if (q_lo < 1.0 && q_hi > 1.0) return finish_root(next, it, g);
+      // At the root to within kNoiseStep after a step of that size already, but not within
+      // kResidualTol: accepted if the residual is within q's rounding error (ill-conditioned P),
+      // the best any evaluation of q can verify. (The bound is pessimistic: the first tiny step is
+      // taken, it is as good as q's actual rounding allows.)
+      if (std::abs(step) <= kNoiseStep && last_step <= kNoiseStep) [[unlikely]] {
+        if (std::abs(q - 1.0) <= kResidualTol * g + rounding_bound(inv))
+          return finish_root(inv, it, g);
+      }
     }
     // Safeguard (as rtsafe): bisect when the step leaves the bracket or stops shrinking fast.
     // The bracket [lo, hi] holds only evaluated points, so it is right even when the a-priori
