@@ -23,6 +23,38 @@ if(DHOSMC_SANITIZE)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+# The library, one target per layer (dhosmc::<layer>); arrows point one way:
+#   io → analysis → sim → core (model, control);  design → core, and feeds control plain data.
+# dhosmc::core needs Eigen alone (a controller links nothing else); dhosmc::dhosmc is all of it.
+# No contraction into fused multiply-adds anywhere: the same bits on every target (x86-64 has no
+# FMA by default, aarch64 would fuse), and a vector lane of the norm's batch stays the scalar solve.
+function(dhosmc_layer layer)
+  file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${ARGN})
+  add_library(dhosmc_${layer} ${sources})
+  add_library(dhosmc::${layer} ALIAS dhosmc_${layer})
+  target_include_directories(dhosmc_${layer} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+  # Position-independent: the Python module and the MEX gateway link it into shared objects.
+  set_target_properties(dhosmc_${layer} PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME ${layer})
+  # errno is never read after a math call: lets sqrt inline and log/exp be common subexpressions.
+  target_compile_options(dhosmc_${layer} PRIVATE -Wall -Wextra -fno-math-errno -ffp-contract=off)
+endfunction()
+dhosmc_layer(core src/model/*.cpp src/control/*.cpp)
+target_link_libraries(dhosmc_core PUBLIC Eigen3::Eigen)
+set(DHOSMC_LAYERS dhosmc_core)
+
+# DHOSMC_CORE_ONLY: dhosmc::core and its tests alone, with Eigen and GoogleTest only — the
+# configuration of a cross build for a controller board (scripts/cross_check.sh).
+option(DHOSMC_CORE_ONLY "Build only dhosmc::core (model + control) and its tests" OFF)
+if(DHOSMC_CORE_ONLY)
+  if(DHOSMC_BUILD_TESTS)
+    enable_testing()
+    add_subdirectory(tests/core)
+  endif()
+  return()
+endif()
+
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(muparser REQUIRED)
@@ -30,20 +62,21 @@ find_package(CLI11 REQUIRED)
 find_package(LAPACK REQUIRED)
 find_package(CSDP REQUIRED)  # cmake/FindCSDP.cmake: CSDP::CSDP
 
-# One library; each folder of src/ is a component (model, design, control, sim, analysis, io).
-file(GLOB_RECURSE DHOSMC_SOURCES CONFIGURE_DEPENDS src/*.cpp)
-add_library(dhosmc ${DHOSMC_SOURCES})
-target_include_directories(dhosmc PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-                                         $<INSTALL_INTERFACE:include>)
-# Position-independent: the Python module and the MEX gateway link it into shared objects.
-set_target_properties(dhosmc PROPERTIES POSITION_INDEPENDENT_CODE ON)
-target_compile_definitions(dhosmc PRIVATE NOSHORTS)
-target_link_libraries(dhosmc PUBLIC Eigen3::Eigen
-                             PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json
-                                     muparser::muparser CSDP::CSDP LAPACK::LAPACK m)
-# errno is never read after a math call: lets sqrt inline and log/exp be common subexpressions
-# (results unchanged).
-target_compile_options(dhosmc PRIVATE -Wall -Wextra -fno-math-errno)
+dhosmc_layer(sim src/sim/*.cpp)
+target_link_libraries(dhosmc_sim PUBLIC dhosmc_core PRIVATE muparser::muparser)
+dhosmc_layer(design src/design/*.cpp)
+target_link_libraries(dhosmc_design PUBLIC dhosmc_core
+                                    PRIVATE nlohmann_json::nlohmann_json CSDP::CSDP LAPACK::LAPACK m)
+target_compile_definitions(dhosmc_design PRIVATE NOSHORTS)  # CSDP's headers
+dhosmc_layer(analysis src/analysis/*.cpp)
+target_link_libraries(dhosmc_analysis PUBLIC dhosmc_sim)
+dhosmc_layer(io src/io/*.cpp)
+target_link_libraries(dhosmc_io PUBLIC dhosmc_analysis dhosmc_design
+                                PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
+list(APPEND DHOSMC_LAYERS dhosmc_sim dhosmc_design dhosmc_analysis dhosmc_io)
+add_library(dhosmc INTERFACE)
+add_library(dhosmc::dhosmc ALIAS dhosmc)
+target_link_libraries(dhosmc INTERFACE dhosmc_io)
 
 file(GLOB DHOSMC_APP_SOURCES CONFIGURE_DEPENDS apps/*.cpp)
 add_executable(dhosmc_cli ${DHOSMC_APP_SOURCES})
@@ -90,10 +123,10 @@ if(DHOSMC_BUILD_FUZZERS)
   add_subdirectory(tests/fuzz)
 endif()
 
-# Installation: headers, the library, the CLI, a CMake package (find_package(dhosmc) →
-# dhosmc::dhosmc) and a pkg-config file. The Python module and the MEX files install from their
+# Installation: headers, the layers' libraries, the CLI, a CMake package (find_package(dhosmc) →
+# dhosmc::dhosmc and dhosmc::core … dhosmc::io) and a pkg-config file. The Python module and the MEX files install from their
 # own directories.
-install(TARGETS dhosmc EXPORT dhosmcTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+install(TARGETS dhosmc ${DHOSMC_LAYERS} EXPORT dhosmcTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
                                             LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS dhosmc_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/dhosmc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -1,5 +1,5 @@
 # The MEX gateway for Octave (mkoctfile --mex), and the dhosmc_*.m functions, in build/octave/.
-# The same dhosmc_mex.cpp builds with MATLAB's mex (see octave/README.md).
+# The same dhosmc_mex.cpp builds with MATLAB's mex.
 find_program(MKOCTFILE mkoctfile)
 if(NOT MKOCTFILE)
   message(STATUS "mkoctfile not found: the Octave MEX gateway is not built")
@@ -24,11 +24,13 @@ add_custom_command(
   COMMAND ${CMAKE_COMMAND} -E make_directory ${DHOSMC_MEX_DIR}
   COMMAND ${CMAKE_COMMAND} -E env "CXXFLAGS=-O2 -std=c++20 -fPIC" "LDFLAGS=-Wl,--as-needed"
           ${MKOCTFILE} --mex -o ${DHOSMC_MEX} -I${PROJECT_SOURCE_DIR}/include -I${EIGEN_INCLUDE}
-          ${CMAKE_CURRENT_SOURCE_DIR}/dhosmc_mex.cpp $<TARGET_FILE:dhosmc>
+          ${CMAKE_CURRENT_SOURCE_DIR}/dhosmc_mex.cpp $<TARGET_FILE:dhosmc_io>
+          $<TARGET_FILE:dhosmc_analysis> $<TARGET_FILE:dhosmc_sim> $<TARGET_FILE:dhosmc_design>
+          $<TARGET_FILE:dhosmc_core>
           -L$<TARGET_FILE_DIR:tomlplusplus::tomlplusplus> -ltomlplusplus
           -L$<TARGET_FILE_DIR:muparser::muparser> -lmuparser -L${CSDP_DIR} -lsdp ${LAPACK_FLAGS} -lm
   COMMAND ${CMAKE_COMMAND} -E copy_if_different ${DHOSMC_M_FILES} ${DHOSMC_MEX_DIR}
-  DEPENDS dhosmc_mex.cpp dhosmc ${DHOSMC_M_FILES}
+  DEPENDS dhosmc_mex.cpp ${DHOSMC_LAYERS} ${DHOSMC_M_FILES}
   COMMENT "mkoctfile --mex dhosmc_mex.cpp"
   VERBATIM)
 add_custom_target(dhosmc_mex ALL DEPENDS ${DHOSMC_MEX})

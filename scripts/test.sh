@@ -25,6 +25,8 @@ trace=build/exec-trace.txt
 strace -f --seccomp-bpf -qq -e trace=execve -e signal=none -o "$trace" \
   ctest --test-dir build --output-on-failure -j 2
 scripts/check_setup.sh --trace "$trace"
+# dhosmc::core on 64-bit ARM: cross-compiled (Eigen only) and its tests run under qemu-aarch64.
+scripts/cross_check.sh build-aarch64
 # Benchmarks are not tests; a short smoke run proves the target works.
 ./build/dhosmc_bench --benchmark_min_time=0.01 >/dev/null
 # The C++ suite again under AddressSanitizer + UndefinedBehaviorSanitizer (build-asan/; the

@@ -7,6 +7,7 @@
 #include <utility>
 #include <vector>
 
+#include "../detail/binary128.hpp"
 #include "dhosmc/error.hpp"
 #include "dhosmc/model/homogeneous_norm.hpp"
 
@@ -17,7 +18,7 @@ namespace {
 // margins "+1" of the diagonal entries are far below double (and long double) resolution, so the
 // result in double precision is wrong from n ≈ 8 on. It therefore runs in binary128 (__float128,
 // soft-float arithmetic of libgcc, ~34 digits) with an LDLᵀ factorization (no square roots).
-using Quad = __float128;
+using Quad = detail::Binary128;
 
 // Square matrix of order n, row-major, in precision T.
 template <class T>

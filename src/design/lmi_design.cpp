@@ -11,6 +11,7 @@
 #include <optional>
 #include <string>
 
+#include "../detail/binary128.hpp"
 #include "dhosmc/design/sdp.hpp"
 #include "dhosmc/error.hpp"
 #include "dhosmc/model/homogeneous_norm.hpp"
@@ -18,7 +19,7 @@
 namespace dhosmc {
 namespace {
 
-using Quad = __float128;
+using Quad = detail::Binary128;
 
 double min_eig(const Matrix& M) {
   Eigen::SelfAdjointEigenSolver<Matrix> es(0.5 * (M + M.transpose()), Eigen::EigenvaluesOnly);

@@ -1,5 +1,6 @@
 #include "dhosmc/model/homogeneous_norm.hpp"
 
+#include "../detail/binary128.hpp"
 #include "norm_kernels.hpp"
 
 #include <Eigen/Cholesky>
@@ -179,7 +180,7 @@ double HomogeneousNorm::bisection(const double* ys, double t_lo, double t_hi, in
 
 namespace norm_detail {
 namespace {
-// q, S_1 = dq/d ln x and Σ|P_ij z_i z_j| at x in R (long double or __float128), directly.
+// q, S_1 = dq/d ln x and Σ|P_ij z_i z_j| at x in R (long double or binary128), directly.
 template <class R>
 void forms_in(const double* P, int n, const double* ys, R x, R& q, R& s1, R& a) {
   R z[kMaxOrder], p = x;
@@ -218,7 +219,7 @@ double accept_root(const double* P, int n, const double* ys, double x, int k, do
   // bound over S_1 (twice it for the rounding-bound acceptance): < 1e-12 while that ratio is
   // below kRoundingRatio. First with Σ|P_ij z_i z_j| ≤ n Σ P_ii z_i² and g, S_1 at the last
   // iterate (within e^{±0.05} of S_1 at x: half the ratio), O(n); then exactly, O(n²). Else
-  // redo the verification in long double, then in __float128.
+  // redo the verification in long double, then in binary128 (aarch64: long double is binary128).
   constexpr double kEps = std::numeric_limits<double>::epsilon();
   if (rounding_within<0>(P, n, ys, x, g)) return scale2(1.0 / x, k);
   double z[kMaxOrder], p = x;
@@ -234,9 +235,11 @@ double accept_root(const double* P, int n, const double* ys, double x, int k, do
   long double xl = x;
   if (refine_in<long double>(P, n, ys, std::numeric_limits<long double>::epsilon(), xl))
     return scale2(static_cast<double>(1.0L / xl), k);
-  __float128 xq = x;
-  if (refine_in<__float128>(P, n, ys, __float128(0x1p-112), xq))
-    return scale2(static_cast<double>(__float128(1) / xq), k);
+  if constexpr (std::numeric_limits<long double>::digits < 113) {  // (x86: 64 bits)
+    detail::Binary128 xq = x;
+    if (refine_in<detail::Binary128>(P, n, ys, detail::kBinary128Epsilon, xq))
+      return scale2(static_cast<double>(detail::Binary128(1) / xq), k);
+  }
   return scale2(1.0 / x, k);  // (not seen) the double verification's root
 }
 }  // namespace norm_detail

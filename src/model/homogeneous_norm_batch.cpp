@@ -100,20 +100,29 @@ template <int N>
   }
 }
 
+// The same body for every instruction set: v4d is GCC's generic vector, lowered to AVX2, to two
+// SSE2 halves or to two NEON halves (aarch64). IEEE operations lane by lane and no contraction
+// into fused multiply-adds (-ffp-contract=off) give the scalar solver's bits on each.
+#if defined(__x86_64__) || defined(__i386__)
 template <int N>
 [[gnu::target("avx2")]] void solve_quad_avx2(const QuadLane* lanes, int count, int n,
                                              double* const* out) {
   solve_quad_body<N>(lanes, count, n, out);
 }
+#endif
 template <int N>
 void solve_quad_generic(const QuadLane* lanes, int count, int n, double* const* out) {
-  solve_quad_body<N>(lanes, count, n, out);  // v4d as two SSE2 halves
+  solve_quad_body<N>(lanes, count, n, out);
 }
 
 }  // namespace
 
 namespace norm_detail {
+#if defined(__x86_64__) || defined(__i386__)
 bool g_vector_avx2 = (__builtin_cpu_init(), __builtin_cpu_supports("avx2"));  // init: may run first
+#else
+bool g_vector_avx2 = false;  // (no such instruction set)
+#endif
 }  // namespace norm_detail
 
 void HomogeneousNorm::evaluate_quad(const NormJob* jobs, int count) {
@@ -136,7 +145,10 @@ void HomogeneousNorm::evaluate_quad(const NormJob* jobs, int count) {
   if (m == 0) return;
   dispatch_order(n, [&]<int N>() {
     if constexpr (N >= 1 && N < 8) {
-      (g_vector_avx2 ? solve_quad_avx2<N> : solve_quad_generic<N>)(lanes, m, n, out);
+#if defined(__x86_64__) || defined(__i386__)
+      if (g_vector_avx2) return solve_quad_avx2<N>(lanes, m, n, out), 0;
+#endif
+      solve_quad_generic<N>(lanes, m, n, out);
     }
     return 0;
   });

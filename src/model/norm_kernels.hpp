@@ -18,8 +18,8 @@
 
 namespace dhosmc::norm_detail {
 
-// Whether evaluate_batch runs its vectors as AVX2 (the CPU has it) or as SSE2 halves; the bits
-// are the same either way (tests switch it).
+// Whether evaluate_batch runs its vectors as AVX2 (an x86 CPU that has it) or as two 128-bit
+// halves (SSE2, NEON); the bits are the same either way (tests switch it).
 extern bool g_vector_avx2;
 
 typedef double v4d __attribute__((vector_size(32)));

@@ -264,7 +264,9 @@ TEST(HomogeneousNorm, BatchGivesTheSameBitsWithAndWithoutAvx2) {
   const bool had = norm_detail::g_vector_avx2;
   norm_detail::g_vector_avx2 = false;
   HomogeneousNorm::evaluate_batch(ja.data(), 400);
+#if defined(__x86_64__) || defined(__i386__)
   norm_detail::g_vector_avx2 = __builtin_cpu_supports("avx2");
+#endif
   HomogeneousNorm::evaluate_batch(jb.data(), 400);
   norm_detail::g_vector_avx2 = had;
   for (int k = 0; k < 400; ++k) {

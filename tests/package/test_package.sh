@@ -15,6 +15,14 @@ cmake -S "$src/tests/package/consumer" -B "$tmp/cmake" -G Ninja -DCMAKE_BUILD_TY
   -DCMAKE_PREFIX_PATH="$prefix" >/dev/null
 cmake --build "$tmp/cmake" >/dev/null
 echo "find_package: $("$tmp/cmake/consumer")"
+echo "find_package: $("$tmp/cmake/core_consumer")"
+# dhosmc::core links Eigen alone: no library of another layer or dependency on its link line.
+link=$(ninja -C "$tmp/cmake" -t commands core_consumer | tail -1)
+grep -q 'libdhosmc_core\.a' <<<"$link" || { echo "core_consumer: not linked with dhosmc_core: $link" >&2; exit 1; }
+if grep -E 'dhosmc_(sim|design|analysis|io)|toml|muparser|sdp|lapack' <<<"$link"; then
+  echo "dhosmc::core pulls in more than Eigen" >&2
+  exit 1
+fi
 
 export PKG_CONFIG_PATH=$(dirname "$(find "$prefix" -name dhosmc.pc)")
 # shellcheck disable=SC2046

@@ -5,3 +5,6 @@ set(CMAKE_CXX_STANDARD 20)
 find_package(dhosmc 0.1 REQUIRED)
 add_executable(consumer main.cpp)
 target_link_libraries(consumer PRIVATE dhosmc::dhosmc)
+# dhosmc::core alone: nothing but Eigen may be needed to link it.
+add_executable(core_consumer core_main.cpp)
+target_link_libraries(core_consumer PRIVATE dhosmc::core)
