@@ -1,4 +1,5 @@
-// dhosmc command-line program. Exit codes: 0 ok, 2 bad input, 3 numerical failure.
+// dhosmc command-line program. Exit codes: 0 ok, 2 bad input, 3 numerical failure, 4 the system
+// failed a write (no space, an I/O error; nothing partial left).
 #include <cstdio>
 #include <exception>
 
@@ -26,6 +27,9 @@ int main(int argc, char** argv) {
   } catch (const dhosmc::NumericalError& e) {
     std::fprintf(stderr, "dhosmc: numerical failure: %s\n", e.what());
     return 3;
+  } catch (const dhosmc::IoError& e) {
+    std::fprintf(stderr, "dhosmc: I/O error: %s\n", e.what());
+    return 4;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "dhosmc: internal error: %s\n", e.what());
     return 1;

@@ -1,8 +1,14 @@
 #include "mat_output.hpp"
 
+#include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 #include <string>
+
+#include "dhosmc/error.hpp"
+#include "dhosmc/io/files.hpp"
 
 #ifdef DHOSMC_WITH_MATIO
 #include <matio.h>
@@ -19,6 +25,11 @@ bool mat_available() {
   return false;
 }
 #endif
+
+std::uint64_t mat_collected_bytes(const Scenario& s, int every) {
+  const auto rows = static_cast<std::uint64_t>(step_count(s.simulation) / std::max(1, every) + 1);
+  return rows * static_cast<std::uint64_t>(2 * s.order + 5) * sizeof(double) * s.controllers.size();
+}
 
 MatCollector::MatCollector(const Scenario& s, int every, const MetricsOptions& options)
     : scenario_(s), n_(s.order), every_(every < 1 ? 1 : every), loops_(s.controllers.size()) {
@@ -70,9 +81,19 @@ std::vector<double> columns(const std::vector<double>& rows, int n) {
 }  // namespace
 
 void MatCollector::write(const std::filesystem::path& file) const {
+  const int injected = fault_errno("mat");
+  auto failed = [&](const char* what) {
+    // libmatio reports no reason; errno is the last system call's, when it failed at all.
+    const int err = injected;
+    return IoError("cannot write " + file.string() + ": libmatio failed to " + what +
+                   (err     ? std::string(" (") + std::strerror(err) + ")"
+                    : errno ? std::string(" (") + std::strerror(errno) + ")"
+                            : ""));
+  };
+  errno = 0;
   mat_t* mat = Mat_CreateVer(file.c_str(), "dhosmc simulate", MAT_FT_MAT5);
-  if (mat == nullptr) throw std::runtime_error("cannot create " + file.string());
-  bool ok = true;
+  if (mat == nullptr) throw failed("create it");
+  bool ok = injected == 0;
   auto put = [&](matvar_t* v) {
     ok = ok && v != nullptr && Mat_VarWrite(mat, v, MAT_COMPRESSION_NONE) == 0;
     if (v) Mat_VarFree(v);
@@ -87,26 +108,47 @@ void MatCollector::write(const std::filesystem::path& file) const {
   const char* fields[] = {"name", "kind", "t", "x", "y", "u", "d", "V", "Psi", nullptr};
   std::size_t dims[2] = {1, loops_.size()};
   matvar_t* s = Mat_VarCreateStruct2("controllers", 2, dims, fields);
+  ok = ok && s != nullptr;
+  // A field matio could not create (no memory) fails the file: never a struct with holes.
+  auto field = [&](std::size_t i, const char* name, matvar_t* v) {
+    if (v == nullptr) {
+      ok = false;
+      return;
+    }
+    Mat_VarSetStructFieldByName(s, name, i, v);
+  };
   for (std::size_t i = 0; s && i < loops_.size(); ++i) {
     const Loop& l = loops_[i];
     const std::size_t N = l.t.size();
     const auto x = columns(l.x, n_), y = columns(l.y, n_);
-    Mat_VarSetStructFieldByName(s, "name", i, text(nullptr, scenario_.controllers[i].name));
-    Mat_VarSetStructFieldByName(s, "kind", i, text(nullptr, scenario_.controllers[i].kind));
-    Mat_VarSetStructFieldByName(s, "t", i, doubles(nullptr, N, 1, l.t.data()));
-    Mat_VarSetStructFieldByName(s, "x", i, doubles(nullptr, N, n_, x.data()));
-    Mat_VarSetStructFieldByName(s, "y", i, doubles(nullptr, N, n_, y.data()));
-    Mat_VarSetStructFieldByName(s, "u", i, doubles(nullptr, N, 1, l.u.data()));
-    Mat_VarSetStructFieldByName(s, "d", i, doubles(nullptr, N, 1, l.d.data()));
-    Mat_VarSetStructFieldByName(s, "V", i, doubles(nullptr, N, 1, l.V.data()));
-    Mat_VarSetStructFieldByName(s, "Psi", i, doubles(nullptr, N, 1, l.psi.data()));
+    field(i, "name", text(nullptr, scenario_.controllers[i].name));
+    field(i, "kind", text(nullptr, scenario_.controllers[i].kind));
+    field(i, "t", doubles(nullptr, N, 1, l.t.data()));
+    field(i, "x", doubles(nullptr, N, n_, x.data()));
+    field(i, "y", doubles(nullptr, N, n_, y.data()));
+    field(i, "u", doubles(nullptr, N, 1, l.u.data()));
+    field(i, "d", doubles(nullptr, N, 1, l.d.data()));
+    field(i, "V", doubles(nullptr, N, 1, l.V.data()));
+    field(i, "Psi", doubles(nullptr, N, 1, l.psi.data()));
   }
   put(s);
-  if (Mat_Close(mat) != 0 || !ok) throw std::runtime_error("cannot write " + file.string());
+  const bool closed = Mat_Close(mat) == 0;
+  if (!ok || !closed) throw failed(closed ? "write a variable" : "close it");
+  // Every double must be in the file (uncompressed): a shorter file lost data.
+  std::uint64_t values = 0;
+  for (const Loop& l : loops_)
+    values +=
+        l.t.size() + l.x.size() + l.y.size() + l.u.size() + l.d.size() + l.V.size() + l.psi.size();
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(file, ec);
+  if (ec || size < values * sizeof(double))
+    throw IoError("cannot write " + file.string() + ": it holds " + std::to_string(size) +
+                  " bytes, less than its " + std::to_string(values * sizeof(double)) +
+                  " bytes of data");
 }
 #else
 void MatCollector::write(const std::filesystem::path&) const {
-  throw std::runtime_error("this dhosmc was built without libmatio");
+  throw InputError("--format mat: this dhosmc was built without libmatio");
 }
 #endif
 

@@ -179,6 +179,9 @@ int sweep(const SweepOptions& o, const World& world) {
         "gnuplot was not found on PATH; the figures need it (install gnuplot, or pass "
         "--no-figures, or set [output] figures = false)");
   if (o.threads < 0) throw InputError("--threads must be >= 1 (0: all cores)");
+  if (o.threads > kMaxSweepThreads)
+    throw InputError("--threads " + std::to_string(o.threads) + " exceeds the limit of " +
+                     std::to_string(kMaxSweepThreads) + " (docs/limits.md)");
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const int threads = o.threads > 0 ? o.threads : std::max(1, cores / world.local_size);
   const std::int64_t runs = point_count(spec) * spec.seeds;
@@ -265,7 +268,25 @@ int sweep(const SweepOptions& o, const World& world) {
     progress.update(finished);
   };
   // Rank 0 drains the peers often: a full shared-memory queue makes their MPI_Send spin.
-  run_sweep(points, spec.seeds, tasks, threads, g_stop, on_run, idle, world.mpi ? 0.002 : 0.1);
+  // A refusal first noticed mid-run names the point; the runs finished before it stay in the
+  // table (a rerun resumes them).
+  auto kept = [&] {
+    return "; the " + std::to_string(finished * controllers) + " runs finished are kept in " +
+           table->path().string() + " (a rerun resumes them)";
+  };
+  try {
+    run_sweep(points, spec.seeds, tasks, threads, g_stop, on_run, idle, world.mpi ? 0.002 : 0.1);
+  } catch (const SweepInputError& e) {
+    std::string where;
+    const auto c = point_coordinates(spec, e.point);
+    for (std::size_t i = 0; i < spec.axes.size(); ++i)
+      where += (i ? ", " : "") + spec.axes[i].key + "=" + spec.axes[i].values[c[i]];
+    throw InputError((where.empty() ? "" : "--grid: the point " + where + ": ") + e.what() +
+                     (table ? kept() : ""));
+  } catch (const InputError& e) {  // a thread that cannot be started
+    throw InputError("--threads " + std::to_string(threads) + ": " + e.what() +
+                     (table ? kept() : ""));
+  }
 
 #ifdef DHOSMC_WITH_MPI
   if (world.mpi) {

@@ -1,8 +1,9 @@
 """dhosmc: delayed higher-order sliding mode control (Python interface).
 
 The compiled core (dhosmc._core) binds the C++ library; this package adds simulate() for
-scenario files or dicts. Errors are dhosmc.InputError (a ValueError) and dhosmc.NumericalError
-(a RuntimeError), with the messages of the dhosmc command-line program.
+scenario files or dicts. Errors are dhosmc.InputError (a ValueError), dhosmc.NumericalError
+(a RuntimeError) and dhosmc.IoError (an OSError), with the messages of the dhosmc command-line
+program.
 """
 
 import os
@@ -17,6 +18,7 @@ from ._core import (  # noqa: F401
     HomogeneousNorm,
     Hosmc,
     InputError,
+    IoError,
     LinearFeedback,
     NumericalError,
     certify,

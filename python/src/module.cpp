@@ -26,9 +26,11 @@ void bind_errors(py::module_& m) {
   // InputError is a ValueError, NumericalError a RuntimeError; the messages are the CLI's.
   static py::exception<InputError> input_error(m, "InputError", PyExc_ValueError);
   static py::exception<NumericalError> numerical_error(m, "NumericalError", PyExc_RuntimeError);
+  static py::exception<IoError> io_error(m, "IoError", PyExc_OSError);
   numerical_error_storage() = numerical_error;
   input_error.doc() = "Bad input (the CLI's exit code 2); a ValueError.";
   numerical_error.doc() = "A numerical failure (the CLI's exit code 3); a RuntimeError.";
+  io_error.doc() = "A failed write (no space, an I/O error; the CLI's exit code 4); an OSError.";
   // The library reports bad parameters of its building blocks as std::invalid_argument; to
   // Python they are input errors too.
   py::register_exception_translator([](std::exception_ptr p) {
@@ -38,6 +40,8 @@ void bind_errors(py::module_& m) {
       PyErr_SetString(input_error.ptr(), e.what());
     } catch (const NumericalError& e) {
       PyErr_SetString(numerical_error.ptr(), e.what());
+    } catch (const IoError& e) {
+      PyErr_SetString(io_error.ptr(), e.what());
     } catch (const std::invalid_argument& e) {
       PyErr_SetString(input_error.ptr(), e.what());
     }

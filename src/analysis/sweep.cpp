@@ -8,10 +8,12 @@
 #include <exception>
 #include <mutex>
 #include <stdexcept>
+#include <system_error>
 #include <thread>
 #include <utility>
 
 #include "dhosmc/control/factory.hpp"
+#include "dhosmc/io/files.hpp"
 #include "dhosmc/sim/simulator.hpp"
 
 namespace dhosmc {
@@ -120,39 +122,72 @@ void run_sweep(const std::vector<SweepPoint>& points, int seeds,
   std::deque<SweepRun> done;
   std::exception_ptr error;
   std::atomic<std::size_t> next{0};
-  int running = std::max(1, threads);
+  const int wanted = std::max(1, threads);
+  if (wanted > kMaxSweepThreads)
+    throw InputError("threads = " + std::to_string(wanted) + " exceeds the limit of " +
+                     std::to_string(kMaxSweepThreads));
+  int running = 0;
   {
     std::vector<std::jthread> pool;
-    for (int i = 0; i < std::max(1, threads); ++i)
-      pool.emplace_back([&] {
-        SweepWorker worker;
-        try {
-          auto finished = [&](SweepRun&& r) {
-            std::lock_guard lock(mu);
-            done.push_back(std::move(r));
-            // Wake the collector for batches only: a wake-up per run costs a futex round trip.
-            if (done.size() == kBatch) cv.notify_one();
-          };
-          // Two runs at a time, in lockstep when they share a point (see SweepWorker::run_pair).
-          for (std::size_t k; !stop && (k = next.fetch_add(2)) < tasks.size();) {
-            if (k + 1 < tasks.size() && tasks[k] / seeds == tasks[k + 1] / seeds) {
-              auto [a, b] = worker.run_pair(points, seeds, tasks[k], tasks[k + 1]);
-              finished(std::move(a));
-              finished(std::move(b));
-            } else {
-              finished(worker.run(points, seeds, tasks[k]));
-              if (k + 1 < tasks.size() && !stop) finished(worker.run(points, seeds, tasks[k + 1]));
+    for (int i = 0; i < wanted; ++i) {
+      {
+        std::lock_guard lock(mu);
+        ++running;
+      }
+      try {
+        if (const int e = fault_errno("thread"))
+          throw std::system_error(e, std::generic_category());
+        pool.emplace_back([&] {
+          SweepWorker worker;
+          std::int64_t current = -1;
+          try {
+            auto finished = [&](SweepRun&& r) {
+              std::lock_guard lock(mu);
+              done.push_back(std::move(r));
+              // Wake the collector for batches only: a wake-up per run costs a futex round trip.
+              if (done.size() == kBatch) cv.notify_one();
+            };
+            // Two runs at a time, in lockstep when they share a point (SweepWorker::run_pair).
+            for (std::size_t k; !stop && (k = next.fetch_add(2)) < tasks.size();) {
+              current = tasks[k];
+              if (k + 1 < tasks.size() && tasks[k] / seeds == tasks[k + 1] / seeds) {
+                auto [a, b] = worker.run_pair(points, seeds, tasks[k], tasks[k + 1]);
+                finished(std::move(a));
+                finished(std::move(b));
+              } else {
+                finished(worker.run(points, seeds, tasks[k]));
+                current = k + 1 < tasks.size() ? tasks[k + 1] : current;
+                if (k + 1 < tasks.size() && !stop)
+                  finished(worker.run(points, seeds, tasks[k + 1]));
+              }
             }
+          } catch (const std::domain_error& e) {  // δ_n ≠ 0 at a time the checks missed
+            std::lock_guard lock(mu);
+            if (!error)
+              error = std::make_exception_ptr(
+                  SweepInputError(e.what(), current, static_cast<int>(current / seeds)));
+            next = tasks.size();  // the others stop too
+          } catch (...) {
+            std::lock_guard lock(mu);
+            if (!error) error = std::current_exception();
+            next = tasks.size();
           }
-        } catch (...) {
           std::lock_guard lock(mu);
-          if (!error) error = std::current_exception();
-          next = tasks.size();  // the others stop too
-        }
+          --running;
+          cv.notify_one();
+        });
+      } catch (const std::system_error& e) {
+        // The system refuses more threads: the started ones finish their runs, then the error.
         std::lock_guard lock(mu);
         --running;
-        cv.notify_one();
-      });
+        if (!error)
+          error = std::make_exception_ptr(InputError(
+              "cannot start thread " + std::to_string(i + 1) + " of " + std::to_string(wanted) +
+              " (" + e.code().message() + "); use fewer threads"));
+        next = tasks.size();
+        break;
+      }
+    }
     const auto period = std::chrono::duration<double>(idle_seconds);
     auto last_idle = std::chrono::steady_clock::now();
     for (;;) {

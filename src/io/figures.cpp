@@ -20,6 +20,8 @@
 #include <stdexcept>
 
 #include "dhosmc/io/outputs.hpp"
+
+#include "dhosmc/io/files.hpp"
 #include "plot_text.hpp"
 
 extern char** environ;
@@ -471,11 +473,7 @@ void write_figures(const std::filesystem::path& dir, const Scenario& s,
   }
   gp << "unset output\n";
   const fs::path script = dir / "figures.gp";
-  {
-    std::ofstream out(script, std::ios::binary);
-    out << gp.str();
-    if (!out) throw std::runtime_error("cannot write " + script.string());
-  }
+  write_file_synced(script, gp.str());
   run_gnuplot(script);
 }
 

@@ -1,5 +1,9 @@
 #include "dhosmc/io/outputs.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -9,20 +13,18 @@
 #include <stdexcept>
 #include <system_error>
 
+#include "dhosmc/io/files.hpp"
+
 namespace dhosmc {
 namespace {
 
 constexpr std::size_t kFileBuffer = 1 << 20;
-constexpr std::size_t kField = 32;  // %.17g needs at most 24 characters
+constexpr std::size_t kField = 32;            // %.17g needs at most 24 characters
+constexpr std::uint64_t kMaxFieldBytes = 25;  // 24 and a separator: the projection's bound
 
 inline char* put(char* p, double v) {
   // %.17g: shortest text that strtod maps back to v exactly.
   return std::to_chars(p, p + kField, v, std::chars_format::general, 17).ptr;
-}
-
-std::runtime_error file_error(const std::filesystem::path& path, const char* what) {
-  return std::runtime_error("cannot " + std::string(what) + " " + path.string() + ": " +
-                            std::strerror(errno));
 }
 
 }  // namespace
@@ -35,10 +37,9 @@ OutputWriter::OutputWriter(const std::filesystem::path& dir, const Scenario& s, 
   for (std::size_t i = 0; i < s.controllers.size(); ++i) {
     Stream& st = streams_[i];
     st.path = dir / (s.controllers[i].name + ".csv");
-    st.file = std::fopen(st.path.c_str(), "wb");
-    if (st.file == nullptr) throw file_error(st.path, "create");
+    st.fd = ::open(st.path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (st.fd < 0) throw io_error("create", st.path, errno);
     st.buffer.resize(kFileBuffer);
-    std::setvbuf(st.file, st.buffer.data(), _IOFBF, st.buffer.size());
     std::string header = "t";
     for (int j = 1; j <= n_; ++j) header += ",x" + std::to_string(j);
     for (int j = 1; j <= n_; ++j) header += ",y" + std::to_string(j);
@@ -47,7 +48,7 @@ OutputWriter::OutputWriter(const std::filesystem::path& dir, const Scenario& s, 
       for (int j = 1; j <= n_; ++j) header += ",xhat" + std::to_string(j);
     header += "\n";
     st.estimates = !s.controllers[i].observer.kind.empty();
-    std::fputs(header.c_str(), st.file);
+    put_row(st, header.data(), header.size());
     metrics_.emplace_back(n_, t_half, options);
   }
   count_.assign(s.controllers.size(), 0);
@@ -56,7 +57,22 @@ OutputWriter::OutputWriter(const std::filesystem::path& dir, const Scenario& s, 
 
 OutputWriter::~OutputWriter() {
   for (Stream& st : streams_)
-    if (st.file) std::fclose(st.file);
+    if (st.fd >= 0) ::close(st.fd);
+}
+
+void OutputWriter::flush(Stream& st) {
+  write_all(st.fd, st.buffer.data(), st.used, st.path);
+  st.used = 0;
+}
+
+void OutputWriter::put_row(Stream& st, const char* data, std::size_t size) {
+  if (st.used + size > st.buffer.size()) flush(st);
+  if (size > st.buffer.size()) {
+    write_all(st.fd, data, size, st.path);
+    return;
+  }
+  std::memcpy(st.buffer.data() + st.used, data, size);
+  st.used += size;
 }
 
 void OutputWriter::on_sample(int loop, const Sample& s) {
@@ -72,16 +88,17 @@ void OutputWriter::on_sample(int loop, const Sample& s) {
     for (int i = 0; i < n_; ++i)
       *p++ = ',', p = put(p, s.xhat ? (*s.xhat)[i] : std::numeric_limits<double>::quiet_NaN());
   *p++ = '\n';
-  std::fwrite(row_.data(), 1, static_cast<std::size_t>(p - row_.data()), streams_[loop].file);
+  put_row(streams_[loop], row_.data(), static_cast<std::size_t>(p - row_.data()));
 }
 
 void OutputWriter::close() {
   for (Stream& st : streams_) {
-    if (st.file == nullptr) continue;
-    const bool bad = std::ferror(st.file) != 0;
-    const bool failed = std::fclose(st.file) != 0;
-    st.file = nullptr;
-    if (bad || failed) throw file_error(st.path, "write");
+    if (st.fd < 0) continue;
+    flush(st);
+    sync_fd(st.fd, st.path);
+    const int r = ::close(st.fd);
+    st.fd = -1;
+    if (r != 0) throw io_error("write", st.path, errno);
   }
 }
 
@@ -95,9 +112,19 @@ std::filesystem::path OutputWriter::csv_path(int loop) const {
   return streams_[loop].path;
 }
 
+std::uint64_t projected_csv_bytes(const Scenario& s, int every) {
+  const auto rows = static_cast<std::uint64_t>(step_count(s.simulation) / std::max(1, every) + 1);
+  std::uint64_t bytes = 0;
+  for (const auto& c : s.controllers) {
+    const std::uint64_t columns = 2 * s.order + 5 + (c.observer.kind.empty() ? 0 : s.order);
+    bytes += rows * columns * kMaxFieldBytes;
+  }
+  return bytes;
+}
+
 MetricsOptions metrics_options(const ScenarioFile& f) {
   const double dwell = std::isnan(f.output.settle_dwell) ? 0.1 * f.scenario.simulation.duration
-                                                        : f.output.settle_dwell;
+                                                         : f.output.settle_dwell;
   return MetricsOptions{f.output.settle_radius, f.output.hf_cutoff, f.scenario.simulation.step,
                         dwell};
 }
@@ -139,11 +166,7 @@ void write_metrics_json(const std::filesystem::path& file, const Scenario& s,
     controllers[s.controllers[i].name] = std::move(c);
   }
   j["controllers"] = std::move(controllers);
-  std::FILE* f = std::fopen(file.c_str(), "wb");
-  if (f == nullptr) throw file_error(file, "create");
-  const std::string text = j.dump(2) + "\n";
-  const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
-  if (std::fclose(f) != 0 || !ok) throw file_error(file, "write");
+  write_file_synced(file, j.dump(2) + "\n");
 }
 
 std::string metrics_table(const Scenario& s, const std::vector<RunMetrics>& metrics,

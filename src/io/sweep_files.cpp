@@ -24,6 +24,7 @@
 #include "dhosmc/design/certificate.hpp"
 #include "dhosmc/design/design_file.hpp"
 #include "dhosmc/error.hpp"
+#include "dhosmc/io/files.hpp"
 #include "dhosmc/io/outputs.hpp"
 #include "dhosmc/io/sweep.hpp"
 #include "plot_text.hpp"
@@ -62,6 +63,7 @@ bool fault_due(const char* boundary) {
   static const std::pair<std::string, long> target = [] {
     const char* e = std::getenv("DHOSMC_FAULT_AT");
     std::string t = e ? e : "";
+    if (t.find(':') != std::string::npos) t.clear();  // <boundary>:<ERRNO> is fault_errno's
     long n = 1;
     if (const auto h = t.rfind('#'); h != std::string::npos) {
       n = std::strtol(t.c_str() + h + 1, nullptr, 10);
@@ -88,39 +90,24 @@ bool fault_due(const char* boundary) {
   ::_exit(137);  // not reached
 }
 
-void write_all(int fd, const char* data, std::size_t size, const fs::path& p) {
-  for (std::size_t off = 0; off < size;) {
-    const ssize_t k = ::write(fd, data + off, size - off);
-    if (k < 0 && errno == EINTR) continue;
-    if (k <= 0)
-      throw std::runtime_error("cannot write " + p.string() + ": " + std::strerror(errno));
-    off += static_cast<std::size_t>(k);
-  }
-}
-
 void fsync_dir(const fs::path& dir) {
-  const int fd = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (fd >= 0) ::fsync(fd), ::close(fd);
+  sync_dir(dir.empty() ? fs::path(".") : dir);
 }
 
 // Written to p.tmp, fsynced, renamed over p: p is either the old or the new file, never a part.
 void write_atomically(const fs::path& p, const std::string& text) {
   const fs::path tmp = p.string() + ".tmp";
   const std::string name = p.filename().string();
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0)
-    throw std::runtime_error("cannot write " + tmp.string() + ": " + std::strerror(errno));
   try {
-    write_all(fd, text.data(), text.size(), tmp);
-    if (::fsync(fd) != 0)
-      throw std::runtime_error("cannot write " + tmp.string() + ": " + std::strerror(errno));
+    write_file_synced(tmp, text);
   } catch (...) {
-    ::close(fd);
+    ::unlink(tmp.c_str());  // no partial file left behind
     throw;
   }
-  ::close(fd);
   sweep_fault_point((name + ".tmp").c_str());
-  fs::rename(tmp, p);
+  if (const int e = fault_errno("rename")) throw io_error("rename " + tmp.string() + " to", p, e);
+  if (::rename(tmp.c_str(), p.c_str()) != 0)
+    throw io_error("rename " + tmp.string() + " to", p, errno);
   fsync_dir(p.parent_path());
   sweep_fault_point(name.c_str());
 }
@@ -582,8 +569,8 @@ void SweepTable::open_table(const SweepSpec& spec, const Scenario& s,
     try {
       write_atomically(dir_ / "sweep.json", m.dump(2) + "\n");
       write_atomically(path_, header_ + "\n");
-    } catch (const std::exception& e) {
-      throw InputError(out + ": " + e.what());
+    } catch (const IoError& e) {
+      throw IoError(out + ": " + e.what());
     }
   }
   fd_ = ::open(path_.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);

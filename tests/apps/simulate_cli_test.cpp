@@ -117,6 +117,11 @@ std::vector<BadInput> bad_inputs() {
        paper,
        {R"(signals.delta=["0", "0", "0.1*t"])"},
        {"signals.delta[2]", "bᵀδ = 0"}},
+      // First seen at t = 5.005 (the trial evaluation misses it): refused mid-run, nothing written.
+      {"DeltaNNotZeroMidRun",
+       paper,
+       {R"x(signals.delta=["0", "0", "(t>5)*(t<6)"])x"},
+       {"signals.delta[2]", "at t = 5.005", "nothing was written"}},
       {"WCount", paper, {R"(signals.w=["0", "0"])"}, {"signals.w has 2 expressions, expected 3"}},
       {"BadLet", paper, {R"(signals.let=["no assignment"])"}, {"signals.let[0]"}},
       {"LetNameOfAConstant",
@@ -689,7 +694,7 @@ TEST(SimulateFigures, ZeroStatesOneControllerAndADivergedLoop) {
 std::string catalogue_row(const std::string& name, const std::string& input, int code,
                           const std::string& err) {
   std::string msg = err.substr(0, err.find('\n'));
-  for (const char* pre : {"dhosmc: error: ", "dhosmc: numerical failure: "})
+  for (const char* pre : {"dhosmc: error: ", "dhosmc: numerical failure: ", "dhosmc: I/O error: "})
     if (msg.rfind(pre, 0) == 0) msg = msg.substr(std::string(pre).size());
   auto cell = [](std::string s) {
     std::string out;
@@ -705,7 +710,9 @@ TEST(ErrorCatalogue, MatchesDocs) {
       "# Error messages of the dhosmc program\n\n"
       "Every row was produced by running the program on the input shown (`paper.toml` is\n"
       "`examples/paper.toml`, modified as the case name says where no `--set` is shown).\n"
-      "Exit code 2: bad input, nothing written. Generated and checked by the test\n"
+      "Exit code 2: bad input, nothing written; exit code 4: the system failed a write (no\n"
+      "space, an I/O error), nothing partial left (the last section, with the failure injected by\n"
+      "`DHOSMC_FAULT_AT`). Generated and checked by the test\n"
       "`ErrorCatalogue.MatchesDocs` (tests/apps/simulate_cli_test.cpp); regenerate with\n"
       "`DHOSMC_UPDATE_DOCS=1 build/dhosmc_tests --gtest_filter=ErrorCatalogue.*`.\n\n"
       "## simulate\n\n| case | input | exit | message |\n|---|---|---|---|\n";
@@ -749,6 +756,15 @@ TEST(ErrorCatalogue, MatchesDocs) {
       {"SweepGridRenamesController",
        {"sweep", "scenario.toml", "--grid", "controller.0.name=\"a\",\"b\"", "--seeds", "1",
         "--out", "sw"}},
+      {"SimulateMatTooLarge",
+       {"simulate", "scenario.toml", "--out", "out", "--format", "mat", "--set",
+        "simulation.duration=10000"}},
+      {"SweepThreadsAboveLimit",
+       {"sweep", "scenario.toml", "--seeds", "1", "--threads", "1000000", "--out", "sw"}},
+      {"SweepDeltaNNotZeroMidRun",
+       {"sweep", "scenario.toml", "--seeds", "1", "--set",
+        R"x(signals.delta=["0", "0", "(t>5)*(t<6)"])x", "--set", "simulation.duration=6", "--out",
+        "sw", "--quiet"}},
       {"UnknownSubcommand", {"simulat", "scenario.toml"}},
   };
   for (const auto& [name, args] : others) {
@@ -757,6 +773,23 @@ TEST(ErrorCatalogue, MatchesDocs) {
     std::string shown;
     for (const auto& a : args) shown += (shown.empty() ? "" : " ") + a;
     for (std::size_t i; (i = shown.find('\n')) != std::string::npos;) shown.replace(i, 1, "\\n");
+    doc += catalogue_row(name, shown, r.code, r.err);
+  }
+  doc += "\n## I/O errors\n\n| case | input | exit | message |\n|---|---|---|---|\n";
+  const std::vector<std::pair<const char*, std::vector<std::string>>> io{
+      {"SimulateDiskFull", {"simulate", "scenario.toml", "--out", "out", "--no-figures"}},
+      {"SweepDiskFull", {"sweep", "scenario.toml", "--seeds", "1", "--out", "sw2", "--quiet"}},
+      {"DesignDiskFull",
+       {"design", "homogeneous", "--order", "3", "--rho", "2", "--out", "d.json"}},
+  };
+  for (const auto& [name, args] : io) {
+    // The first write(2) that reaches the disk (a CSV buffer; the sweep's first append).
+    const std::string at =
+        std::string(name) == "SweepDiskFull" ? "write#3:ENOSPC" : "write#1:ENOSPC";
+    const auto r = run_cli(args, dir, cd + " DHOSMC_FAULT_AT=" + at);
+    EXPECT_EQ(r.code, 4) << name << ": " << r.err;
+    std::string shown = "DHOSMC_FAULT_AT=" + at;
+    for (const auto& a : args) shown += " " + a;
     doc += catalogue_row(name, shown, r.code, r.err);
   }
   const fs::path file = fs::path(DHOSMC_SOURCE_DIR) / "docs" / "errors.md";

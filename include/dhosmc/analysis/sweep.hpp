@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "dhosmc/analysis/metrics.hpp"
+#include "dhosmc/error.hpp"
 #include "dhosmc/sim/scenario.hpp"
 
 namespace dhosmc {
@@ -56,10 +57,25 @@ class SweepWorker {
   std::vector<NormJob> jobs_;
 };
 
+/// The most threads run_sweep starts (docs/limits.md); more only compete for the cores, each
+/// with its stack. A fixed number, so that a command means the same on every machine.
+inline constexpr int kMaxSweepThreads = 1024;
+
+/// Bad input first noticed during a run (δₙ ≠ 0 at a time the trial evaluation missed): the
+/// message names the key; `run` and `point` say where.
+struct SweepInputError : InputError {
+  SweepInputError(const std::string& message, std::int64_t run_index, int point_index)
+      : InputError(message), run(run_index), point(point_index) {}
+  std::int64_t run;
+  int point;
+};
+
 /// Runs `tasks` (run indices) on `threads` threads. `on_run` and `idle` are called on the calling
 /// thread only: `on_run` for each finished run (in completion order), `idle` at least every
 /// `idle_seconds`. Tasks not yet started are skipped once `stop` becomes true. Rethrows the first
-/// exception of a worker.
+/// exception of a worker (a refused signal as SweepInputError), after every run finished before
+/// it has reached `on_run`. Throws InputError if `threads` exceeds kMaxSweepThreads (before
+/// any run) or a thread cannot be started (after the runs of those started).
 void run_sweep(const std::vector<SweepPoint>& points, int seeds,
                const std::vector<std::int64_t>& tasks, int threads, const std::atomic<bool>& stop,
                const std::function<void(SweepRun&&)>& on_run, const std::function<void()>& idle,

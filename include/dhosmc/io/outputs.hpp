@@ -22,7 +22,8 @@ namespace dhosmc {
 /// written nor accumulated.
 class OutputWriter final : public Observer {
  public:
-  /// Opens the CSV files; throws std::runtime_error naming the file if one cannot be created.
+  /// Creates the CSV files; throws IoError naming the file if one cannot be created. Every
+  /// write is checked: on_sample throws IoError (no space, an I/O error) as soon as one fails.
   OutputWriter(const std::filesystem::path& dir, const Scenario& scenario, int every = 1,
                const MetricsOptions& options = {});
   ~OutputWriter() override;
@@ -30,15 +31,16 @@ class OutputWriter final : public Observer {
   OutputWriter& operator=(const OutputWriter&) = delete;
 
   void on_sample(int loop, const Sample& s) override;
-  /// Flushes and closes the CSV files; throws std::runtime_error on a write error.
+  /// Flushes, syncs (fsync) and closes the CSV files; throws IoError on a failure.
   void close();
   std::vector<RunMetrics> metrics() const;
   std::filesystem::path csv_path(int loop) const;
 
  private:
   struct Stream {
-    std::FILE* file = nullptr;
-    std::vector<char> buffer;  // the FILE's buffer
+    int fd = -1;
+    std::vector<char> buffer;  // written out when full (one write(2) a MiB)
+    std::size_t used = 0;
     std::filesystem::path path;
     bool estimates = false;  // output feedback: xhat1..xhatn appended
   };
@@ -48,15 +50,22 @@ class OutputWriter final : public Observer {
   std::vector<MetricsAccumulator> metrics_;
   std::vector<std::int64_t> count_;
   std::vector<char> row_;
+  void put_row(Stream& st, const char* data, std::size_t size);
+  void flush(Stream& st);
 };
 
 /// MetricsOptions of a scenario file: [output] settle_radius, hf_cutoff and the step h.
 MetricsOptions metrics_options(const ScenarioFile& file);
 
-/// Writes `<dir>/metrics.json`: seed, step, duration and, per controller (by name), kind,
-/// final_norm, max_abs_u, chattering, rms_u_plus_d, ultimate, ultimate_bound, settle_time,
-/// u_l1, u_l2, u_linf, hf_share, exp_rate, exp_r2, hyperexp_rate, hyperexp_r2 (null where
-/// undefined or infinite), samples, diverged and, for a diverged loop, diverged_at and reason.
+/// Bytes of the CSV files of a run at most (each value at most 24 characters and a separator):
+/// rows (samples / every + 1) × columns × 25 per controller.
+std::uint64_t projected_csv_bytes(const Scenario& scenario, int every);
+
+/// Writes `<dir>/metrics.json` (synced; IoError on a failure): seed, step, duration and, per
+/// controller (by name), kind, final_norm, max_abs_u, chattering, rms_u_plus_d, ultimate,
+/// ultimate_bound, settle_time, u_l1, u_l2, u_linf, hf_share, exp_rate, exp_r2, hyperexp_rate,
+/// hyperexp_r2 (null where undefined or infinite), samples, diverged and, for a diverged loop,
+/// diverged_at and reason.
 void write_metrics_json(const std::filesystem::path& file, const Scenario& scenario,
                         const std::vector<RunMetrics>& metrics,
                         const std::vector<LoopStatus>& status);

@@ -1,0 +1,84 @@
+// Output files that are never partial: every write checked, synced, and moved into place only
+// once complete (docs/limits.md, "Outputs").
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "dhosmc/error.hpp"
+
+namespace dhosmc {
+
+/// IoError "cannot <what> <path>: <strerror(err)>".
+IoError io_error(const std::string& what, const std::filesystem::path& path, int err);
+
+/// Writes all of `data` to `fd` (retrying short writes and EINTR); throws IoError naming `path`.
+/// A fault boundary "write" (see fault_errno).
+void write_all(int fd, const char* data, std::size_t size, const std::filesystem::path& path);
+
+/// fsync(fd); throws IoError naming `path`.
+void sync_fd(int fd, const std::filesystem::path& path);
+
+/// fsync of a directory (its entries durable); errors other than EINVAL (a file system that
+/// cannot sync directories) throw IoError.
+void sync_dir(const std::filesystem::path& dir);
+
+/// Writes `text` to `path` (created or truncated), synced; throws IoError.
+void write_file_synced(const std::filesystem::path& path, const std::string& text);
+
+/// Free bytes for an unprivileged user on the file system of `path` or of its nearest existing
+/// ancestor (statvfs f_bavail × f_frsize); UINT64_MAX when unknown.
+std::uint64_t free_bytes(const std::filesystem::path& path);
+
+/// Fault injection for tests: with DHOSMC_FAULT_AT=<boundary>[#n]:<ERRNO> (ERRNO one of ENOSPC,
+/// EIO, EDQUOT, EFBIG, EAGAIN), the n-th time (default 1) `boundary` is reached this returns that
+/// errno (else 0); the caller fails as if the system call had. Boundaries: "write" (each write(2)
+/// of an output file), "fsync", "rename", "mat" (the MAT file), "thread" (each thread started).
+int fault_errno(const char* boundary);
+
+/// A directory of outputs built aside and moved into place whole. The files are written into
+/// path(), a temporary directory beside the target (`.<name>.tmp-<pid>` in its parent; inside the
+/// target, `.dhosmc.tmp-<pid>`, when the target is a mount point). commit() syncs every file and
+/// moves them into place; without a commit (an error, a refusal) the destructor removes the
+/// temporary directory and any parent directory it created, and an existing target is left as it
+/// was. Replacing an existing target: the new directory and the old are exchanged in one
+/// renameat2(RENAME_EXCHANGE) (files of the old directory that the new one lacks are hard-linked
+/// into it first, so they are kept), then the old is deleted; where exchange is not supported,
+/// the old is renamed to `.<name>.old-<pid>`, the new renamed in, the old deleted (a crash between
+/// those renames leaves the old results there, restored by the next run). A target holding
+/// subdirectories or other non-regular files, the working directory or one of its ancestors, or a
+/// mount point is updated file by file instead (each file replaced by a rename). Temporary
+/// directories of killed runs (their process gone, their lock free) are removed, or restored for
+/// `.old-`, by the next run into the same target.
+class OutputDirectory {
+ public:
+  /// `what` names the target in messages, e.g. "--out results". Throws InputError if the
+  /// target exists and is not a directory or the temporary directory cannot be created (IoError
+  /// when the system reports no space, quota or an I/O error).
+  OutputDirectory(const std::filesystem::path& target, std::string what);
+  ~OutputDirectory();
+  OutputDirectory(const OutputDirectory&) = delete;
+  OutputDirectory& operator=(const OutputDirectory&) = delete;
+
+  /// Where to write the outputs until commit().
+  const std::filesystem::path& path() const { return tmp_; }
+  /// Syncs and moves the outputs into the target; throws IoError (the target then unchanged, or
+  /// in the file-by-file case, each file either old or new).
+  void commit();
+  /// After a failed commit(): true if some files of the target were already replaced (the
+  /// file-by-file case only).
+  bool target_changed() const { return changed_; }
+
+ private:
+  void clean_stale(const std::filesystem::path& where, const std::string& prefix);
+  void commit_by_files(const std::vector<std::filesystem::path>& files);
+  std::filesystem::path target_, parent_, tmp_;
+  std::string what_;
+  std::vector<std::filesystem::path> created_;  // parent directories made, deepest last
+  int lock_fd_ = -1;
+  bool inside_ = false, committed_ = false, changed_ = false;
+};
+
+}  // namespace dhosmc
