@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include "dhosmc/design/certificate.hpp"
 #include "dhosmc/design/design_file.hpp"
+#include "dhosmc/io/files.hpp"
 #include "dhosmc/design/homogeneous_design.hpp"
 #include "dhosmc/design/lmi_design.hpp"
 #include "dhosmc/error.hpp"

@@ -13,7 +13,7 @@
 #include <utility>
 
 #include "dhosmc/control/factory.hpp"
-#include "dhosmc/io/files.hpp"
+#include "dhosmc/detail/fault_injection.hpp"
 #include "dhosmc/sim/simulator.hpp"
 
 namespace dhosmc {

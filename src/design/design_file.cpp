@@ -13,7 +13,6 @@
 #include <sstream>
 
 #include "dhosmc/error.hpp"
-#include "dhosmc/io/files.hpp"
 
 namespace dhosmc {
 namespace {
@@ -187,36 +186,6 @@ Design read_design_file(const std::string& path, int expected_order) {
   ss << in.rdbuf();
   if (in.bad()) throw InputError("design file \"" + path + "\" cannot be read");
   return design_from_json_string(ss.str(), "file \"" + path + "\"", expected_order);
-}
-
-void write_file_atomically(const std::string& path, const std::string& text) {
-  // <path>.tmp-<pid>, synced, renamed over path: a reader sees the old file or the whole new one.
-  const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
-  int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) {
-    const int err = errno;
-    const std::string msg = "cannot write output file \"" + path + "\": " + std::strerror(err);
-    if (err == ENOSPC || err == EDQUOT || err == EIO || err == EFBIG) throw IoError(msg);
-    throw InputError(msg);  // a folder that does not exist or is not writable: the argument
-  }
-  try {
-    write_all(fd, text.data(), text.size(), path);  // messages name the file the user asked for
-    sync_fd(fd, path);
-    const int closed = ::close(fd);
-    fd = -1;
-    if (closed != 0) throw io_error("write", path, errno);
-  } catch (...) {
-    if (fd >= 0) ::close(fd);
-    std::remove(tmp.c_str());
-    throw;
-  }
-  if (const int e = fault_errno("rename"); e != 0 || std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int err = e ? e : errno;
-    std::remove(tmp.c_str());
-    throw io_error("write", path, err);
-  }
-  const auto dir = std::filesystem::path(path).parent_path();
-  sync_dir(dir.empty() ? std::filesystem::path(".") : dir);
 }
 
 }  // namespace dhosmc

@@ -23,36 +23,6 @@ IoError io_error(const std::string& what, const fs::path& path, int err) {
   return IoError("cannot " + what + " " + path.string() + ": " + std::strerror(err));
 }
 
-int fault_errno(const char* boundary) {
-  struct Target {
-    std::string boundary;
-    long n = 1;
-    int err = 0;
-  };
-  static const Target target = [] {
-    Target t;
-    const char* e = std::getenv("DHOSMC_FAULT_AT");
-    std::string s = e ? e : "";
-    const auto colon = s.rfind(':');
-    if (colon == std::string::npos) return t;  // a kill boundary (sweep_fault_point)
-    const std::string name = s.substr(colon + 1);
-    s.resize(colon);
-    static const std::pair<const char*, int> known[] = {
-        {"ENOSPC", ENOSPC}, {"EIO", EIO}, {"EDQUOT", EDQUOT}, {"EFBIG", EFBIG}, {"EAGAIN", EAGAIN}};
-    for (const auto& [text, value] : known)
-      if (name == text) t.err = value;
-    if (const auto h = s.rfind('#'); h != std::string::npos) {
-      t.n = std::strtol(s.c_str() + h + 1, nullptr, 10);
-      s.resize(h);
-    }
-    t.boundary = s;
-    return t;
-  }();
-  if (target.err == 0 || target.boundary != boundary) return 0;
-  static std::atomic<long> hits{0};
-  return ++hits == target.n ? target.err : 0;
-}
-
 void write_all(int fd, const char* data, std::size_t size, const fs::path& path) {
   for (std::size_t off = 0; off < size;) {
     if (const int e = fault_errno("write")) throw io_error("write", path, e);
@@ -327,6 +297,36 @@ void OutputDirectory::commit_by_files(const std::vector<fs::path>& files) {
   committed_ = true;
   sync_dir(target_);
   fs::remove_all(tmp_, ec);
+}
+
+void write_file_atomically(const std::string& path, const std::string& text) {
+  // <path>.tmp-<pid>, synced, renamed over path: a reader sees the old file or the whole new one.
+  const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
+  int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) {
+    const int err = errno;
+    const std::string msg = "cannot write output file \"" + path + "\": " + std::strerror(err);
+    if (err == ENOSPC || err == EDQUOT || err == EIO || err == EFBIG) throw IoError(msg);
+    throw InputError(msg);  // a folder that does not exist or is not writable: the argument
+  }
+  try {
+    write_all(fd, text.data(), text.size(), path);  // messages name the file the user asked for
+    sync_fd(fd, path);
+    const int closed = ::close(fd);
+    fd = -1;
+    if (closed != 0) throw io_error("write", path, errno);
+  } catch (...) {
+    if (fd >= 0) ::close(fd);
+    std::remove(tmp.c_str());
+    throw;
+  }
+  if (const int e = fault_errno("rename"); e != 0 || std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const int err = e ? e : errno;
+    std::remove(tmp.c_str());
+    throw io_error("write", path, err);
+  }
+  const auto dir = std::filesystem::path(path).parent_path();
+  sync_dir(dir.empty() ? std::filesystem::path(".") : dir);
 }
 
 }  // namespace dhosmc

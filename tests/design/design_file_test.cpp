@@ -1,4 +1,5 @@
 #include "dhosmc/design/design_file.hpp"
+#include "dhosmc/io/files.hpp"
 
 #include <gtest/gtest.h>
 

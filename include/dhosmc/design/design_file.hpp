@@ -60,9 +60,4 @@ Design design_from_json_string(const std::string& text, const std::string& sourc
 /// Reads a design file (throws InputError if it cannot be read, then as design_from_json_string).
 Design read_design_file(const std::string& path, int expected_order = -1);
 
-/// Writes text to path via a temporary file in the same directory (synced) and a rename, so that a
-/// failure leaves no (partial) file behind. Throws InputError if the file cannot be created (no
-/// such folder, no permission), IoError if writing it fails (no space, an I/O error).
-void write_file_atomically(const std::string& path, const std::string& text);
-
 }  // namespace dhosmc

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "dhosmc/detail/fault_injection.hpp"
 #include "dhosmc/error.hpp"
 
 namespace dhosmc {
@@ -32,11 +33,10 @@ void write_file_synced(const std::filesystem::path& path, const std::string& tex
 /// ancestor (statvfs f_bavail × f_frsize); UINT64_MAX when unknown.
 std::uint64_t free_bytes(const std::filesystem::path& path);
 
-/// Fault injection for tests: with DHOSMC_FAULT_AT=<boundary>[#n]:<ERRNO> (ERRNO one of ENOSPC,
-/// EIO, EDQUOT, EFBIG, EAGAIN), the n-th time (default 1) `boundary` is reached this returns that
-/// errno (else 0); the caller fails as if the system call had. Boundaries: "write" (each write(2)
-/// of an output file), "fsync", "rename", "mat" (the MAT file), "thread" (each thread started).
-int fault_errno(const char* boundary);
+/// Writes `text` to `path` atomically: `<path>.tmp-<pid>`, synced, renamed over `path` (a reader
+/// sees the old file or the whole new one). A folder that does not exist or cannot be written is
+/// an InputError (the argument); no space, quota or an I/O error an IoError.
+void write_file_atomically(const std::string& path, const std::string& text);
 
 /// A directory of outputs built aside and moved into place whole. The files are written into
 /// path(), a temporary directory beside the target (`.<name>.tmp-<pid>` in its parent; inside the
