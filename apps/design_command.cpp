@@ -15,13 +15,14 @@
 #include "dhosmc/design/homogeneous_design.hpp"
 #include "dhosmc/design/lmi_design.hpp"
 #include "dhosmc/error.hpp"
+#include "dhosmc/input.hpp"
 #include "dhosmc/model/homogeneous_norm.hpp"
 
 namespace dhosmc::cli {
 namespace {
 
 struct DesignArgs {
-  int order = 0;
+  std::string order;  // text, parsed by parse_integer: no octal "010", no wrapping
   double rho = 0, rho1 = 0, rho2 = 0, delta = 0, chi = 0, w_sup = 0, delta_sup = 0;
   double time_limit = LmiOptions{}.time_limit_s;
   std::string x0, objective = "balanced", out, design_file;
@@ -29,10 +30,8 @@ struct DesignArgs {
   std::vector<double> rho12;
 };
 
-void check_order_arg(int n) {
-  if (n < 1 || n > kMaxOrder)
-    throw InputError("--order " + std::to_string(n) + " is outside 1.." +
-                     std::to_string(kMaxOrder));
+int order_arg(const std::string& text) {
+  return static_cast<int>(parse_integer(text, "--order", 1, kMaxOrder));
 }
 
 void emit(const std::string& text, const std::string& out) {
@@ -46,15 +45,8 @@ Vector parse_x0(const std::string& s, int n) {
   std::vector<double> v;
   std::stringstream ss(s);
   std::string item;
-  while (std::getline(ss, item, ',')) {
-    try {
-      std::size_t used = 0;
-      v.push_back(std::stod(item, &used));
-      if (used != item.size()) throw std::invalid_argument(item);
-    } catch (const std::exception&) {
-      throw InputError("--x0: \"" + item + "\" is not a number");
-    }
-  }
+  while (std::getline(ss, item, ','))  // each entry finite and bounded: no NaN bound printed
+    v.push_back(parse_number(item, "--x0[" + std::to_string(v.size()) + "]"));
   if (static_cast<int>(v.size()) != n)
     throw InputError("--x0 must have " + std::to_string(n) + " comma-separated numbers, got " +
                      std::to_string(v.size()));
@@ -71,18 +63,19 @@ void register_design(CLI::App& app, Action& run) {
 
   CLI::App* hom = design->add_subcommand(
       "homogeneous", "closed-form homogeneous design (HCS toolbox, mu = -1): dV/dt = -rho");
-  hom->add_option("--order", args->order, "order n of the chain of integrators")->required();
+  hom->add_option("--order", args->order, "order n of the chain of integrators")
+      ->type_name("INT")
+      ->required();
   hom->add_option("--rho", args->rho, "time-tuning parameter rho > 0")->required();
   hom->add_option("--x0", args->x0, "initial state a,b,c,...: prints the settling time V(x0)/rho");
   hom->add_option("--out", args->out, "write the design JSON here (default: stdout)");
   hom->callback([args, &run] {
     run = [args] {
-      check_order_arg(args->order);
-      if (!(args->rho > 0.0) || !std::isfinite(args->rho))
-        throw InputError("--rho must be a finite number > 0, got " + std::to_string(args->rho));
-      const HomogeneousDesign h = design_homogeneous(args->order, args->rho);
+      const int order = order_arg(args->order);
+      checked_number(args->rho, "--rho", NumberRange::positive());
+      const HomogeneousDesign h = design_homogeneous(order, args->rho);
       if (!args->x0.empty()) {
-        const Vector x0 = parse_x0(args->x0, args->order);
+        const Vector x0 = parse_x0(args->x0, order);
         const HomogeneousNorm V(h.P);
         std::fprintf(stderr, "settling time bound V(x0)/rho = %.12g (V(x0) = %.12g)\n",
                      V(x0) / h.rho, V(x0));
@@ -93,7 +86,7 @@ void register_design(CLI::App& app, Action& run) {
   });
 
   CLI::App* lmi = design->add_subcommand("lmi", "solve (LMI_imp_Rn) of Theorem 1 with CSDP");
-  lmi->add_option("--order", args->order, "order n")->required();
+  lmi->add_option("--order", args->order, "order n")->type_name("INT")->required();
   lmi->add_option("--rho1", args->rho1, "rho1 > rho2*Delta^2")->required();
   lmi->add_option("--rho2", args->rho2, "rho2 > 0")->required();
   lmi->add_option("--delta", args->delta, "Delta > 0, the bound on |d|")->required();
@@ -105,10 +98,11 @@ void register_design(CLI::App& app, Action& run) {
   lmi->add_option("--out", args->out, "write the design JSON here (default: stdout)");
   lmi->callback([args, &run] {
     run = [args] {
-      check_order_arg(args->order);
-      if (!std::isfinite(args->time_limit) || !(args->time_limit > 0))
-        throw InputError("--time-limit must be a finite number > 0, got " +
-                         std::to_string(args->time_limit));
+      const int order = order_arg(args->order);
+      checked_number(args->rho1, "--rho1", NumberRange::positive());
+      checked_number(args->rho2, "--rho2", NumberRange::positive());
+      checked_number(args->delta, "--delta", NumberRange::positive());
+      checked_number(args->time_limit, "--time-limit", NumberRange::positive());
       LmiOptions o;
       o.objective = parse_lmi_objective(args->objective);
       // Each CSDP run gets part of the budget, so that one that hangs leaves time for the next
@@ -116,7 +110,7 @@ void register_design(CLI::App& app, Action& run) {
       const LmiOptions defaults;
       o.time_limit_s = args->time_limit;
       o.solve_time_limit_s = defaults.solve_time_limit_s / defaults.time_limit_s * args->time_limit;
-      const LmiDesign d = design_lmi(args->order, args->rho1, args->rho2, args->delta, o);
+      const LmiDesign d = design_lmi(order, args->rho1, args->rho2, args->delta, o);
       emit(design_to_json_string(to_design(d)), args->out);
       return 0;
     };
@@ -141,10 +135,9 @@ void register_design(CLI::App& app, Action& run) {
   cert->callback([args, d_opt, w_opt, ds_opt, &run] {
     run = [args, have_delta = d_opt->count() > 0,
            have_bound = w_opt->count() > 0 || ds_opt->count() > 0] {
-      for (double v : {args->w_sup, args->delta_sup})
-        if (!std::isfinite(v) || v < 0)
-          throw InputError("--w-sup and --delta-sup must be finite and >= 0, got " +
-                           std::to_string(v));
+      checked_number(args->w_sup, "--w-sup", NumberRange::non_negative());
+      checked_number(args->delta_sup, "--delta-sup", NumberRange::non_negative());
+      // chi, Delta, rho1, rho2 are bounded by certify() itself (the Python module's path too).
       const Design d = read_design_file(args->design_file);
       CertificateOptions o;
       o.chi = args->chi;

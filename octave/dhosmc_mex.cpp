@@ -22,6 +22,7 @@
 #include "dhosmc/design/homogeneous_design.hpp"
 #include "dhosmc/design/lmi_design.hpp"
 #include "dhosmc/error.hpp"
+#include "dhosmc/input.hpp"
 #include "dhosmc/io/outputs.hpp"
 #include "dhosmc/io/scenario_file.hpp"
 #include "dhosmc/model/homogeneous_norm.hpp"
@@ -39,10 +40,19 @@ std::string get_string(const mxArray* a, const char* what) {
   return out;
 }
 
-double get_scalar(const mxArray* a, const char* what) {
+double get_scalar(const mxArray* a, const char* what) {  // finite, |x| <= 1e150 (docs/limits.md)
   if (!mxIsDouble(a) || mxIsComplex(a) || mxGetNumberOfElements(a) != 1)
     throw InputError(std::string(what) + " must be a real scalar");
-  return mxGetScalar(a);
+  return checked_number(mxGetScalar(a), what);
+}
+
+// The order n: an integer in 1..kMaxOrder, checked before the cast (casting a double beyond the
+// range of int is undefined).
+int get_order(const mxArray* a) {
+  const double v = get_scalar(a, "n");
+  if (!(v >= 1 && v <= kMaxOrder) || v != std::floor(v))
+    throw InputError("n must be " + integer_range(1, kMaxOrder) + ", got " + std::to_string(v));
+  return static_cast<int>(v);
 }
 
 Matrix get_matrix(const mxArray* a, const char* what) {
@@ -241,16 +251,16 @@ std::string dispatch(int nlhs, mxArray* plhs[], int nrhs, const mxArray* prhs[])
     norm(nrhs, prhs, plhs);
   } else if (cmd == "design_homogeneous") {
     if (nrhs != 3) throw InputError("usage: D = dhosmc_design_homogeneous(n, rho)");
-    plhs[0] = design_struct(to_design(design_homogeneous(static_cast<int>(get_scalar(prhs[1], "n")),
-                                                         get_scalar(prhs[2], "rho"))));
+    plhs[0] = design_struct(
+        to_design(design_homogeneous(get_order(prhs[1]), get_scalar(prhs[2], "rho"))));
   } else if (cmd == "design_lmi") {
     if (nrhs < 5 || nrhs > 6)
       throw InputError("usage: D = dhosmc_design_lmi(n, rho1, rho2, Delta[, objective])");
     LmiOptions o;
     if (nrhs == 6) o.objective = parse_lmi_objective(get_string(prhs[5], "objective"));
-    plhs[0] = design_struct(to_design(
-        design_lmi(static_cast<int>(get_scalar(prhs[1], "n")), get_scalar(prhs[2], "rho1"),
-                   get_scalar(prhs[3], "rho2"), get_scalar(prhs[4], "Delta"), o)));
+    plhs[0] = design_struct(
+        to_design(design_lmi(get_order(prhs[1]), get_scalar(prhs[2], "rho1"),
+                             get_scalar(prhs[3], "rho2"), get_scalar(prhs[4], "Delta"), o)));
   } else if (cmd == "simulate") {
     return simulate(nrhs, prhs, plhs);
   } else {

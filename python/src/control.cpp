@@ -1,6 +1,7 @@
 // dhosmc/control: every controller as an object with step(t, y) and reset(). A controller is
 // built from keyword arguments that fill a ControllerSpec (the fields of a [[controller]] table of
 // a scenario file) through make_controller, so the checks and messages are those of the CLI.
+#include <cstdint>
 #include <functional>
 #include <map>
 #include <string>
@@ -10,6 +11,7 @@
 #include "dhosmc/control/factory.hpp"
 #include "dhosmc/control/hosmc.hpp"
 #include "dhosmc/error.hpp"
+#include "dhosmc/input.hpp"
 #include "dhosmc/io/scenario_file.hpp"
 
 namespace dhosmc::python {
@@ -25,17 +27,45 @@ Setter field(F member) {
   return [member](ControllerSpec& s, double&, const py::handle& v) { s.*member = v.cast<T>(); };
 }
 
+// Numbers are range-checked as the scenario reader checks them (finite, |x| <= 1e150), naming
+// the keyword: k = inf is refused here, not found at t = 0 of a run.
+Setter number(double ControllerSpec::*member, const char* key,
+              NumberRange range = NumberRange::any()) {
+  return [member, key, range](ControllerSpec& s, double&, const py::handle& v) {
+    s.*member = checked_number(v.cast<double>(), key, range);
+  };
+}
+
+template <class T>
+T checked_entries(T m, const char* key) {
+  for (Eigen::Index i = 0; i < m.size(); ++i)
+    checked_number(m.data()[i], std::string(key) + "[" + std::to_string(i) + "]");
+  return m;
+}
+
+template <class T>
+Setter array(T ControllerSpec::*member, const char* key) {
+  return [member, key](ControllerSpec& s, double&, const py::handle& v) {
+    s.*member = checked_entries(v.cast<T>(), key);
+  };
+}
+
 // One line per keyword.
 const std::map<std::string, Setter>& setters() {
   static const std::map<std::string, Setter> table{
-      {"K", field<Vector>(&ControllerSpec::K)},
-      {"P", field<Matrix>(&ControllerSpec::P)},
-      {"v_min", field<double>(&ControllerSpec::v_min)},
-      {"v_max", field<double>(&ControllerSpec::v_max)},
-      {"chi", field<double>(&ControllerSpec::chi)},
-      {"eta", field<double>(&ControllerSpec::eta)},
-      {"k", field<double>(&ControllerSpec::k)},
-      {"c", field<Vector>(&ControllerSpec::c)},
+      {"K", array(&ControllerSpec::K, "K")},
+      {"P", array(&ControllerSpec::P, "P")},
+      {"v_min", number(&ControllerSpec::v_min, "v_min")},
+      {"v_max", number(&ControllerSpec::v_max, "v_max",
+                       [] {
+                         NumberRange r;
+                         r.allow_inf = true;  // the default: no upper limit
+                         return r;
+                       }())},
+      {"chi", number(&ControllerSpec::chi, "chi")},
+      {"eta", number(&ControllerSpec::eta, "eta")},
+      {"k", number(&ControllerSpec::k, "k")},
+      {"c", array(&ControllerSpec::c, "c")},
       {"name", field<std::string>(&ControllerSpec::name)},
       {"norm",
        [](ControllerSpec& s, double&, const py::handle& v) {
@@ -46,11 +76,14 @@ const std::map<std::string, Setter>& setters() {
        }},
       {"bisection_tolerance",
        [](ControllerSpec& s, double&, const py::handle& v) {
-         s.norm.bisection_tolerance = v.cast<double>();
+         s.norm.bisection_tolerance =
+             checked_number(v.cast<double>(), "bisection_tolerance", NumberRange::non_negative());
        }},
       {"bisection_max_steps",
        [](ControllerSpec& s, double&, const py::handle& v) {
-         s.norm.bisection_max_steps = v.cast<int>();
+         // As an int64 first: a cast to int must not wrap.
+         s.norm.bisection_max_steps = static_cast<int>(
+             checked_integer(v.cast<std::int64_t>(), "bisection_max_steps", 0, 10000));
        }},
       {"design",  // a design dict or file supplies K and P
        [](ControllerSpec& s, double&, const py::handle& v) {
@@ -58,7 +91,8 @@ const std::map<std::string, Setter>& setters() {
          s.K = d.K;
          s.P = d.P;
        }},
-      {"step", [](ControllerSpec&, double& step, const py::handle& v) { step = v.cast<double>(); }},
+      {"step", [](ControllerSpec&, double& step,
+                  const py::handle& v) { step = checked_number(v.cast<double>(), "step"); }},
   };
   return table;
 }

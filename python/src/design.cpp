@@ -9,6 +9,7 @@
 #include "dhosmc/design/homogeneous_design.hpp"
 #include "dhosmc/design/lmi_design.hpp"
 #include "dhosmc/error.hpp"
+#include "dhosmc/input.hpp"
 
 namespace dhosmc::python {
 
@@ -59,11 +60,15 @@ void bind_design(py::module_& m) {
          double time_limit) {
         LmiOptions o;
         o.objective = parse_lmi_objective(objective);
-        o.margin = margin;
-        o.upsilon_margin = upsilon_margin;
-        o.schur_margin = schur_margin;
-        if (!(time_limit > 0) || !std::isfinite(time_limit))
-          throw InputError("time_limit must be finite and > 0");
+        o.margin = checked_number(margin, "margin", NumberRange::non_negative());
+        o.upsilon_margin =
+            checked_number(upsilon_margin, "upsilon_margin", NumberRange::non_negative());
+        o.schur_margin = checked_number(schur_margin, "schur_margin", NumberRange::non_negative());
+        checked_number(time_limit, "time_limit", NumberRange::positive());
+        if (scalings)
+          for (std::size_t i = 0; i < scalings->size(); ++i)
+            checked_number((*scalings)[i], "scalings[" + std::to_string(i) + "]",
+                           NumberRange::positive());
         o.solve_time_limit_s *= time_limit / o.time_limit_s;
         o.time_limit_s = time_limit;
         if (scalings) o.scalings = *scalings;
@@ -88,9 +93,7 @@ void bind_design(py::module_& m) {
          std::optional<double> rho1, std::optional<double> rho2, std::optional<double> w_sup,
          std::optional<double> delta_sup) {
         for (auto [v, name] : {std::pair{w_sup, "w_sup"}, std::pair{delta_sup, "delta_sup"}})
-          if (v && !(std::isfinite(*v) && *v >= 0))
-            throw InputError(std::string(name) + " must be finite and >= 0, got " +
-                             std::to_string(*v));
+          if (v) checked_number(*v, name, NumberRange::non_negative());
         const Design d = design_from_object(design);
         CertificateOptions o;
         o.chi = chi;

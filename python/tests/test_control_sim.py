@@ -130,8 +130,32 @@ def test_simulate_errors_carry_the_cli_messages(paper_toml, cli, tmp_path):
     assert str(e.value) == cli_message.replace(str(path), "<dict>")
     with pytest.raises(dhosmc.InputError, match="chi must be > 1"):
         dhosmc.simulate(paper_toml, ["controller.delayed.chi=1.0"])
-    with pytest.raises(dhosmc.InputError, match="cannot read"):
+    with pytest.raises(dhosmc.InputError, match="cannot be opened"):
         dhosmc.simulate(str(tmp_path / "missing.toml"))
+
+
+def test_numbers_and_files_are_range_checked_where_read(paper_toml, tmp_path):
+    # The library's readers check them, so the module refuses what the CLI refuses (issue #14).
+    inf = float("inf")
+    with pytest.raises(dhosmc.InputError, match=r"^k must be a finite number .*got inf$"):
+        dhosmc.FirstOrderSmc(k=inf, c=[1.0, 1.0])
+    with pytest.raises(dhosmc.InputError, match=r"^K\[1\] must be a finite number"):
+        dhosmc.LinearFeedback(K=[-1.0, float("nan")])
+    with pytest.raises(dhosmc.InputError, match="bisection_max_steps must be an integer"):
+        dhosmc.Hosmc(K=PAPER_K, P=PAPER_P, bisection_max_steps=2**32 + 3)  # not 3
+    assert dhosmc.Hosmc(K=PAPER_K, P=PAPER_P, v_max=inf) is not None  # the default: no limit
+    with pytest.raises(dhosmc.InputError, match=r"controller\[0\] \"delayed\": chi must be a finite"):
+        dhosmc.simulate(paper_toml, ["controller.delayed.chi=inf"])
+    with pytest.raises(dhosmc.InputError, match="P\\[0\\]\\[0\\] must be a finite number"):
+        dhosmc.simulate(paper_toml, ["controller.1.P=[[1e308,0,0],[0,1e308,0],[0,0,1e308]]"])
+    with pytest.raises(dhosmc.InputError, match="right-hand-side evaluations exceed the limit"):
+        dhosmc.simulate(paper_toml, ["simulation.substeps=10000", "simulation.duration=1000"])
+    with pytest.raises(dhosmc.InputError, match="plant.order must be an integer >= 1 and <= 20"):
+        dhosmc.simulate(paper_toml, ["plant.order=4294967299"])
+    with pytest.raises(dhosmc.InputError, match="is not a regular file"):
+        dhosmc.simulate("/dev/zero")
+    with pytest.raises(dhosmc.InputError, match="is not a regular file"):
+        dhosmc.read_design("/dev/zero")
 
 
 def test_divergence_is_a_numerical_error_with_the_results(paper_toml, cli, tmp_path):

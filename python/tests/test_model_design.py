@@ -112,6 +112,15 @@ def test_certificate_of_the_homogeneous_design_and_errors(tmp_path):
     np.testing.assert_array_equal(dhosmc.read_design(str(path))["K"], d["K"])
     with pytest.raises(dhosmc.InputError, match="chi"):
         dhosmc.certify(d, chi=0.5)
+    # chi is bounded (it printed -nan at 1e300); n and P of a design dict are checked as in a file.
+    with pytest.raises(dhosmc.InputError, match="chi must be a finite number > 1 and <= 1e150"):
+        dhosmc.certify(d, chi=1e300)
+    with pytest.raises(dhosmc.InputError, match='"n" must be an integer >= 1 and <= 20'):
+        dhosmc.certify(dict(d, n=2**32 + 3))
+    with pytest.raises(dhosmc.InputError, match=r'"P\[0\]\[0\]" must be a finite number'):
+        dhosmc.certify(dict(d, P=(1e308 * np.eye(3)).tolist()))
+    with pytest.raises(dhosmc.InputError, match="w_sup must be a finite number >= 0"):
+        dhosmc.certify(d, w_sup=float("inf"))
     bad = dict(d, P=d["P"][:2])
     with pytest.raises(dhosmc.InputError, match="P"):
         dhosmc.certify(bad)

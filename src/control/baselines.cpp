@@ -1,5 +1,6 @@
 #include "dhosmc/control/baselines.hpp"
 
+#include <cmath>
 #include <stdexcept>
 
 namespace dhosmc {
@@ -15,7 +16,7 @@ ControlSample LinearFeedback::step(double, const Eigen::Ref<const Vector>& y) {
 
 FirstOrderSmc::FirstOrderSmc(double k, const Eigen::Ref<const Vector>& c) : k_(k), c_(c) {
   check_order(static_cast<int>(c.size()));
-  if (!(k > 0.0)) throw std::invalid_argument("k must be > 0");
+  if (!(k > 0.0) || !std::isfinite(k)) throw std::invalid_argument("k must be a finite number > 0");
   if (!c.allFinite()) throw std::invalid_argument("c has a non-finite entry");
 }
 

@@ -13,6 +13,7 @@
 #include "dhosmc/design/lmi_design.hpp"
 #include "dhosmc/design/sdp.hpp"
 #include "dhosmc/error.hpp"
+#include "dhosmc/input.hpp"
 
 namespace dhosmc {
 namespace {
@@ -23,16 +24,14 @@ Eigen::VectorXd eigenvalues(const Matrix& M) {
 }
 
 void positive(double v, const char* name) {
-  if (!std::isfinite(v) || !(v > 0))
-    throw InputError(std::string(name) + " must be finite and > 0, got " + std::to_string(v));
+  checked_number(v, name, NumberRange::positive());
 }
 
 }  // namespace
 
 Certificate certify(const Design& d, const CertificateOptions& o) {
   const int n = d.n;
-  if (!std::isfinite(o.chi) || !(o.chi > 1))
-    throw InputError("chi must be finite and > 1, got " + std::to_string(o.chi));
+  checked_number(o.chi, "chi", NumberRange::above(1.0));
   Certificate c;
   c.n = n;
   c.chi = o.chi;
@@ -143,7 +142,8 @@ Certificate certify(const Design& d, const CertificateOptions& o) {
     c.kappa_delta = c.PG_at_least_identity ? 6.0 * c.gamma3 * eigenvalues(P).maxCoeff() / slack
                                            : 6.0 * c.gamma3 / (slack * ge.eigenvalues().minCoeff());
     const double lx = std::log(c.xi);
-    c.rhoV_factor = std::exp(1.0 - c.chi) * std::pow(c.xi, c.chi + 1.0);
+    // e^(1-chi) xi^(chi+1) in logarithms: as a product it is 0 * inf = NaN for chi = 1e300.
+    c.rhoV_factor = std::exp((1.0 - c.chi) + (c.chi + 1.0) * lx);
     c.chi_min = lx < 1.0 ? (1.0 + lx) / (1.0 - lx) : inf;
     c.rhoV_contracts = c.rhoV_factor < 1.0;
     // The gains' ξ (top of the header): (cond_B) holds for V/V_y ∈ [1/ξ_g, ξ_g] iff ξ_gⁿ − 1 ≤ √q.
@@ -151,7 +151,7 @@ Certificate certify(const Design& d, const CertificateOptions& o) {
     // 1/6 = 2/3 < 1 of ϱ1 − ϱ2Δ² spent, V̇ < 0 still follows (at a smaller rate), and the
     // ultimate bound depends only on where the Razumikhin implication holds, not on the rate.
     c.xi_gain = std::exp(std::log1p(std::sqrt(q)) / n);
-    c.rhoV_factor_gain = std::exp(1.0 - c.chi) * std::pow(c.xi_gain, c.chi + 1.0);
+    c.rhoV_factor_gain = std::exp((1.0 - c.chi) + (c.chi + 1.0) * std::log(c.xi_gain));
     if (c.P_positive) {
       c.r_xi = level_set_distance(P, c.xi_gain);
       c.lambda_max_X = 1.0 / eigenvalues(P).minCoeff();

@@ -1,12 +1,15 @@
 #include "dhosmc/design/design_file.hpp"
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "dhosmc/error.hpp"
+#include "dhosmc/input.hpp"
 
 namespace dhosmc {
 namespace {
@@ -33,11 +36,29 @@ json matrix_json(const Matrix& M) {
   throw InputError("design " + source + ": " + what);
 }
 
+// Every number of a design is bounded (|x| <= kMaxInputMagnitude), so that P y, zᵀPz and the
+// eigenvalues of P, PG + GP cannot overflow: P = 1e308·I is refused here, naming the entry.
 double number(const json& v, const std::string& source, const std::string& key) {
   if (!v.is_number()) fail(source, "\"" + key + "\" must be a number");
-  const double x = v.get<double>();
-  if (!std::isfinite(x)) fail(source, "\"" + key + "\" must be finite");
-  return x;
+  try {
+    return checked_number(v.get<double>(), "\"" + key + "\"");
+  } catch (const InputError& e) {
+    fail(source, e.what());
+  }
+}
+
+// An integer in [lo, hi], checked before narrowing: nlohmann keeps integers as int64 or uint64,
+// and get<int>() would wrap 4294967299 to 3.
+int integer(const json& v, const std::string& source, const std::string& key, int lo, int hi) {
+  if (!v.is_number_integer()) fail(source, "\"" + key + "\" must be an integer");
+  try {
+    if (v.is_number_unsigned() && v.get<std::uint64_t>() > static_cast<std::uint64_t>(hi))
+      throw InputError("\"" + key + "\" must be " + integer_range(lo, hi) + ", got " +
+                       std::to_string(v.get<std::uint64_t>()));
+    return static_cast<int>(checked_integer(v.get<std::int64_t>(), "\"" + key + "\"", lo, hi));
+  } catch (const InputError& e) {
+    fail(source, e.what());
+  }
 }
 
 Vector read_vector(const json& v, int n, const std::string& source, const std::string& key) {
@@ -121,11 +142,7 @@ Design design_from_json_string(const std::string& text, const std::string& sourc
   d.kind = j["kind"].get<std::string>();
   if (d.kind != "homogeneous" && d.kind != "lmi")
     fail(source, "\"kind\" must be \"homogeneous\" or \"lmi\", got \"" + d.kind + "\"");
-  if (!j["n"].is_number_integer()) fail(source, "\"n\" must be an integer");
-  d.n = j["n"].get<int>();
-  if (d.n < 1 || d.n > kMaxOrder)
-    fail(source,
-         "order n = " + std::to_string(d.n) + " is outside 1.." + std::to_string(kMaxOrder));
+  d.n = integer(j["n"], source, "n", 1, kMaxOrder);
   if (expected_order >= 0 && d.n != expected_order)
     fail(source, "order n = " + std::to_string(d.n) + " does not match the expected order " +
                      std::to_string(expected_order));
@@ -164,8 +181,8 @@ Design design_from_json_string(const std::string& text, const std::string& sourc
       info.status = s["status"].get<std::string>();
     }
     if (s.contains("code")) {
-      if (!s["code"].is_number_integer()) fail(source, "\"solver.code\" must be an integer");
-      info.code = s["code"].get<int>();
+      info.code = integer(s["code"], source, "solver.code", std::numeric_limits<int>::min(),
+                          std::numeric_limits<int>::max());
     }
     if (s.contains("time_s")) info.time_s = number(s["time_s"], source, "solver.time_s");
     d.solver = info;
@@ -174,12 +191,8 @@ Design design_from_json_string(const std::string& text, const std::string& sourc
 }
 
 Design read_design_file(const std::string& path, int expected_order) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError("design file \"" + path + "\" cannot be opened");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw InputError("design file \"" + path + "\" cannot be read");
-  return design_from_json_string(ss.str(), "file \"" + path + "\"", expected_order);
+  return design_from_json_string(read_input_file(path, "design file \"" + path + "\""),
+                                 "file \"" + path + "\"", expected_order);
 }
 
 void write_file_atomically(const std::string& path, const std::string& text) {

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "dhosmc/error.hpp"
+#include "dhosmc/input.hpp"
 #include "dhosmc/model/homogeneous_norm.hpp"
 
 namespace dhosmc {
@@ -237,8 +238,7 @@ HomogeneousDesign design_homogeneous(int n, double rho) {
   if (n < 1 || n > kMaxOrder)
     throw InputError("order n = " + std::to_string(n) + " is outside the supported range 1.." +
                      std::to_string(kMaxOrder));
-  if (!std::isfinite(rho) || !(rho > 0.0))
-    throw InputError("rho must be finite and > 0, got " + std::to_string(rho));
+  checked_number(rho, "rho", NumberRange::positive());
 
   const Quad q_rho = rho;
   const Raw<Quad> r = construct<Quad>(n, q_rho);

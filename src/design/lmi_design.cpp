@@ -13,6 +13,7 @@
 
 #include "dhosmc/design/sdp.hpp"
 #include "dhosmc/error.hpp"
+#include "dhosmc/input.hpp"
 #include "dhosmc/model/homogeneous_norm.hpp"
 
 namespace dhosmc {
@@ -29,9 +30,8 @@ double norm_inf(const Matrix& M) {
   return M.cwiseAbs().rowwise().sum().maxCoeff();
 }
 
-void check_parameter(double v, const char* name) {
-  if (!std::isfinite(v) || !(v > 0))
-    throw InputError(std::string(name) + " must be finite and > 0, got " + std::to_string(v));
+void check_parameter(double v, const char* name) {  // bounded: rho2 * Delta^2 stays finite
+  checked_number(v, name, NumberRange::positive());
 }
 
 sdp::Expr trace(const sdp::Expr& E, const Matrix& R) {  // tr(R E) for symmetric R

@@ -13,6 +13,7 @@
 
 #include "dhosmc/design/design_file.hpp"
 #include "dhosmc/error.hpp"
+#include "dhosmc/input.hpp"
 #include "dhosmc/io/scenario_file.hpp"
 #include "dhosmc/sim/simulator.hpp"
 
@@ -144,14 +145,20 @@ std::string shown(const toml::node& n) {
   throw InputError(key + " must be " + expected + ", got " + shown(n));
 }
 
-double number(const toml::node& n, const std::string& key) {
-  if (const auto* i = n.as_integer()) return static_cast<double>(i->get());
-  if (const auto* f = n.as_floating_point()) return f->get();
+// Every number is range-checked here, where it is read (TOML has inf and nan): by default finite
+// with |x| <= kMaxInputMagnitude; keys with a narrower range pass it.
+double number(const toml::node& n, const std::string& key,
+              const NumberRange& range = NumberRange::any()) {
+  if (const auto* i = n.as_integer())
+    return checked_number(static_cast<double>(i->get()), key, range);
+  if (const auto* f = n.as_floating_point()) return checked_number(f->get(), key, range);
   wrong_type(n, key, "a number");
 }
 
-std::int64_t integer(const toml::node& n, const std::string& key) {
-  if (const auto* i = n.as_integer()) return i->get();
+// TOML integers are 64-bit: checked against [lo, hi] before the caller narrows them.
+std::int64_t integer(const toml::node& n, const std::string& key, std::int64_t lo,
+                     std::int64_t hi) {
+  if (const auto* i = n.as_integer()) return checked_integer(i->get(), key, lo, hi);
   wrong_type(n, key, "an integer");
 }
 
@@ -400,8 +407,14 @@ void read_controller(const toml::table& t, std::size_t index, ScenarioFile& file
   }
   if_present(&t, "K", [&](auto& n) { c.K = vector(n, p + "K"); });
   if_present(&t, "P", [&](auto& n) { c.P = matrix(n, p + "P"); });
+  // chi > 1, eta > 0, v_min <= v_max, … are the constructors' checks (make_controllers); here
+  // every number is bounded (finite, |x| <= 1e150), so that inf never reaches a controller.
   if_present(&t, "v_min", [&](auto& n) { c.v_min = number(n, p + "v_min"); });
-  if_present(&t, "v_max", [&](auto& n) { c.v_max = number(n, p + "v_max"); });
+  if_present(&t, "v_max", [&](auto& n) {  // inf (the default): no upper limit
+    NumberRange r;
+    r.allow_inf = true;
+    c.v_max = number(n, p + "v_max", r);
+  });
   if_present(&t, "chi", [&](auto& n) { c.chi = number(n, p + "chi"); });
   if_present(&t, "eta", [&](auto& n) { c.eta = number(n, p + "eta"); });
   if_present(&t, "k", [&](auto& n) { c.k = number(n, p + "k"); });
@@ -412,23 +425,16 @@ void read_controller(const toml::table& t, std::size_t index, ScenarioFile& file
                         : NormMethod::kBisection;
   });
   if_present(&t, "bisection_tolerance", [&](auto& n) {
-    c.norm.bisection_tolerance = number(n, p + "bisection_tolerance");
-    if (!(c.norm.bisection_tolerance >= 0.0) || !std::isfinite(c.norm.bisection_tolerance))
-      throw InputError(p + "bisection_tolerance must be a finite number >= 0");
+    c.norm.bisection_tolerance = number(n, p + "bisection_tolerance", NumberRange::non_negative());
   });
   if_present(&t, "bisection_max_steps", [&](auto& n) {
-    const auto v = integer(n, p + "bisection_max_steps");
-    if (v < 0 || v > 10000) throw InputError(p + "bisection_max_steps must be in 0..10000");
-    c.norm.bisection_max_steps = static_cast<int>(v);
+    c.norm.bisection_max_steps = static_cast<int>(integer(n, p + "bisection_max_steps", 0, 10000));
   });
   if_present(&t, "discretization", [&](auto& n) {
     c.discretization = choice(n, p + "discretization", {"explicit", "semi-implicit"});
   });
   auto positive = [&](const toml::node& n, const std::string& key) {
-    const double v = number(n, p + key);
-    if (!(v > 0.0) || !std::isfinite(v))
-      throw InputError(p + key + " must be a finite number > 0, got " + shown(n));
-    return v;
+    return number(n, p + key, NumberRange::positive());
   };
   if_present(&t, "L", [&](auto& n) { c.L = positive(n, "L"); });
   if_present(&t, "k1", [&](auto& n) { c.k1 = positive(n, "k1"); });
@@ -448,11 +454,7 @@ void read_controller(const toml::table& t, std::size_t index, ScenarioFile& file
     if (k == nullptr) throw InputError(o + ".kind is required (levant)");
     c.observer.kind = choice(*k, o + ".kind", {"levant"});
     if_present(ot, "order", [&](auto& v) {
-      const auto k = integer(v, o + ".order");
-      if (k < 1 || k > kMaxOrder)
-        throw InputError(o + ".order must be in 1.." + std::to_string(kMaxOrder) + ", got " +
-                         std::to_string(k));
-      c.observer.order = static_cast<int>(k);
+      c.observer.order = static_cast<int>(integer(v, o + ".order", 1, kMaxOrder));
     });
     if_present(ot, "L", [&](auto& v) { c.observer.L = positive(v, "observer.L"); });
     if_present(ot, "discretization", [&](auto& v) {
@@ -467,12 +469,8 @@ void read_controller(const toml::table& t, std::size_t index, ScenarioFile& file
     std::filesystem::path path(rel);
     if (path.is_relative()) path = std::filesystem::path(file.path).parent_path() / path;
     try {
-      std::ifstream in(path, std::ios::binary);
-      if (!in) throw InputError("design file \"" + path.string() + "\" cannot be opened");
-      std::ostringstream bytes;
-      bytes << in.rdbuf();
-      if (in.bad()) throw InputError("design file \"" + path.string() + "\" cannot be read");
-      file.sources.emplace_back(path.string(), bytes.str());
+      file.sources.emplace_back(
+          path.string(), read_input_file(path.string(), "design file \"" + path.string() + "\""));
       const Design g = design_from_json_string(
           file.sources.back().second, "file \"" + path.string() + "\"", file.scenario.order);
       c.K = g.K;
@@ -493,11 +491,7 @@ void convert(const toml::table& root, ScenarioFile& f) {
   check_keys(*plant, keys.at("plant"), "plant.");
   const toml::node* order = plant->get("order");
   if (order == nullptr) throw InputError("plant.order is required");
-  const std::int64_t n = integer(*order, "plant.order");
-  if (n < 1 || n > kMaxOrder)
-    throw InputError("plant.order must be in 1.." + std::to_string(kMaxOrder) + ", got " +
-                     std::to_string(n));
-  s.order = static_cast<int>(n);
+  s.order = static_cast<int>(integer(*order, "plant.order", 1, kMaxOrder));
   const toml::node* x0 = plant->get("x0");
   if (x0 == nullptr) throw InputError("plant.x0 is required");
   s.x0 = vector(*x0, "plant.x0");
@@ -517,6 +511,7 @@ void convert(const toml::table& root, ScenarioFile& f) {
   const toml::table* sim = section(root, "simulation");
   if (sim) check_keys(*sim, keys.at("simulation"), "simulation.");
   SimulationSpec& m = s.simulation;
+  // step, duration > 0: validate(SimulationSpec), with the work limit.
   if_present(sim, "step", [&](auto& v) { m.step = number(v, "simulation.step"); });
   if_present(sim, "duration", [&](auto& v) { m.duration = number(v, "simulation.duration"); });
   if_present(sim, "method", [&](auto& v) {
@@ -524,26 +519,20 @@ void convert(const toml::table& root, ScenarioFile& f) {
         choice(v, "simulation.method", {"euler", "rk4"}) == "euler" ? Method::kEuler : Method::kRk4;
   });
   if_present(sim, "substeps", [&](auto& v) {
-    const auto k = integer(v, "simulation.substeps");
-    if (k < 1 || k > 10000)
-      throw InputError("simulation.substeps must be in 1..10000, got " + std::to_string(k));
-    m.substeps = static_cast<int>(k);
+    m.substeps = static_cast<int>(integer(v, "simulation.substeps", 1, kMaxSubsteps));
   });
   if_present(sim, "seed", [&](auto& v) {
-    const auto k = integer(v, "simulation.seed");
-    if (k < 0) throw InputError("simulation.seed must be >= 0, got " + std::to_string(k));
-    m.seed = static_cast<std::uint64_t>(k);
+    m.seed = static_cast<std::uint64_t>(
+        integer(v, "simulation.seed", 0, std::numeric_limits<std::int64_t>::max()));
   });
-  if_present(sim, "divergence_limit",
-             [&](auto& v) { m.divergence_limit = number(v, "simulation.divergence_limit"); });
+  if_present(sim, "divergence_limit", [&](auto& v) {
+    m.divergence_limit = number(v, "simulation.divergence_limit", NumberRange::positive());
+  });
 
   const toml::table* out = section(root, "output");
   if (out) check_keys(*out, keys.at("output"), "output.");
   if_present(out, "every", [&](auto& v) {
-    const auto k = integer(v, "output.every");
-    if (k < 1 || k > 1000000000)
-      throw InputError("output.every must be an integer >= 1, got " + std::to_string(k));
-    f.output.every = static_cast<int>(k);
+    f.output.every = static_cast<int>(integer(v, "output.every", 1, 1000000000));
   });
   if_present(out, "figures", [&](auto& v) { f.output.figures = boolean(v, "output.figures"); });
   for (const auto& entry : {std::pair{"settle_radius", &f.output.settle_radius},
@@ -552,17 +541,12 @@ void convert(const toml::table& root, ScenarioFile& f) {
     double* field = entry.second;
     if_present(out, key, [&](auto& v) {
       const std::string name = std::string("output.") + key;
-      *field = number(v, name);
-      if (!(*field > 0) || !std::isfinite(*field))
-        throw InputError(name + " must be a finite number > 0, got " + std::to_string(*field));
+      *field = number(v, name, NumberRange::positive());
     });
   }
 
   if_present(out, "settle_dwell", [&](auto& v) {
-    f.output.settle_dwell = number(v, "output.settle_dwell");
-    if (!(f.output.settle_dwell >= 0) || !std::isfinite(f.output.settle_dwell))
-      throw InputError("output.settle_dwell must be a finite number >= 0 (seconds), got " +
-                       std::to_string(f.output.settle_dwell));
+    f.output.settle_dwell = number(v, "output.settle_dwell", NumberRange::non_negative());
   });
 
   const toml::node* ctl = root.get("controller");
@@ -623,14 +607,9 @@ ScenarioFile read_scenario_text(const std::string& text, const std::string& path
 
 ScenarioFile read_scenario_file(const std::string& path,
                                 const std::vector<std::string>& overrides) {
-  std::error_code ec;
-  std::ifstream in(path);
-  if (!std::filesystem::is_regular_file(path, ec) || !in)
-    throw InputError(path + ": cannot read the scenario file");
-  std::stringstream text;
-  text << in.rdbuf();
-  ScenarioFile f = read_scenario_text(text.str(), path, overrides);
-  f.sources.insert(f.sources.begin(), {path, text.str()});
+  std::string text = read_input_file(path, "scenario file \"" + path + "\"");
+  ScenarioFile f = read_scenario_text(text, path, overrides);
+  f.sources.insert(f.sources.begin(), {path, std::move(text)});
   return f;
 }
 

@@ -1,6 +1,7 @@
 #include "dhosmc/sim/simulator.hpp"
 
 #include <cmath>
+#include <cstdio>
 
 #include <stdexcept>
 #include <string>
@@ -28,11 +29,25 @@ void validate(const SimulationSpec& s) {
   positive(s.step, "simulation.step");
   positive(s.duration, "simulation.duration");
   positive(s.divergence_limit, "simulation.divergence_limit");
-  if (s.substeps < 1 || s.substeps > 10000)
-    throw std::invalid_argument("simulation.substeps must be in 1..10000, got " +
-                                std::to_string(s.substeps));
-  if (s.duration / s.step > 1e9)
-    throw std::invalid_argument("simulation.duration / simulation.step exceeds 1e9 samples");
+  if (s.substeps < 1 || s.substeps > kMaxSubsteps)
+    throw std::invalid_argument(
+        "simulation.substeps must be an integer >= 1 and <= " + std::to_string(kMaxSubsteps) +
+        ", got " + std::to_string(s.substeps));
+  // The limit counts work, not samples: every sub-step of every sample costs `stages`
+  // right-hand sides (in double: the product of in-range inputs cannot overflow).
+  const int stages = rhs_per_substep(s.method);
+  const double work = s.duration / s.step * s.substeps * stages;
+  if (!(work <= kMaxRhsEvaluations)) {
+    char msg[320];
+    std::snprintf(msg, sizeof msg,
+                  "simulation: (duration / step) x substeps x stages = (%g / %g) x %d x %d = %.3g "
+                  "right-hand-side evaluations exceed the limit of %.0e (method %s: %d stage%s "
+                  "per substep); lengthen simulation.step or shorten simulation.duration or "
+                  "simulation.substeps",
+                  s.duration, s.step, s.substeps, stages, work, kMaxRhsEvaluations,
+                  s.method == Method::kRk4 ? "rk4" : "euler", stages, stages == 1 ? "" : "s");
+    throw std::invalid_argument(msg);
+  }
   if (s.duration / s.step < 0.5)
     throw std::invalid_argument("simulation.duration is shorter than half a step");
 }

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "../io/test_util.hpp"
+#include "dhosmc/design/design_file.hpp"
 #include "dhosmc/io/outputs.hpp"
 
 namespace dhosmc {
@@ -144,6 +145,28 @@ std::vector<BadInput> bad_inputs() {
        {R"(simulation.method="rk5")"},
        {"simulation.method", "did you mean \"rk4\"?"}},
       {"EveryZero", paper, {"output.every=0"}, {"output.every must be an integer >= 1"}},
+      // Range checks where the numbers are read (issue #14): the key named, nothing run.
+      {"SmcGainInfinite",
+       paper + "[[controller]]\nname = \"s\"\nkind = \"smc\"\nc = [1, 1, 1]\nk = inf\n",
+       {},
+       {"controller[2] \"s\": k must be a finite number of magnitude <= 1e150, got inf"}},
+      {"X0NaN",
+       paper,
+       {"plant.x0=[nan, 1, 2]"},
+       {"plant.x0[0] must be a finite number of magnitude <= 1e150, got nan"}},
+      {"PHuge",
+       paper,
+       {"controller.1.P=[[1e308, 0, 0], [0, 1e308, 0], [0, 0, 1e308]]"},
+       {"controller[1] \"hosmc\": P[0][0] must be a finite number of magnitude <= 1e150"}},
+      {"OrderWraps", paper, {"plant.order=4294967299"}, {"plant.order", "got 4294967299"}},
+      {"WorkLimitCountsSubsteps",
+       paper,
+       {"simulation.substeps=10000", "simulation.duration=1000"},
+       {"2e+09 right-hand-side evaluations exceed the limit of 1e+09"}},
+      {"DesignNotARegularFile",
+       paper_with(kP, "design = \"/dev/zero\"\nchi"),
+       {},
+       {"controller[0] \"delayed\": design: design file \"/dev/zero\" is not a regular file"}},
       {"DuplicateNames",
        paper_with("name = \"hosmc\"", "name = \"delayed\""),
        {},
@@ -726,6 +749,13 @@ TEST(ErrorCatalogue, MatchesDocs) {
   doc += "\n## design, certify, sweep\n\n| case | input | exit | message |\n|---|---|---|---|\n";
   write_file(dir / "scenario.toml", paper_toml());
   write_file(dir / "bad.json", "{ \"kind\": \"lmi\", \"n\": 2 ");
+  write_file(dir / "good.json", design_to_json_string(to_design(design_homogeneous(3, 2.0))));
+  write_file(
+      dir / "n_huge.json",
+      R"({"kind": "lmi", "n": 4294967299, "K": [1, 2, 3], "P": [[1, 0, 0], [0, 1, 0], [0, 0, 1]]})");
+  write_file(
+      dir / "p_huge.json",
+      R"({"kind": "lmi", "n": 2, "K": [-1, -2], "P": [[1e308, 0], [0, 1e308]], "rho1": 1, "rho2": 0.5})");
   const std::vector<std::pair<const char*, std::vector<std::string>>> others{
       {"LmiRho1AtMostRho2Delta2",
        {"design", "lmi", "--order", "3", "--rho1", "0.4", "--rho2", "0.5", "--delta", "1"}},
@@ -736,6 +766,16 @@ TEST(ErrorCatalogue, MatchesDocs) {
       {"CertifyMissingFile", {"certify", "missing.json", "--chi", "1.1"}},
       {"CertifyMalformedFile", {"certify", "bad.json", "--chi", "1.1"}},
       {"CertifyNegativeNoiseBound", {"certify", "bad.json", "--chi", "1.1", "--w-sup", "-1"}},
+      {"HomogeneousX0NaN",
+       {"design", "homogeneous", "--order", "3", "--rho", "2", "--x0", "nan,1,2"}},
+      {"HomogeneousOrderWraps", {"design", "homogeneous", "--order", "4294967299", "--rho", "2"}},
+      {"LmiRho1Infinite",
+       {"design", "lmi", "--order", "3", "--rho1", "inf", "--rho2", "0.5", "--delta", "1"}},
+      {"CertifyChiHuge", {"certify", "good.json", "--chi", "1e300"}},
+      {"CertifyNotARegularFile", {"certify", "/dev/zero", "--chi", "1.1"}},
+      {"CertifyOrderWraps", {"certify", "n_huge.json", "--chi", "1.1"}},
+      {"CertifyPHuge", {"certify", "p_huge.json", "--chi", "1.1"}},
+      {"SweepSeedsOverflow", {"sweep", "scenario.toml", "--seeds", "4294967299", "--out", "sw"}},
       {"SweepUnknownGridKey",
        {"sweep", "scenario.toml", "--grid", "simulation.stepp=1e-3", "--seeds", "1", "--out",
         "sw"}},

@@ -185,6 +185,36 @@ TEST(CertificateGains, XiGainIsTheSoundXi) {
   EXPECT_NEAR(c.lambda_max_X, e.eigenvalues().maxCoeff(), 1e-9 * c.lambda_max_X);
 }
 
+// e^(1-chi) xi^(chi+1) is computed in logarithms: the product form gave 0 * inf = NaN for a large
+// chi ("certify --chi 1e300" printed -nan); chi beyond 1e150 is refused where it is read.
+TEST(CertificateGains, ContractionFactorIsFiniteForEveryAdmissibleChi) {
+  const Design d = to_design(design_lmi(3, 1.0, 0.5, 1.0));
+  CertificateOptions o;
+  o.chi = 3.0;
+  const Certificate c = certify(d, o);
+  ASSERT_TRUE(c.Q_feasible);
+  EXPECT_NEAR(c.rhoV_factor, std::exp(1.0 - 3.0) * std::pow(c.xi, 4.0), 1e-13 * c.rhoV_factor);
+  EXPECT_NEAR(c.rhoV_factor_gain, std::exp(1.0 - 3.0) * std::pow(c.xi_gain, 4.0),
+              1e-13 * c.rhoV_factor_gain);
+  for (const double chi : {1e3, 1e100, 1e150}) {
+    o.chi = chi;
+    const Certificate big = certify(d, o);
+    EXPECT_FALSE(std::isnan(big.rhoV_factor)) << chi;
+    EXPECT_FALSE(std::isnan(big.rhoV_factor_gain)) << chi;
+    // ln ξ < 1 here, so the factor decays with chi: it contracts, as it does at chi = 3.
+    ASSERT_LT(std::log(big.xi), 1.0);
+    EXPECT_TRUE(big.rhoV_contracts) << chi;
+    EXPECT_EQ(certificate_summary(big).find("nan"), std::string::npos) << certificate_summary(big);
+  }
+  o.chi = 1e300;
+  try {
+    certify(d, o);
+    FAIL() << "chi = 1e300 accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), "chi must be a finite number > 1 and <= 1e150, got 1e300");
+  }
+}
+
 TEST(CertificateGains, RhoDIsMonotoneWithItsLimits) {
   const Certificate c = lmi_certificate();
   const int n = c.n;

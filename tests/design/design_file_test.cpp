@@ -7,6 +7,7 @@
 #include <string>
 
 #include "dhosmc/error.hpp"
+#include "dhosmc/input.hpp"
 
 namespace dhosmc {
 namespace {
@@ -68,7 +69,8 @@ TEST(DesignFile, RejectsBadContent) {
   expect_rejected("[1]", "JSON object");
   expect_rejected(R"({"kind":"lmi","n":2,"K":[1,2]})", "missing key \"P\"");
   expect_rejected(R"({"kind":"x","n":2,"K":[1,2],"P":[[1,0],[0,1]]})", "\"kind\"");
-  expect_rejected(R"({"kind":"lmi","n":0,"K":[],"P":[]})", "outside");
+  expect_rejected(R"({"kind":"lmi","n":0,"K":[],"P":[]})",
+                  "\"n\" must be an integer >= 1 and <= 20, got 0");
   expect_rejected(R"({"kind":"lmi","n":2,"K":[1],"P":[[1,0],[0,1]]})", "\"K\"");
   expect_rejected(R"({"kind":"lmi","n":2,"K":[1,2],"P":[[1,0],[0]]})", "\"P[1]\"");
   expect_rejected(R"({"kind":"lmi","n":2,"K":[1,2],"P":[[1,1],[0,1]]})", "not symmetric");
@@ -89,6 +91,67 @@ TEST(DesignFile, AtomicWriteLeavesNothingOnFailure) {
   EXPECT_THROW(write_file_atomically("/nonexistent/dir/out.json", "x"), InputError);
   std::ifstream f("/nonexistent/dir/out.json.tmp");
   EXPECT_FALSE(f.good());
+}
+
+// Numbers are range-checked where they are read (issue #14): integers before narrowing, every
+// number finite with |x| <= 1e150.
+TEST(DesignFile, IntegersAreCheckedBeforeNarrowing) {
+  // 2^32 + 3: get<int>() would give 3, a valid order.
+  expect_rejected(R"({"kind":"lmi","n":4294967299,"K":[1,2,3],"P":[[1,0,0],[0,1,0],[0,0,1]]})",
+                  "\"n\" must be an integer >= 1 and <= 20, got 4294967299");
+  expect_rejected(R"({"kind":"lmi","n":18446744073709551615,"K":[1],"P":[[1]]})",
+                  "\"n\" must be an integer >= 1 and <= 20, got 18446744073709551615");
+  expect_rejected(R"({"kind":"lmi","n":-4294967293,"K":[1,2,3],"P":[[1,0,0],[0,1,0],[0,0,1]]})",
+                  "\"n\" must be an integer >= 1 and <= 20, got -4294967293");
+  expect_rejected(R"({"kind":"lmi","n":3.0,"K":[1,2,3],"P":[[1,0,0],[0,1,0],[0,0,1]]})",
+                  "\"n\" must be an integer");
+  expect_rejected(R"({"kind":"lmi","n":1,"K":[1],"P":[[1]],"solver":{"code":4294967296}})",
+                  "\"solver.code\" must be an integer >= -2147483648 and <= 2147483647, got "
+                  "4294967296");
+}
+
+TEST(DesignFile, NumbersAreBoundedSoThatNothingOverflows) {
+  // P = 1e308·I: its eigenvalues, PG + GP and zᵀPz overflow; refused naming the entry.
+  expect_rejected(R"({"kind":"lmi","n":2,"K":[1,2],"P":[[1e308,0],[0,1e308]]})",
+                  "design T: \"P[0][0]\" must be a finite number of magnitude <= 1e150, got "
+                  "1e308");
+  expect_rejected(R"({"kind":"lmi","n":2,"K":[-1e151,2],"P":[[1,0],[0,1]]})",
+                  "\"K[0]\" must be a finite number of magnitude <= 1e150, got -1e151");
+  expect_rejected(R"({"kind":"lmi","n":1,"K":[1],"P":[[1]],"rho1":1e200})", "\"rho1\" must be");
+  expect_rejected(R"({"kind":"lmi","n":1,"K":[1],"P":[[1]],"margins":{"X":1e300}})",
+                  "\"margins.X\" must be");
+  // JSON has no inf/NaN; 1e400 is out of the double range: all malformed, never a number.
+  expect_rejected(R"({"kind":"lmi","n":1,"K":[1e400],"P":[[1]]})", "malformed JSON");
+  expect_rejected(R"({"kind":"lmi","n":1,"K":[NaN],"P":[[1]]})", "malformed JSON");
+  expect_rejected(R"({"kind":"lmi","n":1,"K":[Infinity],"P":[[1]]})", "malformed JSON");
+  // At the bound: accepted.
+  const Design d =
+      design_from_json_string(R"({"kind":"lmi","n":1,"K":[-1e150],"P":[[1e150]]})", "test");
+  EXPECT_EQ(d.P(0, 0), 1e150);
+}
+
+TEST(DesignFile, ReadsAreBounded) {
+  try {
+    read_design_file("/dev/zero");  // was read forever
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("design file \"/dev/zero\" is not a regular file"),
+              std::string::npos)
+        << e.what();
+  }
+  const std::string big = temp_path("big.json");
+  {
+    std::ofstream out(big, std::ios::binary);
+    out << std::string(kMaxInputFileBytes + 1, ' ');
+  }
+  try {
+    read_design_file(big);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("more than the limit of 16 MiB"), std::string::npos)
+        << e.what();
+  }
+  std::remove(big.c_str());
 }
 
 }  // namespace

@@ -57,7 +57,9 @@ std::string design_to_json_string(const Design& d);
 Design design_from_json_string(const std::string& text, const std::string& source,
                                int expected_order = -1);
 
-/// Reads a design file (throws InputError if it cannot be read, then as design_from_json_string).
+/// Reads a design file (throws InputError if it cannot be read, is not a regular file or exceeds
+/// kMaxInputFileBytes, then as design_from_json_string: every number finite with
+/// |x| <= kMaxInputMagnitude, n an integer in 1..kMaxOrder checked before narrowing).
 Design read_design_file(const std::string& path, int expected_order = -1);
 
 /// Writes text to path via a temporary file in the same directory and a rename, so that a failure

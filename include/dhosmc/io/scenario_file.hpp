@@ -30,7 +30,10 @@
 //                 discretization = "taylor" | "explicit", lambda
 //                 norm is "newton" | "bisection"; design = "file.json" (relative to the scenario
 //                 file) supplies K and P from a design file and excludes K and P.
-// Integers are accepted where numbers are expected, not the reverse.
+// Integers are accepted where numbers are expected, not the reverse. Every number is checked where
+// it is read (dhosmc/input.hpp): finite (inf only for v_max) and |x| <= 1e150, or the key's own
+// range; every integer is checked against its range before it is narrowed. The scenario file and
+// each design file must be regular files of at most 16 MiB.
 //
 // Overrides are "key=value" with a TOML value (strings quoted): "simulation.step=1e-3",
 // 'signals.w=["0","0","0"]', 'simulation.method="rk4"'. A controller is addressed by its index

@@ -26,7 +26,18 @@ struct SimulationSpec {
   double divergence_limit = 1e6;  ///< |x|∞ beyond this stops a loop as diverged
 };
 
-/// Throws std::invalid_argument naming the key (simulation.step, …) on bad values.
+/// The most integration substeps per sample (simulation.substeps).
+inline constexpr int kMaxSubsteps = 10000;
+/// The most right-hand-side evaluations of the plant in one run: (duration / step) × substeps ×
+/// rhs_per_substep(method) (docs/limits.md). The paper's scenario needs 2000.
+inline constexpr double kMaxRhsEvaluations = 1e9;
+/// Right-hand sides per substep: euler 1, rk4 4.
+constexpr int rhs_per_substep(Method m) {
+  return m == Method::kRk4 ? 4 : 1;
+}
+
+/// Throws std::invalid_argument naming the key (simulation.step, …) on bad values, and when the
+/// run would exceed kMaxRhsEvaluations.
 void validate(const SimulationSpec& spec);
 /// Number of steps N = round(T/h) (the last sample is t_N ≈ T).
 std::int64_t step_count(const SimulationSpec& spec);

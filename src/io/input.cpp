@@ -1,0 +1,130 @@
+#include "dhosmc/input.hpp"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+
+#include "dhosmc/error.hpp"
+
+namespace dhosmc {
+namespace {
+
+// Shortest text that reads back as v, with "e+150" shown as "e150".
+std::string format(double v) {
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  std::string s(buf, r.ptr);
+  if (const auto e = s.find("e+"); e != std::string::npos) s.erase(e + 1, 1);
+  return s;
+}
+
+}  // namespace
+
+std::string describe(const NumberRange& r) {
+  std::string s = "a finite number ";
+  if (r.lo == -kMaxInputMagnitude && r.hi == kMaxInputMagnitude && !r.lo_open && !r.hi_open)
+    s += "of magnitude <= " + format(kMaxInputMagnitude);
+  else
+    s += (r.lo_open ? "> " : ">= ") + format(r.lo) + " and " + (r.hi_open ? "< " : "<= ") +
+         format(r.hi);
+  return r.allow_inf ? s + ", or inf" : s;
+}
+
+double checked_number(double v, const std::string& key, const NumberRange& r) {
+  if (r.allow_inf && v == std::numeric_limits<double>::infinity()) return v;
+  const bool above_lo = r.lo_open ? v > r.lo : v >= r.lo;
+  const bool below_hi = r.hi_open ? v < r.hi : v <= r.hi;
+  if (!std::isfinite(v) || !above_lo || !below_hi)
+    throw InputError(key + " must be " + describe(r) + ", got " + format(v));
+  return v;
+}
+
+std::string integer_range(std::int64_t lo, std::int64_t hi) {
+  std::string s = "an integer >= " + std::to_string(lo);
+  if (hi != std::numeric_limits<std::int64_t>::max()) s += " and <= " + std::to_string(hi);
+  return s;
+}
+
+std::int64_t checked_integer(std::int64_t v, const std::string& key, std::int64_t lo,
+                             std::int64_t hi) {
+  if (v < lo || v > hi)
+    throw InputError(key + " must be " + integer_range(lo, hi) + ", got " + std::to_string(v));
+  return v;
+}
+
+std::int64_t parse_integer(const std::string& text, const std::string& key, std::int64_t lo,
+                           std::int64_t hi) {
+  std::int64_t v = 0;
+  const char* b = text.data();
+  const char* e = b + text.size();
+  if (b != e && *b == '+') ++b;
+  const auto r = std::from_chars(b, e, v);
+  const std::string range = integer_range(lo, hi);
+  if (r.ec == std::errc::result_out_of_range && r.ptr == e)
+    throw InputError(key + " must be " + range + ", got " + text);
+  if (r.ec != std::errc() || r.ptr != e || text.empty())
+    throw InputError(key + " must be " + range + ", got \"" + text + "\"");
+  return checked_integer(v, key, lo, hi);
+}
+
+double parse_number(const std::string& text, const std::string& key, const NumberRange& range) {
+  double v = 0;
+  const char* b = text.data();
+  const char* e = b + text.size();
+  while (b != e && *b == ' ') ++b;
+  if (b != e && *b == '+') ++b;
+  const auto r = std::from_chars(b, e, v);
+  // from_chars leaves v unset when out of range: show the text, it is what was given.
+  if (r.ec == std::errc::result_out_of_range && r.ptr == e)
+    throw InputError(key + " must be " + describe(range) + ", got " + text);
+  if (r.ec != std::errc() || r.ptr != e)
+    throw InputError(key + ": \"" + text + "\" is not a number");
+  return checked_number(v, key, range);
+}
+
+std::string read_input_file(const std::string& path, const std::string& what, std::size_t limit) {
+  // O_NONBLOCK: opening a FIFO must not wait for a writer; fstat then refuses it.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK | O_NOCTTY);
+  if (fd < 0) throw InputError(what + " cannot be opened (" + std::strerror(errno) + ")");
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  struct stat st {};
+  if (::fstat(fd, &st) != 0)
+    throw InputError(what + " cannot be read (" + std::strerror(errno) + ")");
+  const std::string limit_text =
+      std::to_string(limit >> 20) + " MiB (" + std::to_string(limit) + " bytes)";
+  if (!S_ISREG(st.st_mode))
+    throw InputError(what + " is not a regular file (but a device, FIFO, socket or directory); " +
+                     "inputs must be regular files of at most " + limit_text);
+  if (static_cast<std::uintmax_t>(st.st_size) > limit)
+    throw InputError(what + " has " + std::to_string(st.st_size) +
+                     " bytes, more than the limit of " + limit_text);
+  // Read at most limit + 1 bytes: a file that grows past the limit meanwhile is caught too.
+  std::string text(static_cast<std::size_t>(st.st_size) + 1, '\0');
+  std::size_t used = 0;
+  for (;;) {
+    if (used == text.size()) {
+      if (text.size() > limit) break;
+      text.resize(std::min(limit + 1, 2 * text.size()));
+    }
+    const ssize_t k = ::read(fd, text.data() + used, text.size() - used);
+    if (k < 0 && errno == EINTR) continue;
+    if (k < 0) throw InputError(what + " cannot be read (" + std::strerror(errno) + ")");
+    if (k == 0) break;
+    used += static_cast<std::size_t>(k);
+  }
+  if (used > limit)
+    throw InputError(what + " grew beyond the limit of " + limit_text + " while being read");
+  text.resize(used);
+  return text;
+}
+
+}  // namespace dhosmc
