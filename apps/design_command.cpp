@@ -137,7 +137,11 @@ void register_design(CLI::App& app, Action& run) {
            have_bound = w_opt->count() > 0 || ds_opt->count() > 0] {
       checked_number(args->w_sup, "--w-sup", NumberRange::non_negative());
       checked_number(args->delta_sup, "--delta-sup", NumberRange::non_negative());
-      // chi, Delta, rho1, rho2 are bounded by certify() itself (the Python module's path too).
+      // certify() bounds chi, Delta, rho1, rho2 too (the Python module's path); here the
+      // messages name the options.
+      checked_number(args->chi, "--chi", NumberRange::above(1.0));
+      if (have_delta) checked_number(args->delta, "--delta", NumberRange::positive());
+      for (double v : args->rho12) checked_number(v, "--rho", NumberRange::positive());
       const Design d = read_design_file(args->design_file);
       CertificateOptions o;
       o.chi = args->chi;

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <random>
 #include <sstream>
+#include <stdexcept>
 #include <vector>
 
 #include "dhosmc/design/lmi_design.hpp"
@@ -116,7 +117,16 @@ Certificate certify(const Design& d, const CertificateOptions& o) {
   });
   pb.add_nsd(Q, 0.0, "Q <= 0");
   pb.minimize(g1 + g2 + g3);
-  const sdp::Result r = pb.solve();
+  sdp::Result r;
+  try {
+    r = pb.solve();
+  } catch (const std::invalid_argument& e) {
+    // Q's constant part can dwarf the γ terms (P and K near the input bound 1e150: PbK ~ 1e300),
+    // so that the γ columns vanish after scaling: a numerical failure of this SDP, reported as
+    // Q_feasible = false like CSDP's own, not an internal error.
+    r.status = sdp::Status::kNumericalTrouble;
+    r.message = std::string("numerical trouble: ") + e.what();
+  }
   c.solver_status = r.message;
   c.solver_time_s = r.time_s;
   c.Q_feasible = r.ok();

@@ -41,11 +41,11 @@ void validate(const SimulationSpec& s) {
     char msg[320];
     std::snprintf(msg, sizeof msg,
                   "simulation: (duration / step) x substeps x stages = (%g / %g) x %d x %d = %.3g "
-                  "right-hand-side evaluations exceed the limit of %.0e (method %s: %d stage%s "
-                  "per substep); lengthen simulation.step or shorten simulation.duration or "
-                  "simulation.substeps",
+                  "right-hand-side evaluations exceed the limit of %.0e (method %s: %d per "
+                  "substep); take a longer simulation.step, a shorter simulation.duration or "
+                  "fewer simulation.substeps",
                   s.duration, s.step, s.substeps, stages, work, kMaxRhsEvaluations,
-                  s.method == Method::kRk4 ? "rk4" : "euler", stages, stages == 1 ? "" : "s");
+                  s.method == Method::kRk4 ? "rk4" : "euler", stages);
     throw std::invalid_argument(msg);
   }
   if (s.duration / s.step < 0.5)

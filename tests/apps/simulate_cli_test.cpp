@@ -164,7 +164,7 @@ std::vector<BadInput> bad_inputs() {
        {"simulation.substeps=10000", "simulation.duration=1000"},
        {"2e+09 right-hand-side evaluations exceed the limit of 1e+09"}},
       {"DesignNotARegularFile",
-       paper_with(kP, "design = \"/dev/zero\"\nchi"),
+       replaced(paper, "K = [-310.4, -91.7333, -12.0]\n" + kP, "design = \"/dev/zero\"\nchi"),
        {},
        {"controller[0] \"delayed\": design: design file \"/dev/zero\" is not a regular file"}},
       {"DuplicateNames",

@@ -215,6 +215,27 @@ TEST(CertificateGains, ContractionFactorIsFiniteForEveryAdmissibleChi) {
   }
 }
 
+// P and K at the input bound (1e150): nothing overflows, and an SDP that degenerates at that
+// scale is reported as Q infeasible (numerical trouble), not as an internal error.
+TEST(CertificateGains, DesignAtTheInputBoundIsANumericalVerdictNotACrash) {
+  Design d;
+  d.kind = "lmi";
+  d.n = 2;
+  d.K = Vector::Constant(2, -1e150);
+  d.P = 1e150 * Matrix::Identity(2, 2);
+  d.rho1 = 1.0;
+  d.rho2 = 0.5;
+  CertificateOptions o;
+  o.chi = 1.1;
+  o.Delta = 0.5;
+  const Certificate c = certify(d, o);
+  EXPECT_FALSE(c.Q_feasible);
+  EXPECT_FALSE(c.theorem3);
+  EXPECT_NE(c.solver_status.find("numerical trouble"), std::string::npos) << c.solver_status;
+  EXPECT_TRUE(c.P_positive);  // its eigenvalues did not overflow
+  EXPECT_EQ(certificate_summary(c).find("nan"), std::string::npos) << certificate_summary(c);
+}
+
 TEST(CertificateGains, RhoDIsMonotoneWithItsLimits) {
   const Certificate c = lmi_certificate();
   const int n = c.n;
