@@ -60,6 +60,14 @@ m = error_of (@() dhosmc_design_homogeneous (3, -1));
 check (strncmp (m, 'dhosmc:InputError', 17), 'design: InputError');
 m = error_of (@() dhosmc_norm ([1 2; 3 1], [1 1]));
 check (strncmp (m, 'dhosmc:InputError', 17), 'norm: bad P');
+% Numbers are range-checked where they are read: no wrapping of n, no inf reaching a design.
+m = error_of (@() dhosmc_design_homogeneous (2^32 + 3, 2));
+check (! isempty (strfind (m, 'n must be an integer >= 1 and <= 20')), 'design: n = 2^32 + 3');
+m = error_of (@() dhosmc_design_homogeneous (3, Inf));
+check (! isempty (strfind (m, 'rho must be a finite number')), 'design: rho = Inf');
+m = error_of (@() dhosmc_simulate (paper, {'controller.delayed.chi=inf'}));
+check (! isempty (strfind (m, 'chi must be a finite number of magnitude <= 1e150')), ...
+       'simulate: chi = inf');
 % simulate --format mat (libmatio) holds the same samples as dhosmc_simulate.
 cli = getenv ('DHOSMC_CLI');
 if ! isempty (cli)
