@@ -3,6 +3,7 @@
 
 #include "bindings.hpp"
 #include "dhosmc/error.hpp"
+#include "dhosmc/input.hpp"
 #include "dhosmc/model/chain.hpp"
 #include "dhosmc/model/homogeneous_norm.hpp"
 
@@ -19,8 +20,11 @@ NormOptions norm_options(const std::string& method, double tolerance, int max_st
     o.method = NormMethod::kBisection;
   else
     throw InputError("method must be \"newton\" or \"bisection\", got \"" + method + "\"");
-  o.bisection_tolerance = tolerance;
-  o.bisection_max_steps = max_steps;
+  // The scenario reader's ranges (bisection_tolerance, bisection_max_steps).
+  o.bisection_tolerance =
+      checked_number(tolerance, "bisection_tolerance", NumberRange::non_negative());
+  o.bisection_max_steps =
+      static_cast<int>(checked_integer(max_steps, "bisection_max_steps", 0, 10000));
   return o;
 }
 

@@ -50,6 +50,10 @@ def test_norm_errors():
         V([1.0, 2.0, 3.0])
     with pytest.raises(dhosmc.InputError, match="newton"):
         dhosmc.HomogeneousNorm(np.eye(2), method="secant")
+    with pytest.raises(dhosmc.InputError, match="bisection_tolerance must be a finite number >= 0"):
+        dhosmc.HomogeneousNorm(np.eye(2), method="bisection", bisection_tolerance=float("inf"))
+    with pytest.raises(dhosmc.InputError, match="bisection_max_steps must be an integer >= 0"):
+        dhosmc.HomogeneousNorm(np.eye(2), method="bisection", bisection_max_steps=10**6)
 
 
 @pytest.mark.parametrize("n,rho,K", [
