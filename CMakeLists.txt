@@ -40,7 +40,7 @@ function(dhosmc_layer layer)
   # errno is never read after a math call: lets sqrt inline and log/exp be common subexpressions.
   target_compile_options(dhosmc_${layer} PRIVATE -Wall -Wextra -fno-math-errno -ffp-contract=off)
 endfunction()
-dhosmc_layer(core src/model/*.cpp src/control/*.cpp)
+dhosmc_layer(core src/input.cpp src/model/*.cpp src/control/*.cpp)
 target_link_libraries(dhosmc_core PUBLIC Eigen3::Eigen)
 set(DHOSMC_LAYERS dhosmc_core)
 

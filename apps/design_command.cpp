@@ -11,7 +11,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include "dhosmc/design/certificate.hpp"
-#include "dhosmc/design/design_file.hpp"
+#include "dhosmc/io/design_file.hpp"
 #include "dhosmc/io/files.hpp"
 #include "dhosmc/design/homogeneous_design.hpp"
 #include "dhosmc/design/lmi_design.hpp"

@@ -18,7 +18,7 @@
 
 #include "dhosmc/analysis/metrics.hpp"
 #include "dhosmc/analysis/sweep.hpp"
-#include "dhosmc/design/design_file.hpp"
+#include "dhosmc/io/design_file.hpp"
 #include "dhosmc/design/homogeneous_design.hpp"
 #include "dhosmc/design/lmi_design.hpp"
 #include "dhosmc/error.hpp"

@@ -42,6 +42,11 @@ add_test(NAME setup.requirements
          COMMAND ${DHOSMC_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/setup/requirements_test.py
                  ${PROJECT_SOURCE_DIR})
 
+# The include graph points one way, and dhosmc::core includes only std and Eigen.
+add_test(NAME setup.layers
+         COMMAND ${DHOSMC_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/setup/layers_test.py
+                 ${PROJECT_SOURCE_DIR})
+
 # An independent check of `design lmi` (orders 2…12): the K, P written satisfy the LMIs of
 # Theorem 1 in exact rational arithmetic (Python's fractions; no dhosmc code involved).
 add_test(NAME design.lmi_exact_check

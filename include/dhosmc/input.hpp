@@ -14,9 +14,6 @@ namespace dhosmc {
 /// finite in double, so a computation on in-range input never overflows to inf or NaN.
 inline constexpr double kMaxInputMagnitude = 1e150;
 
-/// The largest input file (scenario TOML, design JSON): 16 MiB.
-inline constexpr std::size_t kMaxInputFileBytes = std::size_t{16} << 20;
-
 /// An interval of admissible values; the ends default to ±kMaxInputMagnitude.
 struct NumberRange {
   double lo = -kMaxInputMagnitude, hi = kMaxInputMagnitude;
@@ -53,12 +50,5 @@ std::int64_t parse_integer(const std::string& text, const std::string& key, std:
 /// The same for a number given as text (CLI options, --x0 entries): InputError if it is not a
 /// number or fails checked_number.
 double parse_number(const std::string& text, const std::string& key, const NumberRange& range = {});
-
-/// The bytes of an input file, read through one descriptor: InputError naming `what` (e.g.
-/// `design file "g.json"`) if it cannot be opened, is not a regular file (a FIFO, a device such
-/// as /dev/zero, a directory: checked with fstat after opening, so it cannot change in between),
-/// or holds more than `limit` bytes (also when it grows while being read).
-std::string read_input_file(const std::string& path, const std::string& what,
-                            std::size_t limit = kMaxInputFileBytes);
 
 }  // namespace dhosmc

@@ -12,7 +12,7 @@
 #include <utility>
 #include <vector>
 
-#include "dhosmc/design/design_file.hpp"
+#include "dhosmc/io/design_file.hpp"
 
 namespace dhosmc::python {
 

@@ -11,9 +11,10 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "dhosmc/design/design_file.hpp"
+#include "dhosmc/io/design_file.hpp"
 #include "dhosmc/error.hpp"
 #include "dhosmc/input.hpp"
+#include "dhosmc/io/input_file.hpp"
 #include "dhosmc/io/scenario_file.hpp"
 #include "dhosmc/sim/simulator.hpp"
 

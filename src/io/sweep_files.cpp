@@ -22,7 +22,7 @@
 #include <toml++/toml.h>
 
 #include "dhosmc/design/certificate.hpp"
-#include "dhosmc/design/design_file.hpp"
+#include "dhosmc/io/design_file.hpp"
 #include "dhosmc/error.hpp"
 #include "dhosmc/io/files.hpp"
 #include "dhosmc/io/outputs.hpp"

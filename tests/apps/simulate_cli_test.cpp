@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "../io/test_util.hpp"
-#include "dhosmc/design/design_file.hpp"
+#include "dhosmc/io/design_file.hpp"
 #include "dhosmc/io/outputs.hpp"
 
 namespace dhosmc {

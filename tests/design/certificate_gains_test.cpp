@@ -16,6 +16,7 @@
 #include "../test_util.hpp"
 #include "dhosmc/control/factory.hpp"
 #include "dhosmc/design/certificate.hpp"
+#include "dhosmc/io/design_file.hpp"
 #include "dhosmc/design/homogeneous_design.hpp"
 #include "dhosmc/design/lmi_design.hpp"
 #include "dhosmc/error.hpp"

@@ -11,6 +11,7 @@
 #include <tuple>
 
 #include "dhosmc/design/certificate.hpp"
+#include "dhosmc/io/design_file.hpp"
 #include "dhosmc/error.hpp"
 #include "dhosmc/model/homogeneous_norm.hpp"
 

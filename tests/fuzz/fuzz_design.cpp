@@ -3,7 +3,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "dhosmc/design/design_file.hpp"
+#include "dhosmc/io/design_file.hpp"
 #include "dhosmc/error.hpp"
 #include "dhosmc/model/homogeneous_norm.hpp"
 

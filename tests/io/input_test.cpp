@@ -1,6 +1,7 @@
 // The checks every reader shares (dhosmc/input.hpp): numbers in range, integers before narrowing,
 // bounded reads of regular files only.
 #include "dhosmc/input.hpp"
+#include "dhosmc/io/input_file.hpp"
 
 #include <gtest/gtest.h>
 #include <sys/stat.h>

@@ -9,6 +9,7 @@
 #include "../io/test_util.hpp"
 #include "dhosmc/error.hpp"
 #include "dhosmc/input.hpp"
+#include "dhosmc/io/input_file.hpp"
 #include "dhosmc/sim/simulator.hpp"
 
 namespace dhosmc {

@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "dhosmc/design/certificate.hpp"
-#include "dhosmc/design/design_file.hpp"
+#include "dhosmc/io/design_file.hpp"
 #include "dhosmc/design/homogeneous_design.hpp"
 #include "dhosmc/io/sweep.hpp"
 #include "test_util.hpp"

@@ -20,7 +20,7 @@
 #include <optional>
 #include <string>
 
-#include "dhosmc/design/design_file.hpp"
+#include "dhosmc/design/design.hpp"
 
 namespace dhosmc {
 

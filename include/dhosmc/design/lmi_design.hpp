@@ -25,7 +25,7 @@
 #include <string>
 #include <vector>
 
-#include "dhosmc/design/design_file.hpp"
+#include "dhosmc/design/design.hpp"
 #include "dhosmc/model/chain.hpp"
 
 namespace dhosmc {

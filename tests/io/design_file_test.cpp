@@ -1,4 +1,4 @@
-#include "dhosmc/design/design_file.hpp"
+#include "dhosmc/io/design_file.hpp"
 #include "dhosmc/io/files.hpp"
 
 #include <gtest/gtest.h>
@@ -9,6 +9,7 @@
 
 #include "dhosmc/error.hpp"
 #include "dhosmc/input.hpp"
+#include "dhosmc/io/input_file.hpp"
 
 namespace dhosmc {
 namespace {

@@ -1,4 +1,4 @@
-#include "dhosmc/design/design_file.hpp"
+#include "dhosmc/io/design_file.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -16,6 +16,7 @@
 
 #include "dhosmc/error.hpp"
 #include "dhosmc/input.hpp"
+#include "dhosmc/io/input_file.hpp"
 
 namespace dhosmc {
 namespace {
@@ -97,18 +98,6 @@ std::optional<double> optional_number(const json& j, const std::string& source,
 }
 
 }  // namespace
-
-Design to_design(const HomogeneousDesign& h) {
-  Design d;
-  d.kind = "homogeneous";
-  d.n = h.n;
-  d.K = h.K;
-  d.P = h.P;
-  d.X = h.X;
-  d.Y = h.X * h.K;  // Y = K X (X symmetric)
-  d.rho = h.rho;
-  return d;
-}
 
 std::string design_to_json_string(const Design& d) {
   json j;

@@ -1,0 +1,64 @@
+#!/usr/bin/env python3
+"""The include graph of the library points one way (CMakeLists.txt's layers):
+io → analysis → sim → control → model, and design → model; dhosmc::core (model, control and the
+shared checks) includes nothing but the standard library and Eigen, so that it builds for a
+controller board. Fails naming every include against the arrows.
+Usage: layers_test.py SOURCE_DIR"""
+import pathlib
+import re
+import sys
+
+ALLOWED = {  # layer: the dhosmc/<folder>/ headers it may include
+    "model": {"model", "detail"},
+    "control": {"model", "control", "detail"},
+    "sim": {"model", "control", "sim", "detail"},
+    "design": {"model", "design", "detail"},
+    "analysis": {"model", "control", "sim", "analysis", "detail"},
+    "io": {"model", "control", "sim", "analysis", "design", "io", "detail"},
+}
+CORE = {"model", "control"}
+# What the core may include besides itself: the standard library and Eigen.
+CORE_SYSTEM = re.compile(r"^(Eigen/\w+|[a-z_]+|c[a-z]+)$")
+
+
+def layer_of(path, root):
+    rel = path.relative_to(root).parts
+    if rel[0] == "include":
+        return rel[2] if len(rel) > 3 else "top"
+    return rel[1] if len(rel) > 2 else "top"
+
+
+def main():
+    root = pathlib.Path(sys.argv[1])
+    files = [p for d in ("src", "include/dhosmc") for p in (root / d).rglob("*")
+             if p.suffix in (".cpp", ".hpp")]
+    bad = []
+    for f in sorted(files):
+        layer = layer_of(f, root)
+        if layer == "detail":
+            continue
+        for line in f.read_text().splitlines():
+            m = re.match(r'\s*#\s*include\s*([<"])([^>"]+)[>"]', line)
+            if not m:
+                continue
+            kind, inc = m.groups()
+            where = f.relative_to(root)
+            d = re.match(r"dhosmc/(\w+)/", inc)
+            if kind == '"' and d:
+                if layer == "top" or d.group(1) not in ALLOWED[layer]:
+                    bad.append(f"{where}: {layer} includes {inc}")
+            elif kind == '"' and inc.startswith("../"):
+                target = inc.split("/")[1]
+                if target != "detail" and (layer == "top" or target not in ALLOWED[layer]):
+                    bad.append(f"{where}: {layer} includes {inc}")
+            elif kind == "<" and (layer in CORE or f.name == "input.cpp" and layer == "top"):
+                if not CORE_SYSTEM.match(inc):
+                    bad.append(f"{where}: dhosmc::core includes <{inc}> (only std and Eigen)")
+    for b in bad:
+        print(b)
+    print(f"layers: {len(files)} files, {len(bad)} includes against the arrows")
+    return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
