@@ -15,6 +15,7 @@
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -23,6 +24,7 @@
 
 #include "commands.hpp"
 #include "dhosmc/error.hpp"
+#include "dhosmc/input.hpp"
 #include "dhosmc/io/outputs.hpp"
 #include "dhosmc/io/sweep.hpp"
 
@@ -41,7 +43,7 @@ extern "C" void on_signal(int) {
 struct SweepOptions {
   std::string file, out;
   std::vector<std::string> grids, sets;
-  int seeds = 0, threads = 0;
+  std::string seeds, threads;  // text, parsed by parse_integer: no octal "010", no wrapping
   bool no_figures = false, quiet = false;
 };
 
@@ -167,7 +169,11 @@ int sweep(const SweepOptions& o, const World& world) {
   SweepSpec spec;
   spec.scenario_path = o.file;
   spec.sets = o.sets;
-  spec.seeds = o.seeds;
+  // Ranges: --seeds >= 1 (load_sweep_points bounds the runs), --threads 0 (all cores) … the limit.
+  constexpr std::int64_t kIntMax = std::numeric_limits<int>::max();
+  spec.seeds = static_cast<int>(parse_integer(o.seeds, "--seeds", 1, kIntMax));
+  const std::int64_t threads_in =
+      o.threads.empty() ? 0 : parse_integer(o.threads, "--threads", 0, kIntMax);
   for (const auto& g : o.grids) spec.axes.push_back(parse_grid(g));
   OutputSpec output;
   std::vector<SweepSource> sources;
@@ -178,12 +184,12 @@ int sweep(const SweepOptions& o, const World& world) {
     throw InputError(
         "gnuplot was not found on PATH; the figures need it (install gnuplot, or pass "
         "--no-figures, or set [output] figures = false)");
-  if (o.threads < 0) throw InputError("--threads must be >= 1 (0: all cores)");
-  if (o.threads > kMaxSweepThreads)
-    throw InputError("--threads " + std::to_string(o.threads) + " exceeds the limit of " +
+  if (threads_in > kMaxSweepThreads)
+    throw InputError("--threads " + std::to_string(threads_in) + " exceeds the limit of " +
                      std::to_string(kMaxSweepThreads) + " (docs/limits.md)");
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  const int threads = o.threads > 0 ? o.threads : std::max(1, cores / world.local_size);
+  const int threads =
+      threads_in > 0 ? static_cast<int>(threads_in) : std::max(1, cores / world.local_size);
   const std::int64_t runs = point_count(spec) * spec.seeds;
   const std::string hash = sweep_hash(spec, sources);
 
@@ -342,9 +348,10 @@ void register_sweep(CLI::App& app, Action& run) {
       ->allow_extra_args(false)
       ->take_all();
   cmd->add_option("--seeds", o->seeds, "number of seeds (realizations) per point, >= 1")
+      ->type_name("INT")
       ->required();
   cmd->add_option("--out", o->out, "output directory (created if needed)")->required();
-  cmd->add_option("--threads", o->threads, "worker threads (default: all cores)");
+  cmd->add_option("--threads", o->threads, "worker threads (default: all cores)")->type_name("INT");
   cmd->add_option("--set", o->sets, "override key=value at every point (repeatable)")
       ->allow_extra_args(false)
       ->take_all();

@@ -360,7 +360,7 @@ void convergence_figure(std::ostream& gp, const Figures& f) {
 std::string run_capturing(const std::string& program, const fs::path& cwd,
                           const std::string& script, int& status) {
   int fds[2];
-  if (::pipe(fds) != 0) throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
+  if (::pipe(fds) != 0) throw IoError(std::string("pipe: ") + std::strerror(errno));
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_addclose(&actions, fds[0]);
@@ -376,7 +376,7 @@ std::string run_capturing(const std::string& program, const fs::path& cwd,
   ::close(fds[1]);
   if (rc != 0) {
     ::close(fds[0]);
-    throw std::runtime_error("cannot run " + program + ": " + std::strerror(rc));
+    throw IoError("cannot run " + program + ": " + std::strerror(rc));
   }
   std::string err;
   char buf[4096];
@@ -391,7 +391,7 @@ std::string run_capturing(const std::string& program, const fs::path& cwd,
   }
   ::close(fds[0]);
   while (waitpid(pid, &status, 0) < 0)
-    if (errno != EINTR) throw std::runtime_error("waiting for gnuplot failed");
+    if (errno != EINTR) throw IoError("waiting for gnuplot failed");
   return err;
 }
 
@@ -415,7 +415,7 @@ std::string find_program(const std::string& program) {
 void run_gnuplot(const std::filesystem::path& script) {
   const std::string gnuplot = find_program("gnuplot");
   if (gnuplot.empty())
-    throw std::runtime_error(
+    throw InputError(  // the request (figures) cannot be met here: exit 2, nothing written
         "gnuplot was not found on PATH: install it, or pass --no-figures (or set "
         "[output] figures = false)");
   int wstatus = 0;
@@ -427,7 +427,7 @@ void run_gnuplot(const std::filesystem::path& script) {
                       std::to_string(WIFEXITED(wstatus) ? WEXITSTATUS(wstatus) : -1) + ")";
     while (!err.empty() && std::isspace(static_cast<unsigned char>(err.back()))) err.pop_back();
     if (!err.empty()) msg += ":\n" + err;
-    throw std::runtime_error(msg);
+    throw IoError(msg);  // an external program failed (exit 4; the outputs are discarded)
   }
 }
 

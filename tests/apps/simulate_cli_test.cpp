@@ -665,14 +665,22 @@ TEST(SimulateFigures, GnuplotsStderrOnlyWhenItFails) {
   const auto warns = fake("echo 'warning: Skipping data file with no valid points' >&2\nexit 0\n");
   EXPECT_EQ(warns.code, 0) << warns.err;
   EXPECT_EQ(warns.err, "");
+  fs::remove_all(dir / "out");
   const auto fails = fake("echo \"figures.gp line 7: something broke in $(pwd -P)\" >&2\nexit 1\n");
-  EXPECT_NE(fails.code, 0);
+  EXPECT_EQ(fails.code, 4);  // an external program failed: the outputs are discarded
+  EXPECT_FALSE(fs::exists(dir / "out"));
   EXPECT_NE(fails.err.find("gnuplot failed on"), std::string::npos) << fails.err;
   EXPECT_NE(fails.err.find("line 7: something broke"), std::string::npos) << fails.err;
   // gnuplot runs in the output folder (the script's paths are relative to it).
-  EXPECT_NE(fails.err.find("something broke in " + fs::canonical(dir / "out").string()),
+  EXPECT_NE(fails.err.find("something broke in " + (fs::canonical(dir) / "out").string()),
             std::string::npos)
       << fails.err;
+  // No gnuplot at all: the figures asked for cannot be drawn (bad input), nothing is written.
+  fs::remove(dir / "bin" / "gnuplot");
+  const auto missing = run_cli(args, dir, "/usr/bin/env PATH=" + (dir / "bin").string());
+  EXPECT_EQ(missing.code, 2) << missing.err;
+  EXPECT_NE(missing.err.find("gnuplot was not found on PATH"), std::string::npos) << missing.err;
+  EXPECT_FALSE(fs::exists(dir / "out"));
 }
 
 TEST(SimulateFigures, ZeroStatesOneControllerAndADivergedLoop) {
@@ -783,6 +791,9 @@ TEST(ErrorCatalogue, MatchesDocs) {
       {"CertifyOrderWraps", {"certify", "n_huge.json", "--chi", "1.1"}},
       {"CertifyPHuge", {"certify", "p_huge.json", "--chi", "1.1"}},
       {"SweepSeedsOverflow", {"sweep", "scenario.toml", "--seeds", "4294967299", "--out", "sw"}},
+      {"SweepSeedsNotDecimal", {"sweep", "scenario.toml", "--seeds", "0x10", "--out", "sw"}},
+      {"SweepThreadsNegative",
+       {"sweep", "scenario.toml", "--seeds", "1", "--threads", "-2", "--out", "sw"}},
       {"SweepUnknownGridKey",
        {"sweep", "scenario.toml", "--grid", "simulation.stepp=1e-3", "--seeds", "1", "--out",
         "sw"}},
