@@ -105,7 +105,7 @@ int simulate(const SimulateOptions& o) {
     Simulator simulator(s.simulation, s.x0, *signals, loops);
     try {
       status = mat ? simulator.run(*collector) : simulator.run(*writer);
-    } catch (const std::domain_error& e) {  // δ_n ≠ 0 at a time the trial evaluation missed
+    } catch (const InputError& e) {  // δ_n ≠ 0 at a time the trial evaluation missed
       throw InputError(std::string(e.what()) + " (nothing was written to --out " + o.out + ")");
     }
     if (mat) {
@@ -118,18 +118,12 @@ int simulate(const SimulateOptions& o) {
     write_metrics_json(dir / "metrics.json", s, metrics, status);
     if (figures) write_figures(dir, s, metrics, status);
     out.commit();
-  } catch (const InputError&) {
-    throw;
-  } catch (const NumericalError&) {
-    throw;
-  } catch (const std::runtime_error& e) {
+  } catch (const IoError& e) {  // (InputError, NumericalError pass: nothing is moved into place)
     // Named as the user will look for them: out/delayed.csv, not the temporary directory.
     std::string msg = e.what();
     const std::string tmp = dir.string();
     for (std::size_t i; (i = msg.find(tmp)) != std::string::npos;)
       msg.replace(i, tmp.size(), o.out);
-    if (dynamic_cast<const IoError*>(&e) == nullptr)
-      throw std::runtime_error(msg);  // gnuplot failed: its message, no output moved into place
     throw IoError("--out " + o.out + ": " + msg +
                   (out.target_changed() ? " (some of its files are new, the others old)"
                                         : " (nothing was written to --out " + o.out + ")"));

@@ -18,11 +18,11 @@
 
 #include "dhosmc/analysis/metrics.hpp"
 #include "dhosmc/analysis/sweep.hpp"
-#include "dhosmc/io/design_file.hpp"
 #include "dhosmc/design/homogeneous_design.hpp"
 #include "dhosmc/design/lmi_design.hpp"
 #include "dhosmc/error.hpp"
 #include "dhosmc/input.hpp"
+#include "dhosmc/io/design_file.hpp"
 #include "dhosmc/io/outputs.hpp"
 #include "dhosmc/io/scenario_file.hpp"
 #include "dhosmc/model/homogeneous_norm.hpp"
@@ -192,12 +192,7 @@ std::string simulate(int nrhs, const mxArray* prhs[], mxArray* plhs[]) {
   for (auto& c : controllers) loops.push_back(c.get());
   Collector col(s, metrics_options(f));
   Simulator sim(s.simulation, s.x0, *signals, loops);
-  std::vector<LoopStatus> status;
-  try {
-    status = sim.run(col);
-  } catch (const std::domain_error& e) {
-    throw InputError(e.what());
-  }
+  const std::vector<LoopStatus> status = sim.run(col);  // InputError if δ_n ≠ 0 at some time
   const int n = s.order;
   const char* names[] = {"name", "kind", "t", "x", "y", "u", "d", "V", "Psi", "metrics"};
   mxArray* ctrl = mxCreateStructMatrix(1, s.controllers.size(), 10, names);
@@ -288,10 +283,10 @@ void mexFunction(int nlhs, mxArray* plhs[], int nrhs, const mxArray* prhs[]) {
     }
   } catch (const InputError& e) {
     std::snprintf(message, sizeof message, "%s", e.what()), id = "dhosmc:InputError";
-  } catch (const std::invalid_argument& e) {
-    std::snprintf(message, sizeof message, "%s", e.what()), id = "dhosmc:InputError";
   } catch (const NumericalError& e) {
     std::snprintf(message, sizeof message, "%s", e.what()), id = "dhosmc:NumericalError";
+  } catch (const IoError& e) {
+    std::snprintf(message, sizeof message, "%s", e.what()), id = "dhosmc:IoError";
   } catch (const std::exception& e) {
     std::snprintf(message, sizeof message, "internal error: %s", e.what()),
         id = "dhosmc:InternalError";

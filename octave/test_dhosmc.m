@@ -19,7 +19,7 @@ end
 src = getenv ('DHOSMC_SOURCE_DIR');
 paper = fullfile (src, 'examples', 'paper.toml');
 
-% Designs (reference gains: notes/paper-facts.md §1).
+% Designs (reference gains: docs/paper-facts.md §1).
 D = dhosmc_design_homogeneous (3, 2);
 check (strcmp (D.kind, 'homogeneous') && D.n == 3 && D.rho == 2, 'design_homogeneous fields');
 check (max (abs (D.K - [-310.4, -91.7333, -12])) < 1e-3, 'design_homogeneous: the paper''s K');
@@ -31,7 +31,7 @@ check (strcmp (L.kind, 'lmi') && strcmp (L.objective, 'balanced') && L.margins.X
        'design_lmi fields');
 check (norm (L.K - L.Y / L.X) < 1e-8 * norm (L.K), 'design_lmi: K = Y inv(X)');
 
-% Norm (reference values: notes §7).
+% Norm (reference values: docs/paper-facts.md §7).
 V = dhosmc_norm (D.P, [1 0 0]);
 check (abs (V - 1.97971947408) < 1e-10, 'norm of (1, 0, 0)');
 Y = [1 0 0; 0 0 1; 0.3 -0.2 0.5];

@@ -120,7 +120,7 @@ std::unique_ptr<Controller> build(const std::string& kind, const py::kwargs& kwa
   }
   try {
     return make_controller(spec, step);
-  } catch (const std::invalid_argument& e) {
+  } catch (const InputError& e) {
     throw InputError(kind + ": " + e.what());
   }
 }

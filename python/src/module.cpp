@@ -31,8 +31,7 @@ void bind_errors(py::module_& m) {
   input_error.doc() = "Bad input (the CLI's exit code 2); a ValueError.";
   numerical_error.doc() = "A numerical failure (the CLI's exit code 3); a RuntimeError.";
   io_error.doc() = "A failed write (no space, an I/O error; the CLI's exit code 4); an OSError.";
-  // The library reports bad parameters of its building blocks as std::invalid_argument; to
-  // Python they are input errors too.
+  // dhosmc::Error's three kinds; anything else is a bug (pybind11's RuntimeError).
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
@@ -42,8 +41,6 @@ void bind_errors(py::module_& m) {
       PyErr_SetString(numerical_error.ptr(), e.what());
     } catch (const IoError& e) {
       PyErr_SetString(io_error.ptr(), e.what());
-    } catch (const std::invalid_argument& e) {
-      PyErr_SetString(input_error.ptr(), e.what());
     }
   });
 }

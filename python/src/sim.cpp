@@ -4,10 +4,10 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <thread>
 #include <cstdio>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "bindings.hpp"
@@ -112,11 +112,7 @@ py::dict simulate(const std::string& source, bool is_text, const std::vector<std
     for (auto& c : controllers) loops.push_back(c.get());
     collector.emplace(s, every, metrics_options(*file));
     Simulator simulator(s.simulation, s.x0, *signals, loops);
-    try {
-      status = simulator.run(*collector);
-    } catch (const std::domain_error& e) {  // as the CLI: δ_n ≠ 0 at some time
-      throw InputError(e.what());
-    }
+    status = simulator.run(*collector);  // InputError if δ_n ≠ 0 at some time
   }
   const Scenario& s = file->scenario;
   const int n = s.order;
@@ -167,9 +163,9 @@ py::dict simulate(const std::string& source, bool is_text, const std::vector<std
 
 /// A Monte-Carlo sweep in memory (no files): every metric of every run as one array of shape
 /// (points, seeds, controllers, metrics), with the same runs as `dhosmc sweep` (same seeds).
-py::dict sweep(const std::string& path, const std::vector<std::pair<std::string,
-               std::vector<std::string>>>& grid, int seeds, const std::vector<std::string>& sets,
-               int threads) {
+py::dict sweep(const std::string& path,
+               const std::vector<std::pair<std::string, std::vector<std::string>>>& grid, int seeds,
+               const std::vector<std::string>& sets, int threads) {
   SweepSpec spec;
   spec.scenario_path = path;
   spec.sets = sets;
@@ -188,12 +184,15 @@ py::dict sweep(const std::string& path, const std::vector<std::pair<std::string,
     const std::atomic<bool> stop{false};
     const int n_threads =
         threads > 0 ? threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-    run_sweep(points, seeds, tasks, n_threads, stop, [&](SweepRun&& r) {
-      for (std::size_t c = 0; c < C; ++c) {
-        const auto v = metric_values(r.metrics[c]);
-        std::copy(v.begin(), v.end(), values.begin() + (r.index * C + c) * M);
-      }
-    }, [] {});
+    run_sweep(
+        points, seeds, tasks, n_threads, stop,
+        [&](SweepRun&& r) {
+          for (std::size_t c = 0; c < C; ++c) {
+            const auto v = metric_values(r.metrics[c]);
+            std::copy(v.begin(), v.end(), values.begin() + (r.index * C + c) * M);
+          }
+        },
+        [] {});
   }
   py::list controllers, point_values;
   for (const auto& c : s0.controllers) controllers.append(c.name);
@@ -205,9 +204,9 @@ py::dict sweep(const std::string& path, const std::vector<std::pair<std::string,
     point_values.append(d);
   }
   return py::dict("points"_a = point_values, "controllers"_a = controllers, "metrics"_a = names,
-                  "values"_a = to_numpy(std::move(values),
-                                        {static_cast<py::ssize_t>(P), seeds,
-                                         static_cast<py::ssize_t>(C), static_cast<py::ssize_t>(M)}));
+                  "values"_a = to_numpy(std::move(values), {static_cast<py::ssize_t>(P), seeds,
+                                                            static_cast<py::ssize_t>(C),
+                                                            static_cast<py::ssize_t>(M)}));
 }
 
 }  // namespace

@@ -3,7 +3,7 @@ import pytest
 
 import dhosmc
 
-# Reference values (notes/paper-facts.md §1, §7).
+# Reference values (docs/paper-facts.md §1, §7).
 PAPER_K = [-310.4, -91.7333, -12.0]
 PAPER_P = [[60.2035, 14.0373, 1.1637], [14.0373, 3.4227, 0.3023],
            [1.1637, 0.3023, 0.0302]]
@@ -108,7 +108,7 @@ def test_certificate_of_the_homogeneous_design_and_errors(tmp_path):
     d = dhosmc.design_homogeneous(3, 2.0)
     c = dhosmc.certify(d, chi=1.5)
     assert c["rho_source"].startswith("homogeneous default")
-    # notes §1: the paper's gains do not solve the LMI.
+    # docs/paper-facts.md §1: the paper's gains do not solve the LMI.
     assert c["hypotheses"]["LMI_imp_Rn"] is False
     path = tmp_path / "d.json"
     path.write_text(dhosmc.design_to_json(d))

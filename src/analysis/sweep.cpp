@@ -14,6 +14,7 @@
 
 #include "dhosmc/control/factory.hpp"
 #include "dhosmc/detail/fault_injection.hpp"
+#include "dhosmc/error.hpp"
 #include "dhosmc/sim/simulator.hpp"
 
 namespace dhosmc {
@@ -92,7 +93,7 @@ SweepRun SweepWorker::run(const std::vector<SweepPoint>& points, int seeds, std:
 std::pair<SweepRun, SweepRun> SweepWorker::run_pair(const std::vector<SweepPoint>& points,
                                                     int seeds, std::int64_t a, std::int64_t b) {
   SweepRun ra = start(points, seeds, a, slots_[0]), rb = start(points, seeds, b, slots_[1]);
-  if (ra.point != rb.point) throw std::invalid_argument("run_pair: runs of different points");
+  if (ra.point != rb.point) throw InputError("run_pair: runs of different points");
   const SweepPoint& p = points[static_cast<std::size_t>(ra.point)];
   SimulationSpec sa = p.scenario.simulation, sb = sa;
   sa.seed = ra.seed;
@@ -161,7 +162,7 @@ void run_sweep(const std::vector<SweepPoint>& points, int seeds,
                   finished(worker.run(points, seeds, tasks[k + 1]));
               }
             }
-          } catch (const std::domain_error& e) {  // δ_n ≠ 0 at a time the checks missed
+          } catch (const InputError& e) {  // δ_n ≠ 0 at a time the checks missed
             std::lock_guard lock(mu);
             if (!error)
               error = std::make_exception_ptr(

@@ -1,4 +1,5 @@
 #include "dhosmc/control/baselines.hpp"
+#include "dhosmc/error.hpp"
 
 #include <cmath>
 #include <stdexcept>
@@ -7,7 +8,7 @@ namespace dhosmc {
 
 LinearFeedback::LinearFeedback(const Eigen::Ref<const Vector>& K) : K_(K) {
   check_order(static_cast<int>(K.size()));
-  if (!K.allFinite()) throw std::invalid_argument("K has a non-finite entry");
+  if (!K.allFinite()) throw InputError("K has a non-finite entry");
 }
 
 ControlSample LinearFeedback::step(double, const Eigen::Ref<const Vector>& y) {
@@ -16,8 +17,8 @@ ControlSample LinearFeedback::step(double, const Eigen::Ref<const Vector>& y) {
 
 FirstOrderSmc::FirstOrderSmc(double k, const Eigen::Ref<const Vector>& c) : k_(k), c_(c) {
   check_order(static_cast<int>(c.size()));
-  if (!(k > 0.0) || !std::isfinite(k)) throw std::invalid_argument("k must be a finite number > 0");
-  if (!c.allFinite()) throw std::invalid_argument("c has a non-finite entry");
+  if (!(k > 0.0) || !std::isfinite(k)) throw InputError("k must be a finite number > 0");
+  if (!c.allFinite()) throw InputError("c has a non-finite entry");
 }
 
 ControlSample FirstOrderSmc::step(double, const Eigen::Ref<const Vector>& y) {

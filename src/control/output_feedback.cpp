@@ -1,4 +1,5 @@
 #include "dhosmc/control/output_feedback.hpp"
+#include "dhosmc/error.hpp"
 
 #include <stdexcept>
 #include <string>
@@ -6,12 +7,10 @@
 namespace dhosmc {
 
 LevantParams OutputFeedback::with_input(LevantParams p, int n) {
-  if (n < 2)
-    throw std::invalid_argument(
-        "observer needs plant.order ≥ 2: with n = 1, y_1 is the whole state");
+  if (n < 2) throw InputError("observer needs plant.order ≥ 2: with n = 1, y_1 is the whole state");
   if (p.order < n - 1)
-    throw std::invalid_argument("order must be ≥ plant.order − 1 = " + std::to_string(n - 1) +
-                                " to estimate x_1 … x_n, got " + std::to_string(p.order));
+    throw InputError("order must be ≥ plant.order − 1 = " + std::to_string(n - 1) +
+                     " to estimate x_1 … x_n, got " + std::to_string(p.order));
   p.input_order = n;  // y_1^{(n)} = u + d (+ derivatives of δ): L bounds the unknown part
   return p;
 }

@@ -1,4 +1,5 @@
 #include "dhosmc/control/window_max.hpp"
+#include "dhosmc/error.hpp"
 
 #include <limits>
 #include <stdexcept>
@@ -6,7 +7,7 @@
 namespace dhosmc {
 
 SlidingWindowMax::SlidingWindowMax(std::size_t length) : length_(length), ring_(length) {
-  if (length == 0) throw std::invalid_argument("window length must be at least 1");
+  if (length == 0) throw InputError("window length must be at least 1");
 }
 
 double SlidingWindowMax::push(double v) {

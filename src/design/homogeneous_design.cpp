@@ -71,7 +71,7 @@ struct Raw {
   bool positive = true;  // every pivot of X and XG + GX stayed > 0
 };
 
-// notes/paper-facts.md §1, in precision T, for the time-tuning parameter rho.
+// docs/paper-facts.md §1, in precision T, for the time-tuning parameter rho.
 template <class T>
 Raw<T> construct(int n, T rho) {
   std::vector<T> g(n);  // G = ρ diag(n, …, 1)
@@ -282,7 +282,7 @@ HomogeneousDesign design_homogeneous(int n, double rho) {
   } else {
     try {
       HomogeneousNorm check(d.P);
-    } catch (const std::exception& e) {
+    } catch (const InputError& e) {
       why = std::string("the homogeneous norm refuses its P: ") + e.what();
     }
   }

@@ -390,7 +390,7 @@ LmiDesign design_lmi(int n, double rho1, double rho2, double Delta, const LmiOpt
         if (cert.ok) {
           try {
             HomogeneousNorm check(d.P);  // what the rest of dhosmc demands of P
-          } catch (const std::exception& e) {
+          } catch (const InputError& e) {
             norm_failure = e.what();
           }
         }

@@ -11,9 +11,9 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "dhosmc/io/design_file.hpp"
 #include "dhosmc/error.hpp"
 #include "dhosmc/input.hpp"
+#include "dhosmc/io/design_file.hpp"
 #include "dhosmc/io/input_file.hpp"
 #include "dhosmc/io/scenario_file.hpp"
 #include "dhosmc/sim/simulator.hpp"
@@ -621,7 +621,7 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
 std::unique_ptr<SignalGenerator> make_signal_generator(const Scenario& s) {
   try {
     return std::make_unique<SignalGenerator>(s.signals, s.order, s.simulation.seed);
-  } catch (const std::invalid_argument& e) {
+  } catch (const InputError& e) {
     throw InputError(e.what());
   }
 }
@@ -644,7 +644,7 @@ std::vector<std::unique_ptr<Controller>> make_controllers(const Scenario& s) {
                        " (plant.order)");
     try {
       out.push_back(make_controller(c, s.simulation.step, s.order));
-    } catch (const std::invalid_argument& e) {
+    } catch (const InputError& e) {
       throw InputError(p + e.what());
     }
   }
@@ -661,7 +661,7 @@ void validate_scenario(const Scenario& s) {
   if (!s.x0.allFinite()) throw InputError("plant.x0 has a non-finite entry");
   try {
     validate(s.simulation);
-  } catch (const std::invalid_argument& e) {
+  } catch (const InputError& e) {
     throw InputError(e.what());
   }
   if (s.controllers.empty()) throw InputError("the scenario has no [[controller]] table");
@@ -683,7 +683,7 @@ void validate_scenario(const Scenario& s) {
   for (auto& c : controllers) loops.push_back(c.get());
   try {
     Simulator simulator(s.simulation, s.x0, *signals, loops);
-  } catch (const std::invalid_argument& e) {
+  } catch (const InputError& e) {
     throw InputError(e.what());
   }
 }

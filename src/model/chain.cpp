@@ -1,4 +1,5 @@
 #include "dhosmc/model/chain.hpp"
+#include "dhosmc/error.hpp"
 
 #include <cmath>
 #include <stdexcept>
@@ -8,8 +9,8 @@ namespace dhosmc {
 
 void check_order(int n) {
   if (n < 1 || n > kMaxOrder)
-    throw std::invalid_argument("order " + std::to_string(n) +
-                                " is outside the supported range 1.." + std::to_string(kMaxOrder));
+    throw InputError("order " + std::to_string(n) + " is outside the supported range 1.." +
+                     std::to_string(kMaxOrder));
 }
 
 Matrix shift_matrix(int n) {

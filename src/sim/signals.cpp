@@ -1,4 +1,5 @@
 #include "dhosmc/sim/signals.hpp"
+#include "dhosmc/error.hpp"
 
 #include <muParser.h>
 
@@ -57,8 +58,7 @@ bool valid_name(const std::string& s) {
 // (and the let names) with one value; no assignment (muparser's "x = …" would write a variable
 // mid-run) and no comma list (muparser returns several values, of which we would read one).
 void check_expression(const std::string& expr, const std::string& key) {
-  if (trim(expr).empty())
-    throw std::invalid_argument(key + " is empty: write an expression in t, e.g. \"0\"");
+  if (trim(expr).empty()) throw InputError(key + " is empty: write an expression in t, e.g. \"0\"");
   for (std::size_t i = 0; i < expr.size(); ++i) {
     if (expr[i] != '=') continue;
     const char before = i > 0 ? expr[i - 1] : ' ', after = i + 1 < expr.size() ? expr[i + 1] : ' ';
@@ -67,9 +67,9 @@ void check_expression(const std::string& expr, const std::string& key) {
       continue;
     }
     if (before != '<' && before != '>' && before != '!')
-      throw std::invalid_argument(key + " = \"" + expr +
-                                  "\": '=' assigns; compare with '==', or define a name in "
-                                  "signals.let");
+      throw InputError(key + " = \"" + expr +
+                       "\": '=' assigns; compare with '==', or define a name in "
+                       "signals.let");
   }
 }
 
@@ -80,16 +80,15 @@ SignalGenerator::SignalGenerator(const SignalSpec& spec, int n, std::uint64_t se
   check_order(n);
   auto count = [&](const std::vector<std::string>& v, const char* key) {
     if (!v.empty() && static_cast<int>(v.size()) != n)
-      throw std::invalid_argument(std::string(key) + " has " + std::to_string(v.size()) +
-                                  " expressions, expected " + std::to_string(n) +
-                                  " (the plant order)");
+      throw InputError(std::string(key) + " has " + std::to_string(v.size()) +
+                       " expressions, expected " + std::to_string(n) + " (the plant order)");
   };
   count(spec.delta, "signals.delta");
   count(spec.w, "signals.w");
   for (auto [scale, key] : {std::pair{spec.d_scale, "signals.d_scale"},
                             {spec.delta_scale, "signals.delta_scale"},
                             {spec.w_scale, "signals.w_scale"}})
-    if (!std::isfinite(scale)) throw std::invalid_argument(std::string(key) + " must be finite");
+    if (!std::isfinite(scale)) throw InputError(std::string(key) + " must be finite");
 
   // let: "name = expr"; each name becomes a variable visible to later lets and to d, δ, w. A name
   // must be new: not t, not a muparser constant or function (_pi, _e, sin, …), not a let before.
@@ -105,15 +104,15 @@ SignalGenerator::SignalGenerator(const SignalSpec& spec, int n, std::uint64_t se
     const auto eq = spec.let[i].find('=');
     const std::string name = eq == std::string::npos ? "" : trim(spec.let[i].substr(0, eq));
     if (!valid_name(name))
-      throw std::invalid_argument(key + " = \"" + spec.let[i] +
-                                  "\": expected \"name = expression\" with a variable name");
+      throw InputError(key + " = \"" + spec.let[i] +
+                       "\": expected \"name = expression\" with a variable name");
     const bool taken = builtins.GetConst().count(name) || builtins.GetFunDef().count(name) ||
                        builtins.GetVar().count(name) ||
                        std::find(let_names.begin(), let_names.end(), name) != let_names.end();
     if (taken)
-      throw std::invalid_argument(key + " = \"" + spec.let[i] + "\": the name " + name +
-                                  " is taken (t, a constant or function of the expressions, or "
-                                  "an earlier let): choose another");
+      throw InputError(key + " = \"" + spec.let[i] + "\": the name " + name +
+                       " is taken (t, a constant or function of the expressions, or "
+                       "an earlier let): choose another");
     let_names.push_back(name);
     let_values_.push_back(0.0);
   }
@@ -124,7 +123,7 @@ SignalGenerator::SignalGenerator(const SignalSpec& spec, int n, std::uint64_t se
       p->DefineVar("t", &t_);
       for (std::size_t j = 0; j < visible_lets; ++j) p->DefineVar(let_names[j], &let_values_[j]);
     } catch (const mu::Parser::exception_type& e) {
-      throw std::invalid_argument(key + " = \"" + expr + "\": " + e.GetMsg());
+      throw InputError(key + " = \"" + expr + "\": " + e.GetMsg());
     }
     bind(*p, expr, key);
     return p;
@@ -149,13 +148,9 @@ SignalGenerator::SignalGenerator(const SignalSpec& spec, int n, std::uint64_t se
   // condition bᵀδ = 0 checked at a spread of times; then back to the first draw.
   StateVector delta, w;
   double d;
-  try {
-    for (double t : {0.0, 0.1234567, 1.0, 2.718281828, 10.0, 123.456}) {
-      disturbances(t, d, delta);
-      noise(w);
-    }
-  } catch (const std::domain_error& e) {
-    throw std::invalid_argument(e.what());
+  for (double t : {0.0, 0.1234567, 1.0, 2.718281828, 10.0, 123.456}) {
+    disturbances(t, d, delta);  // InputError if δ_n ≠ 0
+    noise(w);
   }
   reseed(seed);
 }
@@ -174,11 +169,10 @@ void SignalGenerator::bind(mu::Parser& p, const std::string& expr, const std::st
     p.SetExpr(expr);
     p.Eval();  // syntax and unknown variables surface here
     if (p.GetNumResults() != 1)
-      throw std::invalid_argument(key + " = \"" + expr + "\" has " +
-                                  std::to_string(p.GetNumResults()) +
-                                  " comma-separated values: one expression gives one value");
+      throw InputError(key + " = \"" + expr + "\" has " + std::to_string(p.GetNumResults()) +
+                       " comma-separated values: one expression gives one value");
   } catch (const mu::Parser::exception_type& e) {
-    throw std::invalid_argument(key + " = \"" + expr + "\": " + e.GetMsg());
+    throw InputError(key + " = \"" + expr + "\": " + e.GetMsg());
   }
 }
 
@@ -213,9 +207,9 @@ void SignalGenerator::disturbances(double t, double& d, StateVector& delta) {
   for (int i = 0; i < static_cast<int>(delta_.size()); ++i)
     delta[i] = spec_.delta_scale * delta_[i]->Eval();
   if (delta[n_ - 1] != 0.0)
-    throw std::domain_error("signals.delta[" + std::to_string(n_ - 1) + "] = \"" +
-                            spec_.delta.back() + "\" is not zero (at t = " + std::to_string(t) +
-                            "): δ must satisfy bᵀδ = 0; put the matched part into signals.d");
+    throw InputError("signals.delta[" + std::to_string(n_ - 1) + "] = \"" + spec_.delta.back() +
+                     "\" is not zero (at t = " + std::to_string(t) +
+                     "): δ must satisfy bᵀδ = 0; put the matched part into signals.d");
   if (call_ == recorded_ && recorded_ < record_capacity_) {
     double* r = &record_[recorded_++ * width];
     r[0] = t;

@@ -5,6 +5,7 @@
 
 #include <stdexcept>
 #include <string>
+#include "dhosmc/error.hpp"
 #include "dhosmc/model/homogeneous_norm.hpp"
 
 namespace dhosmc {
@@ -23,16 +24,14 @@ inline void chain_rhs(const StateVector& x, double u_plus_d, const StateVector& 
 void validate(const SimulationSpec& s) {
   auto positive = [](double v, const char* key) {
     if (!(v > 0.0) || !std::isfinite(v))
-      throw std::invalid_argument(std::string(key) + " must be a finite number > 0, got " +
-                                  std::to_string(v));
+      throw InputError(std::string(key) + " must be a finite number > 0, got " + std::to_string(v));
   };
   positive(s.step, "simulation.step");
   positive(s.duration, "simulation.duration");
   positive(s.divergence_limit, "simulation.divergence_limit");
   if (s.substeps < 1 || s.substeps > kMaxSubsteps)
-    throw std::invalid_argument(
-        "simulation.substeps must be an integer >= 1 and <= " + std::to_string(kMaxSubsteps) +
-        ", got " + std::to_string(s.substeps));
+    throw InputError("simulation.substeps must be an integer >= 1 and <= " +
+                     std::to_string(kMaxSubsteps) + ", got " + std::to_string(s.substeps));
   // The limit counts work, not samples: every sub-step of every sample costs `stages`
   // right-hand sides (in double: the product of in-range inputs cannot overflow).
   const int stages = rhs_per_substep(s.method);
@@ -46,10 +45,10 @@ void validate(const SimulationSpec& s) {
                   "fewer simulation.substeps",
                   s.duration, s.step, s.substeps, stages, work, kMaxRhsEvaluations,
                   s.method == Method::kRk4 ? "rk4" : "euler", stages);
-    throw std::invalid_argument(msg);
+    throw InputError(msg);
   }
   if (s.duration / s.step < 0.5)
-    throw std::invalid_argument("simulation.duration is shorter than half a step");
+    throw InputError("simulation.duration is shorter than half a step");
 }
 
 std::int64_t step_count(const SimulationSpec& s) {
@@ -67,13 +66,13 @@ Simulator::Simulator(const SimulationSpec& spec, const Eigen::Ref<const Vector>&
   validate(spec_);
   check_order(n_);
   if (signals.order() != n_)
-    throw std::invalid_argument("the signals are of order " + std::to_string(signals.order()) +
-                                ", the plant of order " + std::to_string(n_));
-  if (!x0.allFinite()) throw std::invalid_argument("plant.x0 has a non-finite entry");
+    throw InputError("the signals are of order " + std::to_string(signals.order()) +
+                     ", the plant of order " + std::to_string(n_));
+  if (!x0.allFinite()) throw InputError("plant.x0 has a non-finite entry");
   for (Controller* c : controllers_) {
     if (c->order() != n_)
-      throw std::invalid_argument("a controller of order " + std::to_string(c->order()) +
-                                  " cannot drive a plant of order " + std::to_string(n_));
+      throw InputError("a controller of order " + std::to_string(c->order()) +
+                       " cannot drive a plant of order " + std::to_string(n_));
     c->reset();
   }
   x_.assign(controllers_.size(), StateVector(x0));

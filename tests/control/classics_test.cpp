@@ -16,12 +16,12 @@
 #include "dhosmc/sim/simulator.hpp"
 
 #include "../test_util.hpp"
+#include "dhosmc/error.hpp"
 
 namespace dhosmc {
 namespace {
 
 using test::slope;
-
 
 struct Run {
   std::function<void(const Sample&)> on;
@@ -65,9 +65,9 @@ TEST(SuperTwisting, DefaultGainsAndBadParameters) {
   EXPECT_DOUBLE_EQ(st.k2(), 1.1 * 4.0);
   Vector c(2);
   c << 1, 0;
-  EXPECT_THROW(SuperTwisting(SuperTwistingParams{c, 1.0, 0, 0, 1e-3}), std::invalid_argument);
+  EXPECT_THROW(SuperTwisting(SuperTwistingParams{c, 1.0, 0, 0, 1e-3}), dhosmc::InputError);
   EXPECT_THROW(SuperTwisting(SuperTwistingParams{Vector::Ones(2), -1.0, 0, 0, 1e-3}),
-               std::invalid_argument);
+               dhosmc::InputError);
 }
 
 TEST(SuperTwisting, FiniteTimeConvergenceOfSigma) {
@@ -116,7 +116,7 @@ TEST(SuperTwisting, SampledAccuracyIsSecondOrderInSigmaFirstInItsDerivative) {
 }
 
 TEST(Twisting, FiniteTimeConvergenceAndSecondOrderAccuracy) {
-  EXPECT_THROW(Twisting(TwistingParams{1.0, 2.0}), std::invalid_argument);
+  EXPECT_THROW(Twisting(TwistingParams{1.0, 2.0}), dhosmc::InputError);
   auto T = [](double k) {
     Twisting tw(TwistingParams{});
     Vector x0(2);
@@ -148,7 +148,7 @@ TEST(Twisting, FiniteTimeConvergenceAndSecondOrderAccuracy) {
 
 TEST(QuasiContinuous, PublishedCoefficientsAndFormula) {
   EXPECT_EQ(quasi_continuous_betas(3), (Vector(2) << 1.0, 2.0).finished());
-  EXPECT_THROW(quasi_continuous_betas(6), std::invalid_argument);
+  EXPECT_THROW(quasi_continuous_betas(6), dhosmc::InputError);
   // r = 2: u = −α (σ̇ + |σ|^{1/2} sign σ)/(|σ̇| + |σ|^{1/2}) (Levant 2005).
   QuasiContinuous q(QuasiContinuousParams{2, 3.0, Vector()});
   Vector y(2);
@@ -255,7 +255,7 @@ TEST(OutputFeedback, DelayedHosmcFromY1AloneConverges) {
   EXPECT_THROW(
       OutputFeedback(std::make_unique<DelayedHosmc>(DelayedHosmcParams{{D.K, D.P}, 1.1, 0.1, h}),
                      low, h),
-      std::invalid_argument);
+      dhosmc::InputError);
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "../test_util.hpp"
+#include "dhosmc/error.hpp"
 
 namespace dhosmc {
 namespace {
@@ -35,16 +36,16 @@ TEST(Differentiator, NonRecursiveCoefficientsOfLevant2003) {
 TEST(Differentiator, RejectsOutOfRangeParameters) {
   LevantParams p;
   p.order = 6;  // no published coefficients
-  EXPECT_THROW(LevantDifferentiator(p, 1e-3), std::invalid_argument);
+  EXPECT_THROW(LevantDifferentiator(p, 1e-3), dhosmc::InputError);
   p.lambda = Vector::Constant(7, 2.0);
   EXPECT_NO_THROW(LevantDifferentiator(p, 1e-3));
   p.lambda = Vector::Constant(3, 2.0);
-  EXPECT_THROW(LevantDifferentiator(p, 1e-3), std::invalid_argument);
+  EXPECT_THROW(LevantDifferentiator(p, 1e-3), dhosmc::InputError);
   p = LevantParams{};
   p.L = 0;
-  EXPECT_THROW(LevantDifferentiator(p, 1e-3), std::invalid_argument);
+  EXPECT_THROW(LevantDifferentiator(p, 1e-3), dhosmc::InputError);
   p.L = 1;
-  EXPECT_THROW(LevantDifferentiator(p, 0.0), std::invalid_argument);
+  EXPECT_THROW(LevantDifferentiator(p, 0.0), dhosmc::InputError);
 }
 
 // Max |z_i(t_j) − f^{(i)}(t_j)| over t_j ∈ [t_from, T] for f given with its derivatives.
@@ -66,7 +67,6 @@ std::vector<double> max_errors(int k, double L, double h, double T, double t_fro
   }
   return err;
 }
-
 
 TEST(Differentiator, ExactOnPolynomialsOfDegreeAtMostTheOrder) {
   // f^{(k+1)} = 0: after the finite-time transient (from z = (f, 0, …, 0)) the error is only the

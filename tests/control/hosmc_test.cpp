@@ -8,11 +8,14 @@
 #include "../test_util.hpp"
 #include "dhosmc/control/baselines.hpp"
 #include "dhosmc/control/factory.hpp"
+#include "dhosmc/error.hpp"
 
 namespace dhosmc {
 namespace {
 
-IlfGains paper_gains() { return {test::paper_K(), test::paper_P()}; }
+IlfGains paper_gains() {
+  return {test::paper_K(), test::paper_P()};
+}
 
 TEST(Hosmc, ControlIsTheDefinition) {
   Hosmc c(HosmcParams{paper_gains()});
@@ -43,13 +46,13 @@ TEST(Hosmc, ControlIsHomogeneousOfDegreeZero) {
 }
 
 TEST(Hosmc, VminMakesItLinearNearTheOrigin) {
-  // notes §2: with V ≤ v_min the control is K D_r(1/v_min) y.
+  // docs/paper-facts.md §2: with V ≤ v_min the control is K D_r(1/v_min) y.
   Hosmc c(HosmcParams{paper_gains(), 0.1});
   Vector y(3);
   y << 1e-6, -2e-6, 3e-6;
   const double linear = test::paper_K().dot(dilation(3, 10.0) * y);
   EXPECT_NEAR(c.step(0, y).u, linear, 1e-12 * std::abs(linear));
-  EXPECT_THROW(Hosmc(HosmcParams{paper_gains(), 2.0, 1.0}), std::invalid_argument);
+  EXPECT_THROW(Hosmc(HosmcParams{paper_gains(), 2.0, 1.0}), dhosmc::InputError);
 }
 
 TEST(DelayedPsi, EquationPsi) {
@@ -82,8 +85,8 @@ TEST(DelayedHosmc, PsiRemembersTheWindowMaximumForEtaOverHPlusOneSamples) {
   HomogeneousNorm V(test::paper_P());
   std::mt19937_64 rng(6);
   const Vector dir = test::random_direction(3, rng);
-  const Vector big = dilation(3, 2.0 / V(dir)) * dir;      // V = 2
-  const Vector small = dilation(3, 0.01 / V(dir)) * dir;   // V = 0.01
+  const Vector big = dilation(3, 2.0 / V(dir)) * dir;     // V = 2
+  const Vector small = dilation(3, 0.01 / V(dir)) * dir;  // V = 0.01
   d.step(0, big);
   for (int k = 1; k <= 5; ++k) {  // the sample V = 2 is still in the window t−η … t
     const ControlSample s = d.step(k * h, small);
@@ -96,14 +99,17 @@ TEST(DelayedHosmc, PsiRemembersTheWindowMaximumForEtaOverHPlusOneSamples) {
 }
 
 TEST(DelayedHosmc, RejectsBadParameters) {
-  EXPECT_THROW(DelayedHosmc(DelayedHosmcParams{paper_gains(), 1.0, 0.1, 0.005}), std::invalid_argument);
-  EXPECT_THROW(DelayedHosmc(DelayedHosmcParams{paper_gains(), 1.1, 0.0, 0.005}), std::invalid_argument);
-  EXPECT_THROW(DelayedHosmc(DelayedHosmcParams{paper_gains(), 1.1, 0.1, 0.0}), std::invalid_argument);
-  EXPECT_THROW(DelayedHosmc(DelayedHosmcParams{paper_gains(), 1.1, 0.1, 0.003}), std::invalid_argument);
+  EXPECT_THROW(DelayedHosmc(DelayedHosmcParams{paper_gains(), 1.0, 0.1, 0.005}),
+               dhosmc::InputError);
+  EXPECT_THROW(DelayedHosmc(DelayedHosmcParams{paper_gains(), 1.1, 0.0, 0.005}),
+               dhosmc::InputError);
+  EXPECT_THROW(DelayedHosmc(DelayedHosmcParams{paper_gains(), 1.1, 0.1, 0.0}), dhosmc::InputError);
+  EXPECT_THROW(DelayedHosmc(DelayedHosmcParams{paper_gains(), 1.1, 0.1, 0.003}),
+               dhosmc::InputError);
   EXPECT_NO_THROW(DelayedHosmc(DelayedHosmcParams{paper_gains(), 1.1, 0.1, 0.1 / 30}));
   IlfGains bad = paper_gains();
   bad.K = Vector::Ones(2);
-  EXPECT_THROW(DelayedHosmc(DelayedHosmcParams{bad, 1.1, 0.1, 0.005}), std::invalid_argument);
+  EXPECT_THROW(DelayedHosmc(DelayedHosmcParams{bad, 1.1, 0.1, 0.005}), dhosmc::InputError);
 }
 
 TEST(Baselines, LinearAndFirstOrderSmc) {
@@ -113,7 +119,7 @@ TEST(Baselines, LinearAndFirstOrderSmc) {
   y << 0.5, -1;
   EXPECT_DOUBLE_EQ(LinearFeedback(K).step(0, y).u, -2 * 0.5 + 3);
   EXPECT_DOUBLE_EQ(FirstOrderSmc(4, c).step(0, y).u, 4.0);  // σ = −1.5 < 0
-  EXPECT_THROW(FirstOrderSmc(0, c), std::invalid_argument);
+  EXPECT_THROW(FirstOrderSmc(0, c), dhosmc::InputError);
 }
 
 TEST(Factory, BuildsEveryKindAndRejectsUnknown) {
@@ -131,7 +137,7 @@ TEST(Factory, BuildsEveryKindAndRejectsUnknown) {
   }
   ControllerSpec s;
   s.kind = "twisting-ish";
-  EXPECT_THROW(make_controller(s, 0.005), std::invalid_argument);
+  EXPECT_THROW(make_controller(s, 0.005), dhosmc::InputError);
 }
 
 }  // namespace

@@ -1,4 +1,5 @@
 #include "dhosmc/control/window_max.hpp"
+#include "dhosmc/error.hpp"
 
 #include <gtest/gtest.h>
 
@@ -17,9 +18,9 @@ TEST(SlidingWindowMax, EqualsBruteForceOnRandomSequences) {
       std::vector<double> seq;
       for (int k = 0; k < 2000; ++k) {
         double v = std::uniform_real_distribution<>(0, 1)(rng);
-        if (pattern == 1) v = -k + v;                            // decreasing: every value kept
-        if (pattern == 2) v = k + v;                             // increasing: only the last
-        if (pattern == 3) v = std::floor(4 * v);                 // many ties
+        if (pattern == 1) v = -k + v;             // decreasing: every value kept
+        if (pattern == 2) v = k + v;              // increasing: only the last
+        if (pattern == 3) v = std::floor(4 * v);  // many ties
         seq.push_back(v);
         const double got = w.push(v);
         const std::size_t lo = seq.size() > L ? seq.size() - L : 0;
@@ -39,7 +40,9 @@ TEST(SlidingWindowMax, ResetForgetsThePast) {
   EXPECT_EQ(w.push(1), 1);
 }
 
-TEST(SlidingWindowMax, RejectsEmptyWindow) { EXPECT_THROW(SlidingWindowMax{0}, std::invalid_argument); }
+TEST(SlidingWindowMax, RejectsEmptyWindow) {
+  EXPECT_THROW(SlidingWindowMax{0}, dhosmc::InputError);
+}
 
 }  // namespace
 }  // namespace dhosmc

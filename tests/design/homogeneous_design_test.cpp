@@ -30,7 +30,7 @@ void expect_gains(int n, double rho, std::initializer_list<double> expected, dou
   }
 }
 
-// Reference gains of notes/paper-facts.md §1 and Section 6 of the paper (printed to 4 digits).
+// Reference gains of docs/paper-facts.md §1 and Section 6 of the paper (printed to 4 digits).
 TEST(DesignHomogeneous, ReferenceGains) {
   expect_gains(2, 1.0, {-5.5, -3.0}, 1e-12);
   expect_gains(2, 2.0, {-19.0, -6.0}, 1e-12);

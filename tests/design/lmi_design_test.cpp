@@ -11,8 +11,8 @@
 #include <tuple>
 
 #include "dhosmc/design/certificate.hpp"
-#include "dhosmc/io/design_file.hpp"
 #include "dhosmc/error.hpp"
+#include "dhosmc/io/design_file.hpp"
 #include "dhosmc/model/homogeneous_norm.hpp"
 
 namespace dhosmc {
@@ -123,7 +123,7 @@ TEST(Certificate, PaperDesignAtChi11) {
   o.chi = 1.1;
   const Certificate c = certify(d, o);
   EXPECT_TRUE(c.Q_feasible);
-  EXPECT_FALSE(c.lmi_imp_Rn);  // notes §1: the paper's K, P do not meet (LMI_imp_Rn)
+  EXPECT_FALSE(c.lmi_imp_Rn);  // docs/paper-facts.md §1: the paper's K, P do not meet (LMI_imp_Rn)
   EXPECT_LT(c.lmi_Schur, -1.0);
   EXPECT_EQ(c.lmi_coordinates, "power-of-two diagonal scaling");
   // In the original variables too (X well-conditioned at n = 3).

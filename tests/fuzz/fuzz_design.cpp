@@ -3,8 +3,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "dhosmc/io/design_file.hpp"
 #include "dhosmc/error.hpp"
+#include "dhosmc/io/design_file.hpp"
 #include "dhosmc/model/homogeneous_norm.hpp"
 
 using namespace dhosmc;
@@ -15,8 +15,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const Design d = design_from_json_string(text, "fuzz.json");
     const HomogeneousNorm V(d.P);
     (void)V(Vector::Ones(d.n));
-  } catch (const InputError&) {
-  } catch (const std::invalid_argument&) {  // inadmissible P
+  } catch (const InputError&) {  // malformed file or inadmissible P: reported
   }
   return 0;
 }

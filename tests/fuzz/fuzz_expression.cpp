@@ -3,6 +3,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "dhosmc/error.hpp"
 #include "dhosmc/sim/signals.hpp"
 
 using namespace dhosmc;
@@ -24,7 +25,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       g.disturbances(0.01 * k, d, delta);
       g.noise(w);
     }
-  } catch (const std::invalid_argument&) {  // parse error, unknown or taken name: reported
+  } catch (const dhosmc::InputError&) {  // parse error, unknown or taken name: reported
   }
   return 0;
 }

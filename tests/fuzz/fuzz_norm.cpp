@@ -6,6 +6,7 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "dhosmc/error.hpp"
 #include "dhosmc/model/homogeneous_norm.hpp"
 
 using namespace dhosmc;
@@ -69,7 +70,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     };
     REQUIRE(same(out[0], cold) && same(out[1], warm));
     REQUIRE(same(out[2], V.evaluate(y2, guess)) && same(out[3], V.evaluate(y3, 2.0 * guess)));
-  } catch (const std::invalid_argument&) {  // inadmissible P: refused, as documented
+  } catch (const dhosmc::InputError&) {  // inadmissible P: refused, as documented
   }
   return 0;
 }

@@ -28,8 +28,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     const ScenarioFile f = read_scenario_text(toml, "/nonexistent/fuzz.toml", overrides);
     const Scenario& s = f.scenario;
-    if (step_count(s.simulation) > 2000 || s.controllers.size() > 4 ||
-        s.simulation.substeps > 8)
+    if (step_count(s.simulation) > 2000 || s.controllers.size() > 4 || s.simulation.substeps > 8)
       return 0;  // keep each input fast
     auto signals = make_signal_generator(s);
     auto owned = make_controllers(s);
@@ -38,8 +37,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     Simulator sim(s.simulation, s.x0, *signals, ctrls);
     Null null;
     sim.run(null);
-  } catch (const InputError&) {       // bad input: reported with the key
-  } catch (const std::domain_error&) {  // δ_n ≠ 0 found during the run: reported
+  } catch (const InputError&) {  // bad input (also δ_n ≠ 0 found during the run): reported
   }
   return 0;
 }

@@ -300,7 +300,7 @@ TEST(ScenarioRanges, TheWorkLimitCountsSubstepsAndStages) {
   s.method = Method::kRk4;
   EXPECT_NO_THROW(validate(s));
   s.duration = kMaxRhsEvaluations / 4 + 1;
-  EXPECT_THROW(validate(s), std::invalid_argument);
+  EXPECT_THROW(validate(s), dhosmc::InputError);
 }
 
 TEST(ScenarioRanges, DesignAndScenarioFilesAreBoundedReads) {

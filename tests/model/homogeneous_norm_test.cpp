@@ -11,6 +11,7 @@
 #include "../../src/model/norm_kernels.hpp"  // g_vector_avx2
 #include "../test_util.hpp"
 #include "dhosmc/design/homogeneous_design.hpp"
+#include "dhosmc/error.hpp"
 #include "norm_reference.hpp"
 
 namespace dhosmc {
@@ -37,7 +38,7 @@ long double reference_norm(const Matrix& P, const Vector& y) {
 }
 
 TEST(HomogeneousNorm, PaperPrintedPValueFromNotes) {
-  // notes §7: V(1,0,0) = 1.97971932913 with the printed 4-digit P.
+  // docs/paper-facts.md §7: V(1,0,0) = 1.97971932913 with the printed 4-digit P.
   HomogeneousNorm V(test::paper_P());
   EXPECT_NEAR(V(Vector::Unit(3, 0)), 1.97971932913, 1e-11);
 }
@@ -311,16 +312,15 @@ TEST(HomogeneousNorm, BisectionOptionReachesItsTolerance) {
 TEST(HomogeneousNorm, RefusesInadmissibleP) {
   Matrix P(2, 2);
   P << 1, 0.5, 0.4, 1;  // not symmetric
-  EXPECT_THROW(HomogeneousNorm{P}, std::invalid_argument);
+  EXPECT_THROW(HomogeneousNorm{P}, dhosmc::InputError);
   P << 1, 2, 2, 1;  // indefinite
-  EXPECT_THROW(HomogeneousNorm{P}, std::invalid_argument);
+  EXPECT_THROW(HomogeneousNorm{P}, dhosmc::InputError);
   P << 1, 1, 1, 1.05;  // P ≻ 0 but P G + G P = [[4, 3], [3, 2.1]] is not
-  EXPECT_THROW(HomogeneousNorm{P}, std::invalid_argument);
-  EXPECT_THROW(HomogeneousNorm{Matrix::Identity(2, 3)}, std::invalid_argument);
-  EXPECT_THROW(HomogeneousNorm{Matrix::Identity(kMaxOrder + 1, kMaxOrder + 1)},
-               std::invalid_argument);
+  EXPECT_THROW(HomogeneousNorm{P}, dhosmc::InputError);
+  EXPECT_THROW(HomogeneousNorm{Matrix::Identity(2, 3)}, dhosmc::InputError);
+  EXPECT_THROW(HomogeneousNorm{Matrix::Identity(kMaxOrder + 1, kMaxOrder + 1)}, dhosmc::InputError);
   P << 1, 0, 0, NAN;
-  EXPECT_THROW(HomogeneousNorm{P}, std::invalid_argument);
+  EXPECT_THROW(HomogeneousNorm{P}, dhosmc::InputError);
 }
 
 TEST(InverseDilate, MatchesDefinitionAndSurvivesExtremes) {
@@ -354,7 +354,7 @@ TEST(HomogeneousNormRegression, IndefinitePWithExtremeEntriesIsRefused) {
       801.4533113252639, 0.3023, -4.950796891312165e-293, 1.132486186956466e-216,
       1.1171971227303897e-252;
   P = (0.5 * (P + P.transpose())).eval();
-  EXPECT_THROW(HomogeneousNorm{P}, std::invalid_argument);
+  EXPECT_THROW(HomogeneousNorm{P}, dhosmc::InputError);
 }
 
 // Fuzzer finding: from a guess 10¹²⁵ too small, Estrin's partial sums overflowed to −inf, which

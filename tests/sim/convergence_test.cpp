@@ -38,7 +38,8 @@ double settling_line_error(double h, double* V0_out = nullptr) {
 }
 
 TEST(Convergence, IlfHosmcWithClosedFormGainsDecreasesVAtRateRho) {
-  // notes §1: (A + bK + ρG)X + X(A + bK + ρG)ᵀ = 0 ⇒ dV/dt = −ρ exactly; sampling adds O(h).
+  // docs/paper-facts.md §1: (A + bK + ρG)X + X(A + bK + ρG)ᵀ = 0 ⇒ dV/dt = −ρ exactly; sampling
+  // adds O(h).
   double V0;
   const double e1 = settling_line_error(1e-4, &V0), e2 = settling_line_error(5e-5);
   EXPECT_LT(e1, 2e-3 * V0);

@@ -8,6 +8,7 @@
 #include "../test_util.hpp"
 #include "dhosmc/control/baselines.hpp"
 #include "dhosmc/control/hosmc.hpp"
+#include "dhosmc/error.hpp"
 
 namespace dhosmc {
 namespace {
@@ -248,28 +249,28 @@ TEST(Simulator, RejectsBadSettings) {
   LinearFeedback c(Vector::Zero(3));
   SimulationSpec spec;
   spec.step = 0;
-  EXPECT_THROW(Simulator(spec, test::paper_x0(), sig, {&c}), std::invalid_argument);
+  EXPECT_THROW(Simulator(spec, test::paper_x0(), sig, {&c}), dhosmc::InputError);
   spec = SimulationSpec{};
   spec.duration = -1;
-  EXPECT_THROW(Simulator(spec, test::paper_x0(), sig, {&c}), std::invalid_argument);
+  EXPECT_THROW(Simulator(spec, test::paper_x0(), sig, {&c}), dhosmc::InputError);
   spec = SimulationSpec{};
-  EXPECT_THROW(Simulator(spec, Vector::Zero(2), sig, {&c}), std::invalid_argument);
+  EXPECT_THROW(Simulator(spec, Vector::Zero(2), sig, {&c}), dhosmc::InputError);
 }
 
 TEST(Signals, MismatchedPerturbationMustNotBeMatched) {
   SignalSpec s;
   s.delta = {"0", "0", "0.1*sin(t)"};
-  EXPECT_THROW(SignalGenerator(s, 3, 1), std::invalid_argument);
+  EXPECT_THROW(SignalGenerator(s, 3, 1), dhosmc::InputError);
   s.delta = {"0", "0"};
-  EXPECT_THROW(SignalGenerator(s, 3, 1), std::invalid_argument);
+  EXPECT_THROW(SignalGenerator(s, 3, 1), dhosmc::InputError);
   s.delta = {};
   s.d = "sin(10*t";
-  EXPECT_THROW(SignalGenerator(s, 3, 1), std::invalid_argument);
+  EXPECT_THROW(SignalGenerator(s, 3, 1), dhosmc::InputError);
   s.d = "sin(10*tau)";
   try {
     SignalGenerator g(s, 3, 1);
     FAIL();
-  } catch (const std::invalid_argument& e) {
+  } catch (const dhosmc::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("signals.d"), std::string::npos);
   }
 }
@@ -315,7 +316,7 @@ TEST(Signals, LetGivesOneSharedDrawAndScalesMultiply) {
     EXPECT_LT(w[0], 0.3);
   }
   s.let = {"t = 1"};
-  EXPECT_THROW(SignalGenerator(s, 3, 1), std::invalid_argument);
+  EXPECT_THROW(SignalGenerator(s, 3, 1), dhosmc::InputError);
 }
 
 // Replaying the recorded d, δ (and deterministic lets) gives every realization exactly what

@@ -21,7 +21,7 @@ struct SuperTwistingParams {
 /// the known part Σ c_i x_{i+1} of σ̇ is cancelled, so σ̇ = −k1|σ|^{1/2} sign σ + v + c_n d + cᵀδ.
 class SuperTwisting final : public Controller {
  public:
-  /// Throws std::invalid_argument naming the parameter (c, L, k1, k2, step).
+  /// Throws InputError naming the parameter (c, L, k1, k2, step).
   explicit SuperTwisting(const SuperTwistingParams& params);
   ControlSample step(double t, const Eigen::Ref<const Vector>& y) override;
   void reset() override { v_ = 0.0; }

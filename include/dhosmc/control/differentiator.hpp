@@ -46,7 +46,7 @@ class LevantDifferentiator {
   /// z_0 … z_k for k ≤ kMaxOrder, and the model's derivatives up to k + 1, held inline.
   using Estimates = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxOrder + 2, 1>;
 
-  /// Throws std::invalid_argument naming the parameter (order, L, lambda, step, input_order).
+  /// Throws InputError naming the parameter (order, L, lambda, step, input_order).
   LevantDifferentiator(const LevantParams& params, double step);
 
   /// The estimates z_0 … z_k at the current sample time t_j (before update(f_j)).

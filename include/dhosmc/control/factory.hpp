@@ -47,7 +47,7 @@ const std::vector<std::string>& controller_kinds();
 bool accepts_observer(const std::string& kind);
 
 /// Builds the controller for sampling step h and plant order n (0: unknown; quasi-continuous then
-/// takes r = betas.size() + 1). Throws std::invalid_argument whose message starts with the
+/// takes r = betas.size() + 1). Throws InputError whose message starts with the
 /// offending parameter's name (e.g. "chi must be > 1").
 std::unique_ptr<Controller> make_controller(const ControllerSpec& spec, double step, int n = 0);
 

@@ -34,7 +34,7 @@ struct HosmcParams {
 
 class Hosmc final : public Controller {
  public:
-  /// Throws std::invalid_argument on sizes, P (see HomogeneousNorm), or v_min > v_max.
+  /// Throws InputError on sizes, P (see HomogeneousNorm), or v_min > v_max.
   explicit Hosmc(const HosmcParams& params);
   ControlSample step(double t, const Eigen::Ref<const Vector>& y) override;
   void reset() override { last_V_ = 0.0; }
@@ -67,7 +67,7 @@ double delayed_psi(double V, double M, double chi);
 
 class DelayedHosmc final : public Controller {
  public:
-  /// Throws std::invalid_argument on χ ≤ 1, η ≤ 0, step ≤ 0, η not a multiple of step, sizes, P.
+  /// Throws InputError on χ ≤ 1, η ≤ 0, step ≤ 0, η not a multiple of step, sizes, P.
   explicit DelayedHosmc(const DelayedHosmcParams& params);
   ControlSample step(double t, const Eigen::Ref<const Vector>& y) override;
   void reset() override;
@@ -102,7 +102,7 @@ double ilf_feedback(const StateVector& K, double lambda, const Eigen::Ref<const 
 double semi_implicit_feedback(const StateVector& K, double lambda, double h,
                               const Eigen::Ref<const Vector>& y);
 
-/// Parses "explicit" | "semi-implicit"; throws std::invalid_argument otherwise.
+/// Parses "explicit" | "semi-implicit"; throws InputError otherwise.
 IlfDiscretization parse_ilf_discretization(const std::string& s);
 
 }  // namespace dhosmc

@@ -14,7 +14,7 @@ namespace dhosmc {
 class OutputFeedback final : public Controller {
  public:
   /// The differentiator's order must be ≥ n − 1 (n = inner->order() ≥ 2); its input_order is set
-  /// to n. Throws std::invalid_argument naming the parameter (order, L, …).
+  /// to n. Throws InputError naming the parameter (order, L, …).
   OutputFeedback(std::unique_ptr<Controller> inner, LevantParams observer, double step);
   /// u_k = inner(x̂(t_k)), then the differentiator advances with y_1(t_k) and u_k.
   ControlSample step(double t, const Eigen::Ref<const Vector>& y) override;

@@ -7,7 +7,8 @@
 //   ρ_δ(s) = max{√(κ s²), (κ s²)^{1/(2(n−1))}},  κ = 6γ3λmax(P)/(ϱ1 − ϱ2Δ²) (when PG+GP ⪰ I;
 //   otherwise 6γ3/((ϱ1 − ϱ2Δ²) min{zᵀ(PG+GP)z : zᵀPz = 1}));
 //   ρ_V(s) = e^{1−χ}ξ^{χ+1} min{s, s^χ}, which needs e^{1−χ}ξ^{χ+1} < 1, i.e.
-//   χ(1 − ln ξ) > 1 + ln ξ (notes §3: a lower bound χ > (1 + ln ξ)/(1 − ln ξ) when ln ξ < 1).
+//   χ(1 − ln ξ) > 1 + ln ξ (docs/paper-facts.md §3: a lower bound χ > (1 + ln ξ)/(1 − ln ξ) when ln
+//   ξ < 1).
 //
 // The asymptotic gains of the proof (rho_delta, rho_d, certified_ultimate_bound below) use
 //   ξ_g = (1 + √q)^{1/n}  instead of the paper's ξ (the one reported as `xi`): the proof bounds

@@ -1,6 +1,6 @@
 // The closed-form homogeneous proportional design (homogeneity degree μ = −1) of Polyakov's HCS
 // toolbox for the chain of integrators of eq. (LS). It is the origin of the gains and P printed in
-// Section 6 (notes/paper-facts.md §1); it does NOT solve (LMI_imp_Rn) in general.
+// Section 6 (docs/paper-facts.md §1); it does NOT solve (LMI_imp_Rn) in general.
 //
 // With G = ρ G_r it builds X ≻ 0, X G_r + G_r X ≻ 0 and K such that
 //   (A + bK + ρ G_r) X + X (A + bK + ρ G_r)ᵀ = 0,

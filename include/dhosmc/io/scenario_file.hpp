@@ -85,7 +85,7 @@ ScenarioFile read_scenario_text(const std::string& text, const std::string& path
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides);
 
 /// Checks sizes against plant.order and builds the signal generator, every controller and a
-/// simulator (without running it), turning every std::invalid_argument into an InputError.
+/// simulator (without running it), each failure an InputError naming the key.
 void validate_scenario(const Scenario& scenario);
 
 /// The signal generator of the scenario (order, seed); throws InputError naming signals.* keys.

@@ -30,7 +30,7 @@ inline constexpr int weight(int n, int i) {
 /// D_r(λ) as a dense matrix.
 Matrix dilation(int n, double lambda);
 
-/// Throws std::invalid_argument unless 1 ≤ n ≤ kMaxOrder.
+/// Throws InputError unless 1 ≤ n ≤ kMaxOrder.
 void check_order(int n);
 
 }  // namespace dhosmc

@@ -48,7 +48,7 @@ struct NormJob {
 /// Immutable: construct once from P (validated), evaluate from any thread; no heap per call.
 class HomogeneousNorm {
  public:
-  /// Throws std::invalid_argument unless P is n×n symmetric with P ≻ 0 and P G_r + G_r P ≻ 0.
+  /// Throws InputError unless P is n×n symmetric with P ≻ 0 and P G_r + G_r P ≻ 0.
   explicit HomogeneousNorm(const Eigen::Ref<const Matrix>& P, NormOptions options = {});
 
   int order() const { return n_; }

@@ -47,7 +47,7 @@ class Rng {
 /// draws fresh random numbers, so every caller sharing one generator sees one realization.
 class SignalGenerator {
  public:
-  /// Throws std::invalid_argument naming the key (signals.d, signals.delta[i], signals.w[i],
+  /// Throws InputError naming the key (signals.d, signals.delta[i], signals.w[i],
   /// signals.let[i]) on a parse error, an unknown variable, a wrong count, or δ_n ≠ 0.
   SignalGenerator(const SignalSpec& spec, int n, std::uint64_t seed);
   ~SignalGenerator();
@@ -57,7 +57,7 @@ class SignalGenerator {
   int order() const { return n_; }
   /// Back to the first draw of `seed`.
   void reseed(std::uint64_t seed);
-  /// d(t) and δ(t) (evaluates the lets at t first). Throws std::domain_error if δ_n(t) ≠ 0.
+  /// d(t) and δ(t) (evaluates the lets at t first). Throws InputError if δ_n(t) ≠ 0.
   void disturbances(double t, double& d, StateVector& delta);
   /// w at the time of the last disturbances() call.
   void noise(StateVector& w);

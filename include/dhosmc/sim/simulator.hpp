@@ -36,7 +36,7 @@ constexpr int rhs_per_substep(Method m) {
   return m == Method::kRk4 ? 4 : 1;
 }
 
-/// Throws std::invalid_argument naming the key (simulation.step, …) on bad values, and when the
+/// Throws InputError naming the key (simulation.step, …) on bad values, and when the
 /// run would exceed kMaxRhsEvaluations.
 void validate(const SimulationSpec& spec);
 /// Number of steps N = round(T/h) (the last sample is t_N ≈ T).
@@ -69,7 +69,7 @@ struct LoopStatus {
 
 class Simulator {
  public:
-  /// Controllers are borrowed (not owned) and reset at construction. Throws std::invalid_argument
+  /// Controllers are borrowed (not owned) and reset at construction. Throws InputError
   /// on bad spec, x0 of the wrong size, or a controller of another order.
   Simulator(const SimulationSpec& spec, const Eigen::Ref<const Vector>& x0,
             SignalGenerator& signals, const std::vector<Controller*>& controllers);
