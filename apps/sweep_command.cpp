@@ -136,7 +136,7 @@ World init_world() {
 }
 
 #ifdef DHOSMC_WITH_MPI
-constexpr int kTagRun = 1, kTagDone = 2;
+constexpr int kTagRun = 1, kTagDone = 2, kTagRefusal = 3;  // a peer's mid-run refusal
 
 // MPI_Finalize busy-waits for the slowest rank, taking a core from its workers: wait in a
 // sleeping loop on a non-blocking barrier first.
@@ -233,6 +233,7 @@ int sweep(const SweepOptions& o, const World& world) {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   int peers_running = world.size - 1;  // rank 0: ranks that have not reported done
+  std::string peer_refusal;            // rank 0: the first mid-run refusal a peer reported
   auto poll_peers = [&] {
 #ifdef DHOSMC_WITH_MPI
     if (!world.mpi || world.rank != 0) return;
@@ -248,6 +249,11 @@ int sweep(const SweepOptions& o, const World& world) {
                MPI_STATUS_IGNORE);
       if (st.MPI_TAG == kTagDone) {
         --peers_running;
+        continue;
+      }
+      if (st.MPI_TAG == kTagRefusal) {  // stop here too; the peers' finished runs still arrive
+        if (peer_refusal.empty()) peer_refusal = msg;
+        g_stop = true;
         continue;
       }
       const auto nl = msg.find('\n');  // "<run>\n<rows>"
@@ -280,6 +286,9 @@ int sweep(const SweepOptions& o, const World& world) {
     return "; the " + std::to_string(finished * controllers) + " runs finished are kept in " +
            table->path().string() + " (a rerun resumes them)";
   };
+  // Under MPI every rank, refused or not, reports done and rank 0 drains all the peers' runs
+  // before it reports the refusal: nothing finished is lost and no rank waits for ever.
+  std::string refusal;
   try {
     run_sweep(points, spec.seeds, tasks, threads, g_stop, on_run, idle, world.mpi ? 0.002 : 0.1);
   } catch (const SweepInputError& e) {
@@ -287,17 +296,19 @@ int sweep(const SweepOptions& o, const World& world) {
     const auto c = point_coordinates(spec, e.point);
     for (std::size_t i = 0; i < spec.axes.size(); ++i)
       where += (i ? ", " : "") + spec.axes[i].key + "=" + spec.axes[i].values[c[i]];
-    throw InputError((where.empty() ? "" : "--grid: the point " + where + ": ") + e.what() +
-                     (table ? kept() : ""));
+    refusal = (where.empty() ? "" : "--grid: the point " + where + ": ") + e.what();
   } catch (const InputError& e) {  // a thread that cannot be started
-    throw InputError("--threads " + std::to_string(threads) + ": " + e.what() +
-                     (table ? kept() : ""));
+    refusal = "--threads " + std::to_string(threads) + ": " + e.what();
   }
 
 #ifdef DHOSMC_WITH_MPI
   if (world.mpi) {
     if (world.rank != 0) {
+      if (!refusal.empty())
+        MPI_Send(refusal.data(), static_cast<int>(refusal.size()), MPI_CHAR, 0, kTagRefusal,
+                 MPI_COMM_WORLD);
       MPI_Send(nullptr, 0, MPI_CHAR, 0, kTagDone, MPI_COMM_WORLD);
+      if (!refusal.empty()) throw InputError(refusal);  // (rank 0 reports it)
     } else {
       while (peers_running > 0) {
         poll_peers();
@@ -308,6 +319,8 @@ int sweep(const SweepOptions& o, const World& world) {
   }
 #endif
   if (world.rank != 0) return 0;
+  if (refusal.empty()) refusal = peer_refusal;
+  if (!refusal.empty()) throw InputError(refusal + kept());
   progress.update(finished, true);
   if (finished < runs) {
     std::fprintf(stderr,

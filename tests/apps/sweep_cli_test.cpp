@@ -97,6 +97,37 @@ TEST(SweepCli, MpiRanksWriteTheSameTables) {
   EXPECT_EQ(read_file(dir / "single" / "summary.json"), read_file(dir / "mpi" / "summary.json"));
 }
 
+TEST(SweepCli, MpiRefusalOnAnyRankIsExitTwoAndKeepsThePeersRuns) {
+  ASSERT_FALSE(find_program("mpirun").empty()) << "mpirun is not on PATH: install openmpi-bin";
+  // Point 1 (rank 1) or point 0 (rank 0) is refused mid-run (δ_n ≠ 0 first at t = 0.505); the
+  // other point's 2 seeds × 2 controllers finish on the other rank and must reach runs.csv.
+  // (A refusal on a peer used to leave rank 0 waiting for ever: `timeout` bounds the test.)
+  const std::string good = R"(["0","0","0"])", bad = R"x(["0","0","(t>0.5)*(t<0.6)"])x";
+  for (const bool bad_first : {false, true}) {
+    const auto dir = fresh_dir(bad_first ? "mpi_refusal0" : "mpi_refusal1");
+    const auto toml = paper_file(dir);
+    const std::vector<std::string> args{
+        "sweep",        toml.string(),
+        "--grid",       "signals.delta=" + (bad_first ? bad + "," + good : good + "," + bad),
+        "--seeds",      "2",
+        "--set",        "simulation.duration=1",
+        "--out",        (dir / "out").string(),
+        "--no-figures", "--quiet"};
+    const auto r = run_cli(args, dir,
+                           "ASAN_OPTIONS=detect_leaks=0 timeout 120 mpirun --allow-run-as-root "
+                           "--oversubscribe -x ASAN_OPTIONS -np 2");
+    EXPECT_EQ(r.code, 2) << r.err;
+    EXPECT_NE(r.err.find("--grid: the point signals.delta=" + bad + ": signals.delta[2]"),
+              std::string::npos)
+        << r.err;
+    EXPECT_NE(r.err.find("the 4 runs finished are kept"), std::string::npos) << r.err;
+    std::stringstream ss(read_file(dir / "out" / "runs.csv"));
+    int lines = 0;
+    for (std::string l; std::getline(ss, l);) ++lines;
+    EXPECT_EQ(lines, 1 + 4) << "header and the good point's 4 rows";
+  }
+}
+
 TEST(SweepCli, ResumesAnInterruptedTable) {
   const auto dir = fresh_dir("resume");
   const auto toml = paper_file(dir);
