@@ -22,9 +22,10 @@
 #include <toml++/toml.h>
 
 #include "dhosmc/design/certificate.hpp"
-#include "dhosmc/io/design_file.hpp"
 #include "dhosmc/error.hpp"
+#include "dhosmc/io/design_file.hpp"
 #include "dhosmc/io/files.hpp"
+#include "dhosmc/io/input_file.hpp"
 #include "dhosmc/io/outputs.hpp"
 #include "dhosmc/io/sweep.hpp"
 #include "plot_text.hpp"
@@ -40,14 +41,17 @@ std::string trim(const std::string& s) {
   return s.substr(b, s.find_last_not_of(" \t") - b + 1);
 }
 
-std::string read_text(const fs::path& p) {  // whole file, one read (tables are megabytes)
-  std::ifstream in(p, std::ios::binary | std::ios::ate);
-  if (!in) return {};
-  std::string text(static_cast<std::size_t>(in.tellg()), '\0');
-  in.seekg(0);
-  in.read(text.data(), static_cast<std::streamsize>(text.size()));
-  text.resize(static_cast<std::size_t>(in.gcount()));
-  return text;
+// The most a sweep's runs.csv can hold: 64 KiB a row (a row is a few hundred bytes), one row per
+// run and controller and the header; at least kMaxInputFileBytes (docs/limits.md).
+std::size_t table_limit(const SweepSpec& spec, const Scenario& s) {
+  const double rows =
+      static_cast<double>(point_count(spec)) * spec.seeds * s.controllers.size() + 1.0;
+  return std::max(kMaxInputFileBytes, static_cast<std::size_t>(std::min(rows * 65536.0, 1e18)));
+}
+
+// A sweep's own file read back whole (one read: tables are megabytes), bounded and regular only.
+std::string read_text(const fs::path& p, std::size_t limit = kMaxInputFileBytes) {
+  return read_input_file(p.string(), "\"" + p.string() + "\"", limit);
 }
 
 std::string fnv1a(const std::string& text) {
@@ -191,7 +195,7 @@ struct Row {
 std::vector<Row> read_rows(const fs::path& path, const SweepSpec& spec, const Scenario& s,
                            const std::string& header, bool& header_ok) {
   std::vector<Row> rows;
-  const std::string text = read_text(path);
+  const std::string text = read_text(path, table_limit(spec, s));
   std::size_t start = 0, keys = spec.axes.size(), nm = metric_names(s.order).size();
   header_ok = false;
   bool first = true;
@@ -465,7 +469,8 @@ SweepTable::SweepTable(const fs::path& dir, const SweepSpec& spec, const Scenari
     : dir_(dir),
       path_(dir / "runs.csv"),
       header_(table_header(spec, s)),
-      controllers_(static_cast<int>(s.controllers.size())) {
+      controllers_(static_cast<int>(s.controllers.size())),
+      table_limit_(table_limit(spec, s)) {
   const std::string out = "--out " + dir.string();
   std::error_code ec;
   if (dir.empty()) throw InputError("--out must not be empty");
@@ -544,7 +549,7 @@ void SweepTable::open_table(const SweepSpec& spec, const Scenario& s,
     if (!header_ok)
       throw InputError(out + ": runs.csv does not have this sweep's columns (nothing was changed)");
     const std::size_t kept_before = rows.size();
-    const std::string text = read_text(path_);
+    const std::string text = read_text(path_, table_limit_);
     rows = complete_runs(std::move(rows), s, runs);
     std::string kept = header_ + "\n";
     for (const Row& r : rows) {
@@ -594,7 +599,7 @@ void SweepTable::append(std::int64_t run, const std::string& rows) {
 
 void SweepTable::finish() {
   std::vector<std::pair<std::int64_t, std::string_view>> lines;  // views into text
-  const std::string text = read_text(path_);
+  const std::string text = read_text(path_, table_limit_);
   std::size_t start = text.find('\n') + 1;
   while (start < text.size()) {
     const std::size_t end = text.find('\n', start);

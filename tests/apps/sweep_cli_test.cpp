@@ -128,6 +128,17 @@ TEST(SweepCli, MpiRefusalOnAnyRankIsExitTwoAndKeepsThePeersRuns) {
   }
 }
 
+TEST(SweepCli, ATableThatIsNotARegularFileIsRefusedNotReadForEver) {
+  const auto dir = fresh_dir("devzero");
+  const auto toml = paper_file(dir);
+  ASSERT_EQ(run_cli(sweep_args(toml, dir / "out", 2), dir).code, 0);
+  fs::remove(dir / "out" / "runs.csv");
+  fs::create_symlink("/dev/zero", dir / "out" / "runs.csv");
+  const auto r = run_cli(sweep_args(toml, dir / "out", 2), dir, "timeout 60");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("runs.csv\" is not a regular file"), std::string::npos) << r.err;
+}
+
 TEST(SweepCli, ResumesAnInterruptedTable) {
   const auto dir = fresh_dir("resume");
   const auto toml = paper_file(dir);

@@ -93,6 +93,7 @@ class SweepTable {
   std::vector<bool> done_;
   std::int64_t done_count_ = 0;
   int controllers_;
+  std::size_t table_limit_;  // the most runs.csv may hold when read back
 };
 
 /// A reference curve drawn on the figure of `metric` against `key` (e.g. Theorem 3's ISS
