@@ -82,9 +82,7 @@ template <int N>
       if (!leave[l]) continue;
       const QuadLane& L = lanes[l];
       if (verified[l] && !rare[l]) {  // (the scalar solver's order)
-        *out[l] = L.apriori.check_rounding && !rounding_within<N>(L.P, n, L.ys, next[l], g[l])
-                      ? accept_root(L.P, n, L.ys, next[l], L.k, g[l])
-                      : scale2(1.0 / next[l], L.k);
+        *out[l] = verified_root<N>(L.P, n, L.ys, next[l], L.k, g[l], L.apriori.check_rounding);
       } else {  // this iteration again, in the scalar solver, from the lane's state before it
         NewtonLane<N> s(L.P, n, L.ys, L.apriori, inv[l], L.k);
         s.lo = lo[l];

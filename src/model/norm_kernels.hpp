@@ -123,6 +123,15 @@ inline double scale2(double y, int e) {
   if (e >= -1022 && e <= 1023) return y * std::bit_cast<double>(std::uint64_t(e + 1023) << 52);
   return std::ldexp(y, e);
 }
+// V for a root x verified in double: the rounding check where P needs it (check_rounding), then
+// accept_root's extra precision if that fails. One definition for the scalar and batch solvers.
+template <int N>
+[[gnu::always_inline]] inline double verified_root(const double* P, int n, const double* ys,
+                                                   double x, int k, double g, bool check_rounding) {
+  if (check_rounding && !rounding_within<N>(P, n, ys, x, g)) [[unlikely]]
+    return accept_root(P, n, ys, x, k, g);
+  return scale2(1.0 / x, k);
+}
 // ⌊log2 |y|⌋ for finite y ≠ 0.
 inline int binary_exponent(double y) {
   const int biased = static_cast<int>((std::bit_cast<std::uint64_t>(y) >> 52) & 0x7ff);
@@ -429,9 +438,7 @@ struct NewtonLane {
     done = true;
   }
   void finish_root(double x, int iterations, double g) {  // x verified in double
-    if (apriori_data.check_rounding && !rounding_within<N>(P, n, ys, x, g)) [[unlikely]]
-      return finish(accept_root(P, n, ys, x, k, g), iterations);
-    finish(scale2(1.0 / x, k), iterations);
+    finish(verified_root<N>(P, n, ys, x, k, g, apriori_data.check_rounding), iterations);
   }
   // A bound on the rounding error of q at inv (|C_m| and Estrin's or Horner's ~2n + 16 roundings
   // of terms bounded by Σ|P_ij z_i z_j|): how far from 1 the computed q may be at the root.
