@@ -1,7 +1,11 @@
 #include "dhosmc/control/baselines.hpp"
+
+#include <cmath>
+#include <limits>
 #include "dhosmc/error.hpp"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace dhosmc {
@@ -23,6 +27,7 @@ FirstOrderSmc::FirstOrderSmc(double k, const Eigen::Ref<const Vector>& c) : k_(k
 
 ControlSample FirstOrderSmc::step(double, const Eigen::Ref<const Vector>& y) {
   const double sigma = c_.dot(y);
+  if (!std::isfinite(sigma)) return ControlSample{std::numeric_limits<double>::quiet_NaN()};
   return ControlSample{sigma > 0.0 ? -k_ : (sigma < 0.0 ? k_ : 0.0)};
 }
 

@@ -2,6 +2,7 @@
 #include "dhosmc/error.hpp"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -51,6 +52,9 @@ Twisting::Twisting(const TwistingParams& p) : r1_(p.r1), r2_(p.r2) {
 }
 
 ControlSample Twisting::step(double, const Eigen::Ref<const Vector>& y) {
+  // sign(NaN) = 0 would hide a lost measurement behind a finite control.
+  if (!std::isfinite(y[0]) || !std::isfinite(y[1]))
+    return ControlSample{std::numeric_limits<double>::quiet_NaN()};
   return ControlSample{-r1_ * sign(y[0]) - r2_ * sign(y[1])};
 }
 
@@ -101,6 +105,7 @@ double QuasiContinuous::psi(const Eigen::Ref<const Vector>& s) const {
 }
 
 ControlSample QuasiContinuous::step(double, const Eigen::Ref<const Vector>& y) {
+  if (!y.allFinite()) return ControlSample{std::numeric_limits<double>::quiet_NaN()};
   return ControlSample{-alpha_ * psi(y)};
 }
 

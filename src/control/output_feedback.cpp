@@ -1,4 +1,7 @@
 #include "dhosmc/control/output_feedback.hpp"
+
+#include <cmath>
+#include <limits>
 #include "dhosmc/error.hpp"
 
 #include <stdexcept>
@@ -28,6 +31,12 @@ void OutputFeedback::reset() {
 }
 
 ControlSample OutputFeedback::step(double t, const Eigen::Ref<const Vector>& y) {
+  // A lost y_1 is reported as u = NaN; the differentiator keeps its state (not poisoned by it).
+  if (!std::isfinite(y[0])) {
+    ControlSample c{std::numeric_limits<double>::quiet_NaN()};
+    c.xhat = &xhat_;
+    return c;
+  }
   if (!diff_.initialized()) diff_.initialize(y[0]);
   xhat_ = diff_.estimate().head(xhat_.size());
   ControlSample c = inner_->step(t, xhat_);
