@@ -40,14 +40,24 @@ function(dhosmc_layer layer)
   # errno is never read after a math call: lets sqrt inline and log/exp be common subexpressions.
   target_compile_options(dhosmc_${layer} PRIVATE -Wall -Wextra -fno-math-errno -ffp-contract=off)
 endfunction()
-dhosmc_layer(core src/input.cpp src/model/*.cpp src/control/*.cpp)
+dhosmc_layer(core src/input.cpp src/error.cpp src/model/*.cpp src/control/*.cpp)
 target_link_libraries(dhosmc_core PUBLIC Eigen3::Eigen)
 set(DHOSMC_LAYERS dhosmc_core)
 
 # DHOSMC_CORE_ONLY: dhosmc::core and its tests alone, with Eigen and GoogleTest only — the
 # configuration of a cross build for a controller board (scripts/cross_check.sh).
 option(DHOSMC_CORE_ONLY "Build only dhosmc::core (model + control) and its tests" OFF)
+# DHOSMC_NO_EXCEPTIONS (with DHOSMC_CORE_ONLY): the core and its users compiled with
+# -fno-exceptions; a refused parameter goes to the error handler, then abort (docs/embedded.md).
+option(DHOSMC_NO_EXCEPTIONS "Build dhosmc::core with -fno-exceptions (needs DHOSMC_CORE_ONLY)" OFF)
+if(DHOSMC_NO_EXCEPTIONS AND NOT DHOSMC_CORE_ONLY)
+  message(FATAL_ERROR "DHOSMC_NO_EXCEPTIONS needs DHOSMC_CORE_ONLY=ON: only dhosmc::core is "
+                      "written to work without exceptions")
+endif()
 if(DHOSMC_CORE_ONLY)
+  if(DHOSMC_NO_EXCEPTIONS)
+    target_compile_options(dhosmc_core PUBLIC -fno-exceptions)
+  endif()
   if(DHOSMC_BUILD_TESTS)
     enable_testing()
     add_subdirectory(tests/core)

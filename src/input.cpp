@@ -37,7 +37,7 @@ double checked_number(double v, const std::string& key, const NumberRange& r) {
   const bool above_lo = r.lo_open ? v > r.lo : v >= r.lo;
   const bool below_hi = r.hi_open ? v < r.hi : v <= r.hi;
   if (!std::isfinite(v) || !above_lo || !below_hi)
-    throw InputError(key + " must be " + describe(r) + ", got " + format(v));
+    raise_error(InputError(key + " must be " + describe(r) + ", got " + format(v)));
   return v;
 }
 
@@ -50,7 +50,8 @@ std::string integer_range(std::int64_t lo, std::int64_t hi) {
 std::int64_t checked_integer(std::int64_t v, const std::string& key, std::int64_t lo,
                              std::int64_t hi) {
   if (v < lo || v > hi)
-    throw InputError(key + " must be " + integer_range(lo, hi) + ", got " + std::to_string(v));
+    raise_error(
+        InputError(key + " must be " + integer_range(lo, hi) + ", got " + std::to_string(v)));
   return v;
 }
 
@@ -63,9 +64,9 @@ std::int64_t parse_integer(const std::string& text, const std::string& key, std:
   const auto r = std::from_chars(b, e, v);
   const std::string range = integer_range(lo, hi);
   if (r.ec == std::errc::result_out_of_range && r.ptr == e)
-    throw InputError(key + " must be " + range + ", got " + text);
+    raise_error(InputError(key + " must be " + range + ", got " + text));
   if (r.ec != std::errc() || r.ptr != e || text.empty())
-    throw InputError(key + " must be " + range + ", got \"" + text + "\"");
+    raise_error(InputError(key + " must be " + range + ", got \"" + text + "\""));
   return checked_integer(v, key, lo, hi);
 }
 
@@ -78,9 +79,9 @@ double parse_number(const std::string& text, const std::string& key, const Numbe
   const auto r = std::from_chars(b, e, v);
   // from_chars leaves v unset when out of range: show the text, it is what was given.
   if (r.ec == std::errc::result_out_of_range && r.ptr == e)
-    throw InputError(key + " must be " + describe(range) + ", got " + text);
+    raise_error(InputError(key + " must be " + describe(range) + ", got " + text));
   if (r.ec != std::errc() || r.ptr != e)
-    throw InputError(key + ": \"" + text + "\" is not a number");
+    raise_error(InputError(key + ": \"" + text + "\" is not a number"));
   return checked_number(v, key, range);
 }
 

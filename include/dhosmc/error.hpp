@@ -3,6 +3,14 @@
 
 #include <stdexcept>
 #include <string>
+#include <type_traits>
+
+// Whether this translation unit is compiled with exceptions (GCC and Clang define both macros).
+#if defined(__cpp_exceptions) || defined(__EXCEPTIONS)
+#define DHOSMC_EXCEPTIONS 1
+#else
+#define DHOSMC_EXCEPTIONS 0
+#endif
 
 namespace dhosmc {
 
@@ -29,5 +37,36 @@ struct NumericalError : Error {
 struct IoError : Error {
   using Error::Error;
 };
+
+/// Called with the failure's kind ("InputError", "NumericalError") and message when dhosmc::core
+/// is built without exceptions (-fno-exceptions: DHOSMC_NO_EXCEPTIONS, docs/embedded.md); the
+/// program then aborts. The default handler prints "dhosmc: <kind>: <message>" to stderr.
+using ErrorHandler = void (*)(const char* kind, const char* message);
+/// Sets the handler (nullptr: the default); returns the previous one.
+ErrorHandler set_error_handler(ErrorHandler handler);
+
+namespace detail {
+[[noreturn]] void fail(const char* kind, const char* message);
+template <class E>
+constexpr const char* error_kind() {
+  if constexpr (std::is_same_v<E, NumericalError>)
+    return "NumericalError";
+  else if constexpr (std::is_same_v<E, IoError>)
+    return "IoError";
+  else
+    return "InputError";
+}
+}  // namespace detail
+
+/// Reports `error`: throws it, or without exceptions hands it to the error handler and aborts.
+/// The core raises this way only while validating parameters, never on a hot path.
+template <class E>
+[[noreturn]] void raise_error(const E& error) {
+#if DHOSMC_EXCEPTIONS
+  throw error;
+#else
+  detail::fail(detail::error_kind<E>(), error.what());
+#endif
+}
 
 }  // namespace dhosmc

@@ -12,7 +12,7 @@ namespace dhosmc {
 
 LinearFeedback::LinearFeedback(const Eigen::Ref<const Vector>& K) : K_(K) {
   check_order(static_cast<int>(K.size()));
-  if (!K.allFinite()) throw InputError("K has a non-finite entry");
+  if (!K.allFinite()) raise_error(InputError("K has a non-finite entry"));
 }
 
 ControlSample LinearFeedback::step(double, const Eigen::Ref<const Vector>& y) {
@@ -21,8 +21,8 @@ ControlSample LinearFeedback::step(double, const Eigen::Ref<const Vector>& y) {
 
 FirstOrderSmc::FirstOrderSmc(double k, const Eigen::Ref<const Vector>& c) : k_(k), c_(c) {
   check_order(static_cast<int>(c.size()));
-  if (!(k > 0.0) || !std::isfinite(k)) throw InputError("k must be a finite number > 0");
-  if (!c.allFinite()) throw InputError("c has a non-finite entry");
+  if (!(k > 0.0) || !std::isfinite(k)) raise_error(InputError("k must be a finite number > 0"));
+  if (!c.allFinite()) raise_error(InputError("c has a non-finite entry"));
 }
 
 ControlSample FirstOrderSmc::step(double, const Eigen::Ref<const Vector>& y) {

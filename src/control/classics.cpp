@@ -15,17 +15,17 @@ inline double sign(double v) {
 
 void positive(double v, const char* name) {
   if (!(v > 0.0) || !std::isfinite(v))
-    throw InputError(std::string(name) + " must be a finite number > 0");
+    raise_error(InputError(std::string(name) + " must be a finite number > 0"));
 }
 
 }  // namespace
 
 SuperTwisting::SuperTwisting(const SuperTwistingParams& p) : c_(p.c), h_(p.step) {
   check_order(static_cast<int>(p.c.size()));
-  if (!p.c.allFinite()) throw InputError("c has a non-finite entry");
+  if (!p.c.allFinite()) raise_error(InputError("c has a non-finite entry"));
   if (p.c[p.c.size() - 1] == 0.0)
-    throw InputError("c[" + std::to_string(p.c.size() - 1) +
-                     "] must be nonzero: σ = cᵀy must have relative degree one");
+    raise_error(InputError("c[" + std::to_string(p.c.size() - 1) +
+                           "] must be nonzero: σ = cᵀy must have relative degree one"));
   positive(p.L, "L");
   positive(p.step, "step");
   k1_ = p.k1 == 0.0 ? 1.5 * std::sqrt(p.L) : p.k1;  // Levant (2003) defaults
@@ -48,7 +48,7 @@ ControlSample SuperTwisting::step(double, const Eigen::Ref<const Vector>& y) {
 Twisting::Twisting(const TwistingParams& p) : r1_(p.r1), r2_(p.r2) {
   positive(r1_, "r1");
   positive(r2_, "r2");
-  if (!(r1_ > r2_)) throw InputError("r1 must be > r2 (twisting: r1 > r2 > 0)");
+  if (!(r1_ > r2_)) raise_error(InputError("r1 must be > r2 (twisting: r1 > r2 > 0)"));
 }
 
 ControlSample Twisting::step(double, const Eigen::Ref<const Vector>& y) {
@@ -74,8 +74,9 @@ Vector quasi_continuous_betas(int r) {
     case 5:
       return (Vector(4) << 0.5, 1.0, 2.0, 5.0).finished();
     default:
-      throw InputError("the quasi-continuous controller is defined here for r = n in 1..5, got " +
-                       std::to_string(r));
+      raise_error(
+          InputError("the quasi-continuous controller is defined here for r = n in 1..5, got " +
+                     std::to_string(r)));
   }
 }
 
@@ -83,10 +84,10 @@ QuasiContinuous::QuasiContinuous(const QuasiContinuousParams& p) : r_(p.r), alph
   const Vector b = p.betas.size() == 0 ? quasi_continuous_betas(r_) : p.betas;
   quasi_continuous_betas(r_);  // range check of r
   if (b.size() != r_ - 1)
-    throw InputError("betas has " + std::to_string(b.size()) +
-                     " entries, expected r − 1 = " + std::to_string(r_ - 1));
+    raise_error(InputError("betas has " + std::to_string(b.size()) +
+                           " entries, expected r − 1 = " + std::to_string(r_ - 1)));
   if (b.size() > 0 && (!b.allFinite() || !(b.minCoeff() > 0.0)))
-    throw InputError("betas entries must be finite numbers > 0");
+    raise_error(InputError("betas entries must be finite numbers > 0"));
   positive(alpha_, "alpha");
   betas_ = b;
 }

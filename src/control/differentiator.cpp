@@ -9,9 +9,10 @@ namespace dhosmc {
 
 Vector standard_lambdas(int order) {
   if (order < 1 || order > kMaxStandardDifferentiatorOrder)
-    throw InputError("order must be in 1.." + std::to_string(kMaxStandardDifferentiatorOrder) +
-                     " for the standard coefficients (give lambda for higher orders), got " +
-                     std::to_string(order));
+    raise_error(InputError("order must be in 1.." +
+                           std::to_string(kMaxStandardDifferentiatorOrder) +
+                           " for the standard coefficients (give lambda for higher orders), got " +
+                           std::to_string(order)));
   static const double kLambda[] = {1.1, 1.5, 2.0, 3.0, 5.0, 8.0};  // Levant (2003)
   Vector l(order + 1);
   for (int j = 0; j <= order; ++j) l[j] = kLambda[j];
@@ -34,21 +35,21 @@ std::string_view to_string(DifferentiatorDiscretization d) {
 LevantDifferentiator::LevantDifferentiator(const LevantParams& p, double step)
     : k_(p.order), L_(p.L), tau_(step), disc_(p.discretization), input_order_(p.input_order) {
   if (k_ < 1 || k_ > kMaxOrder)
-    throw InputError("order must be in 1.." + std::to_string(kMaxOrder) + ", got " +
-                     std::to_string(k_));
-  if (!(L_ > 0.0) || !std::isfinite(L_)) throw InputError("L must be a finite number > 0");
-  if (!(tau_ > 0.0) || !std::isfinite(tau_)) throw InputError("step must be > 0");
+    raise_error(InputError("order must be in 1.." + std::to_string(kMaxOrder) + ", got " +
+                           std::to_string(k_)));
+  if (!(L_ > 0.0) || !std::isfinite(L_)) raise_error(InputError("L must be a finite number > 0"));
+  if (!(tau_ > 0.0) || !std::isfinite(tau_)) raise_error(InputError("step must be > 0"));
   if (input_order_ < -1 || input_order_ > k_ + 1)
-    throw InputError("input_order must be in 0..order+1 or -1");
+    raise_error(InputError("input_order must be in 0..order+1 or -1"));
   Vector lambda;
   if (p.lambda.size() == 0) {
     lambda = standard_lambdas(k_);
   } else {
     if (p.lambda.size() != k_ + 1)
-      throw InputError("lambda has " + std::to_string(p.lambda.size()) +
-                       " entries, expected order + 1 = " + std::to_string(k_ + 1));
+      raise_error(InputError("lambda has " + std::to_string(p.lambda.size()) +
+                             " entries, expected order + 1 = " + std::to_string(k_ + 1)));
     if (!p.lambda.allFinite() || !(p.lambda.minCoeff() > 0.0))
-      throw InputError("lambda entries must be finite numbers > 0");
+      raise_error(InputError("lambda entries must be finite numbers > 0"));
     lambda = p.lambda;
   }
   const Vector t = nonrecursive_lambdas(lambda);

@@ -30,10 +30,10 @@ std::unique_ptr<Controller> make_state_feedback(const ControllerSpec& s, double 
 std::unique_ptr<Controller> make_controller(const ControllerSpec& s, double step, int n) {
   if (s.observer.kind.empty()) return make_state_feedback(s, step, n);
   if (!accepts_observer(s.kind))
-    throw InputError("observer does not apply to kind " + s.kind +
-                     ": its sliding variable σ = cᵀy is a measured output");
+    raise_error(InputError("observer does not apply to kind " + s.kind +
+                           ": its sliding variable σ = cᵀy is a measured output"));
   if (s.observer.kind != "levant")
-    throw InputError("observer.kind \"" + s.observer.kind + "\" is not one of levant");
+    raise_error(InputError("observer.kind \"" + s.observer.kind + "\" is not one of levant"));
   auto inner = make_state_feedback(s, step, n);
   LevantParams p;
   p.order = s.observer.order == 0 ? inner->order() - 1 : s.observer.order;
@@ -43,22 +43,26 @@ std::unique_ptr<Controller> make_controller(const ControllerSpec& s, double step
   else if (s.observer.discretization == "taylor")
     p.discretization = DifferentiatorDiscretization::kTaylor;
   else
-    throw InputError("observer.discretization \"" + s.observer.discretization +
-                     "\" is not one of explicit | taylor");
+    raise_error(InputError("observer.discretization \"" + s.observer.discretization +
+                           "\" is not one of explicit | taylor"));
   p.lambda = s.observer.lambda;
+#if DHOSMC_EXCEPTIONS
   try {
     return std::make_unique<OutputFeedback>(std::move(inner), p, step);
   } catch (const InputError& e) {
     throw InputError(std::string("observer.") + e.what());
   }
+#else  // the handler receives the differentiator's own message, without "observer."
+  return std::make_unique<OutputFeedback>(std::move(inner), p, step);
+#endif
 }
 
 namespace {
 
 std::unique_ptr<Controller> make_state_feedback(const ControllerSpec& s, double step, int n) {
   if (s.kind == "hosmc" || s.kind == "delayed-hosmc") {
-    if (s.P.size() == 0) throw InputError("P is required for kind " + s.kind);
-    if (s.K.size() == 0) throw InputError("K is required for kind " + s.kind);
+    if (s.P.size() == 0) raise_error(InputError("P is required for kind " + s.kind));
+    if (s.K.size() == 0) raise_error(InputError("K is required for kind " + s.kind));
     const IlfDiscretization disc = parse_ilf_discretization(s.discretization);
     if (s.kind == "hosmc")
       return std::make_unique<Hosmc>(HosmcParams{{s.K, s.P}, s.v_min, s.v_max, s.norm, disc, step});
@@ -66,31 +70,32 @@ std::unique_ptr<Controller> make_state_feedback(const ControllerSpec& s, double 
         DelayedHosmcParams{{s.K, s.P}, s.chi, s.eta, step, s.norm, disc});
   }
   if (s.kind == "linear") {
-    if (s.K.size() == 0) throw InputError("K is required for kind linear");
+    if (s.K.size() == 0) raise_error(InputError("K is required for kind linear"));
     return std::make_unique<LinearFeedback>(s.K);
   }
   if (s.kind == "smc") {
-    if (s.c.size() == 0) throw InputError("c is required for kind smc");
+    if (s.c.size() == 0) raise_error(InputError("c is required for kind smc"));
     return std::make_unique<FirstOrderSmc>(s.k, s.c);
   }
   if (s.kind == "super-twisting") {
-    if (s.c.size() == 0) throw InputError("c is required for kind super-twisting");
+    if (s.c.size() == 0) raise_error(InputError("c is required for kind super-twisting"));
     return std::make_unique<SuperTwisting>(SuperTwistingParams{s.c, s.L, s.k1, s.k2, step});
   }
   if (s.kind == "twisting") {
     if (n != 0 && n != 2)
-      throw InputError("kind twisting needs plant.order = 2, got " + std::to_string(n));
+      raise_error(InputError("kind twisting needs plant.order = 2, got " + std::to_string(n)));
     return std::make_unique<Twisting>(TwistingParams{s.r1, s.r2});
   }
   if (s.kind == "quasi-continuous") {
-    if (!(s.alpha > 0.0)) throw InputError("alpha (> 0) is required for kind quasi-continuous");
+    if (!(s.alpha > 0.0))
+      raise_error(InputError("alpha (> 0) is required for kind quasi-continuous"));
     const int r = n != 0 ? n : static_cast<int>(s.betas.size()) + 1;
     if (r > 5)
-      throw InputError("kind quasi-continuous needs plant.order (= r) in 1..5, got " +
-                       std::to_string(r));
+      raise_error(InputError("kind quasi-continuous needs plant.order (= r) in 1..5, got " +
+                             std::to_string(r)));
     return std::make_unique<QuasiContinuous>(QuasiContinuousParams{r, s.alpha, s.betas});
   }
-  throw InputError("kind \"" + s.kind + "\" is not a controller kind");
+  raise_error(InputError("kind \"" + s.kind + "\" is not a controller kind"));
 }
 
 }  // namespace

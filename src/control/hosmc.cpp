@@ -11,9 +11,9 @@ namespace {
 
 StateVector checked_gain(const Vector& K, int n) {
   if (K.size() != n)
-    throw InputError("K has " + std::to_string(K.size()) + " entries, expected " +
-                     std::to_string(n) + " (the order of P)");
-  if (!K.allFinite()) throw InputError("K has a non-finite entry");
+    raise_error(InputError("K has " + std::to_string(K.size()) + " entries, expected " +
+                           std::to_string(n) + " (the order of P)"));
+  if (!K.allFinite()) raise_error(InputError("K has a non-finite entry"));
   return K;
 }
 
@@ -74,7 +74,7 @@ double feedback(const StateVector& K, double lambda, IlfDiscretization disc, dou
 IlfDiscretization parse_ilf_discretization(const std::string& s) {
   if (s == "explicit") return IlfDiscretization::kExplicit;
   if (s == "semi-implicit") return IlfDiscretization::kSemiImplicit;
-  throw InputError("discretization = \"" + s + "\" is not one of explicit | semi-implicit");
+  raise_error(InputError("discretization = \"" + s + "\" is not one of explicit | semi-implicit"));
 }
 
 Hosmc::Hosmc(const HosmcParams& p)
@@ -85,10 +85,10 @@ Hosmc::Hosmc(const HosmcParams& p)
       disc_(p.discretization),
       h_(p.step) {
   if (disc_ == IlfDiscretization::kSemiImplicit && (!(h_ > 0.0) || !std::isfinite(h_)))
-    throw InputError("step must be > 0 for the semi-implicit discretization");
-  if (!(v_min_ >= 0.0)) throw InputError("v_min must be >= 0");
-  if (!(v_max_ > 0.0)) throw InputError("v_max must be > 0");
-  if (v_min_ > v_max_) throw InputError("v_min must not exceed v_max");
+    raise_error(InputError("step must be > 0 for the semi-implicit discretization"));
+  if (!(v_min_ >= 0.0)) raise_error(InputError("v_min must be >= 0"));
+  if (!(v_max_ > 0.0)) raise_error(InputError("v_max must be > 0"));
+  if (v_min_ > v_max_) raise_error(InputError("v_min must not exceed v_max"));
 }
 
 ControlSample Hosmc::step(double t, const Eigen::Ref<const Vector>& y) {
@@ -117,14 +117,14 @@ double delayed_psi(double V, double M, double chi) {
 namespace {
 
 std::size_t window_samples(double eta, double step) {
-  if (!(step > 0.0) || !std::isfinite(step)) throw InputError("step must be > 0");
-  if (!(eta > 0.0) || !std::isfinite(eta)) throw InputError("eta must be > 0");
+  if (!(step > 0.0) || !std::isfinite(step)) raise_error(InputError("step must be > 0"));
+  if (!(eta > 0.0) || !std::isfinite(eta)) raise_error(InputError("eta must be > 0"));
   const double ratio = eta / step;
   const double rounded = std::round(ratio);
   if (rounded < 1.0 || std::abs(ratio - rounded) > 1e-9 * ratio)
-    throw InputError("eta = " + std::to_string(eta) + " is not a multiple of the step " +
-                     std::to_string(step));
-  if (rounded > 1e8) throw InputError("eta/step exceeds 1e8 samples");
+    raise_error(InputError("eta = " + std::to_string(eta) + " is not a multiple of the step " +
+                           std::to_string(step)));
+  if (rounded > 1e8) raise_error(InputError("eta/step exceeds 1e8 samples"));
   return static_cast<std::size_t>(rounded) + 1;  // samples t−η, …, t inclusive
 }
 
@@ -138,7 +138,7 @@ DelayedHosmc::DelayedHosmc(const DelayedHosmcParams& p)
       disc_(p.discretization),
       h_(p.step),
       window_(window_samples(p.eta, p.step)) {
-  if (!(chi_ > 1.0) || !std::isfinite(chi_)) throw InputError("chi must be > 1");
+  if (!(chi_ > 1.0) || !std::isfinite(chi_)) raise_error(InputError("chi must be > 1"));
 }
 
 void DelayedHosmc::reset() {

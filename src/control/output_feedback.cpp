@@ -10,10 +10,11 @@
 namespace dhosmc {
 
 LevantParams OutputFeedback::with_input(LevantParams p, int n) {
-  if (n < 2) throw InputError("observer needs plant.order ≥ 2: with n = 1, y_1 is the whole state");
+  if (n < 2)
+    raise_error(InputError("observer needs plant.order ≥ 2: with n = 1, y_1 is the whole state"));
   if (p.order < n - 1)
-    throw InputError("order must be ≥ plant.order − 1 = " + std::to_string(n - 1) +
-                     " to estimate x_1 … x_n, got " + std::to_string(p.order));
+    raise_error(InputError("order must be ≥ plant.order − 1 = " + std::to_string(n - 1) +
+                           " to estimate x_1 … x_n, got " + std::to_string(p.order)));
   p.input_order = n;  // y_1^{(n)} = u + d (+ derivatives of δ): L bounds the unknown part
   return p;
 }

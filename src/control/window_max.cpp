@@ -7,7 +7,7 @@
 namespace dhosmc {
 
 SlidingWindowMax::SlidingWindowMax(std::size_t length) : length_(length), ring_(length) {
-  if (length == 0) throw InputError("window length must be at least 1");
+  if (length == 0) raise_error(InputError("window length must be at least 1"));
 }
 
 double SlidingWindowMax::push(double v) {

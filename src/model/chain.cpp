@@ -9,8 +9,8 @@ namespace dhosmc {
 
 void check_order(int n) {
   if (n < 1 || n > kMaxOrder)
-    throw InputError("order " + std::to_string(n) + " is outside the supported range 1.." +
-                     std::to_string(kMaxOrder));
+    raise_error(InputError("order " + std::to_string(n) + " is outside the supported range 1.." +
+                           std::to_string(kMaxOrder)));
 }
 
 Matrix shift_matrix(int n) {

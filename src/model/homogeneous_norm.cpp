@@ -20,13 +20,13 @@ using namespace norm_detail;
 HomogeneousNorm::HomogeneousNorm(const Eigen::Ref<const Matrix>& P, NormOptions options)
     : n_(static_cast<int>(P.rows())), options_(options) {
   if (P.rows() != P.cols())
-    throw InputError("P must be square, got " + std::to_string(P.rows()) + "x" +
-                     std::to_string(P.cols()));
+    raise_error(InputError("P must be square, got " + std::to_string(P.rows()) + "x" +
+                           std::to_string(P.cols())));
   check_order(n_);
-  if (!P.allFinite()) throw InputError("P has a non-finite entry");
+  if (!P.allFinite()) raise_error(InputError("P has a non-finite entry"));
   const double scale = P.cwiseAbs().maxCoeff();
   if ((P - P.transpose()).cwiseAbs().maxCoeff() > 1e-12 * scale)
-    throw InputError("P is not symmetric");
+    raise_error(InputError("P is not symmetric"));
   P_ = 0.5 * (P + P.transpose());
   Eigen::SelfAdjointEigenSolver<Matrix> eig(Matrix(P_), Eigen::EigenvaluesOnly);
   lambda_min_ = eig.eigenvalues().minCoeff();
@@ -34,14 +34,15 @@ HomogeneousNorm::HomogeneousNorm(const Eigen::Ref<const Matrix>& P, NormOptions 
   // Definiteness by Cholesky as well: with entries of very different magnitudes the computed
   // eigenvalues can be off by far more than the smallest one, a factorization is not.
   if (!(lambda_min_ > 0.0) || Eigen::LLT<Matrix>(Matrix(P_)).info() != Eigen::Success)
-    throw InputError("P is not positive definite (smallest eigenvalue " +
-                     std::to_string(lambda_min_) + ")");
+    raise_error(InputError("P is not positive definite (smallest eigenvalue " +
+                           std::to_string(lambda_min_) + ")"));
   const Matrix G = dilation_generator(n_);
   const Matrix PG = P_ * G + G * P_;
   Eigen::SelfAdjointEigenSolver<Matrix> eg(PG, Eigen::EigenvaluesOnly);
   if (!(eg.eigenvalues().minCoeff() > 0.0) || Eigen::LLT<Matrix>(PG).info() != Eigen::Success)
-    throw InputError("P G_r + G_r P is not positive definite (smallest eigenvalue " +
-                     std::to_string(eg.eigenvalues().minCoeff()) + "): V would not be a norm");
+    raise_error(InputError("P G_r + G_r P is not positive definite (smallest eigenvalue " +
+                           std::to_string(eg.eigenvalues().minCoeff()) +
+                           "): V would not be a norm"));
   // q's rounding bound over its slope, (2n + 16)ε Σ|P_ij z_i z_j| / zᵀ(GP + PG)z, is at most
   // (2n + 16)ε c for every z, c = max over signs s of dₛᵀ(GP + PG)⁻¹dₛ, dₛ = s∘√diag(P)
   // (|P_ij| ≤ √(P_ii P_jj), so Σ|P_ij z_i z_j| ≤ (Σ√P_ii |z_i|)² = max_s (dₛᵀz)²): below
@@ -72,7 +73,7 @@ HomogeneousNorm::HomogeneousNorm(const Eigen::Ref<const Matrix>& P, NormOptions 
   check_rounding_ = !(ratio * c <= kRoundingRatio);
   if (options_.method == NormMethod::kBisection &&
       (!(options_.bisection_tolerance >= 0.0) || options_.bisection_max_steps < 0))
-    throw InputError("bisection tolerance and step count must be non-negative");
+    raise_error(InputError("bisection tolerance and step count must be non-negative"));
   half_log_lmin_ = 0.5 * std::log(lambda_min_);
   half_log_nlmax_ = 0.5 * std::log(n_ * lambda_max_);
   half_log_diag_.resize(n_);

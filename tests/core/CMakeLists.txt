@@ -1,6 +1,15 @@
 # The tests of dhosmc::core alone (DHOSMC_CORE_ONLY): the norm, the controllers, the
 # differentiator and the window maximum, built with nothing but Eigen and GoogleTest — natively or
 # for another architecture (cmake/aarch64-linux-gnu.cmake runs them under qemu-user).
+# Without exceptions (DHOSMC_NO_EXCEPTIONS) GoogleTest's EXPECT_THROW cannot be built: the
+# embedded example runs the paper's loop instead and checks its result and a refusal itself.
+if(DHOSMC_NO_EXCEPTIONS)
+  add_executable(dhosmc_core_loop ${PROJECT_SOURCE_DIR}/examples/embedded/core_loop.cpp)
+  target_link_libraries(dhosmc_core_loop PRIVATE dhosmc_core)
+  add_test(NAME core.loop COMMAND dhosmc_core_loop)
+  add_test(NAME core.refusal COMMAND dhosmc_core_loop refuse)
+  return()
+endif()
 # A cross toolchain has no GoogleTest of its own: Debian's sources (/usr/src/googletest) are built.
 find_package(GTest QUIET)
 if(NOT GTest_FOUND OR CMAKE_CROSSCOMPILING)

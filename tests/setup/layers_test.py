@@ -51,7 +51,7 @@ def main():
                 target = inc.split("/")[1]
                 if target != "detail" and (layer == "top" or target not in ALLOWED[layer]):
                     bad.append(f"{where}: {layer} includes {inc}")
-            elif kind == "<" and (layer in CORE or f.name == "input.cpp" and layer == "top"):
+            elif kind == "<" and (layer in CORE or f.name in ("input.cpp", "error.cpp") and layer == "top"):
                 if not CORE_SYSTEM.match(inc):
                     bad.append(f"{where}: dhosmc::core includes <{inc}> (only std and Eigen)")
     for b in bad:
