@@ -75,8 +75,7 @@ find_package(CSDP REQUIRED)  # cmake/FindCSDP.cmake: CSDP::CSDP
 dhosmc_layer(sim src/sim/*.cpp)
 target_link_libraries(dhosmc_sim PUBLIC dhosmc_core PRIVATE muparser::muparser)
 dhosmc_layer(design src/design/*.cpp)
-target_link_libraries(dhosmc_design PUBLIC dhosmc_core
-                                    PRIVATE nlohmann_json::nlohmann_json CSDP::CSDP LAPACK::LAPACK m)
+target_link_libraries(dhosmc_design PUBLIC dhosmc_core PRIVATE CSDP::CSDP LAPACK::LAPACK m)
 target_compile_definitions(dhosmc_design PRIVATE NOSHORTS)  # CSDP's headers
 dhosmc_layer(analysis src/analysis/*.cpp)
 target_link_libraries(dhosmc_analysis PUBLIC dhosmc_sim)

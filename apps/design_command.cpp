@@ -11,6 +11,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include "dhosmc/design/certificate.hpp"
+#include "dhosmc/io/certificate_file.hpp"
 #include "dhosmc/io/design_file.hpp"
 #include "dhosmc/io/files.hpp"
 #include "dhosmc/design/homogeneous_design.hpp"

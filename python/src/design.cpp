@@ -5,6 +5,7 @@
 
 #include "bindings.hpp"
 #include "dhosmc/design/certificate.hpp"
+#include "dhosmc/io/certificate_file.hpp"
 #include "dhosmc/io/design_file.hpp"
 #include "dhosmc/design/homogeneous_design.hpp"
 #include "dhosmc/design/lmi_design.hpp"

@@ -18,6 +18,8 @@ ALLOWED = {  # layer: the dhosmc/<folder>/ headers it may include
 }
 CORE = {"model", "control"}
 # What the core may include besides itself: the standard library and Eigen.
+# The file-format libraries belong to io alone (the arrows: io marshals, the rest computes).
+FILE_FORMATS = re.compile(r"^(nlohmann|toml\+\+|matio)")
 CORE_SYSTEM = re.compile(r"^(Eigen/\w+|[a-z_]+|c[a-z]+)$")
 
 
@@ -51,6 +53,8 @@ def main():
                 target = inc.split("/")[1]
                 if target != "detail" and (layer == "top" or target not in ALLOWED[layer]):
                     bad.append(f"{where}: {layer} includes {inc}")
+            elif kind == "<" and FILE_FORMATS.match(inc) and layer != "io":
+                bad.append(f"{where}: {layer} includes <{inc}> (file formats are io's)")
             elif kind == "<" and (layer in CORE or f.name in ("input.cpp", "error.cpp") and layer == "top"):
                 if not CORE_SYSTEM.match(inc):
                     bad.append(f"{where}: dhosmc::core includes <{inc}> (only std and Eigen)")

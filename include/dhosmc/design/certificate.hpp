@@ -110,10 +110,6 @@ UltimateBound certified_ultimate_bound(const Certificate& c, double w_sup, doubl
 /// (inline K, P), `rho = decay_rate(d)` makes certify() use its homogeneous default.
 double decay_rate(const Design& d);
 
-std::string certificate_to_json_string(const Certificate& c);
-/// The same with "ultimate_bound": {w_sup, delta_sup, rho_d, rho_delta, V, x, x_proof} for the
-/// given sup|w|, sup|δ| (finite, ≥ 0).
-std::string certificate_to_json_string(const Certificate& c, double w_sup, double delta_sup);
 std::string certificate_summary(const Certificate& c);
 
 }  // namespace dhosmc
