@@ -55,9 +55,14 @@ std::int64_t step_count(const SimulationSpec& s) {
   return static_cast<std::int64_t>(std::llround(s.duration / s.step));
 }
 
+StageTimes stage_times(const SimulationSpec& s) {
+  if (s.method == Method::kRk4) return {2 * s.substeps + 1, 0.5 * s.step / s.substeps};
+  return {s.substeps, s.step / s.substeps};
+}
+
 std::int64_t disturbance_calls(const SimulationSpec& s) {
-  const std::int64_t stages = s.method == Method::kRk4 ? 2 * s.substeps + 1 : s.substeps;
-  return step_count(s) * stages + 1;
+  // The last sample integrates no further: d and δ at t_N alone.
+  return step_count(s) * stage_times(s).count + 1;
 }
 
 Simulator::Simulator(const SimulationSpec& spec, const Eigen::Ref<const Vector>& x0,
@@ -77,9 +82,9 @@ Simulator::Simulator(const SimulationSpec& spec, const Eigen::Ref<const Vector>&
   }
   x_.assign(controllers_.size(), StateVector(x0));
   status_.assign(controllers_.size(), LoopStatus{});
-  const int stages = spec_.method == Method::kRk4 ? 2 * spec_.substeps + 1 : spec_.substeps;
-  stage_d_.assign(stages, 0.0);
-  stage_delta_.assign(stages, StateVector::Zero(n_));
+  stages_ = stage_times(spec_);
+  stage_d_.assign(stages_.count, 0.0);
+  stage_delta_.assign(stages_.count, StateVector::Zero(n_));
   y_.assign(controllers_.size(), StateVector::Zero(n_));
   V_.assign(controllers_.size(), 0.0);
   jobs_.reserve(controllers_.size());
@@ -124,11 +129,9 @@ void Simulator::sample(std::vector<NormJob>& jobs) {
   const double t = static_cast<double>(k_) * h;
   signals_.disturbances(t, stage_d_[0], stage_delta_[0]);
   signals_.noise(w_);
-  if (k_ != steps_) {  // d and δ at the remaining stage times, shared by all loops
-    const double dt = spec_.method == Method::kRk4 ? 0.5 * h / spec_.substeps : h / spec_.substeps;
-    for (std::size_t i = 1; i < stage_d_.size(); ++i)
-      signals_.disturbances(t + static_cast<double>(i) * dt, stage_d_[i], stage_delta_[i]);
-  }
+  if (k_ != steps_)  // d and δ at the remaining stage times, shared by all loops
+    for (int i = 1; i < stages_.count; ++i)
+      signals_.disturbances(stages_.at(t, i), stage_d_[i], stage_delta_[i]);
   // The norms the ILF controllers begin with, evaluated together (their latencies overlap).
   const int loops = static_cast<int>(controllers_.size());
   for (int j = 0; j < loops; ++j) {

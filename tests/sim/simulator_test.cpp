@@ -100,6 +100,44 @@ TEST(Simulator, Rk4ConvergesWithOrderFourInTheSubsteps) {
   EXPECT_LT(order, 4.4);
 }
 
+// A replay of the signals at stage_times (the sweep's certificate curves) draws exactly what the
+// runs draw: d = rand() + t takes one draw per disturbances() call, so one call too many or too
+// few at any sample shifts every later d.
+TEST(Simulator, StageTimesAreTheTimesOfItsDisturbanceCalls) {
+  for (const Method method : {Method::kEuler, Method::kRk4})
+    for (const int substeps : {1, 3}) {
+      SignalSpec s;
+      s.d = "rand() + t";
+      SimulationSpec spec;
+      spec.duration = 0.05;
+      spec.method = method;
+      spec.substeps = substeps;
+      SignalGenerator sig(s, 3, 7), replay(s, 3, 7);
+      LinearFeedback c(test::paper_K() * 0.01);
+      Simulator sim(spec, test::paper_x0(), sig, {&c});
+      test::Recorder rec;
+      sim.run(rec);
+      const StageTimes stages = stage_times(spec);
+      EXPECT_EQ(stages.count, method == Method::kRk4 ? 2 * substeps + 1 : substeps);
+      // The stages tile the sample: the one after euler's last, rk4's last, is at t + h.
+      const int last = method == Method::kRk4 ? stages.count - 1 : stages.count;
+      EXPECT_NEAR(stages.at(0.0, last), spec.step, 1e-15);
+      const auto& rows = rec.loops[0];
+      ASSERT_EQ(static_cast<std::int64_t>(rows.size()), step_count(spec) + 1);
+      std::int64_t calls = 0;
+      StateVector delta(3);
+      for (std::size_t k = 0; k < rows.size(); ++k) {
+        double d = 0;
+        replay.disturbances(rows[k].t, d, delta), ++calls;
+        ASSERT_EQ(d, rows[k].d) << "sample " << k << ", substeps " << substeps;
+        if (k + 1 == rows.size()) break;
+        for (int i = 1; i < stages.count; ++i)
+          replay.disturbances(stages.at(rows[k].t, i), d, delta), ++calls;
+      }
+      EXPECT_EQ(calls, disturbance_calls(spec));
+    }
+}
+
 TEST(Simulator, SameSeedSameRunAndEveryControllerSeesTheSameNoise) {
   auto run = [](std::uint64_t seed) {
     SignalGenerator sig(test::paper_signals(), 3, seed);

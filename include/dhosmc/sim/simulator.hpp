@@ -41,6 +41,17 @@ constexpr int rhs_per_substep(Method m) {
 void validate(const SimulationSpec& spec);
 /// Number of steps N = round(T/h) (the last sample is t_N ≈ T).
 std::int64_t step_count(const SimulationSpec& spec);
+/// The times within a sample at which the integrator evaluates d and δ: the sample at t_k calls
+/// SignalGenerator::disturbances() at t_k + i·spacing for i = 0 … count − 1 (euler: the start of
+/// each substep; rk4: the start and midpoint of each substep and the end of the last). The
+/// simulator and every replay of its signals (the sweep's certificate curves) share them.
+struct StageTimes {
+  int count = 1;
+  double spacing = 0.0;
+  double at(double t, int i) const { return t + static_cast<double>(i) * spacing; }
+};
+StageTimes stage_times(const SimulationSpec& spec);
+
 /// Number of SignalGenerator::disturbances() calls of one run (one per sample, plus the inner
 /// stage times of the integrator).
 std::int64_t disturbance_calls(const SimulationSpec& spec);
@@ -101,6 +112,7 @@ class Simulator {
   std::vector<Controller*> controllers_;
   std::vector<StateVector> x_;
   std::vector<LoopStatus> status_;
+  StageTimes stages_;
   std::vector<double> stage_d_;  // d and δ at the integrator's stage times of the current sample
   std::vector<StateVector> stage_delta_;
   StateVector w_;
