@@ -25,7 +25,8 @@ endif()
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
 # The library, one target per layer (dhosmc::<layer>); arrows point one way:
-#   io → analysis → sim → core (model, control);  design → core, and feeds control plain data.
+#   io → analysis → sim → core (model, control);  analysis → design → core, and design feeds
+#   control plain data.
 # dhosmc::core needs Eigen alone (a controller links nothing else); dhosmc::dhosmc is all of it.
 # No contraction into fused multiply-adds anywhere: the same bits on every target (x86-64 has no
 # FMA by default, aarch64 would fuse), and a vector lane of the norm's batch stays the scalar solve.
@@ -69,7 +70,7 @@ target_link_libraries(dhosmc_design PUBLIC dhosmc_core
                                     PRIVATE nlohmann_json::nlohmann_json CSDP::CSDP LAPACK::LAPACK m)
 target_compile_definitions(dhosmc_design PRIVATE NOSHORTS)  # CSDP's headers
 dhosmc_layer(analysis src/analysis/*.cpp)
-target_link_libraries(dhosmc_analysis PUBLIC dhosmc_sim)
+target_link_libraries(dhosmc_analysis PUBLIC dhosmc_sim dhosmc_design)
 dhosmc_layer(io src/io/*.cpp)
 target_link_libraries(dhosmc_io PUBLIC dhosmc_analysis dhosmc_design
                                 PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)

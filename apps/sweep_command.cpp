@@ -26,7 +26,10 @@
 #include "dhosmc/error.hpp"
 #include "dhosmc/input.hpp"
 #include "dhosmc/io/outputs.hpp"
-#include "dhosmc/io/sweep.hpp"
+#include "dhosmc/io/sweep_figures.hpp"
+#include "dhosmc/io/sweep_grid.hpp"
+#include "dhosmc/io/sweep_summary.hpp"
+#include "dhosmc/io/sweep_table.hpp"
 
 #ifdef DHOSMC_WITH_MPI
 #include <mpi.h>
@@ -334,7 +337,7 @@ int sweep(const SweepOptions& o, const World& world) {
   write_sweep_summary(o.out, spec, base, hash);
   if (figures) {
     std::vector<std::string> notes;
-    const auto references = certificate_curves(spec, points, &notes);
+    const auto references = certificate_curves(points, spec.seeds, curve_axes(spec), &notes);
     if (!o.quiet)
       for (const auto& line : notes) std::fprintf(stderr, "sweep: %s\n", line.c_str());
     write_sweep_figures(o.out, spec, base, references);

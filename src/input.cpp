@@ -84,4 +84,10 @@ double parse_number(const std::string& text, const std::string& key, const Numbe
   return checked_number(v, key, range);
 }
 
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t");
+  if (b == std::string::npos) return "";
+  return s.substr(b, s.find_last_not_of(" \t") - b + 1);
+}
+
 }  // namespace dhosmc

@@ -51,4 +51,8 @@ std::int64_t parse_integer(const std::string& text, const std::string& key, std:
 /// number or fails checked_number.
 double parse_number(const std::string& text, const std::string& key, const NumberRange& range = {});
 
+/// `s` without its leading and trailing blanks (spaces and tabs: what --set, --grid and the
+/// signals' let definitions may pad a key or a value with).
+std::string trim(const std::string& s);
+
 }  // namespace dhosmc

@@ -16,7 +16,7 @@
 #include "dhosmc/error.hpp"
 #include "dhosmc/io/outputs.hpp"
 #include "dhosmc/io/scenario_file.hpp"
-#include "dhosmc/io/sweep.hpp"
+#include "dhosmc/io/sweep_grid.hpp"
 #include "dhosmc/sim/simulator.hpp"
 
 namespace dhosmc::python {

@@ -251,12 +251,6 @@ void check_keys(const toml::table& t, const std::vector<std::string>& allowed,
 
 // ---- --set overrides ---------------------------------------------------------------------------
 
-std::string trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t");
-  if (b == std::string::npos) return "";
-  return s.substr(b, s.find_last_not_of(" \t") - b + 1);
-}
-
 std::vector<std::string> split(const std::string& s, char sep) {
   std::vector<std::string> parts;
   std::size_t start = 0;
@@ -476,6 +470,7 @@ void read_controller(const toml::table& t, std::size_t index, ScenarioFile& file
           file.sources.back().second, "file \"" + path.string() + "\"", file.scenario.order);
       c.K = g.K;
       c.P = g.P;
+      c.design = {path.string(), g.kind, g.T, g.rho, g.rho1, g.rho2, g.Delta};
     } catch (const InputError& e) {
       throw InputError(p + "design: " + e.what());
     }

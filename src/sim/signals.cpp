@@ -1,5 +1,6 @@
 #include "dhosmc/sim/signals.hpp"
 #include "dhosmc/error.hpp"
+#include "dhosmc/input.hpp"
 
 #include <muParser.h>
 
@@ -39,12 +40,6 @@ double rand_callback(void* rng) {
 }
 double randn_callback(void* rng) {
   return static_cast<Rng*>(rng)->normal();
-}
-
-std::string trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t");
-  if (b == std::string::npos) return "";
-  return s.substr(b, s.find_last_not_of(" \t") - b + 1);
 }
 
 bool valid_name(const std::string& s) {

@@ -7,7 +7,7 @@
 #include <set>
 
 #include "../test_util.hpp"
-#include "dhosmc/io/sweep.hpp"
+#include "dhosmc/io/sweep_grid.hpp"
 
 namespace dhosmc {
 namespace {

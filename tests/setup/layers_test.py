@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """The include graph of the library points one way (CMakeLists.txt's layers):
-io → analysis → sim → control → model, and design → model; dhosmc::core (model, control and the
-shared checks) includes nothing but the standard library and Eigen, so that it builds for a
-controller board. Fails naming every include against the arrows.
+io → analysis → sim → control → model, analysis → design → model; dhosmc::core (model, control
+and the shared checks) includes nothing but the standard library and Eigen, so that it builds for
+a controller board. Fails naming every include against the arrows.
 Usage: layers_test.py SOURCE_DIR"""
 import pathlib
 import re
@@ -13,7 +13,7 @@ ALLOWED = {  # layer: the dhosmc/<folder>/ headers it may include
     "control": {"model", "control", "detail"},
     "sim": {"model", "control", "sim", "detail"},
     "design": {"model", "design", "detail"},
-    "analysis": {"model", "control", "sim", "analysis", "detail"},
+    "analysis": {"model", "control", "sim", "design", "analysis", "detail"},
     "io": {"model", "control", "sim", "analysis", "design", "io", "detail"},
 }
 CORE = {"model", "control"}

@@ -3,6 +3,7 @@
 
 #include <limits>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -21,6 +22,17 @@ struct ObserverSpec {
   Vector lambda;                          ///< recursive λ_0 … λ_k (empty: 1.1, 1.5, 2, 3, 5, 8)
 };
 
+/// The design file that supplied a controller's K and P (its `design` key), and what of the
+/// design Theorem 3's certificate needs besides them: plain data, so that control includes no
+/// design header (the sweep's certificate curves rebuild the Design from it).
+struct DesignProvenance {
+  std::string path;                         ///< the file as read ("": K and P were given inline)
+  std::string kind;                         ///< "homogeneous" | "lmi"
+  std::optional<Matrix> T;                  ///< coordinates of the LMI certificate
+  std::optional<double> rho;                ///< ρ of the homogeneous design
+  std::optional<double> rho1, rho2, Delta;  ///< ϱ1, ϱ2, Δ of (LMI_imp_Rn)
+};
+
 struct ControllerSpec {
   std::string name;  ///< label of the output files
   std::string kind;  ///< one of controller_kinds()
@@ -37,6 +49,7 @@ struct ControllerSpec {
   double alpha = 0.0;                       ///< quasi-continuous amplitude (required)
   Vector betas;                             ///< quasi-continuous β (empty: published defaults)
   ObserverSpec observer;
+  DesignProvenance design;  ///< hosmc, delayed-hosmc with a `design` file
 };
 
 /// "hosmc", "delayed-hosmc", "linear", "smc", "super-twisting", "twisting", "quasi-continuous".
