@@ -139,6 +139,21 @@ TEST(SweepCertificate, AnInlineDesignUsesItsDecayRate) {
   EXPECT_NEAR(curves[0].y[1] / certified_ultimate_bound(c, 0.1, 0).x, 1.0, 0.2);
 }
 
+TEST(SweepCertificate, CurveAxesAreTheGridAsNumbers) {
+  SweepSpec spec;
+  spec.axes = {parse_grid("signals.w_scale= 1, 0.1 ,1e-2"),
+               parse_grid(R"(simulation.method="euler","rk4")")};
+  const auto axes = curve_axes(spec);
+  ASSERT_EQ(axes.size(), 2u);
+  EXPECT_EQ(axes[0].key, "signals.w_scale");
+  EXPECT_EQ(axes[0].values, (std::vector<double>{1, 0.1, 0.01}));
+  EXPECT_TRUE(axes[1].values.empty());  // not numbers: no curve against it
+  ASSERT_EQ(axes[0].point_value.size(), 6u);
+  for (std::int64_t p = 0; p < 6; ++p)
+    for (std::size_t a = 0; a < 2; ++a)
+      EXPECT_EQ(axes[a].point_value[p], point_coordinates(spec, p)[a]) << p;
+}
+
 TEST(SweepCertificate, TheDesignFileTravelsOnTheControllerSpec) {
   const Scenario s = read_scenario_file(kLmi, {}).scenario;
   const Design file = read_design_file(kLmiDesign);
