@@ -6,6 +6,7 @@
 #include <cstring>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "dhosmc/error.hpp"
 #include "dhosmc/io/files.hpp"
@@ -28,30 +29,11 @@ bool mat_available() {
 
 std::uint64_t mat_collected_bytes(const Scenario& s, int every) {
   const auto rows = static_cast<std::uint64_t>(step_count(s.simulation) / std::max(1, every) + 1);
-  return rows * static_cast<std::uint64_t>(2 * s.order + 5) * sizeof(double) * s.controllers.size();
-}
-
-MatCollector::MatCollector(const Scenario& s, int every, const MetricsOptions& options)
-    : scenario_(s), n_(s.order), every_(every < 1 ? 1 : every), loops_(s.controllers.size()) {
-  for (std::size_t i = 0; i < loops_.size(); ++i)
-    metrics_.emplace_back(n_, 0.5 * s.simulation.duration, options);
-}
-
-void MatCollector::on_sample(int loop, const Sample& s) {
-  if (!std::isfinite(s.u)) return;  // the diverging sample, as in the CSV files
-  metrics_[loop].add(s.t, s.x, s.u, s.d);
-  Loop& l = loops_[loop];
-  if (l.count++ % every_ != 0) return;
-  l.t.push_back(s.t);
-  l.x.insert(l.x.end(), s.x.data(), s.x.data() + n_);
-  l.y.insert(l.y.end(), s.y.data(), s.y.data() + n_);
-  l.u.push_back(s.u), l.d.push_back(s.d), l.V.push_back(s.V), l.psi.push_back(s.psi);
-}
-
-std::vector<RunMetrics> MatCollector::metrics() const {
-  std::vector<RunMetrics> out;
-  for (const auto& m : metrics_) out.push_back(m.result());
-  return out;
+  std::uint64_t columns = 0;
+  for (const auto& c : s.controllers)
+    columns +=
+        static_cast<std::uint64_t>(2 * s.order + 5 + (c.observer.kind.empty() ? 0 : s.order));
+  return rows * columns * sizeof(double);
 }
 
 #ifdef DHOSMC_WITH_MATIO
@@ -80,7 +62,8 @@ std::vector<double> columns(const std::vector<double>& rows, int n) {
 
 }  // namespace
 
-void MatCollector::write(const std::filesystem::path& file) const {
+void write_simulation_mat(const std::filesystem::path& file, const Scenario& scenario,
+                          const TraceRecorder& recorder) {
   const int injected = fault_errno("mat");
   auto failed = [&](const char* what) {
     // libmatio reports no reason; errno is the last system call's, when it failed at all.
@@ -98,15 +81,20 @@ void MatCollector::write(const std::filesystem::path& file) const {
     ok = ok && v != nullptr && Mat_VarWrite(mat, v, MAT_COMPRESSION_NONE) == 0;
     if (v) Mat_VarFree(v);
   };
-  const double order = n_, step = scenario_.simulation.step,
-               duration = scenario_.simulation.duration,
-               seed = static_cast<double>(scenario_.simulation.seed);
+  const int n = recorder.order();
+  const auto& traces = recorder.traces();
+  const double order = n, step = scenario.simulation.step, duration = scenario.simulation.duration,
+               seed = static_cast<double>(scenario.simulation.seed);
   put(doubles("order", 1, 1, &order));
   put(doubles("step", 1, 1, &step));
   put(doubles("duration", 1, 1, &duration));
   put(doubles("seed", 1, 1, &seed));
-  const char* fields[] = {"name", "kind", "t", "x", "y", "u", "d", "V", "Psi", nullptr};
-  std::size_t dims[2] = {1, loops_.size()};
+  // xhat only when a loop has an observer: the file of a state-feedback scenario stays as it was.
+  bool estimates = false;
+  for (const Trace& tr : traces) estimates = estimates || tr.has_observer;
+  const char* fields[] = {"name", "kind", "t", "x", "y", "u", "d", "V", "Psi", "xhat", nullptr};
+  if (!estimates) fields[9] = nullptr;
+  std::size_t dims[2] = {1, traces.size()};
   matvar_t* s = Mat_VarCreateStruct2("controllers", 2, dims, fields);
   ok = ok && s != nullptr;
   // A field matio could not create (no memory) fails the file: never a struct with holes.
@@ -117,28 +105,33 @@ void MatCollector::write(const std::filesystem::path& file) const {
     }
     Mat_VarSetStructFieldByName(s, name, i, v);
   };
-  for (std::size_t i = 0; s && i < loops_.size(); ++i) {
-    const Loop& l = loops_[i];
+  for (std::size_t i = 0; s && i < traces.size(); ++i) {
+    const Trace& l = traces[i];
     const std::size_t N = l.t.size();
-    const auto x = columns(l.x, n_), y = columns(l.y, n_);
-    field(i, "name", text(nullptr, scenario_.controllers[i].name));
-    field(i, "kind", text(nullptr, scenario_.controllers[i].kind));
+    const auto x = columns(l.x, n), y = columns(l.y, n);
+    field(i, "name", text(nullptr, scenario.controllers[i].name));
+    field(i, "kind", text(nullptr, scenario.controllers[i].kind));
     field(i, "t", doubles(nullptr, N, 1, l.t.data()));
-    field(i, "x", doubles(nullptr, N, n_, x.data()));
-    field(i, "y", doubles(nullptr, N, n_, y.data()));
+    field(i, "x", doubles(nullptr, N, n, x.data()));
+    field(i, "y", doubles(nullptr, N, n, y.data()));
     field(i, "u", doubles(nullptr, N, 1, l.u.data()));
     field(i, "d", doubles(nullptr, N, 1, l.d.data()));
     field(i, "V", doubles(nullptr, N, 1, l.V.data()));
     field(i, "Psi", doubles(nullptr, N, 1, l.psi.data()));
+    if (estimates) {
+      const auto xhat = columns(l.xhat, n);
+      field(i, "xhat",
+            l.has_observer ? doubles(nullptr, N, n, xhat.data()) : doubles(nullptr, 0, 0, nullptr));
+    }
   }
   put(s);
   const bool closed = Mat_Close(mat) == 0;
   if (!ok || !closed) throw failed(closed ? "write a variable" : "close it");
   // Every double must be in the file (uncompressed): a shorter file lost data.
   std::uint64_t values = 0;
-  for (const Loop& l : loops_)
-    values +=
-        l.t.size() + l.x.size() + l.y.size() + l.u.size() + l.d.size() + l.V.size() + l.psi.size();
+  for (const Trace& l : traces)
+    values += l.t.size() + l.x.size() + l.y.size() + l.u.size() + l.d.size() + l.V.size() +
+              l.psi.size() + l.xhat.size();
   std::error_code ec;
   const auto size = std::filesystem::file_size(file, ec);
   if (ec || size < values * sizeof(double))
@@ -147,7 +140,7 @@ void MatCollector::write(const std::filesystem::path& file) const {
                   " bytes of data");
 }
 #else
-void MatCollector::write(const std::filesystem::path&) const {
+void write_simulation_mat(const std::filesystem::path&, const Scenario&, const TraceRecorder&) {
   throw InputError("--format mat: this dhosmc was built without libmatio");
 }
 #endif

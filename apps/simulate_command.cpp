@@ -1,8 +1,9 @@
 // dhosmc simulate FILE.toml --out DIR [--set key=value]... [--no-figures] [--quiet]
-// Loads and validates everything first (the projected output size included); then simulates the
-// closed loops of eq. (LS) in lockstep into a temporary sibling of DIR, writes <name>.csv,
-// metrics.json and the figures of Section 6 there, and moves them into place only once complete:
-// a refusal mid-run, a full disk or a kill leaves an existing DIR as it was.
+// Loads and validates everything first (the projected output size included; the run objects are
+// built once, by ScenarioRun); then simulates the closed loops of eq. (LS) in lockstep into a
+// temporary sibling of DIR, writes <name>.csv, metrics.json and the figures of Section 6 there,
+// and moves them into place only once complete: a refusal mid-run, a full disk or a kill leaves
+// an existing DIR as it was.
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
@@ -13,6 +14,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "dhosmc/analysis/run_scenario.hpp"
 #include "dhosmc/error.hpp"
 #include "dhosmc/io/files.hpp"
 #include "dhosmc/io/outputs.hpp"
@@ -34,8 +36,9 @@ struct SimulateOptions {
 
 int simulate(const SimulateOptions& o) {
   namespace fs = std::filesystem;
-  const ScenarioFile f = read_scenario_file(o.file, o.sets);  // validates everything
+  const ScenarioFile f = read_scenario_file(o.file, o.sets, ScenarioChecks::kData);
   const Scenario& s = f.scenario;
+  ScenarioRun run(s, metrics_options(f));  // builds (and so validates) every run object, once
   if (o.format != "csv" && o.format != "mat")
     throw InputError("--format must be csv or mat, got \"" + o.format + "\"");
   const bool mat = o.format == "mat";
@@ -50,7 +53,9 @@ int simulate(const SimulateOptions& o) {
   if (mat && mat_collected_bytes(s, every) > kMaxMatBytes)
     throw InputError("--format mat: the run would collect " + mib(mat_collected_bytes(s, every)) +
                      " in memory (simulation.duration / simulation.step / output.every = " +
-                     std::to_string(rows) + " rows × (2·plant.order + 5) columns × 8 bytes × " +
+                     std::to_string(rows) +
+                     " rows × (2·plant.order + 5, + plant.order with an observer) columns × 8 "
+                     "bytes × " +
                      std::to_string(s.controllers.size()) + " controllers), above the limit of " +
                      mib(kMaxMatBytes) +
                      "; raise output.every, shorten simulation.duration or use --format csv "
@@ -85,41 +90,34 @@ int simulate(const SimulateOptions& o) {
                      " free on its file system; raise output.every, shorten simulation.duration "
                      "or free space");
 
-  auto signals = make_signal_generator(s);
-  auto controllers = make_controllers(s);
-  std::vector<Controller*> loops;
-  for (auto& c : controllers) loops.push_back(c.get());
-
   // Everything goes into a temporary sibling of --out, moved into place only once complete.
   OutputDirectory out(o.out, "--out " + o.out);
   const fs::path dir = out.path();
-  std::vector<LoopStatus> status;
-  std::vector<RunMetrics> metrics;
+  RunResult result;
   try {
-    std::unique_ptr<OutputWriter> writer;
-    std::unique_ptr<MatCollector> collector;
-    if (mat)
-      collector = std::make_unique<MatCollector>(s, every, metrics_options(f));
-    else
-      writer = std::make_unique<OutputWriter>(dir, s, every, metrics_options(f));
-    Simulator simulator(s.simulation, s.x0, *signals, loops);
-    try {
-      status = mat ? simulator.run(*collector) : simulator.run(*writer);
-    } catch (const InputError& e) {  // δ_n ≠ 0 at a time the trial evaluation missed
-      throw InputError(std::string(e.what()) + " (nothing was written to --out " + o.out + ")");
-    }
+    auto simulate_into = [&](Observer& sink) {
+      try {
+        return run.run(sink);
+      } catch (const InputError& e) {  // δ_n ≠ 0 at a time the trial evaluation missed
+        throw InputError(std::string(e.what()) + " (nothing was written to --out " + o.out + ")");
+      }
+    };
     if (mat) {
-      collector->write(dir / "simulation.mat");
-      metrics = collector->metrics();
+      TraceRecorder recorder(s, every);
+      result = simulate_into(recorder);
+      write_simulation_mat(dir / "simulation.mat", s, recorder);
     } else {
-      writer->close();
-      metrics = writer->metrics();
+      OutputWriter writer(dir, s, every);
+      result = simulate_into(writer);
+      writer.close();
     }
-    write_metrics_json(dir / "metrics.json", s, metrics, status);
-    if (figures) write_figures(dir, s, metrics, status);
+    write_metrics_json(dir / "metrics.json", s, result.metrics, result.status);
+    if (figures) write_figures(dir, s, result.metrics, result.status);
     out.commit();
-  } catch (const IoError& e) {  // (InputError, NumericalError pass: nothing is moved into place)
-    // Named as the user will look for them: out/delayed.csv, not the temporary directory.
+  } catch (const IoError& e) {
+    // Only a failure of the system is relabelled as --out's: InputError, NumericalError and any
+    // other exception pass with their own exit codes (nothing is moved into place). The files
+    // are named as the user will look for them: out/delayed.csv, not the temporary directory.
     std::string msg = e.what();
     const std::string tmp = dir.string();
     for (std::size_t i; (i = msg.find(tmp)) != std::string::npos;)
@@ -128,18 +126,8 @@ int simulate(const SimulateOptions& o) {
                   (out.target_changed() ? " (some of its files are new, the others old)"
                                         : " (nothing was written to --out " + o.out + ")"));
   }
-  if (!o.quiet) std::fputs(metrics_table(s, metrics, status).c_str(), stdout);
-
-  std::string diverged;
-  for (std::size_t i = 0; i < status.size(); ++i) {
-    if (!status[i].diverged) continue;
-    char t[32];
-    std::snprintf(t, sizeof t, "%.6g", status[i].time);
-    diverged +=
-        (diverged.empty() ? "" : "; ") + ("controller \"" + s.controllers[i].name +
-                                          "\" diverged at t = " + t + ": " + status[i].reason);
-  }
-  if (!diverged.empty()) throw NumericalError(diverged);
+  if (!o.quiet) std::fputs(metrics_table(s, result.metrics, result.status).c_str(), stdout);
+  if (!result.divergence.empty()) throw NumericalError(result.divergence);
   return 0;
 }
 

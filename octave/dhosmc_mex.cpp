@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "dhosmc/analysis/metrics.hpp"
+#include "dhosmc/analysis/run_scenario.hpp"
 #include "dhosmc/analysis/sweep.hpp"
 #include "dhosmc/design/homogeneous_design.hpp"
 #include "dhosmc/design/lmi_design.hpp"
@@ -136,30 +137,6 @@ void norm(int nrhs, const mxArray* prhs[], mxArray* plhs[]) {
   plhs[0] = column(out);
 }
 
-/// Collects every sample of every loop (as the CSV files hold them) and the metrics.
-class Collector final : public Observer {
- public:
-  Collector(const Scenario& s, const MetricsOptions& options)
-      : n_(s.order), loops_(s.controllers.size()) {
-    for (std::size_t i = 0; i < loops_.size(); ++i)
-      metrics_.emplace_back(n_, 0.5 * s.simulation.duration, options);
-  }
-  void on_sample(int loop, const Sample& s) override {
-    if (!std::isfinite(s.u)) return;
-    metrics_[loop].add(s.t, s.x, s.u, s.d);
-    Loop& l = loops_[loop];
-    l.t.push_back(s.t);
-    for (int i = 0; i < n_; ++i) l.x.push_back(s.x[i]), l.y.push_back(s.y[i]);
-    l.u.push_back(s.u), l.d.push_back(s.d), l.V.push_back(s.V), l.psi.push_back(s.psi);
-  }
-  struct Loop {
-    std::vector<double> t, x, y, u, d, V, psi;
-  };
-  int n_;
-  std::vector<Loop> loops_;
-  std::vector<MetricsAccumulator> metrics_;
-};
-
 /// N×n column-major from the row-major samples.
 mxArray* samples(const std::vector<double>& flat, int n) {
   const std::size_t rows = flat.size() / n;
@@ -184,24 +161,17 @@ std::string simulate(int nrhs, const mxArray* prhs[], mxArray* plhs[]) {
       throw InputError("overrides must be a cell array of 'key=value' strings");
     }
   }
-  const ScenarioFile f = read_scenario_file(path, sets);
+  const ScenarioFile f = read_scenario_file(path, sets, ScenarioChecks::kData);
   const Scenario& s = f.scenario;
-  auto signals = make_signal_generator(s);
-  auto controllers = make_controllers(s);
-  std::vector<Controller*> loops;
-  for (auto& c : controllers) loops.push_back(c.get());
-  Collector col(s, metrics_options(f));
-  Simulator sim(s.simulation, s.x0, *signals, loops);
-  const std::vector<LoopStatus> status = sim.run(col);  // InputError if δ_n ≠ 0 at some time
+  ScenarioRun run(s, metrics_options(f));  // validates, building every run object once
+  TraceRecorder recorder(s, f.output.every);
+  const RunResult r = run.run(recorder);  // InputError if δ_n ≠ 0 at some time
   const int n = s.order;
-  const char* names[] = {"name", "kind", "t", "x", "y", "u", "d", "V", "Psi", "metrics"};
-  mxArray* ctrl = mxCreateStructMatrix(1, s.controllers.size(), 10, names);
-  std::string diverged;
+  const char* names[] = {"name", "kind", "t", "x", "y", "u", "d", "V", "Psi", "xhat", "metrics"};
+  mxArray* ctrl = mxCreateStructMatrix(1, s.controllers.size(), 11, names);
   const auto metric_name = metric_names(n);
-  std::vector<RunMetrics> all;
-  for (const auto& a : col.metrics_) all.push_back(a.result());
   for (std::size_t i = 0; i < s.controllers.size(); ++i) {
-    const auto& l = col.loops_[i];
+    const Trace& l = recorder.traces()[i];
     mxSetField(ctrl, i, "name", mxCreateString(s.controllers[i].name.c_str()));
     mxSetField(ctrl, i, "kind", mxCreateString(s.controllers[i].kind.c_str()));
     mxSetField(ctrl, i, "t", column(l.t));
@@ -211,21 +181,19 @@ std::string simulate(int nrhs, const mxArray* prhs[], mxArray* plhs[]) {
     mxSetField(ctrl, i, "d", column(l.d));
     mxSetField(ctrl, i, "V", column(l.V));
     mxSetField(ctrl, i, "Psi", column(l.psi));
-    const RunMetrics& m = all[i];
+    // x̂ of the controller's observer; [] for a controller without one.
+    mxSetField(ctrl, i, "xhat",
+               l.has_observer ? samples(l.xhat, n) : mxCreateDoubleMatrix(0, 0, mxREAL));
+    const RunMetrics& m = r.metrics[i];
     const auto values = metric_values(m);
     std::vector<std::pair<std::string, mxArray*>> mf;
     for (std::size_t k = 0; k < metric_name.size(); ++k)
       mf.emplace_back(metric_name[k], scalar(values[k]));
     mf.emplace_back("samples", scalar(static_cast<double>(m.samples)));
-    mf.emplace_back("diverged", mxCreateLogicalScalar(status[i].diverged));
-    if (status[i].diverged) {
-      mf.emplace_back("diverged_at", scalar(status[i].time));
-      mf.emplace_back("reason", mxCreateString(status[i].reason.c_str()));
-      char t[32];
-      std::snprintf(t, sizeof t, "%.6g", status[i].time);
-      diverged +=
-          (diverged.empty() ? "" : "; ") + ("controller \"" + s.controllers[i].name +
-                                            "\" diverged at t = " + t + ": " + status[i].reason);
+    mf.emplace_back("diverged", mxCreateLogicalScalar(r.status[i].diverged));
+    if (r.status[i].diverged) {
+      mf.emplace_back("diverged_at", scalar(r.status[i].time));
+      mf.emplace_back("reason", mxCreateString(r.status[i].reason.c_str()));
     }
     mxSetField(ctrl, i, "metrics", make_struct(mf));
   }
@@ -233,9 +201,10 @@ std::string simulate(int nrhs, const mxArray* prhs[], mxArray* plhs[]) {
                          {"seed", scalar(static_cast<double>(s.simulation.seed))},
                          {"step", scalar(s.simulation.step)},
                          {"duration", scalar(s.simulation.duration)},
-                         {"table", mxCreateString(metrics_table(s, all, status).c_str())},
+                         {"every", scalar(recorder.every())},
+                         {"table", mxCreateString(metrics_table(s, r.metrics, r.status).c_str())},
                          {"controllers", ctrl}});
-  return diverged;
+  return r.divergence;
 }
 
 std::string dispatch(int nlhs, mxArray* plhs[], int nrhs, const mxArray* prhs[]) {

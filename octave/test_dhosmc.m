@@ -91,4 +91,43 @@ if ! isempty (cli)
     check (! isempty (strfind (txt, 'libmatio')), '--format mat: only fails without libmatio');
   end
 end
+% [output] every and the observer's estimate xhat are those of the CLI's CSV files (compare.toml:
+% "delayed-output" has an observer), and of its --format mat file.
+compare = fullfile (src, 'examples', 'compare.toml');
+sets = {'simulation.duration=1', 'output.every=3'};
+C = dhosmc_simulate (compare, sets);
+check (C.every == 3 && numel (C.controllers) == 5 && numel (C.controllers(1).t) == 67, ...
+       'simulate: honours [output] every');
+o = C.controllers(5);
+check (strcmp (o.name, 'delayed-output') && isequal (size (o.xhat), [67 3]) && ...
+       isempty (C.controllers(1).xhat) && ! isequal (o.xhat, o.y), 'simulate: xhat');
+if ! isempty (cli)
+  out = tempname ();
+  [st, txt] = system (sprintf ('"%s" simulate "%s" --out "%s" --no-figures --quiet --set %s --set %s', ...
+                               cli, compare, out, sets{:}));
+  check (st == 0, 'simulate compare.toml with the CLI');
+  same = true;
+  for i = 1:numel (C.controllers)
+    c = C.controllers(i);
+    data = dlmread (fullfile (out, [c.name '.csv']), ',', 1, 0);
+    same = same && rows (data) == numel (c.t) && isequal (c.t, data(:, 1)) ...
+           && isequal (c.x, data(:, 2:4)) && isequal (c.y, data(:, 5:7)) ...
+           && isequal (c.u, data(:, 8)) && isequal (c.d, data(:, 9)) && isequal (c.V, data(:, 10));
+    if isempty (c.xhat)
+      same = same && columns (data) == 11;
+    else
+      same = same && columns (data) == 14 && isequal (c.xhat, data(:, 12:14));
+    end
+  end
+  check (same, 'simulate: every and xhat as in the CLI''s CSV files');
+  [st, txt] = system (sprintf ('"%s" simulate "%s" --out "%s/mat" --format mat --quiet --set %s --set %s', ...
+                               cli, compare, out, sets{:}));
+  if st == 0
+    S = load (fullfile (out, 'mat', 'simulation.mat'));
+    check (isequal (S.controllers(5).xhat, o.xhat) && isempty (S.controllers(1).xhat) && ...
+           isequal (S.controllers(5).t, o.t), '--format mat: xhat and every as dhosmc_simulate');
+  end
+  confirm_recursive_rmdir (false);
+  rmdir (out, 's');
+end
 printf ('all octave tests passed\n');

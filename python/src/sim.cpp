@@ -1,6 +1,6 @@
-// dhosmc/sim (with io): simulate a scenario and return every sample as numpy arrays plus the
-// metrics of metrics.json. The samples are collected into std::vectors with the GIL released and
-// handed to numpy without a copy.
+// dhosmc/sim (with io): simulate a scenario (ScenarioRun) and return every sample as numpy arrays
+// plus the metrics of metrics.json. The samples are recorded (TraceRecorder) with the GIL released
+// and handed to numpy without a copy.
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -12,6 +12,7 @@
 
 #include "bindings.hpp"
 #include "dhosmc/analysis/metrics.hpp"
+#include "dhosmc/analysis/run_scenario.hpp"
 #include "dhosmc/analysis/sweep.hpp"
 #include "dhosmc/error.hpp"
 #include "dhosmc/io/outputs.hpp"
@@ -23,53 +24,6 @@ namespace dhosmc::python {
 namespace {
 
 using namespace pybind11::literals;
-
-/// The samples of one closed loop, as the CSV file holds them (every k-th sample, none with a
-/// non-finite control), and its metrics over all samples.
-struct Trace {
-  std::vector<double> t, x, y, u, d, V, psi;
-  std::int64_t count = 0;
-};
-
-class Collector final : public Observer {
- public:
-  Collector(const Scenario& s, int every, const MetricsOptions& options)
-      : n_(s.order), every_(every < 1 ? 1 : every), traces_(s.controllers.size()) {
-    const auto samples = static_cast<std::size_t>(step_count(s.simulation) / every_ + 2);
-    for (Trace& tr : traces_) {
-      for (auto* v : {&tr.t, &tr.u, &tr.d, &tr.V, &tr.psi}) v->reserve(samples);
-      tr.x.reserve(samples * n_);
-      tr.y.reserve(samples * n_);
-      metrics_.emplace_back(n_, 0.5 * s.simulation.duration, options);
-    }
-  }
-
-  void on_sample(int loop, const Sample& s) override {
-    if (!std::isfinite(s.u)) return;  // the diverging sample (as in the CSV files)
-    metrics_[loop].add(s.t, s.x, s.u, s.d);
-    Trace& tr = traces_[loop];
-    if (tr.count++ % every_ != 0) return;
-    tr.t.push_back(s.t);
-    tr.x.insert(tr.x.end(), s.x.data(), s.x.data() + n_);
-    tr.y.insert(tr.y.end(), s.y.data(), s.y.data() + n_);
-    tr.u.push_back(s.u);
-    tr.d.push_back(s.d);
-    tr.V.push_back(s.V);
-    tr.psi.push_back(s.psi);
-  }
-
-  std::vector<Trace>& traces() { return traces_; }
-  std::vector<RunMetrics> metrics() const {
-    std::vector<RunMetrics> out;
-    for (const auto& m : metrics_) out.push_back(m.result());
-    return out;
-  }
-
- private:
-  int n_, every_;
-  std::vector<Trace> traces_;
-  std::vector<MetricsAccumulator> metrics_;
-};
 
 py::object finite_or_none(double v) {
   if (std::isfinite(v)) return py::float_(v);
@@ -97,35 +51,29 @@ py::dict simulate(const std::string& source, bool is_text, const std::vector<std
                   std::optional<int> every_arg, bool allow_divergence) {
   // Everything from reading the file to the last sample runs without the GIL.
   std::optional<ScenarioFile> file;
-  std::optional<Collector> collector;
-  std::vector<LoopStatus> status;
+  std::optional<TraceRecorder> recorder;
+  RunResult run;
   int every = 1;
   {
     py::gil_scoped_release release;
-    file = is_text ? read_scenario_text(source, "<dict>", sets) : read_scenario_file(source, sets);
-    const Scenario& s = file->scenario;
+    file = is_text ? read_scenario_text(source, "<dict>", sets, ScenarioChecks::kData)
+                   : read_scenario_file(source, sets, ScenarioChecks::kData);
+    ScenarioRun scenario_run(file->scenario, metrics_options(*file));  // validates, builds once
     every = every_arg.value_or(file->output.every);
     if (every < 1) throw InputError("every must be >= 1");
-    auto signals = make_signal_generator(s);
-    auto controllers = make_controllers(s);
-    std::vector<Controller*> loops;
-    for (auto& c : controllers) loops.push_back(c.get());
-    collector.emplace(s, every, metrics_options(*file));
-    Simulator simulator(s.simulation, s.x0, *signals, loops);
-    status = simulator.run(*collector);  // InputError if δ_n ≠ 0 at some time
+    recorder.emplace(file->scenario, every);
+    run = scenario_run.run(*recorder);  // InputError if δ_n ≠ 0 at some time
   }
   const Scenario& s = file->scenario;
   const int n = s.order;
-  const auto metrics = collector->metrics();
   py::dict result, runs, metric_table;
   result["order"] = n;
   result["seed"] = s.simulation.seed;
   result["step"] = s.simulation.step;
   result["duration"] = s.simulation.duration;
   result["every"] = every;
-  std::string diverged;
   for (std::size_t i = 0; i < s.controllers.size(); ++i) {
-    Trace& tr = collector->traces()[i];
+    Trace& tr = recorder->traces()[i];
     const auto rows = static_cast<py::ssize_t>(tr.t.size());
     py::dict r;
     r["kind"] = s.controllers[i].kind;
@@ -136,24 +84,18 @@ py::dict simulate(const std::string& source, bool is_text, const std::vector<std
     r["d"] = to_numpy(std::move(tr.d), {rows});
     r["V"] = to_numpy(std::move(tr.V), {rows});
     r["psi"] = to_numpy(std::move(tr.psi), {rows});
-    r["metrics"] = metrics_dict(s.controllers[i], metrics[i], status[i], n);
+    if (tr.has_observer) r["xhat"] = to_numpy(std::move(tr.xhat), {rows, n});
+    r["metrics"] = metrics_dict(s.controllers[i], run.metrics[i], run.status[i], n);
     metric_table[s.controllers[i].name.c_str()] = r["metrics"];
     runs[s.controllers[i].name.c_str()] = r;
-    if (status[i].diverged) {  // the CLI's message
-      char t[32];
-      std::snprintf(t, sizeof t, "%.6g", status[i].time);
-      diverged +=
-          (diverged.empty() ? "" : "; ") + ("controller \"" + s.controllers[i].name +
-                                            "\" diverged at t = " + t + ": " + status[i].reason);
-    }
   }
   result["controllers"] = runs;
   result["metrics"] = metric_table;
-  result["table"] = metrics_table(s, metrics, status);
-  if (!diverged.empty() && !allow_divergence) {
+  result["table"] = metrics_table(s, run.metrics, run.status);
+  if (!run.divergence.empty() && !allow_divergence) {
     // NumericalError with the CLI's message; the results are its attribute `result`.
     py::object type = numerical_error_type();
-    py::object error = type(diverged);
+    py::object error = type(run.divergence);
     error.attr("result") = result;
     PyErr_SetObject(type.ptr(), error.ptr());
     throw py::error_already_set();

@@ -1,5 +1,6 @@
 import csv
 import json
+import os
 import subprocess
 import threading
 import time
@@ -92,6 +93,39 @@ def test_simulate_matches_the_cli_bit_for_bit(paper_toml, cli, tmp_path):
             elif key in mine:
                 assert mine[key] == value, key
     assert "delayed" in r["table"] and r["seed"] == 1 and r["order"] == 3
+
+
+def test_every_and_xhat_agree_with_the_cli_csv(paper_toml, cli, tmp_path):
+    # compare.toml's "delayed-output" has an observer: its CSV carries xhat1..xhat3.
+    compare = os.path.join(os.path.dirname(paper_toml), "compare.toml")
+    sets = ["simulation.duration=1", "output.every=3"]
+    r = dhosmc.simulate(compare, sets)
+    subprocess.run([cli, "simulate", compare, "--out", str(tmp_path), "--no-figures", "--quiet",
+                    *[a for s in sets for a in ("--set", s)]], check=True)
+    assert r["every"] == 3
+    observers = 0
+    for name, run in r["controllers"].items():
+        header, data = read_csv(tmp_path / f"{name}.csv")
+        assert run["t"].shape == (67,) and data.shape[0] == 67  # samples 0, 3, ..., 198
+        cols = {h: data[:, i] for i, h in enumerate(header)}
+        np.testing.assert_array_equal(run["t"], cols["t"])
+        np.testing.assert_array_equal(run["x"], data[:, 1:4])
+        np.testing.assert_array_equal(run["y"], data[:, 4:7])
+        for key, col in (("u", "u"), ("d", "d"), ("V", "V"), ("psi", "Psi")):
+            np.testing.assert_array_equal(run[key], cols[col])
+        estimates = [h for h in header if h.startswith("xhat")]
+        if name == "delayed-output":
+            observers += 1
+            assert estimates == ["xhat1", "xhat2", "xhat3"] and run["xhat"].shape == (67, 3)
+            np.testing.assert_array_equal(run["xhat"], data[:, 11:14])
+            assert not np.array_equal(run["xhat"], run["y"])
+        else:
+            assert estimates == [] and "xhat" not in run
+    assert observers == 1
+    # every= overrides [output] every, counted as the CSV rows are
+    r1 = dhosmc.simulate(compare, sets, every=1)
+    np.testing.assert_array_equal(r1["controllers"]["delayed-output"]["xhat"][::3],
+                                  r["controllers"]["delayed-output"]["xhat"])
 
 
 def test_simulate_arrays_are_views_of_the_collected_vectors(paper_toml):

@@ -12,36 +12,13 @@
 #include <thread>
 #include <utility>
 
+#include "dhosmc/analysis/run_scenario.hpp"
 #include "dhosmc/control/factory.hpp"
 #include "dhosmc/detail/fault_injection.hpp"
 #include "dhosmc/error.hpp"
 #include "dhosmc/sim/simulator.hpp"
 
 namespace dhosmc {
-namespace {
-
-// Feeds one MetricsAccumulator per loop; skips the diverging sample as OutputWriter does.
-class MetricsObserver final : public Observer {
- public:
-  explicit MetricsObserver(const SweepPoint& p) {
-    for (std::size_t i = 0; i < p.scenario.controllers.size(); ++i)
-      acc_.emplace_back(p.scenario.order, 0.5 * p.scenario.simulation.duration, p.metrics);
-  }
-  void on_sample(int loop, const Sample& s) override {
-    if (std::isfinite(s.u)) acc_[loop].add(s.t, s.x, s.u, s.d);
-  }
-  std::vector<RunMetrics> result() const {
-    std::vector<RunMetrics> out;
-    for (const auto& a : acc_) out.push_back(a.result());
-    return out;
-  }
-
- private:
-  std::vector<MetricsAccumulator> acc_;
-};
-
-}  // namespace
-
 std::uint64_t run_seed(std::uint64_t base_seed, int seed_index) {
   // SplitMix64 finalizer over the base seed mixed with the index.
   std::uint64_t z =
@@ -84,9 +61,9 @@ SweepRun SweepWorker::run(const std::vector<SweepPoint>& points, int seeds, std:
   SimulationSpec spec = p.scenario.simulation;
   spec.seed = r.seed;
   Simulator sim(spec, p.scenario.x0, *slots_[0].signals, slots_[0].loops);  // resets them
-  MetricsObserver obs(p);
+  MetricsSink obs(p.scenario, p.metrics);
   r.status = sim.run(obs);
-  r.metrics = obs.result();
+  r.metrics = obs.metrics();
   return r;
 }
 
@@ -100,14 +77,14 @@ std::pair<SweepRun, SweepRun> SweepWorker::run_pair(const std::vector<SweepPoint
   sb.seed = rb.seed;
   Simulator sim_a(sa, p.scenario.x0, *slots_[0].signals, slots_[0].loops);
   Simulator sim_b(sb, p.scenario.x0, *slots_[1].signals, slots_[1].loops);
-  MetricsObserver obs_a(p), obs_b(p);
+  MetricsSink obs_a(p.scenario, p.metrics), obs_b(p.scenario, p.metrics);
   jobs_.reserve(slots_[0].loops.size() + slots_[1].loops.size());
   while (step_lockstep(sim_a, obs_a, sim_b, obs_b, jobs_)) {
   }
   ra.status = sim_a.status();
   rb.status = sim_b.status();
-  ra.metrics = obs_a.result();
-  rb.metrics = obs_b.result();
+  ra.metrics = obs_a.metrics();
+  rb.metrics = obs_b.metrics();
   return {std::move(ra), std::move(rb)};
 }
 

@@ -29,10 +29,8 @@ inline char* put(char* p, double v) {
 
 }  // namespace
 
-OutputWriter::OutputWriter(const std::filesystem::path& dir, const Scenario& s, int every,
-                           const MetricsOptions& options)
+OutputWriter::OutputWriter(const std::filesystem::path& dir, const Scenario& s, int every)
     : n_(s.order), every_(every < 1 ? 1 : every) {
-  const double t_half = 0.5 * s.simulation.duration;
   streams_.resize(s.controllers.size());
   for (std::size_t i = 0; i < s.controllers.size(); ++i) {
     Stream& st = streams_[i];
@@ -49,7 +47,6 @@ OutputWriter::OutputWriter(const std::filesystem::path& dir, const Scenario& s, 
     header += "\n";
     st.estimates = !s.controllers[i].observer.kind.empty();
     put_row(st, header.data(), header.size());
-    metrics_.emplace_back(n_, t_half, options);
   }
   count_.assign(s.controllers.size(), 0);
   row_.resize(static_cast<std::size_t>(3 * n_ + 5) * (kField + 1) + 1);
@@ -76,8 +73,6 @@ void OutputWriter::put_row(Stream& st, const char* data, std::size_t size) {
 }
 
 void OutputWriter::on_sample(int loop, const Sample& s) {
-  if (!std::isfinite(s.u)) return;  // the diverging sample: reported in the loop's status
-  metrics_[loop].add(s.t, s.x, s.u, s.d);
   if (count_[loop]++ % every_ != 0) return;
   char* p = row_.data();
   p = put(p, s.t);
@@ -100,12 +95,6 @@ void OutputWriter::close() {
     st.fd = -1;
     if (r != 0) throw io_error("write", st.path, errno);
   }
-}
-
-std::vector<RunMetrics> OutputWriter::metrics() const {
-  std::vector<RunMetrics> out;
-  for (const auto& m : metrics_) out.push_back(m.result());
-  return out;
 }
 
 std::filesystem::path OutputWriter::csv_path(int loop) const {

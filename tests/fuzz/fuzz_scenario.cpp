@@ -4,16 +4,12 @@
 #include <string>
 #include <vector>
 
+#include "dhosmc/analysis/run_scenario.hpp"
 #include "dhosmc/error.hpp"
+#include "dhosmc/io/outputs.hpp"
 #include "dhosmc/io/scenario_file.hpp"
 
 using namespace dhosmc;
-
-namespace {
-struct Null : Observer {
-  void on_sample(int, const Sample&) override {}
-};
-}  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   std::istringstream in(std::string(reinterpret_cast<const char*>(data), size));
@@ -26,17 +22,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       toml += line + "\n";
   }
   try {
-    const ScenarioFile f = read_scenario_text(toml, "/nonexistent/fuzz.toml", overrides);
+    // As the front-ends do: the plain data checked on reading, the run objects built once.
+    const ScenarioFile f =
+        read_scenario_text(toml, "/nonexistent/fuzz.toml", overrides, ScenarioChecks::kData);
     const Scenario& s = f.scenario;
+    ScenarioRun run(s, metrics_options(f));
     if (step_count(s.simulation) > 2000 || s.controllers.size() > 4 || s.simulation.substeps > 8)
       return 0;  // keep each input fast
-    auto signals = make_signal_generator(s);
-    auto owned = make_controllers(s);
-    std::vector<Controller*> ctrls;
-    for (auto& c : owned) ctrls.push_back(c.get());
-    Simulator sim(s.simulation, s.x0, *signals, ctrls);
-    Null null;
-    sim.run(null);
+    TraceRecorder trace(s, f.output.every);
+    run.run(trace);
   } catch (const InputError&) {  // bad input (also δ_n ≠ 0 found during the run): reported
   }
   return 0;

@@ -8,6 +8,7 @@
 #include <cstring>
 
 #include "../io/test_util.hpp"
+#include "dhosmc/analysis/run_scenario.hpp"
 
 namespace dhosmc {
 namespace {
@@ -16,8 +17,8 @@ using testing::fresh_dir;
 using testing::read_csv;
 
 // Forwards to the writer and records every sample.
-struct Tee final : Observer {
-  explicit Tee(OutputWriter& w) : writer(w) {}
+struct RecordingTee final : Observer {
+  explicit RecordingTee(OutputWriter& w) : writer(w) {}
   void on_sample(int loop, const Sample& s) override {
     writer.on_sample(loop, s);
     std::vector<double> row{s.t};
@@ -41,10 +42,12 @@ Scenario short_paper(double duration) {
   return s;
 }
 
-// Runs the scenario's two loops through a writer (and a recording tee) into `dir`.
+// Runs the scenario's two loops through the metrics into a writer (and a recording tee) in `dir`,
+// as `dhosmc simulate` does.
 struct Recorded {
   std::unique_ptr<OutputWriter> writer;
-  std::unique_ptr<Tee> tee;
+  std::unique_ptr<RecordingTee> tee;
+  std::vector<RunMetrics> metrics;
 };
 
 Recorded run(const Scenario& s, const std::filesystem::path& dir, int every) {
@@ -53,10 +56,12 @@ Recorded run(const Scenario& s, const std::filesystem::path& dir, int every) {
   std::vector<Controller*> loops{controllers[0].get(), controllers[1].get()};
   Recorded r;
   r.writer = std::make_unique<OutputWriter>(dir, s, every);
-  r.tee = std::make_unique<Tee>(*r.writer);
+  r.tee = std::make_unique<RecordingTee>(*r.writer);
+  MetricsSink metrics(s, {}, r.tee.get());
   Simulator sim(s.simulation, s.x0, *signals, loops);
-  sim.run(*r.tee);
+  sim.run(metrics);
   r.writer->close();
+  r.metrics = metrics.metrics();
   return r;
 }
 
@@ -79,7 +84,7 @@ TEST(OutputWriter, ValuesParseBackBitExactly) {
       }
     }
   }
-  const auto m = r.writer->metrics();
+  const auto& m = r.metrics;
   EXPECT_EQ(m[0].samples, 101);
   EXPECT_EQ(m[0].ultimate.size(), 3);
 }
@@ -91,7 +96,7 @@ TEST(OutputWriter, EveryKthSample) {
   const auto rows = read_csv(dir / "delayed.csv");
   ASSERT_EQ(rows.size(), 1u + 11u);  // samples 0, 10, …, 100
   EXPECT_EQ(std::strtod(rows[2][0].c_str(), nullptr), 10 * 5e-3);
-  EXPECT_EQ(r.writer->metrics()[0].samples, 101);  // the metrics see every sample
+  EXPECT_EQ(r.metrics[0].samples, 101);  // the metrics see every sample
 }
 
 TEST(OutputWriter, HosmcHasNoPsi) {

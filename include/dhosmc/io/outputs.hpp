@@ -15,17 +15,16 @@
 namespace dhosmc {
 
 /// Streams `<dir>/<name>.csv` per controller with the header t,x1..xn,y1..yn,u,d,V,Psi (and
-/// xhat1..xhatn for a controller with an observer; values
-/// printed as %.17g, round-trip exact; NaN where undefined) and feeds a MetricsAccumulator per
-/// controller (second half: t ≥ duration/2). Buffers are allocated once; on_sample allocates
-/// nothing. Samples with a non-finite control (the sample at which a loop diverges) are neither
-/// written nor accumulated.
+/// xhat1..xhatn for a controller with an observer; values printed as %.17g, round-trip exact;
+/// NaN where undefined): every `every`-th sample it receives, per loop from the first. Buffers are
+/// allocated once; on_sample allocates nothing. It writes what it is given: `dhosmc simulate`
+/// puts it behind a MetricsSink (ScenarioRun::run), which drops the sample at which a loop
+/// diverges.
 class OutputWriter final : public Observer {
  public:
   /// Creates the CSV files; throws IoError naming the file if one cannot be created. Every
   /// write is checked: on_sample throws IoError (no space, an I/O error) as soon as one fails.
-  OutputWriter(const std::filesystem::path& dir, const Scenario& scenario, int every = 1,
-               const MetricsOptions& options = {});
+  OutputWriter(const std::filesystem::path& dir, const Scenario& scenario, int every = 1);
   ~OutputWriter() override;
   OutputWriter(const OutputWriter&) = delete;
   OutputWriter& operator=(const OutputWriter&) = delete;
@@ -33,7 +32,6 @@ class OutputWriter final : public Observer {
   void on_sample(int loop, const Sample& s) override;
   /// Flushes, syncs (fsync) and closes the CSV files; throws IoError on a failure.
   void close();
-  std::vector<RunMetrics> metrics() const;
   std::filesystem::path csv_path(int loop) const;
 
  private:
@@ -47,7 +45,6 @@ class OutputWriter final : public Observer {
   int n_;
   int every_;
   std::vector<Stream> streams_;
-  std::vector<MetricsAccumulator> metrics_;
   std::vector<std::int64_t> count_;
   std::vector<char> row_;
   void put_row(Stream& st, const char* data, std::size_t size);

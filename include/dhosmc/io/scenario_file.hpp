@@ -42,14 +42,11 @@
 #pragma once
 
 #include <limits>
-#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
 
-#include "dhosmc/control/controller.hpp"
 #include "dhosmc/sim/scenario.hpp"
-#include "dhosmc/sim/signals.hpp"
 
 namespace dhosmc {
 
@@ -73,27 +70,25 @@ struct ScenarioFile {
   std::vector<std::pair<std::string, std::string>> sources;
 };
 
+/// How far read_scenario_file and read_scenario_text check the scenario they convert.
+enum class ScenarioChecks {
+  kAll,   ///< validate_scenario: every run object is built once and discarded
+  kData,  ///< check_scenario only, for a caller that builds the run objects once to run them
+          ///< (ScenarioRun throws the InputErrors validate_scenario would, in the same order)
+};
+
 /// Reads `path`, applies `overrides` in order, converts and validates everything
-/// (validate_scenario). Throws InputError.
-ScenarioFile read_scenario_file(const std::string& path, const std::vector<std::string>& overrides);
+/// (validate_scenario, or check_scenario with ScenarioChecks::kData). Throws InputError.
+ScenarioFile read_scenario_file(const std::string& path, const std::vector<std::string>& overrides,
+                                ScenarioChecks checks = ScenarioChecks::kAll);
 
 /// The same from TOML text; `path` names the source in messages and anchors relative design paths.
 ScenarioFile read_scenario_text(const std::string& text, const std::string& path,
-                                const std::vector<std::string>& overrides);
+                                const std::vector<std::string>& overrides,
+                                ScenarioChecks checks = ScenarioChecks::kAll);
 
 /// read_scenario_file(path, overrides).scenario.
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides);
-
-/// Checks sizes against plant.order and builds the signal generator, every controller and a
-/// simulator (without running it), each failure an InputError naming the key.
-void validate_scenario(const Scenario& scenario);
-
-/// The signal generator of the scenario (order, seed); throws InputError naming signals.* keys.
-std::unique_ptr<SignalGenerator> make_signal_generator(const Scenario& scenario);
-
-/// Every controller of the scenario, in order; throws InputError naming the controller's table,
-/// e.g. `controller[0] "delayed": chi must be > 1`.
-std::vector<std::unique_ptr<Controller>> make_controllers(const Scenario& scenario);
 
 /// The candidate nearest to `word` by edit distance, or "" if none is reasonably close.
 std::string nearest_name(const std::string& word, const std::vector<std::string>& candidates);
