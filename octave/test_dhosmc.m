@@ -110,13 +110,15 @@ if ! isempty (cli)
   for i = 1:numel (C.controllers)
     c = C.controllers(i);
     data = dlmread (fullfile (out, [c.name '.csv']), ',', 1, 0);
+    % isequaln: V and Psi are NaN where a controller has none.
     same = same && rows (data) == numel (c.t) && isequal (c.t, data(:, 1)) ...
            && isequal (c.x, data(:, 2:4)) && isequal (c.y, data(:, 5:7)) ...
-           && isequal (c.u, data(:, 8)) && isequal (c.d, data(:, 9)) && isequal (c.V, data(:, 10));
+           && isequal (c.u, data(:, 8)) && isequal (c.d, data(:, 9)) ...
+           && isequaln (c.V, data(:, 10)) && isequaln (c.Psi, data(:, 11));
     if isempty (c.xhat)
       same = same && columns (data) == 11;
     else
-      same = same && columns (data) == 14 && isequal (c.xhat, data(:, 12:14));
+      same = same && columns (data) == 14 && isequaln (c.xhat, data(:, 12:14));
     end
   end
   check (same, 'simulate: every and xhat as in the CLI''s CSV files');
