@@ -597,8 +597,8 @@ ScenarioFile read_scenario_text(const std::string& text, const std::string& path
   return f;
 }
 
-ScenarioFile read_scenario_file(const std::string& path,
-                                const std::vector<std::string>& overrides, ScenarioChecks checks) {
+ScenarioFile read_scenario_file(const std::string& path, const std::vector<std::string>& overrides,
+                                ScenarioChecks checks) {
   std::string text = read_input_file(path, "scenario file \"" + path + "\"");
   ScenarioFile f = read_scenario_text(text, path, overrides, checks);
   f.sources.insert(f.sources.begin(), {path, std::move(text)});
