@@ -299,12 +299,15 @@ void OutputDirectory::commit_by_files(const std::vector<fs::path>& files) {
   fs::remove_all(tmp_, ec);
 }
 
-void write_file_atomically(const std::string& path, const std::string& text) {
-  // <path>.tmp-<pid>, synced, renamed over path: a reader sees the old file or the whole new one.
-  const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
+void write_file_atomically(const std::string& path, const std::string& text,
+                           const AtomicWrite& how) {
+  const std::string tmp =
+      path + (how.tmp_suffix.empty() ? ".tmp-" + std::to_string(::getpid()) : how.tmp_suffix);
+  const std::string name = std::filesystem::path(path).filename().string();
   int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) {
     const int err = errno;
+    if (!how.folder_is_argument) throw io_error("create", tmp, err);
     const std::string msg = "cannot write output file \"" + path + "\": " + std::strerror(err);
     if (err == ENOSPC || err == EDQUOT || err == EIO || err == EFBIG) throw IoError(msg);
     throw InputError(msg);  // a folder that does not exist or is not writable: the argument
@@ -320,13 +323,15 @@ void write_file_atomically(const std::string& path, const std::string& text) {
     std::remove(tmp.c_str());
     throw;
   }
+  if (how.boundary) how.boundary((name + ".tmp").c_str());
   if (const int e = fault_errno("rename"); e != 0 || std::rename(tmp.c_str(), path.c_str()) != 0) {
     const int err = e ? e : errno;
     std::remove(tmp.c_str());
-    throw io_error("write", path, err);
+    throw io_error("rename " + tmp + " to", path, err);
   }
   const auto dir = std::filesystem::path(path).parent_path();
   sync_dir(dir.empty() ? std::filesystem::path(".") : dir);
+  if (how.boundary) how.boundary(name.c_str());
 }
 
 }  // namespace dhosmc

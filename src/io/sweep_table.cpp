@@ -70,27 +70,14 @@ bool fault_due(const char* boundary) {
   ::_exit(137);  // not reached
 }
 
-void fsync_dir(const fs::path& dir) {
-  sync_dir(dir.empty() ? fs::path(".") : dir);
-}
-
 }  // namespace
 
 void write_sweep_file(const fs::path& p, const std::string& text) {
-  const fs::path tmp = p.string() + ".tmp";
-  const std::string name = p.filename().string();
-  try {
-    write_file_synced(tmp, text);
-  } catch (...) {
-    ::unlink(tmp.c_str());  // no partial file left behind
-    throw;
-  }
-  sweep_fault_point((name + ".tmp").c_str());
-  if (const int e = fault_errno("rename")) throw io_error("rename " + tmp.string() + " to", p, e);
-  if (::rename(tmp.c_str(), p.c_str()) != 0)
-    throw io_error("rename " + tmp.string() + " to", p, errno);
-  fsync_dir(p.parent_path());
-  sweep_fault_point(name.c_str());
+  // The sweep holds the folder's lock: one fixed temporary name; the folder is the sweep's own.
+  write_file_atomically(
+      p.string(), text,
+      AtomicWrite{
+          .tmp_suffix = ".tmp", .folder_is_argument = false, .boundary = &sweep_fault_point});
 }
 
 namespace {

@@ -33,10 +33,25 @@ void write_file_synced(const std::filesystem::path& path, const std::string& tex
 /// ancestor (statvfs f_bavail × f_frsize); UINT64_MAX when unknown.
 std::uint64_t free_bytes(const std::filesystem::path& path);
 
-/// Writes `text` to `path` atomically: `<path>.tmp-<pid>`, synced, renamed over `path` (a reader
-/// sees the old file or the whole new one). A folder that does not exist or cannot be written is
-/// an InputError (the argument); no space, quota or an I/O error an IoError.
-void write_file_atomically(const std::string& path, const std::string& text);
+/// How write_file_atomically names its temporary file and classifies failures.
+struct AtomicWrite {
+  /// The temporary file is `<path><tmp_suffix>`; empty: `.tmp-<pid>` (writers that may run at
+  /// once never share one). A writer that holds a lock on the folder uses a fixed ".tmp".
+  std::string tmp_suffix;
+  /// Whether a folder that does not exist or cannot be written is the user's argument
+  /// (InputError) — true for an --out the user named, false for a folder the program made
+  /// (IoError: permission lost mid-run).
+  bool folder_is_argument = true;
+  /// Called with the file's name after the temporary file is complete and synced, and again
+  /// after the rename ("<name>.tmp", "<name>"): crash-consistency tests stop there.
+  void (*boundary)(const char*) = nullptr;
+};
+
+/// Writes `text` to `path` atomically: the temporary file written, synced, renamed over `path`
+/// and the folder synced (a reader sees the old file or the whole new one); on any failure the
+/// temporary file is removed. No space, quota or an I/O error is an IoError.
+void write_file_atomically(const std::string& path, const std::string& text,
+                           const AtomicWrite& how = {});
 
 /// A directory of outputs built aside and moved into place whole. The files are written into
 /// path(), a temporary directory beside the target (`.<name>.tmp-<pid>` in its parent; inside the
