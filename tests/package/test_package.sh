@@ -24,6 +24,24 @@ if grep -E 'dhosmc_(sim|design|analysis|io)|toml|muparser|sdp|lapack' <<<"$link"
   exit 1
 fi
 
+# As a subproject (add_subdirectory): the libraries only, none of dhosmc's tests, benchmarks,
+# bindings, CLI or install rules; dhosmc::core builds and links on its own.
+cmake -S "$src/tests/package/consumer" -B "$tmp/sub" -G Ninja -DCMAKE_BUILD_TYPE=Release \
+  -DDHOSMC_SOURCE_DIR="$(realpath "$src")" >/dev/null
+targets=$(ninja -C "$tmp/sub" -t targets all)
+for t in dhosmc_tests dhosmc_bench dhosmc_python dhosmc_mex dhosmc_cli; do
+  if grep -q "^$t:" <<<"$targets"; then
+    echo "add_subdirectory(dhosmc) builds $t: a front-end option is not off in a subproject" >&2
+    exit 1
+  fi
+done
+if grep -q "^install:" <<<"$targets"; then
+  echo "add_subdirectory(dhosmc) adds install rules" >&2
+  exit 1
+fi
+cmake --build "$tmp/sub" --target core_consumer >/dev/null
+echo "add_subdirectory: $("$tmp/sub/core_consumer")"
+
 export PKG_CONFIG_PATH=$(dirname "$(find "$prefix" -name dhosmc.pc)")
 # shellcheck disable=SC2046
 g++ -std=c++20 -O1 "$src/tests/package/consumer/main.cpp" -o "$tmp/pc_consumer" \
