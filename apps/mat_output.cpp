@@ -122,7 +122,7 @@ void MatCollector::write(const std::filesystem::path& file) const {
     const std::size_t N = l.t.size();
     const auto x = columns(l.x, n_), y = columns(l.y, n_);
     field(i, "name", text(nullptr, scenario_.controllers[i].name));
-    field(i, "kind", text(nullptr, scenario_.controllers[i].kind));
+    field(i, "kind", text(nullptr, std::string(to_string(scenario_.controllers[i].kind))));
     field(i, "t", doubles(nullptr, N, 1, l.t.data()));
     field(i, "x", doubles(nullptr, N, n_, x.data()));
     field(i, "y", doubles(nullptr, N, n_, y.data()));

@@ -4,10 +4,14 @@
 //   D = dhosmc_mex('design_homogeneous', n, rho)
 //   D = dhosmc_mex('design_lmi', n, rho1, rho2, Delta[, objective])
 //   R = dhosmc_mex('simulate', file[, overrides])       overrides: cell array of 'key=value'
+//   R = dhosmc_mex('control', kind, params, T, Y)       a fresh controller over samples T, Y
+//   C = dhosmc_mex('controller_parameters')             the keys of params (struct array)
+//   C = dhosmc_mex('controller_parameter_cases')        the table's test cases (struct array)
 // Errors: identifiers dhosmc:InputError and dhosmc:NumericalError with the CLI's messages.
 // Build: mkoctfile --mex (Octave) or mex (MATLAB), C++20, linking libdhosmc and its dependencies.
 #include <mex.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
@@ -18,6 +22,8 @@
 
 #include "dhosmc/analysis/metrics.hpp"
 #include "dhosmc/analysis/sweep.hpp"
+#include "dhosmc/control/controller_parameters.hpp"
+#include "dhosmc/control/factory.hpp"
 #include "dhosmc/design/homogeneous_design.hpp"
 #include "dhosmc/design/lmi_design.hpp"
 #include "dhosmc/error.hpp"
@@ -203,7 +209,8 @@ std::string simulate(int nrhs, const mxArray* prhs[], mxArray* plhs[]) {
   for (std::size_t i = 0; i < s.controllers.size(); ++i) {
     const auto& l = col.loops_[i];
     mxSetField(ctrl, i, "name", mxCreateString(s.controllers[i].name.c_str()));
-    mxSetField(ctrl, i, "kind", mxCreateString(s.controllers[i].kind.c_str()));
+    mxSetField(ctrl, i, "kind",
+               mxCreateString(std::string(to_string(s.controllers[i].kind)).c_str()));
     mxSetField(ctrl, i, "t", column(l.t));
     mxSetField(ctrl, i, "x", samples(l.x, n));
     mxSetField(ctrl, i, "y", samples(l.y, n));
@@ -238,6 +245,225 @@ std::string simulate(int nrhs, const mxArray* prhs[], mxArray* plhs[]) {
   return diverged;
 }
 
+// ---- controllers from the table of dhosmc/control/controller_parameters.hpp -------------------
+
+// An Octave value as the table's type wants it (an integer is an integral double), else the
+// words of the other front-ends: "chi must be a number, got char". Ranges are set_parameter's.
+ParameterValue octave_value(const mxArray* a, const ControllerParameter& p) {
+  auto wrong = [&] {
+    return InputError(p.key + " must be " + std::string(expected_text(p.type)) + ", got " +
+                      mxGetClassName(a));
+  };
+  const bool real = mxIsDouble(a) && !mxIsComplex(a) && !mxIsSparse(a);
+  const bool one = mxGetNumberOfElements(a) == 1;
+  switch (p.type) {
+    case ParameterType::kNumber:
+      if (!real || !one) throw wrong();
+      return mxGetScalar(a);
+    case ParameterType::kInteger: {
+      if (!real || !one) throw wrong();
+      const double v = mxGetScalar(a);
+      if (v != std::floor(v)) throw wrong();
+      if (!(std::fabs(v) < 9e18)) {  // beyond int64 (or inf): out of range, before the cast
+        char buf[32];
+        std::snprintf(buf, sizeof buf, "%.17g", v);
+        throw InputError(p.key + " must be " + integer_range(p.lo, p.hi) + ", got " + buf);
+      }
+      return static_cast<std::int64_t>(v);
+    }
+    case ParameterType::kVector:
+      if (!real || (mxGetM(a) > 1 && mxGetN(a) > 1)) throw wrong();
+      return Vector(Eigen::Map<const Vector>(mxGetPr(a), mxGetNumberOfElements(a)));
+    case ParameterType::kMatrix:
+      if (!real) throw wrong();
+      return get_matrix(a, p.key.c_str());
+    case ParameterType::kChoice:
+    case ParameterType::kString:
+    case ParameterType::kDesign:
+      if (!mxIsChar(a)) throw wrong();
+      return get_string(a, p.key.c_str());
+  }
+  throw wrong();
+}
+
+mxArray* octave_array(const ParameterValue& v) {
+  switch (v.index()) {
+    case 0:
+      return scalar(std::get<double>(v));
+    case 1:
+      return scalar(static_cast<double>(std::get<std::int64_t>(v)));
+    case 2:
+      return mxCreateString(std::get<std::string>(v).c_str());
+    case 3:
+      return row(std::get<Vector>(v));
+    default:
+      return matrix(std::get<Matrix>(v));
+  }
+}
+
+// params.<key> = value, observer.* keys in the sub-struct params.observer.
+mxArray* params_struct(const std::vector<std::pair<std::string, ParameterValue>>& params) {
+  mxArray* s = mxCreateStructMatrix(1, 1, 0, nullptr);
+  mxArray* observer = nullptr;
+  for (const auto& [key, value] : params) {
+    if (key.rfind("observer.", 0) == 0) {
+      if (observer == nullptr) {
+        observer = mxCreateStructMatrix(1, 1, 0, nullptr);
+        mxSetFieldByNumber(s, 0, mxAddField(s, "observer"), observer);
+      }
+      mxSetFieldByNumber(observer, 0, mxAddField(observer, key.c_str() + 9), octave_array(value));
+    } else {
+      mxSetFieldByNumber(s, 0, mxAddField(s, key.c_str()), octave_array(value));
+    }
+  }
+  return s;
+}
+
+// The params struct: the keys of controller_parameters() (params.observer a struct of the
+// observer.* keys), and step (the sampling step; default T(2) − T(1)).
+std::unique_ptr<Controller> octave_controller(const std::string& kind, const mxArray* params,
+                                              double default_step, int n) {
+  ControllerSpec spec;
+  spec.kind = controller_kind(kind);
+  spec.name = kind;
+  double step = default_step;
+  std::vector<std::pair<std::string, const mxArray*>> items;
+  if (!mxIsEmpty(params)) {
+    if (!mxIsStruct(params) || mxGetNumberOfElements(params) != 1)
+      throw InputError("params must be a struct (its fields: controller_parameters)");
+    for (int i = 0; i < mxGetNumberOfFields(params); ++i) {
+      const std::string name = mxGetFieldNameByNumber(params, i);
+      const mxArray* v = mxGetFieldByNumber(params, 0, i);
+      if (name != "observer") {
+        items.emplace_back(name, v);
+        continue;
+      }
+      if (!mxIsStruct(v) || mxGetNumberOfElements(v) != 1)
+        throw InputError(std::string("observer must be a struct (kind = 'levant', order, L, "
+                                     "...), got ") +
+                         mxGetClassName(v));
+      for (int j = 0; j < mxGetNumberOfFields(v); ++j)
+        items.emplace_back("observer." + std::string(mxGetFieldNameByNumber(v, j)),
+                           mxGetFieldByNumber(v, 0, j));
+    }
+  }
+  std::vector<std::string> names{"step", "observer"}, given;
+  for (const auto& p : controller_parameters())
+    if (p.key != "kind") names.push_back(p.key);
+  for (const auto& [name, value] : items) {
+    if (name == "step") {
+      step = get_scalar(value, "step");
+      continue;
+    }
+    const ControllerParameter* p = find_controller_parameter(name);
+    if (p == nullptr || name == "kind") {
+      const std::string near = nearest_name(name, names);
+      throw InputError("unknown controller parameter \"" + name + "\"" +
+                       (near.empty() ? "" : " (did you mean \"" + near + "\"?)"));
+    }
+    if (const std::string why = not_applicable(spec.kind, name); !why.empty())
+      throw InputError(why);
+    if (p->type == ParameterType::kDesign) {  // a struct of dhosmc_design_* or a design file
+      if (mxIsStruct(value) && mxGetNumberOfElements(value) == 1) {
+        const mxArray* K = mxGetField(value, 0, "K");
+        const mxArray* P = mxGetField(value, 0, "P");
+        if (K == nullptr || P == nullptr) throw InputError("design must have the fields K and P");
+        const Matrix k = get_matrix(K, "design.K");
+        spec.K = Eigen::Map<const Vector>(k.data(), k.size());
+        spec.P = get_matrix(P, "design.P");
+      } else {
+        const Design d = read_design_file(std::get<std::string>(octave_value(value, *p)), n);
+        spec.K = d.K;
+        spec.P = d.P;
+      }
+    } else {
+      set_parameter(spec, name, octave_value(value, *p));
+    }
+    given.push_back(name);
+  }
+  auto has = [&](const char* k) { return std::find(given.begin(), given.end(), k) != given.end(); };
+  if (has("design") && (has("K") || has("P")))
+    throw InputError("design and K/P are exclusive: the design supplies K and P");
+  if (const std::string m = missing_parameter(spec.kind, given); !m.empty()) throw InputError(m);
+  try {
+    return make_controller(spec, step, n);
+  } catch (const InputError& e) {
+    throw InputError(kind + ": " + e.what());
+  }
+}
+
+void control(int nrhs, const mxArray* prhs[], mxArray* plhs[]) {
+  if (nrhs != 5) throw InputError("usage: R = dhosmc_control(kind, params, T, Y)");
+  const std::string kind = get_string(prhs[1], "kind");
+  const Matrix T = get_matrix(prhs[3], "T");
+  const Matrix Y = get_matrix(prhs[4], "Y");
+  const auto m = T.size();
+  if ((T.rows() > 1 && T.cols() > 1) || Y.rows() != m)
+    throw InputError("T must be an m-vector and Y m x n (one sample per row), m = " +
+                     std::to_string(m) + ", Y has " + std::to_string(Y.rows()) + " rows");
+  for (Eigen::Index i = 0; i < T.size(); ++i) checked_number(T.data()[i], "T");
+  for (Eigen::Index i = 0; i < Y.size(); ++i) checked_number(Y.data()[i], "Y");
+  const int n = static_cast<int>(Y.cols());
+  if (n < 1 || n > kMaxOrder)
+    throw InputError("Y must have n = 1.." + std::to_string(kMaxOrder) + " columns, got " +
+                     std::to_string(n));
+  auto c = octave_controller(kind, prhs[2], m >= 2 ? T.data()[1] - T.data()[0] : 0.0, n);
+  std::vector<double> u(m), V(m), psi(m);
+  Vector y(n);
+  for (Eigen::Index i = 0; i < m; ++i) {
+    y = Y.row(i).transpose();
+    const ControlSample s = c->step(T.data()[i], y);
+    u[i] = s.u, V[i] = s.V, psi[i] = s.psi;
+  }
+  plhs[0] = make_struct({{"u", column(u)}, {"V", column(V)}, {"psi", column(psi)}});
+}
+
+mxArray* parameters_struct() {
+  static const char* const types[] = {"number", "integer", "vector", "matrix",
+                                      "choice", "string",  "design"};
+  const char* fields[] = {"key", "type", "range", "choices", "kinds", "doc", "default"};
+  const auto& table = controller_parameters();
+  mxArray* out = mxCreateStructMatrix(1, table.size(), 7, fields);
+  auto cell = [](const std::vector<std::string>& v) {
+    mxArray* c = mxCreateCellMatrix(1, v.size());
+    for (std::size_t i = 0; i < v.size(); ++i) mxSetCell(c, i, mxCreateString(v[i].c_str()));
+    return c;
+  };
+  for (std::size_t i = 0; i < table.size(); ++i) {
+    const ControllerParameter& p = table[i];
+    std::string range;
+    if (p.type == ParameterType::kInteger) range = integer_range(p.lo, p.hi);
+    if (p.type == ParameterType::kNumber || p.type == ParameterType::kVector ||
+        p.type == ParameterType::kMatrix)
+      range = describe(p.range);
+    std::vector<std::string> kinds;
+    for (const ControllerKind k : p.kinds) kinds.emplace_back(to_string(k));
+    mxSetField(out, i, "key", mxCreateString(p.key.c_str()));
+    mxSetField(out, i, "type", mxCreateString(types[static_cast<int>(p.type)]));
+    mxSetField(out, i, "range", mxCreateString(range.c_str()));
+    mxSetField(out, i, "choices", cell(p.choices));
+    mxSetField(out, i, "kinds", cell(kinds));
+    mxSetField(out, i, "doc", mxCreateString(p.doc.c_str()));
+    mxSetField(out, i, "default", mxCreateString(p.default_text.c_str()));
+  }
+  return out;
+}
+
+mxArray* cases_struct() {
+  const auto cases = controller_parameter_cases();
+  const char* fields[] = {"name", "kind", "params", "error", "n", "step"};
+  mxArray* out = mxCreateStructMatrix(1, cases.size(), 6, fields);
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    mxSetField(out, i, "name", mxCreateString(cases[i].name.c_str()));
+    mxSetField(out, i, "kind", mxCreateString(cases[i].kind.c_str()));
+    mxSetField(out, i, "params", params_struct(cases[i].params));
+    mxSetField(out, i, "error", mxCreateString(cases[i].error.c_str()));
+    mxSetField(out, i, "n", scalar(kCaseOrder));
+    mxSetField(out, i, "step", scalar(kCaseStep));
+  }
+  return out;
+}
+
 std::string dispatch(int nlhs, mxArray* plhs[], int nrhs, const mxArray* prhs[]) {
   (void)nlhs;
   if (nrhs < 1) throw InputError("usage: dhosmc_mex(command, ...)");
@@ -258,9 +484,16 @@ std::string dispatch(int nlhs, mxArray* plhs[], int nrhs, const mxArray* prhs[])
                              get_scalar(prhs[3], "rho2"), get_scalar(prhs[4], "Delta"), o)));
   } else if (cmd == "simulate") {
     return simulate(nrhs, prhs, plhs);
+  } else if (cmd == "control") {
+    control(nrhs, prhs, plhs);
+  } else if (cmd == "controller_parameters") {
+    plhs[0] = parameters_struct();
+  } else if (cmd == "controller_parameter_cases") {
+    plhs[0] = cases_struct();
   } else {
     throw InputError("unknown command \"" + cmd +
-                     "\" (norm, design_homogeneous, design_lmi, simulate)");
+                     "\" (norm, design_homogeneous, design_lmi, simulate, control, "
+                     "controller_parameters, controller_parameter_cases)");
   }
   return "";
 }

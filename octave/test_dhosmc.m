@@ -68,6 +68,44 @@ check (! isempty (strfind (m, 'rho must be a finite number')), 'design: rho = In
 m = error_of (@() dhosmc_simulate (paper, {'controller.delayed.chi=inf'}));
 check (! isempty (strfind (m, 'chi must be a finite number of magnitude <= 1e150')), ...
        'simulate: chi = inf');
+% Controllers from the table (dhosmc/control/controller_parameters.hpp): the cases generated from
+% it are accepted or refused as by the scenario reader and the Python module.
+R = dhosmc_control ('super-twisting', struct ('c', [1 1], 'k1', 3, 'k2', 5), (0:2)' * 1e-3, ...
+                    [1 0; 1 0; 1 0]);
+check (isequal (size (R.u), [3 1]) && abs (R.u(1) + 3) < 1e-12, 'control: super-twisting, k1');
+R = dhosmc_control ('quasi-continuous', struct ('alpha', 2, 'observer', struct ('kind', 'levant')), ...
+                    (0:9)' * 1e-3, repmat ([1 0], 10, 1));
+check (numel (R.u) == 10 && all (isfinite (R.u)), 'control: quasi-continuous with an observer');
+m = error_of (@() dhosmc_control ('smc', struct ('c', [1 1], 'chi', 2), 0, [1 0]));
+check (! isempty (strfind (m, 'chi does not apply to kind "smc" (its keys: k, c)')), ...
+       'control: a key of another kind');
+P = dhosmc_mex ('controller_parameters');
+check (any (strcmp ({P.key}, 'observer.order')) && any (strcmp ({P.key}, 'alpha')), ...
+       'controller_parameters: the table');
+C = dhosmc_mex ('controller_parameter_cases');
+D2 = dhosmc_design_homogeneous (2, 2);
+failed = {};
+for i = 1:numel (C)
+  c = C(i);
+  p = c.params;
+  if isfield (p, 'design') && ischar (p.design)
+    p.design = D2;  % Octave's design value: a struct of dhosmc_design_*
+  end
+  T = (0:2)' * c.step;
+  msg = error_of (@() dhosmc_control (c.kind, p, T, repmat ([0.1 0.2], 3, 1)));
+  if isempty (c.error)
+    ok = isempty (msg);
+  else
+    ok = ! isempty (strfind (msg, c.error));
+  end
+  if ! ok
+    failed{end + 1} = sprintf ('%s: expected "%s", got "%s"', c.name, c.error, msg);
+  end
+end
+if ! isempty (failed)
+  printf ('%s\n', failed{:});
+end
+check (isempty (failed) && numel (C) > 100, sprintf ('control: %d table cases', numel (C)));
 % simulate --format mat (libmatio) holds the same samples as dhosmc_simulate.
 cli = getenv ('DHOSMC_CLI');
 if ! isempty (cli)

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <limits>
 #include <string>
+#include <vector>
 
 namespace dhosmc {
 
@@ -50,5 +51,9 @@ std::int64_t parse_integer(const std::string& text, const std::string& key, std:
 /// The same for a number given as text (CLI options, --x0 entries): InputError if it is not a
 /// number or fails checked_number.
 double parse_number(const std::string& text, const std::string& key, const NumberRange& range = {});
+
+/// The candidate nearest to `word` by edit distance, or "" if none is reasonably close (the "did
+/// you mean" of the messages).
+std::string nearest_name(const std::string& word, const std::vector<std::string>& candidates);
 
 }  // namespace dhosmc

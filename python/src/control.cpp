@@ -1,13 +1,15 @@
 // dhosmc/control: every controller as an object with step(t, y) and reset(). A controller is
-// built from keyword arguments that fill a ControllerSpec (the fields of a [[controller]] table of
-// a scenario file) through make_controller, so the checks and messages are those of the CLI.
+// built from keyword arguments that are the keys of a [[controller]] table, checked and stored by
+// the table of dhosmc/control/controller_parameters.hpp, so the checks and messages are those of
+// the CLI.
+#include <algorithm>
 #include <cstdint>
-#include <functional>
-#include <map>
 #include <string>
 
 #include "bindings.hpp"
 #include "dhosmc/control/baselines.hpp"
+#include "dhosmc/control/classics.hpp"
+#include "dhosmc/control/controller_parameters.hpp"
 #include "dhosmc/control/factory.hpp"
 #include "dhosmc/control/hosmc.hpp"
 #include "dhosmc/error.hpp"
@@ -19,107 +21,118 @@ namespace {
 
 using namespace pybind11::literals;
 
-/// Sets one field of the spec (or the sampling step) from a keyword argument.
-using Setter = std::function<void(ControllerSpec&, double& step, const py::handle&)>;
-
-template <class T, class F>
-Setter field(F member) {
-  return [member](ControllerSpec& s, double&, const py::handle& v) { s.*member = v.cast<T>(); };
+std::string type_name(const py::handle& v) {
+  return py::str(py::type::of(v).attr("__name__")).cast<std::string>();
 }
 
-// Numbers are range-checked as the scenario reader checks them (finite, |x| <= 1e150), naming
-// the keyword: k = inf is refused here, not found at t = 0 of a run.
-Setter number(double ControllerSpec::*member, const char* key,
-              NumberRange range = NumberRange::any()) {
-  return [member, key, range](ControllerSpec& s, double&, const py::handle& v) {
-    s.*member = checked_number(v.cast<double>(), key, range);
+// A Python value as the table's type wants it; anything else is refused with the words of the
+// other front-ends ("chi must be a number, got str"). Ranges are set_parameter's.
+ParameterValue python_value(const py::handle& v, const ControllerParameter& p) {
+  auto wrong = [&] {
+    return InputError(p.key + " must be " + std::string(expected_text(p.type)) + ", got " +
+                      type_name(v));
   };
+  const bool text = py::isinstance<py::str>(v), boolean = py::isinstance<py::bool_>(v);
+  try {
+    switch (p.type) {
+      case ParameterType::kNumber:
+        if (text || boolean) throw wrong();
+        return v.cast<double>();
+      case ParameterType::kInteger:
+        if (text || boolean || py::isinstance<py::float_>(v)) throw wrong();
+        try {
+          return v.cast<std::int64_t>();
+        } catch (const py::cast_error&) {  // beyond int64: out of any range, not wrapped
+          if (!py::isinstance<py::int_>(v)) throw;
+          throw InputError(p.key + " must be " + integer_range(p.lo, p.hi) + ", got " +
+                           py::str(v).cast<std::string>());
+        }
+      case ParameterType::kVector:
+        if (text) throw wrong();
+        return v.cast<Vector>();
+      case ParameterType::kMatrix:
+        if (text) throw wrong();
+        return v.cast<Matrix>();
+      case ParameterType::kChoice:
+      case ParameterType::kString:
+      case ParameterType::kDesign:
+        if (!text) throw wrong();
+        return v.cast<std::string>();
+    }
+  } catch (const py::cast_error&) {
+    throw wrong();
+  }
+  throw wrong();
 }
 
-template <class T>
-T checked_entries(T m, const char* key) {
-  for (Eigen::Index i = 0; i < m.size(); ++i)
-    checked_number(m.data()[i], std::string(key) + "[" + std::to_string(i) + "]");
-  return m;
+py::object python_object(const ParameterValue& v) {
+  return std::visit([](const auto& x) -> py::object { return py::cast(x); }, v);
 }
 
-template <class T>
-Setter array(T ControllerSpec::*member, const char* key) {
-  return [member, key](ControllerSpec& s, double&, const py::handle& v) {
-    s.*member = checked_entries(v.cast<T>(), key);
-  };
-}
-
-// One line per keyword.
-const std::map<std::string, Setter>& setters() {
-  static const std::map<std::string, Setter> table{
-      {"K", array(&ControllerSpec::K, "K")},
-      {"P", array(&ControllerSpec::P, "P")},
-      {"v_min", number(&ControllerSpec::v_min, "v_min")},
-      {"v_max", number(&ControllerSpec::v_max, "v_max",
-                       [] {
-                         NumberRange r;
-                         r.allow_inf = true;  // the default: no upper limit
-                         return r;
-                       }())},
-      {"chi", number(&ControllerSpec::chi, "chi")},
-      {"eta", number(&ControllerSpec::eta, "eta")},
-      {"k", number(&ControllerSpec::k, "k")},
-      {"c", array(&ControllerSpec::c, "c")},
-      {"name", field<std::string>(&ControllerSpec::name)},
-      {"norm",
-       [](ControllerSpec& s, double&, const py::handle& v) {
-         const auto m = v.cast<std::string>();
-         if (m != "newton" && m != "bisection")
-           throw InputError("norm must be \"newton\" or \"bisection\", got \"" + m + "\"");
-         s.norm.method = m == "newton" ? NormMethod::kNewton : NormMethod::kBisection;
-       }},
-      {"bisection_tolerance",
-       [](ControllerSpec& s, double&, const py::handle& v) {
-         s.norm.bisection_tolerance =
-             checked_number(v.cast<double>(), "bisection_tolerance", NumberRange::non_negative());
-       }},
-      {"bisection_max_steps",
-       [](ControllerSpec& s, double&, const py::handle& v) {
-         // As an int64 first: a cast to int must not wrap.
-         s.norm.bisection_max_steps = static_cast<int>(
-             checked_integer(v.cast<std::int64_t>(), "bisection_max_steps", 0, 10000));
-       }},
-      {"design",  // a design dict or file supplies K and P
-       [](ControllerSpec& s, double&, const py::handle& v) {
-         const Design d = design_from_object(v);
-         s.K = d.K;
-         s.P = d.P;
-       }},
-      {"step", [](ControllerSpec&, double& step,
-                  const py::handle& v) { step = checked_number(v.cast<double>(), "step"); }},
-  };
-  return table;
-}
-
+// make_controller's keyword arguments: the keys of controller_parameters() (observer options as
+// observer={...} or "observer.<key>"), plus step (the sampling step h) and n (the plant order,
+// 0: from the parameters) that a scenario file has elsewhere.
 std::unique_ptr<Controller> build(const std::string& kind, const py::kwargs& kwargs) {
   ControllerSpec spec;
-  spec.kind = kind;
+  spec.kind = controller_kind(kind);
   spec.name = kind;
   double step = 0.0;
-  std::vector<std::string> names;
-  for (const auto& [key, setter] : setters()) names.push_back(key);
+  int n = 0;
+  std::vector<std::string> names{"step", "n", "observer"};
+  for (const auto& p : controller_parameters())
+    if (p.key != "kind") names.push_back(p.key);
+  std::vector<std::pair<std::string, py::handle>> items;
   for (const auto& [key, value] : kwargs) {
     const auto name = key.cast<std::string>();
-    const auto it = setters().find(name);
-    if (it == setters().end()) {
+    if (name != "observer") {
+      items.emplace_back(name, value);
+      continue;
+    }
+    if (!py::isinstance<py::dict>(value))
+      throw InputError("observer must be a dict (kind=\"levant\", order, L, ...), got " +
+                       type_name(value));
+    for (const auto& [k, v] : py::reinterpret_borrow<py::dict>(value))
+      items.emplace_back("observer." + py::str(k).cast<std::string>(), v);
+  }
+  std::vector<std::string> given;
+  for (const auto& [name, value] : items) {
+    if (name == "step") {
+      ControllerParameter h;
+      h.key = "step";
+      step = checked_number(std::get<double>(python_value(value, h)), "step");
+      continue;
+    }
+    if (name == "n") {
+      ControllerParameter order;
+      order.key = "n";
+      order.type = ParameterType::kInteger;
+      n = static_cast<int>(
+          checked_integer(std::get<std::int64_t>(python_value(value, order)), "n", 1, kMaxOrder));
+      continue;
+    }
+    const ControllerParameter* p = find_controller_parameter(name);
+    if (p == nullptr || name == "kind") {
       const std::string near = nearest_name(name, names);
       throw InputError("unknown controller parameter \"" + name + "\"" +
                        (near.empty() ? "" : " (did you mean \"" + near + "\"?)"));
     }
-    try {
-      it->second(spec, step, value);
-    } catch (const py::cast_error&) {
-      throw InputError(name + " has the wrong type");
+    if (const std::string why = not_applicable(spec.kind, name); !why.empty())
+      throw InputError(why);
+    if (p->type == ParameterType::kDesign) {  // a design dict or file supplies K and P
+      const Design d = design_from_object(value);
+      spec.K = d.K;
+      spec.P = d.P;
+    } else {
+      set_parameter(spec, name, python_value(value, *p));
     }
+    given.push_back(name);
   }
+  auto has = [&](const char* k) { return std::find(given.begin(), given.end(), k) != given.end(); };
+  if (has("design") && (has("K") || has("P")))
+    throw InputError("design and K/P are exclusive: the design supplies K and P");
+  if (const std::string m = missing_parameter(spec.kind, given); !m.empty()) throw InputError(m);
   try {
-    return make_controller(spec, step);
+    return make_controller(spec, step, n);
   } catch (const InputError& e) {
     throw InputError(kind + ": " + e.what());
   }
@@ -129,8 +142,50 @@ std::unique_ptr<Controller> build(const std::string& kind, const py::kwargs& kwa
 template <class T>
 void bind_kind(py::module_& m, const char* py_name, const std::string& kind, const char* doc) {
   py::class_<T, Controller>(m, py_name, doc).def(py::init([kind](const py::kwargs& kw) {
-    return std::unique_ptr<T>(static_cast<T*>(build(kind, kw).release()));
+    std::unique_ptr<Controller> c = build(kind, kw);
+    if (dynamic_cast<T*>(c.get()) == nullptr)  // an observer wraps it
+      throw InputError(std::string(py_name) + ": use make_controller(\"" + kind +
+                       "\", observer=...) for output feedback");
+    return std::unique_ptr<T>(static_cast<T*>(c.release()));
   }));
+}
+
+py::list parameters() {
+  py::list out;
+  for (const auto& p : controller_parameters()) {
+    py::dict d;
+    static const char* const types[] = {"number", "integer", "vector", "matrix",
+                                        "choice", "string",  "design"};
+    d["key"] = p.key;
+    d["type"] = types[static_cast<int>(p.type)];
+    if (p.type == ParameterType::kInteger) {
+      d["lo"] = p.lo;
+      d["hi"] = p.hi;
+    } else if (p.type == ParameterType::kNumber || p.type == ParameterType::kVector ||
+               p.type == ParameterType::kMatrix) {
+      d["range"] = describe(p.range);
+    }
+    if (!p.choices.empty()) d["choices"] = p.choices;
+    py::list kinds;
+    for (const ControllerKind k : p.kinds) kinds.append(std::string(to_string(k)));
+    d["kinds"] = kinds;
+    d["doc"] = p.doc;
+    d["default"] = p.default_text;
+    d["example"] = python_object(p.example);
+    out.append(d);
+  }
+  return out;
+}
+
+py::list parameter_cases() {
+  py::list out;
+  for (const auto& c : controller_parameter_cases()) {
+    py::list params;
+    for (const auto& [k, v] : c.params) params.append(py::make_tuple(k, python_object(v)));
+    out.append(py::dict("name"_a = c.name, "kind"_a = c.kind, "params"_a = params,
+                        "error"_a = c.error, "n"_a = kCaseOrder, "step"_a = kCaseStep));
+  }
+  return out;
 }
 
 }  // namespace
@@ -168,9 +223,24 @@ void bind_control(py::module_& m) {
   bind_kind<LinearFeedback>(m, "LinearFeedback", "linear", "u = K y: LinearFeedback(K=)");
   bind_kind<FirstOrderSmc>(m, "FirstOrderSmc", "smc", "u = -k sign(c'y): FirstOrderSmc(k=, c=)");
 
+  bind_kind<SuperTwisting>(m, "SuperTwisting", "super-twisting",
+                           "Super-twisting on sigma = c'y: SuperTwisting(c=, L=, k1=, k2=, step=)");
+  bind_kind<Twisting>(m, "Twisting", "twisting", "Twisting (n = 2): Twisting(r1=, r2=)");
+  bind_kind<QuasiContinuous>(m, "QuasiContinuous", "quasi-continuous",
+                             "Levant's quasi-continuous controller: QuasiContinuous(alpha=, "
+                             "betas=, n=)");
+
   m.def("controller_kinds", &controller_kinds, "The kind names of make_controller.");
+  m.def("controller_parameters", &parameters,
+        "The keys of a [[controller]] table (observer.* for [controller.observer]): type, range, "
+        "kinds, default, meaning; the keyword arguments of make_controller.");
+  m.def("controller_parameter_cases", &parameter_cases,
+        "Test cases generated from controller_parameters(): kind, params (key, value), n, step "
+        "and the error expected (empty: accepted). A design value stands for a valid design.");
   m.def("make_controller", &build, "kind"_a,
-        "Any controller by its kind name (as in a scenario file) and keyword parameters.");
+        "Any controller by its kind name (as in a scenario file) and keyword parameters: the keys "
+        "of its [[controller]] table (controller_parameters(); observer={...} for "
+        "[controller.observer]), step (the sampling step) and n (the plant order).");
 }
 
 }  // namespace dhosmc::python

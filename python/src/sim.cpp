@@ -79,7 +79,7 @@ py::object finite_or_none(double v) {
 /// The "controllers" entries of metrics.json for one loop (null where undefined or infinite).
 py::dict metrics_dict(const ControllerSpec& c, const RunMetrics& m, const LoopStatus& st, int n) {
   py::dict out;
-  out["kind"] = c.kind;
+  out["kind"] = std::string(to_string(c.kind));
   const auto names = metric_names(n);
   const auto values = metric_values(m);
   for (std::size_t i = 0; i < names.size(); ++i) out[names[i].c_str()] = finite_or_none(values[i]);
@@ -128,7 +128,7 @@ py::dict simulate(const std::string& source, bool is_text, const std::vector<std
     Trace& tr = collector->traces()[i];
     const auto rows = static_cast<py::ssize_t>(tr.t.size());
     py::dict r;
-    r["kind"] = s.controllers[i].kind;
+    r["kind"] = std::string(to_string(s.controllers[i].kind));
     r["t"] = to_numpy(std::move(tr.t), {rows});
     r["x"] = to_numpy(std::move(tr.x), {rows, n});
     r["y"] = to_numpy(std::move(tr.y), {rows, n});

@@ -12,13 +12,12 @@
 namespace dhosmc {
 
 const std::vector<std::string>& controller_kinds() {
-  static const std::vector<std::string> kinds{
-      "hosmc", "delayed-hosmc", "linear", "smc", "super-twisting", "twisting", "quasi-continuous"};
+  static const std::vector<std::string> kinds = [] {
+    std::vector<std::string> v;
+    for (const ControllerKind k : kControllerKinds) v.emplace_back(to_string(k));
+    return v;
+  }();
   return kinds;
-}
-
-bool accepts_observer(const std::string& kind) {
-  return kind != "smc" && kind != "super-twisting";
 }
 
 namespace {
@@ -28,23 +27,15 @@ std::unique_ptr<Controller> make_state_feedback(const ControllerSpec& s, double 
 }  // namespace
 
 std::unique_ptr<Controller> make_controller(const ControllerSpec& s, double step, int n) {
-  if (s.observer.kind.empty()) return make_state_feedback(s, step, n);
+  if (s.observer.kind == ObserverKind::kNone) return make_state_feedback(s, step, n);
   if (!accepts_observer(s.kind))
-    throw InputError("observer does not apply to kind " + s.kind +
+    throw InputError("observer does not apply to kind " + std::string(to_string(s.kind)) +
                      ": its sliding variable σ = cᵀy is a measured output");
-  if (s.observer.kind != "levant")
-    throw InputError("observer.kind \"" + s.observer.kind + "\" is not one of levant");
   auto inner = make_state_feedback(s, step, n);
   LevantParams p;
   p.order = s.observer.order == 0 ? inner->order() - 1 : s.observer.order;
   p.L = s.observer.L;
-  if (s.observer.discretization == "explicit")
-    p.discretization = DifferentiatorDiscretization::kExplicit;
-  else if (s.observer.discretization == "taylor")
-    p.discretization = DifferentiatorDiscretization::kTaylor;
-  else
-    throw InputError("observer.discretization \"" + s.observer.discretization +
-                     "\" is not one of explicit | taylor");
+  p.discretization = s.observer.discretization;
   p.lambda = s.observer.lambda;
   try {
     return std::make_unique<OutputFeedback>(std::move(inner), p, step);
@@ -56,41 +47,43 @@ std::unique_ptr<Controller> make_controller(const ControllerSpec& s, double step
 namespace {
 
 std::unique_ptr<Controller> make_state_feedback(const ControllerSpec& s, double step, int n) {
-  if (s.kind == "hosmc" || s.kind == "delayed-hosmc") {
-    if (s.P.size() == 0) throw InputError("P is required for kind " + s.kind);
-    if (s.K.size() == 0) throw InputError("K is required for kind " + s.kind);
-    const IlfDiscretization disc = parse_ilf_discretization(s.discretization);
-    if (s.kind == "hosmc")
-      return std::make_unique<Hosmc>(HosmcParams{{s.K, s.P}, s.v_min, s.v_max, s.norm, disc, step});
-    return std::make_unique<DelayedHosmc>(
-        DelayedHosmcParams{{s.K, s.P}, s.chi, s.eta, step, s.norm, disc});
+  const std::string kind(to_string(s.kind));
+  switch (s.kind) {
+    case ControllerKind::kHosmc:
+    case ControllerKind::kDelayedHosmc: {
+      if (s.P.size() == 0) throw InputError("P is required for kind " + kind);
+      if (s.K.size() == 0) throw InputError("K is required for kind " + kind);
+      const IlfDiscretization disc = s.discretization;
+      if (s.kind == ControllerKind::kHosmc)
+        return std::make_unique<Hosmc>(
+            HosmcParams{{s.K, s.P}, s.v_min, s.v_max, s.norm, disc, step});
+      return std::make_unique<DelayedHosmc>(
+          DelayedHosmcParams{{s.K, s.P}, s.chi, s.eta, step, s.norm, disc});
+    }
+    case ControllerKind::kLinear:
+      if (s.K.size() == 0) throw InputError("K is required for kind linear");
+      return std::make_unique<LinearFeedback>(s.K);
+    case ControllerKind::kSmc:
+      if (s.c.size() == 0) throw InputError("c is required for kind smc");
+      return std::make_unique<FirstOrderSmc>(s.k, s.c);
+    case ControllerKind::kSuperTwisting:
+      if (s.c.size() == 0) throw InputError("c is required for kind super-twisting");
+      return std::make_unique<SuperTwisting>(SuperTwistingParams{s.c, s.L, s.k1, s.k2, step});
+    case ControllerKind::kTwisting:
+      if (n != 0 && n != 2)
+        throw InputError("kind twisting needs plant.order = 2, got " + std::to_string(n));
+      return std::make_unique<Twisting>(TwistingParams{s.r1, s.r2});
+    case ControllerKind::kQuasiContinuous: {
+      if (!(s.alpha > 0.0)) throw InputError("alpha (> 0) is required for kind quasi-continuous");
+      const int r = n != 0 ? n : static_cast<int>(s.betas.size()) + 1;
+      if (r > 5)
+        throw InputError("kind quasi-continuous needs plant.order (= r) in 1..5, got " +
+                         std::to_string(r));
+      return std::make_unique<QuasiContinuous>(QuasiContinuousParams{r, s.alpha, s.betas});
+    }
   }
-  if (s.kind == "linear") {
-    if (s.K.size() == 0) throw InputError("K is required for kind linear");
-    return std::make_unique<LinearFeedback>(s.K);
-  }
-  if (s.kind == "smc") {
-    if (s.c.size() == 0) throw InputError("c is required for kind smc");
-    return std::make_unique<FirstOrderSmc>(s.k, s.c);
-  }
-  if (s.kind == "super-twisting") {
-    if (s.c.size() == 0) throw InputError("c is required for kind super-twisting");
-    return std::make_unique<SuperTwisting>(SuperTwistingParams{s.c, s.L, s.k1, s.k2, step});
-  }
-  if (s.kind == "twisting") {
-    if (n != 0 && n != 2)
-      throw InputError("kind twisting needs plant.order = 2, got " + std::to_string(n));
-    return std::make_unique<Twisting>(TwistingParams{s.r1, s.r2});
-  }
-  if (s.kind == "quasi-continuous") {
-    if (!(s.alpha > 0.0)) throw InputError("alpha (> 0) is required for kind quasi-continuous");
-    const int r = n != 0 ? n : static_cast<int>(s.betas.size()) + 1;
-    if (r > 5)
-      throw InputError("kind quasi-continuous needs plant.order (= r) in 1..5, got " +
-                       std::to_string(r));
-    return std::make_unique<QuasiContinuous>(QuasiContinuousParams{r, s.alpha, s.betas});
-  }
-  throw InputError("kind \"" + s.kind + "\" is not a controller kind");
+  throw InputError("kind " + std::to_string(static_cast<int>(s.kind)) +
+                   " is not a controller kind");
 }
 
 }  // namespace

@@ -44,10 +44,10 @@ OutputWriter::OutputWriter(const std::filesystem::path& dir, const Scenario& s, 
     for (int j = 1; j <= n_; ++j) header += ",x" + std::to_string(j);
     for (int j = 1; j <= n_; ++j) header += ",y" + std::to_string(j);
     header += ",u,d,V,Psi";
-    if (!s.controllers[i].observer.kind.empty())  // output feedback: the estimates x̂
+    if (s.controllers[i].observer.kind != ObserverKind::kNone)  // output feedback: the estimates x̂
       for (int j = 1; j <= n_; ++j) header += ",xhat" + std::to_string(j);
     header += "\n";
-    st.estimates = !s.controllers[i].observer.kind.empty();
+    st.estimates = s.controllers[i].observer.kind != ObserverKind::kNone;
     put_row(st, header.data(), header.size());
     metrics_.emplace_back(n_, t_half, options);
   }
@@ -116,7 +116,8 @@ std::uint64_t projected_csv_bytes(const Scenario& s, int every) {
   const auto rows = static_cast<std::uint64_t>(step_count(s.simulation) / std::max(1, every) + 1);
   std::uint64_t bytes = 0;
   for (const auto& c : s.controllers) {
-    const std::uint64_t columns = 2 * s.order + 5 + (c.observer.kind.empty() ? 0 : s.order);
+    const std::uint64_t columns =
+        2 * s.order + 5 + (c.observer.kind == ObserverKind::kNone ? 0 : s.order);
     bytes += rows * columns * kMaxFieldBytes;
   }
   return bytes;
@@ -141,7 +142,7 @@ void write_metrics_json(const std::filesystem::path& file, const Scenario& s,
   for (std::size_t i = 0; i < s.controllers.size(); ++i) {
     const RunMetrics& m = metrics[i];
     ordered_json c;
-    c["kind"] = s.controllers[i].kind;
+    c["kind"] = std::string(to_string(s.controllers[i].kind));
     c["final_norm"] = m.final_norm;
     c["max_abs_u"] = m.max_abs_u;
     c["chattering"] = m.chattering;
@@ -181,8 +182,9 @@ std::string metrics_table(const Scenario& s, const std::vector<RunMetrics>& metr
     char st[64] = "ok";
     if (status[i].diverged) std::snprintf(st, sizeof st, "diverged at t = %.6g", status[i].time);
     std::snprintf(line, sizeof line, "%-16s %-14s %12.4g %12.4g %12.4g %12.4g  %s\n",
-                  s.controllers[i].name.c_str(), s.controllers[i].kind.c_str(), m.final_norm,
-                  m.max_abs_u, m.chattering, m.rms_u_plus_d, st);
+                  s.controllers[i].name.c_str(),
+                  std::string(to_string(s.controllers[i].kind)).c_str(), m.final_norm, m.max_abs_u,
+                  m.chattering, m.rms_u_plus_d, st);
     out += line;
   }
   return out;

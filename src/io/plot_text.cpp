@@ -153,7 +153,9 @@ std::string titles(const std::string& title, const std::string& subtitle, int he
 }
 
 std::string controller_label(const ControllerSpec& c, bool parameters) {
-  const std::string semi = c.discretization == "semi-implicit" ? ", semi-implicit" : "";
+  const std::string kind(to_string(c.kind));
+  const std::string semi =
+      c.discretization == IlfDiscretization::kSemiImplicit ? ", semi-implicit" : "";
   std::string d;
   if (!parameters) {
     static const char* const names[][2] = {
@@ -161,31 +163,31 @@ std::string controller_label(const ControllerSpec& c, bool parameters) {
         {"linear", "linear feedback"},           {"smc", "first-order SMC"},
         {"super-twisting", "super-twisting"},    {"twisting", "twisting"},
         {"quasi-continuous", "quasi-continuous"}};
-    d = c.kind;
+    d = kind;
     for (const auto& k : names)
-      if (c.kind == k[0]) d = k[1];
-  } else if (c.kind == "delayed-hosmc") {
+      if (kind == k[0]) d = k[1];
+  } else if (kind == "delayed-hosmc") {
     d = "delayed HOSMC (χ = " + number(c.chi) + ", η = " + number(c.eta) + " s" + semi + ")";
-  } else if (c.kind == "hosmc") {
+  } else if (kind == "hosmc") {
     std::string p;
     if (c.v_min > 0) p += "V_min = " + number(c.v_min);
     if (std::isfinite(c.v_max)) p += (p.empty() ? "" : ", ") + ("V_max = " + number(c.v_max));
     if (!semi.empty()) p += (p.empty() ? "" : ", ") + std::string("semi-implicit");
     d = "ILF HOSMC" + (p.empty() ? "" : " (" + p + ")");
-  } else if (c.kind == "linear") {
+  } else if (kind == "linear") {
     d = "linear feedback u = Kx";
-  } else if (c.kind == "smc") {
+  } else if (kind == "smc") {
     d = "first-order SMC (k = " + number(c.k) + ")";
-  } else if (c.kind == "super-twisting") {
+  } else if (kind == "super-twisting") {
     d = "super-twisting (L = " + number(c.L) + ")";
-  } else if (c.kind == "twisting") {
+  } else if (kind == "twisting") {
     d = "twisting (r₁ = " + number(c.r1) + ", r₂ = " + number(c.r2) + ")";
-  } else if (c.kind == "quasi-continuous") {
+  } else if (kind == "quasi-continuous") {
     d = "quasi-continuous (α = " + number(c.alpha) + ")";
   } else {
-    d = c.kind;
+    d = kind;
   }
-  if (!c.observer.kind.empty()) d += ", y₁ only (Levant differentiator)";
+  if (c.observer.kind != ObserverKind::kNone) d += ", y₁ only (Levant differentiator)";
   auto letters = [](const std::string& s) {
     std::string out;
     for (unsigned char ch : s)
@@ -193,7 +195,7 @@ std::string controller_label(const ControllerSpec& c, bool parameters) {
     return out;
   };
   const std::string n = letters(c.name);
-  if (c.name == c.kind || letters(d).rfind(n, 0) == 0) return d;
+  if (c.name == kind || letters(d).rfind(n, 0) == 0) return d;
   return c.name + ": " + d;
 }
 

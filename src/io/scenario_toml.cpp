@@ -11,6 +11,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "dhosmc/control/controller_parameters.hpp"
 #include "dhosmc/error.hpp"
 #include "dhosmc/input.hpp"
 #include "dhosmc/io/design_file.hpp"
@@ -35,53 +36,6 @@ const std::map<std::string, std::vector<std::string>>& section_keys() {
   return keys;
 }
 
-const std::vector<std::string> kControllerKeys{"name",
-                                               "kind",
-                                               "K",
-                                               "P",
-                                               "v_min",
-                                               "v_max",
-                                               "chi",
-                                               "eta",
-                                               "k",
-                                               "c",
-                                               "norm",
-                                               "bisection_tolerance",
-                                               "bisection_max_steps",
-                                               "design",
-                                               "discretization",
-                                               "L",
-                                               "k1",
-                                               "k2",
-                                               "r1",
-                                               "r2",
-                                               "alpha",
-                                               "betas",
-                                               "observer"};
-
-// Keys of [controller.observer].
-const std::vector<std::string> kObserverKeys{"kind", "order", "L", "discretization", "lambda"};
-
-// Keys (besides name, kind) that apply to each controller kind.
-const std::vector<std::string>& kind_keys(const std::string& kind) {
-  static const std::map<std::string, std::vector<std::string>> keys{
-      {"hosmc",
-       {"K", "P", "v_min", "v_max", "norm", "bisection_tolerance", "bisection_max_steps", "design",
-        "discretization", "observer"}},
-      {"delayed-hosmc",
-       {"K", "P", "chi", "eta", "norm", "bisection_tolerance", "bisection_max_steps", "design",
-        "discretization", "observer"}},
-      {"linear", {"K", "observer"}},
-      {"smc", {"k", "c"}},
-      {"super-twisting", {"c", "L", "k1", "k2"}},
-      {"twisting", {"r1", "r2", "observer"}},
-      {"quasi-continuous", {"alpha", "betas", "observer"}},
-  };
-  static const std::vector<std::string> none;
-  const auto it = keys.find(kind);
-  return it == keys.end() ? none : it->second;
-}
-
 bool contains(const std::vector<std::string>& v, const std::string& s) {
   return std::find(v.begin(), v.end(), s) != v.end();
 }
@@ -90,21 +44,6 @@ std::string join(const std::vector<std::string>& v, const char* sep = ", ") {
   std::string out;
   for (const auto& s : v) out += (out.empty() ? "" : sep) + s;
   return out;
-}
-
-std::size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diag = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diag = up;
-    }
-  }
-  return row[b.size()];
 }
 
 std::string unknown_key(const std::string& key, const std::vector<std::string>& candidates) {
@@ -334,11 +273,12 @@ void apply_override(toml::table& root, const std::string& text) {
     target = n->as_table();
     if (target == nullptr) throw InputError(parts[0] + " must be a table ([" + parts[0] + "])");
     leaf = parts[1];
-  } else if (parts.size() == 3 && parts[0] == "controller" && contains(kControllerKeys, parts[2])) {
+  } else if (parts.size() == 3 && parts[0] == "controller" &&
+             contains(controller_keys(), parts[2])) {
     target = &select_controller(root, parts[1], where);
     leaf = parts[2];
   } else if (parts.size() == 4 && parts[0] == "controller" && parts[2] == "observer" &&
-             contains(kObserverKeys, parts[3])) {  // controller.<sel>.observer.<key>
+             contains(observer_keys(), parts[3])) {  // controller.<sel>.observer.<key>
     toml::table& ctl = select_controller(root, parts[1], where);
     if (!ctl.contains("observer")) ctl.insert("observer", toml::table{});
     target = ctl.get("observer")->as_table();
@@ -349,7 +289,7 @@ void apply_override(toml::table& root, const std::string& text) {
     for (const auto& [s, keys] : sections)
       for (const auto& k : keys) candidates.push_back(s + "." + k);
     const std::string sel = parts.size() >= 3 && parts[0] == "controller" ? parts[1] : "0";
-    for (const auto& k : kControllerKeys) candidates.push_back("controller." + sel + "." + k);
+    for (const auto& k : controller_keys()) candidates.push_back("controller." + sel + "." + k);
     const std::string best = nearest_name(key, candidates);
     throw InputError(where + ": unknown key '" + key + "'" +
                      (best.empty() ? " (keys are section.key or controller.<index|name>.key)"
@@ -377,92 +317,82 @@ void if_present(const toml::table* t, const char* key, F&& f) {
   if (const toml::node* n = t->get(key)) f(*n);
 }
 
+// A value of the table's type as TOML holds it; the ranges are set_parameter's, checked here as
+// well so that the messages show the TOML value (`label` names the key).
+ParameterValue toml_value(const toml::node& n, const ControllerParameter& p,
+                          const std::string& label) {
+  switch (p.type) {
+    case ParameterType::kNumber:
+      return number(n, label, p.range);
+    case ParameterType::kInteger:
+      return integer(n, label, p.lo, p.hi);
+    case ParameterType::kVector:
+      return vector(n, label);
+    case ParameterType::kMatrix:
+      return matrix(n, label);
+    case ParameterType::kChoice:
+      return choice(n, label, p.choices);
+    case ParameterType::kString:
+    case ParameterType::kDesign:
+      return string(n, label);
+  }
+  return 0.0;
+}
+
+std::vector<std::string> keys_of(const toml::table& t, const std::string& prefix = "") {
+  std::vector<std::string> keys;
+  for (auto&& [k, v] : t) keys.push_back(prefix + std::string(k.str()));
+  return keys;
+}
+
+// Driven by controller_parameters(): the keys, their types, ranges and kinds.
 void read_controller(const toml::table& t, std::size_t index, ScenarioFile& file,
                      ControllerSpec& c) {
   const std::string tag = "controller[" + std::to_string(index) + "]";
   if (const toml::node* n = t.get("name")) c.name = string(*n, tag + ".name");
   const std::string prefix = tag + (c.name.empty() ? "" : " \"" + c.name + "\"") + ": ";
-  check_keys(t, kControllerKeys, "", prefix);
+  check_keys(t, controller_keys(), "", prefix);
   const toml::node* kind = t.get("kind");
   if (kind == nullptr)
     throw InputError(prefix + "kind is required (" + join(controller_kinds(), " | ") + ")");
-  c.kind = string(*kind, prefix + "kind");
-  if (!contains(controller_kinds(), c.kind)) {
-    const std::string best = nearest_name(c.kind, controller_kinds());
-    throw InputError(prefix + "unknown kind \"" + c.kind + "\"" +
-                     (best.empty() ? "" : " — did you mean \"" + best + "\"?") +
-                     " (kinds: " + join(controller_kinds()) + ")");
+  const std::string kind_name = string(*kind, prefix + "kind");
+  try {
+    c.kind = controller_kind(kind_name);
+  } catch (const InputError& e) {
+    throw InputError(prefix + e.what());
   }
-  if (c.name.empty()) c.name = c.kind;
+  if (c.name.empty()) c.name = kind_name;
   const std::string p = tag + " \"" + c.name + "\": ";
-  const auto& applicable = kind_keys(c.kind);
-  for (auto&& [k, v] : t) {
-    const std::string key(k.str());
-    if (key == "observer" && !accepts_observer(c.kind))
-      throw InputError(p + "observer does not apply to kind \"" + c.kind +
-                       "\": its sliding variable σ = cᵀy is a measured output of relative degree "
-                       "one (an observer serves the state-feedback kinds)");
-    if (key != "name" && key != "kind" && !contains(applicable, key))
-      throw InputError(p + key + " does not apply to kind \"" + c.kind +
-                       "\" (its keys: " + join(applicable) + ")");
-  }
-  if_present(&t, "K", [&](auto& n) { c.K = vector(n, p + "K"); });
-  if_present(&t, "P", [&](auto& n) { c.P = matrix(n, p + "P"); });
+  for (const auto& key : keys_of(t))
+    if (const std::string why = not_applicable(c.kind, key); !why.empty())
+      throw InputError(p + why);
   // chi > 1, eta > 0, v_min <= v_max, … are the constructors' checks (make_controllers); here
   // every number is bounded (finite, |x| <= 1e150), so that inf never reaches a controller.
-  if_present(&t, "v_min", [&](auto& n) { c.v_min = number(n, p + "v_min"); });
-  if_present(&t, "v_max", [&](auto& n) {  // inf (the default): no upper limit
-    NumberRange r;
-    r.allow_inf = true;
-    c.v_max = number(n, p + "v_max", r);
-  });
-  if_present(&t, "chi", [&](auto& n) { c.chi = number(n, p + "chi"); });
-  if_present(&t, "eta", [&](auto& n) { c.eta = number(n, p + "eta"); });
-  if_present(&t, "k", [&](auto& n) { c.k = number(n, p + "k"); });
-  if_present(&t, "c", [&](auto& n) { c.c = vector(n, p + "c"); });
-  if_present(&t, "norm", [&](auto& n) {
-    c.norm.method = choice(n, p + "norm", {"newton", "bisection"}) == "newton"
-                        ? NormMethod::kNewton
-                        : NormMethod::kBisection;
-  });
-  if_present(&t, "bisection_tolerance", [&](auto& n) {
-    c.norm.bisection_tolerance = number(n, p + "bisection_tolerance", NumberRange::non_negative());
-  });
-  if_present(&t, "bisection_max_steps", [&](auto& n) {
-    c.norm.bisection_max_steps = static_cast<int>(integer(n, p + "bisection_max_steps", 0, 10000));
-  });
-  if_present(&t, "discretization", [&](auto& n) {
-    c.discretization = choice(n, p + "discretization", {"explicit", "semi-implicit"});
-  });
-  auto positive = [&](const toml::node& n, const std::string& key) {
-    return number(n, p + key, NumberRange::positive());
-  };
-  if_present(&t, "L", [&](auto& n) { c.L = positive(n, "L"); });
-  if_present(&t, "k1", [&](auto& n) { c.k1 = positive(n, "k1"); });
-  if_present(&t, "k2", [&](auto& n) { c.k2 = positive(n, "k2"); });
-  if_present(&t, "r1", [&](auto& n) { c.r1 = positive(n, "r1"); });
-  if_present(&t, "r2", [&](auto& n) { c.r2 = positive(n, "r2"); });
-  if_present(&t, "alpha", [&](auto& n) { c.alpha = positive(n, "alpha"); });
-  if_present(&t, "betas", [&](auto& n) { c.betas = vector(n, p + "betas"); });
-  if (c.kind == "quasi-continuous" && !t.contains("alpha"))
-    throw InputError(p + "alpha (the amplitude, > 0) is required for kind quasi-continuous");
+  for (const ControllerParameter& param : controller_parameters()) {
+    if (param.key == "name" || param.key == "kind" || param.type == ParameterType::kDesign ||
+        param.key.rfind("observer.", 0) == 0)
+      continue;
+    if_present(&t, param.key.c_str(), [&](auto& n) {
+      set_parameter(c, param.key, toml_value(n, param, p + param.key), p + param.key);
+    });
+  }
+  std::vector<std::string> given = keys_of(t);
+  given.erase(std::remove(given.begin(), given.end(), "observer"), given.end());  // just below
+  if (const std::string m = missing_parameter(c.kind, given); !m.empty()) throw InputError(p + m);
   if_present(&t, "observer", [&](auto& n) {
-    const std::string o = p + "observer";
     const toml::table* ot = n.as_table();
-    if (ot == nullptr) wrong_type(n, o, "a table ([controller.observer])");
-    check_keys(*ot, kObserverKeys, "observer.", p);
-    const toml::node* k = ot->get("kind");
-    if (k == nullptr) throw InputError(o + ".kind is required (levant)");
-    c.observer.kind = choice(*k, o + ".kind", {"levant"});
-    if_present(ot, "order", [&](auto& v) {
-      c.observer.order = static_cast<int>(integer(v, o + ".order", 1, kMaxOrder));
-    });
-    if_present(ot, "L", [&](auto& v) { c.observer.L = positive(v, "observer.L"); });
-    if_present(ot, "discretization", [&](auto& v) {
-      c.observer.discretization = choice(v, o + ".discretization", {"explicit", "taylor"});
-    });
-    if_present(ot, "lambda", [&](auto& v) { c.observer.lambda = vector(v, o + ".lambda"); });
+    if (ot == nullptr) wrong_type(n, p + "observer", "a table ([controller.observer])");
+    check_keys(*ot, observer_keys(), "observer.", p);
+    given = keys_of(*ot, "observer.");
+    given.push_back("observer");
+    if (const std::string m = missing_parameter(c.kind, given); !m.empty()) throw InputError(p + m);
+    for (const ControllerParameter& param : controller_parameters())
+      if (param.key.rfind("observer.", 0) == 0)
+        if_present(ot, param.key.c_str() + 9, [&](auto& v) {
+          set_parameter(c, param.key, toml_value(v, param, p + param.key), p + param.key);
+        });
   });
+  // The design file: the TOML conversion of the table's kDesign key.
   if_present(&t, "design", [&](auto& n) {
     const std::string rel = string(n, p + "design");
     if (t.contains("K") || t.contains("P"))
@@ -576,17 +506,6 @@ bool valid_file_name(const std::string& s) {
 }
 
 }  // namespace
-
-std::string nearest_name(const std::string& word, const std::vector<std::string>& candidates) {
-  std::string best;
-  std::size_t best_d = std::numeric_limits<std::size_t>::max();
-  for (const auto& c : candidates) {
-    const std::size_t d = edit_distance(word, c);
-    if (d < best_d) best_d = d, best = c;
-  }
-  const std::size_t limit = std::max<std::size_t>(2, word.size() / 3);
-  return best_d <= limit && best_d < word.size() ? best : "";
-}
 
 ScenarioFile read_scenario_text(const std::string& text, const std::string& path,
                                 const std::vector<std::string>& overrides) {

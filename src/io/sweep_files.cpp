@@ -456,7 +456,8 @@ std::string sweep_rows(const SweepSpec& spec, const Scenario& s, const SweepRun&
     prefix += "," + csv_field(spec.axes[i].values[c[i]]);
   std::string out;
   for (std::size_t j = 0; j < s.controllers.size(); ++j) {
-    out += prefix + "," + s.controllers[j].name + "," + s.controllers[j].kind + "," +
+    out += prefix + "," + s.controllers[j].name + "," +
+           std::string(to_string(s.controllers[j].kind)) + "," +
            (run.status[j].diverged ? "1" : "0");
     for (double v : metric_values(run.metrics[j])) out += "," + number_text(v);
     out += '\n';
@@ -664,7 +665,7 @@ void write_sweep_summary(const fs::path& dir, const SweepSpec& spec, const Scena
     ordered_json ctl = ordered_json::object();
     for (std::size_t k = 0; k < nc; ++k) {
       ordered_json e;
-      e["kind"] = s.controllers[k].kind;
+      e["kind"] = std::string(to_string(s.controllers[k].kind));
       e["runs"] = runs[p][k];
       e["diverged"] = diverged[p][k];
       ordered_json ms = ordered_json::object();
@@ -786,7 +787,7 @@ std::vector<ReferenceCurve> certificate_curves(const SweepSpec& spec,
   const auto files = controller_design_files(spec, base);
   for (std::size_t c = 0; c < base.controllers.size(); ++c) {
     const ControllerSpec& cs = base.controllers[c];
-    if (cs.kind != "delayed-hosmc") continue;
+    if (cs.kind != ControllerKind::kDelayedHosmc) continue;
     const std::string who = "controller \"" + cs.name + "\"";
     bool fixed = true;
     for (const SweepPoint& p : points)

@@ -126,7 +126,7 @@ TEST(Factory, BuildsEveryKindAndRejectsUnknown) {
   for (const std::string& kind : controller_kinds()) {
     if (kind == "twisting") continue;  // n = 2 only (tests/control/classics_test.cpp)
     ControllerSpec s;
-    s.kind = kind;
+    s.kind = controller_kind(kind);
     s.K = test::paper_K();
     s.P = test::paper_P();
     s.c = Vector::Ones(3);
@@ -135,9 +135,7 @@ TEST(Factory, BuildsEveryKindAndRejectsUnknown) {
     EXPECT_EQ(c->kind(), kind);
     EXPECT_EQ(c->order(), 3);
   }
-  ControllerSpec s;
-  s.kind = "twisting-ish";
-  EXPECT_THROW(make_controller(s, 0.005), dhosmc::InputError);
+  EXPECT_THROW(controller_kind("twisting-ish"), dhosmc::InputError);
 }
 
 }  // namespace

@@ -357,7 +357,7 @@ TEST(CertificateGains, SimulatedUltimateBoundLiesBelowTheCertificate) {
   const Certificate c = lmi_certificate();
   ASSERT_TRUE(c.gains);
   ControllerSpec cs;
-  cs.kind = "delayed-hosmc";
+  cs.kind = ControllerKind::kDelayedHosmc;
   cs.K = d.K;
   cs.P = d.P;
   SimulationSpec spec;

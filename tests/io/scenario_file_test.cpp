@@ -48,9 +48,9 @@ void expect_paper(const ScenarioFile& f) {
   const ControllerSpec& d = s.controllers[0];
   const ControllerSpec& h = s.controllers[1];
   EXPECT_EQ(d.name, "delayed");
-  EXPECT_EQ(d.kind, "delayed-hosmc");
+  EXPECT_EQ(d.kind, ControllerKind::kDelayedHosmc);
   EXPECT_EQ(h.name, "hosmc");
-  EXPECT_EQ(h.kind, "hosmc");
+  EXPECT_EQ(h.kind, ControllerKind::kHosmc);
   for (const ControllerSpec* c : {&d, &h}) {
     ASSERT_EQ(c->K.size(), 3);
     EXPECT_EQ(c->K[0], -310.4);

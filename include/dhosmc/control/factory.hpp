@@ -8,43 +8,44 @@
 #include <vector>
 
 #include "dhosmc/control/controller.hpp"
+#include "dhosmc/control/controller_parameters.hpp"
+#include "dhosmc/control/differentiator.hpp"
+#include "dhosmc/control/hosmc.hpp"
 #include "dhosmc/model/homogeneous_norm.hpp"
 
 namespace dhosmc {
 
-/// [controller.observer]: Levant's differentiator on y_1 in place of the measured y.
+/// [controller.observer]: Levant's differentiator on y_1 in place of the measured y. The keys and
+/// their checks: controller_parameters() (observer.*).
 struct ObserverSpec {
-  std::string kind;                       ///< "" (none: the controller uses y) or "levant"
-  int order = 0;                          ///< differentiator order k ≥ n − 1 (0: n − 1)
-  double L = 1.0;                         ///< bound of the unknown part of y_1^{(k+1)}
-  std::string discretization = "taylor";  ///< "explicit" | "taylor"
-  Vector lambda;                          ///< recursive λ_0 … λ_k (empty: 1.1, 1.5, 2, 3, 5, 8)
+  ObserverKind kind = ObserverKind::kNone;  ///< none: the controller uses y
+  int order = 0;                            ///< differentiator order k ≥ n − 1 (0: n − 1)
+  double L = 1.0;                           ///< bound of the unknown part of y_1^{(k+1)}
+  DifferentiatorDiscretization discretization = DifferentiatorDiscretization::kTaylor;
+  Vector lambda;  ///< recursive λ_0 … λ_k (empty: 1.1, 1.5, 2, 3, 5, 8)
 };
 
+/// A [[controller]] table as data; the keys and their checks: controller_parameters().
 struct ControllerSpec {
   std::string name;  ///< label of the output files
-  std::string kind;  ///< one of controller_kinds()
-  Vector K;          ///< gains (hosmc, delayed-hosmc, linear)
-  Matrix P;          ///< ILF matrix (hosmc, delayed-hosmc)
+  ControllerKind kind = ControllerKind::kHosmc;
+  Vector K;  ///< gains (hosmc, delayed-hosmc, linear)
+  Matrix P;  ///< ILF matrix (hosmc, delayed-hosmc)
   double v_min = 0.0, v_max = std::numeric_limits<double>::infinity();  ///< hosmc
   double chi = 1.1, eta = 0.1;                                          ///< delayed-hosmc
   double k = 1.0;                                                       ///< smc amplitude
   Vector c;  ///< smc, super-twisting sliding vector
   NormOptions norm;
-  std::string discretization = "explicit";  ///< hosmc, delayed-hosmc: "explicit" | "semi-implicit"
-  double L = 1.0, k1 = 0.0, k2 = 0.0;       ///< super-twisting (k1, k2 = 0: defaults)
-  double r1 = 5.0, r2 = 3.0;                ///< twisting
-  double alpha = 0.0;                       ///< quasi-continuous amplitude (required)
-  Vector betas;                             ///< quasi-continuous β (empty: published defaults)
+  IlfDiscretization discretization = IlfDiscretization::kExplicit;  ///< hosmc, delayed-hosmc
+  double L = 1.0, k1 = 0.0, k2 = 0.0;  ///< super-twisting (k1, k2 = 0: defaults)
+  double r1 = 5.0, r2 = 3.0;           ///< twisting
+  double alpha = 0.0;                  ///< quasi-continuous amplitude (required)
+  Vector betas;                        ///< quasi-continuous β (empty: published defaults)
   ObserverSpec observer;
 };
 
 /// "hosmc", "delayed-hosmc", "linear", "smc", "super-twisting", "twisting", "quasi-continuous".
 const std::vector<std::string>& controller_kinds();
-
-/// Whether `kind` accepts an observer (state-feedback laws; not smc, super-twisting, whose σ = cᵀy
-/// is a measured output of relative degree one).
-bool accepts_observer(const std::string& kind);
 
 /// Builds the controller for sampling step h and plant order n (0: unknown; quasi-continuous then
 /// takes r = betas.size() + 1). Throws InputError whose message starts with the

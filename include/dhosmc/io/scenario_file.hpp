@@ -14,22 +14,11 @@
 //                 the ball after the settling time for the run to count as settled),
 //                 hf_cutoff (number > 0 [Hz], default 10: the high-frequency share of u)
 //   [[controller]] (one table per controller, at least one)
-//                 name (string, unique, a file name: [A-Za-z0-9_][A-Za-z0-9_.-]*, not all digits;
-//                 default: the kind), kind (required, one of controller_kinds()), and per kind:
-//                   hosmc:          K, P, v_min, v_max, norm, bisection_tolerance,
-//                                   bisection_max_steps, design
-//                   delayed-hosmc:  K, P, chi, eta, norm, bisection_tolerance,
-//                                   bisection_max_steps, design
-//                   (both ILF kinds also: discretization = "explicit" | "semi-implicit", observer)
-//                   linear:         K, observer
-//                   smc:            k, c
-//                   super-twisting: c, L, k1, k2
-//                   twisting:       r1, r2, observer (plant.order = 2)
-//                   quasi-continuous: alpha (required), betas, observer (plant.order ≤ 5)
-//                 [controller.observer] (sub-table): kind = "levant" (required), order, L,
-//                 discretization = "taylor" | "explicit", lambda
-//                 norm is "newton" | "bisection"; design = "file.json" (relative to the scenario
-//                 file) supplies K and P from a design file and excludes K and P.
+//                 kind (required) and the keys of that kind: the table
+//                 controller_parameters() (dhosmc/control/controller_parameters.hpp), listed in
+//                 examples/README.md ("Controller keys", generated from it); observer.<key> is
+//                 <key> of the sub-table [controller.observer]. A design = "file.json" is
+//                 relative to the scenario file.
 // Integers are accepted where numbers are expected, not the reverse. Every number is checked where
 // it is read (dhosmc/input.hpp): finite (inf only for v_max) and |x| <= 1e150, or the key's own
 // range; every integer is checked against its range before it is narrowed. The scenario file and
@@ -48,6 +37,7 @@
 #include <vector>
 
 #include "dhosmc/control/controller.hpp"
+#include "dhosmc/input.hpp"  // nearest_name
 #include "dhosmc/sim/scenario.hpp"
 #include "dhosmc/sim/signals.hpp"
 
@@ -95,7 +85,5 @@ std::unique_ptr<SignalGenerator> make_signal_generator(const Scenario& scenario)
 /// e.g. `controller[0] "delayed": chi must be > 1`.
 std::vector<std::unique_ptr<Controller>> make_controllers(const Scenario& scenario);
 
-/// The candidate nearest to `word` by edit distance, or "" if none is reasonably close.
-std::string nearest_name(const std::string& word, const std::vector<std::string>& candidates);
 
 }  // namespace dhosmc
