@@ -141,7 +141,7 @@ std::unique_ptr<Controller> build(const std::string& kind, const py::kwargs& kwa
 /// Binds controller class T as dhosmc.<py_name>(**params), built by the factory as `kind`.
 template <class T>
 void bind_kind(py::module_& m, const char* py_name, const std::string& kind, const char* doc) {
-  py::class_<T, Controller>(m, py_name, doc).def(py::init([kind](const py::kwargs& kw) {
+  py::class_<T, Controller>(m, py_name, doc).def(py::init([kind, py_name](const py::kwargs& kw) {
     std::unique_ptr<Controller> c = build(kind, kw);
     if (dynamic_cast<T*>(c.get()) == nullptr)  // an observer wraps it
       throw InputError(std::string(py_name) + ": use make_controller(\"" + kind +

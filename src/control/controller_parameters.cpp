@@ -535,7 +535,7 @@ std::string controller_parameters_markdown() {
   auto type_text = [&](const ControllerParameter& p) -> std::string {
     switch (p.type) {
       case ParameterType::kNumber:
-        return "number: " + describe(p.range).substr(2);
+        return describe(p.range).substr(2);  // "finite number > 0 and <= 1e150"
       case ParameterType::kInteger:
         return integer_range(p.lo, p.hi).substr(3);
       case ParameterType::kVector:

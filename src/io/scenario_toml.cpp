@@ -383,8 +383,8 @@ void read_controller(const toml::table& t, std::size_t index, ScenarioFile& file
     const toml::table* ot = n.as_table();
     if (ot == nullptr) wrong_type(n, p + "observer", "a table ([controller.observer])");
     check_keys(*ot, observer_keys(), "observer.", p);
-    given = keys_of(*ot, "observer.");
-    given.push_back("observer");
+    given = keys_of(t);  // with "observer": observer.kind is required
+    for (const auto& k : keys_of(*ot, "observer.")) given.push_back(k);
     if (const std::string m = missing_parameter(c.kind, given); !m.empty()) throw InputError(p + m);
     for (const ControllerParameter& param : controller_parameters())
       if (param.key.rfind("observer.", 0) == 0)

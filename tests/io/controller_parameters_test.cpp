@@ -74,7 +74,7 @@ TEST(ControllerParameters, EveryCaseThroughToml) {
     const std::string text = case_toml(c);
     std::string error;
     try {
-      read_scenario_text(text, (dir / "scenario.toml").string());
+      read_scenario_text(text, (dir / "scenario.toml").string(), {});
     } catch (const InputError& e) {
       error = e.what();
     }
