@@ -70,12 +70,12 @@ check (! isempty (strfind (m, 'chi must be a finite number of magnitude <= 1e150
        'simulate: chi = inf');
 % Controllers from the table (dhosmc/control/controller_parameters.hpp): the cases generated from
 % it are accepted or refused as by the scenario reader and the Python module.
-R = dhosmc_control ('super-twisting', struct ('c', [1 1], 'k1', 3, 'k2', 5), (0:2)' * 1e-3, ...
+Rc = dhosmc_control ('super-twisting', struct ('c', [1 1], 'k1', 3, 'k2', 5), (0:2)' * 1e-3, ...
                     [1 0; 1 0; 1 0]);
-check (isequal (size (R.u), [3 1]) && abs (R.u(1) + 3) < 1e-12, 'control: super-twisting, k1');
-R = dhosmc_control ('quasi-continuous', struct ('alpha', 2, 'observer', struct ('kind', 'levant')), ...
+check (isequal (size (Rc.u), [3 1]) && abs (Rc.u(1) + 3) < 1e-12, 'control: super-twisting, k1');
+Rc = dhosmc_control ('quasi-continuous', struct ('alpha', 2, 'observer', struct ('kind', 'levant')), ...
                     (0:9)' * 1e-3, repmat ([1 0], 10, 1));
-check (numel (R.u) == 10 && all (isfinite (R.u)), 'control: quasi-continuous with an observer');
+check (numel (Rc.u) == 10 && all (isfinite (Rc.u)), 'control: quasi-continuous with an observer');
 m = error_of (@() dhosmc_control ('smc', struct ('c', [1 1], 'chi', 2), 0, [1 0]));
 check (! isempty (strfind (m, 'chi does not apply to kind "smc" (its keys: k, c)')), ...
        'control: a key of another kind');
