@@ -532,6 +532,11 @@ std::vector<ParameterCase> controller_parameter_cases() {
 
 std::string controller_parameters_markdown() {
   auto code = [](const std::string& s) { return "`" + s + "`"; };
+  auto cell = [](const std::string& s) {  // a '|' would end the cell
+    std::string out;
+    for (char c : s) out += c == '|' ? std::string("\\|") : std::string(1, c);
+    return out;
+  };
   auto type_text = [&](const ControllerParameter& p) -> std::string {
     switch (p.type) {
       case ParameterType::kNumber:
@@ -545,7 +550,7 @@ std::string controller_parameters_markdown() {
       case ParameterType::kChoice: {
         std::vector<std::string> quoted;
         for (const auto& c : p.choices) quoted.push_back(code("\"" + c + "\""));
-        return join(quoted, " \\| ");
+        return join(quoted, " | ");
       }
       case ParameterType::kString:
         return "string";
@@ -561,8 +566,9 @@ std::string controller_parameters_markdown() {
       kinds.push_back("all");
     else
       for (K k : p.kinds) kinds.push_back(code(std::string(to_string(k))));
-    out += "| " + code(p.key) + " | " + type_text(p) + " | " + join(kinds) + " | " +
-           (p.default_text.empty() ? "—" : p.default_text) + " | " + p.doc + " |\n";
+    out += "| " + cell(code(p.key)) + " | " + cell(type_text(p)) + " | " + cell(join(kinds)) +
+           " | " + cell(p.default_text.empty() ? "—" : p.default_text) + " | " + cell(p.doc) +
+           " |\n";
   }
   return out;
 }
