@@ -85,5 +85,4 @@ std::unique_ptr<SignalGenerator> make_signal_generator(const Scenario& scenario)
 /// e.g. `controller[0] "delayed": chi must be > 1`.
 std::vector<std::unique_ptr<Controller>> make_controllers(const Scenario& scenario);
 
-
 }  // namespace dhosmc
