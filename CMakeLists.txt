@@ -25,7 +25,8 @@ endif()
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
 # The library, one target per layer (dhosmc::<layer>); arrows point one way:
-#   io → analysis → sim → core (model, control);  design → core, and feeds control plain data.
+#   io → analysis → sim → core (model, control);  analysis → design → core, and design feeds
+#   control plain data.
 # dhosmc::core needs Eigen alone (a controller links nothing else); dhosmc::dhosmc is all of it.
 # No contraction into fused multiply-adds anywhere: the same bits on every target (x86-64 has no
 # FMA by default, aarch64 would fuse), and a vector lane of the norm's batch stays the scalar solve.
@@ -40,14 +41,24 @@ function(dhosmc_layer layer)
   # errno is never read after a math call: lets sqrt inline and log/exp be common subexpressions.
   target_compile_options(dhosmc_${layer} PRIVATE -Wall -Wextra -fno-math-errno -ffp-contract=off)
 endfunction()
-dhosmc_layer(core src/input.cpp src/model/*.cpp src/control/*.cpp)
+dhosmc_layer(core src/input.cpp src/error.cpp src/model/*.cpp src/control/*.cpp)
 target_link_libraries(dhosmc_core PUBLIC Eigen3::Eigen)
 set(DHOSMC_LAYERS dhosmc_core)
 
 # DHOSMC_CORE_ONLY: dhosmc::core and its tests alone, with Eigen and GoogleTest only — the
 # configuration of a cross build for a controller board (scripts/cross_check.sh).
 option(DHOSMC_CORE_ONLY "Build only dhosmc::core (model + control) and its tests" OFF)
+# DHOSMC_NO_EXCEPTIONS (with DHOSMC_CORE_ONLY): the core and its users compiled with
+# -fno-exceptions; a refused parameter goes to the error handler, then abort (docs/embedded.md).
+option(DHOSMC_NO_EXCEPTIONS "Build dhosmc::core with -fno-exceptions (needs DHOSMC_CORE_ONLY)" OFF)
+if(DHOSMC_NO_EXCEPTIONS AND NOT DHOSMC_CORE_ONLY)
+  message(FATAL_ERROR "DHOSMC_NO_EXCEPTIONS needs DHOSMC_CORE_ONLY=ON: only dhosmc::core is "
+                      "written to work without exceptions")
+endif()
 if(DHOSMC_CORE_ONLY)
+  if(DHOSMC_NO_EXCEPTIONS)
+    target_compile_options(dhosmc_core PUBLIC -fno-exceptions)
+  endif()
   if(DHOSMC_BUILD_TESTS)
     enable_testing()
     add_subdirectory(tests/core)
@@ -65,11 +76,10 @@ find_package(CSDP REQUIRED)  # cmake/FindCSDP.cmake: CSDP::CSDP
 dhosmc_layer(sim src/sim/*.cpp)
 target_link_libraries(dhosmc_sim PUBLIC dhosmc_core PRIVATE muparser::muparser)
 dhosmc_layer(design src/design/*.cpp)
-target_link_libraries(dhosmc_design PUBLIC dhosmc_core
-                                    PRIVATE nlohmann_json::nlohmann_json CSDP::CSDP LAPACK::LAPACK m)
+target_link_libraries(dhosmc_design PUBLIC dhosmc_core PRIVATE CSDP::CSDP LAPACK::LAPACK m)
 target_compile_definitions(dhosmc_design PRIVATE NOSHORTS)  # CSDP's headers
 dhosmc_layer(analysis src/analysis/*.cpp)
-target_link_libraries(dhosmc_analysis PUBLIC dhosmc_sim)
+target_link_libraries(dhosmc_analysis PUBLIC dhosmc_sim dhosmc_design)
 dhosmc_layer(io src/io/*.cpp)
 target_link_libraries(dhosmc_io PUBLIC dhosmc_analysis dhosmc_design
                                 PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)

@@ -56,4 +56,8 @@ double parse_number(const std::string& text, const std::string& key, const Numbe
 /// you mean" of the messages).
 std::string nearest_name(const std::string& word, const std::vector<std::string>& candidates);
 
+/// `s` without its leading and trailing blanks (spaces and tabs: what --set, --grid and the
+/// signals' let definitions may pad a key or a value with).
+std::string trim(const std::string& s);
+
 }  // namespace dhosmc

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <charconv>
-#include <stdexcept>
 
 #include "dhosmc/control/factory.hpp"
 #include "dhosmc/error.hpp"
@@ -208,10 +207,18 @@ std::string_view alternative_text(const ParameterValue& v) {
   }
 }
 
+std::string unknown_kind_message(const std::string& name) {
+  const auto& kinds = controller_kinds();
+  const std::string best = nearest_name(name, kinds);
+  return "unknown kind \"" + name + "\"" +
+         (best.empty() ? "" : " — did you mean \"" + best + "\"?") + " (kinds: " + join(kinds) +
+         ")";
+}
+
 [[noreturn]] void wrong_type(const ControllerParameter& p, const ParameterValue& v,
                              const std::string& label) {
-  throw InputError(label + " must be " + std::string(expected_text(p.type)) + ", got " +
-                   std::string(alternative_text(v)));
+  raise_error(InputError(label + " must be " + std::string(expected_text(p.type)) + ", got " +
+                         std::string(alternative_text(v))));
 }
 
 // Shortest text that reads back as v ("1e200", "-1"), as the range messages show numbers.
@@ -253,11 +260,7 @@ std::optional<ControllerKind> parse_controller_kind(std::string_view name) {
 
 ControllerKind controller_kind(const std::string& name) {
   if (const auto k = parse_controller_kind(name)) return *k;
-  const auto& kinds = controller_kinds();
-  const std::string best = nearest_name(name, kinds);
-  throw InputError("unknown kind \"" + name + "\"" +
-                   (best.empty() ? "" : " — did you mean \"" + best + "\"?") +
-                   " (kinds: " + join(kinds) + ")");
+  raise_error(InputError(unknown_kind_message(name)));
 }
 
 std::string_view to_string(ObserverKind kind) {
@@ -364,7 +367,7 @@ std::string missing_parameter(ControllerKind kind, const std::vector<std::string
 void set_parameter(ControllerSpec& spec, const std::string& key, const ParameterValue& value,
                    const std::string& label) {
   const ControllerParameter* p = find_controller_parameter(key);
-  if (p == nullptr) throw InputError("unknown controller parameter \"" + key + "\"");
+  if (p == nullptr) raise_error(InputError("unknown controller parameter \"" + key + "\""));
   ParameterValue v = value;
   switch (p->type) {
     case ParameterType::kNumber:
@@ -386,8 +389,8 @@ void set_parameter(ControllerSpec& spec, const std::string& key, const Parameter
       const Matrix* m = std::get_if<Matrix>(&v);
       if (m == nullptr) wrong_type(*p, v, label);
       if (m->rows() != m->cols())
-        throw InputError(label + " must be square: it has " + std::to_string(m->rows()) +
-                         " rows but row 0 has " + std::to_string(m->cols()) + " entries");
+        raise_error(InputError(label + " must be square: it has " + std::to_string(m->rows()) +
+                               " rows but row 0 has " + std::to_string(m->cols()) + " entries"));
       for (Eigen::Index i = 0; i < m->rows(); ++i)
         for (Eigen::Index j = 0; j < m->cols(); ++j)
           checked_number((*m)(i, j),
@@ -400,8 +403,9 @@ void set_parameter(ControllerSpec& spec, const std::string& key, const Parameter
       if (s == nullptr) wrong_type(*p, v, label);
       if (!contains(p->choices, *s)) {
         const std::string best = nearest_name(*s, p->choices);
-        throw InputError(label + " = \"" + *s + "\" is not one of " + join(p->choices, " | ") +
-                         (best.empty() ? "" : " — did you mean \"" + best + "\"?"));
+        raise_error(InputError(label + " = \"" + *s + "\" is not one of " +
+                               join(p->choices, " | ") +
+                               (best.empty() ? "" : " — did you mean \"" + best + "\"?")));
       }
       break;
     }
@@ -409,7 +413,7 @@ void set_parameter(ControllerSpec& spec, const std::string& key, const Parameter
       if (v.index() != 2) wrong_type(*p, v, label);
       break;
     case ParameterType::kDesign:
-      throw std::logic_error("set_parameter: \"" + key + "\" is converted by the front-end");
+      raise_error(InputError("set_parameter: \"" + key + "\" is converted by each front-end"));
   }
   p->store(spec, v);
 }
@@ -520,12 +524,7 @@ std::vector<ParameterCase> controller_parameter_cases() {
                    {{"K", example("K")}, {"observer.order", example("observer.order")}},
                    missing_parameter(K::kLinear, {"observer.order"})});
   // An unknown kind.
-  std::string unknown;
-  try {
-    controller_kind("delayed-hosm");
-  } catch (const InputError& e) {
-    unknown = e.what();
-  }
+  const std::string unknown = unknown_kind_message("delayed-hosm");
   cases.push_back({"unknown kind", "delayed-hosm", {}, unknown});
   return cases;
 }

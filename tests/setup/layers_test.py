@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """The include graph of the library points one way (CMakeLists.txt's layers):
-io → analysis → sim → control → model, and design → model; dhosmc::core (model, control and the
-shared checks) includes nothing but the standard library and Eigen, so that it builds for a
-controller board. Fails naming every include against the arrows.
+io → analysis → sim → control → model, analysis → design → model; dhosmc::core (model, control
+and the shared checks) includes nothing but the standard library and Eigen, so that it builds for
+a controller board. Fails naming every include against the arrows.
 Usage: layers_test.py SOURCE_DIR"""
 import pathlib
 import re
@@ -13,11 +13,13 @@ ALLOWED = {  # layer: the dhosmc/<folder>/ headers it may include
     "control": {"model", "control", "detail"},
     "sim": {"model", "control", "sim", "detail"},
     "design": {"model", "design", "detail"},
-    "analysis": {"model", "control", "sim", "analysis", "detail"},
+    "analysis": {"model", "control", "sim", "design", "analysis", "detail"},
     "io": {"model", "control", "sim", "analysis", "design", "io", "detail"},
 }
 CORE = {"model", "control"}
 # What the core may include besides itself: the standard library and Eigen.
+# The file-format libraries belong to io alone (the arrows: io marshals, the rest computes).
+FILE_FORMATS = re.compile(r"^(nlohmann|toml\+\+|matio)")
 CORE_SYSTEM = re.compile(r"^(Eigen/\w+|[a-z_]+|c[a-z]+)$")
 
 
@@ -51,7 +53,9 @@ def main():
                 target = inc.split("/")[1]
                 if target != "detail" and (layer == "top" or target not in ALLOWED[layer]):
                     bad.append(f"{where}: {layer} includes {inc}")
-            elif kind == "<" and (layer in CORE or f.name == "input.cpp" and layer == "top"):
+            elif kind == "<" and FILE_FORMATS.match(inc) and layer != "io":
+                bad.append(f"{where}: {layer} includes <{inc}> (file formats are io's)")
+            elif kind == "<" and (layer in CORE or f.name in ("input.cpp", "error.cpp") and layer == "top"):
                 if not CORE_SYSTEM.match(inc):
                     bad.append(f"{where}: dhosmc::core includes <{inc}> (only std and Eigen)")
     for b in bad:
