@@ -80,5 +80,4 @@ ScenarioFile read_scenario_text(const std::string& text, const std::string& path
 /// read_scenario_file(path, overrides).scenario.
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides);
 
-
 }  // namespace dhosmc
