@@ -96,7 +96,7 @@ std::vector<ReferenceCurve> certificate_curves(const std::vector<SweepPoint>& po
 
   for (std::size_t c = 0; c < base.controllers.size(); ++c) {
     const ControllerSpec& cs = base.controllers[c];
-    if (cs.kind != "delayed-hosmc") continue;
+    if (cs.kind != ControllerKind::kDelayedHosmc) continue;
     const std::string who = "controller \"" + cs.name + "\"";
     bool fixed = true;
     for (const SweepPoint& p : points)

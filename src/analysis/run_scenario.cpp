@@ -37,7 +37,7 @@ TraceRecorder::TraceRecorder(const Scenario& s, int every)
     for (auto* v : {&tr.t, &tr.u, &tr.d, &tr.V, &tr.psi}) v->reserve(rows);
     tr.x.reserve(rows * n);
     tr.y.reserve(rows * n);
-    tr.has_observer = !s.controllers[i].observer.kind.empty();
+    tr.has_observer = s.controllers[i].observer.kind != ObserverKind::kNone;
     if (tr.has_observer) tr.xhat.reserve(rows * n);
   }
 }
