@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "dhosmc/analysis/controller_design.hpp"
 #include "dhosmc/analysis/metrics.hpp"
 #include "dhosmc/analysis/run_scenario.hpp"
 #include "dhosmc/analysis/sweep.hpp"
@@ -292,10 +293,9 @@ mxArray* params_struct(const std::vector<std::pair<std::string, ParameterValue>>
 // observer.* keys), and step (the sampling step; default T(2) − T(1)).
 std::unique_ptr<Controller> octave_controller(const std::string& kind, const mxArray* params,
                                               double default_step, int n) {
-  ControllerSpec spec;
-  spec.kind = controller_kind(kind);
-  spec.name = kind;
-  double step = default_step;
+  ControllerBuilder b(kind);
+  b.set("step", default_step);
+  b.set("n", std::int64_t{n});
   std::vector<std::pair<std::string, const mxArray*>> items;
   if (!mxIsEmpty(params)) {
     if (!mxIsStruct(params) || mxGetNumberOfElements(params) != 1)
@@ -316,49 +316,29 @@ std::unique_ptr<Controller> octave_controller(const std::string& kind, const mxA
                            mxGetFieldByNumber(v, 0, j));
     }
   }
-  std::vector<std::string> names{"step", "observer"}, given;
-  for (const auto& p : controller_parameters())
-    if (p.key != "kind") names.push_back(p.key);
   for (const auto& [name, value] : items) {
+    if (name == "n") throw InputError("n is not a parameter here: the plant order is Y's columns");
+    const ControllerParameter& p = b.parameter(name);
     if (name == "step") {
-      step = get_scalar(value, "step");
-      continue;
-    }
-    const ControllerParameter* p = find_controller_parameter(name);
-    if (p == nullptr || name == "kind") {
-      const std::string near = nearest_name(name, names);
-      throw InputError("unknown controller parameter \"" + name + "\"" +
-                       (near.empty() ? "" : " (did you mean \"" + near + "\"?)"));
-    }
-    if (const std::string why = not_applicable(spec.kind, name); !why.empty())
-      throw InputError(why);
-    if (p->type == ParameterType::kDesign) {  // a struct of dhosmc_design_* or a design file
+      b.set("step", get_scalar(value, "step"));
+    } else if (p.type == ParameterType::kDesign) {  // a struct of dhosmc_design_* or a file
       if (mxIsStruct(value) && mxGetNumberOfElements(value) == 1) {
         const mxArray* K = mxGetField(value, 0, "K");
         const mxArray* P = mxGetField(value, 0, "P");
         if (K == nullptr || P == nullptr) throw InputError("design must have the fields K and P");
         const Matrix k = get_matrix(K, "design.K");
-        spec.K = Eigen::Map<const Vector>(k.data(), k.size());
-        spec.P = get_matrix(P, "design.P");
+        b.spec().K = Eigen::Map<const Vector>(k.data(), k.size());
+        b.spec().P = get_matrix(P, "design.P");
       } else {
-        const Design d = read_design_file(std::get<std::string>(octave_value(value, *p)), n);
-        spec.K = d.K;
-        spec.P = d.P;
+        const std::string file = std::get<std::string>(octave_value(value, p));
+        use_design(b.spec(), read_design_file(file, n), file);
       }
+      b.given(name);
     } else {
-      set_parameter(spec, name, octave_value(value, *p));
+      b.set(name, octave_value(value, p));
     }
-    given.push_back(name);
   }
-  auto has = [&](const char* k) { return std::find(given.begin(), given.end(), k) != given.end(); };
-  if (has("design") && (has("K") || has("P")))
-    throw InputError("design and K/P are exclusive: the design supplies K and P");
-  if (const std::string m = missing_parameter(spec.kind, given); !m.empty()) throw InputError(m);
-  try {
-    return make_controller(spec, step, n);
-  } catch (const InputError& e) {
-    throw InputError(kind + ": " + e.what());
-  }
+  return b.build();
 }
 
 void control(int nrhs, const mxArray* prhs[], mxArray* plhs[]) {

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "bindings.hpp"
+#include "dhosmc/analysis/controller_design.hpp"
 #include "dhosmc/control/baselines.hpp"
 #include "dhosmc/control/classics.hpp"
 #include "dhosmc/control/controller_parameters.hpp"
@@ -73,14 +74,7 @@ py::object python_object(const ParameterValue& v) {
 // observer={...} or "observer.<key>"), plus step (the sampling step h) and n (the plant order,
 // 0: from the parameters) that a scenario file has elsewhere.
 std::unique_ptr<Controller> build(const std::string& kind, const py::kwargs& kwargs) {
-  ControllerSpec spec;
-  spec.kind = controller_kind(kind);
-  spec.name = kind;
-  double step = 0.0;
-  int n = 0;
-  std::vector<std::string> names{"step", "n", "observer"};
-  for (const auto& p : controller_parameters())
-    if (p.key != "kind") names.push_back(p.key);
+  ControllerBuilder b(kind);
   std::vector<std::pair<std::string, py::handle>> items;
   for (const auto& [key, value] : kwargs) {
     const auto name = key.cast<std::string>();
@@ -94,48 +88,16 @@ std::unique_ptr<Controller> build(const std::string& kind, const py::kwargs& kwa
     for (const auto& [k, v] : py::reinterpret_borrow<py::dict>(value))
       items.emplace_back("observer." + py::str(k).cast<std::string>(), v);
   }
-  std::vector<std::string> given;
   for (const auto& [name, value] : items) {
-    if (name == "step") {
-      ControllerParameter h;
-      h.key = "step";
-      step = checked_number(std::get<double>(python_value(value, h)), "step");
-      continue;
-    }
-    if (name == "n") {
-      ControllerParameter order;
-      order.key = "n";
-      order.type = ParameterType::kInteger;
-      n = static_cast<int>(
-          checked_integer(std::get<std::int64_t>(python_value(value, order)), "n", 1, kMaxOrder));
-      continue;
-    }
-    const ControllerParameter* p = find_controller_parameter(name);
-    if (p == nullptr || name == "kind") {
-      const std::string near = nearest_name(name, names);
-      throw InputError("unknown controller parameter \"" + name + "\"" +
-                       (near.empty() ? "" : " (did you mean \"" + near + "\"?)"));
-    }
-    if (const std::string why = not_applicable(spec.kind, name); !why.empty())
-      throw InputError(why);
-    if (p->type == ParameterType::kDesign) {  // a design dict or file supplies K and P
-      const Design d = design_from_object(value);
-      spec.K = d.K;
-      spec.P = d.P;
+    const ControllerParameter& p = b.parameter(name);
+    if (p.type == ParameterType::kDesign) {  // a design dict or file supplies K and P
+      use_design(b.spec(), design_from_object(value));
+      b.given(name);
     } else {
-      set_parameter(spec, name, python_value(value, *p));
+      b.set(name, python_value(value, p));
     }
-    given.push_back(name);
   }
-  auto has = [&](const char* k) { return std::find(given.begin(), given.end(), k) != given.end(); };
-  if (has("design") && (has("K") || has("P")))
-    throw InputError("design and K/P are exclusive: the design supplies K and P");
-  if (const std::string m = missing_parameter(spec.kind, given); !m.empty()) throw InputError(m);
-  try {
-    return make_controller(spec, step, n);
-  } catch (const InputError& e) {
-    throw InputError(kind + ": " + e.what());
-  }
+  return b.build();
 }
 
 /// Binds controller class T as dhosmc.<py_name>(**params), built by the factory as `kind`.

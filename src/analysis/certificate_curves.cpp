@@ -1,5 +1,7 @@
 #include "dhosmc/analysis/certificate_curves.hpp"
 
+#include "dhosmc/analysis/controller_design.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -23,28 +25,6 @@ std::string short_number(double v) {
 bool same_controller(const ControllerSpec& a, const ControllerSpec& b) {
   return a.kind == b.kind && a.K == b.K && a.P == b.P && a.chi == b.chi && a.eta == b.eta &&
          a.design.path == b.design.path;
-}
-
-// The design certify() takes for a controller: its design file's, else K and P inline with ρ =
-// decay_rate (certify's homogeneous default then).
-Design controller_design(const ControllerSpec& cs, int n) {
-  Design d;
-  d.n = n;
-  d.K = cs.K;
-  d.P = cs.P;
-  if (!cs.design.path.empty()) {
-    d.kind = cs.design.kind;
-    d.T = cs.design.T;
-    d.rho = cs.design.rho;
-    d.rho1 = cs.design.rho1;
-    d.rho2 = cs.design.rho2;
-    d.Delta = cs.design.Delta;
-    return d;
-  }
-  d.kind = "inline";
-  const double rate = decay_rate(d);
-  if (rate > 0) d.rho = rate;
-  return d;
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 #include "dhosmc/control/factory.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 
@@ -92,5 +93,84 @@ std::unique_ptr<Controller> make_state_feedback(const ControllerSpec& s, double 
 }
 
 }  // namespace
+
+namespace {
+
+const ControllerParameter& pseudo_parameter(const std::string& key) {
+  static const ControllerParameter step = [] {
+    ControllerParameter p;
+    p.key = "step";
+    p.doc = "sampling step h";
+    return p;
+  }();
+  static const ControllerParameter order = [] {
+    ControllerParameter p;
+    p.key = "n";
+    p.type = ParameterType::kInteger;
+    p.lo = 1;
+    p.hi = kMaxOrder;
+    p.doc = "plant order";
+    return p;
+  }();
+  return key == "step" ? step : order;
+}
+
+}  // namespace
+
+ControllerBuilder::ControllerBuilder(const std::string& kind) : kind_(kind) {
+  spec_.kind = controller_kind(kind);
+  spec_.name = kind;
+}
+
+const ControllerParameter& ControllerBuilder::parameter(const std::string& key) const {
+  if (key == "step" || key == "n") return pseudo_parameter(key);
+  const ControllerParameter* p = find_controller_parameter(key);
+  if (p == nullptr || key == "kind") {
+    std::vector<std::string> names{"step", "n", "observer"};
+    for (const auto& q : controller_parameters())
+      if (q.key != "kind") names.push_back(q.key);
+    const std::string near = nearest_name(key, names);
+    raise_error(InputError("unknown controller parameter \"" + key + "\"" +
+                           (near.empty() ? "" : " (did you mean \"" + near + "\"?)")));
+  }
+  if (const std::string why = not_applicable(spec_.kind, key); !why.empty())
+    raise_error(InputError(why));
+  return *p;
+}
+
+void ControllerBuilder::set(const std::string& key, const ParameterValue& value) {
+  const ControllerParameter& p = parameter(key);
+  if (key == "step") {
+    step_ = checked_number(std::get<double>(value), "step");
+    return;
+  }
+  if (key == "n") {
+    n_ = static_cast<int>(checked_integer(std::get<std::int64_t>(value), "n", 1, kMaxOrder));
+    return;
+  }
+  if (p.type == ParameterType::kDesign)
+    raise_error(InputError(key + ": a design is applied by the front-end"));
+  set_parameter(spec_, key, value);
+  given(key);
+}
+
+std::unique_ptr<Controller> ControllerBuilder::build() const {
+  auto has = [&](const char* k) {
+    return std::find(given_.begin(), given_.end(), k) != given_.end();
+  };
+  if (has("design") && (has("K") || has("P")))
+    raise_error(InputError("design and K/P are exclusive: the design supplies K and P"));
+  if (const std::string m = missing_parameter(spec_.kind, given_); !m.empty())
+    raise_error(InputError(m));
+#if DHOSMC_EXCEPTIONS
+  try {
+    return make_controller(spec_, step_, n_);
+  } catch (const InputError& e) {
+    throw InputError(kind_ + ": " + e.what());
+  }
+#else
+  return make_controller(spec_, step_, n_);
+#endif
+}
 
 }  // namespace dhosmc

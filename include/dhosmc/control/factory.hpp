@@ -26,12 +26,12 @@ struct ObserverSpec {
   Vector lambda;  ///< recursive λ_0 … λ_k (empty: 1.1, 1.5, 2, 3, 5, 8)
 };
 
-/// The design file that supplied a controller's K and P (its `design` key), and what of the
-/// design Theorem 3's certificate needs besides them: plain data, so that control includes no
-/// design header (the sweep's certificate curves rebuild the Design from it).
+/// The design that supplied a controller's K and P (its `design` key), and what of the design
+/// Theorem 3's certificate needs besides them: plain data, so that control includes no design
+/// header (analysis/controller_design.hpp converts both ways).
 struct DesignProvenance {
-  std::string path;                         ///< the file as read ("": K and P were given inline)
-  std::string kind;                         ///< "homogeneous" | "lmi"
+  std::string path;                         ///< the design file ("": handed over as data)
+  std::string kind;                         ///< "homogeneous" | "lmi"; "": K and P inline
   std::optional<Matrix> T;                  ///< coordinates of the LMI certificate
   std::optional<double> rho;                ///< ρ of the homogeneous design
   std::optional<double> rho1, rho2, Delta;  ///< ϱ1, ϱ2, Δ of (LMI_imp_Rn)
@@ -64,5 +64,36 @@ const std::vector<std::string>& controller_kinds();
 /// takes r = betas.size() + 1). Throws InputError whose message starts with the
 /// offending parameter's name (e.g. "chi must be > 1").
 std::unique_ptr<Controller> make_controller(const ControllerSpec& spec, double step, int n = 0);
+
+/// A controller from keyword parameters, as the bindings take them (Python keyword arguments, an
+/// Octave struct): the keys of controller_parameters(), observer options as "observer.<key>",
+/// plus "step" (the sampling step h) and "n" (the plant order) that a scenario has elsewhere.
+/// The front-end converts each value by the parameter's type (parameter() says which); the
+/// checks and messages are the builder's, hence the same in every front-end.
+class ControllerBuilder {
+ public:
+  /// InputError for an unknown kind (naming the nearest).
+  explicit ControllerBuilder(const std::string& kind);
+  /// The parameter `key` names; InputError if it is unknown (naming the nearest key) or does
+  /// not apply to the kind. "step" and "n" are described as a number and an integer.
+  const ControllerParameter& parameter(const std::string& key) const;
+  /// Checks and stores a value of `key` (not a kDesign key: the front-end applies a design to
+  /// spec() itself and calls given("design")).
+  void set(const std::string& key, const ParameterValue& value);
+  /// Records that `key` was given (set() does it).
+  void given(const std::string& key) { given_.push_back(key); }
+  ControllerSpec& spec() { return spec_; }
+  int order() const { return n_; }
+  /// The controller: InputError if design and K/P are both given, a required key is missing,
+  /// or the factory refuses the parameters (its message prefixed with the kind).
+  std::unique_ptr<Controller> build() const;
+
+ private:
+  std::string kind_;
+  ControllerSpec spec_;
+  double step_ = 0.0;
+  int n_ = 0;
+  std::vector<std::string> given_;
+};
 
 }  // namespace dhosmc

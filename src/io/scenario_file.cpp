@@ -11,6 +11,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "dhosmc/analysis/controller_design.hpp"
 #include "dhosmc/control/controller_parameters.hpp"
 #include "dhosmc/error.hpp"
 #include "dhosmc/input.hpp"
@@ -398,9 +399,7 @@ void read_controller(const toml::table& t, std::size_t index, ScenarioFile& file
           path.string(), read_input_file(path.string(), "design file \"" + path.string() + "\""));
       const Design g = design_from_json_string(
           file.sources.back().second, "file \"" + path.string() + "\"", file.scenario.order);
-      c.K = g.K;
-      c.P = g.P;
-      c.design = {path.string(), g.kind, g.T, g.rho, g.rho1, g.rho2, g.Delta};
+      use_design(c, g, path.string());
     } catch (const InputError& e) {
       throw InputError(p + "design: " + e.what());
     }
