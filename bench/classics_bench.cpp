@@ -11,9 +11,7 @@ namespace dhosmc {
 namespace {
 
 void BM_LevantStep(benchmark::State& state) {
-  LevantParams p;
-  p.order = static_cast<int>(state.range(0));
-  p.L = 1.0;
+  const LevantParams p{.order = static_cast<int>(state.range(0)), .L = 1.0};
   const double h = 1e-3;
   LevantDifferentiator D(p, h);
   double t = 0;
@@ -26,7 +24,7 @@ void BM_LevantStep(benchmark::State& state) {
 BENCHMARK(BM_LevantStep)->DenseRange(1, 5);
 
 void BM_SuperTwistingStep(benchmark::State& state) {
-  SuperTwisting st(SuperTwistingParams{Vector::Ones(3), 2.0, 0, 0, 5e-3});
+  SuperTwisting st(SuperTwistingParams{.c = Vector::Ones(3), .L = 2.0, .step = 5e-3});
   Vector y(3);
   y << 0.1, -0.2, 0.3;
   double t = 0;
@@ -40,7 +38,7 @@ BENCHMARK(BM_SuperTwistingStep);
 
 void BM_QuasiContinuousStep(benchmark::State& state) {
   const int r = static_cast<int>(state.range(0));
-  QuasiContinuous qc(QuasiContinuousParams{r, 10.0, Vector()});
+  QuasiContinuous qc(QuasiContinuousParams{.r = r, .alpha = 10.0});
   Vector y = Vector::Constant(r, 0.1);
   double t = 0;
   for (auto _ : state) {

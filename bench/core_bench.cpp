@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "../tests/test_util.hpp"
+#include "dhosmc/control/delayed_hosmc.hpp"
 #include "dhosmc/control/hosmc.hpp"
 #include "dhosmc/model/homogeneous_norm.hpp"
 #include "dhosmc/sim/simulator.hpp"
@@ -128,7 +129,8 @@ std::vector<Vector> paper_loop_measurements() {
     }
   } rec;
   SignalGenerator sig(test::paper_signals(), 3, 1);
-  DelayedHosmc d(DelayedHosmcParams{{test::paper_K(), test::paper_P()}, 1.1, 0.1, 5e-3});
+  DelayedHosmc d(DelayedHosmcParams{
+      .gains = {test::paper_K(), test::paper_P()}, .chi = 1.1, .eta = 0.1, .step = 5e-3});
   SimulationSpec spec;  // h = 5e-3, T = 10, Euler
   Vector x0(3);
   x0 << 0.1, 1, 3;
@@ -175,9 +177,10 @@ void BM_NormPaperLoopBatch(benchmark::State& state) {  // range(0) loops' norms,
   const std::size_t m = ys.size();
   std::size_t i = 0;
   double v[4] = {0, 0, 0, 0};
-  NormJob jobs[4];
+  detail::NormJob jobs[4];
   timed(state, q, [&] {
-    for (int l = 0; l < 4; ++l) jobs[l] = NormJob{&V, ys[(i + l * m / 4) % m].data(), v[l], &v[l]};
+    for (int l = 0; l < 4; ++l)
+      jobs[l] = detail::NormJob{&V, ys[(i + l * m / 4) % m].data(), v[l], &v[l]};
     HomogeneousNorm::evaluate_batch(jobs, 4);
     benchmark::DoNotOptimize(v);
     if (++i == m) i = 0, v[0] = v[1] = v[2] = v[3] = 0.0;
@@ -197,7 +200,8 @@ void BM_NormBisectionToolbox(benchmark::State& state) {  // the toolbox's |Q| â‰
 void BM_DelayedStep(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   const Matrix P = bench_P(n);
-  DelayedHosmc c(DelayedHosmcParams{{Vector::Constant(n, -1.0), P}, 1.1, 0.1, 5e-3});
+  DelayedHosmc c(DelayedHosmcParams{
+      .gains = {Vector::Constant(n, -1.0), P}, .chi = 1.1, .eta = 0.1, .step = 5e-3});
   HomogeneousNorm V(P);
   const auto ys = trajectory(n, 1024);
   const double q = ns_per_Q(V, ys);
@@ -212,8 +216,9 @@ void BM_DelayedStep(benchmark::State& state) {
 // The paper's Section 6 loop: signals (muparser), noise, both ILF controllers, Euler.
 void BM_PaperClosedLoopStep(benchmark::State& state) {
   SignalGenerator sig(test::paper_signals(), 3, 1);
-  DelayedHosmc d(DelayedHosmcParams{{test::paper_K(), test::paper_P()}, 1.1, 0.1, 5e-3});
-  Hosmc h(HosmcParams{{test::paper_K(), test::paper_P()}, 0.1});
+  DelayedHosmc d(DelayedHosmcParams{
+      .gains = {test::paper_K(), test::paper_P()}, .chi = 1.1, .eta = 0.1, .step = 5e-3});
+  Hosmc h(HosmcParams{.gains = {test::paper_K(), test::paper_P()}, .v_min = 0.1});
   SimulationSpec spec;
   spec.duration = 1e9 * spec.step;
   Vector x0(3);

@@ -11,7 +11,7 @@
 #include <cstdlib>
 #include <cstring>
 
-#include "dhosmc/control/hosmc.hpp"
+#include "dhosmc/control/delayed_hosmc.hpp"
 #include "dhosmc/error.hpp"
 
 namespace {
@@ -45,11 +45,13 @@ int main(int argc, char** argv) {
   const double h = 5e-3;
   if (argc > 1 && std::strcmp(argv[1], "refuse") == 0) {
     dhosmc::set_error_handler(&expect_chi);
-    dhosmc::DelayedHosmc bad(dhosmc::DelayedHosmcParams{paper_gains(), 0.5, 0.1, h});
+    dhosmc::DelayedHosmc bad(
+        dhosmc::DelayedHosmcParams{.gains = paper_gains(), .chi = 0.5, .eta = 0.1, .step = h});
     std::printf("chi = 0.5 was accepted\n");
     return 1;
   }
-  dhosmc::DelayedHosmc control(dhosmc::DelayedHosmcParams{paper_gains(), 1.1, 0.1, h});
+  dhosmc::DelayedHosmc control(
+      dhosmc::DelayedHosmcParams{.gains = paper_gains(), .chi = 1.1, .eta = 0.1, .step = h});
   dhosmc::StateVector x(3), y(3);
   x << 0.1, 1.0, 3.0;
   std::uint64_t seed = 0x9e3779b97f4a7c15ull;

@@ -158,7 +158,7 @@ void HomogeneousNorm::evaluate_pair(const HomogeneousNorm& a, const Eigen::Ref<c
                                     double guess_a, double& Va, const HomogeneousNorm& b,
                                     const Eigen::Ref<const Vector>& yb, double guess_b,
                                     double& Vb) {
-  const NormJob jobs[2] = {{&a, ya.data(), guess_a, &Va}, {&b, yb.data(), guess_b, &Vb}};
+  const detail::NormJob jobs[2] = {{&a, ya.data(), guess_a, &Va}, {&b, yb.data(), guess_b, &Vb}};
   evaluate_batch(jobs, 2);
 }
 

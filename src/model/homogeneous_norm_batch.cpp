@@ -17,7 +17,7 @@ using namespace norm_detail;
 struct QuadLane {
   const double* P;
   const double* ys;
-  AprioriData apriori;
+  detail::AprioriData apriori;
   double inv0;
   int k;
 };
@@ -123,7 +123,7 @@ bool g_vector_avx2 = false;  // (no such instruction set)
 #endif
 }  // namespace norm_detail
 
-void HomogeneousNorm::evaluate_quad(const NormJob* jobs, int count) {
+void HomogeneousNorm::evaluate_quad(const detail::NormJob* jobs, int count) {
   Start s[4];
   QuadLane lanes[4];
   double* out[4];
@@ -152,7 +152,7 @@ void HomogeneousNorm::evaluate_quad(const NormJob* jobs, int count) {
   });
 }
 
-void HomogeneousNorm::evaluate_batch(const NormJob* jobs, int count) {
+void HomogeneousNorm::evaluate_batch(const detail::NormJob* jobs, int count) {
   for (int j = 0; j < count;) {
     // Up to four consecutive jobs of one order n ≤ 7 share a vector; others go one at a time
     // (interleaving two scalar solves gained ≤ 6 % for n = 8, 10 and lost for n = 13).
@@ -169,10 +169,11 @@ void HomogeneousNorm::evaluate_batch(const NormJob* jobs, int count) {
 
 void HomogeneousNorm::evaluate_rows(const double* rows, std::size_t count, double* out,
                                     double guess) const {
-  NormJob jobs[4];
+  detail::NormJob jobs[4];
   for (std::size_t i = 0; i < count; i += 4) {
     const int m = static_cast<int>(std::min<std::size_t>(4, count - i));
-    for (int l = 0; l < m; ++l) jobs[l] = NormJob{this, rows + (i + l) * n_, guess, out + i + l};
+    for (int l = 0; l < m; ++l)
+      jobs[l] = detail::NormJob{this, rows + (i + l) * n_, guess, out + i + l};
     evaluate_batch(jobs, m);
   }
 }

@@ -392,7 +392,7 @@ inline auto dispatch_order(int n, F&& f) {
 // z = D_r(V⁻¹)y, λmin|z|² ≤ 1 ≤ n λmax max z_i², so s ∈ [max_i (ln|ys_i| + ½ln λmin)/r_i,
 // max_i (ln|ys_i| + ½ln(n λmax))/r_i], ln|ys_i| bounded by binary exponents. Needed only to
 // safeguard a step (and by the bisection), so it is not computed up front.
-inline void apriori_bracket(const double* ys, int n, const AprioriData& a, double& s_lo,
+inline void apriori_bracket(const double* ys, int n, const detail::AprioriData& a, double& s_lo,
                             double& s_hi) {
   s_lo = s_hi = -kInf;
   for (int i = 0; i < n; ++i) {
@@ -413,7 +413,7 @@ struct NewtonLane {
   int n, k;
   const double* P;
   const double* ys;
-  AprioriData apriori_data;
+  detail::AprioriData apriori_data;
   double C[2 * kMaxOrder + 1];
   std::conditional_t<kEstrin, EstrinForms<kEstrin ? N : 1>, char> forms;
   double inv, lo = 0.0, hi = kInf, last_step = kInf, a_lo = 0.0, a_hi = kInf, expand = 4.0;
@@ -421,8 +421,8 @@ struct NewtonLane {
   int it = 0, bisections = 0;
   double result = 0.0;
 
-  NewtonLane(const double* P_, int n_runtime, const double* ys_, const AprioriData& a, double inv0,
-             int k_)
+  NewtonLane(const double* P_, int n_runtime, const double* ys_, const detail::AprioriData& a,
+             double inv0, int k_)
       : n(n_runtime), k(k_), P(P_), ys(ys_), apriori_data(a), forms(make_forms()), inv(inv0) {}
 
   auto make_forms() {

@@ -124,7 +124,7 @@ bool Simulator::finished() const {
   return k_ > steps_ || alive_ == 0;
 }
 
-void Simulator::sample(std::vector<NormJob>& jobs) {
+void Simulator::sample(std::vector<detail::NormJob>& jobs) {
   const double h = spec_.step;
   const double t = static_cast<double>(k_) * h;
   signals_.disturbances(t, stage_d_[0], stage_delta_[0]);
@@ -139,7 +139,7 @@ void Simulator::sample(std::vector<NormJob>& jobs) {
     y_[j] = x_[j] + w_;
     requests_[j] = controllers_[j]->norm_request();
     if (requests_[j].norm)
-      jobs.push_back(NormJob{requests_[j].norm, y_[j].data(), requests_[j].guess, &V_[j]});
+      jobs.push_back(detail::NormJob{requests_[j].norm, y_[j].data(), requests_[j].guess, &V_[j]});
   }
 }
 
@@ -183,7 +183,7 @@ bool Simulator::step(Observer& observer) {
 }
 
 bool step_lockstep(Simulator& a, Observer& oa, Simulator& b, Observer& ob,
-                   std::vector<NormJob>& jobs) {
+                   std::vector<detail::NormJob>& jobs) {
   if (a.finished() || b.finished()) {  // the other one alone
     a.step(oa);
     b.step(ob);

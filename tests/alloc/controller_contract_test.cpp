@@ -14,6 +14,7 @@
 #include "counting_malloc.hpp"
 #include "dhosmc/control/baselines.hpp"
 #include "dhosmc/control/classics.hpp"
+#include "dhosmc/control/delayed_hosmc.hpp"
 #include "dhosmc/control/hosmc.hpp"
 #include "dhosmc/control/output_feedback.hpp"
 #include "dhosmc/error.hpp"
@@ -25,16 +26,18 @@ namespace {
 constexpr double kStep = 5e-3;
 
 HosmcParams hosmc(IlfDiscretization disc) {
-  HosmcParams p{{test::paper_K(), test::paper_P()}, 0.1};
-  p.discretization = disc;
-  p.step = kStep;
-  return p;
+  return HosmcParams{.gains = {test::paper_K(), test::paper_P()},
+                     .v_min = 0.1,
+                     .discretization = disc,
+                     .step = kStep};
 }
 
 DelayedHosmcParams delayed(IlfDiscretization disc) {
-  DelayedHosmcParams p{{test::paper_K(), test::paper_P()}, 1.1, 0.1, kStep};
-  p.discretization = disc;
-  return p;
+  return DelayedHosmcParams{.gains = {test::paper_K(), test::paper_P()},
+                            .chi = 1.1,
+                            .eta = 0.1,
+                            .discretization = disc,
+                            .step = kStep};
 }
 
 Vector vec(std::initializer_list<double> v) {
@@ -45,10 +48,7 @@ Vector vec(std::initializer_list<double> v) {
 }
 
 LevantParams observer() {
-  LevantParams p;
-  p.order = 2;
-  p.L = 5.0;
-  return p;
+  return LevantParams{.order = 2, .L = 5.0};
 }
 
 // One type per kind (and variant): make() builds it for the chain of its order().
@@ -84,17 +84,18 @@ struct Smc {
 };
 struct SuperTwist {
   static std::unique_ptr<Controller> make() {
-    return std::make_unique<SuperTwisting>(SuperTwistingParams{vec({1, 2, 1}), 2.0, 0, 0, kStep});
+    return std::make_unique<SuperTwisting>(
+        SuperTwistingParams{.c = vec({1, 2, 1}), .L = 2.0, .step = kStep});
   }
 };
 struct Twist {
   static std::unique_ptr<Controller> make() {
-    return std::make_unique<Twisting>(TwistingParams{5.0, 3.0});
+    return std::make_unique<Twisting>(TwistingParams{.r1 = 5.0, .r2 = 3.0});
   }
 };
 struct QuasiCont {
   static std::unique_ptr<Controller> make() {
-    return std::make_unique<QuasiContinuous>(QuasiContinuousParams{3, 4.0, {}});
+    return std::make_unique<QuasiContinuous>(QuasiContinuousParams{.r = 3, .alpha = 4.0});
   }
 };
 // Output feedback measures y_1 only (the other entries of y are ignored).
@@ -260,13 +261,15 @@ TYPED_TEST(ControllerContract, OrderMismatchIsRefused) {
 
 TEST(ControllerContract, InconsistentSizesAreRefusedAtConstruction) {
   Matrix P4 = Matrix::Identity(4, 4);
-  EXPECT_THROW(Hosmc(HosmcParams{{test::paper_K(), P4}}), InputError);
-  EXPECT_THROW(DelayedHosmc(DelayedHosmcParams{{test::paper_K(), P4}, 1.1, 0.1, kStep}),
+  EXPECT_THROW(Hosmc(HosmcParams{.gains = {test::paper_K(), P4}}), InputError);
+  EXPECT_THROW(DelayedHosmc(DelayedHosmcParams{
+                   .gains = {test::paper_K(), P4}, .chi = 1.1, .eta = 0.1, .step = kStep}),
                InputError);
   LevantParams low = observer();
   low.order = 1;  // < n − 1 for n = 3
   EXPECT_THROW(OutputFeedback(DelayedExplicit::make(), low, kStep), InputError);
-  EXPECT_THROW(QuasiContinuous(QuasiContinuousParams{3, 1.0, vec({1.0})}), InputError);
+  EXPECT_THROW(QuasiContinuous(QuasiContinuousParams{.r = 3, .alpha = 1.0, .betas = vec({1.0})}),
+               InputError);
 }
 
 }  // namespace

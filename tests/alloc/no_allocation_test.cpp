@@ -9,6 +9,7 @@
 #include "../test_util.hpp"
 #include "counting_malloc.hpp"
 #include "dhosmc/control/classics.hpp"
+#include "dhosmc/control/delayed_hosmc.hpp"
 #include "dhosmc/control/differentiator.hpp"
 #include "dhosmc/control/hosmc.hpp"
 #include "dhosmc/control/output_feedback.hpp"
@@ -41,8 +42,9 @@ TEST(NoAllocation, HomogeneousNormEvaluation) {
 }
 
 TEST(NoAllocation, ControllerSteps) {
-  DelayedHosmc d(DelayedHosmcParams{{test::paper_K(), test::paper_P()}, 1.1, 0.1, 5e-3});
-  Hosmc h(HosmcParams{{test::paper_K(), test::paper_P()}, 0.1});
+  DelayedHosmc d(DelayedHosmcParams{
+      .gains = {test::paper_K(), test::paper_P()}, .chi = 1.1, .eta = 0.1, .step = 5e-3});
+  Hosmc h(HosmcParams{.gains = {test::paper_K(), test::paper_P()}, .v_min = 0.1});
   std::mt19937_64 rng(2);
   std::vector<Vector> ys;
   for (int k = 0; k < 200; ++k) ys.push_back(test::random_direction(3, rng) * std::exp(-0.05 * k));
@@ -57,31 +59,24 @@ TEST(NoAllocation, ControllerSteps) {
 }
 
 TEST(NoAllocation, ClassicsDifferentiatorAndOutputFeedbackSteps) {
-  LevantParams lp;
-  lp.order = 5;
-  lp.input_order = 3;
-  LevantDifferentiator diff(lp, 1e-3);
-  SuperTwisting st(SuperTwistingParams{Vector::Ones(3), 2.0, 0, 0, 5e-3});
-  QuasiContinuous qc(QuasiContinuousParams{3, 10.0, Vector()});
+  LevantDifferentiator diff(LevantParams{.order = 5, .input_order = 3}, 1e-3);
+  SuperTwisting st(SuperTwistingParams{.c = Vector::Ones(3), .L = 2.0, .step = 5e-3});
+  QuasiContinuous qc(QuasiContinuousParams{.r = 3, .alpha = 10.0});
   Vector c2 = Vector::Ones(2);
   Twisting tw(TwistingParams{});
-  LevantParams op;
-  op.order = 2;
-  op.L = 2.0;
-  OutputFeedback of(
-      std::make_unique<DelayedHosmc>(DelayedHosmcParams{{test::paper_K(), test::paper_P()},
-                                                        1.1,
-                                                        0.1,
-                                                        5e-3,
-                                                        NormOptions{},
-                                                        IlfDiscretization::kSemiImplicit}),
-      op, 5e-3);
-  Hosmc si(HosmcParams{{test::paper_K(), test::paper_P()},
-                       0.1,
-                       1e300,
-                       NormOptions{},
-                       IlfDiscretization::kSemiImplicit,
-                       5e-3});
+  const LevantParams op{.order = 2, .L = 2.0};
+  OutputFeedback of(std::make_unique<DelayedHosmc>(
+                        DelayedHosmcParams{.gains = {test::paper_K(), test::paper_P()},
+                                           .chi = 1.1,
+                                           .eta = 0.1,
+                                           .discretization = IlfDiscretization::kSemiImplicit,
+                                           .step = 5e-3}),
+                    op, 5e-3);
+  Hosmc si(HosmcParams{.gains = {test::paper_K(), test::paper_P()},
+                       .v_min = 0.1,
+                       .v_max = 1e300,
+                       .discretization = IlfDiscretization::kSemiImplicit,
+                       .step = 5e-3});
   std::mt19937_64 rng(4);
   std::vector<Vector> ys;
   for (int k = 0; k < 200; ++k) ys.push_back(test::random_direction(3, rng) * std::exp(-0.05 * k));
@@ -114,8 +109,9 @@ TEST(NoAllocation, SimulatorStepWithSignalsAndBothIlfControllers) {
     s.delta = {"0.03*sin(3*t)", "0.05*cos(5*t)", "0"};
     s.w = {"0.1*rand()", "0.1*rand()", "0.1*randn()"};
     SignalGenerator sig(s, 3, 1);
-    DelayedHosmc d(DelayedHosmcParams{{test::paper_K(), test::paper_P()}, 1.1, 0.1, 5e-3});
-    Hosmc h(HosmcParams{{test::paper_K(), test::paper_P()}, 0.1});
+    DelayedHosmc d(DelayedHosmcParams{
+        .gains = {test::paper_K(), test::paper_P()}, .chi = 1.1, .eta = 0.1, .step = 5e-3});
+    Hosmc h(HosmcParams{.gains = {test::paper_K(), test::paper_P()}, .v_min = 0.1});
     SimulationSpec spec;
     spec.method = method;
     spec.substeps = 2;
@@ -133,15 +129,17 @@ TEST(NoAllocation, SimulatorStepWithSignalsAndBothIlfControllers) {
 }
 
 TEST(NoAllocation, LockstepStepOfTwoSimulators) {
-  DelayedHosmc d1(DelayedHosmcParams{{test::paper_K(), test::paper_P()}, 1.1, 0.1, 5e-3});
-  Hosmc h1(HosmcParams{{test::paper_K(), test::paper_P()}, 0.1});
-  DelayedHosmc d2(DelayedHosmcParams{{test::paper_K(), test::paper_P()}, 1.1, 0.1, 5e-3});
-  Hosmc h2(HosmcParams{{test::paper_K(), test::paper_P()}, 0.1});
+  DelayedHosmc d1(DelayedHosmcParams{
+      .gains = {test::paper_K(), test::paper_P()}, .chi = 1.1, .eta = 0.1, .step = 5e-3});
+  Hosmc h1(HosmcParams{.gains = {test::paper_K(), test::paper_P()}, .v_min = 0.1});
+  DelayedHosmc d2(DelayedHosmcParams{
+      .gains = {test::paper_K(), test::paper_P()}, .chi = 1.1, .eta = 0.1, .step = 5e-3});
+  Hosmc h2(HosmcParams{.gains = {test::paper_K(), test::paper_P()}, .v_min = 0.1});
   SignalGenerator s1(test::paper_signals(), 3, 1), s2(test::paper_signals(), 3, 2);
   SimulationSpec spec;
   Simulator a(spec, test::paper_x0(), s1, {&d1, &h1}), b(spec, test::paper_x0(), s2, {&d2, &h2});
   NullObserver oa, ob;
-  std::vector<NormJob> jobs;
+  std::vector<detail::NormJob> jobs;
   jobs.reserve(4);
   for (int k = 0; k < 5; ++k) step_lockstep(a, oa, b, ob, jobs);  // warm up
   test::CountingScope scope;

@@ -10,7 +10,7 @@
 #include <functional>
 #include <vector>
 
-#include "dhosmc/control/hosmc.hpp"
+#include "dhosmc/control/delayed_hosmc.hpp"
 #include "dhosmc/control/output_feedback.hpp"
 #include "dhosmc/design/homogeneous_design.hpp"
 #include "dhosmc/sim/simulator.hpp"
@@ -60,13 +60,14 @@ double settling_time(Controller& c, const Vector& x0, double h, double T,
 }
 
 TEST(SuperTwisting, DefaultGainsAndBadParameters) {
-  SuperTwisting st(SuperTwistingParams{Vector::Ones(2), 4.0, 0, 0, 1e-3});
+  SuperTwisting st(SuperTwistingParams{.c = Vector::Ones(2), .L = 4.0, .step = 1e-3});
   EXPECT_DOUBLE_EQ(st.k1(), 1.5 * 2.0);
   EXPECT_DOUBLE_EQ(st.k2(), 1.1 * 4.0);
   Vector c(2);
   c << 1, 0;
-  EXPECT_THROW(SuperTwisting(SuperTwistingParams{c, 1.0, 0, 0, 1e-3}), dhosmc::InputError);
-  EXPECT_THROW(SuperTwisting(SuperTwistingParams{Vector::Ones(2), -1.0, 0, 0, 1e-3}),
+  EXPECT_THROW(SuperTwisting(SuperTwistingParams{.c = c, .L = 1.0, .step = 1e-3}),
+               dhosmc::InputError);
+  EXPECT_THROW(SuperTwisting(SuperTwistingParams{.c = Vector::Ones(2), .L = -1.0, .step = 1e-3}),
                dhosmc::InputError);
 }
 
@@ -75,7 +76,7 @@ TEST(SuperTwisting, FiniteTimeConvergenceOfSigma) {
   // so T(κ² σ0) = κ T(σ0); an exponential law would add a constant instead.
   const double h = 1e-4, L = 1.0;
   auto T = [&](double s0) {
-    SuperTwisting st(SuperTwistingParams{Vector::Ones(2), L, 0, 0, h});
+    SuperTwisting st(SuperTwistingParams{.c = Vector::Ones(2), .L = L, .step = h});
     Vector x0(2);
     x0 << s0, 0.0;
     return settling_time(
@@ -92,7 +93,7 @@ TEST(SuperTwisting, SampledAccuracyIsSecondOrderInSigmaFirstInItsDerivative) {
   // With |ḋ| ≤ L: |σ| = O(h²), |σ̇| = O(h) (Levant 1993). σ̇ from the sampled differences.
   std::vector<double> hs{4e-3, 2e-3, 1e-3, 5e-4}, es, eds;
   for (double h : hs) {
-    SuperTwisting st(SuperTwistingParams{Vector::Ones(2), 1.0, 0, 0, h});
+    SuperTwisting st(SuperTwistingParams{.c = Vector::Ones(2), .L = 1.0, .step = h});
     Vector x0(2);
     x0 << 1.0, 0.0;
     double es_max = 0, ed_max = 0, prev = NAN;
@@ -116,7 +117,7 @@ TEST(SuperTwisting, SampledAccuracyIsSecondOrderInSigmaFirstInItsDerivative) {
 }
 
 TEST(Twisting, FiniteTimeConvergenceAndSecondOrderAccuracy) {
-  EXPECT_THROW(Twisting(TwistingParams{1.0, 2.0}), dhosmc::InputError);
+  EXPECT_THROW(Twisting(TwistingParams{.r1 = 1.0, .r2 = 2.0}), dhosmc::InputError);
   auto T = [](double k) {
     Twisting tw(TwistingParams{});
     Vector x0(2);
@@ -150,13 +151,13 @@ TEST(QuasiContinuous, PublishedCoefficientsAndFormula) {
   EXPECT_EQ(quasi_continuous_betas(3), (Vector(2) << 1.0, 2.0).finished());
   EXPECT_THROW(quasi_continuous_betas(6), dhosmc::InputError);
   // r = 2: u = −α (σ̇ + |σ|^{1/2} sign σ)/(|σ̇| + |σ|^{1/2}) (Levant 2005).
-  QuasiContinuous q(QuasiContinuousParams{2, 3.0, Vector()});
+  QuasiContinuous q(QuasiContinuousParams{.r = 2, .alpha = 3.0});
   Vector y(2);
   y << -4.0, 1.5;
   EXPECT_NEAR(q.step(0, y).u, -3.0 * (1.5 - 2.0) / (1.5 + 2.0), 1e-14);
   // r = 3: −α[σ̈ + 2(|σ̇| + |σ|^{2/3})^{−1/2}(σ̇ + |σ|^{2/3} sign σ)] / [|σ̈| + 2(|σ̇| +
   // |σ|^{2/3})^{1/2}]
-  QuasiContinuous q3(QuasiContinuousParams{3, 2.0, Vector()});
+  QuasiContinuous q3(QuasiContinuousParams{.r = 3, .alpha = 2.0});
   Vector y3(3);
   y3 << 0.7, -0.2, 0.4;
   const double s23 = std::pow(0.7, 2.0 / 3.0), N1 = 0.2 + s23;
@@ -175,7 +176,7 @@ TEST(QuasiContinuous, FiniteTimeConvergenceOfX) {
   // d = 0: x ↦ D_r(κ)x, t ↦ κt maps solutions to solutions: settling times scale by κ.
   for (QcCase qc : {QcCase{2, 2.0}, QcCase{3, 10.0}, QcCase{4, 10.0}, QcCase{5, 50.0}}) {
     auto T = [&](double k) {
-      QuasiContinuous q(QuasiContinuousParams{qc.r, qc.alpha, Vector()});
+      QuasiContinuous q(QuasiContinuousParams{.r = qc.r, .alpha = qc.alpha});
       Vector x0 = Vector::Zero(qc.r);
       x0[0] = std::pow(k, qc.r);
       return settling_time(
@@ -201,7 +202,7 @@ TEST(QuasiContinuous, SampledAccuracyOfTheRSlidingMode) {
     std::vector<double> hs{2e-3, 1e-3, 5e-4, 2.5e-4};
     std::vector<std::vector<double>> e(qc.r);
     for (double h : hs) {
-      QuasiContinuous q(QuasiContinuousParams{qc.r, qc.alpha, Vector()});
+      QuasiContinuous q(QuasiContinuousParams{.r = qc.r, .alpha = qc.alpha});
       Vector x0 = Vector::Zero(qc.r);
       x0[0] = 1.0;
       std::vector<double> m(qc.r, 0.0);
@@ -225,10 +226,9 @@ TEST(OutputFeedback, DelayedHosmcFromY1AloneConverges) {
   // delayed HOSMC acts on x̂ = x (Section 5, end); the estimates track x.
   const HomogeneousDesign D = design_homogeneous(3, 2.0);
   const double h = 1e-3;
-  auto inner = std::make_unique<DelayedHosmc>(DelayedHosmcParams{{D.K, D.P}, 1.1, 0.1, h});
-  LevantParams p;
-  p.order = 2;
-  p.L = 2.0;
+  auto inner = std::make_unique<DelayedHosmc>(
+      DelayedHosmcParams{.gains = {D.K, D.P}, .chi = 1.1, .eta = 0.1, .step = h});
+  const LevantParams p{.order = 2, .L = 2.0};
   OutputFeedback of(std::move(inner), p, h);
   Vector x0(3);
   x0 << 0.1, 1.0, 3.0;
@@ -239,7 +239,8 @@ TEST(OutputFeedback, DelayedHosmcFromY1AloneConverges) {
     if (s.t >= 8.0)
       xmax = std::max(xmax, s.x.norm()), emax = std::max(emax, (*s.xhat - s.x).norm());
   });
-  DelayedHosmc state(DelayedHosmcParams{{D.K, D.P}, 1.1, 0.1, h});  // full state, same h
+  DelayedHosmc state(DelayedHosmcParams{
+      .gains = {D.K, D.P}, .chi = 1.1, .eta = 0.1, .step = h});  // full state, same h
   simulate(state, x0, h, 10.0, "0", [&](const Sample& s) {
     if (s.t >= 8.0) xmax_state = std::max(xmax_state, s.x.norm());
   });
@@ -252,10 +253,10 @@ TEST(OutputFeedback, DelayedHosmcFromY1AloneConverges) {
   EXPECT_LT(xmax, 0.2 * x0.norm());
   LevantParams low = p;
   low.order = 1;  // cannot estimate x3
-  EXPECT_THROW(
-      OutputFeedback(std::make_unique<DelayedHosmc>(DelayedHosmcParams{{D.K, D.P}, 1.1, 0.1, h}),
-                     low, h),
-      dhosmc::InputError);
+  EXPECT_THROW(OutputFeedback(std::make_unique<DelayedHosmc>(DelayedHosmcParams{
+                                  .gains = {D.K, D.P}, .chi = 1.1, .eta = 0.1, .step = h}),
+                              low, h),
+               dhosmc::InputError);
 }
 
 }  // namespace

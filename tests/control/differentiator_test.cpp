@@ -34,8 +34,7 @@ TEST(Differentiator, NonRecursiveCoefficientsOfLevant2003) {
 }
 
 TEST(Differentiator, RejectsOutOfRangeParameters) {
-  LevantParams p;
-  p.order = 6;  // no published coefficients
+  LevantParams p{.order = 6};  // no published coefficients
   EXPECT_THROW(LevantDifferentiator(p, 1e-3), dhosmc::InputError);
   p.lambda = Vector::Constant(7, 2.0);
   EXPECT_NO_THROW(LevantDifferentiator(p, 1e-3));
@@ -52,10 +51,7 @@ TEST(Differentiator, RejectsOutOfRangeParameters) {
 std::vector<double> max_errors(int k, double L, double h, double T, double t_from,
                                DifferentiatorDiscretization disc,
                                const std::function<double(double, int)>& f) {
-  LevantParams p;
-  p.order = k;
-  p.L = L;
-  p.discretization = disc;
+  const LevantParams p{.order = k, .L = L, .discretization = disc};
   LevantDifferentiator D(p, h);
   std::vector<double> err(k + 1, 0.0);
   const auto N = static_cast<long>(std::llround(T / h));
@@ -158,10 +154,7 @@ TEST(Differentiator, ExplicitEulerLosesTheAccuracyOfTheLowDerivatives) {
 TEST(Differentiator, KnownInputEntersAtItsDerivativeOrder) {
   // f = x_1 of ẍ = u with u = 1: f = t²/2, f'' = u exactly; with input_order = 2 and k = 1,
   // the unknown part of f'' is 0, so the error is only the O(L τ^{2−i}) term for any L.
-  LevantParams p;
-  p.order = 1;
-  p.L = 1e-3;
-  p.input_order = 2;
+  const LevantParams p{.order = 1, .L = 1e-3, .input_order = 2};
   const double h = 1e-2;
   LevantDifferentiator D(p, h);
   D.initialize(0.0);

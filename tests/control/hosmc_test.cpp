@@ -4,9 +4,11 @@
 
 #include <cmath>
 #include <random>
+#include <utility>
 
 #include "../test_util.hpp"
 #include "dhosmc/control/baselines.hpp"
+#include "dhosmc/control/delayed_hosmc.hpp"
 #include "dhosmc/control/factory.hpp"
 #include "dhosmc/error.hpp"
 
@@ -18,7 +20,7 @@ IlfGains paper_gains() {
 }
 
 TEST(Hosmc, ControlIsTheDefinition) {
-  Hosmc c(HosmcParams{paper_gains()});
+  Hosmc c(HosmcParams{.gains = paper_gains()});
   HomogeneousNorm V(test::paper_P());
   Vector y(3);
   y << 0.1, 1.0, 3.0;
@@ -33,7 +35,7 @@ TEST(Hosmc, ControlIsTheDefinition) {
 
 TEST(Hosmc, ControlIsHomogeneousOfDegreeZero) {
   // u(D_r(λ)y) = K D_r((λV)⁻¹) D_r(λ) y = u(y): bounded, and discontinuous only at 0.
-  Hosmc c(HosmcParams{paper_gains()});
+  Hosmc c(HosmcParams{.gains = paper_gains()});
   std::mt19937_64 rng(2);
   for (int k = 0; k < 100; ++k) {
     const Vector y = test::random_direction(3, rng);
@@ -47,12 +49,13 @@ TEST(Hosmc, ControlIsHomogeneousOfDegreeZero) {
 
 TEST(Hosmc, VminMakesItLinearNearTheOrigin) {
   // docs/paper-facts.md §2: with V ≤ v_min the control is K D_r(1/v_min) y.
-  Hosmc c(HosmcParams{paper_gains(), 0.1});
+  Hosmc c(HosmcParams{.gains = paper_gains(), .v_min = 0.1});
   Vector y(3);
   y << 1e-6, -2e-6, 3e-6;
   const double linear = test::paper_K().dot(dilation(3, 10.0) * y);
   EXPECT_NEAR(c.step(0, y).u, linear, 1e-12 * std::abs(linear));
-  EXPECT_THROW(Hosmc(HosmcParams{paper_gains(), 2.0, 1.0}), dhosmc::InputError);
+  EXPECT_THROW(Hosmc(HosmcParams{.gains = paper_gains(), .v_min = 2.0, .v_max = 1.0}),
+               dhosmc::InputError);
 }
 
 TEST(DelayedPsi, EquationPsi) {
@@ -66,8 +69,8 @@ TEST(DelayedPsi, EquationPsi) {
 
 TEST(DelayedHosmc, EqualsHosmcWhileVDoesNotDecrease) {
   // With V non-decreasing the window maximum is V itself and Ψ = V (eq. Psi).
-  DelayedHosmc d(DelayedHosmcParams{paper_gains(), 1.1, 0.1, 0.005});
-  Hosmc h(HosmcParams{paper_gains()});
+  DelayedHosmc d(DelayedHosmcParams{.gains = paper_gains(), .chi = 1.1, .eta = 0.1, .step = 0.005});
+  Hosmc h(HosmcParams{.gains = paper_gains()});
   std::mt19937_64 rng(4);
   const Vector dir = test::random_direction(3, rng);
   for (int k = 1; k < 50; ++k) {
@@ -80,7 +83,7 @@ TEST(DelayedHosmc, EqualsHosmcWhileVDoesNotDecrease) {
 
 TEST(DelayedHosmc, PsiRemembersTheWindowMaximumForEtaOverHPlusOneSamples) {
   const double h = 0.01, eta = 0.05, chi = 1.5;
-  DelayedHosmc d(DelayedHosmcParams{paper_gains(), chi, eta, h});
+  DelayedHosmc d(DelayedHosmcParams{.gains = paper_gains(), .chi = chi, .eta = eta, .step = h});
   EXPECT_EQ(d.window_length(), 6u);
   HomogeneousNorm V(test::paper_P());
   std::mt19937_64 rng(6);
@@ -98,18 +101,36 @@ TEST(DelayedHosmc, PsiRemembersTheWindowMaximumForEtaOverHPlusOneSamples) {
   EXPECT_NEAR(d.step(0, small).psi, 0.01, 1e-14);
 }
 
+// The sampling step is the last field: an initializer written for the old order {gains, chi, eta,
+// step, ...} does not compile (step would initialize `norm`), rather than meaning something else.
+template <class T, class... A>
+concept BraceInitializable = requires(A&&... a) {
+  T{std::forward<A>(a)...};
+};
+static_assert(!BraceInitializable<DelayedHosmcParams, IlfGains, double, double, double>);
+static_assert(BraceInitializable<DelayedHosmcParams, IlfGains, double, double, NormOptions,
+                                 IlfDiscretization, double>);
+
 TEST(DelayedHosmc, RejectsBadParameters) {
-  EXPECT_THROW(DelayedHosmc(DelayedHosmcParams{paper_gains(), 1.0, 0.1, 0.005}),
+  EXPECT_THROW(DelayedHosmc(DelayedHosmcParams{
+                   .gains = paper_gains(), .chi = 1.0, .eta = 0.1, .step = 0.005}),
                dhosmc::InputError);
-  EXPECT_THROW(DelayedHosmc(DelayedHosmcParams{paper_gains(), 1.1, 0.0, 0.005}),
+  EXPECT_THROW(DelayedHosmc(DelayedHosmcParams{
+                   .gains = paper_gains(), .chi = 1.1, .eta = 0.0, .step = 0.005}),
                dhosmc::InputError);
-  EXPECT_THROW(DelayedHosmc(DelayedHosmcParams{paper_gains(), 1.1, 0.1, 0.0}), dhosmc::InputError);
-  EXPECT_THROW(DelayedHosmc(DelayedHosmcParams{paper_gains(), 1.1, 0.1, 0.003}),
+  EXPECT_THROW(
+      DelayedHosmc(DelayedHosmcParams{.gains = paper_gains(), .chi = 1.1, .eta = 0.1, .step = 0.0}),
+      dhosmc::InputError);
+  EXPECT_THROW(DelayedHosmc(DelayedHosmcParams{
+                   .gains = paper_gains(), .chi = 1.1, .eta = 0.1, .step = 0.003}),
                dhosmc::InputError);
-  EXPECT_NO_THROW(DelayedHosmc(DelayedHosmcParams{paper_gains(), 1.1, 0.1, 0.1 / 30}));
+  EXPECT_NO_THROW(DelayedHosmc(
+      DelayedHosmcParams{.gains = paper_gains(), .chi = 1.1, .eta = 0.1, .step = 0.1 / 30}));
   IlfGains bad = paper_gains();
   bad.K = Vector::Ones(2);
-  EXPECT_THROW(DelayedHosmc(DelayedHosmcParams{bad, 1.1, 0.1, 0.005}), dhosmc::InputError);
+  EXPECT_THROW(
+      DelayedHosmc(DelayedHosmcParams{.gains = bad, .chi = 1.1, .eta = 0.1, .step = 0.005}),
+      dhosmc::InputError);
 }
 
 TEST(Baselines, LinearAndFirstOrderSmc) {

@@ -7,6 +7,7 @@
 #include <random>
 
 #include "../test_util.hpp"
+#include "dhosmc/control/delayed_hosmc.hpp"
 #include "dhosmc/control/hosmc.hpp"
 #include "dhosmc/sim/simulator.hpp"
 
@@ -41,10 +42,16 @@ Bound run(bool delayed, IlfDiscretization disc, double h, Method method) {
   std::unique_ptr<Controller> c;
   if (delayed)
     c = std::make_unique<DelayedHosmc>(
-        DelayedHosmcParams{{test::paper_K(), test::paper_P()}, 1.1, 0.1, h, NormOptions{}, disc});
+        DelayedHosmcParams{.gains = {test::paper_K(), test::paper_P()},
+                           .chi = 1.1,
+                           .eta = 0.1,
+                           .discretization = disc,
+                           .step = h});
   else
-    c = std::make_unique<Hosmc>(
-        HosmcParams{{test::paper_K(), test::paper_P()}, 0.0, 1e300, NormOptions{}, disc, h});
+    c = std::make_unique<Hosmc>(HosmcParams{.gains = {test::paper_K(), test::paper_P()},
+                                            .v_max = 1e300,
+                                            .discretization = disc,
+                                            .step = h});
   SimulationSpec spec;
   spec.step = h;
   spec.duration = 10.0;

@@ -60,10 +60,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     // The batch (four lanes of one vector for n ≤ 7) is evaluate() bit for bit, lane by lane.
     const Vector y2 = -y, y3 = 0.5 * y;
     double out[4];
-    const NormJob jobs[4] = {{&V, y.data(), 0.0, &out[0]},
-                             {&V, y.data(), guess, &out[1]},
-                             {&V, y2.data(), guess, &out[2]},
-                             {&V, y3.data(), 2.0 * guess, &out[3]}};
+    const detail::NormJob jobs[4] = {{&V, y.data(), 0.0, &out[0]},
+                                     {&V, y.data(), guess, &out[1]},
+                                     {&V, y2.data(), guess, &out[2]},
+                                     {&V, y3.data(), 2.0 * guess, &out[3]}};
     HomogeneousNorm::evaluate_batch(jobs, 4);
     auto same = [](double a, double b) {
       return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);

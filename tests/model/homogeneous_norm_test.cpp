@@ -189,7 +189,7 @@ TEST(HomogeneousNorm, BatchIsBitIdenticalToEvaluations) {
       const int count = 1 + k % 9;
       std::vector<Vector> ys;
       std::vector<double> guesses, got(count), want(count);
-      std::vector<NormJob> jobs;
+      std::vector<detail::NormJob> jobs;
       for (int j = 0; j < count; ++j) {
         Vector y = test::random_direction(n, rng) * std::pow(10.0, 12.0 * unit(rng) - 6.0);
         const int kind = static_cast<int>(unit(rng) * 40);
@@ -211,7 +211,7 @@ TEST(HomogeneousNorm, BatchIsBitIdenticalToEvaluations) {
       }
       for (int j = 0; j < count; ++j) {
         const HomogeneousNorm& V = (j + k) % 3 ? A : B;
-        jobs.push_back(NormJob{&V, ys[j].data(), guesses[j], &got[j]});
+        jobs.push_back(detail::NormJob{&V, ys[j].data(), guesses[j], &got[j]});
         NormStats st;
         want[j] = V.evaluate(ys[j], guesses[j], &st);
         left_the_vector += st.bisections > 0;
@@ -254,13 +254,13 @@ TEST(HomogeneousNorm, BatchGivesTheSameBitsWithAndWithoutAvx2) {
   const HomogeneousNorm V(test::paper_P());
   std::vector<Vector> ys;
   std::vector<double> a(400), b(400);
-  std::vector<NormJob> ja, jb;
+  std::vector<detail::NormJob> ja, jb;
   for (int k = 0; k < 400; ++k)
     ys.push_back(test::random_direction(3, rng) * std::pow(10.0, (k % 9) - 4));
   for (int k = 0; k < 400; ++k) {
     const double guess = k % 3 ? 0.0 : 0.7 * (k % 5);
-    ja.push_back(NormJob{&V, ys[k].data(), guess, &a[k]});
-    jb.push_back(NormJob{&V, ys[k].data(), guess, &b[k]});
+    ja.push_back(detail::NormJob{&V, ys[k].data(), guess, &a[k]});
+    jb.push_back(detail::NormJob{&V, ys[k].data(), guess, &b[k]});
   }
   const bool had = norm_detail::g_vector_avx2;
   norm_detail::g_vector_avx2 = false;
@@ -487,8 +487,9 @@ TEST(HomogeneousNormRegression, CancelledSeriesStepIsNotTakenForTheRoot) {
       EXPECT_LE(std::abs(V.Q(v, y)), 1e-14) << "n=" << c.n << " guess " << guess;
       // The batch: four lanes of one vector (n ≤ 7) or one at a time, bit for bit.
       double out[4];
-      NormJob jobs[4];
-      for (int l = 0; l < 4; ++l) jobs[l] = NormJob{&V, c.y.data(), l % 2 ? guess : 0.0, &out[l]};
+      detail::NormJob jobs[4];
+      for (int l = 0; l < 4; ++l)
+        jobs[l] = detail::NormJob{&V, c.y.data(), l % 2 ? guess : 0.0, &out[l]};
       HomogeneousNorm::evaluate_batch(jobs, 4);
       for (int l = 0; l < 4; ++l)
         EXPECT_EQ(std::bit_cast<std::uint64_t>(out[l]),
@@ -531,7 +532,7 @@ TEST(HomogeneousNormRegression, OverflowedDirectFormIsAboveTheRoot) {
     EXPECT_NEAR(V.evaluate(y, c.guess) / c.V, 1.0, 1e-12) << "n=" << c.n;
     EXPECT_NEAR(V(y) / c.V, 1.0, 1e-12) << "n=" << c.n;
     double out;
-    const NormJob job{&V, c.y, c.guess, &out};
+    const detail::NormJob job{&V, c.y, c.guess, &out};
     HomogeneousNorm::evaluate_batch(&job, 1);
     EXPECT_NEAR(out / c.V, 1.0, 1e-12) << "n=" << c.n;
   }
@@ -605,8 +606,8 @@ TEST(HomogeneousNormRegression, IllConditionedRootIsVerifiedBeyondRounding) {
       EXPECT_TRUE(ref.brackets(v, 1e-12, c.y)) << "n=" << c.n << " guess " << g;
       // Four lanes of one vector where n ≤ 7, one scalar solve else: the same bits.
       double out[4];
-      NormJob jobs[4];
-      for (int l = 0; l < 4; ++l) jobs[l] = NormJob{&V, c.y, g, &out[l]};
+      detail::NormJob jobs[4];
+      for (int l = 0; l < 4; ++l) jobs[l] = detail::NormJob{&V, c.y, g, &out[l]};
       HomogeneousNorm::evaluate_batch(jobs, 4);
       for (double o : out)
         EXPECT_EQ(std::bit_cast<std::uint64_t>(o), std::bit_cast<std::uint64_t>(v)) << c.n;

@@ -164,7 +164,7 @@ inline AccuracyResult accuracy_run(int n, long long count, std::uint64_t seed, d
     const int w = static_cast<int>((done / kGroup) % norms.size());
     const HomogeneousNorm& norm = norms[w];
     const int m = static_cast<int>(std::min<long long>(kGroup, count - done));
-    NormJob jobs[2 * kGroup];
+    detail::NormJob jobs[2 * kGroup];
     for (int l = 0; l < m; ++l) {
       accuracy_test_y(n, static_cast<int>((done + l) % 3), rng, y[l]);
       const Eigen::Map<const Vector> yv(y[l], n);
@@ -178,7 +178,7 @@ inline AccuracyResult accuracy_run(int n, long long count, std::uint64_t seed, d
       guess[2 * l + 1] = g;
       V[2 * l + 1] = norm.evaluate(yv, g, &st[1]);
       for (int j = 0; j < 2; ++j) {
-        jobs[2 * l + j] = NormJob{&norm, y[l], guess[2 * l + j], &Vb[2 * l + j]};
+        jobs[2 * l + j] = detail::NormJob{&norm, y[l], guess[2 * l + j], &Vb[2 * l + j]};
         check(w, y[l], guess[2 * l + j], V[2 * l + j], st[j]);
       }
     }

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "../test_util.hpp"
+#include "dhosmc/control/delayed_hosmc.hpp"
 #include "dhosmc/control/hosmc.hpp"
 #include "dhosmc/design/homogeneous_design.hpp"
 #include "dhosmc/sim/simulator.hpp"
@@ -18,7 +19,7 @@ double settling_line_error(double h, double* V0_out = nullptr) {
   const double V0 = V(test::paper_x0());
   if (V0_out) *V0_out = V0;
   SignalGenerator sig(SignalSpec{}, 3, 1);
-  Hosmc c(HosmcParams{{D.K, D.P}});
+  Hosmc c(HosmcParams{.gains = {D.K, D.P}});
   SimulationSpec spec;
   spec.step = h;
   spec.duration = 0.8 * V0 / 2.0;
@@ -55,7 +56,7 @@ TEST(Convergence, DelayedHosmcIsFasterThanAnyExponential) {
   const HomogeneousDesign D = design_homogeneous(3, 2.0);
   SignalGenerator sig(SignalSpec{}, 3, 1);
   const double h = 1e-5;
-  DelayedHosmc c(DelayedHosmcParams{{D.K, D.P}, 1.1, 0.1, h});
+  DelayedHosmc c(DelayedHosmcParams{.gains = {D.K, D.P}, .chi = 1.1, .eta = 0.1, .step = h});
   SimulationSpec spec;
   spec.step = h;
   spec.duration = 2.0;

@@ -8,6 +8,7 @@
 
 #include "../test_util.hpp"
 #include "dhosmc/control/baselines.hpp"
+#include "dhosmc/control/delayed_hosmc.hpp"
 #include "dhosmc/control/hosmc.hpp"
 #include "dhosmc/design/homogeneous_design.hpp"
 #include "dhosmc/design/lmi_design.hpp"
@@ -19,8 +20,9 @@ namespace {
 
 TEST(EdgeCases, ControlAtAndNearTheOriginIsZeroOrBounded) {
   // zᵀPz = 1 for z = D_r(V⁻¹)y, so |u| = |K z| ≤ |K| / sqrt(λmin(P)) for every y ≠ 0.
-  Hosmc c(HosmcParams{{test::paper_K(), test::paper_P()}});
-  DelayedHosmc d(DelayedHosmcParams{{test::paper_K(), test::paper_P()}, 1.1, 0.1, 5e-3});
+  Hosmc c(HosmcParams{.gains = {test::paper_K(), test::paper_P()}});
+  DelayedHosmc d(DelayedHosmcParams{
+      .gains = {test::paper_K(), test::paper_P()}, .chi = 1.1, .eta = 0.1, .step = 5e-3});
   EXPECT_EQ(c.step(0, Vector::Zero(3)).u, 0.0);
   EXPECT_EQ(d.step(0, Vector::Zero(3)).u, 0.0);
   const double bound = test::paper_K().norm() / std::sqrt(c.norm().lambda_min());
@@ -59,7 +61,8 @@ TEST(EdgeCases, NearlySingularPStillSolvesQ) {
 
 TEST(EdgeCases, ChiJustAboveOneAndEtaOfOneStep) {
   const double h = 5e-3;
-  DelayedHosmc d(DelayedHosmcParams{{test::paper_K(), test::paper_P()}, 1.0 + 1e-12, h, h});
+  DelayedHosmc d(DelayedHosmcParams{
+      .gains = {test::paper_K(), test::paper_P()}, .chi = 1.0 + 1e-12, .eta = h, .step = h});
   EXPECT_EQ(d.window_length(), 2u);  // samples t − h and t
   HomogeneousNorm V(test::paper_P());
   std::mt19937_64 rng(3);
@@ -78,7 +81,7 @@ TEST(EdgeCases, VeryLargeStep) {
   // h = 0.5: the ILF HOSMC's control stays bounded (|u| ≤ |K|/sqrt(λmin P)), so the loop runs to
   // the end with finite values; a linear loop with the same gains diverges, reported with a time.
   SignalGenerator sig(SignalSpec{}, 3, 1);
-  Hosmc ilf(HosmcParams{{test::paper_K(), test::paper_P()}});
+  Hosmc ilf(HosmcParams{.gains = {test::paper_K(), test::paper_P()}});
   LinearFeedback linear(test::paper_K());
   SimulationSpec spec;
   spec.step = 0.5;
@@ -104,7 +107,7 @@ TEST(EdgeCases, VerySmallStepMatchesTheContinuousTimeRate) {
   const HomogeneousDesign D = design_homogeneous(3, 2.0);
   HomogeneousNorm V(D.P);
   SignalGenerator sig(SignalSpec{}, 3, 1);
-  Hosmc c(HosmcParams{{D.K, D.P}});
+  Hosmc c(HosmcParams{.gains = {D.K, D.P}});
   SimulationSpec spec;
   spec.step = 1e-6;
   spec.duration = 0.01;

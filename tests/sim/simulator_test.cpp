@@ -7,6 +7,7 @@
 
 #include "../test_util.hpp"
 #include "dhosmc/control/baselines.hpp"
+#include "dhosmc/control/delayed_hosmc.hpp"
 #include "dhosmc/control/hosmc.hpp"
 #include "dhosmc/error.hpp"
 
@@ -141,8 +142,9 @@ TEST(Simulator, StageTimesAreTheTimesOfItsDisturbanceCalls) {
 TEST(Simulator, SameSeedSameRunAndEveryControllerSeesTheSameNoise) {
   auto run = [](std::uint64_t seed) {
     SignalGenerator sig(test::paper_signals(), 3, seed);
-    DelayedHosmc d(DelayedHosmcParams{{test::paper_K(), test::paper_P()}, 1.1, 0.1, 5e-3});
-    Hosmc h(HosmcParams{{test::paper_K(), test::paper_P()}, 0.1});
+    DelayedHosmc d(DelayedHosmcParams{
+        .gains = {test::paper_K(), test::paper_P()}, .chi = 1.1, .eta = 0.1, .step = 5e-3});
+    Hosmc h(HosmcParams{.gains = {test::paper_K(), test::paper_P()}, .v_min = 0.1});
     SimulationSpec spec;
     spec.duration = 1.0;
     Simulator sim(spec, test::paper_x0(), sig, {&d, &h});
@@ -172,13 +174,14 @@ TEST(Simulator, SameSeedSameRunAndEveryControllerSeesTheSameNoise) {
 TEST(Simulator, PairedNormsGiveEachLoopExactlyWhatItGivesAlone) {
   auto make = [](int which) -> std::unique_ptr<Controller> {
     if (which == 0)
-      return std::make_unique<DelayedHosmc>(
-          DelayedHosmcParams{{test::paper_K(), test::paper_P()}, 1.1, 0.1, 5e-3});
+      return std::make_unique<DelayedHosmc>(DelayedHosmcParams{
+          .gains = {test::paper_K(), test::paper_P()}, .chi = 1.1, .eta = 0.1, .step = 5e-3});
     if (which == 1)
-      return std::make_unique<Hosmc>(HosmcParams{{test::paper_K(), test::paper_P()}, 0.1});
+      return std::make_unique<Hosmc>(
+          HosmcParams{.gains = {test::paper_K(), test::paper_P()}, .v_min = 0.1});
     if (which == 2) return std::make_unique<LinearFeedback>(test::paper_K() * 0.01);
-    return std::make_unique<DelayedHosmc>(
-        DelayedHosmcParams{{test::paper_K(), test::paper_P()}, 1.3, 0.05, 5e-3});
+    return std::make_unique<DelayedHosmc>(DelayedHosmcParams{
+        .gains = {test::paper_K(), test::paper_P()}, .chi = 1.3, .eta = 0.05, .step = 5e-3});
   };
   SimulationSpec spec;
   spec.duration = 2.0;
@@ -208,11 +211,12 @@ TEST(Simulator, PairedNormsGiveEachLoopExactlyWhatItGivesAlone) {
 // when a loop diverges early.
 TEST(Simulator, LockstepRunsAreExactlyTheRunsAlone) {
   auto delayed = [] {
-    return std::make_unique<DelayedHosmc>(
-        DelayedHosmcParams{{test::paper_K(), test::paper_P()}, 1.1, 0.1, 5e-3});
+    return std::make_unique<DelayedHosmc>(DelayedHosmcParams{
+        .gains = {test::paper_K(), test::paper_P()}, .chi = 1.1, .eta = 0.1, .step = 5e-3});
   };
   auto hosmc = [] {
-    return std::make_unique<Hosmc>(HosmcParams{{test::paper_K(), test::paper_P()}, 0.1});
+    return std::make_unique<Hosmc>(
+        HosmcParams{.gains = {test::paper_K(), test::paper_P()}, .v_min = 0.1});
   };
   struct Run {
     std::vector<std::unique_ptr<Controller>> owned;
@@ -241,7 +245,7 @@ TEST(Simulator, LockstepRunsAreExactlyTheRunsAlone) {
   make(1, b);
   make(0, a_alone);
   make(1, b_alone);
-  std::vector<NormJob> jobs;
+  std::vector<detail::NormJob> jobs;
   while (step_lockstep(*a.sim, a.rec, *b.sim, b.rec, jobs)) {
   }
   a_alone.sim->run(a_alone.rec);

@@ -54,7 +54,7 @@ class SweepWorker {
   SweepRun start(const std::vector<SweepPoint>& points, int seeds, std::int64_t index,
                  Slot& slot) const;
   Slot slots_[2];
-  std::vector<NormJob> jobs_;
+  std::vector<detail::NormJob> jobs_;
 };
 
 /// The most threads run_sweep starts (docs/limits.md); more only compete for the cores, each

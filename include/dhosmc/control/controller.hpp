@@ -13,6 +13,7 @@
 namespace dhosmc {
 
 class HomogeneousNorm;
+class Simulator;
 
 /// What a controller returns at a sample: the control and, where defined, V_y(y_k) and Ψ(y_t).
 struct ControlSample {
@@ -39,6 +40,9 @@ class Controller {
   virtual int order() const = 0;
   virtual std::string_view kind() const = 0;
 
+ protected:
+  // The simulator's alone: it evaluates the norms of its loops together, then steps with them.
+  friend class Simulator;
   /// What step(t, y) would evaluate first (nothing by default).
   virtual NormRequest norm_request() const { return {}; }
   /// step(t, y), bit for bit, given V = norm_request().norm->evaluate(y, guess).

@@ -1,12 +1,13 @@
 // ILF HOSMC of Theorem 1, eq. (HOSM_ctrl): u = K D_r(V_c⁻¹) y with V_c = max(v_min, min(v_max,
-// V_y)), and the delayed HOSMC of Theorem 2, eq. (u): u = K D_r(Ψ⁻¹) y with Ψ of eq. (Psi).
+// V_y)), and what it shares with the delayed HOSMC (delayed_hosmc.hpp): the gains, the
+// discretizations and the feedback u = K D_r(λ⁻¹) y.
 #pragma once
 
 #include <limits>
 #include <string>
+#include <string_view>
 
 #include "dhosmc/control/controller.hpp"
-#include "dhosmc/control/window_max.hpp"
 #include "dhosmc/model/homogeneous_norm.hpp"
 
 namespace dhosmc {
@@ -40,9 +41,11 @@ class Hosmc final : public Controller {
   void reset() override { last_V_ = 0.0; }
   int order() const override { return norm_.order(); }
   std::string_view kind() const override { return "hosmc"; }
+  const HomogeneousNorm& norm() const { return norm_; }
+
+ protected:
   NormRequest norm_request() const override { return {&norm_, last_V_}; }
   ControlSample step_with_norm(double t, const Eigen::Ref<const Vector>& y, double V) override;
-  const HomogeneousNorm& norm() const { return norm_; }
 
  private:
   HomogeneousNorm norm_;
@@ -51,44 +54,6 @@ class Hosmc final : public Controller {
   IlfDiscretization disc_;
   double h_;
   double last_V_ = 0.0;  // warm start
-};
-
-struct DelayedHosmcParams {
-  IlfGains gains;
-  double chi = 1.1;   ///< χ > 1
-  double eta = 0.1;   ///< η > 0, a multiple of the sampling step
-  double step = 0.0;  ///< sampling step h > 0: the window holds η/h + 1 samples
-  NormOptions norm;
-  IlfDiscretization discretization = IlfDiscretization::kExplicit;
-};
-
-/// Ψ = max[V, e^{1−χ} min(M, M^χ)] with M the window maximum, eq. (Psi).
-double delayed_psi(double V, double M, double chi);
-
-class DelayedHosmc final : public Controller {
- public:
-  /// Throws InputError on χ ≤ 1, η ≤ 0, step ≤ 0, η not a multiple of step, sizes, P.
-  explicit DelayedHosmc(const DelayedHosmcParams& params);
-  ControlSample step(double t, const Eigen::Ref<const Vector>& y) override;
-  void reset() override;
-  int order() const override { return norm_.order(); }
-  std::string_view kind() const override { return "delayed-hosmc"; }
-  NormRequest norm_request() const override { return {&norm_, last_V_}; }
-  ControlSample step_with_norm(double t, const Eigen::Ref<const Vector>& y, double V) override;
-  const HomogeneousNorm& norm() const { return norm_; }
-  double chi() const { return chi_; }
-  double eta() const { return eta_; }
-  std::size_t window_length() const { return window_.length(); }
-
- private:
-  HomogeneousNorm norm_;
-  StateVector K_;
-  double chi_, eta_;
-  IlfDiscretization disc_;
-  double h_;
-  SlidingWindowMax window_;
-  double last_V_ = 0.0;
-  double last_M_ = -1.0, last_floor_ = 0.0;  // M changes rarely: e^{1−χ} min(M, M^χ) is cached
 };
 
 /// u = K D_r(λ⁻¹) y, robust for any λ > 0; 0 when λ = 0 (y = 0 on the window).

@@ -6,16 +6,10 @@
 #include <Eigen/Core>
 #include <cstddef>
 
+#include "dhosmc/detail/norm_batch.hpp"
 #include "dhosmc/model/chain.hpp"
 
 namespace dhosmc {
-
-/// ½ ln λmin(P), ½ ln(n λmax(P)) and the weights 1/r_i: the a-priori bracket of V (internal).
-struct AprioriData {
-  double half_log_lmin, half_log_nlmax;
-  const double* inv_weight;
-  bool check_rounding;  // P so ill-conditioned that q's rounding in double may spoil a root
-};
 
 /// How V is computed. Both are bracketed in s = ln V, so they terminate for every finite y.
 enum class NormMethod {
@@ -33,16 +27,6 @@ struct NormOptions {
 struct NormStats {
   int iterations = 0;  ///< Newton or bisection steps taken
   int bisections = 0;  ///< of which safeguarding bisection steps
-};
-
-class HomogeneousNorm;
-
-/// One evaluation of a batch: *V = norm->evaluate(y, guess), y of size norm->order().
-struct NormJob {
-  const HomogeneousNorm* norm = nullptr;
-  const double* y = nullptr;
-  double guess = 0.0;
-  double* V = nullptr;
 };
 
 /// Immutable: construct once from P (validated), evaluate from any thread; no heap per call.
@@ -73,21 +57,22 @@ class HomogeneousNorm {
                             double guess_a, double& Va, const HomogeneousNorm& b,
                             const Eigen::Ref<const Vector>& yb, double guess_b, double& Vb);
 
-  /// Many evaluations, each bit for bit what evaluate() gives: consecutive jobs of one order
-  /// n ≤ 7 four at a time in the lanes of one vector (AVX2 when the CPU has it), so that four
-  /// latency chains cost about one; others one at a time. Allocates nothing.
-  static void evaluate_batch(const NormJob* jobs, int count);
+  /// The lockstep simulator's (Simulator, step_lockstep), not an API: many evaluations, each bit
+  /// for bit what evaluate() gives: consecutive jobs of one order n ≤ 7 four at a time in the
+  /// lanes of one vector (AVX2 when the CPU has it), so that four latency chains cost about one;
+  /// others one at a time. Allocates nothing.
+  static void evaluate_batch(const detail::NormJob* jobs, int count);
   /// out[i] = evaluate(row i, guess) for `count` rows of n values each (row-major), through
   /// evaluate_batch: the vectorized norm of the bindings.
   void evaluate_rows(const double* rows, std::size_t count, double* out, double guess = 0.0) const;
 
  private:
-  static void evaluate_quad(const NormJob* jobs, int count);
+  static void evaluate_quad(const detail::NormJob* jobs, int count);
   // An evaluation reduced to solving q(inv) = 1 for inv = V0/V, V0 = 2^k (or already answered).
   struct Start {
-    double ys[kMaxOrder];  // D_r(V0⁻¹) y, exact
-    AprioriData apriori;   // what the a-priori bracket of ln(V/V0) is computed from
-    double inv0;           // first iterate
+    double ys[kMaxOrder];         // D_r(V0⁻¹) y, exact
+    detail::AprioriData apriori;  // what the a-priori bracket of ln(V/V0) is computed from
+    double inv0;                  // first iterate
     int k;
     bool answered;  // y = 0, non-finite or bisection: V is `answer`
     double answer;
@@ -104,7 +89,7 @@ class HomogeneousNorm {
   double half_log_lmin_ = 0, half_log_nlmax_ = 0;  // ½ ln λmin(P), ½ ln(n λmax(P))
   StateVector half_log_diag_;                      // ½ ln P_ii
   StateVector inv_weight_;                         // 1/r_i
-  bool check_rounding_ = false;                    // AprioriData::check_rounding
+  bool check_rounding_ = false;                    // detail::AprioriData::check_rounding
 };
 
 /// z = D_r(V⁻¹) y computed without overflow for any V > 0 (exact power-of-two scaling).

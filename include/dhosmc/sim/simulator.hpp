@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "dhosmc/control/controller.hpp"
+#include "dhosmc/detail/norm_batch.hpp"
 #include "dhosmc/model/homogeneous_norm.hpp"
 #include "dhosmc/sim/signals.hpp"
 
@@ -90,11 +91,6 @@ class Simulator {
   bool step(Observer& observer);
   /// Whether the run is over (every sample taken, or every loop diverged).
   bool finished() const;
-  /// step() in two halves around the norm evaluations, for lockstep runs (step_lockstep): takes
-  /// sample k's signals and measurements and appends the norm evaluations its controllers begin
-  /// with; advance() then runs the controllers (with those norms) and integrates to t_{k+1}.
-  void sample(std::vector<NormJob>& jobs);
-  bool advance(Observer& observer);
   /// Runs to the end; returns the status of each loop.
   const std::vector<LoopStatus>& run(Observer& observer);
 
@@ -103,6 +99,13 @@ class Simulator {
   const StateVector& state(int loop) const { return x_[loop]; }
 
  private:
+  friend bool step_lockstep(Simulator& a, Observer& oa, Simulator& b, Observer& ob,
+                            std::vector<detail::NormJob>& jobs);
+  /// step() in two halves around the norm evaluations, for lockstep runs (step_lockstep): takes
+  /// sample k's signals and measurements and appends the norm evaluations its controllers begin
+  /// with; advance() then runs the controllers (with those norms) and integrates to t_{k+1}.
+  void sample(std::vector<detail::NormJob>& jobs);
+  bool advance(Observer& observer);
   void integrate(StateVector& x, double u) const;
   void diverge(int loop, double t, const char* what);
 
@@ -119,7 +122,7 @@ class Simulator {
   std::vector<StateVector> y_;  // per loop: y = x + w
   std::vector<double> V_;       // per loop: V_y(y) when its controller asked for it
   std::vector<NormRequest> requests_;
-  std::vector<NormJob> jobs_;  // the norms of the current sample
+  std::vector<detail::NormJob> jobs_;  // the norms of the current sample
   std::int64_t k_ = 0, steps_;
   int alive_;
 };
@@ -128,6 +131,6 @@ class Simulator {
 /// batch, so that four ILF controllers share a vector. Each run is exactly what step() gives it
 /// alone. `jobs` is scratch (reserve it once: no allocation then). False once both are finished.
 bool step_lockstep(Simulator& a, Observer& oa, Simulator& b, Observer& ob,
-                   std::vector<NormJob>& jobs);
+                   std::vector<detail::NormJob>& jobs);
 
 }  // namespace dhosmc

@@ -2,7 +2,7 @@
 // and one step of the delayed HOSMC — what a controller board links. Prints one line.
 #include <cstdio>
 
-#include "dhosmc/control/hosmc.hpp"
+#include "dhosmc/control/delayed_hosmc.hpp"
 #include "dhosmc/model/homogeneous_norm.hpp"
 
 int main() {
@@ -12,7 +12,8 @@ int main() {
   K << -310.4, -91.7333, -12.0;
   const dhosmc::HomogeneousNorm V(P);
   const dhosmc::Vector y = dhosmc::Vector::Unit(3, 0);
-  dhosmc::DelayedHosmc c(dhosmc::DelayedHosmcParams{{K, P}, 1.1, 0.1, 5e-3});
+  dhosmc::DelayedHosmc c(
+      dhosmc::DelayedHosmcParams{.gains = {K, P}, .chi = 1.1, .eta = 0.1, .step = 5e-3});
   const double u = c.step(0.0, y).u;
   std::printf("core: V %.9f u %.6g\n", V(y), u);
   return V(y) > 0.0 && u < 0.0 ? 0 : 1;

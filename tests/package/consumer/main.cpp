@@ -11,7 +11,7 @@ int main() {
   const dhosmc::HomogeneousDesign d = dhosmc::design_homogeneous(3, 2.0);
   const dhosmc::HomogeneousNorm V(d.P);
   const dhosmc::Vector y = dhosmc::Vector::Unit(3, 0);
-  dhosmc::Hosmc c(dhosmc::HosmcParams{{d.K, d.P}});
+  dhosmc::Hosmc c(dhosmc::HosmcParams{.gains = {d.K, d.P}});
   const double u = c.step(0.0, y).u;
   const dhosmc::LmiDesign l = dhosmc::design_lmi(3, 1.0, 0.5, 1.0);
   std::printf("K1 %.1f V %.9f u %.6g lmi %s\n", d.K[0], V(y), u, l.solver.status.c_str());
