@@ -31,8 +31,8 @@ std::uint64_t mat_collected_bytes(const Scenario& s, int every) {
   const auto rows = static_cast<std::uint64_t>(step_count(s.simulation) / std::max(1, every) + 1);
   std::uint64_t columns = 0;
   for (const auto& c : s.controllers)
-    columns +=
-        static_cast<std::uint64_t>(2 * s.order + 5 + (c.observer.kind.empty() ? 0 : s.order));
+    columns += static_cast<std::uint64_t>(2 * s.order + 5 +
+                                          (c.observer.kind == ObserverKind::kNone ? 0 : s.order));
   return rows * columns * sizeof(double);
 }
 
@@ -110,7 +110,7 @@ void write_simulation_mat(const std::filesystem::path& file, const Scenario& sce
     const std::size_t N = l.t.size();
     const auto x = columns(l.x, n), y = columns(l.y, n);
     field(i, "name", text(nullptr, scenario.controllers[i].name));
-    field(i, "kind", text(nullptr, scenario.controllers[i].kind));
+    field(i, "kind", text(nullptr, std::string(to_string(scenario.controllers[i].kind))));
     field(i, "t", doubles(nullptr, N, 1, l.t.data()));
     field(i, "x", doubles(nullptr, N, n, x.data()));
     field(i, "y", doubles(nullptr, N, n, y.data()));

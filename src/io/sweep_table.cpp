@@ -70,27 +70,14 @@ bool fault_due(const char* boundary) {
   ::_exit(137);  // not reached
 }
 
-void fsync_dir(const fs::path& dir) {
-  sync_dir(dir.empty() ? fs::path(".") : dir);
-}
-
 }  // namespace
 
 void write_sweep_file(const fs::path& p, const std::string& text) {
-  const fs::path tmp = p.string() + ".tmp";
-  const std::string name = p.filename().string();
-  try {
-    write_file_synced(tmp, text);
-  } catch (...) {
-    ::unlink(tmp.c_str());  // no partial file left behind
-    throw;
-  }
-  sweep_fault_point((name + ".tmp").c_str());
-  if (const int e = fault_errno("rename")) throw io_error("rename " + tmp.string() + " to", p, e);
-  if (::rename(tmp.c_str(), p.c_str()) != 0)
-    throw io_error("rename " + tmp.string() + " to", p, errno);
-  fsync_dir(p.parent_path());
-  sweep_fault_point(name.c_str());
+  // The sweep holds the folder's lock: one fixed temporary name; the folder is the sweep's own.
+  write_file_atomically(
+      p.string(), text,
+      AtomicWrite{
+          .tmp_suffix = ".tmp", .folder_is_argument = false, .boundary = &sweep_fault_point});
 }
 
 namespace {
@@ -181,7 +168,8 @@ std::string sweep_rows(const SweepSpec& spec, const Scenario& s, const SweepRun&
     prefix += "," + csv::field(spec.axes[i].values[c[i]]);
   std::string out;
   for (std::size_t j = 0; j < s.controllers.size(); ++j) {
-    out += prefix + "," + s.controllers[j].name + "," + s.controllers[j].kind + "," +
+    out += prefix + "," + s.controllers[j].name + "," +
+           std::string(to_string(s.controllers[j].kind)) + "," +
            (run.status[j].diverged ? "1" : "0");
     for (double v : metric_values(run.metrics[j])) out += "," + csv::number_text(v);
     out += '\n';

@@ -89,7 +89,7 @@ TEST(ScenarioRun, TraceRecorderAndCsvWriterAgreeOnEveryAndXhat) {
   for (std::size_t i = 0; i < s.controllers.size(); ++i) {
     const Trace& tr = recorder.traces()[i];
     const auto rows = read_csv(dir / (s.controllers[i].name + ".csv"));
-    const bool estimates = !s.controllers[i].observer.kind.empty();
+    const bool estimates = s.controllers[i].observer.kind != ObserverKind::kNone;
     observers += estimates;
     EXPECT_EQ(tr.has_observer, estimates);
     EXPECT_EQ(tr.xhat.size(), estimates ? tr.t.size() * n : 0u);
