@@ -11,6 +11,7 @@
 #include "dhosmc/control/baselines.hpp"
 #include "dhosmc/control/classics.hpp"
 #include "dhosmc/control/controller_parameters.hpp"
+#include "dhosmc/control/delayed_hosmc.hpp"
 #include "dhosmc/control/factory.hpp"
 #include "dhosmc/control/hosmc.hpp"
 #include "dhosmc/error.hpp"

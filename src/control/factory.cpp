@@ -6,6 +6,7 @@
 
 #include "dhosmc/control/baselines.hpp"
 #include "dhosmc/control/classics.hpp"
+#include "dhosmc/control/delayed_hosmc.hpp"
 #include "dhosmc/control/hosmc.hpp"
 #include "dhosmc/control/output_feedback.hpp"
 #include "dhosmc/error.hpp"
@@ -60,10 +61,18 @@ std::unique_ptr<Controller> make_state_feedback(const ControllerSpec& s, double 
       if (s.K.size() == 0) raise_error(InputError("K is required for kind " + kind));
       const IlfDiscretization disc = s.discretization;
       if (s.kind == ControllerKind::kHosmc)
-        return std::make_unique<Hosmc>(
-            HosmcParams{{s.K, s.P}, s.v_min, s.v_max, s.norm, disc, step});
-      return std::make_unique<DelayedHosmc>(
-          DelayedHosmcParams{{s.K, s.P}, s.chi, s.eta, step, s.norm, disc});
+        return std::make_unique<Hosmc>(HosmcParams{.gains = {s.K, s.P},
+                                                   .v_min = s.v_min,
+                                                   .v_max = s.v_max,
+                                                   .norm = s.norm,
+                                                   .discretization = disc,
+                                                   .step = step});
+      return std::make_unique<DelayedHosmc>(DelayedHosmcParams{.gains = {s.K, s.P},
+                                                               .chi = s.chi,
+                                                               .eta = s.eta,
+                                                               .norm = s.norm,
+                                                               .discretization = disc,
+                                                               .step = step});
     }
     case ControllerKind::kLinear:
       if (s.K.size() == 0) raise_error(InputError("K is required for kind linear"));
@@ -73,11 +82,12 @@ std::unique_ptr<Controller> make_state_feedback(const ControllerSpec& s, double 
       return std::make_unique<FirstOrderSmc>(s.k, s.c);
     case ControllerKind::kSuperTwisting:
       if (s.c.size() == 0) raise_error(InputError("c is required for kind super-twisting"));
-      return std::make_unique<SuperTwisting>(SuperTwistingParams{s.c, s.L, s.k1, s.k2, step});
+      return std::make_unique<SuperTwisting>(
+          SuperTwistingParams{.c = s.c, .L = s.L, .k1 = s.k1, .k2 = s.k2, .step = step});
     case ControllerKind::kTwisting:
       if (n != 0 && n != 2)
         raise_error(InputError("kind twisting needs plant.order = 2, got " + std::to_string(n)));
-      return std::make_unique<Twisting>(TwistingParams{s.r1, s.r2});
+      return std::make_unique<Twisting>(TwistingParams{.r1 = s.r1, .r2 = s.r2});
     case ControllerKind::kQuasiContinuous: {
       if (!(s.alpha > 0.0))
         raise_error(InputError("alpha (> 0) is required for kind quasi-continuous"));
@@ -85,7 +95,8 @@ std::unique_ptr<Controller> make_state_feedback(const ControllerSpec& s, double 
       if (r > 5)
         raise_error(InputError("kind quasi-continuous needs plant.order (= r) in 1..5, got " +
                                std::to_string(r)));
-      return std::make_unique<QuasiContinuous>(QuasiContinuousParams{r, s.alpha, s.betas});
+      return std::make_unique<QuasiContinuous>(
+          QuasiContinuousParams{.r = r, .alpha = s.alpha, .betas = s.betas});
     }
   }
   raise_error(
