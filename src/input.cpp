@@ -10,16 +10,16 @@
 #include "dhosmc/error.hpp"
 
 namespace dhosmc {
-namespace {
 
-// Shortest text that reads back as v, with "e+150" shown as "e150".
-std::string format(double v) {
+std::string shortest_number(double v) {
   char buf[64];
   const auto r = std::to_chars(buf, buf + sizeof buf, v);
   std::string s(buf, r.ptr);
   if (const auto e = s.find("e+"); e != std::string::npos) s.erase(e + 1, 1);
   return s;
 }
+
+namespace {
 
 std::size_t edit_distance(const std::string& a, const std::string& b) {
   std::vector<std::size_t> row(b.size() + 1);
@@ -52,10 +52,10 @@ std::string nearest_name(const std::string& word, const std::vector<std::string>
 std::string describe(const NumberRange& r) {
   std::string s = "a finite number ";
   if (r.lo == -kMaxInputMagnitude && r.hi == kMaxInputMagnitude && !r.lo_open && !r.hi_open)
-    s += "of magnitude <= " + format(kMaxInputMagnitude);
+    s += "of magnitude <= " + shortest_number(kMaxInputMagnitude);
   else
-    s += (r.lo_open ? "> " : ">= ") + format(r.lo) + " and " + (r.hi_open ? "< " : "<= ") +
-         format(r.hi);
+    s += (r.lo_open ? "> " : ">= ") + shortest_number(r.lo) + " and " + (r.hi_open ? "< " : "<= ") +
+         shortest_number(r.hi);
   return r.allow_inf ? s + ", or inf" : s;
 }
 
@@ -64,7 +64,7 @@ double checked_number(double v, const std::string& key, const NumberRange& r) {
   const bool above_lo = r.lo_open ? v > r.lo : v >= r.lo;
   const bool below_hi = r.hi_open ? v < r.hi : v <= r.hi;
   if (!std::isfinite(v) || !above_lo || !below_hi)
-    raise_error(InputError(key + " must be " + describe(r) + ", got " + format(v)));
+    raise_error(InputError(key + " must be " + describe(r) + ", got " + shortest_number(v)));
   return v;
 }
 

@@ -60,4 +60,7 @@ std::string nearest_name(const std::string& word, const std::vector<std::string>
 /// signals' let definitions may pad a key or a value with).
 std::string trim(const std::string& s);
 
+/// The shortest text that reads back as v, "e+150" shown as "e150": how messages show numbers.
+std::string shortest_number(double v);
+
 }  // namespace dhosmc

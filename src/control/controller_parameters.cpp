@@ -221,15 +221,6 @@ std::string unknown_kind_message(const std::string& name) {
                          std::string(alternative_text(v))));
 }
 
-// Shortest text that reads back as v ("1e200", "-1"), as the range messages show numbers.
-std::string shortest(double v) {
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  std::string s(buf, r.ptr);
-  if (const auto e = s.find("e+"); e != std::string::npos) s.erase(e + 1, 1);
-  return s;
-}
-
 }  // namespace
 
 std::string_view to_string(ControllerKind kind) {
@@ -457,7 +448,7 @@ std::vector<ParameterCase> controller_parameter_cases() {
       std::string error;
       const bool bounded_below = p.range.lo > -kMaxInputMagnitude;
       const double outside = bounded_below ? p.range.lo - 1.0 : 1e200;
-      const std::string got = ", got " + shortest(outside);
+      const std::string got = ", got " + shortest_number(outside);
       switch (p.type) {
         case ParameterType::kNumber:
           bad = outside;
