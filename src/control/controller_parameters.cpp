@@ -41,6 +41,12 @@ NumberRange with_inf() {
   return r;
 }
 
+NumberRange positive_or_inf() {
+  NumberRange r = NumberRange::positive();
+  r.allow_inf = true;  // u_max = inf (the default): no saturation
+  return r;
+}
+
 Vector vec(std::initializer_list<double> v) {
   Vector out(static_cast<Eigen::Index>(v.size()));
   Eigen::Index i = 0;
@@ -116,6 +122,11 @@ std::vector<ControllerParameter> make_table() {
   add("eta", num, any, 0, 0, {}, {K::kDelayedHosmc},
       "window η of eq. (Psi) in seconds, > 0, a multiple of `simulation.step`", "0.1", 0.05,
       store_number<&ControllerSpec::eta>);
+  add("psi_min", num, NumberRange::non_negative(), 0, 0, {}, {K::kDelayedHosmc},
+      "floor on Ψ, >= 0 (a safeguard for noise-free or fine-step loops; 0: none)", "0", 1e-3,
+      store_number<&ControllerSpec::psi_min>);
+  add("u_max", num, positive_or_inf(), 0, 0, {}, ilf, "saturation |u| <= u_max, > 0", "inf", 50.0,
+      store_number<&ControllerSpec::u_max>);
   add("k", num, any, 0, 0, {}, {K::kSmc}, "amplitude of u = −k sign(cᵀy)", "1", 2.0,
       store_number<&ControllerSpec::k>);
   add("c", vector, any, 0, 0, {}, {K::kSmc, K::kSuperTwisting},

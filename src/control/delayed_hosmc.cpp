@@ -42,10 +42,14 @@ DelayedHosmc::DelayedHosmc(const DelayedHosmcParams& p)
       K_(detail::checked_gain(p.gains.K, norm_.order())),
       chi_(p.chi),
       eta_(p.eta),
+      psi_min_(p.psi_min),
+      u_max_(detail::checked_u_max(p.u_max)),
       disc_(p.discretization),
       h_(p.step),
       window_(window_samples(p.eta, p.step)) {
   if (!(chi_ > 1.0) || !std::isfinite(chi_)) raise_error(InputError("chi must be > 1"));
+  if (!(psi_min_ >= 0.0) || !std::isfinite(psi_min_))
+    raise_error(InputError("psi_min must be a finite number >= 0"));
 }
 
 void DelayedHosmc::reset() {
@@ -66,8 +70,9 @@ ControlSample DelayedHosmc::step_with_norm(double, const Eigen::Ref<const Vector
     last_M_ = M;
     last_floor_ = delayed_floor(M, chi_);
   }
-  const double psi = std::max(V, last_floor_);  // = delayed_psi(V, M, χ)
-  return ControlSample{detail::feedback(K_, psi, disc_, h_, y), V, psi};
+  // = delayed_psi(V, M, χ), floored by psi_min (NaN stays NaN: max keeps its first argument)
+  const double psi = std::max(std::max(V, last_floor_), psi_min_);
+  return ControlSample{detail::saturate(detail::feedback(K_, psi, disc_, h_, y), u_max_), V, psi};
 }
 
 }  // namespace dhosmc

@@ -66,12 +66,15 @@ std::unique_ptr<Controller> make_state_feedback(const ControllerSpec& s, double 
                                                    .v_max = s.v_max,
                                                    .norm = s.norm,
                                                    .discretization = disc,
+                                                   .u_max = s.u_max,
                                                    .step = step});
       return std::make_unique<DelayedHosmc>(DelayedHosmcParams{.gains = {s.K, s.P},
                                                                .chi = s.chi,
                                                                .eta = s.eta,
                                                                .norm = s.norm,
                                                                .discretization = disc,
+                                                               .psi_min = s.psi_min,
+                                                               .u_max = s.u_max,
                                                                .step = step});
     }
     case ControllerKind::kLinear:

@@ -62,6 +62,7 @@ Hosmc::Hosmc(const HosmcParams& p)
       K_(detail::checked_gain(p.gains.K, norm_.order())),
       v_min_(p.v_min),
       v_max_(p.v_max),
+      u_max_(detail::checked_u_max(p.u_max)),
       disc_(p.discretization),
       h_(p.step) {
   if (disc_ == IlfDiscretization::kSemiImplicit && (!(h_ > 0.0) || !std::isfinite(h_)))
@@ -78,7 +79,7 @@ ControlSample Hosmc::step(double t, const Eigen::Ref<const Vector>& y) {
 ControlSample Hosmc::step_with_norm(double, const Eigen::Ref<const Vector>& y, double V) {
   if (V > 0.0 && std::isfinite(V)) last_V_ = V;
   const double Vc = V == 0.0 ? 0.0 : std::clamp(V, v_min_, v_max_);  // u = 0 at y = 0
-  return ControlSample{detail::feedback(K_, Vc, disc_, h_, y), V,
+  return ControlSample{detail::saturate(detail::feedback(K_, Vc, disc_, h_, y), u_max_), V,
                        std::numeric_limits<double>::quiet_NaN()};
 }
 

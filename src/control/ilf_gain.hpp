@@ -24,4 +24,15 @@ inline double feedback(const StateVector& K, double lambda, IlfDiscretization di
                                                   : ilf_feedback(K, lambda, y);
 }
 
+/// u clamped to [−u_max, u_max]; NaN stays NaN (a lost measurement is still reported).
+inline double saturate(double u, double u_max) {
+  return u > u_max ? u_max : (u < -u_max ? -u_max : u);
+}
+
+/// u_max > 0 (inf allowed: no saturation).
+inline double checked_u_max(double u_max) {
+  if (!(u_max > 0.0)) raise_error(InputError("u_max must be > 0"));
+  return u_max;
+}
+
 }  // namespace dhosmc::detail

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstddef>
+#include <limits>
 #include <string_view>
 
 #include "dhosmc/control/controller.hpp"
@@ -18,6 +19,12 @@ struct DelayedHosmcParams {
   double eta = 0.1;  ///< η > 0, a multiple of the sampling step
   NormOptions norm;
   IlfDiscretization discretization = IlfDiscretization::kExplicit;
+  /// Floor on Ψ ≥ 0, Ψ ← max(Ψ, psi_min): without it, noise-free sampled runs drive Ψ towards 0,
+  /// K D_r(Ψ⁻¹) grows without bound and the chattering grows as h shrinks (a deployment safeguard,
+  /// not in the paper; 0: none).
+  double psi_min = 0.0;
+  /// Saturation |u| ≤ u_max > 0 of the actuator the controller drives (inf: none).
+  double u_max = std::numeric_limits<double>::infinity();
   double step = 0.0;  ///< sampling step h > 0: the window holds η/h + 1 samples
 };
 
@@ -44,7 +51,7 @@ class DelayedHosmc final : public Controller {
  private:
   HomogeneousNorm norm_;
   StateVector K_;
-  double chi_, eta_;
+  double chi_, eta_, psi_min_, u_max_;
   IlfDiscretization disc_;
   double h_;
   SlidingWindowMax window_;

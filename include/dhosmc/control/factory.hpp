@@ -45,6 +45,8 @@ struct ControllerSpec {
   Matrix P;  ///< ILF matrix (hosmc, delayed-hosmc)
   double v_min = 0.0, v_max = std::numeric_limits<double>::infinity();  ///< hosmc
   double chi = 1.1, eta = 0.1;                                          ///< delayed-hosmc
+  double psi_min = 0.0;                                                 ///< delayed-hosmc
+  double u_max = std::numeric_limits<double>::infinity();               ///< hosmc, delayed-hosmc
   double k = 1.0;                                                       ///< smc amplitude
   Vector c;  ///< smc, super-twisting sliding vector
   NormOptions norm;

@@ -30,6 +30,8 @@ struct HosmcParams {
   double v_max = std::numeric_limits<double>::infinity();
   NormOptions norm;
   IlfDiscretization discretization = IlfDiscretization::kExplicit;
+  /// Saturation |u| ≤ u_max > 0 of the actuator the controller drives (inf: none).
+  double u_max = std::numeric_limits<double>::infinity();
   double step = 0.0;  ///< sampling step h > 0, required by kSemiImplicit
 };
 
@@ -50,7 +52,7 @@ class Hosmc final : public Controller {
  private:
   HomogeneousNorm norm_;
   StateVector K_;
-  double v_min_, v_max_;
+  double v_min_, v_max_, u_max_;
   IlfDiscretization disc_;
   double h_;
   double last_V_ = 0.0;  // warm start
