@@ -1,0 +1,54 @@
+// The homogeneous norm of eq. (Q) for a compile-time order N and scalar T (float or double):
+// header-only, no heap, no exceptions; init() validates P and returns a Status.
+#pragma once
+
+#include <array>
+
+#include "dhosmc/fixed/kernels.hpp"
+#include "dhosmc/fixed/status.hpp"
+
+namespace dhosmc::fixed {
+
+/// Worst case of the norm's evaluations of q per call, found by the adversarial search of
+/// tests/fixed/norm_iterations_test.cpp (random y over 10^±30 decades and per component, warm
+/// starts from 10^±12 away, n = 1 … 12, the paper's and ill-conditioned P) and enforced there.
+template <class T>
+inline constexpr int kNormWorstIterations = Kernel<T>::kFloat ? 12 : 14;
+
+template <class T, int N>
+class HomogeneousNorm {
+  static_assert(N >= 1 && N <= DHOSMC_KERNEL_MAX_ORDER, "order N must be in 1..20");
+
+ public:
+  using Vec = std::array<T, N>;
+  using Mat = std::array<T, N * N>;  ///< row-major (P is symmetric)
+
+  /// Validates P: symmetric, P ≻ 0, P G_r + G_r P ≻ 0.
+  Status init(const Mat& P) {
+    ok_ = false;
+    const Status s = norm_setup_status(kernel::norm_setup(N, P.data(), half_log2_diag_.data()));
+    if (s != Status::kOk) return s;
+    P_ = P;
+    ok_ = true;
+    return s;
+  }
+  bool ok() const { return ok_; }
+  const Mat& P() const { return P_; }
+  const Vec& half_log2_diag() const { return half_log2_diag_; }
+
+  /// V(y) (0 at y = 0; y must be finite), warm-started from guess > 0 if given.
+  T operator()(const T* y, T guess = T(0), int* iterations = nullptr) const {
+    unsigned status = 0;
+    return kernel::norm(N, P_.data(), half_log2_diag_.data(), y, guess, iterations, &status);
+  }
+  T operator()(const Vec& y, T guess = T(0), int* iterations = nullptr) const {
+    return (*this)(y.data(), guess, iterations);
+  }
+
+ private:
+  Mat P_{};
+  Vec half_log2_diag_{};
+  bool ok_ = false;
+};
+
+}  // namespace dhosmc::fixed

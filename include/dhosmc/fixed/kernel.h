@@ -1,0 +1,591 @@
+/* The fixed-size core's arithmetic, written once in C99 for one scalar type: the homogeneous norm
+ * of eq. (Q), the ILF feedback u = K D_r(λ⁻¹) y (explicit and semi-implicit), Ψ of eq. (Psi), the
+ * delay window in time, the ILF and delayed HOSMC steps and Levant's differentiator.
+ *
+ * One text, three users, the same IEEE operations: the C++ templates of dhosmc/fixed/ (through
+ * dhosmc/fixed/kernels.hpp), the C API (dhosmc.h) and the code `dhosmc codegen` writes (this file
+ * pasted into the generated .c with K, P and the window baked in). No heap, no exceptions, no
+ * globals; <math.h> only. Included without a guard, after defining
+ *   DHOSMC_REAL      float or double
+ *   DHOSMC_FN(name)  the name given to each function (a prefix: two scalars in one program)
+ *   DHOSMC_M(f)      the <math.h> function f for the scalar (sqrtf or sqrt, ...)
+ *   DHOSMC_IS_FLOAT  1 for float, 0 for double
+ * and, for the types alone (a generated header), DHOSMC_KERNEL_TYPES_ONLY. Orders
+ * 1 ≤ n ≤ DHOSMC_KERNEL_MAX_ORDER (20).
+ */
+
+#ifndef DHOSMC_KERNEL_COMMON
+#define DHOSMC_KERNEL_COMMON
+#define DHOSMC_KERNEL_MAX_ORDER 20
+/* Status bits of a step (0: a normal sample). */
+#define DHOSMC_STATUS_TIME_REJECTED 1u /* t not finite or not after the last sample: u held */
+#define DHOSMC_STATUS_NONFINITE 2u     /* y has a NaN or inf: u held (or 0), window not fed */
+#define DHOSMC_STATUS_EARLY 4u         /* < half a step after the last sample: merged by max */
+#define DHOSMC_STATUS_GAP 8u           /* ≥ 1.5 steps after the last sample: V held over the gap */
+#define DHOSMC_STATUS_SATURATED 16u    /* |u| clamped to u_max */
+#define DHOSMC_STATUS_NORM_LIMIT 32u   /* the norm stopped at its iteration limit (not seen) */
+#endif
+
+
+typedef DHOSMC_REAL DHOSMC_FN(real);
+
+/* The delay window's storage (see window_add). */
+typedef struct {
+  DHOSMC_REAL* ring; /* length values, caller's storage */
+  int length;        /* η/h + 1 */
+  int head;          /* newest bin */
+  int filled;        /* bins holding a value */
+  DHOSMC_REAL max;   /* over the filled bins */
+} DHOSMC_FN(window);
+
+/* What the ILF laws share: the design (K, P), the sampling and the safeguards. Plain data: a
+ * controller's constants (baked into generated code as static const). */
+typedef struct {
+  int n;
+  const DHOSMC_REAL* K;              /* n gains */
+  const DHOSMC_REAL* P;              /* n×n, row-major */
+  const DHOSMC_REAL* half_log2_diag; /* ½ log2 P_ii (norm_setup) */
+  int semi_implicit;                 /* 0: u = K_h y; 1: the semi-implicit law */
+  DHOSMC_REAL step;                  /* h, the nominal sampling step */
+  double inv_step;                   /* 1/h for the window's bins */
+  DHOSMC_REAL u_max;                 /* saturation (inf: none) */
+  int hold_on_nonfinite;             /* a non-finite y: 1 holds the last u, 0 gives u = 0 */
+  /* ILF HOSMC of Theorem 1: λ = clamp(V, v_min, v_max). */
+  DHOSMC_REAL v_min, v_max;
+  /* Delayed HOSMC of Theorem 2: λ = Ψ = max(V, e^{1−χ} min(M, M^χ), psi_min). */
+  DHOSMC_REAL chi, e1chi, psi_min;
+  int window_length; /* η/h + 1 */
+} DHOSMC_FN(ilf_params);
+
+typedef struct {
+  DHOSMC_FN(window) win; /* delayed HOSMC only */
+  double t_last;
+  int started;
+  DHOSMC_REAL last_V, last_u;
+  DHOSMC_REAL last_M, last_floor; /* M changes rarely: e^{1−χ} min(M, M^χ) is cached */
+} DHOSMC_FN(ilf_state);
+
+/* What a step returns besides u. */
+typedef struct {
+  DHOSMC_REAL V;   /* V_y(y_k) (NaN-free: 0 where the sample was not used) */
+  DHOSMC_REAL psi; /* λ the feedback used: Ψ (delayed) or the clamped V (ILF) */
+  int iterations;  /* of the norm */
+} DHOSMC_FN(step_info);
+
+/* Levant's differentiator (the non-recursive form; see control/differentiator.hpp). */
+typedef struct {
+  int k;                     /* order: estimates f, ḟ, …, f^{(k)} */
+  DHOSMC_REAL tau;           /* sampling step */
+  int taylor;                /* 1: Livne & Levant's discrete form; 0: explicit Euler */
+  int input_order;           /* derivative order where a known input enters, −1 for none */
+  DHOSMC_REAL inv_k1;        /* 1/(k + 1) */
+  const DHOSMC_REAL* gain;   /* k + 1: λ̃_{k−i} L^{(i+1)/(k+1)} */
+  const DHOSMC_REAL* taylor_coefficients; /* k + 2: τ^m/m! */
+} DHOSMC_FN(levant_params);
+
+#ifndef DHOSMC_KERNEL_TYPES_ONLY
+/* ---- functions ---- */
+#if DHOSMC_IS_FLOAT
+/* The Newton step below which the next iterate is accepted: e_{k+1} ≈ A e_k² ≈ n 2^-24. */
+#define DHOSMC_K_TOL 0x1p-12f
+#define DHOSMC_K_EPS 0x1p-23f
+/* λ where λ^{-r}, r ≤ 20, cannot overflow: the fast path of the feedback. */
+#define DHOSMC_K_LAMBDA_LO 0x1p-6f
+#define DHOSMC_K_LAMBDA_HI 0x1p6f
+#else
+#define DHOSMC_K_TOL 0x1p-27
+#define DHOSMC_K_EPS 0x1p-52
+#define DHOSMC_K_LAMBDA_LO 1e-12
+#define DHOSMC_K_LAMBDA_HI 1e12
+#endif
+/* Iterations of the norm's solver; the adversarial search of the tests finds far fewer. */
+#define DHOSMC_K_MAX_ITERATIONS 60
+
+/* NaN and ±inf fail x − x == 0 (no macro, so that C and C++ read the same text). */
+static inline int DHOSMC_FN(finite)(DHOSMC_REAL x) {
+  return x - x == (DHOSMC_REAL)0;
+}
+
+static inline int DHOSMC_FN(all_finite)(int n, const DHOSMC_REAL* y) {
+  int i;
+  for (i = 0; i < n; ++i)
+    if (!DHOSMC_FN(finite)(y[i])) return 0;
+  return 1;
+}
+
+/* ---- Setup (once, from P): what the norm needs besides P. ------------------------------------ */
+
+/* Cholesky of the symmetric n×n A (row-major) in double: 1 if positive definite. */
+static inline int DHOSMC_FN(positive_definite)(int n, const double* A) {
+  double L[DHOSMC_KERNEL_MAX_ORDER * DHOSMC_KERNEL_MAX_ORDER];
+  int i, j, k;
+  for (i = 0; i < n; ++i)
+    for (j = 0; j <= i; ++j) {
+      double s = A[i * n + j];
+      for (k = 0; k < j; ++k) s -= L[i * n + k] * L[j * n + k];
+      if (i == j) {
+        if (!(s > 0.0)) return 0;
+        L[i * n + i] = sqrt(s);
+      } else {
+        L[i * n + j] = s / L[j * n + j];
+      }
+    }
+  return 1;
+}
+
+/* 0 if P (row-major n×n) is symmetric with P ≻ 0 and P G_r + G_r P ≻ 0 (V is then a norm), else
+ * 1 for the order, 2 for a non-finite entry, 3 not symmetric, 4 not positive definite, 5 for PG + GP.
+ * Fills half_log2_diag[i] = ½ log2 P_ii, the cold start's estimate. */
+static inline int DHOSMC_FN(norm_setup)(int n, const DHOSMC_REAL* P, DHOSMC_REAL* half_log2_diag) {
+  double A[DHOSMC_KERNEL_MAX_ORDER * DHOSMC_KERNEL_MAX_ORDER], scale = 0.0;
+  int i, j;
+  if (n < 1 || n > DHOSMC_KERNEL_MAX_ORDER) return 1;
+  for (i = 0; i < n * n; ++i) {
+    if (!DHOSMC_FN(finite)(P[i])) return 2;
+    if (fabs((double)P[i]) > scale) scale = fabs((double)P[i]);
+  }
+  for (i = 0; i < n; ++i)
+    for (j = 0; j < i; ++j)
+      if (fabs((double)P[i * n + j] - (double)P[j * n + i]) > 1e-12 * scale) return 3;
+  for (i = 0; i < n * n; ++i) A[i] = P[i];
+  if (!DHOSMC_FN(positive_definite)(n, A)) return 4;
+  /* G_r = diag(n, …, 1): (PG + GP)_ij = (r_i + r_j) P_ij. */
+  for (i = 0; i < n; ++i)
+    for (j = 0; j < n; ++j) A[i * n + j] = (double)((n - i) + (n - j)) * (double)P[i * n + j];
+  if (!DHOSMC_FN(positive_definite)(n, A)) return 5;
+  for (i = 0; i < n; ++i) half_log2_diag[i] = (DHOSMC_REAL)(0.5 * log2((double)P[i * n + i]));
+  return 0;
+}
+
+/* ---- The homogeneous norm, eq. (Q). ----------------------------------------------------------- */
+
+/* ln q for the far branch only: q = m 2^e, log2 m ≈ 2m − 2 (error < 0.09); the bracket makes any
+ * error of it cost an iteration, never a wrong root. */
+static inline DHOSMC_REAL DHOSMC_FN(rough_ln)(DHOSMC_REAL q) {
+  int e;
+  const DHOSMC_REAL m = DHOSMC_M(frexp)(q, &e);
+  return ((DHOSMC_REAL)e + (DHOSMC_REAL)2 * m - (DHOSMC_REAL)2) * (DHOSMC_REAL)0.69314718055994531;
+}
+
+/* x e^d for the far branch: 2^a, a = d/ln 2 = k + f, as 2^k (1 + f) (error < 0.09). */
+static inline DHOSMC_REAL DHOSMC_FN(rough_exp_times)(DHOSMC_REAL x, DHOSMC_REAL d) {
+  DHOSMC_REAL a = d * (DHOSMC_REAL)1.4426950408889634, k;
+  if (a > (DHOSMC_REAL)60) a = (DHOSMC_REAL)60;
+  if (a < (DHOSMC_REAL)-60) a = (DHOSMC_REAL)-60;
+  k = DHOSMC_M(floor)(a);
+  return DHOSMC_M(ldexp)(x * ((DHOSMC_REAL)1 + (a - k)), (int)k);
+}
+
+/* V(y) > 0 with q(V) = yᵀ D_r(V⁻¹) P D_r(V⁻¹) y = 1; V(0) = 0; y must be finite (all_finite).
+ * guess > 0 (the last sample's V) warm-starts the solve. Relative to V0 = 2^k, k the
+ * single-component estimate (ys = D_r(V0⁻¹) y exactly, so nothing overflows whatever |y|), it
+ * solves q(x) = Σ P_ij ys_i ys_j x^{r_i + r_j} = 1 for x = V0/V: q is increasing in x since
+ * x dq/dx = zᵀ(PG + GP)z > 0. Newton in x near the root (|ln q| ≤ ln 4), Newton in ln x on ln q
+ * far from it, inside a bracket [lo, hi] kept from the signs of q − 1 (geometric bisection when
+ * a step leaves it). *iterations (if not null) gets the number of evaluations of q. */
+static inline DHOSMC_REAL DHOSMC_FN(norm)(int n, const DHOSMC_REAL* P,
+                                          const DHOSMC_REAL* half_log2_diag, const DHOSMC_REAL* y,
+                                          DHOSMC_REAL guess, int* iterations, unsigned* status) {
+  DHOSMC_REAL ys[DHOSMC_KERNEL_MAX_ORDER], z[DHOSMC_KERNEL_MAX_ORDER];
+  DHOSMC_REAL best = -1e30f, x = 1, lo = 0, hi = 0;
+  int i, j, k, it, has_hi = 0, any = 0;
+  /* s = max_i (log2|y_i| + ½ log2 P_ii)/r_i, with log2|y_i| ≈ e_i − ½ from y_i = m 2^{e_i}. */
+  for (i = 0; i < n; ++i) {
+    int e;
+    DHOSMC_REAL s;
+    if (y[i] == (DHOSMC_REAL)0) continue;
+    (void)DHOSMC_M(frexp)(y[i], &e);
+    s = ((DHOSMC_REAL)e - (DHOSMC_REAL)0.5 + half_log2_diag[i]) / (DHOSMC_REAL)(n - i);
+    if (!any || s > best) best = s;
+    any = 1;
+  }
+  if (iterations) *iterations = 0;
+  if (!any) return 0;
+  k = (int)DHOSMC_M(floor)(best + (DHOSMC_REAL)0.5);
+  for (i = 0; i < n; ++i) ys[i] = DHOSMC_M(ldexp)(y[i], -(n - i) * k);
+  if (guess > (DHOSMC_REAL)0 && DHOSMC_FN(finite)(guess)) {
+    /* A guess more than 16 times away from V0 starts cold: the estimate is closer. */
+    const DHOSMC_REAL x0 = DHOSMC_M(ldexp)((DHOSMC_REAL)1 / guess, k);
+    if (x0 > (DHOSMC_REAL)0.0625 && x0 < (DHOSMC_REAL)16) x = x0;
+  }
+  for (it = 1; it <= DHOSMC_K_MAX_ITERATIONS; ++it) {
+    DHOSMC_REAL q = 0, s1 = 0, p = x, d, next;
+    int converged;
+    for (i = n - 1; i >= 0; --i) { /* z_i = ys_i x^{r_i}, r_i = n − i */
+      z[i] = ys[i] * p;
+      p *= x;
+    }
+    for (i = 0; i < n; ++i) { /* q = zᵀPz, S_1 = zᵀ(PG + GP)z = 2 Σ_i r_i z_i (Pz)_i */
+      DHOSMC_REAL w = 0;
+      for (j = 0; j < n; ++j) w += P[i * n + j] * z[j];
+      q += z[i] * w;
+      s1 += (DHOSMC_REAL)(2 * (n - i)) * (z[i] * w);
+    }
+    if (q > (DHOSMC_REAL)1) {
+      hi = x;
+      has_hi = 1;
+    } else if (q < (DHOSMC_REAL)1) {
+      lo = x;
+    } else {
+      if (iterations) *iterations = it;
+      return DHOSMC_M(ldexp)((DHOSMC_REAL)1 / x, k);
+    }
+    if (!(s1 > (DHOSMC_REAL)0)) s1 = (DHOSMC_REAL)0; /* rounding: bisect */
+    if (q <= (DHOSMC_REAL)4 && q >= (DHOSMC_REAL)0.25 && s1 > (DHOSMC_REAL)0) {
+      d = ((DHOSMC_REAL)1 - q) / s1; /* Newton in x: x − (q − 1)/q'(x), q'(x) = S_1/x */
+      next = x + x * d;
+    } else if (s1 > (DHOSMC_REAL)0) {
+      d = -DHOSMC_FN(rough_ln)(q) * (q / s1); /* Newton in ln x on ln q: d ln q/d ln x = S_1/q */
+      next = DHOSMC_FN(rough_exp_times)(x, d);
+    } else {
+      d = (DHOSMC_REAL)1;
+      next = -(DHOSMC_REAL)1;
+    }
+    /* A step this small is within the bracket up to rounding: accept its end. */
+    converged = DHOSMC_M(fabs)(d) <= DHOSMC_K_TOL;
+    if (!converged && (!(next > lo) || (has_hi && !(next < hi)))) {
+      if (!has_hi)
+        next = x * (DHOSMC_REAL)2;
+      else if (lo > (DHOSMC_REAL)0)
+        next = DHOSMC_M(sqrt)(lo * hi);
+      else
+        next = hi * (DHOSMC_REAL)0.5;
+      /* The bracket is down to rounding: its upper end is the root. */
+      if (has_hi && lo > (DHOSMC_REAL)0 && hi - lo <= (DHOSMC_REAL)4 * DHOSMC_K_EPS * hi) {
+        if (iterations) *iterations = it;
+        return DHOSMC_M(ldexp)((DHOSMC_REAL)1 / hi, k);
+      }
+    }
+    x = next;
+    if (converged) {
+      if (iterations) *iterations = it;
+      return DHOSMC_M(ldexp)((DHOSMC_REAL)1 / x, k);
+    }
+  }
+  if (status) *status |= DHOSMC_STATUS_NORM_LIMIT;
+  if (iterations) *iterations = DHOSMC_K_MAX_ITERATIONS;
+  return DHOSMC_M(ldexp)((DHOSMC_REAL)1 / x, k);
+}
+
+/* ---- The ILF feedback u = K D_r(λ⁻¹) y, eqs. (HOSM_ctrl), (u). -------------------------------- */
+
+static inline DHOSMC_REAL DHOSMC_FN(feedback)(int n, const DHOSMC_REAL* K, DHOSMC_REAL lambda,
+                                              const DHOSMC_REAL* y) {
+  DHOSMC_REAL u = 0, p, inv;
+  int i;
+  if (lambda == (DHOSMC_REAL)0) return 0;
+  if (lambda > DHOSMC_K_LAMBDA_LO && lambda < DHOSMC_K_LAMBDA_HI) {
+    inv = (DHOSMC_REAL)1 / lambda;
+    p = inv;
+    for (i = n - 1; i >= 0; --i) {
+      u += K[i] * (y[i] * p);
+      p *= inv;
+    }
+    return u;
+  } else { /* λ = m 2^e: y_i λ^{-r} = (y_i m^{-r}) 2^{-e r}, exactly scaled, for any λ > 0 */
+    int e;
+    const DHOSMC_REAL m = DHOSMC_M(frexp)(lambda, &e);
+    inv = (DHOSMC_REAL)1 / m;
+    p = inv;
+    for (i = n - 1; i >= 0; --i) {
+      u += K[i] * DHOSMC_M(ldexp)(y[i] * p, -e * (n - i));
+      p *= inv;
+    }
+    return u;
+  }
+}
+
+/* Semi-implicit u = K_h (I − h(A + bK_h))⁻¹ y, K_h = K D_r(λ⁻¹) (Polyakov, Efimov & Brogliato
+ * 2019), in O(n): z_i = y_i + h z_{i+1} (i < n) and the last row; the explicit law where
+ * 1 − h K_h·(h^{n−1−i}) is not > 0 or K_h overflows. */
+static inline DHOSMC_REAL DHOSMC_FN(semi_implicit_feedback)(int n, const DHOSMC_REAL* K,
+                                                            DHOSMC_REAL lambda, DHOSMC_REAL h,
+                                                            const DHOSMC_REAL* y) {
+  DHOSMC_REAL Kh[DHOSMC_KERNEL_MAX_ORDER];
+  DHOSMC_REAL inv, p, a = 0, b = 1, Ka = 0, Kb, den;
+  int i;
+  if (lambda == (DHOSMC_REAL)0) return 0;
+  inv = (DHOSMC_REAL)1 / lambda;
+  p = inv;
+  for (i = n - 1; i >= 0; --i, p *= inv) Kh[i] = K[i] * p;
+  Kb = K[n - 1] * inv; /* = Kh[n − 1] */
+  for (i = n - 2; i >= 0; --i) {
+    a = y[i] + h * a;
+    b *= h;
+    Ka += Kh[i] * a;
+    Kb += Kh[i] * b;
+  }
+  den = (DHOSMC_REAL)1 - h * Kb;
+  if (!(den > (DHOSMC_REAL)0) || !DHOSMC_FN(finite)(Ka) || !DHOSMC_FN(finite)(Kb))
+    return DHOSMC_FN(feedback)(n, K, lambda, y);
+  return Ka + Kb * ((y[n - 1] + h * Ka) / den);
+}
+
+/* u clamped to [−u_max, u_max] (u_max = inf: none); sets the status bit when it clamps. */
+static inline DHOSMC_REAL DHOSMC_FN(saturate)(DHOSMC_REAL u, DHOSMC_REAL u_max, unsigned* status) {
+  if (u > u_max) {
+    *status |= DHOSMC_STATUS_SATURATED;
+    return u_max;
+  }
+  if (u < -u_max) {
+    *status |= DHOSMC_STATUS_SATURATED;
+    return -u_max;
+  }
+  return u;
+}
+
+/* The delayed term of eq. (Psi): e^{1−χ} min(M, M^χ); M^χ ≤ M exactly when M ≤ 1. */
+static inline DHOSMC_REAL DHOSMC_FN(delayed_floor)(DHOSMC_REAL M, DHOSMC_REAL chi,
+                                                   DHOSMC_REAL e1chi) {
+  return e1chi * (M <= (DHOSMC_REAL)1 ? DHOSMC_M(pow)(M, chi) : M);
+}
+
+/* ---- The delay window: M(t) = max of V_y over [t − η, t], eq. (Psi), in time. ----------------
+ * Samples fall in bins of one step h counted from the previous sample: a sample 0.5h … 1.5h after
+ * it is the next bin, the normal case. The window is the last η/h + 1 bins, each holding its
+ * sample's V (V_y held between samples, as the loop's zero-order hold holds u). Rules, each
+ * flagged in the step's status: a sample less than 0.5h after the last one joins its bin (the
+ * larger V kept); a gap of g ≥ 1.5h holds the last V over the round(g/h) − 1 missed bins (the
+ * window still spans η seconds of the held V); t not after the last sample is rejected. On a
+ * uniform grid this is the window of the last η/h + 1 samples, bit for bit. Cost: O(1) per
+ * sample, O(length) when the maximum leaves the window or after a gap. */
+
+static inline void DHOSMC_FN(window_reset)(DHOSMC_FN(window) * w) {
+  w->head = -1;
+  w->filled = 0;
+  w->max = 0;
+}
+
+static inline void DHOSMC_FN(window_rescan)(DHOSMC_FN(window) * w) {
+  int i;
+  DHOSMC_REAL m = w->ring[0];
+  for (i = 1; i < w->filled; ++i)
+    if (w->ring[i] > m) m = w->ring[i];
+  w->max = m;
+}
+
+/* A new bin holding v. */
+static inline void DHOSMC_FN(window_push)(DHOSMC_FN(window) * w, DHOSMC_REAL v) {
+  const int slot = w->head + 1 == w->length ? 0 : w->head + 1;
+  const int full = w->filled == w->length;
+  const DHOSMC_REAL leaving = w->ring[slot];
+  w->ring[slot] = v;
+  w->head = slot;
+  if (!full) ++w->filled;
+  if (w->filled == 1 || v >= w->max)
+    w->max = v;
+  else if (full && leaving == w->max)
+    DHOSMC_FN(window_rescan)(w);
+}
+
+/* Adds the sample v that came `bins` steps after the last one (0: same bin; 1: next; more: a gap
+ * filled with the last value). Returns M. */
+static inline DHOSMC_REAL DHOSMC_FN(window_add)(DHOSMC_FN(window) * w, int bins, DHOSMC_REAL v) {
+  if (w->filled == 0) {
+    DHOSMC_FN(window_push)(w, v);
+  } else if (bins == 0) {
+    if (v > w->ring[w->head]) w->ring[w->head] = v;
+    if (v > w->max) w->max = v;
+  } else {
+    const DHOSMC_REAL held = w->ring[w->head];
+    int g;
+    for (g = 1; g < bins && g <= w->length; ++g) DHOSMC_FN(window_push)(w, held);
+    DHOSMC_FN(window_push)(w, v);
+  }
+  return w->max;
+}
+
+/* Bins between the last sample and t from the time stamps (double even for a float controller:
+ * a float clock loses the step after minutes): 0, 1 or the gap rounded; −1 for a t that is not
+ * finite or not after the last sample. */
+static inline int DHOSMC_FN(bins_since)(double t, double t_last, double inv_step, int length,
+                                        unsigned* status) {
+  double g;
+  if (!(t - t == 0.0) || !(t > t_last)) {
+    *status |= DHOSMC_STATUS_TIME_REJECTED;
+    return -1;
+  }
+  g = (t - t_last) * inv_step;
+  if (g < 0.5) {
+    *status |= DHOSMC_STATUS_EARLY;
+    return 0;
+  }
+  if (g < 1.5) return 1;
+  *status |= DHOSMC_STATUS_GAP;
+  return g > (double)length + 1.0 ? length + 1 : (int)(g + 0.5);
+}
+
+/* ---- The controllers. ------------------------------------------------------------------------ */
+
+
+
+
+static inline void DHOSMC_FN(ilf_reset)(DHOSMC_FN(ilf_state) * s, DHOSMC_REAL* ring, int length) {
+  s->win.ring = ring;
+  s->win.length = length;
+  DHOSMC_FN(window_reset)(&s->win);
+  s->t_last = 0.0;
+  s->started = 0;
+  s->last_V = 0;
+  s->last_u = 0;
+  s->last_M = -1;
+  s->last_floor = 0;
+}
+
+/* The sample's time and y: −1 when rejected (u held or zero, nothing else changes), else the
+ * bins since the last sample. */
+static inline int DHOSMC_FN(ilf_admit)(const DHOSMC_FN(ilf_params) * p, DHOSMC_FN(ilf_state) * s,
+                                       double t, const DHOSMC_REAL* y, DHOSMC_REAL* u,
+                                       unsigned* status, int timed) {
+  int bins = 1;
+  if (!timed) {
+    /* The ILF HOSMC has no window: its u does not depend on t. */
+  } else if (s->started) {
+    bins = DHOSMC_FN(bins_since)(t, s->t_last, p->inv_step, p->window_length, status);
+  } else if (!(t - t == 0.0)) {
+    *status |= DHOSMC_STATUS_TIME_REJECTED;
+    bins = -1;
+  }
+  if (bins >= 0 && !DHOSMC_FN(all_finite)(p->n, y)) {
+    *status |= DHOSMC_STATUS_NONFINITE;
+    bins = -1;
+  }
+  if (bins < 0) *u = p->hold_on_nonfinite || (*status & DHOSMC_STATUS_TIME_REJECTED) ? s->last_u : 0;
+  return bins;
+}
+
+static inline DHOSMC_REAL DHOSMC_FN(ilf_law)(const DHOSMC_FN(ilf_params) * p, DHOSMC_REAL lambda,
+                                             const DHOSMC_REAL* y, unsigned* status) {
+  const DHOSMC_REAL u = p->semi_implicit
+                            ? DHOSMC_FN(semi_implicit_feedback)(p->n, p->K, lambda, p->step, y)
+                            : DHOSMC_FN(feedback)(p->n, p->K, lambda, y);
+  return DHOSMC_FN(saturate)(u, p->u_max, status);
+}
+
+/* The delayed HOSMC given V = V_y(y_k) (computed by the caller: the norm or a batch of them). */
+static inline unsigned DHOSMC_FN(delayed_step_with_norm)(const DHOSMC_FN(ilf_params) * p,
+                                                         DHOSMC_FN(ilf_state) * s, double t,
+                                                         const DHOSMC_REAL* y, DHOSMC_REAL V,
+                                                         int bins, DHOSMC_REAL* u,
+                                                         DHOSMC_FN(step_info) * info,
+                                                         unsigned status) {
+  DHOSMC_REAL M, psi;
+  if (V > (DHOSMC_REAL)0 && DHOSMC_FN(finite)(V)) s->last_V = V;
+  /* Before t_0 the window holds V_y(y(t_0)): the first sample itself, nothing to pre-fill. */
+  M = DHOSMC_FN(window_add)(&s->win, bins, V);
+  if (!(M == s->last_M)) { /* M changes only when a sample enters or leaves the window */
+    s->last_M = M;
+    s->last_floor = DHOSMC_FN(delayed_floor)(M, p->chi, p->e1chi);
+  }
+  psi = V > s->last_floor ? V : s->last_floor;
+  if (p->psi_min > psi) psi = p->psi_min;
+  *u = DHOSMC_FN(ilf_law)(p, psi, y, &status);
+  s->last_u = *u;
+  s->t_last = t;
+  s->started = 1;
+  if (info) {
+    info->V = V;
+    info->psi = psi;
+  }
+  return status;
+}
+
+/* One sample of the delayed HOSMC: u_k for y_k at t_k; returns the status bits. */
+static inline unsigned DHOSMC_FN(delayed_step)(const DHOSMC_FN(ilf_params) * p,
+                                               DHOSMC_FN(ilf_state) * s, double t,
+                                               const DHOSMC_REAL* y, DHOSMC_REAL* u,
+                                               DHOSMC_FN(step_info) * info) {
+  unsigned status = 0;
+  int it = 0;
+  DHOSMC_REAL V;
+  const int bins = DHOSMC_FN(ilf_admit)(p, s, t, y, u, &status, 1);
+  if (info) {
+    info->V = 0;
+    info->psi = 0;
+    info->iterations = 0;
+  }
+  if (bins < 0) return status;
+  V = DHOSMC_FN(norm)(p->n, p->P, p->half_log2_diag, y, s->last_V, &it, &status);
+  if (info) info->iterations = it;
+  return DHOSMC_FN(delayed_step_with_norm)(p, s, t, y, V, bins, u, info, status);
+}
+
+/* The ILF HOSMC of Theorem 1 given V: λ = clamp(V, v_min, v_max), u = 0 at y = 0. */
+static inline unsigned DHOSMC_FN(hosmc_step_with_norm)(const DHOSMC_FN(ilf_params) * p,
+                                                       DHOSMC_FN(ilf_state) * s, double t,
+                                                       const DHOSMC_REAL* y, DHOSMC_REAL V,
+                                                       DHOSMC_REAL* u, DHOSMC_FN(step_info) * info,
+                                                       unsigned status) {
+  DHOSMC_REAL lambda = V;
+  if (V > (DHOSMC_REAL)0 && DHOSMC_FN(finite)(V)) s->last_V = V;
+  if (V != (DHOSMC_REAL)0) {
+    if (lambda < p->v_min) lambda = p->v_min;
+    if (lambda > p->v_max) lambda = p->v_max;
+  }
+  *u = DHOSMC_FN(ilf_law)(p, lambda, y, &status);
+  s->last_u = *u;
+  s->t_last = t;
+  s->started = 1;
+  if (info) {
+    info->V = V;
+    info->psi = lambda;
+  }
+  return status;
+}
+
+static inline unsigned DHOSMC_FN(hosmc_step)(const DHOSMC_FN(ilf_params) * p,
+                                             DHOSMC_FN(ilf_state) * s, double t,
+                                             const DHOSMC_REAL* y, DHOSMC_REAL* u,
+                                             DHOSMC_FN(step_info) * info) {
+  unsigned status = 0;
+  int it = 0;
+  DHOSMC_REAL V;
+  const int bins = DHOSMC_FN(ilf_admit)(p, s, t, y, u, &status, 0);
+  if (info) {
+    info->V = 0;
+    info->psi = 0;
+    info->iterations = 0;
+  }
+  if (bins < 0) return status;
+  V = DHOSMC_FN(norm)(p->n, p->P, p->half_log2_diag, y, s->last_V, &it, &status);
+  if (info) info->iterations = it;
+  return DHOSMC_FN(hosmc_step_with_norm)(p, s, t, y, V, u, info, status);
+}
+
+/* ---- Levant's differentiator (the non-recursive form; see control/differentiator.hpp). ------- */
+
+
+/* z (k + 1 estimates) advanced by one step with the sample f and the known input; `initialized`
+ * 0 sets z = (f, 0, …, 0) first. */
+static inline void DHOSMC_FN(levant_update)(const DHOSMC_FN(levant_params) * p, DHOSMC_REAL* z,
+                                            int* initialized, DHOSMC_REAL f, DHOSMC_REAL input) {
+  DHOSMC_REAL ext[DHOSMC_KERNEL_MAX_ORDER + 2], next[DHOSMC_KERNEL_MAX_ORDER + 1];
+  DHOSMC_REAL e, sg, q, qp = 1;
+  int i, m;
+  if (!*initialized) {
+    for (i = 0; i <= p->k; ++i) z[i] = 0;
+    z[0] = f;
+    *initialized = 1;
+  }
+  e = z[0] - f;
+  sg = e > (DHOSMC_REAL)0 ? (DHOSMC_REAL)1 : (e < (DHOSMC_REAL)0 ? (DHOSMC_REAL)-1 : (DHOSMC_REAL)0);
+  q = DHOSMC_M(pow)(DHOSMC_M(fabs)(e), p->inv_k1); /* |e|^{(k−i)/(k+1)} = q^{k−i} */
+  for (i = 0; i <= p->k; ++i) ext[i] = z[i];
+  ext[p->k + 1] = 0;
+  if (p->input_order >= 0) ext[p->input_order] += input;
+  for (i = p->k; i >= 0; --i) {
+    DHOSMC_REAL v = z[i] + p->tau * (ext[i + 1] - p->gain[i] * qp * sg);
+    if (p->taylor)
+      for (m = i + 2; m <= p->k + 1; ++m) v += p->taylor_coefficients[m - i] * ext[m];
+    next[i] = v;
+    qp *= q;
+  }
+  for (i = 0; i <= p->k; ++i) z[i] = next[i];
+}
+
+#undef DHOSMC_K_TOL
+#undef DHOSMC_K_EPS
+#undef DHOSMC_K_LAMBDA_LO
+#undef DHOSMC_K_LAMBDA_HI
+#undef DHOSMC_K_MAX_ITERATIONS
+#endif /* DHOSMC_KERNEL_TYPES_ONLY */
