@@ -47,6 +47,10 @@ function(dhosmc_layer layer)
 endfunction()
 dhosmc_layer(core src/input.cpp src/error.cpp src/model/*.cpp src/control/*.cpp)
 target_link_libraries(dhosmc_core PUBLIC Eigen3::Eigen)
+# The fixed-size core (include/dhosmc/fixed, header-only) is compiled in its users' translation
+# units: they get the no-fusion rule too, so that it performs the IEEE operations of the C API
+# and of generated C (compiled -std=c99, which does not fuse) on every target.
+target_compile_options(dhosmc_core INTERFACE -ffp-contract=off)
 set(DHOSMC_LAYERS dhosmc_core)
 
 # DHOSMC_CORE_ONLY: dhosmc::core and its tests alone, with Eigen and GoogleTest only — the

@@ -1,6 +1,5 @@
 #include "dhosmc/control/delayed_hosmc.hpp"
 
-#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -8,17 +7,10 @@
 #include "ilf_gain.hpp"
 
 namespace dhosmc {
-namespace {
-
-// The delayed term of eq. (Psi): e^{1−χ} min(M, M^χ) — M^χ ≤ M exactly when M ≤ 1.
-double delayed_floor(double M, double chi) {
-  return std::exp(1.0 - chi) * (M <= 1.0 ? std::pow(M, chi) : M);
-}
-
-}  // namespace
 
 double delayed_psi(double V, double M, double chi) {
-  return std::max(V, delayed_floor(M, chi));
+  const double floor = fixed::kernel::delayed_floor(M, chi, std::exp(1.0 - chi));
+  return V > floor ? V : floor;
 }
 
 namespace {
@@ -38,41 +30,36 @@ std::size_t window_samples(double eta, double step) {
 }  // namespace
 
 DelayedHosmc::DelayedHosmc(const DelayedHosmcParams& p)
-    : norm_(p.gains.P, p.norm),
-      K_(detail::checked_gain(p.gains.K, norm_.order())),
-      chi_(p.chi),
-      eta_(p.eta),
-      psi_min_(p.psi_min),
-      u_max_(detail::checked_u_max(p.u_max)),
-      disc_(p.discretization),
-      h_(p.step),
-      window_(window_samples(p.eta, p.step)) {
-  if (!(chi_ > 1.0) || !std::isfinite(chi_)) raise_error(InputError("chi must be > 1"));
-  if (!(psi_min_ >= 0.0) || !std::isfinite(psi_min_))
+    : norm_(p.gains.P, p.norm), K_(detail::checked_gain(p.gains.K, norm_.order())), eta_(p.eta) {
+  detail::checked_u_max(p.u_max);
+  ring_.resize(window_samples(p.eta, p.step));
+  if (!(p.chi > 1.0) || !std::isfinite(p.chi)) raise_error(InputError("chi must be > 1"));
+  if (!(p.psi_min >= 0.0) || !std::isfinite(p.psi_min))
     raise_error(InputError("psi_min must be a finite number >= 0"));
+  p_ = detail::ilf_kernel_params(K_, p.discretization, p.step, p.u_max);
+  p_.chi = p.chi;
+  p_.e1chi = std::exp(1.0 - p.chi);
+  p_.psi_min = p.psi_min;
+  p_.window_length = static_cast<int>(ring_.size());
+  reset();
 }
 
 void DelayedHosmc::reset() {
-  window_.reset();
-  last_V_ = 0.0;
-  last_M_ = -1.0;
+  fixed::kernel::ilf_reset(&s_, ring_.data(), p_.window_length);
 }
 
 ControlSample DelayedHosmc::step(double t, const Eigen::Ref<const Vector>& y) {
-  return step_with_norm(t, y, norm_.evaluate(y, last_V_));
+  return step_with_norm(t, y, norm_.evaluate(y, s_.last_V));
 }
 
-ControlSample DelayedHosmc::step_with_norm(double, const Eigen::Ref<const Vector>& y, double V) {
-  if (V > 0.0 && std::isfinite(V)) last_V_ = V;
-  // Before t = 0 the window holds V_y(y(0)): the first sample itself, so nothing to pre-fill.
-  const double M = window_.push(V);
-  if (!(M == last_M_)) {  // the window's maximum changes only when a sample enters or leaves it
-    last_M_ = M;
-    last_floor_ = delayed_floor(M, chi_);
-  }
-  // = delayed_psi(V, M, χ), floored by psi_min (NaN stays NaN: max keeps its first argument)
-  const double psi = std::max(std::max(V, last_floor_), psi_min_);
-  return ControlSample{detail::saturate(detail::feedback(K_, psi, disc_, h_, y), u_max_), V, psi};
+ControlSample DelayedHosmc::step_with_norm(double t, const Eigen::Ref<const Vector>& y, double V) {
+  unsigned status = 0;
+  double u = 0.0;
+  const int bins = fixed::kernel::ilf_admit(&p_, &s_, t, y.data(), &u, &status, 1);
+  if (bins < 0) return detail::control_sample(u, V, V, status);
+  fixed::kernel_double::step_info info{};
+  status = fixed::kernel::delayed_step_with_norm(&p_, &s_, t, y.data(), V, bins, &u, &info, status);
+  return detail::control_sample(u, V, info.psi, status);
 }
 
 }  // namespace dhosmc

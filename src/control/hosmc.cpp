@@ -1,8 +1,7 @@
 #include "dhosmc/control/hosmc.hpp"
 
-#include <algorithm>
 #include <cmath>
-#include <stdexcept>
+#include <limits>
 #include <string>
 
 #include "dhosmc/error.hpp"
@@ -10,77 +9,74 @@
 
 namespace dhosmc {
 
-double ilf_feedback(const StateVector& K, double lambda, const Eigen::Ref<const Vector>& y) {
-  if (lambda == 0.0) return 0.0;
-  const int n = static_cast<int>(K.size());
-  double u = 0.0;
-  if (lambda > 1e-12 && lambda < 1e12) {  // λ^{±r} cannot overflow for r ≤ kMaxOrder
-    const double inv = 1.0 / lambda;
-    double p = inv;
-    for (int i = n - 1; i >= 0; --i) {
-      u += K[i] * (y[i] * p);
-      p *= inv;
-    }
-    return u;
-  }
-  StateVector z;
-  inverse_dilate(lambda, y, z);
-  return K.dot(z);
-}
-
-double semi_implicit_feedback(const StateVector& K, double lambda, double h,
-                              const Eigen::Ref<const Vector>& y) {
-  if (lambda == 0.0) return 0.0;
-  const int n = static_cast<int>(K.size());
-  double Kh[kMaxOrder] = {};
-  const double inv = 1.0 / lambda;
-  double p = inv;
-  for (int i = n - 1; i >= 0; --i, p *= inv) Kh[i] = K[i] * p;  // K D_r(λ⁻¹), weight n − i
-  // z_i = a_i + b_i z_{n−1} with a_{n−1} = 0, b_{n−1} = 1, a_i = y_i + h a_{i+1}, b_i = h b_{i+1}.
-  // Last row: z_{n−1} − h Kh·z = y_{n−1}  ⇒  z_{n−1} (1 − h Kh·b) = y_{n−1} + h Kh·a.
-  double a = 0.0, b = 1.0, Ka = 0.0, Kb = Kh[n - 1];
-  for (int i = n - 2; i >= 0; --i) {
-    a = y[i] + h * a;
-    b *= h;
-    Ka += Kh[i] * a;
-    Kb += Kh[i] * b;
-  }
-  const double den = 1.0 - h * Kb;
-  if (!(den > 0.0) || !std::isfinite(Ka) || !std::isfinite(Kb)) return ilf_feedback(K, lambda, y);
-  const double z_last = (y[n - 1] + h * Ka) / den;
-  return Ka + Kb * z_last;  // u = Kh·z = Kh·a + (Kh·b) z_{n−1}
-}
-
 IlfDiscretization parse_ilf_discretization(const std::string& s) {
   if (s == "explicit") return IlfDiscretization::kExplicit;
   if (s == "semi-implicit") return IlfDiscretization::kSemiImplicit;
   raise_error(InputError("discretization = \"" + s + "\" is not one of explicit | semi-implicit"));
 }
 
-Hosmc::Hosmc(const HosmcParams& p)
-    : norm_(p.gains.P, p.norm),
-      K_(detail::checked_gain(p.gains.K, norm_.order())),
-      v_min_(p.v_min),
-      v_max_(p.v_max),
-      u_max_(detail::checked_u_max(p.u_max)),
-      disc_(p.discretization),
-      h_(p.step) {
-  if (disc_ == IlfDiscretization::kSemiImplicit && (!(h_ > 0.0) || !std::isfinite(h_)))
+namespace detail {
+
+fixed::kernel_double::ilf_params ilf_kernel_params(const StateVector& K, IlfDiscretization disc,
+                                                   double step, double u_max) {
+  const bool semi = disc == IlfDiscretization::kSemiImplicit;
+  const double saturation = checked_u_max(u_max);
+  if (semi && (!(step > 0.0) || !std::isfinite(step)))
     raise_error(InputError("step must be > 0 for the semi-implicit discretization"));
-  if (!(v_min_ >= 0.0)) raise_error(InputError("v_min must be >= 0"));
-  if (!(v_max_ > 0.0)) raise_error(InputError("v_max must be > 0"));
-  if (v_min_ > v_max_) raise_error(InputError("v_min must not exceed v_max"));
+  fixed::kernel_double::ilf_params p{};
+  p.n = static_cast<int>(K.size());
+  p.K = K.data();
+  p.semi_implicit = semi;
+  p.step = step;
+  p.inv_step = step > 0.0 ? 1.0 / step : 0.0;
+  p.u_max = saturation;
+  p.hold_on_nonfinite = 1;
+  p.v_min = 0.0;
+  p.v_max = std::numeric_limits<double>::infinity();
+  p.chi = p.e1chi = 1.0;
+  p.window_length = 1;
+  return p;
+}
+
+ControlSample control_sample(double u, double V, double lambda, unsigned status) {
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  if (status & (DHOSMC_STATUS_TIME_REJECTED | DHOSMC_STATUS_NONFINITE))
+    return ControlSample{u, kNaN, kNaN, nullptr, status};
+  return ControlSample{u, V, lambda, nullptr, status};
+}
+
+}  // namespace detail
+
+Hosmc::Hosmc(const HosmcParams& p)
+    : norm_(p.gains.P, p.norm), K_(detail::checked_gain(p.gains.K, norm_.order())) {
+  p_ = detail::ilf_kernel_params(K_, p.discretization, p.step, p.u_max);
+  if (!(p.v_min >= 0.0)) raise_error(InputError("v_min must be >= 0"));
+  if (!(p.v_max > 0.0)) raise_error(InputError("v_max must be > 0"));
+  if (p.v_min > p.v_max) raise_error(InputError("v_min must not exceed v_max"));
+  p_.v_min = p.v_min;
+  p_.v_max = p.v_max;
+  reset();
+}
+
+void Hosmc::reset() {
+  fixed::kernel::ilf_reset(&s_, nullptr, 1);
 }
 
 ControlSample Hosmc::step(double t, const Eigen::Ref<const Vector>& y) {
-  return step_with_norm(t, y, norm_.evaluate(y, last_V_));
+  return step_with_norm(t, y, norm_.evaluate(y, s_.last_V));
 }
 
-ControlSample Hosmc::step_with_norm(double, const Eigen::Ref<const Vector>& y, double V) {
-  if (V > 0.0 && std::isfinite(V)) last_V_ = V;
-  const double Vc = V == 0.0 ? 0.0 : std::clamp(V, v_min_, v_max_);  // u = 0 at y = 0
-  return ControlSample{detail::saturate(detail::feedback(K_, Vc, disc_, h_, y), u_max_), V,
-                       std::numeric_limits<double>::quiet_NaN()};
+ControlSample Hosmc::step_with_norm(double t, const Eigen::Ref<const Vector>& y, double V) {
+  unsigned status = 0;
+  double u = 0.0;
+  if (fixed::kernel::ilf_admit(&p_, &s_, t, y.data(), &u, &status, 0) < 0)
+    return detail::control_sample(u, V, V, status);
+  fixed::kernel_double::step_info info{};
+  status = fixed::kernel::hosmc_step_with_norm(&p_, &s_, t, y.data(), V, &u, &info, status);
+  // u = 0 at y = 0; the clamped V otherwise (ControlSample's psi is the delayed law's alone)
+  ControlSample c = detail::control_sample(u, V, info.psi, status);
+  c.psi = std::numeric_limits<double>::quiet_NaN();
+  return c;
 }
 
 }  // namespace dhosmc

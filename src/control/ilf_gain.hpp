@@ -1,5 +1,4 @@
-// Internal: the gain K of the ILF controllers (Hosmc, DelayedHosmc): its check, and the control
-// u = K_h y it gives in the chosen discretization.
+// Internal: the checks of the ILF controllers' gain K and saturation (Hosmc, DelayedHosmc).
 #pragma once
 
 #include <string>
@@ -15,18 +14,6 @@ inline StateVector checked_gain(const Vector& K, int n) {
                            std::to_string(n) + " (the order of P)"));
   if (!K.allFinite()) raise_error(InputError("K has a non-finite entry"));
   return K;
-}
-
-// u = K_h y in the chosen discretization, K_h = K D_r(λ⁻¹) (λ = V_c or Ψ).
-inline double feedback(const StateVector& K, double lambda, IlfDiscretization disc, double h,
-                       const Eigen::Ref<const Vector>& y) {
-  return disc == IlfDiscretization::kSemiImplicit ? semi_implicit_feedback(K, lambda, h, y)
-                                                  : ilf_feedback(K, lambda, y);
-}
-
-/// u clamped to [−u_max, u_max]; NaN stays NaN (a lost measurement is still reported).
-inline double saturate(double u, double u_max) {
-  return u > u_max ? u_max : (u < -u_max ? -u_max : u);
 }
 
 /// u_max > 0 (inf allowed: no saturation).

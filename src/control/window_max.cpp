@@ -1,42 +1,33 @@
 #include "dhosmc/control/window_max.hpp"
-#include "dhosmc/error.hpp"
 
 #include <limits>
-#include <stdexcept>
+
+#include "dhosmc/error.hpp"
 
 namespace dhosmc {
 
-SlidingWindowMax::SlidingWindowMax(std::size_t length) : length_(length), ring_(length) {
+SlidingWindowMax::SlidingWindowMax(std::size_t length) : ring_(length) {
   if (length == 0) raise_error(InputError("window length must be at least 1"));
+  if (length > 100000001) raise_error(InputError("window length exceeds 1e8 + 1 samples"));
+  w_.ring = ring_.data();
+  w_.length = static_cast<int>(length);
+  reset();
 }
 
-double SlidingWindowMax::push(double v) {
-  const std::int64_t k = next_++;
-  // Drop the candidate that left the window [k − L + 1, k], then those dominated by v.
-  if (size_ > 0 && ring_[head_].index <= k - static_cast<std::int64_t>(length_)) {
-    head_ = head_ + 1 == length_ ? 0 : head_ + 1;
-    --size_;
-  }
-  while (size_ > 0) {
-    std::size_t tail = head_ + size_ - 1;
-    if (tail >= length_) tail -= length_;
-    if (ring_[tail].value > v) break;
-    --size_;
-  }
-  std::size_t slot = head_ + size_;
-  if (slot >= length_) slot -= length_;
-  ring_[slot] = Entry{k, v};
-  ++size_;
-  return ring_[head_].value;
+SlidingWindowMax::SlidingWindowMax(const SlidingWindowMax& other)
+    : ring_(other.ring_), w_(other.w_) {
+  w_.ring = ring_.data();
+}
+
+SlidingWindowMax& SlidingWindowMax::operator=(const SlidingWindowMax& other) {
+  ring_ = other.ring_;
+  w_ = other.w_;
+  w_.ring = ring_.data();
+  return *this;
 }
 
 double SlidingWindowMax::max() const {
-  return size_ > 0 ? ring_[head_].value : -std::numeric_limits<double>::infinity();
-}
-
-void SlidingWindowMax::reset() {
-  head_ = size_ = 0;
-  next_ = 0;
+  return w_.filled > 0 ? w_.max : -std::numeric_limits<double>::infinity();
 }
 
 }  // namespace dhosmc

@@ -235,11 +235,15 @@ TYPED_TEST(ControllerContract, NonFiniteMeasurementIsReported) {
       for (int warm : {0, 1}) {
         auto c = TypeParam::make();
         Vector y = Vector::Constant(n, 0.3);
-        if (warm) c->step(0.0, y);  // a warm start or a non-empty window first
+        const double held = warm ? c->step(0.0, y).u : 0.0;  // a warm start, a non-empty window
         y[i] = b;
-        const double u = c->step(warm * kStep, y).u;
-        EXPECT_FALSE(std::isfinite(u)) << "y" << i + 1 << " = " << b << (warm ? " (warm)" : "")
-                                       << " gave the finite u = " << u;
+        const ControlSample s = c->step(warm * kStep, y);
+        // Reported: a non-finite u, or (the ILF laws, kernel.h) flagged with the last u held.
+        if (s.status & DHOSMC_STATUS_NONFINITE)
+          EXPECT_EQ(s.u, held) << "y" << i + 1 << " = " << b << (warm ? " (warm)" : "");
+        else
+          EXPECT_FALSE(std::isfinite(s.u)) << "y" << i + 1 << " = " << b << (warm ? " (warm)" : "")
+                                           << " gave the finite u = " << s.u << " unflagged";
       }
 }
 

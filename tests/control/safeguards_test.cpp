@@ -101,11 +101,16 @@ TEST(Safeguards, UMaxSaturatesAndOtherwiseAgrees) {
     }
   }
   EXPECT_GT(saturated, 10);
-  // A lost measurement is still reported through the saturation.
+  // A lost measurement is flagged and the last u held (kernel.h), through the saturation too.
+  const double last_sat = sat.step(10.0, Vector::Ones(3)).u,
+               last_hsat = hsat.step(10.0, Vector::Ones(3)).u;
   Vector y = Vector::Ones(3);
   y[1] = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_TRUE(std::isnan(sat.step(0.0, y).u));
-  EXPECT_TRUE(std::isnan(hsat.step(0.0, y).u));
+  const ControlSample a = sat.step(10.005, y), b = hsat.step(10.005, y);
+  EXPECT_EQ(a.u, last_sat);
+  EXPECT_EQ(b.u, last_hsat);
+  EXPECT_TRUE(a.status & DHOSMC_STATUS_NONFINITE);
+  EXPECT_TRUE(b.status & DHOSMC_STATUS_NONFINITE);
 }
 
 TEST(Safeguards, BadValuesAreRefusedNamingTheKey) {

@@ -1,26 +1,29 @@
 #!/usr/bin/env python3
 """The include graph of the library points one way (CMakeLists.txt's layers):
-io → analysis → sim → control → model, analysis → design → model; dhosmc::core (model, control
-and the shared checks) includes nothing but the standard library and Eigen, so that it builds for
-a controller board. Fails naming every include against the arrows.
+io → analysis → sim → control → model → fixed, analysis → design → model; dhosmc::core (model,
+control and the shared checks) includes nothing but the standard library and Eigen, so that it
+builds for a controller board; the fixed-size core (fixed/, header-only) nothing but the standard
+library and <math.h>, so that it builds without Eigen, heap or exceptions. Fails naming every include against the arrows.
 Usage: layers_test.py SOURCE_DIR"""
 import pathlib
 import re
 import sys
 
 ALLOWED = {  # layer: the dhosmc/<folder>/ headers it may include
-    "model": {"model", "detail"},
-    "control": {"model", "control", "detail"},
-    "sim": {"model", "control", "sim", "detail"},
-    "design": {"model", "design", "detail"},
-    "analysis": {"model", "control", "sim", "design", "analysis", "detail"},
-    "io": {"model", "control", "sim", "analysis", "design", "io", "detail"},
+    "fixed": {"fixed"},
+    "model": {"model", "detail", "fixed"},
+    "control": {"model", "control", "detail", "fixed"},
+    "sim": {"model", "control", "sim", "detail", "fixed"},
+    "design": {"model", "design", "detail", "fixed"},
+    "analysis": {"model", "control", "sim", "design", "analysis", "detail", "fixed"},
+    "io": {"model", "control", "sim", "analysis", "design", "io", "detail", "fixed"},
 }
 CORE = {"model", "control"}
 # What the core may include besides itself: the standard library and Eigen.
 # The file-format libraries belong to io alone (the arrows: io marshals, the rest computes).
 FILE_FORMATS = re.compile(r"^(nlohmann|toml\+\+|matio)")
 CORE_SYSTEM = re.compile(r"^(Eigen/\w+|[a-z_]+|c[a-z]+)$")
+FIXED_SYSTEM = re.compile(r"^([a-z_]+|math\.h)$")
 
 
 def layer_of(path, root):
@@ -33,7 +36,7 @@ def layer_of(path, root):
 def main():
     root = pathlib.Path(sys.argv[1])
     files = [p for d in ("src", "include/dhosmc") for p in (root / d).rglob("*")
-             if p.suffix in (".cpp", ".hpp")]
+             if p.suffix in (".cpp", ".hpp", ".h")]
     bad = []
     for f in sorted(files):
         layer = layer_of(f, root)
@@ -55,6 +58,9 @@ def main():
                     bad.append(f"{where}: {layer} includes {inc}")
             elif kind == "<" and FILE_FORMATS.match(inc) and layer != "io":
                 bad.append(f"{where}: {layer} includes <{inc}> (file formats are io's)")
+            elif kind == "<" and layer == "fixed":
+                if not FIXED_SYSTEM.match(inc):
+                    bad.append(f"{where}: the fixed-size core includes <{inc}> (only std, math.h)")
             elif kind == "<" and (layer in CORE or f.name in ("input.cpp", "error.cpp") and layer == "top"):
                 if not CORE_SYSTEM.match(inc):
                     bad.append(f"{where}: dhosmc::core includes <{inc}> (only std and Eigen)")

@@ -21,6 +21,10 @@ struct ControlSample {
   double V = std::numeric_limits<double>::quiet_NaN();
   double psi = std::numeric_limits<double>::quiet_NaN();
   const StateVector* xhat = nullptr;  ///< the state estimate used, for output feedback
+  /// Bits of fixed/kernel.h (DHOSMC_STATUS_*; fixed::StepStatus): 0 for a normal sample. The ILF
+  /// laws flag a rejected time or a non-finite y (u held or zero), an early or late sample and
+  /// a saturated u.
+  unsigned status = 0;
 };
 
 /// The norm evaluation a controller's step begins with, V_y(y_k) = norm->evaluate(y_k, guess):

@@ -5,10 +5,11 @@
 #include <cstddef>
 #include <limits>
 #include <string_view>
+#include <vector>
 
 #include "dhosmc/control/controller.hpp"
 #include "dhosmc/control/hosmc.hpp"
-#include "dhosmc/control/window_max.hpp"
+#include "dhosmc/fixed/kernels.hpp"
 #include "dhosmc/model/homogeneous_norm.hpp"
 
 namespace dhosmc {
@@ -31,32 +32,38 @@ struct DelayedHosmcParams {
 /// Ψ = max[V, e^{1−χ} min(M, M^χ)] with M the window maximum, eq. (Psi).
 double delayed_psi(double V, double M, double chi);
 
+/// The law's arithmetic, Ψ and the delay window in time are the fixed-size core's (fixed/kernel.h:
+/// a sample ½h … 1.5h after the last one is the next; earlier joins its bin; later holds the last
+/// V over the missed bins; a t not after the last sample is rejected), on this class's storage;
+/// the norm is HomogeneousNorm's. A rejected time or a non-finite y gives the last u, flagged
+/// (ControlSample::status).
 class DelayedHosmc final : public Controller {
  public:
   /// Throws InputError on χ ≤ 1, η ≤ 0, step ≤ 0, η not a multiple of step, sizes, P.
   explicit DelayedHosmc(const DelayedHosmcParams& params);
+  DelayedHosmc(const DelayedHosmc&) = delete;  // p_, s_ point into this object
+  DelayedHosmc& operator=(const DelayedHosmc&) = delete;
   ControlSample step(double t, const Eigen::Ref<const Vector>& y) override;
   void reset() override;
   int order() const override { return norm_.order(); }
   std::string_view kind() const override { return "delayed-hosmc"; }
   const HomogeneousNorm& norm() const { return norm_; }
-  double chi() const { return chi_; }
+  double chi() const { return p_.chi; }
   double eta() const { return eta_; }
-  std::size_t window_length() const { return window_.length(); }
+  const StateVector& K() const { return K_; }
+  std::size_t window_length() const { return ring_.size(); }
 
  protected:
-  NormRequest norm_request() const override { return {&norm_, last_V_}; }
+  NormRequest norm_request() const override { return {&norm_, s_.last_V}; }
   ControlSample step_with_norm(double t, const Eigen::Ref<const Vector>& y, double V) override;
 
  private:
   HomogeneousNorm norm_;
   StateVector K_;
-  double chi_, eta_, psi_min_, u_max_;
-  IlfDiscretization disc_;
-  double h_;
-  SlidingWindowMax window_;
-  double last_V_ = 0.0;
-  double last_M_ = -1.0, last_floor_ = 0.0;  // M changes rarely: e^{1−χ} min(M, M^χ) is cached
+  double eta_;
+  std::vector<double> ring_;  // the window's η/h + 1 values
+  fixed::kernel_double::ilf_params p_{};
+  fixed::kernel_double::ilf_state s_{};
 };
 
 }  // namespace dhosmc

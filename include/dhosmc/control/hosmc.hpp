@@ -8,6 +8,7 @@
 #include <string_view>
 
 #include "dhosmc/control/controller.hpp"
+#include "dhosmc/fixed/kernels.hpp"
 #include "dhosmc/model/homogeneous_norm.hpp"
 
 namespace dhosmc {
@@ -35,39 +36,54 @@ struct HosmcParams {
   double step = 0.0;  ///< sampling step h > 0, required by kSemiImplicit
 };
 
+/// The law's arithmetic is the fixed-size core's (fixed/kernel.h), on this class's storage; the
+/// norm is HomogeneousNorm's. A non-finite y gives the last u, flagged (ControlSample::status).
 class Hosmc final : public Controller {
  public:
   /// Throws InputError on sizes, P (see HomogeneousNorm), or v_min > v_max.
   explicit Hosmc(const HosmcParams& params);
+  Hosmc(const Hosmc&) = delete;  // p_ points into this object
+  Hosmc& operator=(const Hosmc&) = delete;
   ControlSample step(double t, const Eigen::Ref<const Vector>& y) override;
-  void reset() override { last_V_ = 0.0; }
+  void reset() override;
   int order() const override { return norm_.order(); }
   std::string_view kind() const override { return "hosmc"; }
   const HomogeneousNorm& norm() const { return norm_; }
 
  protected:
-  NormRequest norm_request() const override { return {&norm_, last_V_}; }
+  NormRequest norm_request() const override { return {&norm_, s_.last_V}; }
   ControlSample step_with_norm(double t, const Eigen::Ref<const Vector>& y, double V) override;
 
  private:
   HomogeneousNorm norm_;
   StateVector K_;
-  double v_min_, v_max_, u_max_;
-  IlfDiscretization disc_;
-  double h_;
-  double last_V_ = 0.0;  // warm start
+  fixed::kernel_double::ilf_params p_{};
+  fixed::kernel_double::ilf_state s_{};  // warm start, last u
 };
 
+namespace detail {
+/// The kernel's parameters of an ILF law with gain K (its storage must outlive them).
+fixed::kernel_double::ilf_params ilf_kernel_params(const StateVector& K, IlfDiscretization disc,
+                                                   double step, double u_max);
+/// The ControlSample of a kernel step.
+ControlSample control_sample(double u, double V, double lambda, unsigned status);
+}  // namespace detail
+
 /// u = K D_r(λ⁻¹) y, robust for any λ > 0; 0 when λ = 0 (y = 0 on the window).
-double ilf_feedback(const StateVector& K, double lambda, const Eigen::Ref<const Vector>& y);
+inline double ilf_feedback(const StateVector& K, double lambda, const Eigen::Ref<const Vector>& y) {
+  return fixed::kernel::feedback(static_cast<int>(K.size()), K.data(), lambda, y.data());
+}
 
 /// Semi-implicit u = K_h (I − h(A + bK_h))⁻¹ y with K_h = K D_r(λ⁻¹): the control that the
 /// implicit Euler step of ẋ = (A + bK_h)x would apply at x_{k+1}. A is a shift and b = e_n, so
 /// z = (I − h(A + bK_h))⁻¹ y is solved in O(n): z_i = y_i + h z_{i+1} (i < n) and the last row.
 /// 0 when λ = 0; falls back to ilf_feedback if 1 − h Σ_j K_h,j h^{n−1−j} is not > 0 (never for
 /// K ≤ 0) or K_h overflows.
-double semi_implicit_feedback(const StateVector& K, double lambda, double h,
-                              const Eigen::Ref<const Vector>& y);
+inline double semi_implicit_feedback(const StateVector& K, double lambda, double h,
+                                     const Eigen::Ref<const Vector>& y) {
+  return fixed::kernel::semi_implicit_feedback(static_cast<int>(K.size()), K.data(), lambda, h,
+                                               y.data());
+}
 
 /// Parses "explicit" | "semi-implicit"; throws InputError otherwise.
 IlfDiscretization parse_ilf_discretization(const std::string& s);

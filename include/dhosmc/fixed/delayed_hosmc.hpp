@@ -27,8 +27,8 @@ struct IlfConfig {
 template <class T>
 struct Sample {
   T u = T(0);
-  T V = T(0);    ///< V_y(y_k); 0 where the sample was not used
-  T psi = T(0);  ///< λ of the feedback: Ψ (delayed) or the clamped V (ILF)
+  T V = T(0);           ///< V_y(y_k); 0 where the sample was not used
+  T psi = T(0);         ///< λ of the feedback: Ψ (delayed) or the clamped V (ILF)
   unsigned status = 0;  ///< StepStatus bits
   int iterations = 0;   ///< of the norm
 };
@@ -49,7 +49,7 @@ Status init_ilf(const IlfConfig<T, N>& c, HomogeneousNorm<T, N>& norm,
   p.half_log2_diag = norm.half_log2_diag().data();
   p.semi_implicit = c.semi_implicit;
   p.step = c.step;
-  p.inv_step = 1.0 / static_cast<double>(c.step);
+  p.inv_step = static_cast<T>(1.0 / static_cast<double>(c.step));
   p.u_max = c.u_max;
   p.hold_on_nonfinite = c.on_nonfinite == OnNonFinite::kHold;
   p.v_min = T(0);

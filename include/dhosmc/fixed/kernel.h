@@ -47,7 +47,7 @@ typedef struct {
   const DHOSMC_REAL* half_log2_diag; /* ½ log2 P_ii (norm_setup) */
   int semi_implicit;                 /* 0: u = K_h y; 1: the semi-implicit law */
   DHOSMC_REAL step;                  /* h, the nominal sampling step */
-  double inv_step;                   /* 1/h for the window's bins */
+  DHOSMC_REAL inv_step;              /* 1/h for the window's bins */
   DHOSMC_REAL u_max;                 /* saturation (inf: none) */
   int hold_on_nonfinite;             /* a non-finite y: 1 holds the last u, 0 gives u = 0 */
   /* ILF HOSMC of Theorem 1: λ = clamp(V, v_min, v_max). */
@@ -157,56 +157,109 @@ static inline int DHOSMC_FN(norm_setup)(int n, const DHOSMC_REAL* P, DHOSMC_REAL
   return 0;
 }
 
+/* ---- Exact binary scaling (what frexp and ldexp do, inline: newlib's cost ~100 instructions
+ * a call on a Cortex-M4). Type punning through a union is defined in C99 and in GNU C++. ---- */
+#if DHOSMC_IS_FLOAT
+typedef unsigned int DHOSMC_FN(uint_bits);
+#define DHOSMC_K_MANT 23
+#define DHOSMC_K_BIAS 127
+#define DHOSMC_K_EMAX 0xffu
+#else
+typedef unsigned long long DHOSMC_FN(uint_bits);
+#define DHOSMC_K_MANT 52
+#define DHOSMC_K_BIAS 1023
+#define DHOSMC_K_EMAX 0x7ffu
+#endif
+typedef union {
+  DHOSMC_REAL value;
+  DHOSMC_FN(uint_bits) bits;
+} DHOSMC_FN(pun);
+/* The scalar and its bit pattern must have one size (unsigned int is 32 bits where float is). */
+typedef char DHOSMC_FN(bits_size_check)[sizeof(DHOSMC_REAL) == sizeof(DHOSMC_FN(uint_bits)) ? 1 : -1];
+
+/* 2^e for a normal power of two (|e| < bias). */
+static inline DHOSMC_REAL DHOSMC_FN(pow2)(int e) {
+  DHOSMC_FN(pun) p;
+  p.bits = (DHOSMC_FN(uint_bits))(e + DHOSMC_K_BIAS) << DHOSMC_K_MANT;
+  return p.value;
+}
+
+/* x 2^e, rounded once, as ldexp: one multiplication while 2^e is a normal number. */
+static inline DHOSMC_REAL DHOSMC_FN(scale2)(DHOSMC_REAL x, int e) {
+  if (e > -DHOSMC_K_BIAS && e <= DHOSMC_K_BIAS) return x * DHOSMC_FN(pow2)(e);
+  return DHOSMC_M(ldexp)(x, e);
+}
+
+/* e with |x| = m 2^e, m ∈ [½, 1), as frexp, for finite x ≠ 0. */
+static inline int DHOSMC_FN(exponent)(DHOSMC_REAL x) {
+  DHOSMC_FN(pun) p;
+  int biased, e;
+  p.value = x;
+  biased = (int)((p.bits >> DHOSMC_K_MANT) & DHOSMC_K_EMAX);
+  if (biased != 0) return biased - DHOSMC_K_BIAS + 1;
+  (void)DHOSMC_M(frexp)(x, &e); /* subnormal: rare */
+  return e;
+}
+
+/* ⌊a⌋ for |a| < 2^30. */
+static inline int DHOSMC_FN(floor_int)(DHOSMC_REAL a) {
+  const int k = (int)a;
+  return (DHOSMC_REAL)k > a ? k - 1 : k;
+}
+
 /* ---- The homogeneous norm, eq. (Q). ----------------------------------------------------------- */
 
-/* ln q for the far branch only: q = m 2^e, log2 m ≈ 2m − 2 (error < 0.09); the bracket makes any
- * error of it cost an iteration, never a wrong root. */
+/* ln q for the far branch: q = m 2^e, log2 m ≈ 2m − 2 on [½, 1) (error < 0.09). A step from it
+ * costs an iteration at most, never a wrong root: the root is where q = 1. */
 static inline DHOSMC_REAL DHOSMC_FN(rough_ln)(DHOSMC_REAL q) {
-  int e;
-  const DHOSMC_REAL m = DHOSMC_M(frexp)(q, &e);
+  const int e = DHOSMC_FN(exponent)(q);
+  const DHOSMC_REAL m = DHOSMC_FN(scale2)(q, -e);
   return ((DHOSMC_REAL)e + (DHOSMC_REAL)2 * m - (DHOSMC_REAL)2) * (DHOSMC_REAL)0.69314718055994531;
 }
 
 /* x e^d for the far branch: 2^a, a = d/ln 2 = k + f, as 2^k (1 + f) (error < 0.09). */
 static inline DHOSMC_REAL DHOSMC_FN(rough_exp_times)(DHOSMC_REAL x, DHOSMC_REAL d) {
-  DHOSMC_REAL a = d * (DHOSMC_REAL)1.4426950408889634, k;
+  DHOSMC_REAL a = d * (DHOSMC_REAL)1.4426950408889634;
+  int k;
   if (a > (DHOSMC_REAL)60) a = (DHOSMC_REAL)60;
   if (a < (DHOSMC_REAL)-60) a = (DHOSMC_REAL)-60;
-  k = DHOSMC_M(floor)(a);
-  return DHOSMC_M(ldexp)(x * ((DHOSMC_REAL)1 + (a - k)), (int)k);
+  k = DHOSMC_FN(floor_int)(a);
+  return DHOSMC_FN(scale2)(x * ((DHOSMC_REAL)1 + (a - (DHOSMC_REAL)k)), k);
 }
 
 /* V(y) > 0 with q(V) = yᵀ D_r(V⁻¹) P D_r(V⁻¹) y = 1; V(0) = 0; y must be finite (all_finite).
  * guess > 0 (the last sample's V) warm-starts the solve. Relative to V0 = 2^k, k the
  * single-component estimate (ys = D_r(V0⁻¹) y exactly, so nothing overflows whatever |y|), it
  * solves q(x) = Σ P_ij ys_i ys_j x^{r_i + r_j} = 1 for x = V0/V: q is increasing in x since
- * x dq/dx = zᵀ(PG + GP)z > 0. Newton in x near the root (|ln q| ≤ ln 4), Newton in ln x on ln q
- * far from it, inside a bracket [lo, hi] kept from the signs of q − 1 (geometric bisection when
- * a step leaves it). *iterations (if not null) gets the number of evaluations of q. */
+ * S_1 = x dq/dx = zᵀ(PG + GP)z > 0. Newton in ln x on ln q, d = −ln q · q/S_1: exact in one step
+ * where one power of x dominates q (far from the root, and for n = 1), so a warm start that is
+ * off by a factor 10 costs an iteration or two. Near the root (¼ ≤ q ≤ 4) ln q and e^d are
+ * series, exact to rounding once the step is small; far from it, rough ones. A bracket [lo, hi]
+ * kept from the signs of q − 1 catches any step that leaves it (geometric bisection).
+ * *iterations (if not null) gets the number of evaluations of q. */
 static inline DHOSMC_REAL DHOSMC_FN(norm)(int n, const DHOSMC_REAL* P,
                                           const DHOSMC_REAL* half_log2_diag, const DHOSMC_REAL* y,
                                           DHOSMC_REAL guess, int* iterations, unsigned* status) {
   DHOSMC_REAL ys[DHOSMC_KERNEL_MAX_ORDER], z[DHOSMC_KERNEL_MAX_ORDER];
-  DHOSMC_REAL best = -1e30f, x = 1, lo = 0, hi = 0;
+  DHOSMC_REAL best = 0, x = 1, lo = 0, hi = 0;
   int i, j, k, it, has_hi = 0, any = 0;
   /* s = max_i (log2|y_i| + ½ log2 P_ii)/r_i, with log2|y_i| ≈ e_i − ½ from y_i = m 2^{e_i}. */
   for (i = 0; i < n; ++i) {
-    int e;
     DHOSMC_REAL s;
     if (y[i] == (DHOSMC_REAL)0) continue;
-    (void)DHOSMC_M(frexp)(y[i], &e);
-    s = ((DHOSMC_REAL)e - (DHOSMC_REAL)0.5 + half_log2_diag[i]) / (DHOSMC_REAL)(n - i);
+    s = ((DHOSMC_REAL)DHOSMC_FN(exponent)(y[i]) - (DHOSMC_REAL)0.5 + half_log2_diag[i]) /
+        (DHOSMC_REAL)(n - i);
     if (!any || s > best) best = s;
     any = 1;
   }
   if (iterations) *iterations = 0;
   if (!any) return 0;
-  k = (int)DHOSMC_M(floor)(best + (DHOSMC_REAL)0.5);
-  for (i = 0; i < n; ++i) ys[i] = DHOSMC_M(ldexp)(y[i], -(n - i) * k);
+  k = DHOSMC_FN(floor_int)(best + (DHOSMC_REAL)0.5);
+  for (i = 0; i < n; ++i) ys[i] = DHOSMC_FN(scale2)(y[i], -(n - i) * k);
   if (guess > (DHOSMC_REAL)0 && DHOSMC_FN(finite)(guess)) {
-    /* A guess more than 16 times away from V0 starts cold: the estimate is closer. */
-    const DHOSMC_REAL x0 = DHOSMC_M(ldexp)((DHOSMC_REAL)1 / guess, k);
-    if (x0 > (DHOSMC_REAL)0.0625 && x0 < (DHOSMC_REAL)16) x = x0;
+    /* A guess more than 2^20 away from V0 starts cold: the estimate is closer. */
+    const DHOSMC_REAL x0 = DHOSMC_FN(scale2)((DHOSMC_REAL)1 / guess, k);
+    if (x0 > (DHOSMC_REAL)0x1p-20 && x0 < (DHOSMC_REAL)0x1p20) x = x0;
   }
   for (it = 1; it <= DHOSMC_K_MAX_ITERATIONS; ++it) {
     DHOSMC_REAL q = 0, s1 = 0, p = x, d, next;
@@ -226,45 +279,61 @@ static inline DHOSMC_REAL DHOSMC_FN(norm)(int n, const DHOSMC_REAL* P,
       has_hi = 1;
     } else if (q < (DHOSMC_REAL)1) {
       lo = x;
-    } else {
+    } else if (q == (DHOSMC_REAL)1) { /* (not NaN: an overflow below) */
       if (iterations) *iterations = it;
-      return DHOSMC_M(ldexp)((DHOSMC_REAL)1 / x, k);
+      return DHOSMC_FN(scale2)((DHOSMC_REAL)1 / x, k);
     }
-    if (!(s1 > (DHOSMC_REAL)0)) s1 = (DHOSMC_REAL)0; /* rounding: bisect */
-    if (q <= (DHOSMC_REAL)4 && q >= (DHOSMC_REAL)0.25 && s1 > (DHOSMC_REAL)0) {
-      d = ((DHOSMC_REAL)1 - q) / s1; /* Newton in x: x − (q − 1)/q'(x), q'(x) = S_1/x */
-      next = x + x * d;
-    } else if (s1 > (DHOSMC_REAL)0) {
-      d = -DHOSMC_FN(rough_ln)(q) * (q / s1); /* Newton in ln x on ln q: d ln q/d ln x = S_1/q */
-      next = DHOSMC_FN(rough_exp_times)(x, d);
-    } else {
+    if (!(s1 > (DHOSMC_REAL)0) || !DHOSMC_FN(finite)(s1) || !DHOSMC_FN(finite)(q)) {
+      /* rounding or overflow: bisect */
+      if (!DHOSMC_FN(finite)(q) || !DHOSMC_FN(finite)(s1)) { /* overflow: x is above the root */
+        hi = x;
+        has_hi = 1;
+      }
       d = (DHOSMC_REAL)1;
       next = -(DHOSMC_REAL)1;
+    } else if (q >= (DHOSMC_REAL)0.25 && q <= (DHOSMC_REAL)4) {
+      /* ln q = 2 atanh u, u = (q − 1)/(q + 1), |u| ≤ 0.6 (truncation 2u⁹/9 < 0.003) */
+      const DHOSMC_REAL u = (q - (DHOSMC_REAL)1) / (q + (DHOSMC_REAL)1), u2 = u * u;
+      const DHOSMC_REAL lnq =
+          (DHOSMC_REAL)2 * u *
+          ((DHOSMC_REAL)1 +
+           u2 * ((DHOSMC_REAL)(1.0 / 3) + u2 * ((DHOSMC_REAL)0.2 + u2 * (DHOSMC_REAL)(1.0 / 7))));
+      d = -lnq * (q / s1);
+      if (d >= (DHOSMC_REAL)-1 && d <= (DHOSMC_REAL)1) /* e^d to d⁵ (truncation d⁶/720) */
+        next = x + x * (d * ((DHOSMC_REAL)1 +
+                             d * ((DHOSMC_REAL)0.5 +
+                                  d * ((DHOSMC_REAL)(1.0 / 6) +
+                                       d * ((DHOSMC_REAL)(1.0 / 24) + d * (DHOSMC_REAL)(1.0 / 120))))));
+      else
+        next = DHOSMC_FN(rough_exp_times)(x, d);
+    } else {
+      d = -DHOSMC_FN(rough_ln)(q) * (q / s1); /* d ln q/d ln x = S_1/q */
+      next = DHOSMC_FN(rough_exp_times)(x, d);
     }
     /* A step this small is within the bracket up to rounding: accept its end. */
-    converged = DHOSMC_M(fabs)(d) <= DHOSMC_K_TOL;
+    converged = (d < (DHOSMC_REAL)0 ? -d : d) <= DHOSMC_K_TOL;
     if (!converged && (!(next > lo) || (has_hi && !(next < hi)))) {
+      /* The bracket is down to rounding: its upper end is the root. */
+      if (has_hi && lo > (DHOSMC_REAL)0 && hi - lo <= (DHOSMC_REAL)4 * DHOSMC_K_EPS * hi) {
+        if (iterations) *iterations = it;
+        return DHOSMC_FN(scale2)((DHOSMC_REAL)1 / hi, k);
+      }
       if (!has_hi)
         next = x * (DHOSMC_REAL)2;
       else if (lo > (DHOSMC_REAL)0)
         next = DHOSMC_M(sqrt)(lo * hi);
       else
         next = hi * (DHOSMC_REAL)0.5;
-      /* The bracket is down to rounding: its upper end is the root. */
-      if (has_hi && lo > (DHOSMC_REAL)0 && hi - lo <= (DHOSMC_REAL)4 * DHOSMC_K_EPS * hi) {
-        if (iterations) *iterations = it;
-        return DHOSMC_M(ldexp)((DHOSMC_REAL)1 / hi, k);
-      }
     }
     x = next;
     if (converged) {
       if (iterations) *iterations = it;
-      return DHOSMC_M(ldexp)((DHOSMC_REAL)1 / x, k);
+      return DHOSMC_FN(scale2)((DHOSMC_REAL)1 / x, k);
     }
   }
   if (status) *status |= DHOSMC_STATUS_NORM_LIMIT;
   if (iterations) *iterations = DHOSMC_K_MAX_ITERATIONS;
-  return DHOSMC_M(ldexp)((DHOSMC_REAL)1 / x, k);
+  return DHOSMC_FN(scale2)((DHOSMC_REAL)1 / x, k);
 }
 
 /* ---- The ILF feedback u = K D_r(λ⁻¹) y, eqs. (HOSM_ctrl), (u). -------------------------------- */
@@ -283,12 +352,12 @@ static inline DHOSMC_REAL DHOSMC_FN(feedback)(int n, const DHOSMC_REAL* K, DHOSM
     }
     return u;
   } else { /* λ = m 2^e: y_i λ^{-r} = (y_i m^{-r}) 2^{-e r}, exactly scaled, for any λ > 0 */
-    int e;
-    const DHOSMC_REAL m = DHOSMC_M(frexp)(lambda, &e);
+    const int e = DHOSMC_FN(exponent)(lambda);
+    const DHOSMC_REAL m = DHOSMC_FN(scale2)(lambda, -e);
     inv = (DHOSMC_REAL)1 / m;
     p = inv;
     for (i = n - 1; i >= 0; --i) {
-      u += K[i] * DHOSMC_M(ldexp)(y[i] * p, -e * (n - i));
+      u += K[i] * DHOSMC_FN(scale2)(y[i] * p, -e * (n - i));
       p *= inv;
     }
     return u;
@@ -395,24 +464,28 @@ static inline DHOSMC_REAL DHOSMC_FN(window_add)(DHOSMC_FN(window) * w, int bins,
   return w->max;
 }
 
-/* Bins between the last sample and t from the time stamps (double even for a float controller:
- * a float clock loses the step after minutes): 0, 1 or the gap rounded; −1 for a t that is not
- * finite or not after the last sample. */
-static inline int DHOSMC_FN(bins_since)(double t, double t_last, double inv_step, int length,
+/* Bins between the last sample and t from the time stamps: 0, 1 or the gap rounded; −1 for a t
+ * that is not finite or not after the last sample. The stamps are double (a float clock loses the
+ * step after minutes); their difference, a few steps, is the scalar's. */
+static inline int DHOSMC_FN(bins_since)(double t, double t_last, DHOSMC_REAL inv_step, int length,
                                         unsigned* status) {
-  double g;
-  if (!(t - t == 0.0) || !(t > t_last)) {
+  DHOSMC_REAL g;
+  if (!(t > t_last)) { /* also NaN */
     *status |= DHOSMC_STATUS_TIME_REJECTED;
     return -1;
   }
-  g = (t - t_last) * inv_step;
-  if (g < 0.5) {
+  g = (DHOSMC_REAL)(t - t_last) * inv_step;
+  if (!DHOSMC_FN(finite)(g)) { /* t = +inf */
+    *status |= DHOSMC_STATUS_TIME_REJECTED;
+    return -1;
+  }
+  if (g < (DHOSMC_REAL)0.5) {
     *status |= DHOSMC_STATUS_EARLY;
     return 0;
   }
-  if (g < 1.5) return 1;
+  if (g < (DHOSMC_REAL)1.5) return 1;
   *status |= DHOSMC_STATUS_GAP;
-  return g > (double)length + 1.0 ? length + 1 : (int)(g + 0.5);
+  return g > (DHOSMC_REAL)length + (DHOSMC_REAL)1 ? length + 1 : (int)(g + (DHOSMC_REAL)0.5);
 }
 
 /* ---- The controllers. ------------------------------------------------------------------------ */
@@ -588,4 +661,7 @@ static inline void DHOSMC_FN(levant_update)(const DHOSMC_FN(levant_params) * p, 
 #undef DHOSMC_K_LAMBDA_LO
 #undef DHOSMC_K_LAMBDA_HI
 #undef DHOSMC_K_MAX_ITERATIONS
+#undef DHOSMC_K_MANT
+#undef DHOSMC_K_BIAS
+#undef DHOSMC_K_EMAX
 #endif /* DHOSMC_KERNEL_TYPES_ONLY */

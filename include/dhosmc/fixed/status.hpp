@@ -7,40 +7,55 @@ namespace dhosmc::fixed {
 
 enum class Status {
   kOk = 0,
-  kBadOrder,              ///< n outside 1 … 20
-  kNonFiniteParameter,    ///< a NaN or inf in K, P or a scalar parameter
-  kNotSymmetric,          ///< P ≠ Pᵀ beyond 1e-12 of its largest entry
-  kNotPositiveDefinite,   ///< P is not ≻ 0
-  kNotANorm,              ///< P G_r + G_r P is not ≻ 0: V would not be a norm
-  kBadChi,                ///< χ ≤ 1
-  kBadEta,                ///< η ≤ 0, or not a multiple of the step
-  kBadStep,               ///< h ≤ 0
-  kWindowTooLong,         ///< η/h + 1 exceeds the window's capacity
-  kBadPsiMin,             ///< psi_min < 0
-  kBadUMax,               ///< u_max ≤ 0
-  kBadVBounds,            ///< v_min < 0, v_max ≤ 0 or v_min > v_max
-  kBadDifferentiator,     ///< L ≤ 0, λ ≤ 0 or input_order out of range
-  kNotInitialized,        ///< init() has not succeeded
+  kBadOrder,             ///< n outside 1 … 20
+  kNonFiniteParameter,   ///< a NaN or inf in K, P or a scalar parameter
+  kNotSymmetric,         ///< P ≠ Pᵀ beyond 1e-12 of its largest entry
+  kNotPositiveDefinite,  ///< P is not ≻ 0
+  kNotANorm,             ///< P G_r + G_r P is not ≻ 0: V would not be a norm
+  kBadChi,               ///< χ ≤ 1
+  kBadEta,               ///< η ≤ 0, or not a multiple of the step
+  kBadStep,              ///< h ≤ 0
+  kWindowTooLong,        ///< η/h + 1 exceeds the window's capacity
+  kBadPsiMin,            ///< psi_min < 0
+  kBadUMax,              ///< u_max ≤ 0
+  kBadVBounds,           ///< v_min < 0, v_max ≤ 0 or v_min > v_max
+  kBadDifferentiator,    ///< L ≤ 0, λ ≤ 0 or input_order out of range
+  kNotInitialized,       ///< init() has not succeeded
 };
 
 /// A short reason, naming the parameter.
 constexpr const char* to_string(Status s) {
   switch (s) {
-    case Status::kOk: return "ok";
-    case Status::kBadOrder: return "order: n must be in 1..20";
-    case Status::kNonFiniteParameter: return "a parameter (K, P, chi, eta, step, ...) is not finite";
-    case Status::kNotSymmetric: return "P is not symmetric";
-    case Status::kNotPositiveDefinite: return "P is not positive definite";
-    case Status::kNotANorm: return "P G_r + G_r P is not positive definite: V would not be a norm";
-    case Status::kBadChi: return "chi must be > 1";
-    case Status::kBadEta: return "eta must be a positive multiple of the step";
-    case Status::kBadStep: return "step must be > 0";
-    case Status::kWindowTooLong: return "eta/step + 1 exceeds the window capacity";
-    case Status::kBadPsiMin: return "psi_min must be >= 0";
-    case Status::kBadUMax: return "u_max must be > 0";
-    case Status::kBadVBounds: return "v_min must be >= 0, v_max > 0 and v_min <= v_max";
-    case Status::kBadDifferentiator: return "differentiator: L and lambda must be > 0, input_order in -1..order+1";
-    case Status::kNotInitialized: return "not initialized";
+    case Status::kOk:
+      return "ok";
+    case Status::kBadOrder:
+      return "order: n must be in 1..20";
+    case Status::kNonFiniteParameter:
+      return "a parameter (K, P, chi, eta, step, ...) is not finite";
+    case Status::kNotSymmetric:
+      return "P is not symmetric";
+    case Status::kNotPositiveDefinite:
+      return "P is not positive definite";
+    case Status::kNotANorm:
+      return "P G_r + G_r P is not positive definite: V would not be a norm";
+    case Status::kBadChi:
+      return "chi must be > 1";
+    case Status::kBadEta:
+      return "eta must be a positive multiple of the step";
+    case Status::kBadStep:
+      return "step must be > 0";
+    case Status::kWindowTooLong:
+      return "eta/step + 1 exceeds the window capacity";
+    case Status::kBadPsiMin:
+      return "psi_min must be >= 0";
+    case Status::kBadUMax:
+      return "u_max must be > 0";
+    case Status::kBadVBounds:
+      return "v_min must be >= 0, v_max > 0 and v_min <= v_max";
+    case Status::kBadDifferentiator:
+      return "differentiator: L and lambda must be > 0, input_order in -1..order+1";
+    case Status::kNotInitialized:
+      return "not initialized";
   }
   return "unknown status";
 }
@@ -48,12 +63,18 @@ constexpr const char* to_string(Status s) {
 /// The status of norm_setup (kernel.h) as a Status.
 constexpr Status norm_setup_status(int code) {
   switch (code) {
-    case 0: return Status::kOk;
-    case 1: return Status::kBadOrder;
-    case 2: return Status::kNonFiniteParameter;
-    case 3: return Status::kNotSymmetric;
-    case 4: return Status::kNotPositiveDefinite;
-    default: return Status::kNotANorm;
+    case 0:
+      return Status::kOk;
+    case 1:
+      return Status::kBadOrder;
+    case 2:
+      return Status::kNonFiniteParameter;
+    case 3:
+      return Status::kNotSymmetric;
+    case 4:
+      return Status::kNotPositiveDefinite;
+    default:
+      return Status::kNotANorm;
   }
 }
 
