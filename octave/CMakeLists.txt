@@ -44,6 +44,12 @@ if(DHOSMC_BUILD_TESTS AND OCTAVE_CLI)
                    ${OCTAVE_CLI} --no-gui --no-window-system --norc --quiet
                    --path ${DHOSMC_MEX_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/test_dhosmc.m)
   set_tests_properties(octave.mex PROPERTIES TIMEOUT 300)
+  add_test(NAME octave.controller
+           COMMAND ${CMAKE_COMMAND} -E env OPENBLAS_NUM_THREADS=1
+                   DHOSMC_SOURCE_DIR=${PROJECT_SOURCE_DIR} DHOSMC_CLI=$<TARGET_FILE:dhosmc_cli>
+                   ${OCTAVE_CLI} --no-gui --no-window-system --norc --quiet
+                   --path ${DHOSMC_MEX_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/test_dhosmc_controller.m)
+  set_tests_properties(octave.controller PROPERTIES TIMEOUT 300)
   add_test(NAME octave.example_paper
            COMMAND ${OCTAVE_CLI} --no-gui --no-window-system --norc --quiet --path ${DHOSMC_MEX_DIR}
                    ${PROJECT_SOURCE_DIR}/examples/paper.m

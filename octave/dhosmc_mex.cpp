@@ -5,6 +5,9 @@
 //   D = dhosmc_mex('design_lmi', n, rho1, rho2, Delta[, objective])
 //   R = dhosmc_mex('simulate', file[, overrides])       overrides: cell array of 'key=value'
 //   R = dhosmc_mex('control', kind, params, T, Y)       a fresh controller over samples T, Y
+//   id = dhosmc_mex('controller_new', kind, params)    a held controller (dhosmc_controller.m);
+//   [u, V, psi] = dhosmc_mex('controller_step', id, t, y), also controller_reset, controller_info,
+//   controller_delete (id) and controller_count (how many are held)
 //   C = dhosmc_mex('controller_parameters')             the keys of params (struct array)
 //   C = dhosmc_mex('controller_parameter_cases')        the table's test cases (struct array)
 // Errors: identifiers dhosmc:InputError and dhosmc:NumericalError with the CLI's messages.
@@ -14,8 +17,11 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <map>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -25,7 +31,9 @@
 #include "dhosmc/analysis/run_scenario.hpp"
 #include "dhosmc/analysis/sweep.hpp"
 #include "dhosmc/control/controller_parameters.hpp"
+#include "dhosmc/control/delayed_hosmc.hpp"
 #include "dhosmc/control/factory.hpp"
+#include "dhosmc/control/output_feedback.hpp"
 #include "dhosmc/design/homogeneous_design.hpp"
 #include "dhosmc/design/lmi_design.hpp"
 #include "dhosmc/error.hpp"
@@ -289,13 +297,69 @@ mxArray* params_struct(const std::vector<std::pair<std::string, ParameterValue>>
   return s;
 }
 
+// A struct of dhosmc_design_* as a Design, validated like a design file (through its JSON form,
+// io/design_file.hpp), as Python's dicts are; the controller then takes it through use_design.
+Design design_from_struct(const mxArray* s, int n) {
+  for (const char* key : {"kind", "n", "K", "P"})
+    if (mxGetField(s, 0, key) == nullptr)
+      throw InputError(std::string("design must have the field ") + key +
+                       " (a struct of dhosmc_design_homogeneous or dhosmc_design_lmi)");
+  auto matrix_field = [&](const char* key) {
+    return get_matrix(mxGetField(s, 0, key), ("design." + std::string(key)).c_str());
+  };
+  auto vector_field = [&](const char* key) {
+    const Matrix m = matrix_field(key);
+    if (m.rows() > 1 && m.cols() > 1)
+      throw InputError("design." + std::string(key) + " must be a vector");
+    return Vector(Eigen::Map<const Vector>(m.data(), m.size()));
+  };
+  auto number_field = [&](const char* key) -> std::optional<double> {
+    const mxArray* v = mxGetField(s, 0, key);
+    if (v == nullptr) return std::nullopt;
+    return get_scalar(v, ("design." + std::string(key)).c_str());
+  };
+  auto string_field = [&](const char* key) -> std::optional<std::string> {
+    const mxArray* v = mxGetField(s, 0, key);
+    if (v == nullptr) return std::nullopt;
+    return get_string(v, ("design." + std::string(key)).c_str());
+  };
+  Design d;
+  d.kind = *string_field("kind");
+  const double order = *number_field("n");
+  if (!(order >= 1 && order <= kMaxOrder) || order != std::floor(order))
+    throw InputError("design.n must be " + integer_range(1, kMaxOrder) + ", got " +
+                     shortest_number(order));
+  d.n = static_cast<int>(order);
+  d.K = vector_field("K");
+  d.P = matrix_field("P");
+  if (mxGetField(s, 0, "X") != nullptr) d.X = matrix_field("X");
+  if (mxGetField(s, 0, "Y") != nullptr) d.Y = vector_field("Y");
+  if (mxGetField(s, 0, "T") != nullptr) d.T = matrix_field("T");
+  d.rho = number_field("rho");
+  d.rho1 = number_field("rho1");
+  d.rho2 = number_field("rho2");
+  d.Delta = number_field("Delta");
+  d.objective = string_field("objective");
+  d.certificate = string_field("certificate");
+  return design_from_json_string(design_to_json_string(d), "struct", n > 0 ? n : -1);
+}
+
+/// A controller built from the table, with what it was built from (the values given).
+struct BuiltController {
+  std::unique_ptr<Controller> controller;
+  ControllerSpec spec;
+  double step = 0.0;
+};
+
 // The params struct: the keys of controller_parameters() (params.observer a struct of the
-// observer.* keys), and step (the sampling step; default T(2) − T(1)).
-std::unique_ptr<Controller> octave_controller(const std::string& kind, const mxArray* params,
-                                              double default_step, int n) {
+// observer.* keys), and step (the sampling step; default `default_step`). n > 0: the plant order
+// (params.n refused); n = 0: params.n if given, else what the parameters imply.
+BuiltController octave_controller(const std::string& kind, const mxArray* params,
+                                  double default_step, int n) {
   ControllerBuilder b(kind);
-  b.set("step", default_step);
-  b.set("n", std::int64_t{n});
+  double step = default_step;
+  b.set("step", step);
+  if (n > 0) b.set("n", std::int64_t{n});
   std::vector<std::pair<std::string, const mxArray*>> items;
   if (!mxIsEmpty(params)) {
     if (!mxIsStruct(params) || mxGetNumberOfElements(params) != 1)
@@ -317,28 +381,34 @@ std::unique_ptr<Controller> octave_controller(const std::string& kind, const mxA
     }
   }
   for (const auto& [name, value] : items) {
-    if (name == "n") throw InputError("n is not a parameter here: the plant order is Y's columns");
+    if (name != "n") continue;
+    if (n > 0) throw InputError("n is not a parameter here: the plant order is Y's columns");
+    b.set("n", octave_value(value, b.parameter("n")));
+    n = b.order();  // the order a design must have, whichever field comes first
+  }
+  for (const auto& [name, value] : items) {
+    if (name == "n") continue;
     const ControllerParameter& p = b.parameter(name);
     if (name == "step") {
-      b.set("step", get_scalar(value, "step"));
+      step = get_scalar(value, "step");
+      b.set("step", step);
     } else if (p.type == ParameterType::kDesign) {  // a struct of dhosmc_design_* or a file
       if (mxIsStruct(value) && mxGetNumberOfElements(value) == 1) {
-        const mxArray* K = mxGetField(value, 0, "K");
-        const mxArray* P = mxGetField(value, 0, "P");
-        if (K == nullptr || P == nullptr) throw InputError("design must have the fields K and P");
-        const Matrix k = get_matrix(K, "design.K");
-        b.spec().K = Eigen::Map<const Vector>(k.data(), k.size());
-        b.spec().P = get_matrix(P, "design.P");
+        use_design(b.spec(), design_from_struct(value, n));
       } else {
         const std::string file = std::get<std::string>(octave_value(value, p));
-        use_design(b.spec(), read_design_file(file, n), file);
+        use_design(b.spec(), read_design_file(file, n > 0 ? n : -1), file);
       }
       b.given(name);
     } else {
       b.set(name, octave_value(value, p));
     }
   }
-  return b.build();
+  BuiltController out;
+  out.controller = b.build();
+  out.spec = b.spec();
+  out.step = step;
+  return out;
 }
 
 void control(int nrhs, const mxArray* prhs[], mxArray* plhs[]) {
@@ -356,7 +426,7 @@ void control(int nrhs, const mxArray* prhs[], mxArray* plhs[]) {
   if (n < 1 || n > kMaxOrder)
     throw InputError("Y must have n = 1.." + std::to_string(kMaxOrder) + " columns, got " +
                      std::to_string(n));
-  auto c = octave_controller(kind, prhs[2], m >= 2 ? T.data()[1] - T.data()[0] : 0.0, n);
+  auto c = octave_controller(kind, prhs[2], m >= 2 ? T.data()[1] - T.data()[0] : 0.0, n).controller;
   std::vector<double> u(m), V(m), psi(m);
   Vector y(n);
   for (Eigen::Index i = 0; i < m; ++i) {
@@ -365,6 +435,85 @@ void control(int nrhs, const mxArray* prhs[], mxArray* plhs[]) {
     u[i] = s.u, V[i] = s.V, psi[i] = s.psi;
   }
   plhs[0] = make_struct({{"u", column(u)}, {"V", column(V)}, {"psi", column(psi)}});
+}
+
+// ---- controllers held by the MEX file for dhosmc_controller (a classdef around an id) ---------
+
+// While any controller is held the MEX file is locked (mexLock), so that `clear` cannot unload it
+// and leave dhosmc_controller objects with dangling ids.
+std::map<std::uint64_t, BuiltController>& held() {
+  static std::map<std::uint64_t, BuiltController> controllers;
+  return controllers;
+}
+
+// The id of a held controller (0: not an id a controller can have).
+std::uint64_t controller_id(const mxArray* a) {
+  const double id = get_scalar(a, "id");
+  return id >= 1 && id < 9e15 && id == std::floor(id) ? static_cast<std::uint64_t>(id) : 0;
+}
+
+BuiltController& held_controller(const mxArray* a) {
+  const auto it = held().find(controller_id(a));
+  if (it == held().end())
+    throw InputError("id " + shortest_number(mxGetScalar(a)) +
+                     " is not a live dhosmc_controller (deleted?)");
+  return it->second;
+}
+
+void controller_new(int nrhs, const mxArray* prhs[], mxArray* plhs[]) {
+  if (nrhs != 3) throw InputError("usage: c = dhosmc_controller(kind, params)");
+  static std::uint64_t next_id = 1;
+  BuiltController c = octave_controller(get_string(prhs[1], "kind"), prhs[2], 0.0, 0);
+  if (held().empty()) mexLock();
+  held().emplace(next_id, std::move(c));
+  plhs[0] = scalar(static_cast<double>(next_id++));
+}
+
+void controller_delete(const mxArray* id) {
+  if (held().erase(controller_id(id)) != 0 && held().empty()) mexUnlock();
+}
+
+// The values a controller was built from: what dhosmc_controller exposes as read-only
+// properties ([] where the kind has no such parameter).
+mxArray* controller_info(const BuiltController& b) {
+  const Controller& c = *b.controller;
+  const ControllerSpec& s = b.spec;
+  const bool ilf = s.kind == ControllerKind::kHosmc || s.kind == ControllerKind::kDelayedHosmc;
+  const bool delayed = s.kind == ControllerKind::kDelayedHosmc;
+  auto none = [] { return mxCreateDoubleMatrix(0, 0, mxREAL); };
+  auto when = [&](bool applies, double v) { return applies ? scalar(v) : none(); };
+  const auto* of = dynamic_cast<const OutputFeedback*>(&c);
+  const auto* d = dynamic_cast<const DelayedHosmc*>(of != nullptr ? &of->inner() : &c);
+  return make_struct(
+      {{"kind", mxCreateString(std::string(c.kind()).c_str())},
+       {"order", scalar(c.order())},
+       {"sampling_step", scalar(b.step)},
+       {"observer", mxCreateLogicalScalar(of != nullptr)},
+       {"K", s.K.size() > 0 ? row(s.K) : none()},
+       {"P", ilf ? matrix(s.P) : none()},
+       {"v_min", when(s.kind == ControllerKind::kHosmc, s.v_min)},
+       {"v_max", when(s.kind == ControllerKind::kHosmc, s.v_max)},
+       {"u_max", when(ilf, s.u_max)},
+       {"chi", when(delayed, s.chi)},
+       {"eta", when(delayed, s.eta)},
+       {"psi_min", when(delayed, s.psi_min)},
+       {"window_length", d != nullptr ? scalar(static_cast<double>(d->window_length())) : none()}});
+}
+
+// [u, V, psi] = step(id, t, y): one sample, checked as dhosmc_control checks T and Y.
+void controller_step(int nlhs, int nrhs, const mxArray* prhs[], mxArray* plhs[]) {
+  if (nrhs != 4) throw InputError("usage: [u, V, psi] = c.step(t, y)");
+  Controller& c = *held_controller(prhs[1]).controller;
+  const double t = get_scalar(prhs[2], "t");
+  const Matrix y = get_matrix(prhs[3], "y");
+  if ((y.rows() > 1 && y.cols() > 1) || y.size() != c.order())
+    throw InputError("y must be a vector of n = " + std::to_string(c.order()) + " numbers, got " +
+                     std::to_string(y.rows()) + " x " + std::to_string(y.cols()));
+  for (Eigen::Index i = 0; i < y.size(); ++i) checked_number(y.data()[i], "y");
+  const ControlSample r = c.step(t, Eigen::Map<const Vector>(y.data(), y.size()));
+  plhs[0] = scalar(r.u);
+  if (nlhs > 1) plhs[1] = scalar(r.V);
+  if (nlhs > 2) plhs[2] = scalar(r.psi);
 }
 
 mxArray* parameters_struct() {
@@ -414,7 +563,6 @@ mxArray* cases_struct() {
 }
 
 std::string dispatch(int nlhs, mxArray* plhs[], int nrhs, const mxArray* prhs[]) {
-  (void)nlhs;
   if (nrhs < 1) throw InputError("usage: dhosmc_mex(command, ...)");
   const std::string cmd = get_string(prhs[0], "command");
   if (cmd == "norm") {
@@ -435,6 +583,22 @@ std::string dispatch(int nlhs, mxArray* plhs[], int nrhs, const mxArray* prhs[])
     return simulate(nrhs, prhs, plhs);
   } else if (cmd == "control") {
     control(nrhs, prhs, plhs);
+  } else if (cmd == "controller_new") {
+    controller_new(nrhs, prhs, plhs);
+  } else if (cmd == "controller_step") {
+    controller_step(nlhs, nrhs, prhs, plhs);
+  } else if (cmd == "controller_reset" || cmd == "controller_info") {
+    if (nrhs != 2) throw InputError("usage: dhosmc_mex('" + cmd + "', id)");
+    BuiltController& c = held_controller(prhs[1]);
+    if (cmd == "controller_reset")
+      c.controller->reset();
+    else
+      plhs[0] = controller_info(c);
+  } else if (cmd == "controller_delete") {
+    if (nrhs != 2) throw InputError("usage: dhosmc_mex('controller_delete', id)");
+    controller_delete(prhs[1]);  // an unknown id: nothing to free
+  } else if (cmd == "controller_count") {
+    plhs[0] = scalar(static_cast<double>(held().size()));
   } else if (cmd == "controller_parameters") {
     plhs[0] = parameters_struct();
   } else if (cmd == "controller_parameter_cases") {
@@ -442,7 +606,9 @@ std::string dispatch(int nlhs, mxArray* plhs[], int nrhs, const mxArray* prhs[])
   } else {
     throw InputError("unknown command \"" + cmd +
                      "\" (norm, design_homogeneous, design_lmi, simulate, control, "
-                     "controller_parameters, controller_parameter_cases)");
+                     "controller_new, controller_step, controller_reset, controller_info, "
+                     "controller_delete, controller_count, controller_parameters, "
+                     "controller_parameter_cases)");
   }
   return "";
 }
