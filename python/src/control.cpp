@@ -71,11 +71,54 @@ py::object python_object(const ParameterValue& v) {
   return std::visit([](const auto& x) -> py::object { return py::cast(x); }, v);
 }
 
+// A controller as Python holds it: the library's controller and the values it was built from,
+// which the read-only properties return. HeldAs<T> is the C++ type of the Python class of T, so
+// that make_controller("hosmc", ...) is an instance of dhosmc.Hosmc.
+class Held : public Controller {
+ public:
+  Held(std::unique_ptr<Controller> c, ControllerSpec spec, double step)
+      : c_(std::move(c)), spec_(std::move(spec)), step_(step) {}
+  ControlSample step(double t, const Eigen::Ref<const Vector>& y) override {
+    return c_->step(t, y);
+  }
+  void reset() override { c_->reset(); }
+  int order() const override { return c_->order(); }
+  std::string_view kind() const override { return c_->kind(); }
+  const Controller& controller() const { return *c_; }
+  const ControllerSpec& spec() const { return spec_; }
+  double sampling_step() const { return step_; }
+
+ private:
+  std::unique_ptr<Controller> c_;
+  ControllerSpec spec_;
+  double step_;
+};
+
+template <class T>
+class HeldAs final : public Held {
+ public:
+  using Held::Held;
+  const T& controller() const { return static_cast<const T&>(Held::controller()); }
+};
+
+// The held controller, as the HeldAs of its class (Held for output feedback: dhosmc.Controller).
+template <class T, class... Ts>
+std::unique_ptr<Held> hold(std::unique_ptr<Controller> c, ControllerSpec spec, double step) {
+  if (dynamic_cast<const T*>(c.get()) != nullptr)
+    return std::make_unique<HeldAs<T>>(std::move(c), std::move(spec), step);
+  if constexpr (sizeof...(Ts) > 0) {
+    return hold<Ts...>(std::move(c), std::move(spec), step);
+  } else {
+    return std::make_unique<Held>(std::move(c), std::move(spec), step);
+  }
+}
+
 // make_controller's keyword arguments: the keys of controller_parameters() (observer options as
 // observer={...} or "observer.<key>"), plus step (the sampling step h) and n (the plant order,
 // 0: from the parameters) that a scenario file has elsewhere.
-std::unique_ptr<Controller> build(const std::string& kind, const py::kwargs& kwargs) {
+std::unique_ptr<Held> build(const std::string& kind, const py::kwargs& kwargs) {
   ControllerBuilder b(kind);
+  double step = 0.0;
   std::vector<std::pair<std::string, py::handle>> items;
   for (const auto& [key, value] : kwargs) {
     const auto name = key.cast<std::string>();
@@ -95,22 +138,48 @@ std::unique_ptr<Controller> build(const std::string& kind, const py::kwargs& kwa
       use_design(b.spec(), design_from_object(value));
       b.given(name);
     } else {
-      b.set(name, python_value(value, p));
+      const ParameterValue v = python_value(value, p);
+      b.set(name, v);
+      if (name == "step") step = std::get<double>(v);
     }
   }
-  return b.build();
+  return hold<Hosmc, DelayedHosmc, LinearFeedback, FirstOrderSmc, SuperTwisting, Twisting,
+              QuasiContinuous>(b.build(), b.spec(), step);
+}
+
+// A copy of v that numpy refuses to write to: the properties are read-only, their entries too.
+py::array_t<double> read_only(const Vector& v) {
+  py::array_t<double> a(v.size(), v.data());
+  a.attr("setflags")("write"_a = false);
+  return a;
+}
+py::array_t<double> read_only(const Matrix& M) {
+  const auto d = static_cast<py::ssize_t>(sizeof(double));
+  py::array_t<double> a({M.rows(), M.cols()}, {d, d * M.rows()}, M.data());  // column-major
+  a.attr("setflags")("write"_a = false);
+  return a;
 }
 
 /// Binds controller class T as dhosmc.<py_name>(**params), built by the factory as `kind`.
 template <class T>
-void bind_kind(py::module_& m, const char* py_name, const std::string& kind, const char* doc) {
-  py::class_<T, Controller>(m, py_name, doc).def(py::init([kind, py_name](const py::kwargs& kw) {
-    std::unique_ptr<Controller> c = build(kind, kw);
-    if (dynamic_cast<T*>(c.get()) == nullptr)  // an observer wraps it
+py::class_<HeldAs<T>, Controller> bind_kind(py::module_& m, const char* py_name,
+                                            const std::string& kind, const char* doc) {
+  py::class_<HeldAs<T>, Controller> c(m, py_name, doc);
+  c.def(py::init([kind, py_name](const py::kwargs& kw) {
+    std::unique_ptr<Held> c = build(kind, kw);
+    if (dynamic_cast<HeldAs<T>*>(c.get()) == nullptr)  // an observer wraps it
       throw InputError(std::string(py_name) + ": use make_controller(\"" + kind +
                        "\", observer=...) for output feedback");
-    return std::unique_ptr<T>(static_cast<T*>(c.release()));
+    return std::unique_ptr<HeldAs<T>>(static_cast<HeldAs<T>*>(c.release()));
   }));
+  return c;
+}
+
+// The read-only parameter `name` of a class: the value given, from the spec.
+template <class T, class F>
+void parameter(py::class_<HeldAs<T>, Controller>& c, const char* name, F get, const char* doc) {
+  c.def_property_readonly(
+      name, [get](const HeldAs<T>& h) { return get(h.spec()); }, doc);
 }
 
 py::list parameters() {
@@ -180,12 +249,44 @@ void bind_control(py::module_& m) {
 
   // One line per controller class; the keyword arguments are those of its [[controller]] table
   // (see examples/README.md), plus step (the sampling step h) where the controller needs it.
-  bind_kind<Hosmc>(m, "Hosmc", "hosmc", "ILF HOSMC of Theorem 1: Hosmc(K=, P=, v_min=0, ...)");
-  bind_kind<DelayedHosmc>(m, "DelayedHosmc", "delayed-hosmc",
-                          "Delayed HOSMC of Theorem 2: DelayedHosmc(K=, P=, chi=, eta=, step=)");
-  bind_kind<LinearFeedback>(m, "LinearFeedback", "linear", "u = K y: LinearFeedback(K=)");
-  bind_kind<FirstOrderSmc>(m, "FirstOrderSmc", "smc", "u = -k sign(c'y): FirstOrderSmc(k=, c=)");
+  auto hosmc =
+      bind_kind<Hosmc>(m, "Hosmc", "hosmc", "ILF HOSMC of Theorem 1: Hosmc(K=, P=, v_min=0, ...)");
+  using S = const ControllerSpec&;
+  parameter(
+      hosmc, "K", [](S s) { return read_only(s.K); }, "the gain row K");
+  parameter(
+      hosmc, "P", [](S s) { return read_only(s.P); }, "the ILF matrix P of eq. (Q)");
+  parameter(
+      hosmc, "v_min", [](S s) { return s.v_min; }, "lower clamp of V in the control");
+  parameter(
+      hosmc, "v_max", [](S s) { return s.v_max; }, "upper clamp of V in the control");
+  parameter(
+      hosmc, "u_max", [](S s) { return s.u_max; }, "saturation |u| <= u_max");
 
+  auto delayed = bind_kind<DelayedHosmc>(
+      m, "DelayedHosmc", "delayed-hosmc",
+      "Delayed HOSMC of Theorem 2: DelayedHosmc(K=, P=, chi=, eta=, step=)");
+  parameter(
+      delayed, "K", [](S s) { return read_only(s.K); }, "the gain row K");
+  parameter(
+      delayed, "P", [](S s) { return read_only(s.P); }, "the ILF matrix P of eq. (Q)");
+  parameter(
+      delayed, "chi", [](S s) { return s.chi; }, "chi of eq. (Psi), > 1");
+  parameter(
+      delayed, "eta", [](S s) { return s.eta; }, "the window of eq. (Psi), in seconds");
+  parameter(
+      delayed, "psi_min", [](S s) { return s.psi_min; }, "floor on Psi (0: none)");
+  parameter(
+      delayed, "u_max", [](S s) { return s.u_max; }, "saturation |u| <= u_max");
+  delayed.def_property_readonly(
+      "window_length", [](const HeldAs<DelayedHosmc>& h) { return h.controller().window_length(); },
+      "samples the window of eq. (Psi) holds: eta / step + 1");
+
+  auto linear =
+      bind_kind<LinearFeedback>(m, "LinearFeedback", "linear", "u = K y: LinearFeedback(K=)");
+  parameter(
+      linear, "K", [](S s) { return read_only(s.K); }, "the gain row K");
+  bind_kind<FirstOrderSmc>(m, "FirstOrderSmc", "smc", "u = -k sign(c'y): FirstOrderSmc(k=, c=)");
   bind_kind<SuperTwisting>(m, "SuperTwisting", "super-twisting",
                            "Super-twisting on sigma = c'y: SuperTwisting(c=, L=, k1=, k2=, step=)");
   bind_kind<Twisting>(m, "Twisting", "twisting", "Twisting (n = 2): Twisting(r1=, r2=)");
@@ -200,10 +301,15 @@ void bind_control(py::module_& m) {
   m.def("controller_parameter_cases", &parameter_cases,
         "Test cases generated from controller_parameters(): kind, params (key, value), n, step "
         "and the error expected (empty: accepted). A design value stands for a valid design.");
-  m.def("make_controller", &build, "kind"_a,
-        "Any controller by its kind name (as in a scenario file) and keyword parameters: the keys "
-        "of its [[controller]] table (controller_parameters(); observer={...} for "
-        "[controller.observer]), step (the sampling step) and n (the plant order).");
+  m.def(
+      "make_controller",
+      [](const std::string& kind, const py::kwargs& kw) -> std::unique_ptr<Controller> {
+        return build(kind, kw);
+      },
+      "kind"_a,
+      "Any controller by its kind name (as in a scenario file) and keyword parameters: the keys "
+      "of its [[controller]] table (controller_parameters(); observer={...} for "
+      "[controller.observer]), step (the sampling step) and n (the plant order).");
 }
 
 }  // namespace dhosmc::python
