@@ -69,6 +69,17 @@ def read_csv(path):
     return rows[0], np.array(rows[1:], dtype=float)
 
 
+def assert_same_samples(run, header, data):
+    """The samples of a simulate() run are the rows of the CLI's CSV file, bit for bit."""
+    cols = {h: data[:, i] for i, h in enumerate(header)}
+    n = run["x"].shape[1]
+    for key, col in (("t", "t"), ("u", "u"), ("d", "d"), ("V", "V"), ("psi", "Psi")):
+        np.testing.assert_array_equal(run[key], cols[col])
+    for key in ("x", "y"):
+        np.testing.assert_array_equal(run[key],
+                                      np.column_stack([cols[f"{key}{i + 1}"] for i in range(n)]))
+
+
 def test_simulate_matches_the_cli_bit_for_bit(paper_toml, cli, tmp_path):
     r = dhosmc.simulate(paper_toml)
     subprocess.run([cli, "simulate", paper_toml, "--out", str(tmp_path), "--no-figures",
@@ -77,12 +88,7 @@ def test_simulate_matches_the_cli_bit_for_bit(paper_toml, cli, tmp_path):
         header, data = read_csv(tmp_path / f"{name}.csv")
         run = r["controllers"][name]
         assert run["x"].shape == (2001, 3) and run["t"].shape == (2001,)
-        cols = {h: data[:, i] for i, h in enumerate(header)}
-        np.testing.assert_array_equal(run["t"], cols["t"])
-        np.testing.assert_array_equal(run["x"], data[:, 1:4])
-        np.testing.assert_array_equal(run["y"], data[:, 4:7])
-        for key, col in (("u", "u"), ("d", "d"), ("V", "V"), ("psi", "Psi")):
-            np.testing.assert_array_equal(run[key], cols[col])
+        assert_same_samples(run, header, data)
     metrics = json.loads((tmp_path / "metrics.json").read_text())
     for name, m in metrics["controllers"].items():
         mine = r["metrics"][name]
@@ -107,12 +113,7 @@ def test_every_and_xhat_agree_with_the_cli_csv(paper_toml, cli, tmp_path):
     for name, run in r["controllers"].items():
         header, data = read_csv(tmp_path / f"{name}.csv")
         assert run["t"].shape == (67,) and data.shape[0] == 67  # samples 0, 3, ..., 198
-        cols = {h: data[:, i] for i, h in enumerate(header)}
-        np.testing.assert_array_equal(run["t"], cols["t"])
-        np.testing.assert_array_equal(run["x"], data[:, 1:4])
-        np.testing.assert_array_equal(run["y"], data[:, 4:7])
-        for key, col in (("u", "u"), ("d", "d"), ("V", "V"), ("psi", "Psi")):
-            np.testing.assert_array_equal(run[key], cols[col])
+        assert_same_samples(run, header, data)
         estimates = [h for h in header if h.startswith("xhat")]
         if name == "delayed-output":
             observers += 1
