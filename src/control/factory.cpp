@@ -52,6 +52,18 @@ std::unique_ptr<Controller> make_controller(const ControllerSpec& s, double step
 
 namespace {
 
+// What the two ILF laws (Theorems 1 and 2) take alike: K, P and how u = K D_r(λ⁻¹) y is formed.
+template <class Params>
+Params ilf_params(const ControllerSpec& s, double step) {
+  Params p;
+  p.gains = {s.K, s.P};
+  p.norm = s.norm;
+  p.discretization = s.discretization;
+  p.u_max = s.u_max;
+  p.step = step;
+  return p;
+}
+
 std::unique_ptr<Controller> make_state_feedback(const ControllerSpec& s, double step, int n) {
   const std::string kind(to_string(s.kind));
   switch (s.kind) {
@@ -59,23 +71,17 @@ std::unique_ptr<Controller> make_state_feedback(const ControllerSpec& s, double 
     case ControllerKind::kDelayedHosmc: {
       if (s.P.size() == 0) raise_error(InputError("P is required for kind " + kind));
       if (s.K.size() == 0) raise_error(InputError("K is required for kind " + kind));
-      const IlfDiscretization disc = s.discretization;
-      if (s.kind == ControllerKind::kHosmc)
-        return std::make_unique<Hosmc>(HosmcParams{.gains = {s.K, s.P},
-                                                   .v_min = s.v_min,
-                                                   .v_max = s.v_max,
-                                                   .norm = s.norm,
-                                                   .discretization = disc,
-                                                   .u_max = s.u_max,
-                                                   .step = step});
-      return std::make_unique<DelayedHosmc>(DelayedHosmcParams{.gains = {s.K, s.P},
-                                                               .chi = s.chi,
-                                                               .eta = s.eta,
-                                                               .norm = s.norm,
-                                                               .discretization = disc,
-                                                               .psi_min = s.psi_min,
-                                                               .u_max = s.u_max,
-                                                               .step = step});
+      if (s.kind == ControllerKind::kHosmc) {
+        auto p = ilf_params<HosmcParams>(s, step);
+        p.v_min = s.v_min;
+        p.v_max = s.v_max;
+        return std::make_unique<Hosmc>(p);
+      }
+      auto p = ilf_params<DelayedHosmcParams>(s, step);
+      p.chi = s.chi;
+      p.eta = s.eta;
+      p.psi_min = s.psi_min;
+      return std::make_unique<DelayedHosmc>(p);
     }
     case ControllerKind::kLinear:
       if (s.K.size() == 0) raise_error(InputError("K is required for kind linear"));
