@@ -191,6 +191,13 @@ bad.K = [1 2];
 m = error_of (@() dhosmc_control ('hosmc', struct ('design', bad), 0, [1 0 0]));
 check (! isempty (strfind (m, 'design struct: "K" must be an array of 3 numbers')), ...
        'design: a K of the wrong length is refused');
+p = struct ('chi', 1.1, 'eta', 0.1, 'step', h, 'design', D);
+from_struct = dhosmc_control ('delayed-hosmc', p, T1, Y1);
+p = rmfield (p, 'design');
+p.K = D.K;
+p.P = D.P;
+check (isequal (from_struct, dhosmc_control ('delayed-hosmc', p, T1, Y1)), ...
+       'design: a struct gives the outputs of its K and P given inline, bit for bit');
 cli = getenv ('DHOSMC_CLI');
 if ! isempty (cli)
   file = [tempname() '.json'];
