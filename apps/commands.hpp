@@ -12,5 +12,6 @@ using Action = std::function<int()>;
 void register_simulate(CLI::App& app, Action& run);  // simulate_command.cpp
 void register_design(CLI::App& app, Action& run);    // design_command.cpp (design, certify)
 void register_sweep(CLI::App& app, Action& run);     // sweep_command.cpp
+void register_codegen(CLI::App& app, Action& run);   // codegen_command.cpp
 
 }  // namespace dhosmc::cli

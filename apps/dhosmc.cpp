@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   dhosmc::cli::register_simulate(app, run);
   dhosmc::cli::register_design(app, run);
   dhosmc::cli::register_sweep(app, run);
+  dhosmc::cli::register_codegen(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

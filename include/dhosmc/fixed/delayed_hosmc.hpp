@@ -34,24 +34,25 @@ struct Sample {
 };
 
 namespace detail {
-template <class T, int N>
-Status init_ilf(const IlfConfig<T, N>& c, HomogeneousNorm<T, N>& norm,
-                typename Kernel<T>::IlfParams& p) {
-  for (T k : c.K)
-    if (!kernel::finite(k)) return Status::kNonFiniteParameter;
-  if (const Status s = norm.init(c.P); s != Status::kOk) return s;
-  if (!(c.step > T(0)) || !kernel::finite(c.step)) return Status::kBadStep;
-  if (!(c.u_max > T(0))) return Status::kBadUMax;
+/// The scalar rules of an ILF law and the parameters they give, for a runtime order n: what
+/// init_ilf applies after validating K and P, and what `dhosmc codegen` bakes into C (so the two
+/// cannot disagree). K, P and half_log2_diag (norm_setup's) must outlive p.
+template <class T>
+Status ilf_params_init(int n, const T* K, const T* P, const T* half_log2_diag, T step,
+                       bool semi_implicit, T u_max, OnNonFinite on_nonfinite,
+                       typename Kernel<T>::IlfParams& p) {
+  if (!(step > T(0)) || !kernel::finite(step)) return Status::kBadStep;
+  if (!(u_max > T(0))) return Status::kBadUMax;
   p = {};
-  p.n = N;
-  p.K = c.K.data();
-  p.P = norm.P().data();
-  p.half_log2_diag = norm.half_log2_diag().data();
-  p.semi_implicit = c.semi_implicit;
-  p.step = c.step;
-  p.inv_step = 1.0 / static_cast<double>(c.step);
-  p.u_max = c.u_max;
-  p.hold_on_nonfinite = c.on_nonfinite == OnNonFinite::kHold;
+  p.n = n;
+  p.K = K;
+  p.P = P;
+  p.half_log2_diag = half_log2_diag;
+  p.semi_implicit = semi_implicit;
+  p.step = step;
+  p.inv_step = 1.0 / static_cast<double>(step);
+  p.u_max = u_max;
+  p.hold_on_nonfinite = on_nonfinite == OnNonFinite::kHold;
   p.v_min = T(0);
   p.v_max = std::numeric_limits<T>::infinity();
   p.chi = T(1);
@@ -59,6 +60,44 @@ Status init_ilf(const IlfConfig<T, N>& c, HomogeneousNorm<T, N>& norm,
   p.psi_min = T(0);
   p.window_length = 1;
   return Status::kOk;
+}
+
+/// The ILF HOSMC's λ bounds (on top of ilf_params_init).
+template <class T>
+Status hosmc_params_init(T v_min, T v_max, typename Kernel<T>::IlfParams& p) {
+  if (!(v_min >= T(0)) || !(v_max > T(0)) || v_min > v_max) return Status::kBadVBounds;
+  p.v_min = v_min;
+  p.v_max = v_max;
+  return Status::kOk;
+}
+
+/// The delayed HOSMC's χ, psi_min and η (on top of ilf_params_init, whose step it uses); the
+/// window η/h + 1 samples must fit `capacity`.
+template <class T>
+Status delayed_params_init(T chi, T eta, T psi_min, double capacity,
+                           typename Kernel<T>::IlfParams& p) {
+  if (!(chi > T(1)) || !kernel::finite(chi)) return Status::kBadChi;
+  if (!(psi_min >= T(0)) || !kernel::finite(psi_min)) return Status::kBadPsiMin;
+  if (!(eta > T(0)) || !kernel::finite(eta)) return Status::kBadEta;
+  const double ratio = static_cast<double>(eta) / static_cast<double>(p.step);
+  const double rounded = std::round(ratio);
+  const double tol = Kernel<T>::kFloat ? 1e-5 : 1e-9;
+  if (rounded < 1.0 || std::abs(ratio - rounded) > tol * ratio) return Status::kBadEta;
+  if (rounded + 1.0 > capacity) return Status::kWindowTooLong;
+  p.chi = chi;
+  p.e1chi = static_cast<T>(std::exp(1.0 - static_cast<double>(chi)));
+  p.psi_min = psi_min;
+  p.window_length = static_cast<int>(rounded) + 1;
+  return Status::kOk;
+}
+
+template <class T, int N>
+Status init_ilf(const IlfConfig<T, N>& c, HomogeneousNorm<T, N>& norm,
+                typename Kernel<T>::IlfParams& p) {
+  if (!kernel::all_finite(N, c.K.data())) return Status::kNonFiniteParameter;
+  if (const Status s = norm.init(c.P); s != Status::kOk) return s;
+  return ilf_params_init<T>(N, c.K.data(), norm.P().data(), norm.half_log2_diag().data(), c.step,
+                            c.semi_implicit, c.u_max, c.on_nonfinite, p);
 }
 template <class T>
 Sample<T> sample(T u, unsigned status, const typename Kernel<T>::StepInfo& info) {
@@ -78,10 +117,8 @@ class Hosmc {
     ok_ = false;
     config_ = c;  // p_ points into config_ and norm_
     if (const Status s = detail::init_ilf<T, N>(config_, norm_, p_); s != Status::kOk) return s;
-    if (!(c.v_min >= T(0)) || !(c.v_max > T(0)) || c.v_min > c.v_max) return Status::kBadVBounds;
-    p_.K = config_.K.data();
-    p_.v_min = c.v_min;
-    p_.v_max = c.v_max;
+    if (const Status s = detail::hosmc_params_init(c.v_min, c.v_max, p_); s != Status::kOk)
+      return s;
     ok_ = true;
     reset();
     return Status::kOk;
@@ -125,19 +162,9 @@ class DelayedHosmc {
     ok_ = false;
     config_ = c;
     if (const Status s = detail::init_ilf<T, N>(config_, norm_, p_); s != Status::kOk) return s;
-    if (!(c.chi > T(1)) || !kernel::finite(c.chi)) return Status::kBadChi;
-    if (!(c.psi_min >= T(0)) || !kernel::finite(c.psi_min)) return Status::kBadPsiMin;
-    if (!(c.eta > T(0)) || !kernel::finite(c.eta)) return Status::kBadEta;
-    const double ratio = static_cast<double>(c.eta) / static_cast<double>(c.step);
-    const double rounded = std::round(ratio);
-    const double tol = Kernel<T>::kFloat ? 1e-5 : 1e-9;
-    if (rounded < 1.0 || std::abs(ratio - rounded) > tol * ratio) return Status::kBadEta;
-    if (rounded + 1.0 > W) return Status::kWindowTooLong;
-    p_.K = config_.K.data();
-    p_.chi = c.chi;
-    p_.e1chi = static_cast<T>(std::exp(1.0 - static_cast<double>(c.chi)));
-    p_.psi_min = c.psi_min;
-    p_.window_length = static_cast<int>(rounded) + 1;
+    if (const Status s = detail::delayed_params_init(c.chi, c.eta, c.psi_min, W, p_);
+        s != Status::kOk)
+      return s;
     ok_ = true;
     reset();
     return Status::kOk;
