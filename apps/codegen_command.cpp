@@ -23,12 +23,13 @@ void register_codegen(CLI::App& app, Action& run) {
   c->add_option("--scalar", a->o.scalar, "float or double")->required();
   c->add_option("--step", a->o.step, "sampling step h > 0 (seconds)")->required();
   CLI::Option* chi = c->add_option("--chi", a->o.chi, "chi > 1 (delayed-hosmc)");
-  CLI::Option* eta =
-      c->add_option("--eta", a->o.eta, "delay window eta, a positive multiple of --step (delayed-hosmc)");
+  CLI::Option* eta = c->add_option(
+      "--eta", a->o.eta, "delay window eta, a positive multiple of --step (delayed-hosmc)");
   CLI::Option* psi = c->add_option("--psi-min", a->o.psi_min, "floor on Psi >= 0 (delayed-hosmc)");
   c->add_option("--u-max", a->o.u_max, "saturation |u| <= u_max > 0 (default: none)");
   CLI::Option* vmin = c->add_option("--v-min", a->o.v_min, "lower clamp of V >= 0 (hosmc)");
-  CLI::Option* vmax = c->add_option("--v-max", a->o.v_max, "upper clamp of V (hosmc; default: none)");
+  CLI::Option* vmax =
+      c->add_option("--v-max", a->o.v_max, "upper clamp of V (hosmc; default: none)");
   c->add_flag("--semi-implicit", a->o.semi_implicit, "the semi-implicit feedback law");
   c->add_option("--on-nonfinite", a->o.on_nonfinite, "a NaN or inf in y: hold (default) or zero");
   c->add_option("--name", a->o.name, "prefix of the identifiers and files (default dhosmc_ctrl)");

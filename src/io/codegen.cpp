@@ -50,7 +50,8 @@ std::string hex(double v) {
 template <class T>
 std::string literal(T v) {
   constexpr bool is_float = std::is_same_v<T, float>;
-  if (std::isinf(v)) return std::string(v < 0 ? "-" : "") + (is_float ? "INFINITY" : "(double)INFINITY");
+  if (std::isinf(v))
+    return std::string(v < 0 ? "-" : "") + (is_float ? "INFINITY" : "(double)INFINITY");
   return hex(static_cast<double>(v)) + (is_float ? "f" : "");
 }
 
@@ -137,8 +138,7 @@ GeneratedController generate(const Design& d, const CodegenOptions& o, bool dela
   const char* scalar = is_float ? "float" : "double";
   const int n = d.n;
   const std::string& src = o.design_source;
-  if (n < 1 || n > DHOSMC_KERNEL_MAX_ORDER || d.K.size() != n || d.P.rows() != n ||
-      d.P.cols() != n)
+  if (n < 1 || n > DHOSMC_KERNEL_MAX_ORDER || d.K.size() != n || d.P.rows() != n || d.P.cols() != n)
     throw InputError(src + ": K and P must be of the order n = " + std::to_string(n) + " in 1.." +
                      std::to_string(DHOSMC_KERNEL_MAX_ORDER));
   // The values as the scalar holds them: every check below is the fixed core's, on these.
@@ -160,9 +160,9 @@ GeneratedController generate(const Design& d, const CodegenOptions& o, bool dela
       s != Status::kOk)
     refuse(s == Status::kBadStep ? shown<T>("--step", o.step) : shown<T>("--u-max", o.u_max), s);
   if (delayed) {
-    if (const Status s = fixed::detail::delayed_params_init<T>(
-            static_cast<T>(o.chi), static_cast<T>(o.eta), static_cast<T>(o.psi_min),
-            kCodegenMaxWindow, p);
+    if (const Status s =
+            fixed::detail::delayed_params_init<T>(static_cast<T>(o.chi), static_cast<T>(o.eta),
+                                                  static_cast<T>(o.psi_min), kCodegenMaxWindow, p);
         s != Status::kOk) {
       if (s == Status::kBadChi) refuse(shown<T>("--chi", o.chi), s);
       if (s == Status::kBadPsiMin) refuse(shown<T>("--psi-min", o.psi_min), s);
@@ -182,20 +182,19 @@ GeneratedController generate(const Design& d, const CodegenOptions& o, bool dela
   std::string U = N;
   for (char& c : U) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
   const KernelText kt = kernel_text();
-  const std::string macros = std::string("#define DHOSMC_REAL ") + scalar +
-                             "\n#define DHOSMC_FN(name) " + N +
-                             "_k_##name\n#define DHOSMC_M(name) " +
-                             (is_float ? "name##f" : "name") + "\n#define DHOSMC_IS_FLOAT " +
-                             (is_float ? "1" : "0") + "\n";
+  const std::string macros =
+      std::string("#define DHOSMC_REAL ") + scalar + "\n#define DHOSMC_FN(name) " + N +
+      "_k_##name\n#define DHOSMC_M(name) " + (is_float ? "name##f" : "name") +
+      "\n#define DHOSMC_IS_FLOAT " + (is_float ? "1" : "0") + "\n";
   const std::string undefs =
       "#undef DHOSMC_REAL\n#undef DHOSMC_FN\n#undef DHOSMC_M\n#undef DHOSMC_IS_FLOAT\n";
-  std::string what = delayed ? "delayed HOSMC of Theorem 2 (chi = " + shortest_number(o.chi) +
-                                   ", eta = " + shortest_number(o.eta) +
-                                   (o.psi_min > 0 ? ", psi_min = " + shortest_number(o.psi_min)
-                                                  : std::string()) +
-                                   ")"
-                             : "ILF HOSMC of Theorem 1 (v_min = " + shortest_number(o.v_min) +
-                                   ", v_max = " + shortest_number(o.v_max) + ")";
+  std::string what =
+      delayed
+          ? "delayed HOSMC of Theorem 2 (chi = " + shortest_number(o.chi) +
+                ", eta = " + shortest_number(o.eta) +
+                (o.psi_min > 0 ? ", psi_min = " + shortest_number(o.psi_min) : std::string()) + ")"
+          : "ILF HOSMC of Theorem 1 (v_min = " + shortest_number(o.v_min) +
+                ", v_max = " + shortest_number(o.v_max) + ")";
   what += ", step " + shortest_number(o.step) + (o.semi_implicit ? ", semi-implicit" : "") +
           (std::isinf(o.u_max) ? "" : ", u_max = " + shortest_number(o.u_max)) +
           ", non-finite y: " + o.on_nonfinite;
@@ -208,48 +207,56 @@ GeneratedController generate(const Design& d, const CodegenOptions& o, bool dela
                              ".\n * Do not edit: regenerate.";
 
   GeneratedController g;
-  g.header = banner + " C99, includes nothing; usable from C++ (extern \"C\").\n"
-                      " * Call " + N + "_reset once, then " + N +
-             "_step once per sample: u for the measured y at t\n * (seconds, a double clock: a float "
-             "one loses the step). It returns DHOSMC_STATUS_* bits (0: normal).\n * The state "
-             "holds no pointer that outlives a step: it may be copied. */\n#ifndef " +
-             U + "_H\n#define " + U + "_H\n#ifdef __cplusplus\nextern \"C\" {\n#endif\n\n#define " +
-             N + "_ORDER " + std::to_string(n) + "\n#define " + N + "_WINDOW " + std::to_string(p.window_length) +
-             " /* samples: " + (delayed ? "eta/step + 1" : "1 (no window)") + " */\ntypedef " + scalar + " " + N +
-             "_real;\n\n/* The kernel's types (dhosmc/fixed/kernel.h, verbatim). */\n" + macros +
-             "#define DHOSMC_KERNEL_TYPES_ONLY\n" + kt.types +
-             "#undef DHOSMC_KERNEL_TYPES_ONLY\n" + undefs + "\ntypedef struct {\n  " + N +
-             "_k_ilf_state s;\n  " + N + "_real ring[" + N + "_WINDOW];\n} " + N +
-             "_state;\n\n/* Must be called before the first step. */\nvoid " + N + "_reset(" + N +
-             "_state* st);\n/* u for y (" + N + "_ORDER values) at t; returns DHOSMC_STATUS_* bits. */\n"
-             "unsigned " + N + "_step(" + N + "_state* st, double t, const " + N + "_real y[" + N +
-             "_ORDER], " + N + "_real* u);\n\n#ifdef __cplusplus\n}\n#endif\n#endif\n";
+  g.header =
+      banner +
+      " C99, includes nothing; usable from C++ (extern \"C\").\n"
+      " * Call " +
+      N + "_reset once, then " + N +
+      "_step once per sample: u for the measured y at t\n * (seconds, a double clock: a float "
+      "one loses the step). It returns DHOSMC_STATUS_* bits (0: normal).\n * The state "
+      "holds no pointer that outlives a step: it may be copied. */\n#ifndef " +
+      U + "_H\n#define " + U + "_H\n#ifdef __cplusplus\nextern \"C\" {\n#endif\n\n#define " + N +
+      "_ORDER " + std::to_string(n) + "\n#define " + N + "_WINDOW " +
+      std::to_string(p.window_length) +
+      " /* samples: " + (delayed ? "eta/step + 1" : "1 (no window)") + " */\ntypedef " + scalar +
+      " " + N + "_real;\n\n/* The kernel's types (dhosmc/fixed/kernel.h, verbatim). */\n" + macros +
+      "#define DHOSMC_KERNEL_TYPES_ONLY\n" + kt.types + "#undef DHOSMC_KERNEL_TYPES_ONLY\n" +
+      undefs + "\ntypedef struct {\n  " + N + "_k_ilf_state s;\n  " + N + "_real ring[" + N +
+      "_WINDOW];\n} " + N + "_state;\n\n/* Must be called before the first step. */\nvoid " + N +
+      "_reset(" + N + "_state* st);\n/* u for y (" + N +
+      "_ORDER values) at t; returns DHOSMC_STATUS_* bits. */\n"
+      "unsigned " +
+      N + "_step(" + N + "_state* st, double t, const " + N + "_real y[" + N + "_ORDER], " + N +
+      "_real* u);\n\n#ifdef __cplusplus\n}\n#endif\n#endif\n";
 
   auto arr = [&](const char* id, const std::vector<T>& v) {  // P: a row to a line
-    return "static const " + N + "_real " + N + "_" + id + "[" + std::to_string(v.size()) +
-           "] = " + initializer(static_cast<int>(v.size()), n, [&](int i) { return literal<T>(v[i]); }) +
+    return "static const " + N + "_real " + N + "_" + id + "[" + std::to_string(v.size()) + "] = " +
+           initializer(static_cast<int>(v.size()), n, [&](int i) { return literal<T>(v[i]); }) +
            ";\n";
   };
   g.source =
       banner +
       " C99, <math.h> only.\n * Bit for bit the library's fixed-size core (dhosmc/fixed/) when "
       "compiled without contraction\n * into fused multiply-adds (-ffp-contract=off; x86-64 "
-      "has none by default). */\n#include \"" + N + ".h\"\n\n#include <math.h>\n\n" + macros +
-      "\n/* The kernel's functions (dhosmc/fixed/kernel.h, verbatim). */\n" + kt.functions + undefs +
+      "has none by default). */\n#include \"" +
+      N + ".h\"\n\n#include <math.h>\n\n" + macros +
+      "\n/* The kernel's functions (dhosmc/fixed/kernel.h, verbatim). */\n" + kt.functions +
+      undefs +
       "\n/* The design and its constants, exact (hex floats): K = Y X^-1, P = X^-1 (row-major), "
       "the\n * norm's 1/2 log2 P_ii (norm_setup), chi and e^(1 - chi) of eq. (Psi), the window "
       "eta/step + 1. */\n" +
-      arr("K", K) + arr("P", P) + arr("half_log2_diag", hl) + "static const " + N + "_k_ilf_params " +
-      N + "_params = {\n    " + std::to_string(n) + ", " + N + "_K, " + N + "_P, " + N +
-      "_half_log2_diag,\n    " + (p.semi_implicit ? "1" : "0") + ", /* semi_implicit */\n    " +
-      literal<T>(p.step) + ", /* step */\n    " + hex(p.inv_step) + ", /* 1/step */\n    " +
-      literal<T>(p.u_max) + ", /* u_max */\n    " + (p.hold_on_nonfinite ? "1" : "0") +
-      ", /* hold_on_nonfinite */\n    " + literal<T>(p.v_min) + ", " + literal<T>(p.v_max) +
-      ", /* v_min, v_max */\n    " + literal<T>(p.chi) + ", " + literal<T>(p.e1chi) + ", " +
-      literal<T>(p.psi_min) + ", /* chi, e^(1 - chi), psi_min */\n    " +
-      std::to_string(p.window_length) + " /* window */\n};\n\nvoid " + N + "_reset(" + N +
-      "_state* st) { " + N + "_k_ilf_reset(&st->s, st->ring, " + N + "_WINDOW); }\n\nunsigned " +
-      N + "_step(" + N + "_state* st, double t, const " + N + "_real y[" + N + "_ORDER], " + N +
+      arr("K", K) + arr("P", P) + arr("half_log2_diag", hl) + "static const " + N +
+      "_k_ilf_params " + N + "_params = {\n    " + std::to_string(n) + ", " + N + "_K, " + N +
+      "_P, " + N + "_half_log2_diag,\n    " + (p.semi_implicit ? "1" : "0") +
+      ", /* semi_implicit */\n    " + literal<T>(p.step) + ", /* step */\n    " + hex(p.inv_step) +
+      ", /* 1/step */\n    " + literal<T>(p.u_max) + ", /* u_max */\n    " +
+      (p.hold_on_nonfinite ? "1" : "0") + ", /* hold_on_nonfinite */\n    " + literal<T>(p.v_min) +
+      ", " + literal<T>(p.v_max) + ", /* v_min, v_max */\n    " + literal<T>(p.chi) + ", " +
+      literal<T>(p.e1chi) + ", " + literal<T>(p.psi_min) +
+      ", /* chi, e^(1 - chi), psi_min */\n    " + std::to_string(p.window_length) +
+      " /* window */\n};\n\nvoid " + N + "_reset(" + N + "_state* st) { " + N +
+      "_k_ilf_reset(&st->s, st->ring, " + N + "_WINDOW); }\n\nunsigned " + N + "_step(" + N +
+      "_state* st, double t, const " + N + "_real y[" + N + "_ORDER], " + N +
       "_real* u) {\n  st->s.win.ring = st->ring; /* the state may have been copied */\n  return " +
       N + (delayed ? "_k_delayed_step" : "_k_hosmc_step") + "(&" + N +
       "_params, &st->s, t, y, u, 0);\n}\n";
@@ -260,23 +267,27 @@ GeneratedController generate(const Design& d, const CodegenOptions& o, bool dela
       banner +
       "\n * Test vectors: the paper's closed loop of Section 6 run by the library (the kernel of "
       "dhosmc/fixed/,\n * this controller's scalar and constants), the plant in double. Sample k = "
-      "0 … " + N + "_VECTORS − 1:\n *   t_k = k h (double, h = " + shortest_number(o.step) +
-      " = " + hex(o.step) +
+      "0 … " +
+      N + "_VECTORS − 1:\n *   t_k = k h (double, h = " + shortest_number(o.step) + " = " +
+      hex(o.step) +
       ");\n *   noise: s_0 = 12345, s ← 1664525 s + 1013904223 (mod 2^32) once per component "
-      "in the order\n *     1 … n, w_i = 0.1 · (double)(s >> 8) · 2^-24;\n *   y_i = (" + N +
-      "_real)(x_i + w_i), the sum in double; u_k = " + N + "_step(t_k, y_k), after " + N +
+      "in the order\n *     1 … n, w_i = 0.1 · (double)(s >> 8) · 2^-24;\n *   y_i = (" +
+      N + "_real)(x_i + w_i), the sum in double; u_k = " + N + "_step(t_k, y_k), after " + N +
       "_reset;\n *   x(0) = (0.1, 1, 3) padded with zeros or truncated to n; d = sin 10t, δ = "
       "(0.03 sin 3t, 0.05 cos 5t, 0, …)\n *     truncated to n; explicit Euler in double, for i < "
       "n: x_i ← x_i + h (x_{i+1} + δ_i),\n *     x_n ← x_n + h (((double)u_k + d) + δ_n), "
-      "all at t_k. */\n#ifndef " + U + "_VECTORS_H\n#define " + U + "_VECTORS_H\n#include \"" + N +
-      ".h\"\n\n#define " + N + "_VECTORS " + std::to_string(m) + "\nstatic const double " + N + "_vec_t[" + N + "_VECTORS] = " +
-      initializer(m, 4, [&](int i) { return hex(v.t[i]); }) + ";\nstatic const " + N + "_real " +
-      N + "_vec_y[" + N + "_VECTORS][" + N + "_ORDER] = " + initializer(m, 1, [&](int i) {
-        return initializer(n, n, [&](int j) { return literal<T>(v.y[i * n + j]); });
-      }) +
-      ";\nstatic const " + N + "_real " + N + "_vec_u[" + N + "_VECTORS] = " +
-      initializer(m, 4, [&](int i) { return literal<T>(v.u[i]); }) + ";\nstatic const unsigned " +
-      N + "_vec_status[" + N + "_VECTORS] = " +
+      "all at t_k. */\n#ifndef " +
+      U + "_VECTORS_H\n#define " + U + "_VECTORS_H\n#include \"" + N + ".h\"\n\n#define " + N +
+      "_VECTORS " + std::to_string(m) + "\nstatic const double " + N + "_vec_t[" + N +
+      "_VECTORS] = " + initializer(m, 4, [&](int i) { return hex(v.t[i]); }) + ";\nstatic const " +
+      N + "_real " + N + "_vec_y[" + N + "_VECTORS][" + N + "_ORDER] = " +
+      initializer(m, 1,
+                  [&](int i) {
+                    return initializer(n, n, [&](int j) { return literal<T>(v.y[i * n + j]); });
+                  }) +
+      ";\nstatic const " + N + "_real " + N + "_vec_u[" + N +
+      "_VECTORS] = " + initializer(m, 4, [&](int i) { return literal<T>(v.u[i]); }) +
+      ";\nstatic const unsigned " + N + "_vec_status[" + N + "_VECTORS] = " +
       initializer(m, 16, [&](int i) { return std::to_string(v.status[i]) + "u"; }) +
       ";\n\n#endif\n";
   return g;
@@ -292,8 +303,10 @@ GeneratedController generate_controller(const Design& d, const CodegenOptions& o
   if (o.on_nonfinite != "hold" && o.on_nonfinite != "zero")
     throw InputError("--on-nonfinite must be hold or zero, got \"" + o.on_nonfinite + "\"");
   if (!valid_name(o.name))
-    throw InputError("--name must be a C identifier of 1..64 letters, digits and '_' starting "
-                     "with a letter, got \"" + o.name + "\"");
+    throw InputError(
+        "--name must be a C identifier of 1..64 letters, digits and '_' starting "
+        "with a letter, got \"" +
+        o.name + "\"");
   checked_integer(o.vectors, "--vectors", 1, kCodegenMaxVectors);
   const bool delayed = o.controller == "delayed-hosmc";
   auto not_for = [&](bool given, const char* option) {

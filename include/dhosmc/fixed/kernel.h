@@ -221,7 +221,13 @@ static inline DHOSMC_REAL DHOSMC_FN(norm)(int n, const DHOSMC_REAL* P,
       q += z[i] * w;
       s1 += (DHOSMC_REAL)(2 * (n - i)) * (z[i] * w);
     }
-    if (q > (DHOSMC_REAL)1) {
+    /* q or S_1 overflows (inf, or inf − inf = NaN) only far above the root: an upper end, and
+     * no usable Newton step (bisect). A far step of the float solve can reach x ~ 2^48. */
+    if (!DHOSMC_FN(finite)(q) || !DHOSMC_FN(finite)(s1)) {
+      hi = x;
+      has_hi = 1;
+      s1 = 0;
+    } else if (q > (DHOSMC_REAL)1) {
       hi = x;
       has_hi = 1;
     } else if (q < (DHOSMC_REAL)1) {

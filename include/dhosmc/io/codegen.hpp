@@ -11,20 +11,20 @@
 namespace dhosmc {
 
 struct CodegenOptions {
-  std::string controller;  ///< "delayed-hosmc" or "hosmc"
-  std::string scalar;      ///< "float" or "double"
+  std::string controller;            ///< "delayed-hosmc" or "hosmc"
+  std::string scalar;                ///< "float" or "double"
   std::string name = "dhosmc_ctrl";  ///< prefix of every identifier and of the file names
   double chi = 0, eta = 0;           ///< delayed HOSMC only (have_chi, have_eta)
   bool have_chi = false, have_eta = false;
   double step = 0;  ///< the sampling step h
   double psi_min = 0;
   bool have_psi_min = false;
-  double u_max = std::numeric_limits<double>::infinity();  ///< inf: no saturation
+  double u_max = std::numeric_limits<double>::infinity();             ///< inf: no saturation
   double v_min = 0, v_max = std::numeric_limits<double>::infinity();  ///< hosmc only
   bool have_v_min = false, have_v_max = false;
   bool semi_implicit = false;
-  std::string on_nonfinite = "hold";  ///< "hold" or "zero"
-  long long vectors = 2000;           ///< samples of the test vectors
+  std::string on_nonfinite = "hold";     ///< "hold" or "zero"
+  long long vectors = 2000;              ///< samples of the test vectors
   std::string design_source = "design";  ///< names the design in messages and in the files
 };
 
