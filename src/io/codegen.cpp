@@ -215,9 +215,9 @@ GeneratedController generate(const Design& d, const CodegenOptions& o, bool dela
       "_step once per sample: u for the measured y at t\n * (seconds, a double clock: a float "
       "one loses the step). It returns DHOSMC_STATUS_* bits (0: normal).\n * The state "
       "holds no pointer that outlives a step: it may be copied. */\n#ifndef " +
-      U + "_H\n#define " + U + "_H\n#ifdef __cplusplus\nextern \"C\" {\n#endif\n\n#define " + N +
-      "_ORDER " + std::to_string(n) + "\n#define " + N + "_WINDOW " +
-      std::to_string(p.window_length) +
+      U + "_GENERATED_H\n#define " + U +
+      "_GENERATED_H\n#ifdef __cplusplus\nextern \"C\" {\n#endif\n\n#define " + N + "_ORDER " +
+      std::to_string(n) + "\n#define " + N + "_WINDOW " + std::to_string(p.window_length) +
       " /* samples: " + (delayed ? "eta/step + 1" : "1 (no window)") + " */\ntypedef " + scalar +
       " " + N + "_real;\n\n/* The kernel's types (dhosmc/fixed/kernel.h, verbatim). */\n" + macros +
       "#define DHOSMC_KERNEL_TYPES_ONLY\n" + kt.types + "#undef DHOSMC_KERNEL_TYPES_ONLY\n" +
@@ -246,17 +246,19 @@ GeneratedController generate(const Design& d, const CodegenOptions& o, bool dela
       "the\n * norm's 1/2 log2 P_ii (norm_setup), chi and e^(1 - chi) of eq. (Psi), the window "
       "eta/step + 1. */\n" +
       arr("K", K) + arr("P", P) + arr("half_log2_diag", hl) + "static const " + N +
-      "_k_ilf_params " + N + "_params = {\n    " + std::to_string(n) + ", " + N + "_K, " + N +
-      "_P, " + N + "_half_log2_diag,\n    " + (p.semi_implicit ? "1" : "0") +
-      ", /* semi_implicit */\n    " + literal<T>(p.step) + ", /* step */\n    " + hex(p.inv_step) +
-      ", /* 1/step */\n    " + literal<T>(p.u_max) + ", /* u_max */\n    " +
-      (p.hold_on_nonfinite ? "1" : "0") + ", /* hold_on_nonfinite */\n    " + literal<T>(p.v_min) +
-      ", " + literal<T>(p.v_max) + ", /* v_min, v_max */\n    " + literal<T>(p.chi) + ", " +
-      literal<T>(p.e1chi) + ", " + literal<T>(p.psi_min) +
-      ", /* chi, e^(1 - chi), psi_min */\n    " + std::to_string(p.window_length) +
-      " /* window */\n};\n\nvoid " + N + "_reset(" + N + "_state* st) { " + N +
-      "_k_ilf_reset(&st->s, st->ring, " + N + "_WINDOW); }\n\nunsigned " + N + "_step(" + N +
-      "_state* st, double t, const " + N + "_real y[" + N + "_ORDER], " + N +
+      "_k_ilf_params " + N + "_params = {\n    .n = " + std::to_string(n) + ",\n    .K = " + N +
+      "_K,\n    .P = " + N + "_P,\n    .half_log2_diag = " + N +
+      "_half_log2_diag,\n    .semi_implicit = " + (p.semi_implicit ? "1" : "0") +
+      ",\n    .step = " + literal<T>(p.step) + ",\n    .inv_step = " + hex(p.inv_step) +
+      ",\n    .u_max = " + literal<T>(p.u_max) +
+      ",\n    .hold_on_nonfinite = " + (p.hold_on_nonfinite ? "1" : "0") +
+      ",\n    .v_min = " + literal<T>(p.v_min) + ",\n    .v_max = " + literal<T>(p.v_max) +
+      ",\n    .chi = " + literal<T>(p.chi) + ",\n    .e1chi = " + literal<T>(p.e1chi) +
+      ",\n    .psi_min = " + literal<T>(p.psi_min) +
+      ",\n    .window_length = " + std::to_string(p.window_length) + "\n};\n\nvoid " + N +
+      "_reset(" + N + "_state* st) { " + N + "_k_ilf_reset(&st->s, st->ring, " + N +
+      "_WINDOW); }\n\nunsigned " + N + "_step(" + N + "_state* st, double t, const " + N +
+      "_real y[" + N + "_ORDER], " + N +
       "_real* u) {\n  st->s.win.ring = st->ring; /* the state may have been copied */\n  return " +
       N + (delayed ? "_k_delayed_step" : "_k_hosmc_step") + "(&" + N +
       "_params, &st->s, t, y, u, 0);\n}\n";
@@ -277,10 +279,10 @@ GeneratedController generate(const Design& d, const CodegenOptions& o, bool dela
       "(0.03 sin 3t, 0.05 cos 5t, 0, …)\n *     truncated to n; explicit Euler in double, for i < "
       "n: x_i ← x_i + h (x_{i+1} + δ_i),\n *     x_n ← x_n + h (((double)u_k + d) + δ_n), "
       "all at t_k. */\n#ifndef " +
-      U + "_VECTORS_H\n#define " + U + "_VECTORS_H\n#include \"" + N + ".h\"\n\n#define " + N +
-      "_VECTORS " + std::to_string(m) + "\nstatic const double " + N + "_vec_t[" + N +
-      "_VECTORS] = " + initializer(m, 4, [&](int i) { return hex(v.t[i]); }) + ";\nstatic const " +
-      N + "_real " + N + "_vec_y[" + N + "_VECTORS][" + N + "_ORDER] = " +
+      U + "_VECTORS_GENERATED_H\n#define " + U + "_VECTORS_GENERATED_H\n#include \"" + N +
+      ".h\"\n\n#define " + N + "_VECTORS " + std::to_string(m) + "\nstatic const double " + N +
+      "_vec_t[" + N + "_VECTORS] = " + initializer(m, 4, [&](int i) { return hex(v.t[i]); }) +
+      ";\nstatic const " + N + "_real " + N + "_vec_y[" + N + "_VECTORS][" + N + "_ORDER] = " +
       initializer(m, 1,
                   [&](int i) {
                     return initializer(n, n, [&](int j) { return literal<T>(v.y[i * n + j]); });

@@ -233,7 +233,7 @@ void expect_exact_constants(const std::string& scalar) {
   const T chi = static_cast<T>(1.1);
   const std::string params = g.source.substr(g.source.find("_params = {"));
   char want[64];
-  std::snprintf(want, sizeof want, "%a%s, %a%s", static_cast<double>(chi),
+  std::snprintf(want, sizeof want, ".chi = %a%s,\n    .e1chi = %a%s,", static_cast<double>(chi),
                 std::is_same_v<T, float> ? "f" : "",
                 static_cast<double>(static_cast<T>(std::exp(1.0 - static_cast<double>(chi)))),
                 std::is_same_v<T, float> ? "f" : "");
