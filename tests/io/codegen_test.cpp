@@ -21,6 +21,7 @@
 #include "dhosmc/error.hpp"
 #include "dhosmc/fixed/delayed_hosmc.hpp"
 #include "dhosmc/input.hpp"
+#include "dhosmc/io/design_file.hpp"
 #include "test_util.hpp"
 
 namespace dhosmc {
@@ -43,7 +44,10 @@ CodegenOptions paper_options(const std::string& scalar) {
   return o;
 }
 
+/// The closed-form design of order n (ρ = 2); n = 0: the certified LMI design of the examples.
 Design paper_design(int n = 3) {
+  if (n == 0)
+    return read_design_file(std::string(DHOSMC_SOURCE_DIR) + "/examples/paper_lmi_design.json");
   return to_design(design_homogeneous(n, 2.0));
 }
 
@@ -472,7 +476,10 @@ INSTANTIATE_TEST_SUITE_P(
                 [](CodegenOptions& o) { o.on_nonfinite = "zero"; }},
         Variant{"n2_float", 2, "float", none}, Variant{"n2_double", 2, "double", none},
         Variant{"n5_float", 5, "float", none}, Variant{"n5_double", 5, "double", none},
-        Variant{"n5_hosmc_double", 5, "double", hosmc}),
+        Variant{"n5_hosmc_double", 5, "double", hosmc},
+        // The largest orders the fixed core accepts for the closed-form design (see below).
+        Variant{"n6_float", 6, "float", none}, Variant{"n7_double", 7, "double", none},
+        Variant{"n1_double", 1, "double", none}, Variant{"lmi_design_float", 0, "float", none}),
     [](const auto& info) { return std::string(info.param.label); });
 
 TEST(CodegenCompiledCheck, AOneUlpChangeOfAGainIsCaught) {
@@ -545,6 +552,13 @@ TEST(Codegen, RefusesWhatTheFixedCoreRefuses) {
   EXPECT_NE(msg([](CodegenOptions& o) { o.name = "2x"; }).find("--name"), std::string::npos);
   EXPECT_NE(msg([](CodegenOptions& o) { o.vectors = 0; }).find("--vectors"), std::string::npos);
   EXPECT_NE(msg([](CodegenOptions& o) { o.step = NAN; }).find("--step"), std::string::npos);
+  // The largest orders: the closed-form P of n = 7 rounded to float is not ≻ 0, and that of n = 8
+  // has PG + GP ≻ 0 only beyond double's precision (λmin/λmax ≈ 6e-30): refused as the fixed
+  // core refuses them, though `dhosmc design homogeneous` certifies n = 8 in binary128.
+  EXPECT_EQ(message([](CodegenOptions&) {}, paper_design(7)),
+            "design: P (in float): P is not positive definite");
+  EXPECT_EQ(message([](CodegenOptions& o) { o.scalar = "double"; }, paper_design(8)),
+            "design: P (in double): P G_r + G_r P is not positive definite: V would not be a norm");
   // P: norm_setup's verdicts, on the scalar's P.
   Design bad = d;
   bad.P(2, 2) = -1;
