@@ -93,22 +93,12 @@ struct Bad {
   const char* names;  // what the message must name
 };
 
-TEST_F(CodegenCli, BadInputNamesTheArgumentExitsTwoAndWritesNothing) {
-  write_file(dir_ / "bad.json", "{ \"kind\": \"lmi\", \"n\": 3 ");
-  write_file(dir_ / "order.json",
-             R"({"kind": "lmi", "n": 4, "K": [-1, -2, -3],
-                 "P": [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]})");
-  write_file(dir_ / "notpd.json",
-             R"({"kind": "lmi", "n": 2, "K": [-1, -2], "P": [[1, 2], [2, 1]]})");
-  write_file(dir_ / "file", "x");
-  // An existing output folder with a file of its own: left exactly as it was.
-  fs::create_directories(dir_ / "kept");
-  write_file(dir_ / "kept" / "old.txt", "old");
+std::vector<Bad> bad_inputs() {
   const auto base = paper_args("d.json", "out");
-  const std::vector<Bad> cases{
+  return {
       {"MissingDesign", paper_args("missing.json", "out"), "missing.json"},
       {"MalformedDesign", paper_args("bad.json", "out"), "bad.json"},
-      {"WrongOrderDesign", paper_args("order.json", "out"), "order.json"},
+      {"WrongOrderDesign", paper_args("order.json", "out"), "order.json"},  // K of 3, 4×4 P
       {"DesignNotANorm", paper_args("notpd.json", "out"), "notpd.json"},
       {"UnknownController", with(base, "--controller", "delayed-hosm"), "--controller"},
       {"ChiOne", with(base, "--chi", "1"), "--chi"},
@@ -119,12 +109,14 @@ TEST_F(CodegenCli, BadInputNamesTheArgumentExitsTwoAndWritesNothing) {
       {"EtaZero", with(base, "--eta", "0"), "--eta"},
       {"EtaNegative", with(base, "--eta", "-0.1"), "--eta"},
       {"EtaBelowStep", with(base, "--eta", "0.001"), "--eta"},
+      {"EtaWindowTooLong", with(base, "--eta", "1e5"), "--eta"},
       {"EtaMissing", without(base, "--eta"), "--eta"},
       {"StepZero", with(base, "--step", "0"), "--step"},
       {"StepNotANumber", with(base, "--step", "abc"), "--step"},
       {"PsiMinNegative", with(base, "--psi-min", "-1"), "--psi-min"},
       {"UMaxZero", with(base, "--u-max", "0"), "--u-max"},
       {"VMinForDelayed", with(base, "--v-min", "0.1"), "--v-min"},
+      {"ChiForHosmc", with(base, "--controller", "hosmc"), "--chi"},
       {"UnknownScalar", with(base, "--scalar", "half"), "--scalar"},
       {"UnknownOnNonfinite", with(base, "--on-nonfinite", "nan"), "--on-nonfinite"},
       {"NameNotAnIdentifier", with(base, "--name", "../x"), "--name"},
@@ -133,18 +125,42 @@ TEST_F(CodegenCli, BadInputNamesTheArgumentExitsTwoAndWritesNothing) {
       {"OutUnderAFile", with(base, "--out", "file/sub"), "--out file/sub"},
       {"BadInputKeepsAnExistingFolder", with(with(base, "--chi", "1"), "--out", "kept"), "--chi"},
   };
-  const std::string cd = "cd " + testing::sh_quote(dir_.string()) + " &&";
-  const auto before = listing(dir_);
-  for (const Bad& c : cases) {
-    const auto r = run_cli(c.args, dir_, cd);
-    EXPECT_EQ(r.code, 2) << c.name << ": " << r.err;
-    EXPECT_NE(r.err.find(c.names), std::string::npos) << c.name << ": " << r.err;
-    EXPECT_FALSE(fs::exists(dir_ / "out")) << c.name;
-    EXPECT_EQ(listing(dir_), before) << c.name;
-    EXPECT_EQ(listing(dir_ / "kept"), std::vector<std::string>{"old.txt"}) << c.name;
-    std::printf("%-30s %s", c.name, r.err.c_str());
-  }
 }
+
+class CodegenBadInput : public ::testing::TestWithParam<Bad> {};
+
+TEST_P(CodegenBadInput, NamesTheArgumentExitsTwoAndWritesNothing) {
+  const Bad& c = GetParam();
+  const fs::path dir = fresh_dir(c.name);
+  write_file(dir / "d.json", design_to_json_string(to_design(design_homogeneous(3, 2.0))));
+  write_file(dir / "bad.json", "{ \"kind\": \"lmi\", \"n\": 3 ");
+  write_file(dir / "order.json",
+             R"({"kind": "lmi", "n": 4, "K": [-1, -2, -3],
+                 "P": [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]})");
+  write_file(dir / "notpd.json",
+             R"({"kind": "lmi", "n": 2, "K": [-1, -2], "P": [[1, 2], [2, 1]]})");
+  write_file(dir / "file", "x");
+  // An existing output folder with a file of its own: left exactly as it was.
+  fs::create_directories(dir / "kept");
+  write_file(dir / "kept" / "old.txt", "old");
+  const auto before = listing(dir);
+  const auto r = run_cli(c.args, dir, "cd " + testing::sh_quote(dir.string()) + " &&");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find(c.names), std::string::npos) << r.err;
+  // One line (CLI11 adds a hint line to its own parse errors).
+  std::string msg = r.err;
+  const std::string hint = "Run with --help for more information.\n";
+  if (msg.size() > hint.size() && msg.compare(msg.size() - hint.size(), hint.size(), hint) == 0)
+    msg.erase(msg.size() - hint.size());
+  EXPECT_EQ(std::count(msg.begin(), msg.end(), '\n'), 1) << msg;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+  EXPECT_EQ(listing(dir), before);
+  EXPECT_EQ(listing(dir / "kept"), std::vector<std::string>{"old.txt"});
+  EXPECT_EQ(read_file(dir / "kept" / "old.txt"), "old");
+}
+
+INSTANTIATE_TEST_SUITE_P(Cases, CodegenBadInput, ::testing::ValuesIn(bad_inputs()),
+                         [](const auto& info) { return std::string(info.param.name); });
 
 TEST_F(CodegenCli, AFailedWriteLeavesNothing) {
   // The second file's write fails (no space): none of the three appears.
