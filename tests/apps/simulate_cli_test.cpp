@@ -761,7 +761,9 @@ TEST(ErrorCatalogue, MatchesDocs) {
     EXPECT_EQ(r.code, 2) << c.name;
     doc += catalogue_row(c.name, shown, r.code, r.err);
   }
-  doc += "\n## design, certify, sweep\n\n| case | input | exit | message |\n|---|---|---|---|\n";
+  doc +=
+      "\n## design, certify, sweep, codegen\n\n| case | input | exit | message "
+      "|\n|---|---|---|---|\n";
   write_file(dir / "scenario.toml", paper_toml());
   write_file(dir / "bad.json", "{ \"kind\": \"lmi\", \"n\": 2 ");
   write_file(dir / "good.json", design_to_json_string(to_design(design_homogeneous(3, 2.0))));
@@ -817,6 +819,24 @@ TEST(ErrorCatalogue, MatchesDocs) {
         R"x(signals.delta=["0", "0", "(t>5)*(t<6)"])x", "--set", "simulation.duration=6", "--out",
         "sw", "--quiet"}},
       {"UnknownSubcommand", {"simulat", "scenario.toml"}},
+      {"CodegenMalformedDesign",
+       {"codegen", "bad.json", "--controller", "delayed-hosmc", "--chi", "1.1", "--eta", "0.1",
+        "--step", "5e-3", "--scalar", "float", "--out", "gen"}},
+      {"CodegenUnknownController",
+       {"codegen", "good.json", "--controller", "pid", "--step", "5e-3", "--scalar", "float",
+        "--out", "gen"}},
+      {"CodegenChiAtMostOne",
+       {"codegen", "good.json", "--controller", "delayed-hosmc", "--chi", "1", "--eta", "0.1",
+        "--step", "5e-3", "--scalar", "float", "--out", "gen"}},
+      {"CodegenEtaNotMultipleOfStep",
+       {"codegen", "good.json", "--controller", "delayed-hosmc", "--chi", "1.1", "--eta",
+        "0.0123", "--step", "5e-3", "--scalar", "double", "--out", "gen"}},
+      {"CodegenUnknownScalar",
+       {"codegen", "good.json", "--controller", "delayed-hosmc", "--chi", "1.1", "--eta", "0.1",
+        "--step", "5e-3", "--scalar", "half", "--out", "gen"}},
+      {"CodegenOutIsAFile",
+       {"codegen", "good.json", "--controller", "delayed-hosmc", "--chi", "1.1", "--eta", "0.1",
+        "--step", "5e-3", "--scalar", "float", "--out", "good.json"}},
   };
   for (const auto& [name, args] : others) {
     const auto r = run_cli(args, dir, cd);
