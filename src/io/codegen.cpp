@@ -240,8 +240,11 @@ GeneratedController generate(const Design& d, const CodegenOptions& o, bool dela
       "compiled without contraction\n * into fused multiply-adds (-ffp-contract=off; x86-64 "
       "has none by default). */\n#include \"" +
       N + ".h\"\n\n#include <math.h>\n\n" + macros +
-      "\n/* The kernel's functions (dhosmc/fixed/kernel.h, verbatim). */\n" + kt.functions +
-      undefs +
+      "\n/* The kernel's functions (dhosmc/fixed/kernel.h, verbatim). Those this controller does "
+      "not call\n * (norm_setup, the other law, Levant's) are unused static inline functions: "
+      "clang warns of\n * them in a .c file. */\n#if defined(__GNUC__)\n#pragma GCC diagnostic "
+      "push\n#pragma GCC diagnostic ignored \"-Wunused-function\"\n#endif\n" +
+      kt.functions + "#if defined(__GNUC__)\n#pragma GCC diagnostic pop\n#endif\n" + undefs +
       "\n/* The design and its constants, exact (hex floats): K = Y X^-1, P = X^-1 (row-major), "
       "the\n * norm's 1/2 log2 P_ii (norm_setup), chi and e^(1 - chi) of eq. (Psi), the window "
       "eta/step + 1. */\n" +

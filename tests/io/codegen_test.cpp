@@ -623,6 +623,11 @@ int main(void) {
           (sh_quote((dir / "two").string()) + " >" + sh_quote((dir / "two.out").string())).c_str()),
       0);
   EXPECT_EQ(read_file(dir / "two.out"), "0 12\n");
+  if (std::system("command -v clang >/dev/null 2>&1") == 0) {  // the same flags, clang
+    std::string clang = cc;
+    clang.replace(0, 3, "clang");
+    EXPECT_EQ(std::system(clang.c_str()), 0) << read_file(dir / "two.log");
+  }
   if (std::system("command -v g++ >/dev/null 2>&1") != 0) return;
   write_file(dir / "use.cpp",
              "#include \"ctl_a.h\"\nint main() { ctl_a_state s; ctl_a_reset(&s); float u = 0; "
