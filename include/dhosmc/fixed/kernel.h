@@ -274,21 +274,22 @@ static inline DHOSMC_REAL DHOSMC_FN(norm)(int n, const DHOSMC_REAL* P,
       q += z[i] * w;
       s1 += (DHOSMC_REAL)(2 * (n - i)) * (z[i] * w);
     }
-    if (q > (DHOSMC_REAL)1) {
+    /* q or S_1 overflows (inf, or inf − inf = NaN) only far above the root: an upper end, and
+     * no usable Newton step (bisect). A far step of the float solve can reach x ~ 2^48. */
+    if (!DHOSMC_FN(finite)(q) || !DHOSMC_FN(finite)(s1)) {
+      hi = x;
+      has_hi = 1;
+      s1 = 0;
+    } else if (q > (DHOSMC_REAL)1) {
       hi = x;
       has_hi = 1;
     } else if (q < (DHOSMC_REAL)1) {
       lo = x;
-    } else if (q == (DHOSMC_REAL)1) { /* (not NaN: an overflow below) */
+    } else {
       if (iterations) *iterations = it;
       return DHOSMC_FN(scale2)((DHOSMC_REAL)1 / x, k);
     }
-    if (!(s1 > (DHOSMC_REAL)0) || !DHOSMC_FN(finite)(s1) || !DHOSMC_FN(finite)(q)) {
-      /* rounding or overflow: bisect */
-      if (!DHOSMC_FN(finite)(q) || !DHOSMC_FN(finite)(s1)) { /* overflow: x is above the root */
-        hi = x;
-        has_hi = 1;
-      }
+    if (!(s1 > (DHOSMC_REAL)0)) { /* rounding or overflow: bisect */
       d = (DHOSMC_REAL)1;
       next = -(DHOSMC_REAL)1;
     } else if (q >= (DHOSMC_REAL)0.25 && q <= (DHOSMC_REAL)4) {
