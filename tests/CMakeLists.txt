@@ -58,3 +58,6 @@ set_tests_properties(design.lmi_exact_check PROPERTIES TIMEOUT 300)
 # test HomogeneousNorm.RandomizedAccuracyAgainstLongDouble runs a small one.
 add_executable(dhosmc_norm_accuracy model/norm_accuracy.cpp)
 target_link_libraries(dhosmc_norm_accuracy PRIVATE dhosmc)
+
+# The generated controller on an emulated Cortex-M4F (tests/deploy/).
+add_subdirectory(deploy)

@@ -59,6 +59,11 @@ for p in files("*.m"):
         need("program:gs", p)  # Octave's print writes PNG through Ghostscript
     if re.search(r"\b(figure|plot)\s*\(", text):
         need("program:gnuplot", p)  # octave-cli's graphics toolkit
+for p in files("*.py"):
+    text = p.read_text()
+    for prog in ("arm-none-eabi-gcc", "qemu-system-arm"):  # tests/deploy/deploy_test.py
+        if '"' + prog + '"' in text:
+            need("program:" + prog, p)
 for p in files("*.sh"):
     text = p.read_text()
     for prog in ("strace", "mpirun", "clang++", "gnuplot", "octave-cli", "pkg-config"):
