@@ -90,6 +90,8 @@ def parse(text, where):
             out["replay"] = dict(n=int(f[1]), max_du=hex_double(f[2]), max_u=hex_double(f[3]),
                                  mismatches=int(f[4]), first=int(f[5]), nonfinite=int(f[6]),
                                  max_dt=hex_double(f[7]))
+        elif f[0] == "loop_vs_vectors":
+            out["max_dy"] = hex_double(f[1])
         elif f[0] == "calibration":
             out["calibration"] = (int(f[1]), int(f[2]))
         elif f[0] == "mean":
@@ -247,6 +249,10 @@ def main():
             if not d <= TRAJECTORY_RTOL * v:
                 ok = fail(f"the M4 trajectory's {l} differs from the host's by {d:.3g} "
                           f"> {TRAJECTORY_RTOL:g} * max|{l}| = {TRAJECTORY_RTOL * v:.3g}") == 0
+
+    # Informational: the C loop reproduces the library's loop (its y) up to the plant's libm.
+    print(f"  the C loop's y against the vectors' y (the library's loop): max|dy| = "
+          f"{host['max_dy']:.3g} on the host, {target['max_dy']:.3g} on the M4")
 
     # 2. Replays.
     for who, r in (("host", host["replay"]), ("M4", target["replay"])):

@@ -92,6 +92,7 @@ static void closed_loop(void) {
   static const double x0[3] = {0.1, 1.0, 3.0};
   double x[N_ORDER], dx[N_ORDER], delta[3];
   real y[N_ORDER], u = 0;
+  double max_dy = 0.0; /* against the vectors' inputs: the same loop computed by the library */
   state st;
   char line[32 + 18 * (N_ORDER + 3)], *p;
   unsigned status;
@@ -101,7 +102,12 @@ static void closed_loop(void) {
   C(_reset)(&st);
   for (k = 0; k < N_SAMPLES; ++k) {
     const double t = (double)k * DEPLOY_STEP;
-    for (i = 0; i < N_ORDER; ++i) y[i] = (real)(x[i] + (double)noise());
+    for (i = 0; i < N_ORDER; ++i) {
+      double dy;
+      y[i] = (real)(x[i] + (double)noise());
+      dy = fabs((double)y[i] - (double)C(_vec_y)[k][i]);
+      if (!(dy <= max_dy)) max_dy = dy;
+    }
     status = C(_step)(&st, t, y, &u);
     if (k % DEPLOY_EVERY == 0) {
       p = put_word(line, "x");
@@ -121,6 +127,9 @@ static void closed_loop(void) {
     dx[N_ORDER - 1] = (double)u + sin(10.0 * t) + (N_ORDER - 1 < 3 ? delta[N_ORDER - 1] : 0.0);
     for (i = 0; i < N_ORDER; ++i) x[i] += DEPLOY_STEP * dx[i];
   }
+  p = put_word(line, "loop_vs_vectors");
+  p = put_double(p, max_dy);
+  end_line(line, p);
 }
 
 /* ---- 2. The replay of the vectors. ---- */
