@@ -81,11 +81,12 @@ static void end_line(char* line, char* p) {
 /* ---- 1. The closed loop. ---- */
 
 /* The noise of codegen_api.md: s ← 1664525 s + 1013904223 (mod 2^32), s_0 = 12345, once per
- * component; w = 0.1 (s >> 8) 2^-24 in double, then the controller's scalar. */
+ * component; w = 0.1 (s >> 8) 2^-24 in double; y = x + w in double, then the controller's scalar
+ * (as the vectors' loop in the library does). */
 static uint32_t noise_state;
-static real noise(void) {
+static double noise(void) {
   noise_state = 1664525u * noise_state + 1013904223u;
-  return (real)(0.1 * (double)(noise_state >> 8) * 0x1p-24);
+  return 0.1 * (double)(noise_state >> 8) * 0x1p-24;
 }
 
 static void closed_loop(void) {
@@ -104,7 +105,7 @@ static void closed_loop(void) {
     const double t = (double)k * DEPLOY_STEP;
     for (i = 0; i < N_ORDER; ++i) {
       double dy;
-      y[i] = (real)(x[i] + (double)noise());
+      y[i] = (real)(x[i] + noise());
       dy = fabs((double)y[i] - (double)C(_vec_y)[k][i]);
       if (!(dy <= max_dy)) max_dy = dy;
     }
