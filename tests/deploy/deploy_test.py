@@ -6,7 +6,10 @@ clock counts instructions), and checks:
   - the M4's closed-loop trajectory against the host's (same C, different compiler and libm);
   - the M4's replay of NAME_vectors.h against the library's outputs, status bits exactly;
   - instructions per controller step (SysTick around the steps, calibrated on a loop of known
-    length), flash and RAM of a controller-only link, against issue 16's targets.
+    length; the slowest step against the target), flash and RAM of a controller-only link,
+    against issue 16's targets;
+  - SysTick's count of the slowest step against QEMU's trace of every instruction, which also
+    says where they go (the kernel, libm, libgcc's soft double).
 Exit 0 pass, 1 fail, 2 bad arguments, 77 skipped (a cross tool, newlib or QEMU absent).
 
   deploy_test.py --work DIR (--gen DIR | --cli DHOSMC --design DESIGN.json) [--name NAME]
@@ -26,15 +29,17 @@ M4_FLAGS = ["-mcpu=cortex-m4", "-mthumb", "-mfpu=fpv4-sp-d16", "-mfloat-abi=hard
 C_FLAGS = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic"]
 QEMU = ["qemu-system-arm", "-M", "mps2-an386", "-nographic", "-monitor", "none", "-serial",
         "none", "-icount", "shift=0"]
-# Issue 16's targets (n = 3, float): instructions per step, controller flash, RAM per window sample.
+# Issue 16's targets (n = 3, float): instructions per step (the slowest: a real-time budget),
+# controller flash, RAM per window sample.
 MAX_INSTRUCTIONS = 1500
 MAX_FLASH = 8192
 RAM_BASE, RAM_PER_SAMPLE = 256, 4
 # Tolerances, relative to the largest |value| of the host's run. The M4 runs the same C99 with
 # the same IEEE float and double operations (no contraction under -std=c99); only libm differs:
-# newlib's powf (fdlibm) against glibc's in Ψ's e^{1−χ} M^χ, eq. (Psi), one float ulp of u now
-# and then, which the loop carries along. Measured on the paper's loop: trajectory 5.8e-8
-# (x3) and 5.7e-7 (u) relative, the first difference at sample 136 in u; replay 4.4e-7.
+# newlib's powf (fdlibm) against glibc's in Ψ's e^{1−χ} M^χ, eq. (Psi): one float ulp for 32 of
+# the 178 values of M the replay meets, which the loop carries along. Measured on the paper's
+# loop: trajectory 8.0e-8 (x3) and 4.4e-7 (u) relative, the first difference at sample 128 in
+# u with x equal; replay 5.1e-7.
 TRAJECTORY_RTOL = 1e-4
 REPLAY_RTOL = 1e-5  # about 80 float ulp of max |u|
 
@@ -117,6 +122,57 @@ def map_objects(path):
             origin = os.path.basename(m.group(4))
             sizes[origin] = sizes.get(origin, 0) + size
     return sizes
+
+
+SOFT_DOUBLE = re.compile(r"^__(aeabi_[cdl]|\w*df\d|fix\w*df\w*|float\w*df|truncdfsf2|extendsfdf2)")
+
+
+def profile(elf, step_fn, work):
+    """Instructions per step by function, from QEMU's trace of every instruction (one per
+    translation block, -d exec): a step is what runs from main's call of step_fn to the return.
+    Returns the per-step totals and the per-function counts of each step."""
+    log = os.path.join(work, "trace.fifo")
+    if os.path.exists(log):
+        os.remove(log)
+    os.mkfifo(log)
+    one = ["-accel", "tcg,one-insn-per-tb=on"]  # QEMU >= 8.1; older ones spell it -singlestep
+    probe = subprocess.run(["qemu-system-arm", "-M", "mps2-an386", "-accel", "tcg,help"],
+                           capture_output=True, text=True, stdin=subprocess.DEVNULL)
+    if "one-insn-per-tb" not in probe.stdout + probe.stderr:
+        one = ["-singlestep"]
+    console = os.path.join(work, "profile_m4.out")
+    qemu = subprocess.Popen([*QEMU, *one, "-d", "exec,nochain", "-D", log, "-chardev",
+                             f"file,id=semihost,path={console}", "-semihosting-config",
+                             "enable=on,target=native,chardev=semihost", "-kernel", elf],
+                            stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE, text=True)
+    steps, prev, inside = [], "", False
+    with open(log) as trace:
+        for line in trace:
+            f = line.rsplit(None, 1)
+            name = f[-1] if f and not f[-1].endswith("]") else "?"
+            if name == step_fn and prev == "main":
+                steps.append({})
+                inside = True
+            elif name == "main":
+                inside = False
+            if inside:
+                steps[-1][name] = steps[-1].get(name, 0) + 1
+            prev = name
+    err = qemu.communicate(timeout=120)[1]
+    os.remove(log)
+    if qemu.returncode != 0:
+        raise RuntimeError(f"QEMU's trace run failed (exit {qemu.returncode}): {err[-1000:]}")
+    return steps
+
+
+def grouped(counts):
+    """Function counts with libgcc's soft double functions summed into one."""
+    g = {}
+    for name, c in counts.items():
+        key = "soft double (libgcc)" if SOFT_DOUBLE.match(name) else name
+        g[key] = g.get(key, 0) + c
+    return sorted(g.items(), key=lambda kv: -kv[1])
 
 
 def size_of(elf):
@@ -215,7 +271,19 @@ def main():
             run([*cross, *objs, *link, "-Wl,-Map=" + elf + ".map", "-lm", "-o", elf],
                 f"the {variant}-only M4 link")
             links[variant] = (size_of(elf), map_objects(elf + ".map"))
-    except RuntimeError as e:
+        # Where the instructions go: the first steps up to the slowest one, traced.
+        cal_instr, cal_ticks = target["calibration"]
+        per_tick = cal_instr / cal_ticks
+        worst = max(((b - a) * per_tick / r, k) for k, r, b, a, _ in target["slow"])
+        traced = max(200, worst[1] + 1)
+        prof_elf = os.path.join(work, "profile_m4.elf")
+        objs = objects([*loop, os.path.join(m4, "platform.c"), os.path.join(m4, "startup.c"),
+                        ctrl_c], [f"-DDEPLOY_PROFILE_STEPS={traced}"], "profile")
+        run([*cross, *objs, *link, "-lm", "-o", prof_elf], "the M4 profile link")
+        steps = profile(prof_elf, f"{name}_step", work)
+        if len(steps) != min(traced, len(host["x"])):
+            raise RuntimeError(f"the trace shows {len(steps)} steps, not {traced}")
+    except (RuntimeError, OSError, subprocess.TimeoutExpired) as e:
         return fail(str(e))
 
     ok = True
@@ -270,16 +338,29 @@ def main():
             ok = fail(f"the vectors' time stamps are not k*5e-3 (off by {r['max_dt']:.3g} s)") == 0
 
     # 3. Instructions per step.
-    cal_instr, cal_ticks = target["calibration"]
-    per_tick = cal_instr / cal_ticks
-    steps, t_step, t_empty = target["mean"]
-    mean = (t_step - t_empty) * per_tick / steps
-    worst = max(((b - a) * per_tick / r, k) for k, r, b, a, _ in target["slow"])
+    n_steps, t_step, t_empty = target["mean"]
+    mean = (t_step - t_empty) * per_tick / n_steps
     print(f"  calibration: {cal_instr} instructions = {cal_ticks} SysTick ticks, "
           f"{per_tick:.4g} instructions per tick")
-    print(f"  instructions per step: mean {mean:.1f} over {steps} steps, max {worst[0]:.1f} "
+    print(f"  instructions per step: mean {mean:.1f} over {n_steps} steps, max {worst[0]:.1f} "
           f"(sample {worst[1]}, the slowest of {len(target['slow'])} candidates repeated "
           f"{target['slow'][0][1]} times) — target {MAX_INSTRUCTIONS}")
+    totals = [sum(c.values()) for c in steps]
+    mean_counts = {}
+    for c in steps:
+        for f, v in c.items():
+            mean_counts[f] = mean_counts.get(f, 0) + v
+    traced_worst = totals[worst[1]]
+    print(f"  QEMU's instruction trace of the first {len(steps)} steps: mean "
+          f"{sum(totals) / len(totals):.1f}, sample {worst[1]} {traced_worst} (SysTick: "
+          f"{worst[0]:.1f}); the mean step by function: " + ", ".join(
+              f"{f} {v / len(steps):.0f}" for f, v in grouped(mean_counts)[:8]))
+    print(f"  sample {worst[1]} by function: " +
+          ", ".join(f"{f} {v}" for f, v in grouped(steps[worst[1]])[:8]))
+    # The two measurements agree up to the empty call's few instructions subtracted from SysTick's.
+    if abs(traced_worst - worst[0]) > 0.01 * traced_worst + 10:
+        ok = fail(f"SysTick's count of sample {worst[1]} ({worst[0]:.1f}) and the trace's "
+                  f"({traced_worst}) disagree: the timing method is broken") == 0
     if not worst[0] <= MAX_INSTRUCTIONS:
         ok = fail(f"max {worst[0]:.0f} instructions per step > {MAX_INSTRUCTIONS}") == 0
 

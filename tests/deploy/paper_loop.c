@@ -261,8 +261,25 @@ static void timing(void) {
   }
 }
 
+/* DEPLOY_PROFILE_STEPS = K: only the first K steps of the vectors, each called from main, for
+ * QEMU's instruction trace (deploy_test.py attributes every instruction to its function). */
+#ifdef DEPLOY_PROFILE_STEPS
+static void profile(void) {
+  state st;
+  int k;
+  C(_reset)(&st);
+  for (k = 0; k < DEPLOY_PROFILE_STEPS && k < N_SAMPLES; ++k)
+    (void)step_call(&st, C(_vec_t)[k], C(_vec_y)[k], &u_out[k]);
+}
+#endif
+
 int main(void) {
   char line[64], *p;
+#ifdef DEPLOY_PROFILE_STEPS
+  profile();
+  deploy_write("end\n");
+  return 0;
+#endif
   p = put_word(line, "begin");
   p = put_uint(p, (unsigned long)N_ORDER);
   p = put_uint(p, (unsigned long)C(_WINDOW));
