@@ -115,8 +115,8 @@ def map_objects(path):
     text = open(path).read()
     text = text[text.index("Linker script and memory map"):]
     sizes = {}
-    for m in re.finditer(r"^ (\.(?:text|rodata|data|bss)\S*)\s+0x([0-9a-f]+)\s+0x([0-9a-f]+)\s+(\S+)$",
-                         text, re.M):
+    section = r"^ (\.(?:text|rodata|data|bss)\S*)\s+0x([0-9a-f]+)\s+0x([0-9a-f]+)\s+(\S+)$"
+    for m in re.finditer(section, text, re.M):
         size = int(m.group(3), 16)
         if size:
             origin = os.path.basename(m.group(4))
@@ -286,14 +286,14 @@ def main():
     except (RuntimeError, OSError, subprocess.TimeoutExpired) as e:
         return fail(str(e))
 
-    ok = True
+    problems = []  # each printed at the end; any one fails the test
     n = host["order"]
     print(f"deploy.cortex_m4: controller {name} from {gen}: n = {n}, window {host['window']} "
           f"samples, {'float' if host['real_bytes'] == 4 else 'double'}")
 
     # 1. Trajectories.
     if len(host["x"]) != len(target["x"]) or not host["x"]:
-        ok = fail(f"the host printed {len(host['x'])} samples, the M4 {len(target['x'])}") == 0
+        problems.append(f"the host printed {len(host['x'])} samples, the M4 {len(target['x'])}")
     else:
         cols = n + 1  # x_1..x_n, u
         dmax = [0.0] * cols
@@ -312,11 +312,12 @@ def main():
               f"in its scalar): " + ", ".join(
                   f"max|d{l}| = {d:.3g} ({d / v if v else 0:.3g} rel.)"
                   for l, d, v in zip(labels, dmax, vmax)) +
-              ("; bit-identical" if first_diff is None else f"; first difference at k = {first_diff}"))
+              ("; bit-identical" if first_diff is None
+               else f"; first difference at k = {first_diff}"))
         for l, d, v in zip(labels, dmax, vmax):
             if not d <= TRAJECTORY_RTOL * v:
-                ok = fail(f"the M4 trajectory's {l} differs from the host's by {d:.3g} "
-                          f"> {TRAJECTORY_RTOL:g} * max|{l}| = {TRAJECTORY_RTOL * v:.3g}") == 0
+                problems.append(f"the M4 trajectory's {l} differs from the host's by {d:.3g} "
+                                f"> {TRAJECTORY_RTOL:g} * max|{l}| = {TRAJECTORY_RTOL * v:.3g}")
 
     # Informational: the C loop reproduces the library's loop (its y) up to the plant's libm.
     print(f"  the C loop's y against the vectors' y (the library's loop): max|dy| = "
@@ -329,13 +330,14 @@ def main():
               f"{r['max_du']:.3g} ({rel:.3g} of max|u| = {r['max_u']:.4g}), status mismatches "
               f"{r['mismatches']}, non-finite u {r['nonfinite']}")
         if not rel <= REPLAY_RTOL:
-            ok = fail(f"the {who}'s replay: max|du| = {r['max_du']:.3g} > {REPLAY_RTOL:g} * "
-                      f"max|u|") == 0
+            problems.append(f"the {who}'s replay: max|du| = {r['max_du']:.3g} > "
+                            f"{REPLAY_RTOL:g} * max|u|")
         if r["mismatches"] or r["nonfinite"]:
-            ok = fail(f"the {who}'s replay: {r['mismatches']} status mismatches (first at k = "
-                      f"{r['first']}), {r['nonfinite']} non-finite u") == 0
+            problems.append(f"the {who}'s replay: {r['mismatches']} status mismatches (first at "
+                            f"k = {r['first']}), {r['nonfinite']} non-finite u")
         if r["max_dt"] > 1e-12:
-            ok = fail(f"the vectors' time stamps are not k*5e-3 (off by {r['max_dt']:.3g} s)") == 0
+            problems.append(f"the vectors' time stamps are not k*5e-3 (off by "
+                            f"{r['max_dt']:.3g} s)")
 
     # 3. Instructions per step.
     n_steps, t_step, t_empty = target["mean"]
@@ -359,10 +361,10 @@ def main():
           ", ".join(f"{f} {v}" for f, v in grouped(steps[worst[1]])[:8]))
     # The two measurements agree up to the empty call's few instructions subtracted from SysTick's.
     if abs(traced_worst - worst[0]) > 0.01 * traced_worst + 10:
-        ok = fail(f"SysTick's count of sample {worst[1]} ({worst[0]:.1f}) and the trace's "
-                  f"({traced_worst}) disagree: the timing method is broken") == 0
+        problems.append(f"SysTick's count of sample {worst[1]} ({worst[0]:.1f}) and the trace's "
+                        f"({traced_worst}) disagree: the timing method is broken")
     if not worst[0] <= MAX_INSTRUCTIONS:
-        ok = fail(f"max {worst[0]:.0f} instructions per step > {MAX_INSTRUCTIONS}") == 0
+        problems.append(f"max {worst[0]:.0f} instructions per step > {MAX_INSTRUCTIONS}")
 
     # 4. Flash and RAM.
     (cf, cr), cobj = links["controller"]
@@ -375,11 +377,13 @@ def main():
           f"{RAM_BASE} + {RAM_PER_SAMPLE}*{target['window']}; state {target['state_bytes']} B)")
     print("  flash+RAM by object: " + ", ".join(f"{o} {s}" for s, o in extra))
     if flash > MAX_FLASH:
-        ok = fail(f"flash {flash} B > {MAX_FLASH} B") == 0
+        problems.append(f"flash {flash} B > {MAX_FLASH} B")
     if ram > ram_target:
-        ok = fail(f"RAM {ram} B > {ram_target} B") == 0
-    print("deploy.cortex_m4: " + ("PASS" if ok else "FAIL"))
-    return 0 if ok else 1
+        problems.append(f"RAM {ram} B > {ram_target} B")
+    for p in problems:
+        print("deploy.cortex_m4: FAIL: " + p)
+    print("deploy.cortex_m4: " + ("FAIL" if problems else "PASS"))
+    return 1 if problems else 0
 
 
 if __name__ == "__main__":
