@@ -263,10 +263,11 @@ def main():
 
         # Controller-only links: with and without the controller.
         links = {}
-        for variant, extra in (("controller", []), ("baseline", ["-DDEPLOY_BASELINE"])):
+        for variant, extra in (("controller", ["-fstack-usage"]),
+                               ("baseline", ["-DDEPLOY_BASELINE"])):
             elf = os.path.join(work, f"{variant}_only_m4.elf")
             srcs = [os.path.join(HERE, "controller_only.c"), os.path.join(m4, "platform.c"),
-                    os.path.join(m4, "startup.c")] + ([ctrl_c] if not extra else [])
+                    os.path.join(m4, "startup.c")] + ([ctrl_c] if variant == "controller" else [])
             objs = objects(srcs, extra, variant)
             run([*cross, *objs, *link, "-Wl,-Map=" + elf + ".map", "-lm", "-o", elf],
                 f"the {variant}-only M4 link")
@@ -375,6 +376,15 @@ def main():
                    reverse=True)
     print(f"  flash {flash} B (target {MAX_FLASH}), RAM {ram} B (target {ram_target} = "
           f"{RAM_BASE} + {RAM_PER_SAMPLE}*{target['window']}; state {target['state_bytes']} B)")
+    frames = {}
+    su = os.path.join(work, "controller", f"{name}.su")
+    if os.path.exists(su):
+        for line in open(su):
+            f = line.split()
+            if len(f) >= 2:
+                frames[f[0].rsplit(":", 1)[-1]] = int(f[1])
+    print(f"  stack: {name}_step's own frame {frames.get(name + '_step', '?')} B (-fstack-usage; "
+          "not in the RAM figure, which is the state and static data)")
     print("  flash+RAM by object: " + ", ".join(f"{o} {s}" for s, o in extra))
     if flash > MAX_FLASH:
         problems.append(f"flash {flash} B > {MAX_FLASH} B")
