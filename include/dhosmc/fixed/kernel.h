@@ -92,11 +92,13 @@ typedef struct {
 /* λ where λ^{-r}, r ≤ 20, cannot overflow: the fast path of the feedback. */
 #define DHOSMC_K_LAMBDA_LO 0x1p-6f
 #define DHOSMC_K_LAMBDA_HI 0x1p6f
+#define DHOSMC_K_REAL_MAX 0x1.fffffep127f
 #else
 #define DHOSMC_K_TOL 0x1p-27
 #define DHOSMC_K_EPS 0x1p-52
 #define DHOSMC_K_LAMBDA_LO 1e-12
 #define DHOSMC_K_LAMBDA_HI 1e12
+#define DHOSMC_K_REAL_MAX 0x1.fffffffffffffp1023
 #endif
 /* Iterations of the norm's solver; the adversarial search of the tests finds far fewer. */
 #define DHOSMC_K_MAX_ITERATIONS 60
@@ -262,7 +264,7 @@ static inline DHOSMC_REAL DHOSMC_FN(norm)(int n, const DHOSMC_REAL* P,
     if (x0 > (DHOSMC_REAL)0x1p-20 && x0 < (DHOSMC_REAL)0x1p20) x = x0;
   }
   for (it = 1; it <= DHOSMC_K_MAX_ITERATIONS; ++it) {
-    DHOSMC_REAL q = 0, s1 = 0, p = x, d, next;
+    DHOSMC_REAL q = 0, s1 = 0, p = x, d, step, lnq, next;
     int converged;
     for (i = n - 1; i >= 0; --i) { /* z_i = ys_i x^{r_i}, r_i = n − i */
       z[i] = ys[i] * p;
@@ -292,24 +294,31 @@ static inline DHOSMC_REAL DHOSMC_FN(norm)(int n, const DHOSMC_REAL* P,
     if (!(s1 > (DHOSMC_REAL)0)) { /* rounding or overflow: bisect */
       d = (DHOSMC_REAL)1;
       next = -(DHOSMC_REAL)1;
-    } else if (q >= (DHOSMC_REAL)0.25 && q <= (DHOSMC_REAL)4) {
-      /* ln q = 2 atanh u, u = (q − 1)/(q + 1), |u| ≤ 0.6 (truncation 2u⁹/9 < 0.003) */
-      const DHOSMC_REAL u = (q - (DHOSMC_REAL)1) / (q + (DHOSMC_REAL)1), u2 = u * u;
-      const DHOSMC_REAL lnq =
-          (DHOSMC_REAL)2 * u *
-          ((DHOSMC_REAL)1 +
-           u2 * ((DHOSMC_REAL)(1.0 / 3) + u2 * ((DHOSMC_REAL)0.2 + u2 * (DHOSMC_REAL)(1.0 / 7))));
-      d = -lnq * (q / s1);
-      if (d >= (DHOSMC_REAL)-1 && d <= (DHOSMC_REAL)1) /* e^d to d⁵ (truncation d⁶/720) */
-        next = x + x * (d * ((DHOSMC_REAL)1 +
-                             d * ((DHOSMC_REAL)0.5 +
-                                  d * ((DHOSMC_REAL)(1.0 / 6) +
-                                       d * ((DHOSMC_REAL)(1.0 / 24) + d * (DHOSMC_REAL)(1.0 / 120))))));
-      else
-        next = DHOSMC_FN(rough_exp_times)(x, d);
     } else {
-      d = -DHOSMC_FN(rough_ln)(q) * (q / s1); /* d ln q/d ln x = S_1/q */
-      next = DHOSMC_FN(rough_exp_times)(x, d);
+      if (q >= (DHOSMC_REAL)0.25 && q <= (DHOSMC_REAL)4) {
+        /* ln q = 2 atanh u, u = (q − 1)/(q + 1), |u| ≤ 0.6 (truncation 2u⁹/9 < 0.003) */
+        const DHOSMC_REAL u = (q - (DHOSMC_REAL)1) / (q + (DHOSMC_REAL)1), u2 = u * u;
+        lnq = (DHOSMC_REAL)2 * u *
+              ((DHOSMC_REAL)1 +
+               u2 * ((DHOSMC_REAL)(1.0 / 3) + u2 * ((DHOSMC_REAL)0.2 + u2 * (DHOSMC_REAL)(1.0 / 7))));
+      } else {
+        lnq = DHOSMC_FN(rough_ln)(q);
+      }
+      d = -lnq * (q / s1); /* the Newton step: d ln q/d ln x = S_1/q */
+      /* Below the root where q is flat (slope < 2, the least power of x: terms cancel), the
+       * slope rises before the root and Newton would overshoot by orders of magnitude (the
+       * paper's P, noisy y): a large step assumes the slope 2 instead. */
+      step = q < (DHOSMC_REAL)1 && (DHOSMC_REAL)2 * q > s1 && d > (DHOSMC_REAL)1
+                 ? (DHOSMC_REAL)-0.5 * lnq
+                 : d;
+      if (step >= (DHOSMC_REAL)-1 && step <= (DHOSMC_REAL)1) /* e^step to step⁵ (error step⁶/720) */
+        next = x + x * (step * ((DHOSMC_REAL)1 +
+                                step * ((DHOSMC_REAL)0.5 +
+                                        step * ((DHOSMC_REAL)(1.0 / 6) +
+                                                step * ((DHOSMC_REAL)(1.0 / 24) +
+                                                        step * (DHOSMC_REAL)(1.0 / 120))))));
+      else
+        next = DHOSMC_FN(rough_exp_times)(x, step);
     }
     /* A step this small is within the bracket up to rounding: accept its end. */
     converged = (d < (DHOSMC_REAL)0 ? -d : d) <= DHOSMC_K_TOL;
@@ -343,7 +352,8 @@ static inline DHOSMC_REAL DHOSMC_FN(feedback)(int n, const DHOSMC_REAL* K, DHOSM
                                               const DHOSMC_REAL* y) {
   DHOSMC_REAL u = 0, p, inv;
   int i;
-  if (lambda == (DHOSMC_REAL)0) return 0;
+  /* λ = inf (V beyond the scalar's range): D_r(λ⁻¹) y = 0. */
+  if (lambda == (DHOSMC_REAL)0 || !DHOSMC_FN(finite)(lambda)) return 0;
   if (lambda > DHOSMC_K_LAMBDA_LO && lambda < DHOSMC_K_LAMBDA_HI) {
     inv = (DHOSMC_REAL)1 / lambda;
     p = inv;
@@ -357,8 +367,8 @@ static inline DHOSMC_REAL DHOSMC_FN(feedback)(int n, const DHOSMC_REAL* K, DHOSM
     const DHOSMC_REAL m = DHOSMC_FN(scale2)(lambda, -e);
     inv = (DHOSMC_REAL)1 / m;
     p = inv;
-    for (i = n - 1; i >= 0; --i) {
-      u += K[i] * DHOSMC_FN(scale2)(y[i] * p, -e * (n - i));
+    for (i = n - 1; i >= 0; --i) { /* scaled first: y_i m^{-r} alone may overflow (|y_i| ≈ max) */
+      u += K[i] * (DHOSMC_FN(scale2)(y[i], -e * (n - i)) * p);
       p *= inv;
     }
     return u;
@@ -528,12 +538,63 @@ static inline int DHOSMC_FN(ilf_admit)(const DHOSMC_FN(ilf_params) * p, DHOSMC_F
   return bins;
 }
 
+/* log2 |x| for x ≠ 0 finite, to 0.09: |x| = m 2^e, log2 m ≈ 2m − 2 (as rough_ln). */
+static inline DHOSMC_REAL DHOSMC_FN(rough_log2)(DHOSMC_REAL x) {
+  const int e = DHOSMC_FN(exponent)(x);
+  const DHOSMC_REAL m = DHOSMC_FN(scale2)(x < (DHOSMC_REAL)0 ? -x : x, -e);
+  return (DHOSMC_REAL)e + (DHOSMC_REAL)2 * m - (DHOSMC_REAL)2;
+}
+
+/* The sign of K D_r(λ⁻¹) y when it is beyond the scalar's range: that of its largest term
+ * K_i y_i λ^{-r_i}, compared by rough log2 (which cannot overflow; terms within a few binades of
+ * each other are a tie, the first kept); 0 if all terms are 0. */
+static inline int DHOSMC_FN(feedback_sign)(int n, const DHOSMC_REAL* K, DHOSMC_REAL lambda,
+                                           const DHOSMC_REAL* y) {
+  const DHOSMC_REAL l = DHOSMC_FN(rough_log2)(lambda);
+  DHOSMC_REAL top = 0;
+  int i, sign = 0;
+  for (i = 0; i < n; ++i) {
+    DHOSMC_REAL m;
+    if (K[i] == (DHOSMC_REAL)0 || y[i] == (DHOSMC_REAL)0) continue;
+    m = DHOSMC_FN(rough_log2)(K[i]) + DHOSMC_FN(rough_log2)(y[i]) - (DHOSMC_REAL)(n - i) * l;
+    if (sign == 0 || m > top) {
+      top = m;
+      sign = (K[i] > (DHOSMC_REAL)0) == (y[i] > (DHOSMC_REAL)0) ? 1 : -1;
+    }
+  }
+  return sign;
+}
+
+/* u of the law for λ, saturated. A u that overflowed the scalar (inf, or NaN from inf − inf: λ
+ * far below V through v_max, or K, y near the scalar's limits) is never output: it saturates at
+ * ±u_max (±the largest finite value for u_max = inf) with the sign of its largest term. */
 static inline DHOSMC_REAL DHOSMC_FN(ilf_law)(const DHOSMC_FN(ilf_params) * p, DHOSMC_REAL lambda,
                                              const DHOSMC_REAL* y, unsigned* status) {
   const DHOSMC_REAL u = p->semi_implicit
                             ? DHOSMC_FN(semi_implicit_feedback)(p->n, p->K, lambda, p->step, y)
                             : DHOSMC_FN(feedback)(p->n, p->K, lambda, y);
+  if (!DHOSMC_FN(finite)(u)) {
+    const DHOSMC_REAL top = DHOSMC_FN(finite)(p->u_max) ? p->u_max : DHOSMC_K_REAL_MAX;
+    const int sign = DHOSMC_FN(feedback_sign)(p->n, p->K, lambda, y);
+    if (sign == 0) return 0; /* every term has K_i = 0 or y_i = 0 (0·inf made the NaN): u = 0 */
+    *status |= DHOSMC_STATUS_SATURATED;
+    return (DHOSMC_REAL)sign * top;
+  }
   return DHOSMC_FN(saturate)(u, p->u_max, status);
+}
+
+/* A finite y whose V_y exceeds the scalar's range (y near its limits): treated as a non-finite
+ * y (u held or 0, nothing fed), since an infinite V in the window would make Ψ infinite (or NaN
+ * through e^{1−χ} M = 0·inf) for η seconds. */
+static inline unsigned DHOSMC_FN(overflowed_norm)(const DHOSMC_FN(ilf_params) * p,
+                                                  const DHOSMC_FN(ilf_state) * s, DHOSMC_REAL* u,
+                                                  DHOSMC_FN(step_info) * info, unsigned status) {
+  *u = p->hold_on_nonfinite ? s->last_u : 0;
+  if (info) {
+    info->V = 0;
+    info->psi = 0;
+  }
+  return status | DHOSMC_STATUS_NONFINITE;
 }
 
 /* The delayed HOSMC given V = V_y(y_k) (computed by the caller: the norm or a batch of them). */
@@ -544,7 +605,8 @@ static inline unsigned DHOSMC_FN(delayed_step_with_norm)(const DHOSMC_FN(ilf_par
                                                          DHOSMC_FN(step_info) * info,
                                                          unsigned status) {
   DHOSMC_REAL M, psi;
-  if (V > (DHOSMC_REAL)0 && DHOSMC_FN(finite)(V)) s->last_V = V;
+  if (!DHOSMC_FN(finite)(V)) return DHOSMC_FN(overflowed_norm)(p, s, u, info, status);
+  if (V > (DHOSMC_REAL)0) s->last_V = V;
   /* Before t_0 the window holds V_y(y(t_0)): the first sample itself, nothing to pre-fill. */
   M = DHOSMC_FN(window_add)(&s->win, bins, V);
   if (!(M == s->last_M)) { /* M changes only when a sample enters or leaves the window */
@@ -591,7 +653,8 @@ static inline unsigned DHOSMC_FN(hosmc_step_with_norm)(const DHOSMC_FN(ilf_param
                                                        DHOSMC_REAL* u, DHOSMC_FN(step_info) * info,
                                                        unsigned status) {
   DHOSMC_REAL lambda = V;
-  if (V > (DHOSMC_REAL)0 && DHOSMC_FN(finite)(V)) s->last_V = V;
+  if (!DHOSMC_FN(finite)(V)) return DHOSMC_FN(overflowed_norm)(p, s, u, info, status);
+  if (V > (DHOSMC_REAL)0) s->last_V = V;
   if (V != (DHOSMC_REAL)0) {
     if (lambda < p->v_min) lambda = p->v_min;
     if (lambda > p->v_max) lambda = p->v_max;
@@ -659,6 +722,7 @@ static inline void DHOSMC_FN(levant_update)(const DHOSMC_FN(levant_params) * p, 
 
 #undef DHOSMC_K_TOL
 #undef DHOSMC_K_EPS
+#undef DHOSMC_K_REAL_MAX
 #undef DHOSMC_K_LAMBDA_LO
 #undef DHOSMC_K_LAMBDA_HI
 #undef DHOSMC_K_MAX_ITERATIONS
