@@ -49,6 +49,23 @@ dhosmc_layer(core src/input.cpp src/error.cpp src/model/*.cpp src/control/*.cpp)
 target_link_libraries(dhosmc_core PUBLIC Eigen3::Eigen)
 set(DHOSMC_LAYERS dhosmc_core)
 
+# The C API (include/dhosmc.h, C99): kernel.h for double and for float behind caller storage and
+# status codes; C only (no C++ runtime, no Eigen), for C, Rust FFI or a Simulink S-function.
+add_library(dhosmc_c STATIC src/c_api/dhosmc.c)
+add_library(dhosmc::c ALIAS dhosmc_c)
+target_include_directories(dhosmc_c PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+set_target_properties(dhosmc_c PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF
+                                          POSITION_INDEPENDENT_CODE ON EXPORT_NAME c)
+# The flags of the C++ layers (the same bits as dhosmc::fixed); the storage is the caller's memory
+# seen through the header struct, so no type-based alias analysis.
+target_compile_options(dhosmc_c PRIVATE -Wall -Wextra -pedantic -fno-math-errno -ffp-contract=off
+                                        -fno-strict-aliasing)
+if(UNIX)
+  target_link_libraries(dhosmc_c PRIVATE m)
+endif()
+list(APPEND DHOSMC_LAYERS dhosmc_c)
+
 # DHOSMC_CORE_ONLY: dhosmc::core and its tests alone, with Eigen and GoogleTest only — the
 # configuration of a cross build for a controller board (scripts/cross_check.sh).
 option(DHOSMC_CORE_ONLY "Build only dhosmc::core (model + control) and its tests" OFF)
@@ -154,6 +171,7 @@ if(DHOSMC_BUILD_CLI)
   install(TARGETS dhosmc_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
 install(DIRECTORY include/dhosmc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES include/dhosmc.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 set(DHOSMC_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/dhosmc)
 install(EXPORT dhosmcTargets NAMESPACE dhosmc:: DESTINATION ${DHOSMC_CMAKE_DIR})
 include(CMakePackageConfigHelpers)

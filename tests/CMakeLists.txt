@@ -5,13 +5,14 @@ include(GoogleTest)
 file(GLOB_RECURSE DHOSMC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 list(FILTER DHOSMC_TEST_SOURCES EXCLUDE REGEX "/alloc/")
 add_executable(dhosmc_tests ${DHOSMC_TEST_SOURCES})
-target_link_libraries(dhosmc_tests PRIVATE dhosmc GTest::gtest_main nlohmann_json::nlohmann_json)
+target_link_libraries(dhosmc_tests PRIVATE dhosmc dhosmc_c GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_definitions(dhosmc_tests PRIVATE
   DHOSMC_CLI="$<TARGET_FILE:dhosmc_cli>"
   DHOSMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   DHOSMC_VERSION="${PROJECT_VERSION}")
 add_dependencies(dhosmc_tests dhosmc_cli)
 gtest_discover_tests(dhosmc_tests DISCOVERY_TIMEOUT 60)
+add_subdirectory(c_api)  # the C API from a C99 program
 
 # Hot paths allocate nothing: a separate binary that counts every malloc (it replaces malloc, so
 # it cannot run under AddressSanitizer, which does too).
