@@ -210,7 +210,7 @@ static inline DHOSMC_REAL DHOSMC_FN(norm)(int n, const DHOSMC_REAL* P,
   }
   for (it = 1; it <= DHOSMC_K_MAX_ITERATIONS; ++it) {
     DHOSMC_REAL q = 0, s1 = 0, p = x, d, next;
-    int converged;
+    int converged, overflow;
     for (i = n - 1; i >= 0; --i) { /* z_i = ys_i x^{r_i}, r_i = n − i */
       z[i] = ys[i] * p;
       p *= x;
@@ -221,7 +221,10 @@ static inline DHOSMC_REAL DHOSMC_FN(norm)(int n, const DHOSMC_REAL* P,
       q += z[i] * w;
       s1 += (DHOSMC_REAL)(2 * (n - i)) * (z[i] * w);
     }
-    if (q > (DHOSMC_REAL)1) {
+    /* q or S_1 overflowed (inf, or NaN from inf − inf): x is far above the root (y is finite, so
+     * only a large x overflows). Above 1, and bisect: neither Newton step is defined. */
+    overflow = !DHOSMC_FN(finite)(q) || !DHOSMC_FN(finite)(s1);
+    if (q > (DHOSMC_REAL)1 || overflow) {
       hi = x;
       has_hi = 1;
     } else if (q < (DHOSMC_REAL)1) {
@@ -230,7 +233,7 @@ static inline DHOSMC_REAL DHOSMC_FN(norm)(int n, const DHOSMC_REAL* P,
       if (iterations) *iterations = it;
       return DHOSMC_M(ldexp)((DHOSMC_REAL)1 / x, k);
     }
-    if (!(s1 > (DHOSMC_REAL)0)) s1 = (DHOSMC_REAL)0; /* rounding: bisect */
+    if (!(s1 > (DHOSMC_REAL)0) || overflow) s1 = (DHOSMC_REAL)0; /* rounding, overflow: bisect */
     if (q <= (DHOSMC_REAL)4 && q >= (DHOSMC_REAL)0.25 && s1 > (DHOSMC_REAL)0) {
       d = ((DHOSMC_REAL)1 - q) / s1; /* Newton in x: x − (q − 1)/q'(x), q'(x) = S_1/x */
       next = x + x * d;
