@@ -159,8 +159,10 @@ int dhosmcf_init(void* storage, size_t bytes, const dhosmcf_config* config);
 /* One sample: y (n values) at time t (seconds, double even for float: a float clock loses the
  * step after minutes). *u gets the control; info (may be NULL) gets V, Ψ and the iteration
  * count. Returns the DHOSMC_STATUS_* bits: kernel.h's rules (a t not after the last sample is
- * rejected, u held; a non-finite y gives u held or 0 and feeds nothing; an early sample is merged
- * into its bin; a gap holds V), or DHOSMC_STATUS_INVALID. */
+ * rejected, u held; a non-finite y, or one whose V overflows the scalar, gives u held or 0 and
+ * feeds nothing; an early sample is merged into its bin; a gap holds V; a u beyond the scalar's
+ * range saturates at ±u_max, or ±the largest finite value, flagged SATURATED), or
+ * DHOSMC_STATUS_INVALID. u is finite with |u| ≤ u_max whatever the input. */
 unsigned dhosmc_step(void* storage, double t, const double* y, double* u, dhosmc_info* info);
 unsigned dhosmcf_step(void* storage, double t, const float* y, float* u, dhosmcf_info* info);
 

@@ -7,7 +7,7 @@ cd "$(dirname "$0")/.."
 secs=${1:-20}
 shift || true
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(norm expression scenario design)
+[ ${#targets[@]} -gt 0 ] || targets=(norm expression scenario design c_api)
 CC=clang CXX=clang++ BUILD_DIR=build-fuzz BUILD_TYPE=RelWithDebInfo scripts/build.sh \
   -DDHOSMC_BUILD_FUZZERS=ON -DDHOSMC_BUILD_TESTS=OFF -DDHOSMC_BUILD_BENCH=OFF \
   -DDHOSMC_WITH_MPI=OFF -DDHOSMC_BUILD_PYTHON=OFF -DDHOSMC_BUILD_MEX=OFF \

@@ -582,3 +582,110 @@ TEST(CApi, FloatNormWarmStartOverflow) {
 }
 
 }  // namespace
+
+namespace {
+
+// An ILF float controller of the paper's design with the given clamps.
+struct FloatIlf {
+  std::array<float, 3> K, P;
+  std::array<float, 9> P9;
+  Storage mem{DHOSMCF_STORAGE_BYTES(3, 1)};
+  FloatIlf(float v_max, float u_max) {
+    for (int i = 0; i < 3; ++i) K[i] = float(kK[i]);
+    for (int i = 0; i < 9; ++i) P9[i] = float(kP[i]);
+    dhosmcf_config c;
+    dhosmcf_config_default(&c);
+    c.kind = DHOSMC_ILF;
+    c.n = 3;
+    c.K = K.data();
+    c.P = P9.data();
+    c.step = 5e-3f;
+    c.v_max = v_max;
+    c.u_max = u_max;
+    EXPECT_EQ(dhosmcf_init(mem.data(), mem.bytes(), &c), DHOSMC_OK);
+  }
+  unsigned step(double t, const float* y, float* u) {
+    return dhosmcf_step(mem.data(), t, y, u, nullptr);
+  }
+};
+
+// The feedback beyond float's range (λ = v_max far below V): never inf or NaN, but ±u_max (or
+// ±FLT_MAX without u_max) with the sign of the largest term, flagged saturated.
+TEST(CApi, OverflowedFeedbackSaturates) {
+  const float fmax = std::numeric_limits<float>::max();
+  // K_1 y_1 λ^-3 = −310.4e20·1e18 = −3.1e40 alone overflows: u = −FLT_MAX.
+  const float y1[3] = {1e20f, 0, 0};
+  // K_1 y_1 λ^-3 = −3.1e40 and K_2 y_2 λ^-2 = +9.2e41 both overflow (inf − inf = NaN): the
+  // second is larger, u = +u_max.
+  const float y2[3] = {1e20f, -1e28f, 0};
+  float u = 0;
+  FloatIlf none(1e-6f, INFINITY), fifty(1e-6f, 50.0f);
+  EXPECT_EQ(none.step(0.0, y1, &u), DHOSMC_STATUS_SATURATED);
+  EXPECT_EQ(u, -fmax);
+  EXPECT_EQ(none.step(0.005, y2, &u), DHOSMC_STATUS_SATURATED);
+  EXPECT_EQ(u, fmax);
+  EXPECT_EQ(fifty.step(0.0, y1, &u), DHOSMC_STATUS_SATURATED);
+  EXPECT_EQ(u, -50.0f);
+  EXPECT_EQ(fifty.step(0.005, y2, &u), DHOSMC_STATUS_SATURATED);
+  EXPECT_EQ(u, 50.0f);
+}
+
+// |y_n| near FLT_MAX with λ = V > 2^6 (the exactly scaled branch of the feedback): u is the
+// bounded K D_r(V⁻¹) y (zᵀPz = 1), as in double; y_n m^{-1} alone used to overflow to inf.
+TEST(CApi, FeedbackOfHugeYIsFinite) {
+  FloatIlf f(INFINITY, INFINITY);
+  const float y[3] = {0, 0, -3e38f};
+  float u = 0;
+  EXPECT_EQ(f.step(0.0, y, &u), 0u);
+  dhosmc_config c;
+  dhosmc_config_default(&c);
+  c.kind = DHOSMC_ILF;
+  c.n = 3;
+  std::array<double, 3> K;
+  std::array<double, 9> P;
+  for (int i = 0; i < 3; ++i) K[i] = f.K[i];
+  for (int i = 0; i < 9; ++i) P[i] = f.P9[i];
+  c.K = K.data();
+  c.P = P.data();
+  c.step = 5e-3;
+  Storage mem(DHOSMC_STORAGE_BYTES(3, 1));
+  ASSERT_EQ(dhosmc_init(mem.data(), mem.bytes(), &c), DHOSMC_OK);
+  const double yd[3] = {0, 0, -3e38};
+  double ud = 0;
+  EXPECT_EQ(dhosmc_step(mem.data(), 0.0, yd, &ud, nullptr), 0u);
+  EXPECT_TRUE(std::isfinite(u));
+  EXPECT_NEAR(u, ud, 1e-5 * std::abs(ud));
+  EXPECT_GT(ud, 0);  // −12 z_3, z_3 < 0
+}
+
+// A finite y whose V exceeds float's range (V ≈ |y_3| √P_33 ≫ FLT_MAX): a non-finite sample,
+// u held, nothing fed; the next ordinary sample is a gap, not an infinite Ψ for η seconds.
+TEST(CApi, OverflowedNormIsANonFiniteSample) {
+  std::array<float, 3> K;
+  std::array<float, 9> P;
+  for (int i = 0; i < 3; ++i) K[i] = float(kK[i]);
+  for (int i = 0; i < 9; ++i) P[i] = float(kP[i]);
+  P[8] = 1e20f;  // still P ≻ 0 and P G + G P ≻ 0
+  for (int zero = 0; zero <= 1; ++zero) {
+    dhosmcf_config c;
+    dhosmcf_config_default(&c);
+    c.n = 3;
+    c.K = K.data();
+    c.P = P.data();
+    c.step = 5e-3f;
+    c.on_nonfinite = zero ? DHOSMC_ZERO : DHOSMC_HOLD;
+    Storage mem(DHOSMCF_STORAGE_BYTES(3, 21));
+    ASSERT_EQ(dhosmcf_init(mem.data(), mem.bytes(), &c), DHOSMC_OK);
+    const float y[3] = {0.1f, 1.0f, 3.0f}, huge[3] = {0.1f, 1.0f, 1e30f};
+    float u0 = 0, u1 = 1, u2 = 0;
+    dhosmcf_info info{};
+    ASSERT_EQ(dhosmcf_step(mem.data(), 0.0, y, &u0, &info), 0u);
+    EXPECT_EQ(dhosmcf_step(mem.data(), 0.005, huge, &u1, &info), DHOSMC_STATUS_NONFINITE);
+    EXPECT_EQ(u1, zero ? 0.0f : u0);
+    EXPECT_EQ(info.V, 0.0f);
+    EXPECT_EQ(dhosmcf_step(mem.data(), 0.010, y, &u2, &info), DHOSMC_STATUS_GAP);
+    EXPECT_TRUE(std::isfinite(info.psi) && std::isfinite(u2) && u2 != 0.0f);
+  }
+}
+
+}  // namespace

@@ -5,3 +5,7 @@ foreach(target norm expression scenario design)
   target_link_libraries(fuzz_${target} PRIVATE dhosmc)
   target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
 endforeach()
+# The C API (dhosmc.h): C library and the header-only kernel only.
+add_executable(fuzz_c_api fuzz_c_api.cpp)
+target_link_libraries(fuzz_c_api PRIVATE dhosmc_c)
+target_link_options(fuzz_c_api PRIVATE -fsanitize=fuzzer)

@@ -92,11 +92,13 @@ typedef struct {
 /* λ where λ^{-r}, r ≤ 20, cannot overflow: the fast path of the feedback. */
 #define DHOSMC_K_LAMBDA_LO 0x1p-6f
 #define DHOSMC_K_LAMBDA_HI 0x1p6f
+#define DHOSMC_K_REAL_MAX 0x1.fffffep127f
 #else
 #define DHOSMC_K_TOL 0x1p-27
 #define DHOSMC_K_EPS 0x1p-52
 #define DHOSMC_K_LAMBDA_LO 1e-12
 #define DHOSMC_K_LAMBDA_HI 1e12
+#define DHOSMC_K_REAL_MAX 0x1.fffffffffffffp1023
 #endif
 /* Iterations of the norm's solver; the adversarial search of the tests finds far fewer. */
 #define DHOSMC_K_MAX_ITERATIONS 60
@@ -276,7 +278,8 @@ static inline DHOSMC_REAL DHOSMC_FN(feedback)(int n, const DHOSMC_REAL* K, DHOSM
                                               const DHOSMC_REAL* y) {
   DHOSMC_REAL u = 0, p, inv;
   int i;
-  if (lambda == (DHOSMC_REAL)0) return 0;
+  /* λ = inf (V beyond the scalar's range): D_r(λ⁻¹) y = 0, and frexp would leave e unset. */
+  if (lambda == (DHOSMC_REAL)0 || !DHOSMC_FN(finite)(lambda)) return 0;
   if (lambda > DHOSMC_K_LAMBDA_LO && lambda < DHOSMC_K_LAMBDA_HI) {
     inv = (DHOSMC_REAL)1 / lambda;
     p = inv;
@@ -290,8 +293,8 @@ static inline DHOSMC_REAL DHOSMC_FN(feedback)(int n, const DHOSMC_REAL* K, DHOSM
     const DHOSMC_REAL m = DHOSMC_M(frexp)(lambda, &e);
     inv = (DHOSMC_REAL)1 / m;
     p = inv;
-    for (i = n - 1; i >= 0; --i) {
-      u += K[i] * DHOSMC_M(ldexp)(y[i] * p, -e * (n - i));
+    for (i = n - 1; i >= 0; --i) { /* scaled first: y_i m^{-r} alone may overflow (|y_i| ≈ max) */
+      u += K[i] * (DHOSMC_M(ldexp)(y[i], -e * (n - i)) * p);
       p *= inv;
     }
     return u;
@@ -457,12 +460,49 @@ static inline int DHOSMC_FN(ilf_admit)(const DHOSMC_FN(ilf_params) * p, DHOSMC_F
   return bins;
 }
 
+/* The sign of K D_r(λ⁻¹) y when it is beyond the scalar's range: that of its largest term
+ * K_i y_i λ^{-r_i}, compared by log2 in double (which cannot overflow); 0 if all terms are 0. */
+static inline int DHOSMC_FN(feedback_sign)(int n, const DHOSMC_REAL* K, DHOSMC_REAL lambda,
+                                           const DHOSMC_REAL* y) {
+  const double l = log2((double)lambda);
+  double top = 0.0;
+  int i, sign = 0;
+  for (i = 0; i < n; ++i) {
+    double m;
+    if (K[i] == (DHOSMC_REAL)0 || y[i] == (DHOSMC_REAL)0) continue;
+    m = log2(fabs((double)K[i])) + log2(fabs((double)y[i])) - (double)(n - i) * l;
+    if (sign == 0 || m > top) {
+      top = m;
+      sign = (K[i] > (DHOSMC_REAL)0) == (y[i] > (DHOSMC_REAL)0) ? 1 : -1;
+    }
+  }
+  return sign;
+}
+
+/* u of the law for λ, saturated. A u that overflowed the scalar (inf, or NaN from inf − inf: λ
+ * far below V through v_max, or K, y near the scalar's limits) is never output: it saturates at
+ * ±u_max (±the largest finite value for u_max = inf) with the sign of its largest term. */
 static inline DHOSMC_REAL DHOSMC_FN(ilf_law)(const DHOSMC_FN(ilf_params) * p, DHOSMC_REAL lambda,
                                              const DHOSMC_REAL* y, unsigned* status) {
   const DHOSMC_REAL u = p->semi_implicit
                             ? DHOSMC_FN(semi_implicit_feedback)(p->n, p->K, lambda, p->step, y)
                             : DHOSMC_FN(feedback)(p->n, p->K, lambda, y);
+  if (!DHOSMC_FN(finite)(u)) {
+    const DHOSMC_REAL top = DHOSMC_FN(finite)(p->u_max) ? p->u_max : DHOSMC_K_REAL_MAX;
+    *status |= DHOSMC_STATUS_SATURATED;
+    return (DHOSMC_REAL)DHOSMC_FN(feedback_sign)(p->n, p->K, lambda, y) * top;
+  }
   return DHOSMC_FN(saturate)(u, p->u_max, status);
+}
+
+/* A finite y whose V_y exceeds the scalar's range (y near its limits): treated as a non-finite
+ * y (u held or 0, nothing fed), since an infinite V in the window would make Ψ infinite (or NaN
+ * through e^{1−χ} M = 0·inf) for η seconds. */
+static inline unsigned DHOSMC_FN(overflowed_norm)(const DHOSMC_FN(ilf_params) * p,
+                                                  const DHOSMC_FN(ilf_state) * s, DHOSMC_REAL* u,
+                                                  unsigned status) {
+  *u = p->hold_on_nonfinite ? s->last_u : 0;
+  return status | DHOSMC_STATUS_NONFINITE;
 }
 
 /* The delayed HOSMC given V = V_y(y_k) (computed by the caller: the norm or a batch of them). */
@@ -510,6 +550,7 @@ static inline unsigned DHOSMC_FN(delayed_step)(const DHOSMC_FN(ilf_params) * p,
   if (bins < 0) return status;
   V = DHOSMC_FN(norm)(p->n, p->P, p->half_log2_diag, y, s->last_V, &it, &status);
   if (info) info->iterations = it;
+  if (!DHOSMC_FN(finite)(V)) return DHOSMC_FN(overflowed_norm)(p, s, u, status);
   return DHOSMC_FN(delayed_step_with_norm)(p, s, t, y, V, bins, u, info, status);
 }
 
@@ -552,6 +593,7 @@ static inline unsigned DHOSMC_FN(hosmc_step)(const DHOSMC_FN(ilf_params) * p,
   if (bins < 0) return status;
   V = DHOSMC_FN(norm)(p->n, p->P, p->half_log2_diag, y, s->last_V, &it, &status);
   if (info) info->iterations = it;
+  if (!DHOSMC_FN(finite)(V)) return DHOSMC_FN(overflowed_norm)(p, s, u, status);
   return DHOSMC_FN(hosmc_step_with_norm)(p, s, t, y, V, u, info, status);
 }
 
@@ -590,5 +632,6 @@ static inline void DHOSMC_FN(levant_update)(const DHOSMC_FN(levant_params) * p, 
 #undef DHOSMC_K_EPS
 #undef DHOSMC_K_LAMBDA_LO
 #undef DHOSMC_K_LAMBDA_HI
+#undef DHOSMC_K_REAL_MAX
 #undef DHOSMC_K_MAX_ITERATIONS
 #endif /* DHOSMC_KERNEL_TYPES_ONLY */
