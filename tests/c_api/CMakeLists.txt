@@ -10,3 +10,13 @@ if(UNIX)
   target_link_libraries(dhosmc_c99_program PRIVATE m)
 endif()
 add_test(NAME c_api.c99_program COMMAND dhosmc_c99_program)
+
+# The installed C API: find_package(dhosmc) → dhosmc::c from a C-only project, and a plain cc
+# line against the installed header and libdhosmc_c.a (not in a sanitizer build, whose library
+# only links with the sanitizer runtime).
+if(NOT DHOSMC_SANITIZE)
+  add_test(NAME c_api.package
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package/test_c_package.sh ${PROJECT_BINARY_DIR}
+                   ${PROJECT_SOURCE_DIR})
+  set_tests_properties(c_api.package PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+endif()
