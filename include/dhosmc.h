@@ -14,9 +14,10 @@
  *   if (s != DHOSMC_OK) puts(dhosmc_status_string(s));
  *   unsigned bits = dhosmc_step(mem, t, y, &u, NULL);   (every sample)
  *
- * Every bad input is a status, never a crash or undefined behaviour: a null pointer, n outside
- * 1..20, a non-finite or invalid parameter, too little or misaligned storage (init), a storage
- * that was not initialized (step: DHOSMC_STATUS_INVALID). The storage holds no pointer that is
+ * Every bad input is a status, never a crash: a null pointer, n outside 1..20, a non-finite or
+ * invalid parameter, too little or misaligned storage (init), a storage init did not succeed on
+ * (step: DHOSMC_STATUS_INVALID; a failed init marks it, a zeroed one has no mark; memory never
+ * written is detected unless it happens to hold the mark). The storage holds no pointer that is
  * not re-derived: it may be copied or moved (memcpy) between samples. Usable from C++ (extern "C"),
  * Rust FFI (plain int/double fields, no enums or bit-fields in the structs) and a Simulink
  * S-function (size the work vector with dhosmc_storage_size or DHOSMC_STORAGE_BYTES). */
@@ -76,7 +77,7 @@ extern "C" {
 enum {
   DHOSMC_OK = 0,
   DHOSMC_E_ORDER = 1,              /* n outside 1..20 */
-  DHOSMC_E_NONFINITE = 2,          /* a NaN or inf in K, P, step, chi, eta or psi_min */
+  DHOSMC_E_NONFINITE = 2,          /* a NaN or inf in K or P */
   DHOSMC_E_NOT_SYMMETRIC = 3,      /* P ≠ Pᵀ beyond 1e-12 of its largest entry */
   DHOSMC_E_NOT_POSITIVE = 4,       /* P is not positive definite */
   DHOSMC_E_NOT_A_NORM = 5,         /* P G_r + G_r P is not positive definite */

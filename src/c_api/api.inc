@@ -15,14 +15,15 @@ typedef struct {
   KN(ilf_state) s;
 } API(header_);
 
-/* The header fits its space, and DHOSMC_STORAGE_ALIGN is enough for it (C99 has no _Alignof). */
+/* The header fits its space, and DHOSMC_STORAGE_ALIGN (8) is enough for it (C99 has no
+ * _Alignof). */
 typedef char API(header_fits_)[sizeof(API(header_)) <= DHOSMC_STORAGE_HEADER ? 1 : -1];
 struct API(align_probe_) {
   char c;
   API(header_) h;
 };
-typedef char API(align_fits_)[offsetof(struct API(align_probe_), h) <= DHOSMC_STORAGE_ALIGN ? 1
-                                                                                            : -1];
+typedef char API(
+    align_fits_)[offsetof(struct API(align_probe_), h) <= DHOSMC_STORAGE_ALIGN ? 1 : -1];
 
 static int API(aligned_)(const void* p) {
   return (uintptr_t)p % DHOSMC_STORAGE_ALIGN == 0;
@@ -43,8 +44,8 @@ static int API(valid_)(const void* storage) {
   const API(header_) * h;
   if (!storage || !API(aligned_)(storage)) return 0;
   h = (const API(header_)*)storage;
-  return h->magic == API_MAGIC && h->n >= 1 && h->n <= DHOSMC_MAX_ORDER &&
-         h->window_length >= 1 && h->window_length <= DHOSMC_MAX_WINDOW &&
+  return h->magic == API_MAGIC && h->n >= 1 && h->n <= DHOSMC_MAX_ORDER && h->window_length >= 1 &&
+         h->window_length <= DHOSMC_MAX_WINDOW &&
          (h->kind == DHOSMC_DELAYED || h->kind == DHOSMC_ILF);
 }
 
@@ -195,7 +196,7 @@ unsigned API(step)(void* storage, double t, const R* y, R* u, API(info) * info) 
 }
 
 int API(reset)(void* storage) {
-  API(header_)* h;
+  API(header_) * h;
   if (!storage) return DHOSMC_E_NULL;
   h = API(get_)(storage);
   if (!h) return DHOSMC_E_NOT_INITIALIZED;

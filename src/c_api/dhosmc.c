@@ -59,7 +59,7 @@ const char* dhosmc_status_string(int status) {
     case DHOSMC_E_ORDER:
       return "n: the order must be in 1..20";
     case DHOSMC_E_NONFINITE:
-      return "a parameter (K, P, step, chi, eta, psi_min) is not finite";
+      return "K or P has a NaN or inf entry";
     case DHOSMC_E_NOT_SYMMETRIC:
       return "P is not symmetric";
     case DHOSMC_E_NOT_POSITIVE:
