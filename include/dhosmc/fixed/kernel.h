@@ -460,17 +460,25 @@ static inline int DHOSMC_FN(ilf_admit)(const DHOSMC_FN(ilf_params) * p, DHOSMC_F
   return bins;
 }
 
+/* log2 x for x > 0 finite, to 0.09: x = m 2^e, log2 m ≈ 2m − 2 (as rough_ln). */
+static inline DHOSMC_REAL DHOSMC_FN(rough_log2)(DHOSMC_REAL x) {
+  int e;
+  const DHOSMC_REAL m = DHOSMC_M(frexp)(DHOSMC_M(fabs)(x), &e);
+  return (DHOSMC_REAL)e + (DHOSMC_REAL)2 * m - (DHOSMC_REAL)2;
+}
+
 /* The sign of K D_r(λ⁻¹) y when it is beyond the scalar's range: that of its largest term
- * K_i y_i λ^{-r_i}, compared by log2 in double (which cannot overflow); 0 if all terms are 0. */
+ * K_i y_i λ^{-r_i}, compared by rough log2 (which cannot overflow; terms within a few binades of
+ * each other are a tie, the first kept); 0 if all terms are 0. */
 static inline int DHOSMC_FN(feedback_sign)(int n, const DHOSMC_REAL* K, DHOSMC_REAL lambda,
                                            const DHOSMC_REAL* y) {
-  const double l = log2((double)lambda);
-  double top = 0.0;
+  const DHOSMC_REAL l = DHOSMC_FN(rough_log2)(lambda);
+  DHOSMC_REAL top = 0;
   int i, sign = 0;
   for (i = 0; i < n; ++i) {
-    double m;
+    DHOSMC_REAL m;
     if (K[i] == (DHOSMC_REAL)0 || y[i] == (DHOSMC_REAL)0) continue;
-    m = log2(fabs((double)K[i])) + log2(fabs((double)y[i])) - (double)(n - i) * l;
+    m = DHOSMC_FN(rough_log2)(K[i]) + DHOSMC_FN(rough_log2)(y[i]) - (DHOSMC_REAL)(n - i) * l;
     if (sign == 0 || m > top) {
       top = m;
       sign = (K[i] > (DHOSMC_REAL)0) == (y[i] > (DHOSMC_REAL)0) ? 1 : -1;
