@@ -630,6 +630,26 @@ TEST(CApi, OverflowedFeedbackSaturates) {
   EXPECT_EQ(u, 50.0f);
 }
 
+// A zero gain times an overflowed y_i λ^{-r_i} (0·inf = NaN) is a zero term: u = 0, not a
+// saturation.
+TEST(CApi, ZeroGainTimesOverflowIsZero) {
+  const float K[2] = {-1.0f, 0.0f}, P[4] = {1, 0, 0, 1};
+  dhosmcf_config c;
+  dhosmcf_config_default(&c);
+  c.kind = DHOSMC_ILF;
+  c.n = 2;
+  c.K = K;
+  c.P = P;
+  c.step = 5e-3f;
+  c.v_max = 1e-30f;  // λ = 1e-30: y_2/λ = -1e40 overflows
+  Storage mem(DHOSMCF_STORAGE_BYTES(2, 1));
+  ASSERT_EQ(dhosmcf_init(mem.data(), mem.bytes(), &c), DHOSMC_OK);
+  const float y[2] = {0.0f, -1e10f};
+  float u = 1;
+  EXPECT_EQ(dhosmcf_step(mem.data(), 0.0, y, &u, nullptr), 0u);
+  EXPECT_EQ(u, 0.0f);
+}
+
 // |y_n| near FLT_MAX with λ = V > 2^6 (the exactly scaled branch of the feedback): u is the
 // bounded K D_r(V⁻¹) y (zᵀPz = 1), as in double; y_n m^{-1} alone used to overflow to inf.
 TEST(CApi, FeedbackOfHugeYIsFinite) {

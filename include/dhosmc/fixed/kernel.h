@@ -497,8 +497,10 @@ static inline DHOSMC_REAL DHOSMC_FN(ilf_law)(const DHOSMC_FN(ilf_params) * p, DH
                             : DHOSMC_FN(feedback)(p->n, p->K, lambda, y);
   if (!DHOSMC_FN(finite)(u)) {
     const DHOSMC_REAL top = DHOSMC_FN(finite)(p->u_max) ? p->u_max : DHOSMC_K_REAL_MAX;
+    const int sign = DHOSMC_FN(feedback_sign)(p->n, p->K, lambda, y);
+    if (sign == 0) return 0; /* every term has K_i = 0 or y_i = 0 (0·inf made the NaN): u = 0 */
     *status |= DHOSMC_STATUS_SATURATED;
-    return (DHOSMC_REAL)DHOSMC_FN(feedback_sign)(p->n, p->K, lambda, y) * top;
+    return (DHOSMC_REAL)sign * top;
   }
   return DHOSMC_FN(saturate)(u, p->u_max, status);
 }
