@@ -1,5 +1,6 @@
 #include "dhosmc/control/differentiator.hpp"
 #include "dhosmc/error.hpp"
+#include "dhosmc/fixed/kernels.hpp"
 
 #include <cmath>
 #include <stdexcept>
@@ -60,8 +61,6 @@ LevantDifferentiator::LevantDifferentiator(const LevantParams& p, double step)
   taylor_[0] = 1.0;
   for (int m = 1; m <= k_ + 1; ++m) taylor_[m] = taylor_[m - 1] * tau_ / m;
   z_.setZero(k_ + 1);
-  ext_.setZero(k_ + 2);
-  next_.setZero(k_ + 1);
 }
 
 void LevantDifferentiator::reset() {
@@ -76,24 +75,18 @@ void LevantDifferentiator::initialize(double f) {
 }
 
 void LevantDifferentiator::update(double f, double input) {
-  if (!initialized_) initialize(f);
-  const double e = z_[0] - f;
-  const double s = e > 0.0 ? 1.0 : (e < 0.0 ? -1.0 : 0.0);
-  // |e|^{(k−i)/(k+1)} = q^{k−i} with q = |e|^{1/(k+1)}.
-  const double q = std::pow(std::abs(e), 1.0 / (k_ + 1));
-  // ext = derivatives of the chain model: z_1 … z_k, then 0, with the known input at its order.
-  ext_.head(k_ + 1) = z_;
-  ext_[k_ + 1] = 0.0;
-  if (input_order_ >= 0) ext_[input_order_] += input;
-  double qp = 1.0;  // q^{k−i}, built from i = k downwards
-  for (int i = k_; i >= 0; --i) {
-    double next = z_[i] + tau_ * (ext_[i + 1] - gain_[i] * qp * s);
-    if (disc_ == DifferentiatorDiscretization::kTaylor)
-      for (int m = i + 2; m <= k_ + 1; ++m) next += taylor_[m - i] * ext_[m];
-    next_[i] = next;
-    qp *= q;
-  }
-  z_ = next_;
+  // The fixed core's update (kernel.h), on this object's storage: one implementation.
+  fixed::kernel_double::levant_params p{};
+  p.k = k_;
+  p.tau = tau_;
+  p.taylor = disc_ == DifferentiatorDiscretization::kTaylor;
+  p.input_order = input_order_;
+  p.inv_k1 = 1.0 / (k_ + 1);
+  p.gain = gain_.data();
+  p.taylor_coefficients = taylor_.data();
+  int initialized = initialized_;
+  fixed::kernel::levant_update(&p, z_.data(), &initialized, f, input);
+  initialized_ = initialized != 0;
 }
 
 }  // namespace dhosmc

@@ -71,9 +71,9 @@ class LevantDifferentiator {
   double L_, tau_;
   DifferentiatorDiscretization disc_;
   int input_order_;
-  Estimates gain_;            // gain_[i] = λ̃_{k−i} L^{(i+1)/(k+1)}
-  Estimates taylor_;          // taylor_[m] = τ^m / m!
-  Estimates z_, ext_, next_;  // estimates; ext_ = (z, 0) + input at input_order; next_ = z⁺
+  Estimates gain_;    // gain_[i] = λ̃_{k−i} L^{(i+1)/(k+1)}
+  Estimates taylor_;  // taylor_[m] = τ^m / m!
+  Estimates z_;       // estimates
   bool initialized_ = false;
 };
 
