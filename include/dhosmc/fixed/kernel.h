@@ -597,6 +597,40 @@ static inline unsigned DHOSMC_FN(overflowed_norm)(const DHOSMC_FN(ilf_params) * 
   return status | DHOSMC_STATUS_NONFINITE;
 }
 
+/* What both laws end a used sample with: u kept for holding, the sample's time for the window. */
+static inline unsigned DHOSMC_FN(finish_step)(DHOSMC_FN(ilf_state) * s, double t, DHOSMC_REAL u,
+                                              DHOSMC_REAL V, DHOSMC_REAL lambda,
+                                              DHOSMC_FN(step_info) * info, unsigned status) {
+  s->last_u = u;
+  s->t_last = t;
+  s->started = 1;
+  if (info) {
+    info->V = V;
+    info->psi = lambda;
+  }
+  return status;
+}
+
+/* What both steps begin with: the bins since the last sample and V = V_y(y_k) (warm-started from
+ * the last V), or −1 for a rejected sample (u set to the held value or 0). */
+static inline int DHOSMC_FN(admit_and_norm)(const DHOSMC_FN(ilf_params) * p,
+                                            DHOSMC_FN(ilf_state) * s, double t,
+                                            const DHOSMC_REAL* y, int timed, DHOSMC_REAL* u,
+                                            DHOSMC_REAL* V, DHOSMC_FN(step_info) * info,
+                                            unsigned* status) {
+  int it = 0;
+  const int bins = DHOSMC_FN(ilf_admit)(p, s, t, y, u, status, timed);
+  if (info) {
+    info->V = 0;
+    info->psi = 0;
+    info->iterations = 0;
+  }
+  if (bins < 0) return bins;
+  *V = DHOSMC_FN(norm)(p->n, p->P, p->half_log2_diag, y, s->last_V, &it, status);
+  if (info) info->iterations = it;
+  return bins;
+}
+
 /* The delayed HOSMC given V = V_y(y_k) (computed by the caller: the norm or a batch of them). */
 static inline unsigned DHOSMC_FN(delayed_step_with_norm)(const DHOSMC_FN(ilf_params) * p,
                                                          DHOSMC_FN(ilf_state) * s, double t,
@@ -616,14 +650,7 @@ static inline unsigned DHOSMC_FN(delayed_step_with_norm)(const DHOSMC_FN(ilf_par
   psi = V > s->last_floor ? V : s->last_floor;
   if (p->psi_min > psi) psi = p->psi_min;
   *u = DHOSMC_FN(ilf_law)(p, psi, y, &status);
-  s->last_u = *u;
-  s->t_last = t;
-  s->started = 1;
-  if (info) {
-    info->V = V;
-    info->psi = psi;
-  }
-  return status;
+  return DHOSMC_FN(finish_step)(s, t, *u, V, psi, info, status);
 }
 
 /* One sample of the delayed HOSMC: u_k for y_k at t_k; returns the status bits. */
@@ -632,17 +659,9 @@ static inline unsigned DHOSMC_FN(delayed_step)(const DHOSMC_FN(ilf_params) * p,
                                                const DHOSMC_REAL* y, DHOSMC_REAL* u,
                                                DHOSMC_FN(step_info) * info) {
   unsigned status = 0;
-  int it = 0;
-  DHOSMC_REAL V;
-  const int bins = DHOSMC_FN(ilf_admit)(p, s, t, y, u, &status, 1);
-  if (info) {
-    info->V = 0;
-    info->psi = 0;
-    info->iterations = 0;
-  }
+  DHOSMC_REAL V = 0;
+  const int bins = DHOSMC_FN(admit_and_norm)(p, s, t, y, 1, u, &V, info, &status);
   if (bins < 0) return status;
-  V = DHOSMC_FN(norm)(p->n, p->P, p->half_log2_diag, y, s->last_V, &it, &status);
-  if (info) info->iterations = it;
   return DHOSMC_FN(delayed_step_with_norm)(p, s, t, y, V, bins, u, info, status);
 }
 
@@ -660,14 +679,7 @@ static inline unsigned DHOSMC_FN(hosmc_step_with_norm)(const DHOSMC_FN(ilf_param
     if (lambda > p->v_max) lambda = p->v_max;
   }
   *u = DHOSMC_FN(ilf_law)(p, lambda, y, &status);
-  s->last_u = *u;
-  s->t_last = t;
-  s->started = 1;
-  if (info) {
-    info->V = V;
-    info->psi = lambda;
-  }
-  return status;
+  return DHOSMC_FN(finish_step)(s, t, *u, V, lambda, info, status);
 }
 
 static inline unsigned DHOSMC_FN(hosmc_step)(const DHOSMC_FN(ilf_params) * p,
@@ -675,17 +687,8 @@ static inline unsigned DHOSMC_FN(hosmc_step)(const DHOSMC_FN(ilf_params) * p,
                                              const DHOSMC_REAL* y, DHOSMC_REAL* u,
                                              DHOSMC_FN(step_info) * info) {
   unsigned status = 0;
-  int it = 0;
-  DHOSMC_REAL V;
-  const int bins = DHOSMC_FN(ilf_admit)(p, s, t, y, u, &status, 0);
-  if (info) {
-    info->V = 0;
-    info->psi = 0;
-    info->iterations = 0;
-  }
-  if (bins < 0) return status;
-  V = DHOSMC_FN(norm)(p->n, p->P, p->half_log2_diag, y, s->last_V, &it, &status);
-  if (info) info->iterations = it;
+  DHOSMC_REAL V = 0;
+  if (DHOSMC_FN(admit_and_norm)(p, s, t, y, 0, u, &V, info, &status) < 0) return status;
   return DHOSMC_FN(hosmc_step_with_norm)(p, s, t, y, V, u, info, status);
 }
 
