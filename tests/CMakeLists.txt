@@ -24,6 +24,9 @@ target_compile_definitions(dhosmc_alloc_tests PRIVATE DHOSMC_SOURCE_DIR="${PROJE
 gtest_discover_tests(dhosmc_alloc_tests DISCOVERY_TIMEOUT 60)
 endif()
 
+# The fixed-size core's compile test and full norm search (tests/fixed/CMakeLists.txt).
+add_subdirectory(fixed)
+
 # The installed package: find_package(dhosmc) and pkg-config consumers (tests/package/); not in
 # a sanitizer build, whose library only links with the sanitizer runtime.
 if(NOT DHOSMC_SANITIZE)

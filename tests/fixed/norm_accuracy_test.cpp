@@ -160,6 +160,43 @@ void check_homogeneity(double tol) {
   EXPECT_GT(pow2 + other, 500);
 }
 
+// Two inputs the adversarial search found against the first cut of the kernel: a warm start
+// whose far step overflowed S_1 (d = 0 was taken for convergence: V 2^56 times too small), and
+// Newton cycling between the near and the far branch (the iteration limit, 60, reached).
+TEST(FixedNormAccuracy, RegressionsOfTheSearch) {
+  struct Case {
+    int n;
+    double rho;
+    std::vector<double> y;
+    double guess;
+  };
+  const Case cases[] = {
+      {9,
+       1.0,
+       {0x1.aea65072b08b3p-59, 0x1.c8df19eb280e6p-54, 0x1.825f9bb48ed6ep-49, 0x1.0a05053e2916cp-44,
+        -0x1.26eb9fe222d65p-41, 0x1.43a7370dc7018p-29, -0x1.949da80a61db9p-21,
+        0x1.4eb6a691c1dabp-13, -0x1.6a7f1de53bc5ap-6},
+       0x1.293bc7948a15ep-2},
+      {10,
+       0.5,
+       {-0x1.a7930ef060499p+57, 0x1.d4fae88c473bbp+50, 0x1.6030a0842ff7dp+43, 0x1.189010ffaf923p+35,
+        -0x1.ec7927ae9f6b9p+32, 0x1.ef5c16e188e07p+27, -0x1.6d1401e3ce1d2p+22,
+        0x1.2fe93c66d1affp+15, 0x1.69850044d07d9p+11, -0x1.baa7bf6398b0ap+6},
+       0x1.41b2971a3b386p+7},
+  };
+  for (const Case& c : cases) {
+    const KernelNorm<double> norm(test::fixed::design_P(c.n, c.rho));
+    ASSERT_EQ(norm.setup, 0);
+    const long double ref = ReferenceNorm(c.n, norm.P.data()).solve(c.y.data());
+    int it = 0;
+    unsigned st = 0;
+    const double V = norm(c.y.data(), c.guess, &it, &st);
+    EXPECT_LE(std::fabs(V - ref) / ref, 1e-13) << "n=" << c.n;
+    EXPECT_LE(it, kNormWorstIterations<double>);
+    EXPECT_EQ(st, 0u);
+  }
+}
+
 TEST(FixedNormAccuracy, DoubleIsHomogeneous) {
   check_homogeneity<double>(2e-14);
 }

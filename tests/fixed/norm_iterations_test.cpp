@@ -1,6 +1,7 @@
 // The norm's documented worst case, kNormWorstIterations<T>: a cheap deterministic subset of the
-// adversarial search of fixed_test_util.hpp (the full search: norm_search.cpp, ctest label
-// `fixed_search`). The kernel's limit flag DHOSMC_STATUS_NORM_LIMIT must never be set.
+// adversarial search of fixed_test_util.hpp (the full search: norm_search.cpp, `ctest -C
+// fixed_search -L fixed_search`). The kernel's limit flag DHOSMC_STATUS_NORM_LIMIT must never be
+// set.
 #include <gtest/gtest.h>
 
 #include <cstdio>

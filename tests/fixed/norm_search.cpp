@@ -1,6 +1,6 @@
 // The full adversarial search of the norm's iteration count (fixed_test_util.hpp's
 // iteration_search) for float and double, n = 1 … 12 and 20: the evidence behind
-// kNormWorstIterations<T> (homogeneous_norm.hpp). ctest -L fixed_search runs it.
+// kNormWorstIterations<T> (homogeneous_norm.hpp); `ctest -C fixed_search -L fixed_search` runs it.
 // Usage: dhosmc_fixed_norm_search [SAMPLES_PER_P] (default 4000); exit 1 if a count exceeds the
 // documented worst case or the norm's limit flag is set, 2 on a bad argument.
 #include <cstdio>
