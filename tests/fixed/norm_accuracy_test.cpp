@@ -160,7 +160,7 @@ void check_homogeneity(double tol) {
   EXPECT_GT(pow2 + other, 500);
 }
 
-// Two inputs the adversarial search found against the first cut of the kernel: a warm start
+// Two inputs the adversarial search found against earlier versions of the norm: a warm start
 // whose far step overflowed S_1 (d = 0 was taken for convergence: V 2^56 times too small), and
 // Newton cycling between the near and the far branch (the iteration limit, 60, reached).
 TEST(FixedNormAccuracy, RegressionsOfTheSearch) {

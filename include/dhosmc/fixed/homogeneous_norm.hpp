@@ -10,14 +10,16 @@
 namespace dhosmc::fixed {
 
 /// Worst case of the norm's evaluations of q per call, measured by the adversarial search of
-/// tests/fixed/norm_search.cpp (`ctest -C fixed_search -L fixed_search`; 100000 hard y per P: 96.6
-/// million double and 86.1 million float evaluations over n = 1 … 12 and 20, the closed-form
-/// designs for ρ = 0.5, 1, 2, 5, the paper's P, random and Lyapunov-built ill-conditioned P; y over
-/// 10^±30 per component, zeros, single components at T's extremes, P's extreme eigendirections;
-/// cold, warm from 1e-3, e^±3, 2^±4, 10^±12, 10^±(1…30) away and from the previous sample). Median
-/// 5; more than 15 in 1 case in 10^6. tests/fixed/norm_iterations_test.cpp enforces it on a subset.
+/// tests/fixed/norm_search.cpp (`ctest -C fixed_search -L fixed_search`), run with 20000 and
+/// 100000 hard y per P: 116 million double and 103 million float evaluations over n = 1 … 12
+/// and 20; the closed-form designs for ρ = 0.5, 1, 2, 5, the paper's P, random and
+/// Lyapunov-built ill-conditioned P; y over 10^±30 per component, zeros, single components at
+/// T's extremes, P's extreme eigendirections; cold, and warm from 1e-3, e^±3, 2^±4, 10^±12,
+/// 10^±(1…30) away and from the previous sample. Median 3; more than 15 in 1.4e-6 (double),
+/// 2e-7 (float) of the cases.
+/// tests/fixed/norm_iterations_test.cpp enforces it on a subset.
 template <class T>
-inline constexpr int kNormWorstIterations = Kernel<T>::kFloat ? 18 : 20;
+inline constexpr int kNormWorstIterations = Kernel<T>::kFloat ? 18 : 21;
 
 template <class T, int N>
 class HomogeneousNorm {

@@ -237,13 +237,15 @@ static inline DHOSMC_REAL DHOSMC_FN(rough_exp_times)(DHOSMC_REAL x, DHOSMC_REAL 
  * where one power of x dominates q (far from the root, and for n = 1), so a warm start that is
  * off by a factor 10 costs an iteration or two. Near the root (¼ ≤ q ≤ 4) ln q and e^d are
  * series, exact to rounding once the step is small; far from it, rough ones. A bracket [lo, hi]
- * kept from the signs of q − 1 catches any step that leaves it (geometric bisection).
+ * kept from the signs of q − 1 catches any step that leaves it or is not below half the step
+ * before last (geometric bisection).
  * *iterations (if not null) gets the number of evaluations of q. */
 static inline DHOSMC_REAL DHOSMC_FN(norm)(int n, const DHOSMC_REAL* P,
                                           const DHOSMC_REAL* half_log2_diag, const DHOSMC_REAL* y,
                                           DHOSMC_REAL guess, int* iterations, unsigned* status) {
   DHOSMC_REAL ys[DHOSMC_KERNEL_MAX_ORDER], z[DHOSMC_KERNEL_MAX_ORDER];
   DHOSMC_REAL best = 0, x = 1, lo = 0, hi = 0;
+  DHOSMC_REAL step_last = (DHOSMC_REAL)1e30, step_before = (DHOSMC_REAL)1e30; /* |Δ ln x| */
   int i, j, k, it, has_hi = 0, any = 0;
   /* s = max_i (log2|y_i| + ½ log2 P_ii)/r_i, with log2|y_i| ≈ e_i − ½ from y_i = m 2^{e_i}. */
   for (i = 0; i < n; ++i) {
@@ -259,13 +261,16 @@ static inline DHOSMC_REAL DHOSMC_FN(norm)(int n, const DHOSMC_REAL* P,
   k = DHOSMC_FN(floor_int)(best + (DHOSMC_REAL)0.5);
   for (i = 0; i < n; ++i) ys[i] = DHOSMC_FN(scale2)(y[i], -(n - i) * k);
   if (guess > (DHOSMC_REAL)0 && DHOSMC_FN(finite)(guess)) {
-    /* A guess more than 2^20 away from V0 starts cold: the estimate is closer. */
+    /* A guess more than 2^w away from V0, w = min(20, 60/n), starts cold: the estimate is closer
+     * (and q(2^w) ≤ 2^{2nw} q(1) stays finite in float). */
+    const int w = 60 / n < 20 ? 60 / n : 20;
     const DHOSMC_REAL x0 = DHOSMC_FN(scale2)((DHOSMC_REAL)1 / guess, k);
-    if (x0 > (DHOSMC_REAL)0x1p-20 && x0 < (DHOSMC_REAL)0x1p20) x = x0;
+    if (x0 > DHOSMC_FN(scale2)((DHOSMC_REAL)1, -w) && x0 < DHOSMC_FN(scale2)((DHOSMC_REAL)1, w))
+      x = x0;
   }
   for (it = 1; it <= DHOSMC_K_MAX_ITERATIONS; ++it) {
     DHOSMC_REAL q = 0, s1 = 0, p = x, d, step, lnq, next;
-    int converged;
+    int converged, near = 0;
     for (i = n - 1; i >= 0; --i) { /* z_i = ys_i x^{r_i}, r_i = n − i */
       z[i] = ys[i] * p;
       p *= x;
@@ -291,11 +296,12 @@ static inline DHOSMC_REAL DHOSMC_FN(norm)(int n, const DHOSMC_REAL* P,
       if (iterations) *iterations = it;
       return DHOSMC_FN(scale2)((DHOSMC_REAL)1 / x, k);
     }
-    if (!(s1 > (DHOSMC_REAL)0)) { /* rounding or overflow: bisect */
-      d = (DHOSMC_REAL)1;
+    if (!(s1 > (DHOSMC_REAL)0) || !(q > (DHOSMC_REAL)0)) { /* rounding or overflow: bisect */
+      d = step = (DHOSMC_REAL)1e30;
       next = -(DHOSMC_REAL)1;
     } else {
       if (q >= (DHOSMC_REAL)0.25 && q <= (DHOSMC_REAL)4) {
+        near = 1;
         /* ln q = 2 atanh u, u = (q − 1)/(q + 1), |u| ≤ 0.6 (truncation 2u⁹/9 < 0.003) */
         const DHOSMC_REAL u = (q - (DHOSMC_REAL)1) / (q + (DHOSMC_REAL)1), u2 = u * u;
         lnq = (DHOSMC_REAL)2 * u *
@@ -320,26 +326,37 @@ static inline DHOSMC_REAL DHOSMC_FN(norm)(int n, const DHOSMC_REAL* P,
       else
         next = DHOSMC_FN(rough_exp_times)(x, step);
     }
-    /* A step this small is within the bracket up to rounding: accept its end. */
-    converged = (d < (DHOSMC_REAL)0 ? -d : d) <= DHOSMC_K_TOL;
-    if (!converged && (!(next > lo) || (has_hi && !(next < hi)))) {
+    /* A step this small is within the bracket up to rounding: accept its end (near the root
+     * only: far from it an S_1 huge next to q would give a tiny d). Bisect when the step leaves
+     * the bracket or, as in rtsafe, is not below half the step before last (Newton cycling
+     * across the root, as between the near and the far branch: the limit was reached). */
+    converged = near && (d < (DHOSMC_REAL)0 ? -d : d) <= DHOSMC_K_TOL;
+    if (!converged &&
+        (!(next > lo) || (has_hi && !(next < hi)) ||
+         (has_hi && lo > (DHOSMC_REAL)0 &&
+          !((step < (DHOSMC_REAL)0 ? -step : step) <= (DHOSMC_REAL)0.5 * step_before)))) {
       /* The bracket is down to rounding: its upper end is the root. */
       if (has_hi && lo > (DHOSMC_REAL)0 && hi - lo <= (DHOSMC_REAL)4 * DHOSMC_K_EPS * hi) {
         if (iterations) *iterations = it;
         return DHOSMC_FN(scale2)((DHOSMC_REAL)1 / hi, k);
       }
-      if (!has_hi)
+      step = (DHOSMC_REAL)0.69314718055994531; /* ln 2 */
+      if (!has_hi) {
         next = x * (DHOSMC_REAL)2;
-      else if (lo > (DHOSMC_REAL)0)
+      } else if (lo > (DHOSMC_REAL)0) {
         next = DHOSMC_M(sqrt)(lo * hi);
-      else
+        step = (DHOSMC_REAL)0.5 * DHOSMC_FN(rough_ln)(hi / lo);
+      } else {
         next = hi * (DHOSMC_REAL)0.5;
+      }
     }
     x = next;
     if (converged) {
       if (iterations) *iterations = it;
       return DHOSMC_FN(scale2)((DHOSMC_REAL)1 / x, k);
     }
+    step_before = step_last;
+    step_last = step < (DHOSMC_REAL)0 ? -step : step;
   }
   if (status) *status |= DHOSMC_STATUS_NORM_LIMIT;
   if (iterations) *iterations = DHOSMC_K_MAX_ITERATIONS;
