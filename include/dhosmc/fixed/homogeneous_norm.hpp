@@ -15,11 +15,12 @@ namespace dhosmc::fixed {
 /// and 20; the closed-form designs for ρ = 0.5, 1, 2, 5, the paper's P, random and
 /// Lyapunov-built ill-conditioned P; y over 10^±30 per component, zeros, single components at
 /// T's extremes, P's extreme eigendirections; cold, and warm from 1e-3, e^±3, 2^±4, 10^±12,
-/// 10^±(1…30) away and from the previous sample. Median 3; more than 15 in 1.4e-6 (double),
-/// 2e-7 (float) of the cases.
+/// 10^±(1…30) away and from the previous sample. Median 3; more than 20 in 9 of the 100000 run's
+/// 96.6 million double and 9 of its 86.1 million float cases; the worst: n = 2, a Lyapunov-built
+/// P with Q's eigenvalues over 10^10, a warm start 2^±4 away.
 /// tests/fixed/norm_iterations_test.cpp enforces it on a subset.
 template <class T>
-inline constexpr int kNormWorstIterations = Kernel<T>::kFloat ? 18 : 21;
+inline constexpr int kNormWorstIterations = Kernel<T>::kFloat ? 29 : 30;
 
 template <class T, int N>
 class HomogeneousNorm {

@@ -328,12 +328,13 @@ static inline DHOSMC_REAL DHOSMC_FN(norm)(int n, const DHOSMC_REAL* P,
     }
     /* A step this small is within the bracket up to rounding: accept its end (near the root
      * only: far from it an S_1 huge next to q would give a tiny d). Bisect when the step leaves
-     * the bracket or, as in rtsafe, is not below half the step before last (Newton cycling
-     * across the root, as between the near and the far branch: the limit was reached). */
+     * the bracket or, from the fifth iteration on, as in rtsafe, is not below half the step
+     * before last (Newton cycling across the root, as between the near and the far branch: the
+     * limit was reached). */
     converged = near && (d < (DHOSMC_REAL)0 ? -d : d) <= DHOSMC_K_TOL;
     if (!converged &&
         (!(next > lo) || (has_hi && !(next < hi)) ||
-         (has_hi && lo > (DHOSMC_REAL)0 &&
+         (it > 4 && has_hi && lo > (DHOSMC_REAL)0 &&
           !((step < (DHOSMC_REAL)0 ? -step : step) <= (DHOSMC_REAL)0.5 * step_before)))) {
       /* The bracket is down to rounding: its upper end is the root. */
       if (has_hi && lo > (DHOSMC_REAL)0 && hi - lo <= (DHOSMC_REAL)4 * DHOSMC_K_EPS * hi) {
