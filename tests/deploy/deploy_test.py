@@ -33,7 +33,7 @@ QEMU = ["qemu-system-arm", "-M", "mps2-an386", "-nographic", "-monitor", "none",
 # Issue 16's targets (n = 3, float): instructions per step, controller flash, RAM per window
 # sample. The mean step meets 1,500; the slowest does not yet: on this noisy loop the norm takes
 # up to 8 iterations (~250 instructions each) where V halves between samples (docs/deploy.md).
-# WORST_INSTRUCTIONS bounds the slowest step as measured (2,177), with 15 % spare: a regression
+# WORST_INSTRUCTIONS bounds the slowest step as measured (2,260), with 10 % spare: a regression
 # of the norm's worst case fails the test.
 MAX_INSTRUCTIONS = 1500
 WORST_INSTRUCTIONS = 2500
