@@ -9,6 +9,8 @@ classdef dhosmc_controller < handle
   %
   %   u = c.step (t, y)            one sample: y the n measured values at time t
   %   [u, V, psi] = c.step (t, y)  with V = V_y(y) and psi = Psi(y_t) (NaN where not defined)
+  %   [u, V, psi, status] = c.step (t, y)  status: the sample rules' bits (0 normal; 1 a time not
+  %                        after the last, u held; 4 early; 8 a gap, V held; 16 saturated)
   %   c.reset ()                   back to the state before the first sample
   %
   % The same sequence of step calls gives the outputs of dhosmc_control bit for bit. The
@@ -48,8 +50,8 @@ classdef dhosmc_controller < handle
       end
     end
 
-    function [u, V, psi] = step (obj, t, y)
-      [u, V, psi] = dhosmc_mex ('controller_step', obj.id, t, y);
+    function [u, V, psi, status] = step (obj, t, y)
+      [u, V, psi, status] = dhosmc_mex ('controller_step', obj.id, t, y);
     end
 
     function reset (obj)

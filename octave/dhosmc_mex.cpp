@@ -6,7 +6,7 @@
 //   R = dhosmc_mex('simulate', file[, overrides])       overrides: cell array of 'key=value'
 //   R = dhosmc_mex('control', kind, params, T, Y)       a fresh controller over samples T, Y
 //   id = dhosmc_mex('controller_new', kind, params)    a held controller (dhosmc_controller.m);
-//   [u, V, psi] = dhosmc_mex('controller_step', id, t, y), also controller_reset, controller_info,
+//   [u, V, psi, status] = dhosmc_mex('controller_step', id, t, y), also controller_reset, controller_info,
 //   controller_delete (id) and controller_count (how many are held)
 //   C = dhosmc_mex('controller_parameters')             the keys of params (struct array)
 //   C = dhosmc_mex('controller_parameter_cases')        the table's test cases (struct array)
@@ -502,7 +502,7 @@ mxArray* controller_info(const BuiltController& b) {
 
 // [u, V, psi] = step(id, t, y): one sample, checked as dhosmc_control checks T and Y.
 void controller_step(int nlhs, int nrhs, const mxArray* prhs[], mxArray* plhs[]) {
-  if (nrhs != 4) throw InputError("usage: [u, V, psi] = c.step(t, y)");
+  if (nrhs != 4) throw InputError("usage: [u, V, psi, status] = c.step(t, y)");
   Controller& c = *held_controller(prhs[1]).controller;
   const double t = get_scalar(prhs[2], "t");
   const Matrix y = get_matrix(prhs[3], "y");
@@ -514,6 +514,7 @@ void controller_step(int nlhs, int nrhs, const mxArray* prhs[], mxArray* plhs[])
   plhs[0] = scalar(r.u);
   if (nlhs > 1) plhs[1] = scalar(r.V);
   if (nlhs > 2) plhs[2] = scalar(r.psi);
+  if (nlhs > 3) plhs[3] = scalar(r.status);  // kernel.h's bits: 1 time rejected, 8 gap, 16 saturated
 }
 
 mxArray* parameters_struct() {

@@ -226,4 +226,11 @@ clear a2 b;
 check (dhosmc_mex ('controller_count') == n0, 'freed when the last copy is cleared');
 m = error_of (@() dhosmc_mex ('controller_reset', 1));
 check (! isempty (strfind (m, 'is not a live dhosmc_controller')), 'a freed id is refused');
+% The sample rules' status (kernel.h): 0 normal, 1 a time not after the last (u held), 8 a gap.
+c = dhosmc_controller ('delayed-hosmc', struct ('design', D, 'chi', 1.1, 'eta', 0.1, 'step', h));
+[u0, ~, ~, s0] = c.step (0, [0.1 1 3]);
+[u1, ~, ~, s1] = c.step (0, [0.2 1 3]);
+[~, ~, ~, s2] = c.step (4 * h, [0.1 1 3]);
+check (s0 == 0 && s1 == 1 && u1 == u0 && s2 == 8, 'step status: normal, rejected time, gap');
+clear c;
 printf ('all dhosmc_controller tests passed\n');

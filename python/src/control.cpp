@@ -223,10 +223,14 @@ py::list parameter_cases() {
 }  // namespace
 
 void bind_control(py::module_& m) {
-  py::class_<ControlSample>(m, "ControlSample", "u, and V = V_y(y), psi = Psi(y_t) where defined")
+  py::class_<ControlSample>(m, "ControlSample",
+                            "u, and V = V_y(y), psi = Psi(y_t) where defined, and status")
       .def_readonly("u", &ControlSample::u)
       .def_readonly("V", &ControlSample::V)
       .def_readonly("psi", &ControlSample::psi)
+      .def_readonly("status", &ControlSample::status,
+                    "bits of fixed/kernel.h (0: a normal sample; 1 time rejected, 2 non-finite y: "
+                    "u held, 4 early, 8 gap, 16 saturated)")
       .def("__iter__",
            [](const ControlSample& s) { return py::iter(py::make_tuple(s.u, s.V, s.psi)); })
       .def("__repr__", [](const ControlSample& s) {

@@ -111,3 +111,20 @@ def test_stepping_reproduces_simulate_bit_for_bit(paper_toml):
         np.testing.assert_array_equal(out[:, 0], run["u"])
         np.testing.assert_array_equal(out[:, 1], run["V"])
         np.testing.assert_array_equal(out[:, 2], run["psi"])
+
+
+def test_step_status_reports_the_sample_rules():
+    """kernel.h's rules through Python: a normal sample is 0; a lost measurement holds u (flag 2);
+    a time stamp not after the last is rejected, u held (flag 1); a gap holds V (flag 8)."""
+    c = dhosmc.DelayedHosmc(K=K3, P=P3, chi=1.1, eta=0.1, step=5e-3)
+    y = np.array([0.1, 1.0, 3.0])
+    first = c.step(0.0, y)
+    assert first.status == 0 and math.isfinite(first.u)
+    lost = c.step(5e-3, np.array([0.1, float("nan"), 3.0]))
+    assert lost.status == 2 and lost.u == first.u
+    again = c.step(5e-3, y)  # the lost sample did not advance time: 5e-3 is after 0
+    assert again.status == 0
+    back = c.step(5e-3, y)  # not after the last used sample
+    assert back.status == 1 and back.u == again.u
+    late = c.step(5e-3 + 4 * 5e-3, y)
+    assert late.status == 8
