@@ -4,15 +4,6 @@
  * any static data those bring, such as newlib's errno). Never run. */
 #include "deploy_platform.h"
 
-#ifndef CTRL
-#define CTRL dhosmc_ctrl
-#endif
-#define DEPLOY_STR_(x) #x
-#define DEPLOY_STR(x) DEPLOY_STR_(x)
-#define DEPLOY_CAT_(a, b) a##b
-#define DEPLOY_CAT(a, b) DEPLOY_CAT_(a, b)
-#define C(x) DEPLOY_CAT(CTRL, x)
-
 #include DEPLOY_STR(CTRL.h)
 
 /* Volatile inputs and outputs: nothing can be folded away. */

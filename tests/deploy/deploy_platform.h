@@ -14,4 +14,15 @@ unsigned deploy_elapsed(unsigned a, unsigned b);
  */
 unsigned deploy_calibration_loop(unsigned n);
 
+/* The generated controller's names: CTRL (its --name, dhosmc_ctrl by default) and C(x) = CTRLx,
+ * for the programs that include DEPLOY_STR(CTRL.h). */
+#ifndef CTRL
+#define CTRL dhosmc_ctrl
+#endif
+#define DEPLOY_STR_(x) #x
+#define DEPLOY_STR(x) DEPLOY_STR_(x)
+#define DEPLOY_CAT_(a, b) a##b
+#define DEPLOY_CAT(a, b) DEPLOY_CAT_(a, b)
+#define C(x) DEPLOY_CAT(CTRL, x)
+
 #endif

@@ -14,15 +14,6 @@
 
 #include "deploy_platform.h"
 
-#ifndef CTRL
-#define CTRL dhosmc_ctrl
-#endif
-#define DEPLOY_STR_(x) #x
-#define DEPLOY_STR(x) DEPLOY_STR_(x)
-#define DEPLOY_CAT_(a, b) a##b
-#define DEPLOY_CAT(a, b) DEPLOY_CAT_(a, b)
-#define C(x) DEPLOY_CAT(CTRL, x)
-
 #include DEPLOY_STR(CTRL.h)
 #include DEPLOY_STR(DEPLOY_CAT(CTRL, _vectors).h)
 
