@@ -71,12 +71,9 @@ ControlSample Hosmc::step_with_norm(double t, const Eigen::Ref<const Vector>& y,
   double u = 0.0;
   if (fixed::kernel::ilf_admit(&p_, &s_, t, y.data(), &u, &status, 0) < 0)
     return detail::control_sample(u, V, V, status);
-  fixed::kernel_double::step_info info{};
-  status = fixed::kernel::hosmc_step_with_norm(&p_, &s_, t, y.data(), V, &u, &info, status);
-  // u = 0 at y = 0; the clamped V otherwise (ControlSample's psi is the delayed law's alone)
-  ControlSample c = detail::control_sample(u, V, info.psi, status);
-  c.psi = std::numeric_limits<double>::quiet_NaN();
-  return c;
+  status = fixed::kernel::hosmc_step_with_norm(&p_, &s_, t, y.data(), V, &u, nullptr, status);
+  // ControlSample's psi is the delayed law's alone: NaN here (the kernel's λ, the clamped V, unused)
+  return detail::control_sample(u, V, std::numeric_limits<double>::quiet_NaN(), status);
 }
 
 }  // namespace dhosmc
