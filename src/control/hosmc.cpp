@@ -72,7 +72,7 @@ ControlSample Hosmc::step_with_norm(double t, const Eigen::Ref<const Vector>& y,
   if (fixed::kernel::ilf_admit(&p_, &s_, t, y.data(), &u, &status, 0) < 0)
     return detail::control_sample(u, V, V, status);
   status = fixed::kernel::hosmc_step_with_norm(&p_, &s_, t, y.data(), V, &u, nullptr, status);
-  // ControlSample's psi is the delayed law's alone: NaN here (the kernel's λ, the clamped V, unused)
+  // ControlSample::psi is the delayed law's alone: NaN here (the clamped V is unused)
   return detail::control_sample(u, V, std::numeric_limits<double>::quiet_NaN(), status);
 }
 
