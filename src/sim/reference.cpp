@@ -20,6 +20,7 @@ std::string derivative_name(int i) {
 
 ReferenceGenerator::ReferenceGenerator(const ReferenceSpec& spec, int n, double step) : n_(n) {
   check_order(n);
+  checked_number(spec.L, "reference.L", NumberRange::positive());
   const int m = static_cast<int>(spec.derivatives.size());
   active_ = !trim(spec.r).empty();
   if (!active_) {
@@ -82,7 +83,7 @@ ReferenceGenerator::ReferenceGenerator(const ReferenceSpec& spec, int n, double 
                        " (Levant's standard coefficients): give more reference.derivatives");
     LevantParams p;
     p.order = k;
-    p.L = checked_number(spec.L, "reference.L", NumberRange::positive());
+    p.L = spec.L;
     p.discretization = DifferentiatorDiscretization::kTaylor;
     checked_number(step, "simulation.step", NumberRange::positive());
     differentiator_ = std::make_unique<LevantDifferentiator>(p, step);
