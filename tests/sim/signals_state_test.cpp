@@ -52,6 +52,33 @@ TEST(StateSignals, ExpressionsSeeTheLoopState) {
   EXPECT_EQ(w, vec({0.0, 0.0, 0.0}) + vec({0.0, -4.0, 0.0}));
 }
 
+TEST(StateSignals, CoulombFrictionStopsADoubleIntegratorByHand) {
+  // ẋ1 = x2, ẋ2 = d = −0.3 sign(x2), u = 0, explicit Euler with h = 0.01 from x = (0, 1):
+  // x2 = 1 − 0.3 t until it reaches 0 at t = 10/3, then it stays within 0.3 h of 0.
+  SignalSpec s;
+  s.d = "-0.3*sign(x2)";
+  SignalGenerator g(s, 2, 1);
+  const double h = 0.01;
+  const StageTimes euler{1, h};
+  StateVector x(2), delta;
+  x << 0.0, 1.0;
+  for (int k = 0; k < 500; ++k) {
+    const double t = k * h;
+    if (t < 3.3) {
+      EXPECT_NEAR(x[1], 1.0 - 0.3 * t, 1e-12) << "t = " << t;
+    }
+    if (t > 3.34) {
+      EXPECT_LE(std::abs(x[1]), 0.3 * h * (1 + 1e-9)) << "t = " << t;
+    }
+    double d;
+    g.begin_sample(t, euler);
+    g.disturbances(0, x, d, delta);
+    EXPECT_EQ(std::abs(d), x[1] == 0.0 ? 0.0 : 0.3);
+    x[0] += h * x[1];
+    x[1] += h * d;
+  }
+}
+
 TEST(StateSignals, LetsMayUseTheStateAndStageTimesMatchTheSimulator) {
   SignalSpec s;
   s.let = {"v = x2 - t"};
