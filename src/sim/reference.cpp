@@ -6,6 +6,7 @@
 #include <muParser.h>
 
 #include <cmath>
+#include <stdexcept>
 #include <string>
 
 namespace dhosmc {
@@ -107,6 +108,11 @@ void ReferenceGenerator::sample(double t, double* out) {
                            expressions_[i] + "\" is not finite at t = " + shortest_number(t));
   }
   if (!differentiator_) return;  // a missing r^(n) stays 0
+  // The differentiator advances one step per call: samples out of order would be estimated as if
+  // they were τ apart.
+  if (differentiator_->initialized() && !(t > last_t_))
+    throw std::logic_error("ReferenceGenerator::sample: times must increase by one step per call");
+  last_t_ = t;
   const double f = out[given_];
   if (!differentiator_->initialized()) differentiator_->initialize(f);
   const auto& z = differentiator_->estimate();  // at t, from the samples before t

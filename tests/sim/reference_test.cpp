@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -124,6 +125,7 @@ TEST(Reference, ResetRepeatsTheEstimates) {
     g.sample(k * 5e-3, out.data());
     for (int i = 0; i < 3; ++i) EXPECT_EQ(out[i], first[3 * k + i]);
   }
+  EXPECT_THROW(g.sample(299 * 5e-3, out.data()), std::logic_error);  // not after the last
   EXPECT_TRUE(g.estimated(1));
   EXPECT_TRUE(g.estimated(2));
   EXPECT_FALSE(g.estimated(0));

@@ -59,7 +59,7 @@ class ReferenceGenerator {
  private:
   int n_, given_ = 0;  // given_ = m: r^(0) … r^(m) are expressions
   bool active_ = false;
-  double t_ = 0.0;
+  double t_ = 0.0, last_t_ = 0.0;
   std::vector<std::string> expressions_;  // r, r^(1), …, r^(m)
   std::vector<std::unique_ptr<mu::Parser>> parsers_;
   std::unique_ptr<LevantDifferentiator> differentiator_;
