@@ -237,11 +237,15 @@ SignalGenerator::SignalGenerator(const SignalSpec& spec, int n, std::uint64_t se
     draws_->replay = true;
     const StageTimes one{1, 0.0};
     reserve(one);
-    StateVector x = StateVector::Zero(n);
-    for (double t : {0.0, 0.1234567, 1.0, 2.718281828, 10.0, 123.456}) {
-      begin_sample(t, one);
-      disturbances(0, x, d, delta);  // InputError if δ_n ≠ 0 at x = 0
-      noise(x, w);
+    // δ_n ≠ 0 is looked for at a few states too (at x = 0 alone, "x1" would pass).
+    for (double level : {0.0, 0.6180339887, -1.75}) {
+      StateVector x(n);
+      for (int i = 0; i < n; ++i) x[i] = level * (1 + 0.5 * i) * (i % 2 ? -1 : 1);
+      for (double t : {0.0, 0.1234567, 1.0, 2.718281828, 10.0, 123.456}) {
+        begin_sample(t, one);
+        disturbances(0, x, d, delta);  // InputError if δ_n ≠ 0
+        noise(x, w);
+      }
     }
   } else {
     for (double t : {0.0, 0.1234567, 1.0, 2.718281828, 10.0, 123.456}) {
@@ -287,7 +291,7 @@ void SignalGenerator::record_deterministic(std::size_t calls) {
 }
 
 void SignalGenerator::disturbances(double t, double& d, StateVector& delta) {
-  if (state_dependent_ && draws_->replay)
+  if (state_dependent_)
     throw InputError(state_key_ +
                      " uses the plant state (x1…): this computation needs signals "
                      "that depend on t alone");
@@ -322,7 +326,7 @@ void SignalGenerator::disturbances(double t, double& d, StateVector& delta) {
 }
 
 void SignalGenerator::noise(StateVector& w) {
-  if (state_dependent_ && draws_->replay)
+  if (state_dependent_)
     throw InputError(state_key_ +
                      " uses the plant state (x1…): this computation needs signals "
                      "that depend on t alone");

@@ -225,6 +225,9 @@ TEST(StateSignals, MatchedDeltaOnlyWhenAllowed) {
   s.delta = {"0", "0.5*x1 + 1"};  // δ_n = 1 at x = 0
   EXPECT_NE(error_of(s, 2).find("signals.delta[1]"), std::string::npos);
   EXPECT_EQ(error_of(s, 2, true), "");
+  SignalSpec at_zero;
+  at_zero.delta = {"0", "x1*x2"};  // zero at x = 0: refused at load all the same
+  EXPECT_NE(error_of(at_zero, 2).find("signals.delta[1]"), std::string::npos);
   SignalGenerator g(s, 2, 1, true);
   double d;
   StateVector delta;
