@@ -97,11 +97,12 @@ find_package(muparser REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(LAPACK REQUIRED)
 find_package(CSDP REQUIRED)  # cmake/FindCSDP.cmake: CSDP::CSDP
+find_package(SLICOT REQUIRED)  # cmake/FindSLICOT.cmake: SLICOT::SLICOT
 
 dhosmc_layer(sim src/sim/*.cpp)
 target_link_libraries(dhosmc_sim PUBLIC dhosmc_core PRIVATE muparser::muparser)
 dhosmc_layer(design src/design/*.cpp)
-target_link_libraries(dhosmc_design PUBLIC dhosmc_core PRIVATE CSDP::CSDP LAPACK::LAPACK m)
+target_link_libraries(dhosmc_design PUBLIC dhosmc_core PRIVATE CSDP::CSDP SLICOT::SLICOT LAPACK::LAPACK m)
 target_compile_definitions(dhosmc_design PRIVATE NOSHORTS)  # CSDP's headers
 dhosmc_layer(analysis src/analysis/*.cpp)
 target_link_libraries(dhosmc_analysis PUBLIC dhosmc_sim dhosmc_design)
@@ -192,7 +193,7 @@ configure_package_config_file(cmake/dhosmcConfig.cmake.in ${PROJECT_BINARY_DIR}/
 write_basic_package_version_file(${PROJECT_BINARY_DIR}/dhosmcConfigVersion.cmake
                                  COMPATIBILITY SameMinorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/dhosmcConfig.cmake ${PROJECT_BINARY_DIR}/dhosmcConfigVersion.cmake
-              cmake/FindCSDP.cmake DESTINATION ${DHOSMC_CMAKE_DIR})
+              cmake/FindCSDP.cmake cmake/FindSLICOT.cmake DESTINATION ${DHOSMC_CMAKE_DIR})
 # The prefix is substituted at install time, so `cmake --install --prefix P` gets a correct file.
 install(CODE "set(PROJECT_DESCRIPTION \"${PROJECT_DESCRIPTION}\")
   set(PROJECT_VERSION \"${PROJECT_VERSION}\")

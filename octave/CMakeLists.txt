@@ -11,6 +11,7 @@ set(DHOSMC_MEX ${DHOSMC_MEX_DIR}/dhosmc_mex.mex)
 file(GLOB DHOSMC_M_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/dhosmc_*.m)
 # mkoctfile takes -L/-l flags, not library paths.
 get_filename_component(CSDP_DIR ${CSDP_LIBRARY} DIRECTORY)
+get_filename_component(SLICOT_DIR ${SLICOT_LIBRARY} DIRECTORY)
 set(LAPACK_FLAGS)
 foreach(lib ${LAPACK_LIBRARIES})
   get_filename_component(dir ${lib} DIRECTORY)
@@ -28,7 +29,8 @@ add_custom_command(
           $<TARGET_FILE:dhosmc_analysis> $<TARGET_FILE:dhosmc_sim> $<TARGET_FILE:dhosmc_design>
           $<TARGET_FILE:dhosmc_core>
           -L$<TARGET_FILE_DIR:tomlplusplus::tomlplusplus> -ltomlplusplus
-          -L$<TARGET_FILE_DIR:muparser::muparser> -lmuparser -L${CSDP_DIR} -lsdp ${LAPACK_FLAGS} -lm
+          -L$<TARGET_FILE_DIR:muparser::muparser> -lmuparser -L${CSDP_DIR} -lsdp
+          -L${SLICOT_DIR} -lslicot ${LAPACK_FLAGS} -lm
   COMMAND ${CMAKE_COMMAND} -E copy_if_different ${DHOSMC_M_FILES} ${DHOSMC_MEX_DIR}
   DEPENDS dhosmc_mex.cpp ${DHOSMC_LAYERS} ${DHOSMC_M_FILES}
   COMMENT "mkoctfile --mex dhosmc_mex.cpp"
