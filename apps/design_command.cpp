@@ -11,13 +11,14 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include "dhosmc/design/certificate.hpp"
+#include "dhosmc/design/homogeneous_design.hpp"
+#include "dhosmc/design/lmi_design.hpp"
+#include "dhosmc/design/plant_transform.hpp"
+#include "dhosmc/error.hpp"
+#include "dhosmc/input.hpp"
 #include "dhosmc/io/certificate_file.hpp"
 #include "dhosmc/io/design_file.hpp"
 #include "dhosmc/io/files.hpp"
-#include "dhosmc/design/homogeneous_design.hpp"
-#include "dhosmc/design/lmi_design.hpp"
-#include "dhosmc/error.hpp"
-#include "dhosmc/input.hpp"
 #include "dhosmc/model/homogeneous_norm.hpp"
 
 namespace dhosmc::cli {
@@ -28,7 +29,9 @@ struct DesignArgs {
   double rho = 0, rho1 = 0, rho2 = 0, delta = 0, chi = 0, w_sup = 0, delta_sup = 0;
   double time_limit = LmiOptions{}.time_limit_s;
   std::string x0, objective = "balanced", out, design_file;
-  bool have_delta = false;
+  std::string A, b;  // a linear plant's A, b as TOML/JSON array literals
+  double u_max = 0;
+  bool have_delta = false, have_u_max = false;
   std::vector<double> rho12;
 };
 
@@ -55,6 +58,70 @@ Vector parse_x0(const std::string& s, int n) {
   return Eigen::Map<Vector>(v.data(), n);
 }
 
+// --order, or the order of --A; the plant options are checked here, before the design is
+// computed (an uncontrollable pair is refused with its reason, exit 2).
+int design_order(const DesignArgs& a) {
+  if (a.have_u_max) checked_number(a.u_max, "--u-max", NumberRange::positive());
+  if (a.A.empty() != a.b.empty()) throw InputError("--A and --b go together");
+  if (a.A.empty()) {
+    if (a.order.empty()) throw InputError("--order is required (or give the plant as --A and --b)");
+    return order_arg(a.order);
+  }
+  const Matrix A = parse_matrix_literal(a.A, "--A");
+  const Vector b = parse_vector_literal(a.b, "--b");
+  chain_form(A, b);
+  const int n = static_cast<int>(A.rows());
+  if (!a.order.empty() && order_arg(a.order) != n)
+    throw InputError("--order " + a.order + " does not match the order " + std::to_string(n) +
+                     " of --A");
+  return n;
+}
+
+void plant_options(CLI::App* c, DesignArgs& a) {
+  c->add_option("--A", a.A,
+                "a linear plant's A as an array literal, e.g. '[[0, 1], [0, -20]]': also write "
+                "the design in its coordinates (\"plant\" in the JSON; needs --b)");
+  c->add_option("--b", a.b, "the plant's b, e.g. '[0, 50]'");
+  c->add_option("--u-max", a.u_max,
+                "fail (exit 3, nothing written) when the a-priori control bound exceeds U");
+}
+
+// The a-priori bound of the ILF law (and with a plant, its part of u), checked against --u-max
+// before anything is written, then the JSON written and the bound printed on stderr.
+void design_output(const DesignArgs& a, const Design& d) {
+  const double v_bound = ilf_control_bound(d.P, d.K);
+  char line[320];
+  std::snprintf(line, sizeof line, "a-priori control bound |v| <= sqrt(K P^-1 K^T) = %.12g\n",
+                v_bound);
+  std::string summary = line;
+  if (a.A.empty()) {
+    if (a.have_u_max && v_bound > a.u_max)
+      throw NumericalError(
+          "the a-priori control bound sqrt(K P^-1 K^T) = " + shortest_number(v_bound) +
+          " exceeds --u-max " + shortest_number(a.u_max) +
+          ": the ILF law may saturate; nothing written");
+    emit(design_to_json_string(d), a.out);
+    std::fputs(summary.c_str(), stderr);
+    return;
+  }
+  const Matrix A = parse_matrix_literal(a.A, "--A");
+  const Vector b = parse_vector_literal(a.b, "--b");
+  const PlantCoordinates p = plant_coordinates(d, A, b);
+  std::snprintf(line, sizeof line,
+                "plant: z = T x with cond(T) = %.6g (residual %.3g), beta = %.12g; |u| <= %.12g + "
+                "|a^T T x|/|beta|\n",
+                p.form.cond_T, p.residual, p.form.beta, p.u_bound_ilf);
+  summary += line;
+  if (a.have_u_max && p.u_bound_ilf > a.u_max)
+    throw NumericalError("the a-priori bound of the ILF part of u, sqrt(K P^-1 K^T)/|beta| = " +
+                         shortest_number(p.u_bound_ilf) + ", exceeds --u-max " +
+                         shortest_number(a.u_max) +
+                         " (before the plant's own |a^T T x|/|beta|); "
+                         "nothing written");
+  emit(design_to_json_string(d, p), a.out);
+  std::fputs(summary.c_str(), stderr);
+}
+
 }  // namespace
 
 void register_design(CLI::App& app, Action& run) {
@@ -65,15 +132,17 @@ void register_design(CLI::App& app, Action& run) {
 
   CLI::App* hom = design->add_subcommand(
       "homogeneous", "closed-form homogeneous design (HCS toolbox, mu = -1): dV/dt = -rho");
-  hom->add_option("--order", args->order, "order n of the chain of integrators")
-      ->type_name("INT")
-      ->required();
+  hom->add_option("--order", args->order, "order n of the chain of integrators (default: of --A)")
+      ->type_name("INT");
   hom->add_option("--rho", args->rho, "time-tuning parameter rho > 0")->required();
   hom->add_option("--x0", args->x0, "initial state a,b,c,...: prints the settling time V(x0)/rho");
   hom->add_option("--out", args->out, "write the design JSON here (default: stdout)");
-  hom->callback([args, &run] {
+  plant_options(hom, *args);
+  CLI::Option* hom_u = hom->get_option("--u-max");
+  hom->callback([args, hom_u, &run] {
+    args->have_u_max = hom_u->count() > 0;
     run = [args] {
-      const int order = order_arg(args->order);
+      const int order = design_order(*args);
       checked_number(args->rho, "--rho", NumberRange::positive());
       const HomogeneousDesign h = design_homogeneous(order, args->rho);
       if (!args->x0.empty()) {
@@ -82,13 +151,13 @@ void register_design(CLI::App& app, Action& run) {
         std::fprintf(stderr, "settling time bound V(x0)/rho = %.12g (V(x0) = %.12g)\n",
                      V(x0) / h.rho, V(x0));
       }
-      emit(design_to_json_string(to_design(h)), args->out);
+      design_output(*args, to_design(h));
       return 0;
     };
   });
 
   CLI::App* lmi = design->add_subcommand("lmi", "solve (LMI_imp_Rn) of Theorem 1 with CSDP");
-  lmi->add_option("--order", args->order, "order n")->type_name("INT")->required();
+  lmi->add_option("--order", args->order, "order n (default: of --A)")->type_name("INT");
   lmi->add_option("--rho1", args->rho1, "rho1 > rho2*Delta^2")->required();
   lmi->add_option("--rho2", args->rho2, "rho2 > 0")->required();
   lmi->add_option("--delta", args->delta, "Delta > 0, the bound on |d|")->required();
@@ -98,9 +167,12 @@ void register_design(CLI::App& app, Action& run) {
   lmi->add_option("--time-limit", args->time_limit,
                   "CPU-time limit in seconds (default 0.95); exceeding it is a numerical failure");
   lmi->add_option("--out", args->out, "write the design JSON here (default: stdout)");
-  lmi->callback([args, &run] {
+  plant_options(lmi, *args);
+  CLI::Option* lmi_u = lmi->get_option("--u-max");
+  lmi->callback([args, lmi_u, &run] {
+    args->have_u_max = lmi_u->count() > 0;
     run = [args] {
-      const int order = order_arg(args->order);
+      const int order = design_order(*args);
       checked_number(args->rho1, "--rho1", NumberRange::positive());
       checked_number(args->rho2, "--rho2", NumberRange::positive());
       checked_number(args->delta, "--delta", NumberRange::positive());
@@ -113,7 +185,7 @@ void register_design(CLI::App& app, Action& run) {
       o.time_limit_s = args->time_limit;
       o.solve_time_limit_s = defaults.solve_time_limit_s / defaults.time_limit_s * args->time_limit;
       const LmiDesign d = design_lmi(order, args->rho1, args->rho2, args->delta, o);
-      emit(design_to_json_string(to_design(d)), args->out);
+      design_output(*args, to_design(d));
       return 0;
     };
   });
@@ -134,9 +206,13 @@ void register_design(CLI::App& app, Action& run) {
                        "sup |w|: also print the certified ultimate bound (with --delta-sup)");
   CLI::Option* ds_opt =
       cert->add_option("--delta-sup", args->delta_sup, "sup |delta| for the ultimate bound");
-  cert->callback([args, d_opt, w_opt, ds_opt, &run] {
+  CLI::Option* cu_opt =
+      cert->add_option("--u-max", args->u_max,
+                       "fail (exit 3, nothing written) when the a-priori control bound exceeds U");
+  cert->callback([args, d_opt, w_opt, ds_opt, cu_opt, &run] {
     run = [args, have_delta = d_opt->count() > 0,
-           have_bound = w_opt->count() > 0 || ds_opt->count() > 0] {
+           have_bound = w_opt->count() > 0 || ds_opt->count() > 0, have_u = cu_opt->count() > 0] {
+      if (have_u) checked_number(args->u_max, "--u-max", NumberRange::positive());
       checked_number(args->w_sup, "--w-sup", NumberRange::non_negative());
       checked_number(args->delta_sup, "--delta-sup", NumberRange::non_negative());
       // certify() bounds chi, Delta, rho1, rho2 too (the Python module's path); here the
@@ -153,10 +229,29 @@ void register_design(CLI::App& app, Action& run) {
         o.rho2 = args->rho12[1];
       }
       const Certificate c = certify(d, o);
-      std::string json = certificate_to_json_string(c), summary = certificate_summary(c);
+      // A file's P need not be ≻ 0 (the certificate then says so): no bound, NaN.
+      double u_bound = NAN;
+      try {
+        u_bound = ilf_control_bound(d.P, d.K);
+      } catch (const InputError&) {
+        if (have_u) throw;
+      }
+      if (have_u && u_bound > args->u_max)
+        throw NumericalError(
+            "the a-priori control bound sqrt(K P^-1 K^T) = " + shortest_number(u_bound) +
+            " exceeds --u-max " + shortest_number(args->u_max) +
+            ": the ILF law may saturate; nothing written");
+      std::string json = certificate_to_json_string(c, u_bound), summary = certificate_summary(c);
+      if (std::isfinite(u_bound)) {
+        char line[160];
+        std::snprintf(line, sizeof line,
+                      "  a-priori control bound of the ILF law: |u| <= sqrt(K P^-1 K^T) = %.6g\n",
+                      u_bound);
+        summary += line;
+      }
       if (have_bound) {
         const UltimateBound b = certified_ultimate_bound(c, args->w_sup, args->delta_sup);
-        json = certificate_to_json_string(c, args->w_sup, args->delta_sup);
+        json = certificate_to_json_string(c, args->w_sup, args->delta_sup, u_bound);
         char line[256];
         std::snprintf(line, sizeof line,
                       "  certified ultimate bound for sup|w| = %g, sup|delta| = %g: limsup V <= "

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <complex>
 #include <cstddef>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -27,8 +28,52 @@ extern "C" void sb02od_(const char* dico, const char* jobb, const char* fact, co
                         std::size_t, std::size_t, std::size_t, std::size_t, std::size_t,
                         std::size_t);
 
+// SLICOT: the Lyapunov equation op(A)ᵀX + X op(A) = scale·C by Bartels–Stewart (for the Newton
+// refinement below). Hidden lengths of DICO, JOB, FACT, TRANA at the end.
+extern "C" void sb03md_(const char* dico, const char* job, const char* fact, const char* trana,
+                        const int* n, double* a, const int* lda, double* u, const int* ldu,
+                        double* c, const int* ldc, double* scale, double* sep, double* ferr,
+                        double* wr, double* wi, int* iwork, double* dwork, const int* ldwork,
+                        int* info, std::size_t, std::size_t, std::size_t, std::size_t);
+
 namespace dhosmc {
 namespace {
+
+// AᵀX + XA − X b R⁻¹ bᵀ X + Q and its relative size (kMaxLqrResidual's measure).
+double care_residual(const Matrix& A, const Vector& b, const Matrix& Q, double R, const Matrix& X,
+                     Matrix* res = nullptr) {
+  const Vector Xb = X * b;
+  const Matrix r = A.transpose() * X + X * A - Xb * Xb.transpose() / R + Q;
+  const double scale = 2 * A.norm() * X.norm() + Xb.squaredNorm() / R + Q.norm();
+  if (res) *res = r;
+  return r.norm() / std::max(scale, 1e-300);
+}
+
+// One Newton (Kleinman) step in correction form: (A − bK)ᵀΔ + Δ(A − bK) = −res(X), K = bᵀX/R,
+// solved by SB03MD. Returns false when SB03MD fails (X is then kept as it is).
+bool newton_step(const Matrix& A, const Vector& b, double R, const Matrix& X, const Matrix& res,
+                 Matrix& X_new) {
+  const int n = static_cast<int>(A.rows());
+  Matrix Ac = A - b * (b.transpose() * X / R), U(n, n), C = -res;
+  C = 0.5 * (C + C.transpose()).eval();
+  double scale = 0, sep = 0, ferr = 0;
+  std::vector<double> wr(n), wi(n), dwork(static_cast<std::size_t>(std::max(n * n, 3 * n) + 8 * n));
+  std::vector<int> iwork(static_cast<std::size_t>(n * n));
+  const int ldwork = static_cast<int>(dwork.size());
+  int info = 0;
+  sb03md_("C", "X", "N", "N", &n, Ac.data(), &n, U.data(), &n, C.data(), &n, &scale, &sep, &ferr,
+          wr.data(), wi.data(), iwork.data(), dwork.data(), &ldwork, &info, 1, 1, 1, 1);
+  if (info != 0 || !(scale > 0)) return false;
+  X_new = X + C / scale;
+  X_new = 0.5 * (X_new + X_new.transpose()).eval();
+  return X_new.allFinite();
+}
+
+std::string six_digits(double v) {
+  char s[32];
+  std::snprintf(s, sizeof s, "%.6g", v);
+  return s;
+}
 
 std::string complex_text(std::complex<double> z) {
   if (z.imag() == 0) return shortest_number(z.real());
@@ -60,7 +105,7 @@ void check_weights(int n, const Matrix& Q, double R, const std::string& prefix) 
       Eigen::SelfAdjointEigenSolver<Matrix>(Q, Eigen::EigenvaluesOnly).eigenvalues().minCoeff();
   if (lmin < -1e-12 * std::max(qn, 1e-300) * n)
     throw InputError(kq + " must be positive semidefinite, its smallest eigenvalue is " +
-                     shortest_number(lmin));
+                     six_digits(lmin));
   if (!std::isfinite(R) || !(R > 0))
     throw InputError(kr + " must be a finite number > 0, got " + shortest_number(R));
 }
@@ -127,13 +172,22 @@ LqrGain lqr_gain(const Matrix& A, const Vector& b, const Matrix& Q, double R,
                          ")");
   X = 0.5 * (X + X.transpose()).eval();
 
+  // The Schur-vector solution has a residual of ~cond·eps; up to two Newton steps bring it to
+  // the rounding of the residual's own evaluation, each kept only if it lowers the residual.
   LqrGain g;
+  Matrix res;
+  g.residual = care_residual(A, b, Q, R, X, &res);
+  for (int step = 0; step < 2; ++step) {
+    Matrix X1, res1;
+    if (!newton_step(A, b, R, X, res, X1)) break;
+    const double r1 = care_residual(A, b, Q, R, X1, &res1);
+    if (!(r1 < g.residual)) break;
+    X = X1;
+    res = res1;
+    g.residual = r1;
+  }
   g.X = X;
   g.K = b.transpose() * X / R;
-  const Vector Xb = X * b;
-  const Matrix res = A.transpose() * X + X * A - Xb * Xb.transpose() / R + Q;
-  const double scale = 2 * A.norm() * X.norm() + Xb.squaredNorm() / R + Q.norm();
-  g.residual = res.norm() / std::max(scale, 1e-300);
   if (!(g.residual <= kMaxLqrResidual))
     throw NumericalError("lqr: the Riccati solution fails its check: relative residual " +
                          shortest_number(g.residual) + " > " + shortest_number(kMaxLqrResidual) +

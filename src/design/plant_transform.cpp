@@ -2,9 +2,11 @@
 
 #include <cmath>
 #include <cstddef>
+#include <limits>
 #include <string>
 #include <vector>
 
+#include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <Eigen/SVD>
 
@@ -173,6 +175,41 @@ DisturbanceSplit split_disturbance(const ChainForm& form, const Eigen::Ref<const
   s.matched = s.mismatched(n - 1);
   s.mismatched(n - 1) = 0.0;
   return s;
+}
+
+double ilf_control_bound(const Matrix& P, const Eigen::Ref<const Vector>& K) {
+  const Eigen::Index n = P.rows();
+  if (P.cols() != n || K.size() != n || n < 1)
+    throw InputError("design P must be n x n and K have n entries, got P " +
+                     dims(P.rows(), P.cols()) + " and K of " + std::to_string(K.size()));
+  check_finite(P, "design P");
+  check_finite(K, "design K");
+  if ((P - P.transpose()).cwiseAbs().maxCoeff() > 1e-9 * P.cwiseAbs().maxCoeff())
+    throw InputError("design P is not symmetric");
+  // S P S with S = diag(P_ii^{-1/2}): the graded P of high orders factors accurately.
+  for (Eigen::Index i = 0; i < n; ++i)
+    if (!(P(i, i) > 0)) throw InputError("design P is not positive definite");
+  const Vector s = P.diagonal().cwiseSqrt().cwiseInverse();
+  const Matrix Ps = s.asDiagonal() * P * s.asDiagonal();
+  const Eigen::LLT<Matrix> llt(Ps);
+  if (llt.info() != Eigen::Success) throw InputError("design P is not positive definite");
+  const Vector Ks = s.cwiseProduct(K);
+  const double bound = std::sqrt(Ks.dot(llt.solve(Ks)));
+  if (bound == 0) return 0;
+  const Vector xi = s.cwiseProduct(llt.solve(Ks)) / bound;
+  const double on_ellipsoid = xi.dot(P * xi), attained = K.dot(xi);
+  // Tolerances: 1e-9 plus the rounding bound of the evaluations (|ξ|ᵀ|P||ξ|, |K|ᵀ|ξ| times
+  // 64·n·eps), which dominates for the graded P of the higher orders.
+  const double eps = std::numeric_limits<double>::epsilon(),
+               c = 64.0 * static_cast<double>(n) * eps;
+  const double tol_e = 1e-9 + c * xi.cwiseAbs().dot(P.cwiseAbs() * xi.cwiseAbs());
+  const double tol_a = 1e-9 * bound + c * K.cwiseAbs().dot(xi.cwiseAbs());
+  if (!(std::abs(on_ellipsoid - 1) <= tol_e && std::abs(attained - bound) <= tol_a))
+    throw NumericalError("the control bound sqrt(K P^-1 K^T) = " + shortest_number(bound) +
+                         " fails its check: xi*^T P xi* = " + shortest_number(on_ellipsoid) +
+                         " (tolerance " + shortest_number(tol_e) +
+                         "), K xi* = " + shortest_number(attained));
+  return bound;
 }
 
 }  // namespace dhosmc

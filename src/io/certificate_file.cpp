@@ -5,12 +5,13 @@
 
 namespace dhosmc {
 
-std::string certificate_to_json_string(const Certificate& c, double w_sup, double delta_sup) {
+std::string certificate_to_json_string(const Certificate& c, double w_sup, double delta_sup,
+                                       double control_bound) {
   auto num = [](double v) {
     return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
   };
   const UltimateBound b = certified_ultimate_bound(c, w_sup, delta_sup);
-  nlohmann::json j = nlohmann::json::parse(certificate_to_json_string(c));
+  nlohmann::json j = nlohmann::json::parse(certificate_to_json_string(c, control_bound));
   j["ultimate_bound"] = {{"w_sup", w_sup},
                          {"delta_sup", delta_sup},
                          {"rho_d", num(rho_d(c, w_sup))},
@@ -21,7 +22,7 @@ std::string certificate_to_json_string(const Certificate& c, double w_sup, doubl
   return j.dump(2) + "\n";
 }
 
-std::string certificate_to_json_string(const Certificate& c) {
+std::string certificate_to_json_string(const Certificate& c, double control_bound) {
   auto num = [](double v) {
     return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
   };
@@ -74,6 +75,7 @@ std::string certificate_to_json_string(const Certificate& c) {
       {"ultimate_bound",
        "limsup V <= max(rho_d(sup|w|), rho_delta(sup|delta|)), limsup |x| <= "
        "sqrt(lambda_max(D_r(V) X D_r(V))) <= sqrt(lambda_max_X) max(V, V^n)"}};
+  if (std::isfinite(control_bound)) j["control_bound"] = control_bound;
   return j.dump(2) + "\n";
 }
 

@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <toml++/toml.h>
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
@@ -14,6 +15,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "dhosmc/design/plant_transform.hpp"
 #include "dhosmc/error.hpp"
 #include "dhosmc/input.hpp"
 #include "dhosmc/io/input_file.hpp"
@@ -97,9 +99,7 @@ std::optional<double> optional_number(const json& j, const std::string& source,
   return number(j[key], source, key);
 }
 
-}  // namespace
-
-std::string design_to_json_string(const Design& d) {
+json design_json(const Design& d) {
   json j;
   j["kind"] = d.kind;
   j["n"] = d.n;
@@ -118,6 +118,105 @@ std::string design_to_json_string(const Design& d) {
   if (d.solver)
     j["solver"] = {
         {"status", d.solver->status}, {"code", d.solver->code}, {"time_s", d.solver->time_s}};
+  // Derived, so only when it exists (P ≻ 0); a design that cannot have one is still written.
+  try {
+    j["control_bound"] = ilf_control_bound(d.P, d.K);
+  } catch (const InputError&) {
+  }
+  return j;
+}
+
+// A TOML value "v = text": the literal syntax of the scenario files and --set.
+toml::table parse_literal(const std::string& text, const std::string& key) {
+  try {
+    return toml::parse(std::string_view("v = " + text), std::string_view(key));
+  } catch (const toml::parse_error& e) {
+    throw InputError(key + ": not a TOML/JSON array literal: " + std::string(e.description()));
+  }
+}
+
+double literal_number(const toml::node& n, const std::string& key) {
+  if (const auto* i = n.as_integer()) return checked_number(static_cast<double>(i->get()), key);
+  if (const auto* f = n.as_floating_point()) return checked_number(f->get(), key);
+  throw InputError(key + " must be a number");
+}
+
+Vector literal_vector(const toml::node& n, const std::string& key) {
+  const toml::array* a = n.as_array();
+  if (!a || a->empty()) throw InputError(key + " must be a non-empty array of numbers");
+  if (a->size() > static_cast<std::size_t>(kMaxOrder))
+    throw InputError(key + " has " + std::to_string(a->size()) + " entries, at most " +
+                     std::to_string(kMaxOrder) + " are supported");
+  Vector v(static_cast<Eigen::Index>(a->size()));
+  for (std::size_t i = 0; i < a->size(); ++i)
+    v(static_cast<Eigen::Index>(i)) =
+        literal_number(*a->get(i), key + "[" + std::to_string(i) + "]");
+  return v;
+}
+
+}  // namespace
+
+Matrix parse_matrix_literal(const std::string& text, const std::string& key) {
+  const toml::table t = parse_literal(text, key);
+  const toml::array* rows = t["v"].as_array();
+  if (!rows || rows->empty())
+    throw InputError(key + " must be an array of rows, e.g. [[0, 1], [0, -20]]");
+  if (rows->size() > static_cast<std::size_t>(kMaxOrder))
+    throw InputError(key + " has " + std::to_string(rows->size()) + " rows, at most " +
+                     std::to_string(kMaxOrder) + " are supported");
+  Matrix M;
+  for (std::size_t i = 0; i < rows->size(); ++i) {
+    const Vector r = literal_vector(*rows->get(i), key + "[" + std::to_string(i) + "]");
+    if (i == 0) M.resize(static_cast<Eigen::Index>(rows->size()), r.size());
+    if (r.size() != M.cols())
+      throw InputError(key + "[" + std::to_string(i) + "] has " + std::to_string(r.size()) +
+                       " entries, row 0 has " + std::to_string(M.cols()));
+    M.row(static_cast<Eigen::Index>(i)) = r.transpose();
+  }
+  return M;
+}
+
+Vector parse_vector_literal(const std::string& text, const std::string& key) {
+  const toml::table t = parse_literal(text, key);
+  return literal_vector(*t.get("v"), key);
+}
+
+PlantCoordinates plant_coordinates(const Design& d, const Matrix& A, const Vector& b) {
+  PlantCoordinates p;
+  p.form = chain_form(A, b);  // checks A, b and refuses with the reason
+  if (A.rows() != d.n)
+    throw InputError("plant.A has order " + std::to_string(A.rows()) +
+                     " but the design has order " + std::to_string(d.n));
+  p.A = A;
+  p.b = b;
+  p.residual = chain_form_residual(p.form, A, b);
+  p.K_x = (d.K.transpose() * p.form.T).transpose();
+  p.P_x = p.form.T.transpose() * d.P * p.form.T;
+  p.v_bound = ilf_control_bound(d.P, d.K);
+  p.u_bound_ilf = p.v_bound / std::abs(p.form.beta);
+  return p;
+}
+
+std::string design_to_json_string(const Design& d) {
+  return design_json(d).dump(2) + "\n";
+}
+
+std::string design_to_json_string(const Design& d, const PlantCoordinates& p) {
+  json j = design_json(d);
+  j["plant"] = {{"A", matrix_json(p.A)},
+                {"b", vector_json(p.b)},
+                {"T", matrix_json(p.form.T)},
+                {"T_inv", matrix_json(p.form.T_inv)},
+                {"a", vector_json(p.form.a)},
+                {"beta", p.form.beta},
+                {"cond_T", p.form.cond_T},
+                {"residual", p.residual},
+                {"K_x", vector_json(p.K_x)},
+                {"P_x", matrix_json(p.P_x)},
+                {"u_bound_ilf", p.u_bound_ilf},
+                {"u_formula",
+                 "z = T x, u = (v - a^T z)/beta with the chain's v = K D_r(1/V) z, |v| <= "
+                 "control_bound: |u| <= u_bound_ilf + |a^T T x|/|beta|"}};
   return j.dump(2) + "\n";
 }
 

@@ -58,4 +58,12 @@ struct DisturbanceSplit {
 /// InputError unless delta_x has the plant's order n.
 DisturbanceSplit split_disturbance(const ChainForm& form, const Eigen::Ref<const Vector>& delta_x);
 
+/// The a-priori bound of the ILF law's control (Theorem 1's u = K D_r(V⁻¹) x, homogeneous of
+/// degree 0): D_r(V⁻¹) x lies on the ellipsoid ξᵀPξ = 1, so |u| ≤ max{|Kξ| : ξᵀPξ = 1} =
+/// √(K P⁻¹ Kᵀ) (Cauchy–Schwarz in the P inner product; attained at ξ* = P⁻¹Kᵀ/√(KP⁻¹Kᵀ)).
+/// Computed by a Cholesky factor of the diagonally scaled P and checked: ξ*ᵀPξ* = 1 and Kξ* =
+/// the bound to 1e-9 relative (NumericalError otherwise). InputError unless P is n×n, symmetric
+/// and positive definite and K has n finite entries (keys "design P", "design K").
+double ilf_control_bound(const Matrix& P, const Eigen::Ref<const Vector>& K);
+
 }  // namespace dhosmc
