@@ -293,7 +293,10 @@ int sweep(const SweepOptions& o, const World& world) {
   // before it reports the refusal: nothing finished is lost and no rank waits for ever.
   std::string refusal;
   try {
-    run_sweep(points, spec.seeds, tasks, threads, g_stop, on_run, idle, world.mpi ? 0.002 : 0.1);
+    // Controllers the grid does not touch run once per seed (on each rank), their rows written at
+    // every point.
+    run_sweep(points, spec.seeds, tasks, threads, g_stop, on_run, idle, world.mpi ? 0.002 : 0.1,
+              shared_controllers(spec, base));
   } catch (const SweepInputError& e) {
     std::string where;
     const auto c = point_coordinates(spec, e.point);

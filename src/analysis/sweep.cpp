@@ -88,10 +88,13 @@ std::pair<SweepRun, SweepRun> SweepWorker::run_pair(const std::vector<SweepPoint
   return {std::move(ra), std::move(rb)};
 }
 
-void run_sweep(const std::vector<SweepPoint>& points, int seeds,
-               const std::vector<std::int64_t>& tasks, int threads, const std::atomic<bool>& stop,
-               const std::function<void(SweepRun&&)>& on_run, const std::function<void()>& idle,
-               double idle_seconds) {
+namespace {
+
+// The pool of run_sweep: every task simulated, all controllers of a point in one Simulator.
+void run_pool(const std::vector<SweepPoint>& points, int seeds,
+              const std::vector<std::int64_t>& tasks, int threads, const std::atomic<bool>& stop,
+              const std::function<void(SweepRun&&)>& on_run, const std::function<void()>& idle,
+              double idle_seconds) {
   // Finished runs reach on_run (the table) in batches, at most kCollect after they finish.
   constexpr std::size_t kBatch = 64;
   constexpr auto kCollect = std::chrono::duration<double>(0.02);
@@ -188,6 +191,75 @@ void run_sweep(const std::vector<SweepPoint>& points, int seeds,
     }
   }
   if (error) std::rethrow_exception(error);
+}
+
+// The points with the controllers of `keep` (flag == want) only.
+std::vector<SweepPoint> with_controllers(std::vector<SweepPoint> points,
+                                         const std::vector<char>& keep, char want) {
+  for (SweepPoint& p : points) {
+    std::vector<ControllerSpec> kept;
+    for (std::size_t c = 0; c < p.scenario.controllers.size(); ++c)
+      if ((keep[c] != 0) == (want != 0)) kept.push_back(std::move(p.scenario.controllers[c]));
+    p.scenario.controllers = std::move(kept);
+  }
+  return points;
+}
+
+}  // namespace
+
+void run_sweep(const std::vector<SweepPoint>& points, int seeds,
+               const std::vector<std::int64_t>& tasks, int threads, const std::atomic<bool>& stop,
+               const std::function<void(SweepRun&&)>& on_run, const std::function<void()>& idle,
+               double idle_seconds, const std::vector<char>& shared) {
+  const std::size_t C = points.empty() ? 0 : points.front().scenario.controllers.size();
+  const auto n_shared = static_cast<std::size_t>(
+      std::count_if(shared.begin(), shared.end(), [](char f) { return f != 0; }));
+  if (points.size() < 2 || shared.size() != C || n_shared == 0 || n_shared == C)
+    return run_pool(points, seeds, tasks, threads, stop, on_run, idle, idle_seconds);
+  // The shared controllers at point 0, once per seed index the tasks need: a loop's run depends
+  // only on its controller, x0, the signals and the seed, never on the other loops.
+  std::vector<char> needed(static_cast<std::size_t>(seeds), 0);
+  for (const std::int64_t t : tasks) needed[static_cast<std::size_t>(t % seeds)] = 1;
+  std::vector<std::int64_t> once_tasks;
+  for (int s = 0; s < seeds; ++s)
+    if (needed[static_cast<std::size_t>(s)]) once_tasks.push_back(s);
+  const std::vector<SweepPoint> once = with_controllers({points.front()}, shared, 1);
+  std::vector<SweepRun> cache(static_cast<std::size_t>(seeds));
+  std::vector<char> cached(static_cast<std::size_t>(seeds), 0);
+  run_pool(
+      once, seeds, once_tasks, threads, stop,
+      [&](SweepRun&& r) {
+        const auto s = static_cast<std::size_t>(r.seed_index);
+        cache[s] = std::move(r);
+        cached[s] = 1;
+      },
+      idle, idle_seconds);
+  // The others at every point; each run completed with the shared rows of its seed.
+  std::vector<std::int64_t> rest;
+  for (const std::int64_t t : tasks)
+    if (cached[static_cast<std::size_t>(t % seeds)]) rest.push_back(t);  // all, unless stopped
+  const std::vector<SweepPoint> touched = with_controllers(points, shared, 0);
+  run_pool(
+      touched, seeds, rest, threads, stop,
+      [&](SweepRun&& r) {
+        const SweepRun& o = cache[static_cast<std::size_t>(r.seed_index)];
+        SweepRun full;
+        full.index = r.index;
+        full.point = r.point;
+        full.seed_index = r.seed_index;
+        full.seed = r.seed;
+        full.metrics.reserve(C);
+        full.status.reserve(C);
+        for (std::size_t c = 0, i = 0, j = 0; c < C; ++c) {
+          const bool from_once = shared[c] != 0;
+          const SweepRun& src = from_once ? o : r;
+          const std::size_t k = from_once ? i++ : j++;
+          full.metrics.push_back(src.metrics[k]);
+          full.status.push_back(src.status[k]);
+        }
+        on_run(std::move(full));
+      },
+      idle, idle_seconds);
 }
 
 Spread spread(std::vector<double> v) {

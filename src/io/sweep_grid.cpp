@@ -190,6 +190,32 @@ std::vector<SweepPoint> load_sweep_points(const SweepSpec& spec, OutputSpec* out
   return points;
 }
 
+std::vector<char> shared_controllers(const SweepSpec& spec, const Scenario& base) {
+  if (spec.axes.empty()) return {};
+  std::vector<char> shared(base.controllers.size(), 1);
+  for (const GridAxis& a : spec.axes) {
+    // controller.<index|name>.key or controller.<sel>.observer.key: that controller only.
+    const std::string& k = a.key;
+    const std::string prefix = "controller.";
+    if (k.rfind(prefix, 0) != 0) return {};
+    const auto dot = k.find('.', prefix.size());
+    if (dot == std::string::npos) return {};
+    const std::string sel = k.substr(prefix.size(), dot - prefix.size());
+    const bool digits = !sel.empty() && std::all_of(sel.begin(), sel.end(),
+                                                    [](char c) { return c >= '0' && c <= '9'; });
+    std::size_t index = base.controllers.size();
+    if (digits && sel.size() < 6) {
+      index = std::stoul(sel);
+    } else {
+      for (std::size_t c = 0; c < base.controllers.size(); ++c)
+        if (base.controllers[c].name == sel) index = c;
+    }
+    if (index >= base.controllers.size()) return {};  // (a selector of several: all may change)
+    shared[index] = 0;
+  }
+  return shared;
+}
+
 std::string sweep_hash(const SweepSpec& spec, const std::vector<SweepSource>& sources) {
   // Contents, not paths: the same sweep resumes from another working directory.
   std::string text = "dhosmc sweep 2";

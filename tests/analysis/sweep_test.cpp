@@ -163,5 +163,112 @@ TEST(Sweep, RunPairIsExactlyTwoRuns) {
   EXPECT_NE(a.metrics[0].final_norm, b.metrics[0].final_norm);  // two realizations
 }
 
+// The points of a χ grid over the delayed law with the ILF law beside it (paper scenario).
+std::vector<SweepPoint> chi_points(const std::vector<double>& chis) {
+  std::vector<SweepPoint> points;
+  for (double chi : chis) {
+    SweepPoint p;
+    p.scenario.order = 3;
+    p.scenario.x0 = test::paper_x0();
+    p.scenario.signals = test::paper_signals();
+    p.scenario.simulation.duration = 1.0;
+    ControllerSpec d;
+    d.name = "delayed";
+    d.kind = ControllerKind::kDelayedHosmc;
+    d.K = test::paper_K();
+    d.P = test::paper_P();
+    d.chi = chi;
+    ControllerSpec h = d;
+    h.name = "hosmc";
+    h.kind = ControllerKind::kHosmc;
+    p.scenario.controllers = {h, d};  // the shared one first: the merge keeps the order
+    p.metrics.step = p.scenario.simulation.step;
+    points.push_back(p);
+  }
+  return points;
+}
+
+std::vector<SweepRun> sweep_all(const std::vector<SweepPoint>& points, int seeds,
+                                const std::vector<std::int64_t>& tasks, int threads,
+                                const std::vector<char>& shared) {
+  std::vector<SweepRun> out(points.size() * static_cast<std::size_t>(seeds));
+  std::atomic<bool> stop{false};
+  run_sweep(
+      points, seeds, tasks, threads, stop,
+      [&](SweepRun&& r) { out[static_cast<std::size_t>(r.index)] = std::move(r); }, [] {}, 0.1,
+      shared);
+  return out;
+}
+
+void expect_same_runs(const SweepRun& got, const SweepRun& want) {
+  EXPECT_EQ(got.index, want.index);
+  EXPECT_EQ(got.point, want.point);
+  EXPECT_EQ(got.seed, want.seed);
+  ASSERT_EQ(got.metrics.size(), want.metrics.size());
+  ASSERT_EQ(got.status.size(), want.status.size());
+  for (std::size_t c = 0; c < got.metrics.size(); ++c) {
+    const auto g = metric_values(got.metrics[c]), w = metric_values(want.metrics[c]);
+    ASSERT_EQ(g.size(), w.size());
+    for (std::size_t i = 0; i < g.size(); ++i)  // bit for bit (NaN where NaN)
+      EXPECT_TRUE(g[i] == w[i] || (std::isnan(g[i]) && std::isnan(w[i])))
+          << "run " << got.index << " controller " << c << " metric " << i;
+    EXPECT_EQ(got.status[c].diverged, want.status[c].diverged);
+    EXPECT_EQ(got.status[c].time, want.status[c].time);
+  }
+}
+
+// A controller the grid does not touch, run once per seed and copied to every point, gives the
+// rows of the per-point run (which simulates it at every point beside the touched one).
+TEST(Sweep, AnUntouchedControllerRunOncePerSeedGivesThePerPointRows) {
+  const auto points = chi_points({1.02, 1.1, 1.5});
+  const int seeds = 3;
+  std::vector<std::int64_t> all;
+  for (std::int64_t i = 0; i < 9; ++i) all.push_back(i);
+  const auto per_point = sweep_all(points, seeds, all, 1, {});
+  for (int threads : {1, 3}) {
+    const auto shared = sweep_all(points, seeds, all, threads, {1, 0});
+    for (std::size_t i = 0; i < all.size(); ++i) expect_same_runs(shared[i], per_point[i]);
+  }
+  // The touched controller does change with χ, the realizations with the seed.
+  EXPECT_NE(per_point[0].metrics[1].chattering, per_point[6].metrics[1].chattering);
+  EXPECT_NE(per_point[0].metrics[0].final_norm, per_point[1].metrics[0].final_norm);
+  // A resumed subset (seed 1 of no point left): only the tasks given reach on_run.
+  const std::vector<std::int64_t> some{0, 2, 5, 6};
+  const auto part = sweep_all(points, seeds, some, 2, {1, 0});
+  for (const std::int64_t t : some) expect_same_runs(part[t], per_point[t]);
+  EXPECT_TRUE(part[1].metrics.empty());
+}
+
+// The shared controller really is simulated at point 0 only: had it differed at point 1 (which
+// the grid never does to it), point 1 would still show point 0's run.
+TEST(Sweep, TheSharedControllerIsSimulatedAtTheFirstPointOnly) {
+  auto points = chi_points({1.1, 1.5});
+  points[1].scenario.controllers[0].u_max = 20;  // saturates
+  const std::vector<std::int64_t> all{0, 1, 2, 3};
+  const auto per_point = sweep_all(points, 2, all, 1, {});
+  const auto shared = sweep_all(points, 2, all, 1, {1, 0});
+  EXPECT_NE(per_point[2].metrics[0].max_abs_u, per_point[0].metrics[0].max_abs_u);
+  EXPECT_EQ(shared[2].metrics[0].max_abs_u, per_point[0].metrics[0].max_abs_u);
+  EXPECT_EQ(shared[3].metrics[0].max_abs_u, per_point[1].metrics[0].max_abs_u);
+  EXPECT_EQ(shared[2].metrics[1].chattering, per_point[2].metrics[1].chattering);
+}
+
+TEST(Sweep, SharedControllersAreThoseNoAxisNames) {
+  const Scenario base = small_point(1).scenario;  // "linear", "smc"
+  SweepSpec s;
+  EXPECT_TRUE(shared_controllers(s, base).empty());  // one point
+  s.axes = {{"controller.smc.k", {"1", "2"}}};
+  EXPECT_EQ(shared_controllers(s, base), (std::vector<char>{1, 0}));
+  s.axes = {{"controller.0.K", {"[-1, -1]"}}};
+  EXPECT_EQ(shared_controllers(s, base), (std::vector<char>{0, 1}));
+  s.axes.push_back({"controller.smc.observer.L", {"[1, 1]"}});
+  EXPECT_EQ(shared_controllers(s, base), (std::vector<char>{0, 0}));
+  // Any other key may change every loop: nothing shared.
+  s.axes = {{"controller.smc.k", {"1", "2"}}, {"signals.w_scale", {"1", "2"}}};
+  EXPECT_TRUE(shared_controllers(s, base).empty());
+  s.axes = {{"controller.nosuch.k", {"1"}}};
+  EXPECT_TRUE(shared_controllers(s, base).empty());
+}
+
 }  // namespace
 }  // namespace dhosmc

@@ -76,10 +76,17 @@ struct SweepInputError : InputError {
 /// exception of a worker (a refused signal as SweepInputError), after every run finished before
 /// it has reached `on_run`. Throws InputError if `threads` exceeds kMaxSweepThreads (before
 /// any run) or a thread cannot be started (after the runs of those started).
+///
+/// `shared` (empty, or one flag per controller): the controllers whose inputs are the same at
+/// every point (the grid touches only other controllers' keys). Each of them runs once per seed
+/// index of `tasks`, at point 0, before the others; its metrics and status are then given to
+/// on_run with every point of that seed, bit for bit what a run at that point gives (the loops
+/// of one realization do not interact). Ignored for a single point or when none or all are
+/// shared.
 void run_sweep(const std::vector<SweepPoint>& points, int seeds,
                const std::vector<std::int64_t>& tasks, int threads, const std::atomic<bool>& stop,
                const std::function<void(SweepRun&&)>& on_run, const std::function<void()>& idle,
-               double idle_seconds = 0.1);
+               double idle_seconds = 0.1, const std::vector<char>& shared = {});
 
 /// min, median (mean of the two middle values for an even count) and max of the non-NaN values;
 /// all NaN when there are none.

@@ -51,6 +51,11 @@ std::vector<int> point_coordinates(const SweepSpec& spec, std::int64_t point);
 std::vector<SweepPoint> load_sweep_points(const SweepSpec& spec, OutputSpec* output = nullptr,
                                           std::vector<SweepSource>* sources = nullptr);
 
+/// One flag per controller of `base`: 1 when no axis can change its inputs, i.e. every axis is
+/// a controller.<sel>.key of other controllers (run_sweep then runs it once per seed). Empty when
+/// some axis is not a controller key (then every controller may change) or there is no axis.
+std::vector<char> shared_controllers(const SweepSpec& spec, const Scenario& base);
+
 /// 16 hex digits identifying the sweep: the bytes of every file it reads (`sources`, as from
 /// load_sweep_points), the sets, the grid, the seeds.
 std::string sweep_hash(const SweepSpec& spec, const std::vector<SweepSource>& sources);
