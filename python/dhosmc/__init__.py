@@ -103,18 +103,39 @@ def sweep(scenario, grid=None, *, seeds=1, overrides=(), threads=0):
     grid: {key: [values]} with scenario keys as in --set (e.g. {"signals.w_scale": [0.1, 1]});
         the cartesian product, the last key fastest. Strings are TOML text ('"rk4"' for a string).
     Returns {points: [{key: value}], controllers: [names], metrics: [names],
-    values: array of shape (points, seeds, controllers, metrics)}.
+    values: array of shape (points, seeds, controllers, metrics)}. A point's value is the one
+    given, a TOML number given as text as an int or a float ('1.02' -> 1.02), other text as is.
+    A controller the grid does not touch is simulated once per seed, its values repeated at
+    every point (the same numbers a run at each point gives).
     """
     import tempfile
 
-    grid = [(k, [_toml_value(v) for v in vs]) for k, vs in (grid or {}).items()]
+    given = [(k, list(vs)) for k, vs in (grid or {}).items()]
+    grid = [(k, [_toml_value(v) for v in vs]) for k, vs in given]
     if isinstance(overrides, str):
         overrides = [overrides]
     if isinstance(scenario, dict):
         with tempfile.NamedTemporaryFile("w", suffix=".toml", delete=False) as f:
             f.write(to_toml(scenario))
         try:
-            return _core._sweep(f.name, grid, seeds, list(overrides), threads)
+            result = _core._sweep(f.name, grid, seeds, list(overrides), threads)
         finally:
             os.unlink(f.name)
-    return _core._sweep(os.fspath(scenario), grid, seeds, list(overrides), threads)
+    else:
+        result = _core._sweep(os.fspath(scenario), grid, seeds, list(overrides), threads)
+    values = {k: {t: _grid_number(v) for t, v in zip(ts, vs)} for (k, vs), (_, ts) in zip(given, grid)}
+    result["points"] = [{k: values[k][t] for k, t in p.items()} for p in result["points"]]
+    return result
+
+
+def _grid_number(v):
+    """A grid value as given; TOML text of an integer or float as that number."""
+    if not isinstance(v, str):
+        return v
+    import tomllib
+
+    try:
+        parsed = tomllib.loads("v = " + v)["v"]
+    except (tomllib.TOMLDecodeError, KeyError):
+        return v
+    return parsed if isinstance(parsed, (int, float)) and not isinstance(parsed, bool) else v

@@ -134,7 +134,7 @@ py::dict sweep(const std::string& path,
             std::copy(v.begin(), v.end(), values.begin() + (r.index * C + c) * M);
           }
         },
-        [] {});
+        [] {}, 0.1, shared_controllers(spec, s0));
   }
   py::list controllers, point_values;
   for (const auto& c : s0.controllers) controllers.append(c.name);

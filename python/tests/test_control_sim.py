@@ -243,7 +243,7 @@ def test_sweep_matches_the_cli_runs_table(paper_toml, cli, tmp_path):
     r = dhosmc.sweep(paper_toml, grid, seeds=3, overrides=sets, threads=2)
     assert r["values"].shape == (2, 3, 2, len(r["metrics"]))
     assert r["controllers"] == ["delayed", "hosmc"]
-    assert [p["signals.w_scale"] for p in r["points"]] == ["0.1", "1.0"]
+    assert [p["signals.w_scale"] for p in r["points"]] == [0.1, 1.0]
     out = tmp_path / "sweep"
     subprocess.run([cli, "sweep", paper_toml, "--grid", "signals.w_scale=0.1,1.0", "--seeds", "3",
                     "--set", sets[0], "--out", str(out), "--no-figures", "--quiet",
@@ -252,7 +252,7 @@ def test_sweep_matches_the_cli_runs_table(paper_toml, cli, tmp_path):
         rows = list(csv.DictReader(f))
     assert len(rows) == 2 * 3 * 2
     for row in rows:
-        p = [pt["signals.w_scale"] for pt in r["points"]].index(row["signals.w_scale"])
+        p = [pt["signals.w_scale"] for pt in r["points"]].index(float(row["signals.w_scale"]))
         s, c = int(row["seed_index"]), r["controllers"].index(row["controller"])
         for m, name in enumerate(r["metrics"]):
             want = float(row[name]) if row[name] not in ("", "null") else float("nan")
@@ -263,3 +263,27 @@ def test_sweep_matches_the_cli_runs_table(paper_toml, cli, tmp_path):
     np.testing.assert_array_equal(again["values"], r["values"])
     with pytest.raises(dhosmc.InputError, match="simulation.stepp"):
         dhosmc.sweep(paper_toml, {"simulation.stepp": [1e-3]})
+
+
+def test_sweep_grid_values_come_back_as_numbers(paper_toml):
+    sets = ["simulation.duration=0.2"]
+    grid = {"controller.delayed.chi": ["1.02", 1.5], "simulation.method": ['"euler"'],
+            "simulation.substeps": ["2"]}
+    r = dhosmc.sweep(paper_toml, grid, seeds=1, overrides=sets)
+    assert [p["controller.delayed.chi"] for p in r["points"]] == [1.02, 1.5]
+    assert all(type(p["simulation.substeps"]) is int and p["simulation.substeps"] == 2
+               for p in r["points"])
+    assert [p["simulation.method"] for p in r["points"]] == ['"euler"'] * 2
+
+
+def test_an_untouched_controller_gives_the_values_of_a_sweep_that_touches_it(paper_toml):
+    # hosmc is shared (run once per seed) in the first sweep, run at every point in the second
+    # (its v_min set to the file's value by the grid): the same numbers.
+    sets = ["simulation.duration=0.5"]
+    chi = {"controller.delayed.chi": [1.02, 1.5, 3.0]}
+    shared = dhosmc.sweep(paper_toml, chi, seeds=3, overrides=sets, threads=2)
+    touched = dhosmc.sweep(paper_toml, {**chi, "controller.hosmc.v_min": [0.1]}, seeds=3,
+                           overrides=sets, threads=2)
+    np.testing.assert_array_equal(shared["values"], touched["values"])
+    d = shared["controllers"].index("delayed")
+    assert not np.array_equal(shared["values"][0, :, d], shared["values"][2, :, d])
