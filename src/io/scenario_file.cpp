@@ -257,9 +257,32 @@ void apply_override(toml::table& root, const std::string& text) {
   const auto parts = split(key, '.');
 
   toml::table* target = nullptr;
+  std::vector<toml::table*> more;  // controller.*.key: the other controllers whose kind has key
   std::string leaf;
   const auto& sections = section_keys();
-  if (parts.size() == 2 && sections.count(parts[0]) && contains(sections.at(parts[0]), parts[1])) {
+  if (parts.size() == 3 && parts[0] == "controller" && parts[1] == "*" &&
+      contains(controller_keys(), parts[2])) {
+    toml::array* a = controller_array(root);
+    std::string list;
+    for (std::size_t i = 0; a != nullptr && i < a->size(); ++i) {
+      toml::table* t = (*a)[i].as_table();
+      const auto* k = t ? t->get_as<std::string>("kind") : nullptr;
+      const auto kind = k ? parse_controller_kind(k->get()) : std::nullopt;
+      list += (i ? ", " : "") + std::to_string(i) + " \"" + (t ? controller_name(*t) : "") + "\"" +
+              (k ? " (" + k->get() + ")" : "");
+      if (kind && contains(kind_keys(*kind), parts[2])) {
+        if (target)
+          more.push_back(t);
+        else
+          target = t;
+      }
+    }
+    if (target == nullptr)
+      throw InputError(where + ": no controller has the key '" + parts[2] +
+                       "' (controllers: " + (list.empty() ? "none" : list) + ")");
+    leaf = parts[2];
+  } else if (parts.size() == 2 && sections.count(parts[0]) &&
+             contains(sections.at(parts[0]), parts[1])) {
     toml::node* n = root.get(parts[0]);
     if (n == nullptr) {
       root.insert(parts[0], toml::table{});
@@ -301,7 +324,10 @@ void apply_override(toml::table& root, const std::string& text) {
   }
   if (parsed.size() != 1 || !parsed.contains("v"))
     throw InputError(where + ": the value must be one TOML value");
-  parsed.get("v")->visit([&](auto&& v) { target->insert_or_assign(leaf, std::move(v)); });
+  parsed.get("v")->visit([&](auto&& v) {
+    for (toml::table* t : more) t->insert_or_assign(leaf, v);  // (a copy each)
+    target->insert_or_assign(leaf, std::move(v));
+  });
 }
 
 // ---- conversion --------------------------------------------------------------------------------

@@ -5,6 +5,7 @@
 #include <map>
 
 #include "csv.hpp"
+#include "dhosmc/control/controller_parameters.hpp"
 #include "dhosmc/error.hpp"
 #include "dhosmc/input.hpp"
 #include "dhosmc/io/outputs.hpp"
@@ -203,6 +204,14 @@ std::vector<char> shared_controllers(const SweepSpec& spec, const Scenario& base
     const std::string sel = k.substr(prefix.size(), dot - prefix.size());
     const bool digits = !sel.empty() && std::all_of(sel.begin(), sel.end(),
                                                     [](char c) { return c >= '0' && c <= '9'; });
+    if (sel == "*") {  // every controller whose kind has the key
+      const std::string key = k.substr(dot + 1);
+      for (std::size_t c = 0; c < base.controllers.size(); ++c) {
+        const auto keys = kind_keys(base.controllers[c].kind);
+        if (std::find(keys.begin(), keys.end(), key) != keys.end()) shared[c] = 0;
+      }
+      continue;
+    }
     std::size_t index = base.controllers.size();
     if (digits && sel.size() < 6) {
       index = std::stoul(sel);

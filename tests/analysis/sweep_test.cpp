@@ -7,6 +7,7 @@
 #include <set>
 
 #include "../test_util.hpp"
+#include "dhosmc/io/scenario_file.hpp"
 #include "dhosmc/io/sweep_grid.hpp"
 
 namespace dhosmc {
@@ -268,6 +269,42 @@ TEST(Sweep, SharedControllersAreThoseNoAxisNames) {
   EXPECT_TRUE(shared_controllers(s, base).empty());
   s.axes = {{"controller.nosuch.k", {"1"}}};
   EXPECT_TRUE(shared_controllers(s, base).empty());
+}
+
+// controller.*.KEY sets KEY on every controller whose kind has it, and on no other.
+TEST(Sweep, AStarSelectorAddressesEveryControllerWithTheKey) {
+  const std::string paper = std::string(DHOSMC_SOURCE_DIR) + "/examples/paper.toml";
+  SweepSpec spec;
+  spec.scenario_path = paper;
+  spec.axes = {{"controller.*.K", {"[-300, -90, -12]"}}, {"controller.*.chi", {"1.7"}}};
+  const auto points = load_sweep_points(spec);
+  ASSERT_EQ(points.size(), 1u);
+  const auto& c = points[0].scenario.controllers;  // delayed (delayed-hosmc), hosmc
+  ASSERT_EQ(c.size(), 2u);
+  for (const auto& spec_c : c) {
+    EXPECT_EQ(spec_c.K[0], -300);
+    EXPECT_EQ(spec_c.K[2], -12);
+  }
+  EXPECT_EQ(c[0].chi, 1.7);
+  const Scenario file = read_scenario_file(paper, {}).scenario;
+  EXPECT_EQ(file.controllers[0].chi, 1.1);  // the file's value, replaced
+  // chi is a delayed-hosmc key: the ILF law is not on the grid, so it is shared; K touches both.
+  SweepSpec chi_only = spec;
+  chi_only.axes = {{"controller.*.chi", {"1.1", "1.5"}}};
+  EXPECT_EQ(shared_controllers(chi_only, file), (std::vector<char>{0, 1}));
+  EXPECT_EQ(shared_controllers(spec, file), (std::vector<char>{0, 0}));
+  // A key no controller has: an error naming the key, at read time.
+  spec.axes = {{"controller.*.alpha", {"1"}}};
+  try {
+    load_sweep_points(spec);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("no controller has the key 'alpha'"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(read_scenario_file(paper, {"controller.*.chii=1"}), InputError);
+  const Scenario v = read_scenario_file(paper, {"controller.*.v_min=0.2"}).scenario;
+  EXPECT_EQ(v.controllers[1].v_min, 0.2);  // hosmc only: the delayed law has no v_min
 }
 
 }  // namespace
