@@ -123,7 +123,8 @@ def sweep(scenario, grid=None, *, seeds=1, overrides=(), threads=0):
             os.unlink(f.name)
     else:
         result = _core._sweep(os.fspath(scenario), grid, seeds, list(overrides), threads)
-    values = {k: {t: _grid_number(v) for t, v in zip(ts, vs)} for (k, vs), (_, ts) in zip(given, grid)}
+    values = {k: {t: _grid_number(v) for t, v in zip(ts, vs)}
+              for (k, vs), (_, ts) in zip(given, grid)}
     result["points"] = [{k: values[k][t] for k, t in p.items()} for p in result["points"]]
     return result
 

@@ -252,7 +252,8 @@ def test_sweep_matches_the_cli_runs_table(paper_toml, cli, tmp_path):
         rows = list(csv.DictReader(f))
     assert len(rows) == 2 * 3 * 2
     for row in rows:
-        p = [pt["signals.w_scale"] for pt in r["points"]].index(float(row["signals.w_scale"]))
+        w_scale = float(row["signals.w_scale"])
+        p = [pt["signals.w_scale"] for pt in r["points"]].index(w_scale)
         s, c = int(row["seed_index"]), r["controllers"].index(row["controller"])
         for m, name in enumerate(r["metrics"]):
             want = float(row[name]) if row[name] not in ("", "null") else float("nan")
