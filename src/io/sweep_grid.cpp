@@ -5,6 +5,7 @@
 #include <map>
 
 #include "csv.hpp"
+#include "dhosmc/control/controller_parameters.hpp"
 #include "dhosmc/error.hpp"
 #include "dhosmc/input.hpp"
 #include "dhosmc/io/outputs.hpp"
@@ -188,6 +189,40 @@ std::vector<SweepPoint> load_sweep_points(const SweepSpec& spec, OutputSpec* out
   }
   if (sources) *sources = std::move(files);
   return points;
+}
+
+std::vector<char> shared_controllers(const SweepSpec& spec, const Scenario& base) {
+  if (spec.axes.empty()) return {};
+  std::vector<char> shared(base.controllers.size(), 1);
+  for (const GridAxis& a : spec.axes) {
+    // controller.<index|name>.key or controller.<sel>.observer.key: that controller only.
+    const std::string& k = a.key;
+    const std::string prefix = "controller.";
+    if (k.rfind(prefix, 0) != 0) return {};
+    const auto dot = k.find('.', prefix.size());
+    if (dot == std::string::npos) return {};
+    const std::string sel = k.substr(prefix.size(), dot - prefix.size());
+    const bool digits = !sel.empty() && std::all_of(sel.begin(), sel.end(),
+                                                    [](char c) { return c >= '0' && c <= '9'; });
+    if (sel == "*") {  // every controller whose kind has the key
+      const std::string key = k.substr(dot + 1);
+      for (std::size_t c = 0; c < base.controllers.size(); ++c) {
+        const auto keys = kind_keys(base.controllers[c].kind);
+        if (std::find(keys.begin(), keys.end(), key) != keys.end()) shared[c] = 0;
+      }
+      continue;
+    }
+    std::size_t index = base.controllers.size();
+    if (digits && sel.size() < 6) {
+      index = std::stoul(sel);
+    } else {
+      for (std::size_t c = 0; c < base.controllers.size(); ++c)
+        if (base.controllers[c].name == sel) index = c;
+    }
+    if (index >= base.controllers.size()) return {};  // (a selector of several: all may change)
+    shared[index] = 0;
+  }
+  return shared;
 }
 
 std::string sweep_hash(const SweepSpec& spec, const std::vector<SweepSource>& sources) {
