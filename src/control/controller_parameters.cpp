@@ -152,13 +152,11 @@ std::vector<ControllerParameter> make_table() {
       "scenario file; Python: a dict of design_homogeneous/design_lmi or a path; Octave: a "
       "struct of dhosmc_design_* or a path)",
       "", std::string("design.json"), nullptr);
-  add("discretization", choice, any, 0, 0, {"explicit", "semi-implicit"}, ilf,
-      "u from K D_r(λ⁻¹): the continuous law sampled, or Polyakov–Efimov–Brogliato's "
-      "semi-implicit one",
+  add("discretization", choice, any, 0, 0, {"explicit", "semi-implicit", "consistent"}, ilf,
+      "u from K D_r(λ⁻¹): the continuous law sampled, Polyakov–Efimov–Brogliato's "
+      "semi-implicit one, or the consistent one (λ from V of the implicit Euler step)",
       "explicit", std::string("semi-implicit"), [](ControllerSpec& s, const ParameterValue& v) {
-        s.discretization = std::get<std::string>(v) == "explicit"
-                               ? IlfDiscretization::kExplicit
-                               : IlfDiscretization::kSemiImplicit;
+        s.discretization = parse_ilf_discretization(std::get<std::string>(v));
       });
   add("L", num, positive, 0, 0, {}, {K::kSuperTwisting}, "bound of the unknown part of σ̈", "1", 2.0,
       store_number<&ControllerSpec::L>);

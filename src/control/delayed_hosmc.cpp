@@ -41,6 +41,7 @@ DelayedHosmc::DelayedHosmc(const DelayedHosmcParams& p)
   p_.e1chi = std::exp(1.0 - p.chi);
   p_.psi_min = p.psi_min;
   p_.window_length = static_cast<int>(ring_.size());
+  consistent_ = p.discretization == IlfDiscretization::kConsistent;
   reset();
 }
 
@@ -58,7 +59,10 @@ ControlSample DelayedHosmc::step_with_norm(double t, const Eigen::Ref<const Vect
   const int bins = fixed::kernel::ilf_admit(&p_, &s_, t, y.data(), &u, &status, 1);
   if (bins < 0) return detail::control_sample(u, V, V, status);
   fixed::kernel_double::step_info info{};
-  status = fixed::kernel::delayed_step_with_norm(&p_, &s_, t, y.data(), V, bins, &u, &info, status);
+  status = consistent_ ? detail::consistent_delayed_step(p_, s_, law_, t, y.data(), V, bins, &u,
+                                                         &info, status)
+                       : fixed::kernel::delayed_step_with_norm(&p_, &s_, t, y.data(), V, bins, &u,
+                                                               &info, status);
   return detail::control_sample(u, V, info.psi, status);
 }
 

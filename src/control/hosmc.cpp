@@ -12,17 +12,23 @@ namespace dhosmc {
 IlfDiscretization parse_ilf_discretization(const std::string& s) {
   if (s == "explicit") return IlfDiscretization::kExplicit;
   if (s == "semi-implicit") return IlfDiscretization::kSemiImplicit;
-  raise_error(InputError("discretization = \"" + s + "\" is not one of explicit | semi-implicit"));
+  if (s == "consistent") return IlfDiscretization::kConsistent;
+  raise_error(InputError("discretization = \"" + s +
+                         "\" is not one of explicit | semi-implicit | consistent"));
 }
 
 namespace detail {
 
 fixed::kernel_double::ilf_params ilf_kernel_params(const StateVector& K, IlfDiscretization disc,
                                                    double step, double u_max) {
-  const bool semi = disc == IlfDiscretization::kSemiImplicit;
+  // The consistent law is the semi-implicit one at an implicitly solved λ.
+  const bool semi = disc != IlfDiscretization::kExplicit;
   const double saturation = checked_u_max(u_max);
   if (semi && (!(step > 0.0) || !std::isfinite(step)))
-    raise_error(InputError("step must be > 0 for the semi-implicit discretization"));
+    raise_error(
+        InputError(std::string("step must be > 0 for the ") +
+                   (disc == IlfDiscretization::kConsistent ? "consistent" : "semi-implicit") +
+                   " discretization"));
   fixed::kernel_double::ilf_params p{};
   p.n = static_cast<int>(K.size());
   p.K = K.data();
@@ -55,6 +61,7 @@ Hosmc::Hosmc(const HosmcParams& p)
   if (p.v_min > p.v_max) raise_error(InputError("v_min must not exceed v_max"));
   p_.v_min = p.v_min;
   p_.v_max = p.v_max;
+  consistent_ = p.discretization == IlfDiscretization::kConsistent;
   reset();
 }
 
@@ -71,7 +78,9 @@ ControlSample Hosmc::step_with_norm(double t, const Eigen::Ref<const Vector>& y,
   double u = 0.0;
   if (fixed::kernel::ilf_admit(&p_, &s_, t, y.data(), &u, &status, 0) < 0)
     return detail::control_sample(u, V, V, status);
-  status = fixed::kernel::hosmc_step_with_norm(&p_, &s_, t, y.data(), V, &u, nullptr, status);
+  status = consistent_
+               ? detail::consistent_hosmc_step(p_, s_, law_, t, y.data(), V, &u, status)
+               : fixed::kernel::hosmc_step_with_norm(&p_, &s_, t, y.data(), V, &u, nullptr, status);
   // ControlSample::psi is the delayed law's alone: NaN here (the clamped V is unused)
   return detail::control_sample(u, V, std::numeric_limits<double>::quiet_NaN(), status);
 }

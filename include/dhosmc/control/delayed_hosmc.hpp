@@ -64,6 +64,8 @@ class DelayedHosmc final : public Controller {
   std::vector<double> ring_;  // the window's η/h + 1 values
   fixed::kernel_double::ilf_params p_{};
   fixed::kernel_double::ilf_state s_{};
+  bool consistent_ = false;
+  ConsistentLaw law_{K_, norm_.P(), p_.step};
 };
 
 }  // namespace dhosmc

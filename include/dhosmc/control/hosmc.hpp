@@ -7,6 +7,7 @@
 #include <string>
 #include <string_view>
 
+#include "dhosmc/control/consistent_discretization.hpp"
 #include "dhosmc/control/controller.hpp"
 #include "dhosmc/fixed/kernels.hpp"
 #include "dhosmc/model/homogeneous_norm.hpp"
@@ -23,6 +24,8 @@ struct IlfGains {
 enum class IlfDiscretization {
   kExplicit,      ///< u = K_h y (the continuous law sampled)
   kSemiImplicit,  ///< u = K_h (I − h(A + bK_h))⁻¹ y (Polyakov, Efimov & Brogliato 2019)
+  kConsistent,    ///< the same with λ from V(x̂_{k+1}) solved implicitly
+                  ///< (consistent_discretization.hpp)
 };
 
 struct HosmcParams {
@@ -33,7 +36,7 @@ struct HosmcParams {
   IlfDiscretization discretization = IlfDiscretization::kExplicit;
   /// Saturation |u| ≤ u_max > 0 of the actuator the controller drives (inf: none).
   double u_max = std::numeric_limits<double>::infinity();
-  double step = 0.0;  ///< sampling step h > 0, required by kSemiImplicit
+  double step = 0.0;  ///< sampling step h > 0, required by kSemiImplicit and kConsistent
 };
 
 /// The law's arithmetic is the fixed-size core's (fixed/kernel.h), on this class's storage; the
@@ -59,6 +62,8 @@ class Hosmc final : public Controller {
   StateVector K_;
   fixed::kernel_double::ilf_params p_{};
   fixed::kernel_double::ilf_state s_{};  // warm start, last u
+  bool consistent_ = false;
+  ConsistentLaw law_{K_, norm_.P(), p_.step};
 };
 
 namespace detail {
@@ -85,7 +90,7 @@ inline double semi_implicit_feedback(const StateVector& K, double lambda, double
                                                y.data());
 }
 
-/// Parses "explicit" | "semi-implicit"; throws InputError otherwise.
+/// Parses "explicit" | "semi-implicit" | "consistent"; throws InputError otherwise.
 IlfDiscretization parse_ilf_discretization(const std::string& s);
 
 }  // namespace dhosmc
