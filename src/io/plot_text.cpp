@@ -154,8 +154,9 @@ std::string titles(const std::string& title, const std::string& subtitle, int he
 
 std::string controller_label(const ControllerSpec& c, bool parameters) {
   const std::string kind(to_string(c.kind));
-  const std::string semi =
-      c.discretization == IlfDiscretization::kSemiImplicit ? ", semi-implicit" : "";
+  const std::string semi = c.discretization == IlfDiscretization::kSemiImplicit ? ", semi-implicit"
+                           : c.discretization == IlfDiscretization::kConsistent ? ", consistent"
+                                                                                : "";
   std::string d;
   if (!parameters) {
     static const char* const names[][2] = {
@@ -172,7 +173,7 @@ std::string controller_label(const ControllerSpec& c, bool parameters) {
     std::string p;
     if (c.v_min > 0) p += "V_min = " + number(c.v_min);
     if (std::isfinite(c.v_max)) p += (p.empty() ? "" : ", ") + ("V_max = " + number(c.v_max));
-    if (!semi.empty()) p += (p.empty() ? "" : ", ") + std::string("semi-implicit");
+    if (!semi.empty()) p += (p.empty() ? "" : ", ") + semi.substr(2);
     d = "ILF HOSMC" + (p.empty() ? "" : " (" + p + ")");
   } else if (kind == "linear") {
     d = "linear feedback u = Kx";
