@@ -46,7 +46,7 @@ SweepRun SweepWorker::start(const std::vector<SweepPoint>& points, int seeds, st
       slot.signals->record_deterministic(static_cast<std::size_t>(calls));
     slot.controllers.clear();
     for (const auto& c : p.scenario.controllers)
-      slot.controllers.push_back(make_controller(c, p.scenario.simulation.step));
+      slot.controllers.push_back(make_controller(c, p.scenario.simulation.step, p.scenario.order));
     slot.loops.clear();
     for (auto& c : slot.controllers) slot.loops.push_back(c.get());
     slot.point = r.point;

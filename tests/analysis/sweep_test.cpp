@@ -7,6 +7,7 @@
 #include <set>
 
 #include "../test_util.hpp"
+#include "dhosmc/analysis/run_scenario.hpp"
 #include "dhosmc/io/scenario_file.hpp"
 #include "dhosmc/io/sweep_grid.hpp"
 
@@ -305,6 +306,28 @@ TEST(Sweep, AStarSelectorAddressesEveryControllerWithTheKey) {
   EXPECT_THROW(read_scenario_file(paper, {"controller.*.chii=1"}), InputError);
   const Scenario v = read_scenario_file(paper, {"controller.*.v_min=0.2"}).scenario;
   EXPECT_EQ(v.controllers[1].v_min, 0.2);  // hosmc only: the delayed law has no v_min
+}
+
+// A controller whose structure comes from the plant's order (quasi-continuous without β: r = n)
+// is built for the scenario's order in a sweep, exactly as `simulate` builds it.
+TEST(Sweep, ControllersAreBuiltForThePlantOrder) {
+  SweepPoint p = small_point(1.0);
+  ControllerSpec qc;
+  qc.name = "quasi-continuous";
+  qc.kind = ControllerKind::kQuasiContinuous;
+  qc.alpha = 5;
+  p.scenario.controllers = {qc};
+  const std::vector<SweepPoint> points{p};
+  SweepWorker w;
+  const SweepRun r = w.run(points, 2, 1);
+  Scenario alone = p.scenario;
+  alone.simulation.seed = r.seed;
+  const RunResult direct = ScenarioRun(alone, p.metrics).run();
+  ASSERT_EQ(r.metrics.size(), 1u);
+  const auto a = metric_values(r.metrics[0]), b = metric_values(direct.metrics[0]);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i)
+    EXPECT_TRUE(a[i] == b[i] || (std::isnan(a[i]) && std::isnan(b[i]))) << i;
 }
 
 }  // namespace
