@@ -66,13 +66,13 @@ ScenarioRun::ScenarioRun(const Scenario& scenario, const MetricsOptions& options
   signals_ = make_signal_generator(scenario_);
   controllers_ = make_controllers(scenario_);
   for (auto& c : controllers_) loops_.push_back(c.get());
-  simulator_.emplace(scenario_.simulation, scenario_.x0, *signals_, loops_);
+  simulator_.emplace(scenario_.simulation, scenario_.x0, *signals_, loops_, scenario_.plant);
 }
 
 RunResult ScenarioRun::run(Observer& observer) {
   if (!simulator_) {  // a run before: back to the first draw; the simulator resets the loops
     signals_->reseed(scenario_.simulation.seed);
-    simulator_.emplace(scenario_.simulation, scenario_.x0, *signals_, loops_);
+    simulator_.emplace(scenario_.simulation, scenario_.x0, *signals_, loops_, scenario_.plant);
   }
   MetricsSink metrics(scenario_, options_, &observer);
   RunResult r;

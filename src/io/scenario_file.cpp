@@ -12,6 +12,9 @@
 #include <stdexcept>
 
 #include "dhosmc/analysis/controller_design.hpp"
+#if __has_include("dhosmc/design/plant_transform.hpp")
+#include "dhosmc/design/plant_transform.hpp"
+#endif
 #include "dhosmc/control/controller_parameters.hpp"
 #include "dhosmc/error.hpp"
 #include "dhosmc/input.hpp"
@@ -29,7 +32,7 @@ const std::vector<std::string> kTopLevel{"plant", "signals", "simulation", "outp
 
 const std::map<std::string, std::vector<std::string>>& section_keys() {
   static const std::map<std::string, std::vector<std::string>> keys{
-      {"plant", {"order", "x0"}},
+      {"plant", {"order", "x0", "kind", "A", "b", "c", "f", "g", "f_nominal", "g_nominal"}},
       {"signals", {"d", "delta", "w", "let", "d_scale", "delta_scale", "w_scale"}},
       {"simulation", {"step", "duration", "method", "substeps", "seed", "divergence_limit"}},
       {"output", {"every", "figures", "settle_radius", "settle_dwell", "hf_cutoff"}},
@@ -406,6 +409,57 @@ void read_controller(const toml::table& t, std::size_t index, ScenarioFile& file
   });
 }
 
+ChainForm linear_chain_form(const Matrix& A, const Vector& b) {
+#if __has_include("dhosmc/design/plant_transform.hpp")
+  return chain_form(A, b);
+#else
+  (void)A, (void)b;
+  throw InputError("plant.kind = \"linear\" needs the design layer's chain_form (not built)");
+#endif
+}
+
+// [plant] kind and its model; a linear plant's chain form is computed (and verified) here, by
+// design's chain_form, so that every run object downstream holds plain data.
+void read_plant(const toml::table& t, Scenario& s) {
+  PlantSpec& p = s.plant;
+  if_present(&t, "kind", [&](auto& v) {
+    const std::string k = choice(v, "plant.kind", {"chain", "linear", "normal-form"});
+    p.kind = k == "chain"    ? PlantKind::kChain
+             : k == "linear" ? PlantKind::kLinear
+                             : PlantKind::kNormalForm;
+  });
+  if_present(&t, "A", [&](auto& v) { p.A = matrix(v, "plant.A"); });
+  if_present(&t, "b", [&](auto& v) { p.b = vector(v, "plant.b"); });
+  if_present(&t, "c", [&](auto& v) { p.c = vector(v, "plant.c"); });
+  if_present(&t, "f", [&](auto& v) { p.f = expression(v, "plant.f"); });
+  if_present(&t, "g", [&](auto& v) { p.g = expression(v, "plant.g"); });
+  if_present(&t, "f_nominal", [&](auto& v) { p.f_nominal = expression(v, "plant.f_nominal"); });
+  if_present(&t, "g_nominal", [&](auto& v) { p.g_nominal = expression(v, "plant.g_nominal"); });
+  const char* wrong_kind = nullptr;
+  if (p.kind != PlantKind::kLinear)
+    for (const char* k : {"A", "b", "c"})
+      if (t.contains(k)) wrong_kind = k;
+  if (wrong_kind)
+    throw InputError(std::string("plant.") + wrong_kind + " needs plant.kind = \"linear\"");
+  if (p.kind != PlantKind::kNormalForm)
+    for (const char* k : {"f", "g", "f_nominal", "g_nominal"})
+      if (t.contains(k))
+        throw InputError(std::string("plant.") + k + " needs plant.kind = \"normal-form\"");
+  if (p.kind == PlantKind::kLinear) {
+    if (!t.contains("A")) throw InputError("plant.A is required for plant.kind = \"linear\"");
+    if (!t.contains("b")) throw InputError("plant.b is required for plant.kind = \"linear\"");
+    if (p.A.rows() != s.order)
+      throw InputError("plant.A is " + std::to_string(p.A.rows()) + "x" +
+                       std::to_string(p.A.cols()) + ", expected " + std::to_string(s.order) + "x" +
+                       std::to_string(s.order) + " (plant.order)");
+    p.form = linear_chain_form(p.A, p.b);
+  }
+  if (p.kind == PlantKind::kNormalForm) {
+    if (!t.contains("f")) throw InputError("plant.f is required for plant.kind = \"normal-form\"");
+    if (!t.contains("g")) throw InputError("plant.g is required for plant.kind = \"normal-form\"");
+  }
+}
+
 void convert(const toml::table& root, ScenarioFile& f) {
   Scenario& s = f.scenario;
   check_keys(root, kTopLevel, "");
@@ -420,6 +474,7 @@ void convert(const toml::table& root, ScenarioFile& f) {
   const toml::node* x0 = plant->get("x0");
   if (x0 == nullptr) throw InputError("plant.x0 is required");
   s.x0 = vector(*x0, "plant.x0");
+  read_plant(*plant, s);
 
   const toml::table* sig = section(root, "signals");
   if (sig) check_keys(*sig, keys.at("signals"), "signals.");

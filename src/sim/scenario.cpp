@@ -68,6 +68,7 @@ void check_scenario(const Scenario& s) {
     throw InputError("plant.x0 has " + std::to_string(s.x0.size()) + " entries, expected " +
                      std::to_string(s.order) + " (plant.order)");
   if (!s.x0.allFinite()) throw InputError("plant.x0 has a non-finite entry");
+  validate(s.plant, s.order);
   try {
     validate(s.simulation);
   } catch (const InputError& e) {
@@ -95,7 +96,7 @@ void validate_scenario(const Scenario& s) {
   std::vector<Controller*> loops;
   for (auto& c : controllers) loops.push_back(c.get());
   try {
-    Simulator simulator(s.simulation, s.x0, *signals, loops);
+    Simulator simulator(s.simulation, s.x0, *signals, loops, s.plant);
   } catch (const InputError& e) {
     throw InputError(e.what());
   }

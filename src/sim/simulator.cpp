@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include <stdexcept>
 #include <string>
@@ -66,6 +67,20 @@ std::int64_t disturbance_calls(const SimulationSpec& s) {
 }
 
 Simulator::Simulator(const SimulationSpec& spec, const Eigen::Ref<const Vector>& x0,
+                     SignalGenerator& signals, const std::vector<Controller*>& controllers,
+                     const PlantSpec& plant)
+    : Simulator(spec, x0, signals, controllers) {
+  if (plant.kind == PlantKind::kChain) {
+    validate(plant, n_);
+    return;
+  }
+  plant_ = std::make_unique<Plant>(plant, n_);
+  plant_->start(StateVector(x0));
+  z_.assign(controllers_.size(), StateVector::Zero(n_));
+  for (StateVector* v : {&k1_, &k2_, &k3_, &k4_, &tmp_}) v->setZero(n_);
+}
+
+Simulator::Simulator(const SimulationSpec& spec, const Eigen::Ref<const Vector>& x0,
                      SignalGenerator& signals, const std::vector<Controller*>& controllers)
     : spec_(spec), n_(static_cast<int>(x0.size())), signals_(signals), controllers_(controllers) {
   validate(spec_);
@@ -120,6 +135,29 @@ void Simulator::integrate(StateVector& x, double u) const {
   }
 }
 
+int Simulator::integrate_plant(StateVector& x, double u, double t) {
+  const double hs = spec_.step / spec_.substeps;
+  Plant& p = *plant_;
+  for (int j = 0; j < spec_.substeps; ++j) {
+    if (spec_.method == Method::kEuler) {
+      if (!p.rhs(stages_.at(t, j), x, u + stage_d_[j], stage_delta_[j], k1_)) return j;
+      x += hs * k1_;
+      continue;
+    }
+    const int s = 2 * j;  // stages s (t_j), s+1 (t_j + hs/2), s+2 (t_j + hs)
+    const double t0 = stages_.at(t, s), t1 = stages_.at(t, s + 1), t2 = stages_.at(t, s + 2);
+    if (!p.rhs(t0, x, u + stage_d_[s], stage_delta_[s], k1_)) return s;
+    tmp_ = x + 0.5 * hs * k1_;
+    if (!p.rhs(t1, tmp_, u + stage_d_[s + 1], stage_delta_[s + 1], k2_)) return s + 1;
+    tmp_ = x + 0.5 * hs * k2_;
+    if (!p.rhs(t1, tmp_, u + stage_d_[s + 1], stage_delta_[s + 1], k3_)) return s + 1;
+    tmp_ = x + hs * k3_;
+    if (!p.rhs(t2, tmp_, u + stage_d_[s + 2], stage_delta_[s + 2], k4_)) return s + 2;
+    x += (hs / 6.0) * (k1_ + 2.0 * k2_ + 2.0 * k3_ + k4_);
+  }
+  return -1;
+}
+
 bool Simulator::finished() const {
   return k_ > steps_ || alive_ == 0;
 }
@@ -137,9 +175,15 @@ void Simulator::sample(std::vector<detail::NormJob>& jobs) {
   for (int j = 0; j < loops; ++j) {
     if (status_[j].diverged) continue;
     y_[j] = x_[j] + w_;
+    // The controller's input: the chain coordinates of the measurement.
+    const StateVector* in = &y_[j];
+    if (plant_) {
+      plant_->to_chain(y_[j], z_[j]);
+      in = &z_[j];
+    }
     requests_[j] = controllers_[j]->norm_request();
     if (requests_[j].norm)
-      jobs.push_back(detail::NormJob{requests_[j].norm, y_[j].data(), requests_[j].guess, &V_[j]});
+      jobs.push_back(detail::NormJob{requests_[j].norm, in->data(), requests_[j].guess, &V_[j]});
   }
 }
 
@@ -152,9 +196,13 @@ bool Simulator::advance(Observer& observer) {
     if (status_[j].diverged) continue;
     StateVector& x = x_[j];
     const StateVector& y = y_[j];
+    if (plant_) {
+      advance_plant(observer, j, t, last);
+      continue;
+    }
     const ControlSample c = requests_[j].norm ? controllers_[j]->step_with_norm(t, y, V_[j])
                                               : controllers_[j]->step(t, y);
-    observer.on_sample(j, Sample{t, x, y, c.u, stage_d_[0], c.V, c.psi, c.xhat});
+    observer.on_sample(j, Sample{t, x, y, c.u, stage_d_[0], c.V, c.psi, c.xhat, c.u});
     if (!std::isfinite(c.u)) {
       diverge(j, t, "the control u is not finite");
       continue;
@@ -172,6 +220,48 @@ bool Simulator::advance(Observer& observer) {
   }
   ++k_;
   return !finished();
+}
+
+void Simulator::advance_plant(Observer& observer, int j, double t, bool last) {
+  const double h = spec_.step;
+  StateVector& x = x_[j];
+  const StateVector& z = z_[j];
+  const ControlSample c = requests_[j].norm ? controllers_[j]->step_with_norm(t, z, V_[j])
+                                            : controllers_[j]->step(t, z);
+  const double v = c.u;
+  double u = std::numeric_limits<double>::quiet_NaN();
+  const bool input_ok = std::isfinite(v) && plant_->input(t, y_[j], z, v, u);
+  // d_eff = ż_n − v at the sample, with the true state and the applied u.
+  double d_eff = std::numeric_limits<double>::quiet_NaN();
+  bool g_ok = true;
+  if (input_ok) {
+    g_ok = plant_->rhs(t, x, u + stage_d_[0], stage_delta_[0], k1_);
+    d_eff = plant_->chain_rate(k1_) - v;
+  }
+  observer.on_sample(j, Sample{t, x, y_[j], input_ok ? u : std::numeric_limits<double>::quiet_NaN(),
+                               d_eff, c.V, c.psi, c.xhat, v});
+  if (!std::isfinite(v)) return diverge(j, t, "the control v is not finite");
+  if (!input_ok)
+    return diverge(j, t,
+                   plant_->kind() == PlantKind::kNormalForm
+                       ? "u = (v - f_nominal)/g_nominal is undefined: plant.g_nominal is 0 or u is "
+                         "not finite at the sample"
+                       : "the plant input u = (v - a'z)/beta is not finite");
+  if (!g_ok)
+    return diverge(j, t, "plant.g reached 0 (changed sign or is not finite) at the sample");
+  if (last) {
+    status_[j].time = t;
+    return;
+  }
+  const int stage = integrate_plant(x, u, t);
+  if (stage >= 0)
+    return diverge(j, stages_.at(t, stage),
+                   "plant.g reached 0 (changed sign or is not finite) during the integration");
+  if (!x.allFinite()) {
+    diverge(j, t + h, "the state x is not finite");
+  } else if (x.cwiseAbs().maxCoeff() > spec_.divergence_limit) {
+    diverge(j, t + h, "|x| exceeds simulation.divergence_limit");
+  }
 }
 
 bool Simulator::step(Observer& observer) {

@@ -9,6 +9,7 @@
 
 #include "dhosmc/control/controller.hpp"
 #include "dhosmc/control/factory.hpp"
+#include "dhosmc/sim/plant.hpp"
 #include "dhosmc/sim/signals.hpp"
 #include "dhosmc/sim/simulator.hpp"
 
@@ -17,6 +18,7 @@ namespace dhosmc {
 struct Scenario {
   int order = 0;
   Vector x0;
+  PlantSpec plant;  ///< [plant] kind and its model (default: the chain of eq. (LS))
   SignalSpec signals;
   SimulationSpec simulation;
   std::vector<ControllerSpec> controllers;

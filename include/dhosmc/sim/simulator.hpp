@@ -3,12 +3,14 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "dhosmc/control/controller.hpp"
 #include "dhosmc/detail/norm_batch.hpp"
 #include "dhosmc/model/homogeneous_norm.hpp"
+#include "dhosmc/sim/plant.hpp"
 #include "dhosmc/sim/signals.hpp"
 
 namespace dhosmc {
@@ -64,6 +66,10 @@ struct Sample {
   const StateVector& y;
   double u, d, V, psi;
   const StateVector* xhat = nullptr;  ///< the controller's state estimate (output feedback)
+  /// The chain input v the controller asked for (u for a chain plant). For a linear or
+  /// normal-form plant, u is the plant input that realizes it and d is d_eff = ż_n − v at the
+  /// sample (z the chain coordinates of the true x): the matched disturbance the chain sees.
+  double v = 0.0;
 };
 
 /// Receives the samples of every loop, in time order (loop index = controller index).
@@ -85,6 +91,13 @@ class Simulator {
   /// on bad spec, x0 of the wrong size, or a controller of another order.
   Simulator(const SimulationSpec& spec, const Eigen::Ref<const Vector>& x0,
             SignalGenerator& signals, const std::vector<Controller*>& controllers);
+  /// The same for any plant (dhosmc/sim/plant.hpp): each loop measures y = x + w in the plant's
+  /// coordinates, its controller acts on z = T y (linear) or y, and its v is applied as the
+  /// plant input u. A chain plant runs exactly the constructor above. Throws InputError as
+  /// validate(plant, n) does.
+  Simulator(const SimulationSpec& spec, const Eigen::Ref<const Vector>& x0,
+            SignalGenerator& signals, const std::vector<Controller*>& controllers,
+            const PlantSpec& plant);
 
   /// Takes sample k (all loops), then integrates to t_{k+1}; false once the run is over.
   /// Allocates nothing.
@@ -107,6 +120,9 @@ class Simulator {
   void sample(std::vector<detail::NormJob>& jobs);
   bool advance(Observer& observer);
   void integrate(StateVector& x, double u) const;
+  /// integrate() for a linear or normal-form plant; the stage index at which g = 0, or −1.
+  int integrate_plant(StateVector& x, double u, double t);
+  void advance_plant(Observer& observer, int loop, double t, bool last);
   void diverge(int loop, double t, const char* what);
 
   SimulationSpec spec_;
@@ -122,7 +138,10 @@ class Simulator {
   std::vector<StateVector> y_;  // per loop: y = x + w
   std::vector<double> V_;       // per loop: V_y(y) when its controller asked for it
   std::vector<NormRequest> requests_;
-  std::vector<detail::NormJob> jobs_;  // the norms of the current sample
+  std::vector<detail::NormJob> jobs_;    // the norms of the current sample
+  std::unique_ptr<Plant> plant_;         // null: the chain, today's code path
+  std::vector<StateVector> z_;           // per loop: the chain coordinates of y (plant_ only)
+  StateVector k1_, k2_, k3_, k4_, tmp_;  // integrate_plant's stages
   std::int64_t k_ = 0, steps_;
   int alive_;
 };
