@@ -12,10 +12,9 @@
 #include <stdexcept>
 
 #include "dhosmc/analysis/controller_design.hpp"
-#if __has_include("dhosmc/design/plant_transform.hpp")
-#include "dhosmc/design/plant_transform.hpp"
-#endif
 #include "dhosmc/control/controller_parameters.hpp"
+#include "dhosmc/design/lqr.hpp"
+#include "dhosmc/design/plant_transform.hpp"
 #include "dhosmc/error.hpp"
 #include "dhosmc/input.hpp"
 #include "dhosmc/io/design_file.hpp"
@@ -39,6 +38,9 @@ const std::map<std::string, std::vector<std::string>>& section_keys() {
   };
   return keys;
 }
+
+// kind = "lqr" (resolved at load into a linear controller): its keys.
+const std::vector<std::string> kLqrKeys{"name", "kind", "Q", "R"};
 
 bool contains(const std::vector<std::string>& v, const std::string& s) {
   return std::find(v.begin(), v.end(), s) != v.end();
@@ -272,7 +274,7 @@ void apply_override(toml::table& root, const std::string& text) {
     if (target == nullptr) throw InputError(parts[0] + " must be a table ([" + parts[0] + "])");
     leaf = parts[1];
   } else if (parts.size() == 3 && parts[0] == "controller" &&
-             contains(controller_keys(), parts[2])) {
+             (contains(controller_keys(), parts[2]) || contains(kLqrKeys, parts[2]))) {
     target = &select_controller(root, parts[1], where);
     leaf = parts[2];
   } else if (parts.size() == 4 && parts[0] == "controller" && parts[2] == "observer" &&
@@ -409,15 +411,6 @@ void read_controller(const toml::table& t, std::size_t index, ScenarioFile& file
   });
 }
 
-ChainForm linear_chain_form(const Matrix& A, const Vector& b) {
-#if __has_include("dhosmc/design/plant_transform.hpp")
-  return chain_form(A, b);
-#else
-  (void)A, (void)b;
-  throw InputError("plant.kind = \"linear\" needs the design layer's chain_form (not built)");
-#endif
-}
-
 // [plant] kind and its model; a linear plant's chain form is computed (and verified) here, by
 // design's chain_form, so that every run object downstream holds plain data.
 void read_plant(const toml::table& t, Scenario& s) {
@@ -452,12 +445,43 @@ void read_plant(const toml::table& t, Scenario& s) {
       throw InputError("plant.A is " + std::to_string(p.A.rows()) + "x" +
                        std::to_string(p.A.cols()) + ", expected " + std::to_string(s.order) + "x" +
                        std::to_string(s.order) + " (plant.order)");
-    p.form = linear_chain_form(p.A, p.b);
+    p.form = chain_form(p.A, p.b);
   }
   if (p.kind == PlantKind::kNormalForm) {
     if (!t.contains("f")) throw InputError("plant.f is required for plant.kind = \"normal-form\"");
     if (!t.contains("g")) throw InputError("plant.g is required for plant.kind = \"normal-form\"");
   }
+}
+
+// kind = "lqr": Q (n×n) and R (> 0) resolved here, for the scenario's plant, by design's
+// lqr_gain into the linear controller of the chain coordinates: u = −K x in the plant's
+// coordinates is v = (aᵀ − β K T⁻¹) z (chain and normal form: A_chain, e_n, T = I, a = 0, β = 1;
+// for the normal form the LQR is that of the chain its nominal cancellation leaves).
+void read_lqr(const toml::table& t, std::size_t index, const Scenario& s, ControllerSpec& c) {
+  const std::string tag = "controller[" + std::to_string(index) + "]";
+  if (const toml::node* n = t.get("name")) c.name = string(*n, tag + ".name");
+  if (c.name.empty()) c.name = "lqr";
+  const std::string p = tag + " \"" + c.name + "\": ";
+  check_keys(t, kLqrKeys, "", p);
+  const toml::node* q = t.get("Q");
+  const toml::node* r = t.get("R");
+  if (q == nullptr)
+    throw InputError(p + "Q (the state weight, n x n, symmetric >= 0) is required for kind lqr");
+  if (r == nullptr) throw InputError(p + "R (the input weight, > 0) is required for kind lqr");
+  const Matrix Q = matrix(*q, p + "Q");
+  const double R = number(*r, p + "R");
+  const int n = s.order;
+  const bool linear = s.plant.kind == PlantKind::kLinear;
+  const Matrix A = linear ? s.plant.A : shift_matrix(n);
+  const Vector b = linear ? s.plant.b : input_vector(n);
+  const LqrGain g = lqr_gain(A, b, Q, R, p);
+  c.kind = ControllerKind::kLinear;
+  if (!linear) {
+    c.K = -g.K;
+    return;
+  }
+  const ChainForm& F = s.plant.form;
+  c.K = F.a - F.beta * (F.T_inv.transpose() * g.K);
 }
 
 void convert(const toml::table& root, ScenarioFile& f) {
@@ -537,7 +561,11 @@ void convert(const toml::table& root, ScenarioFile& f) {
   if (arr->empty()) throw InputError("the scenario has no [[controller]] table");
   for (std::size_t i = 0; i < arr->size(); ++i) {
     ControllerSpec c;
-    read_controller(*(*arr)[i].as_table(), i, f, c);
+    const toml::table& t = *(*arr)[i].as_table();
+    if (const auto* k = t.get_as<std::string>("kind"); k && k->get() == "lqr")
+      read_lqr(t, i, s, c);
+    else
+      read_controller(t, i, f, c);
     s.controllers.push_back(std::move(c));
   }
 }

@@ -282,12 +282,39 @@ bool Plant::input(double t, const StateVector& y, const StateVector& z, double v
   return false;
 }
 
-double Plant::chain_rate(const StateVector& xdot) const {
-  if (kind_ != PlantKind::kLinear) return xdot[n_ - 1];
-  const Sparse& r = T_[n_ - 1];
-  double s = 0.0;
-  for (std::size_t k = 0; k < r.col.size(); ++k) s += r.val[k] * xdot[r.col[k]];
-  return s;
+double Plant::chain_disturbance(double t, const StateVector& x, const StateVector& z_meas,
+                                double u_command, double u_applied, double d,
+                                const StateVector& delta, double v) {
+  switch (kind_) {
+    case PlantKind::kChain:
+      return u_applied == u_command ? d : d + (u_applied - u_command);
+    case PlantKind::kLinear: {
+      double out = beta_ == 1.0 ? d : beta_ * d;
+      if (u_applied != u_command) out += beta_ * (u_applied - u_command);
+      if (!a_.col.empty()) {
+        // aᵀ(T x − z_meas): the part of −aᵀz the measured z did not cancel.
+        double s = 0.0;
+        for (std::size_t k = 0; k < a_.col.size(); ++k) {
+          const Sparse& r = T_[a_.col[k]];
+          double zi = 0.0;
+          for (std::size_t m = 0; m < r.col.size(); ++m) zi += r.val[m] * x[r.col[m]];
+          s += a_.val[k] * (zi - z_meas[a_.col[k]]);
+        }
+        out += s;
+      }
+      const Sparse& last = T_[n_ - 1];
+      double td = 0.0;
+      for (std::size_t m = 0; m < last.col.size(); ++m) td += last.val[m] * delta[last.col[m]];
+      if (td != 0.0) out += td;
+      return out;
+    }
+    case PlantKind::kNormalForm: {
+      const double f = eval(*f_, t, x);
+      const double g = g_->Eval();
+      return f + g * (u_applied + d) + delta[n_ - 1] - v;
+    }
+  }
+  return 0.0;
 }
 
 }  // namespace dhosmc

@@ -236,7 +236,7 @@ void Simulator::advance_plant(Observer& observer, int j, double t, bool last) {
   bool g_ok = true;
   if (input_ok) {
     g_ok = plant_->rhs(t, x, u + stage_d_[0], stage_delta_[0], k1_);
-    d_eff = plant_->chain_rate(k1_) - v;
+    d_eff = plant_->chain_disturbance(t, x, z, u, u, stage_d_[0], stage_delta_[0], v);
   }
   observer.on_sample(j, Sample{t, x, y_[j], input_ok ? u : std::numeric_limits<double>::quiet_NaN(),
                                d_eff, c.V, c.psi, c.xhat, v});

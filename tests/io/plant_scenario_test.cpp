@@ -7,6 +7,7 @@
 
 #include "../io/test_util.hpp"
 #include "dhosmc/analysis/run_scenario.hpp"
+#include "dhosmc/design/lqr.hpp"
 #include "dhosmc/error.hpp"
 #include "dhosmc/io/scenario_file.hpp"
 
@@ -96,6 +97,118 @@ TEST(PlantScenario, BadPlantInputNamesTheKey) {
   EXPECT_NE(error_of(kPendulum, {R"(plant.g_nominal="2*")"}).find("plant.g_nominal = \"2*\""),
             std::string::npos);
   EXPECT_NE(error_of(kPendulum, {R"(plant.f="theta")"}).find("unknown name theta"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace dhosmc
+
+namespace dhosmc {
+namespace {
+
+struct Keep : Observer {
+  std::vector<std::vector<double>> rows;  // per sample: loop, t, x, y, u, d, V, psi
+  void on_sample(int loop, const Sample& s) override {
+    std::vector<double> r{double(loop), s.t};
+    for (int i = 0; i < s.x.size(); ++i) r.push_back(s.x[i]);
+    for (int i = 0; i < s.y.size(); ++i) r.push_back(s.y[i]);
+    for (double v : {s.u, s.d, s.V, s.psi}) r.push_back(v);
+    rows.push_back(std::move(r));
+  }
+};
+
+TEST(PlantScenario, LinearPlantWithTheChainsOwnAbGivesTheChainsOutputsBitForBit) {
+  const std::string paper = testing::paper_toml();
+  const ScenarioFile chain = read_scenario_text(paper, "s.toml", {"simulation.duration=2"});
+  const ScenarioFile linear =
+      read_scenario_text(paper, "s.toml",
+                         {"simulation.duration=2", R"(plant.kind="linear")",
+                          "plant.A=[[0,1,0],[0,0,1],[0,0,0]]", "plant.b=[0,0,1]"});
+  ASSERT_EQ(linear.scenario.plant.kind, PlantKind::kLinear);
+  EXPECT_EQ(linear.scenario.plant.form.T, Matrix::Identity(3, 3));
+  Keep a, b;
+  run_scenario(chain.scenario, {}, a);
+  run_scenario(linear.scenario, {}, b);
+  ASSERT_EQ(a.rows.size(), 2u * 401u);
+  ASSERT_EQ(a.rows.size(), b.rows.size());
+  for (std::size_t k = 0; k < a.rows.size(); ++k)
+    ASSERT_EQ(std::memcmp(a.rows[k].data(), b.rows[k].data(), a.rows[k].size() * sizeof(double)), 0)
+        << k;
+}
+
+const char* kMotor = R"toml([plant]
+order = 2
+x0 = [1.0, 0.0]
+kind = "linear"
+A = [[0, 1], [0, -20]]     # θ̈ = −θ̇/τ + (k/τ) u, τ = 0.05 s, k = 10
+b = [0, 200]
+[simulation]
+step = 1e-3
+duration = 1.0
+method = "rk4"
+[[controller]]
+kind = "lqr"
+Q = [[100, 0], [0, 1]]
+R = 1
+)toml";
+
+TEST(PlantScenario, LqrOfTheDoubleIntegratorIsTheHandSolution) {
+  // ẍ = u, Q = I, R = 1: X = [[√3, 1], [1, √3]], K = [1, √3].
+  const std::string text = R"toml([plant]
+order = 2
+x0 = [1.0, 0.0]
+[[controller]]
+kind = "lqr"
+Q = [[1, 0], [0, 1]]
+R = 1
+)toml";
+  const ScenarioFile f = read_scenario_text(text, "s.toml", {});
+  const ControllerSpec& c = f.scenario.controllers[0];
+  EXPECT_EQ(c.name, "lqr");
+  EXPECT_EQ(c.kind, ControllerKind::kLinear);
+  ASSERT_EQ(c.K.size(), 2);
+  EXPECT_NEAR(c.K[0], -1.0, 1e-12);
+  EXPECT_NEAR(c.K[1], -std::sqrt(3.0), 1e-12);
+}
+
+TEST(PlantScenario, LqrOnALinearPlantAppliesMinusKxInThePlantsCoordinates) {
+  const ScenarioFile f = read_scenario_text(kMotor, "s.toml", {});
+  Matrix A(2, 2), Q(2, 2);
+  A << 0, 1, 0, -20;
+  Q << 100, 0, 0, 1;
+  Vector b(2);
+  b << 0, 200;
+  const LqrGain g = lqr_gain(A, b, Q, 1.0);
+  struct Rec : Observer {
+    Vector K;
+    double worst = 0;
+    void on_sample(int, const Sample& s) override {
+      worst = std::max(worst, std::abs(s.u + K.dot(Vector(s.x))) / (1 + std::abs(s.u)));
+    }
+  } rec;
+  rec.K = g.K;
+  const RunResult r = run_scenario(f.scenario, {}, rec);
+  EXPECT_TRUE(r.divergence.empty());
+  EXPECT_LT(rec.worst, 1e-12);
+  EXPECT_LT(r.metrics[0].final_norm, 1e-3);
+}
+
+TEST(PlantScenario, BadLinearPlantsAndWeightsNameTheKey) {
+  EXPECT_NE(error_of(kMotor, {"plant.A=[[-1, 0], [0, -2]]", "plant.b=[1, 0]"}).find("plant."),
+            std::string::npos);
+  EXPECT_NE(error_of(kMotor, {"plant.A=[[-1, 0], [0, -2]]", "plant.b=[1, 0]"}).find("controllab"),
+            std::string::npos)
+      << error_of(kMotor, {"plant.A=[[-1, 0], [0, -2]]", "plant.b=[1, 0]"});
+  EXPECT_NE(error_of(kMotor, {"plant.b=[0, 200, 1]"}).find("plant.b"), std::string::npos);
+  const std::string q = error_of(kMotor, {"controller.lqr.Q=[[1, 0], [0, -1]]"});
+  EXPECT_EQ(q.rfind("controller[0] \"lqr\": Q", 0), 0u) << q;
+  const std::string r = error_of(kMotor, {"controller.lqr.R=0"});
+  EXPECT_EQ(r.rfind("controller[0] \"lqr\": R", 0), 0u) << r;
+  EXPECT_NE(error_of(replaced(kMotor, "R = 1\n", ""))
+                .find("R (the input weight, > 0) is "
+                      "required for kind lqr"),
+            std::string::npos);
+  EXPECT_NE(error_of(kMotor, {"controller.lqr.chi=1.2"}).find("unknown key 'chi'"),
             std::string::npos);
 }
 

@@ -77,8 +77,14 @@ class Plant {
   /// The plant input for the chain input v, at (t, y) with z = to_chain(y): (v − aᵀz)/β or
   /// (v − f̂(y, t))/ĝ(y, t). False when ĝ(y, t) = 0 or the result is not finite.
   bool input(double t, const StateVector& y, const StateVector& z, double v, double& u);
-  /// e_nᵀ T ẋ (linear) or ẋ_n: the rate of the chain's last coordinate.
-  double chain_rate(const StateVector& xdot) const;
+  /// d_eff = ż_n − v at a sample: the matched disturbance the chain sees when the controller
+  /// asked for v, measured z_meas = T y, was given u_applied (u_command the input for v) and the
+  /// plant has the true x, d and δ. Linear: β d + β (u_applied − u_command) + aᵀ(T x − z_meas) +
+  /// (T δ)_n, each term added only when it is not structurally zero (so the chain's own A, b
+  /// give d itself, bit for bit). Normal form: f(x, t) + g(x, t)(u_applied + d) + δ_n − v.
+  double chain_disturbance(double t, const StateVector& x, const StateVector& z_meas,
+                           double u_command, double u_applied, double d, const StateVector& delta,
+                           double v);
 
  private:
   struct Sparse {  // the nonzero entries of a row, so that structural zeros add no -0.0 + 0.0
