@@ -98,6 +98,8 @@ RunMetrics MetricsAccumulator::result() const {
   r.exp_r2 = exp_fit_.r_squared();
   r.hyperexp_rate = hyper_fit_.slope();
   r.hyperexp_r2 = hyper_fit_.r_squared();
+  if (opt_.actuator && m_.samples > 0)
+    r.saturation_share = static_cast<double>(limited_) / static_cast<double>(m_.samples);
   return r;
 }
 

@@ -11,13 +11,15 @@ namespace dhosmc {
 MetricsSink::MetricsSink(const Scenario& s, const MetricsOptions& options, Observer* next)
     : next_(next) {
   accumulators_.reserve(s.controllers.size());
+  MetricsOptions o = options;
+  o.actuator = !s.actuator.identity();  // saturation_share only with an actuator
   for (std::size_t i = 0; i < s.controllers.size(); ++i)
-    accumulators_.emplace_back(s.order, 0.5 * s.simulation.duration, options);
+    accumulators_.emplace_back(s.order, 0.5 * s.simulation.duration, o);
 }
 
 void MetricsSink::on_sample(int loop, const Sample& s) {
   if (!std::isfinite(s.u)) return;  // the diverging sample: reported in the loop's status
-  accumulators_[loop].add(s.t, s.x, s.u, s.d);
+  accumulators_[loop].add(s.t, s.x, s.u, s.d, s.limited);
   if (next_) next_->on_sample(loop, s);
 }
 
@@ -66,13 +68,15 @@ ScenarioRun::ScenarioRun(const Scenario& scenario, const MetricsOptions& options
   signals_ = make_signal_generator(scenario_);
   controllers_ = make_controllers(scenario_);
   for (auto& c : controllers_) loops_.push_back(c.get());
-  simulator_.emplace(scenario_.simulation, scenario_.x0, *signals_, loops_, scenario_.plant);
+  simulator_.emplace(scenario_.simulation, scenario_.x0, *signals_, loops_, scenario_.plant,
+                     scenario_.hardware());
 }
 
 RunResult ScenarioRun::run(Observer& observer) {
   if (!simulator_) {  // a run before: back to the first draw; the simulator resets the loops
     signals_->reseed(scenario_.simulation.seed);
-    simulator_.emplace(scenario_.simulation, scenario_.x0, *signals_, loops_, scenario_.plant);
+    simulator_.emplace(scenario_.simulation, scenario_.x0, *signals_, loops_, scenario_.plant,
+                       scenario_.hardware());
   }
   MetricsSink metrics(scenario_, options_, &observer);
   RunResult r;

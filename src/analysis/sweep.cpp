@@ -60,8 +60,8 @@ SweepRun SweepWorker::run(const std::vector<SweepPoint>& points, int seeds, std:
   const SweepPoint& p = points[static_cast<std::size_t>(r.point)];
   SimulationSpec spec = p.scenario.simulation;
   spec.seed = r.seed;
-  Simulator sim(spec, p.scenario.x0, *slots_[0].signals, slots_[0].loops,
-                p.scenario.plant);  // resets them
+  Simulator sim(spec, p.scenario.x0, *slots_[0].signals, slots_[0].loops, p.scenario.plant,
+                p.scenario.hardware());  // resets them
   MetricsSink obs(p.scenario, p.metrics);
   r.status = sim.run(obs);
   r.metrics = obs.metrics();
@@ -76,8 +76,10 @@ std::pair<SweepRun, SweepRun> SweepWorker::run_pair(const std::vector<SweepPoint
   SimulationSpec sa = p.scenario.simulation, sb = sa;
   sa.seed = ra.seed;
   sb.seed = rb.seed;
-  Simulator sim_a(sa, p.scenario.x0, *slots_[0].signals, slots_[0].loops, p.scenario.plant);
-  Simulator sim_b(sb, p.scenario.x0, *slots_[1].signals, slots_[1].loops, p.scenario.plant);
+  Simulator sim_a(sa, p.scenario.x0, *slots_[0].signals, slots_[0].loops, p.scenario.plant,
+                  p.scenario.hardware());
+  Simulator sim_b(sb, p.scenario.x0, *slots_[1].signals, slots_[1].loops, p.scenario.plant,
+                  p.scenario.hardware());
   MetricsSink obs_a(p.scenario, p.metrics), obs_b(p.scenario, p.metrics);
   jobs_.reserve(slots_[0].loops.size() + slots_[1].loops.size());
   while (step_lockstep(sim_a, obs_a, sim_b, obs_b, jobs_)) {

@@ -148,6 +148,7 @@ void write_metrics_json(const std::filesystem::path& file, const Scenario& s,
     c["hyperexp_rate"] = m.hyperexp_rate;
     c["hyperexp_r2"] = m.hyperexp_r2;
     c["samples"] = m.samples;
+    if (!std::isnan(m.saturation_share)) c["saturation_share"] = m.saturation_share;
     c["diverged"] = status[i].diverged;
     if (status[i].diverged) {
       c["diverged_at"] = status[i].time;

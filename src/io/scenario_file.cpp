@@ -27,7 +27,8 @@ namespace {
 
 // ---- schema ------------------------------------------------------------------------------------
 
-const std::vector<std::string> kTopLevel{"plant", "signals", "simulation", "output", "controller"};
+const std::vector<std::string> kTopLevel{"plant",    "signals", "simulation", "output",
+                                         "actuator", "sensor",  "controller"};
 
 const std::map<std::string, std::vector<std::string>>& section_keys() {
   static const std::map<std::string, std::vector<std::string>> keys{
@@ -35,6 +36,8 @@ const std::map<std::string, std::vector<std::string>>& section_keys() {
       {"signals", {"d", "delta", "w", "let", "d_scale", "delta_scale", "w_scale"}},
       {"simulation", {"step", "duration", "method", "substeps", "seed", "divergence_limit"}},
       {"output", {"every", "figures", "settle_radius", "settle_dwell", "hf_cutoff"}},
+      {"actuator", {"u_max", "rate_max", "delay_samples"}},
+      {"sensor", {"quantization"}},
   };
   return keys;
 }
@@ -531,6 +534,26 @@ void convert(const toml::table& root, ScenarioFile& f) {
   });
   if_present(sim, "divergence_limit", [&](auto& v) {
     m.divergence_limit = number(v, "simulation.divergence_limit", NumberRange::positive());
+  });
+
+  const toml::table* act = section(root, "actuator");
+  if (act) check_keys(*act, keys.at("actuator"), "actuator.");
+  NumberRange positive_or_inf = NumberRange::positive();
+  positive_or_inf.allow_inf = true;  // inf: no limit (the default)
+  if_present(act, "u_max",
+             [&](auto& v) { s.actuator.u_max = number(v, "actuator.u_max", positive_or_inf); });
+  if_present(act, "rate_max", [&](auto& v) {
+    s.actuator.rate_max = number(v, "actuator.rate_max", positive_or_inf);
+  });
+  if_present(act, "delay_samples", [&](auto& v) {
+    s.actuator.delay_samples =
+        static_cast<int>(integer(v, "actuator.delay_samples", 0, kMaxDelaySamples));
+  });
+  const toml::table* sen = section(root, "sensor");
+  if (sen) check_keys(*sen, keys.at("sensor"), "sensor.");
+  if_present(sen, "quantization", [&](auto& v) {
+    s.sensor.quantization = vector(v, "sensor.quantization");
+    validate(s.sensor, s.order);
   });
 
   const toml::table* out = section(root, "output");

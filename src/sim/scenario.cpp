@@ -29,7 +29,8 @@ bool valid_file_name(const std::string& s) {
 
 std::unique_ptr<SignalGenerator> make_signal_generator(const Scenario& s) {
   try {
-    return std::make_unique<SignalGenerator>(s.signals, s.order, s.simulation.seed);
+    return std::make_unique<SignalGenerator>(s.signals, s.order, s.simulation.seed,
+                                             s.plant.kind == PlantKind::kLinear);
   } catch (const InputError& e) {
     throw InputError(e.what());
   }
@@ -96,7 +97,7 @@ void validate_scenario(const Scenario& s) {
   std::vector<Controller*> loops;
   for (auto& c : controllers) loops.push_back(c.get());
   try {
-    Simulator simulator(s.simulation, s.x0, *signals, loops, s.plant);
+    Simulator simulator(s.simulation, s.x0, *signals, loops, s.plant, s.hardware());
   } catch (const InputError& e) {
     throw InputError(e.what());
   }

@@ -68,13 +68,22 @@ std::int64_t disturbance_calls(const SimulationSpec& s) {
 
 Simulator::Simulator(const SimulationSpec& spec, const Eigen::Ref<const Vector>& x0,
                      SignalGenerator& signals, const std::vector<Controller*>& controllers,
-                     const PlantSpec& plant)
+                     const PlantSpec& plant, const LoopHardware& hardware)
     : Simulator(spec, x0, signals, controllers) {
-  if (plant.kind == PlantKind::kChain) {
+  validate(hardware.actuator);
+  validate(hardware.sensor, n_);
+  hardware_ = hardware;
+  state_signals_ = signals.state_dependent();
+  // The chain with nothing between controller and plant: today's code path, bit for bit.
+  if (plant.kind == PlantKind::kChain && hardware.identity() && !state_signals_) {
     validate(plant, n_);
     return;
   }
   plant_ = std::make_unique<Plant>(plant, n_);
+  for (std::size_t j = 0; j < controllers_.size(); ++j)
+    actuators_.emplace_back(hardware.actuator, spec_.step);
+  sd_delta_.setZero(n_);
+  if (state_signals_) signals_.reserve(stages_);
   plant_->start(StateVector(x0));
   z_.assign(controllers_.size(), StateVector::Zero(n_));
   for (StateVector* v : {&k1_, &k2_, &k3_, &k4_, &tmp_}) v->setZero(n_);
@@ -135,24 +144,42 @@ void Simulator::integrate(StateVector& x, double u) const {
   }
 }
 
+// d and δ of a stage: shared by the loops, or (state-dependent signals) evaluated with the
+// loop's own state at that stage, the random draws common to all loops.
+void Simulator::stage_signals(int stage, const StateVector& x, double& d, StateVector& delta) {
+  if (!state_signals_) {
+    d = stage_d_[stage];
+    delta = stage_delta_[stage];
+    return;
+  }
+  signals_.disturbances(stage, x, d, delta);
+}
+
 int Simulator::integrate_plant(StateVector& x, double u, double t) {
   const double hs = spec_.step / spec_.substeps;
   Plant& p = *plant_;
+  double& d = sd_d_;
+  StateVector& delta = sd_delta_;
   for (int j = 0; j < spec_.substeps; ++j) {
     if (spec_.method == Method::kEuler) {
-      if (!p.rhs(stages_.at(t, j), x, u + stage_d_[j], stage_delta_[j], k1_)) return j;
+      stage_signals(j, x, d, delta);
+      if (!p.rhs(stages_.at(t, j), x, u + d, delta, k1_)) return j;
       x += hs * k1_;
       continue;
     }
     const int s = 2 * j;  // stages s (t_j), s+1 (t_j + hs/2), s+2 (t_j + hs)
     const double t0 = stages_.at(t, s), t1 = stages_.at(t, s + 1), t2 = stages_.at(t, s + 2);
-    if (!p.rhs(t0, x, u + stage_d_[s], stage_delta_[s], k1_)) return s;
+    stage_signals(s, x, d, delta);
+    if (!p.rhs(t0, x, u + d, delta, k1_)) return s;
     tmp_ = x + 0.5 * hs * k1_;
-    if (!p.rhs(t1, tmp_, u + stage_d_[s + 1], stage_delta_[s + 1], k2_)) return s + 1;
+    stage_signals(s + 1, tmp_, d, delta);
+    if (!p.rhs(t1, tmp_, u + d, delta, k2_)) return s + 1;
     tmp_ = x + 0.5 * hs * k2_;
-    if (!p.rhs(t1, tmp_, u + stage_d_[s + 1], stage_delta_[s + 1], k3_)) return s + 1;
+    stage_signals(s + 1, tmp_, d, delta);
+    if (!p.rhs(t1, tmp_, u + d, delta, k3_)) return s + 1;
     tmp_ = x + hs * k3_;
-    if (!p.rhs(t2, tmp_, u + stage_d_[s + 2], stage_delta_[s + 2], k4_)) return s + 2;
+    stage_signals(s + 2, tmp_, d, delta);
+    if (!p.rhs(t2, tmp_, u + d, delta, k4_)) return s + 2;
     x += (hs / 6.0) * (k1_ + 2.0 * k2_ + 2.0 * k3_ + k4_);
   }
   return -1;
@@ -165,21 +192,29 @@ bool Simulator::finished() const {
 void Simulator::sample(std::vector<detail::NormJob>& jobs) {
   const double h = spec_.step;
   const double t = static_cast<double>(k_) * h;
-  signals_.disturbances(t, stage_d_[0], stage_delta_[0]);
-  signals_.noise(w_);
-  if (k_ != steps_)  // d and δ at the remaining stage times, shared by all loops
-    for (int i = 1; i < stages_.count; ++i)
-      signals_.disturbances(stages_.at(t, i), stage_d_[i], stage_delta_[i]);
+  if (state_signals_) {
+    signals_.begin_sample(t, stages_);
+  } else {
+    signals_.disturbances(t, stage_d_[0], stage_delta_[0]);
+    signals_.noise(w_);
+    if (k_ != steps_)  // d and δ at the remaining stage times, shared by all loops
+      for (int i = 1; i < stages_.count; ++i)
+        signals_.disturbances(stages_.at(t, i), stage_d_[i], stage_delta_[i]);
+  }
   // The norms the ILF controllers begin with, evaluated together (their latencies overlap).
   const int loops = static_cast<int>(controllers_.size());
   for (int j = 0; j < loops; ++j) {
     if (status_[j].diverged) continue;
-    y_[j] = x_[j] + w_;
     // The controller's input: the chain coordinates of the measurement.
     const StateVector* in = &y_[j];
     if (plant_) {
+      if (state_signals_) signals_.noise(x_[j], w_);
+      y_[j] = x_[j] + w_;
+      quantize(hardware_.sensor, y_[j]);
       plant_->to_chain(y_[j], z_[j]);
       in = &z_[j];
+    } else {
+      y_[j] = x_[j] + w_;
     }
     requests_[j] = controllers_[j]->norm_request();
     if (requests_[j].norm)
@@ -229,17 +264,26 @@ void Simulator::advance_plant(Observer& observer, int j, double t, bool last) {
   const ControlSample c = requests_[j].norm ? controllers_[j]->step_with_norm(t, z, V_[j])
                                             : controllers_[j]->step(t, z);
   const double v = c.u;
-  double u = std::numeric_limits<double>::quiet_NaN();
-  const bool input_ok = std::isfinite(v) && plant_->input(t, y_[j], z, v, u);
+  double u_command = std::numeric_limits<double>::quiet_NaN();
+  const bool input_ok = std::isfinite(v) && plant_->input(t, y_[j], z, v, u_command);
+  // The actuator between the controller and the plant: delay, rate limit, saturation.
+  const double u = input_ok ? actuators_[j].apply(u_command) : u_command;
+  const bool limited = input_ok && actuators_[j].limited();
   // d_eff = ż_n − v at the sample, with the true state and the applied u.
   double d_eff = std::numeric_limits<double>::quiet_NaN();
   bool g_ok = true;
   if (input_ok) {
-    g_ok = plant_->rhs(t, x, u + stage_d_[0], stage_delta_[0], k1_);
-    d_eff = plant_->chain_disturbance(t, x, z, u, u, stage_d_[0], stage_delta_[0], v);
+    double& d = sd_d_;
+    StateVector& delta = sd_delta_;
+    stage_signals(0, x, d, delta);
+    g_ok = plant_->rhs(t, x, u + d, delta, k1_);
+    d_eff = plant_->chain_disturbance(t, x, z, u_command, u, d, delta, v);
   }
-  observer.on_sample(j, Sample{t, x, y_[j], input_ok ? u : std::numeric_limits<double>::quiet_NaN(),
-                               d_eff, c.V, c.psi, c.xhat, v});
+  Sample sample{t,     x,   y_[j], input_ok ? u : std::numeric_limits<double>::quiet_NaN(),
+                d_eff, c.V, c.psi, c.xhat,
+                v};
+  sample.limited = limited;
+  observer.on_sample(j, sample);
   if (!std::isfinite(v)) return diverge(j, t, "the control v is not finite");
   if (!input_ok)
     return diverge(j, t,

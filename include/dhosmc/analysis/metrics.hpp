@@ -16,6 +16,8 @@ struct MetricsOptions {
   /// The least time the run must stay in the ball after settle_time for it to count: a run
   /// that only dips into the ball in its last samples has not settled.
   double settle_dwell = 0.0;
+  /// Whether saturation_share is computed (the scenario has an actuator limit).
+  bool actuator = false;
 };
 
 struct RunMetrics {
@@ -39,6 +41,9 @@ struct RunMetrics {
   /// |x| = exp(−c e^{βt}) a straight line.
   double hyperexp_rate = kNaN, hyperexp_r2 = kNaN;
   std::int64_t samples = 0;
+  /// Share of the samples at which the actuator limited the command (u_max or rate_max); NaN
+  /// when the scenario has no actuator limit.
+  double saturation_share = kNaN;
 };
 
 /// Streaming least-squares line y = a + βt: sums of t − t₀ and y − y₀ about the first point (no
@@ -74,6 +79,11 @@ class MetricsAccumulator {
   /// Samples with t ≥ t_half belong to the "second half".
   MetricsAccumulator(int n, double t_half, const MetricsOptions& options = {});
   void add(double t, const StateVector& x, double u, double d);
+  /// add() for a sample whose actuator did or did not limit the command.
+  void add(double t, const StateVector& x, double u, double d, bool limited) {
+    limited_ += limited ? 1 : 0;
+    add(t, x, u, d);
+  }
   RunMetrics result() const;
 
  private:
@@ -91,6 +101,7 @@ class MetricsAccumulator {
   LineFit exp_fit_, hyper_fit_;
   std::int64_t n2_ = 0;
   double last_r_ = 0;  // |x| of the last sample
+  std::int64_t limited_ = 0;
 };
 
 }  // namespace dhosmc

@@ -18,7 +18,10 @@ namespace dhosmc {
 struct Scenario {
   int order = 0;
   Vector x0;
-  PlantSpec plant;  ///< [plant] kind and its model (default: the chain of eq. (LS))
+  PlantSpec plant;        ///< [plant] kind and its model (default: the chain of eq. (LS))
+  ActuatorSpec actuator;  ///< [actuator], the same for every loop (default: none)
+  SensorSpec sensor;      ///< [sensor] (default: exact)
+  LoopHardware hardware() const { return {actuator, sensor}; }
   SignalSpec signals;
   SimulationSpec simulation;
   std::vector<ControllerSpec> controllers;

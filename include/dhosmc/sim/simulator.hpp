@@ -10,7 +10,9 @@
 #include "dhosmc/control/controller.hpp"
 #include "dhosmc/detail/norm_batch.hpp"
 #include "dhosmc/model/homogeneous_norm.hpp"
+#include "dhosmc/sim/actuator.hpp"
 #include "dhosmc/sim/plant.hpp"
+#include "dhosmc/sim/sensor.hpp"
 #include "dhosmc/sim/signals.hpp"
 
 namespace dhosmc {
@@ -70,6 +72,16 @@ struct Sample {
   /// normal-form plant, u is the plant input that realizes it and d is d_eff = ż_n − v at the
   /// sample (z the chain coordinates of the true x): the matched disturbance the chain sees.
   double v = 0.0;
+  /// Whether the actuator clipped this sample's command (u_max or rate_max).
+  bool limited = false;
+};
+
+/// What stands between a controller and the plant, the same for every loop: the actuator
+/// (applied to the plant input u) and the sensor's quantization (of y = x + w).
+struct LoopHardware {
+  ActuatorSpec actuator;
+  SensorSpec sensor;
+  bool identity() const { return actuator.identity() && sensor.identity(); }
 };
 
 /// Receives the samples of every loop, in time order (loop index = controller index).
@@ -97,7 +109,7 @@ class Simulator {
   /// validate(plant, n) does.
   Simulator(const SimulationSpec& spec, const Eigen::Ref<const Vector>& x0,
             SignalGenerator& signals, const std::vector<Controller*>& controllers,
-            const PlantSpec& plant);
+            const PlantSpec& plant, const LoopHardware& hardware = {});
 
   /// Takes sample k (all loops), then integrates to t_{k+1}; false once the run is over.
   /// Allocates nothing.
@@ -122,6 +134,7 @@ class Simulator {
   void integrate(StateVector& x, double u) const;
   /// integrate() for a linear or normal-form plant; the stage index at which g = 0, or −1.
   int integrate_plant(StateVector& x, double u, double t);
+  void stage_signals(int stage, const StateVector& x, double& d, StateVector& delta);
   void advance_plant(Observer& observer, int loop, double t, bool last);
   void diverge(int loop, double t, const char* what);
 
@@ -142,6 +155,11 @@ class Simulator {
   std::unique_ptr<Plant> plant_;         // null: the chain, today's code path
   std::vector<StateVector> z_;           // per loop: the chain coordinates of y (plant_ only)
   StateVector k1_, k2_, k3_, k4_, tmp_;  // integrate_plant's stages
+  LoopHardware hardware_;
+  std::vector<Actuator> actuators_;  // per loop (general path only)
+  bool state_signals_ = false;       // the signals use x: evaluated per loop and stage
+  double sd_d_ = 0.0;                // a state-dependent stage's d and δ
+  StateVector sd_delta_;
   std::int64_t k_ = 0, steps_;
   int alive_;
 };
