@@ -13,6 +13,8 @@
 
 #include "dhosmc/analysis/controller_design.hpp"
 #include "dhosmc/control/controller_parameters.hpp"
+#include "dhosmc/design/lqr.hpp"
+#include "dhosmc/design/plant_transform.hpp"
 #include "dhosmc/error.hpp"
 #include "dhosmc/input.hpp"
 #include "dhosmc/io/design_file.hpp"
@@ -25,17 +27,23 @@ namespace {
 
 // ---- schema ------------------------------------------------------------------------------------
 
-const std::vector<std::string> kTopLevel{"plant", "signals", "simulation", "output", "controller"};
+const std::vector<std::string> kTopLevel{"plant",    "signals", "simulation", "output",
+                                         "actuator", "sensor",  "controller"};
 
 const std::map<std::string, std::vector<std::string>>& section_keys() {
   static const std::map<std::string, std::vector<std::string>> keys{
-      {"plant", {"order", "x0"}},
+      {"plant", {"order", "x0", "kind", "A", "b", "c", "f", "g", "f_nominal", "g_nominal"}},
       {"signals", {"d", "delta", "w", "let", "d_scale", "delta_scale", "w_scale"}},
       {"simulation", {"step", "duration", "method", "substeps", "seed", "divergence_limit"}},
       {"output", {"every", "figures", "settle_radius", "settle_dwell", "hf_cutoff"}},
+      {"actuator", {"u_max", "rate_max", "delay_samples"}},
+      {"sensor", {"quantization"}},
   };
   return keys;
 }
+
+// kind = "lqr" (resolved at load into a linear controller): its keys.
+const std::vector<std::string> kLqrKeys{"name", "kind", "Q", "R"};
 
 bool contains(const std::vector<std::string>& v, const std::string& s) {
   return std::find(v.begin(), v.end(), s) != v.end();
@@ -292,7 +300,7 @@ void apply_override(toml::table& root, const std::string& text) {
     if (target == nullptr) throw InputError(parts[0] + " must be a table ([" + parts[0] + "])");
     leaf = parts[1];
   } else if (parts.size() == 3 && parts[0] == "controller" &&
-             contains(controller_keys(), parts[2])) {
+             (contains(controller_keys(), parts[2]) || contains(kLqrKeys, parts[2]))) {
     target = &select_controller(root, parts[1], where);
     leaf = parts[2];
   } else if (parts.size() == 4 && parts[0] == "controller" && parts[2] == "observer" &&
@@ -432,6 +440,79 @@ void read_controller(const toml::table& t, std::size_t index, ScenarioFile& file
   });
 }
 
+// [plant] kind and its model; a linear plant's chain form is computed (and verified) here, by
+// design's chain_form, so that every run object downstream holds plain data.
+void read_plant(const toml::table& t, Scenario& s) {
+  PlantSpec& p = s.plant;
+  if_present(&t, "kind", [&](auto& v) {
+    const std::string k = choice(v, "plant.kind", {"chain", "linear", "normal-form"});
+    p.kind = k == "chain"    ? PlantKind::kChain
+             : k == "linear" ? PlantKind::kLinear
+                             : PlantKind::kNormalForm;
+  });
+  if_present(&t, "A", [&](auto& v) { p.A = matrix(v, "plant.A"); });
+  if_present(&t, "b", [&](auto& v) { p.b = vector(v, "plant.b"); });
+  if_present(&t, "c", [&](auto& v) { p.c = vector(v, "plant.c"); });
+  if_present(&t, "f", [&](auto& v) { p.f = expression(v, "plant.f"); });
+  if_present(&t, "g", [&](auto& v) { p.g = expression(v, "plant.g"); });
+  if_present(&t, "f_nominal", [&](auto& v) { p.f_nominal = expression(v, "plant.f_nominal"); });
+  if_present(&t, "g_nominal", [&](auto& v) { p.g_nominal = expression(v, "plant.g_nominal"); });
+  const char* wrong_kind = nullptr;
+  if (p.kind != PlantKind::kLinear)
+    for (const char* k : {"A", "b", "c"})
+      if (t.contains(k)) wrong_kind = k;
+  if (wrong_kind)
+    throw InputError(std::string("plant.") + wrong_kind + " needs plant.kind = \"linear\"");
+  if (p.kind != PlantKind::kNormalForm)
+    for (const char* k : {"f", "g", "f_nominal", "g_nominal"})
+      if (t.contains(k))
+        throw InputError(std::string("plant.") + k + " needs plant.kind = \"normal-form\"");
+  if (p.kind == PlantKind::kLinear) {
+    if (!t.contains("A")) throw InputError("plant.A is required for plant.kind = \"linear\"");
+    if (!t.contains("b")) throw InputError("plant.b is required for plant.kind = \"linear\"");
+    if (p.A.rows() != s.order)
+      throw InputError("plant.A is " + std::to_string(p.A.rows()) + "x" +
+                       std::to_string(p.A.cols()) + ", expected " + std::to_string(s.order) + "x" +
+                       std::to_string(s.order) + " (plant.order)");
+    p.form = chain_form(p.A, p.b);
+  }
+  if (p.kind == PlantKind::kNormalForm) {
+    if (!t.contains("f")) throw InputError("plant.f is required for plant.kind = \"normal-form\"");
+    if (!t.contains("g")) throw InputError("plant.g is required for plant.kind = \"normal-form\"");
+  }
+}
+
+// kind = "lqr": Q (n×n) and R (> 0) resolved here, for the scenario's plant, by design's
+// lqr_gain into the linear controller of the chain coordinates: u = −K x in the plant's
+// coordinates is v = (aᵀ − β K T⁻¹) z (chain and normal form: A_chain, e_n, T = I, a = 0, β = 1;
+// for the normal form the LQR is that of the chain its nominal cancellation leaves).
+void read_lqr(const toml::table& t, std::size_t index, const Scenario& s, ControllerSpec& c) {
+  const std::string tag = "controller[" + std::to_string(index) + "]";
+  if (const toml::node* n = t.get("name")) c.name = string(*n, tag + ".name");
+  if (c.name.empty()) c.name = "lqr";
+  const std::string p = tag + " \"" + c.name + "\": ";
+  check_keys(t, kLqrKeys, "", p);
+  const toml::node* q = t.get("Q");
+  const toml::node* r = t.get("R");
+  if (q == nullptr)
+    throw InputError(p + "Q (the state weight, n x n, symmetric >= 0) is required for kind lqr");
+  if (r == nullptr) throw InputError(p + "R (the input weight, > 0) is required for kind lqr");
+  const Matrix Q = matrix(*q, p + "Q");
+  const double R = number(*r, p + "R");
+  const int n = s.order;
+  const bool linear = s.plant.kind == PlantKind::kLinear;
+  const Matrix A = linear ? s.plant.A : shift_matrix(n);
+  const Vector b = linear ? s.plant.b : input_vector(n);
+  const LqrGain g = lqr_gain(A, b, Q, R, p);
+  c.kind = ControllerKind::kLinear;
+  if (!linear) {
+    c.K = -g.K;
+    return;
+  }
+  const ChainForm& F = s.plant.form;
+  c.K = F.a - F.beta * (F.T_inv.transpose() * g.K);
+}
+
 void convert(const toml::table& root, ScenarioFile& f) {
   Scenario& s = f.scenario;
   check_keys(root, kTopLevel, "");
@@ -446,6 +527,7 @@ void convert(const toml::table& root, ScenarioFile& f) {
   const toml::node* x0 = plant->get("x0");
   if (x0 == nullptr) throw InputError("plant.x0 is required");
   s.x0 = vector(*x0, "plant.x0");
+  read_plant(*plant, s);
 
   const toml::table* sig = section(root, "signals");
   if (sig) check_keys(*sig, keys.at("signals"), "signals.");
@@ -480,6 +562,26 @@ void convert(const toml::table& root, ScenarioFile& f) {
     m.divergence_limit = number(v, "simulation.divergence_limit", NumberRange::positive());
   });
 
+  const toml::table* act = section(root, "actuator");
+  if (act) check_keys(*act, keys.at("actuator"), "actuator.");
+  NumberRange positive_or_inf = NumberRange::positive();
+  positive_or_inf.allow_inf = true;  // inf: no limit (the default)
+  if_present(act, "u_max",
+             [&](auto& v) { s.actuator.u_max = number(v, "actuator.u_max", positive_or_inf); });
+  if_present(act, "rate_max", [&](auto& v) {
+    s.actuator.rate_max = number(v, "actuator.rate_max", positive_or_inf);
+  });
+  if_present(act, "delay_samples", [&](auto& v) {
+    s.actuator.delay_samples =
+        static_cast<int>(integer(v, "actuator.delay_samples", 0, kMaxDelaySamples));
+  });
+  const toml::table* sen = section(root, "sensor");
+  if (sen) check_keys(*sen, keys.at("sensor"), "sensor.");
+  if_present(sen, "quantization", [&](auto& v) {
+    s.sensor.quantization = vector(v, "sensor.quantization");
+    validate(s.sensor, s.order);
+  });
+
   const toml::table* out = section(root, "output");
   if (out) check_keys(*out, keys.at("output"), "output.");
   if_present(out, "every", [&](auto& v) {
@@ -508,7 +610,11 @@ void convert(const toml::table& root, ScenarioFile& f) {
   if (arr->empty()) throw InputError("the scenario has no [[controller]] table");
   for (std::size_t i = 0; i < arr->size(); ++i) {
     ControllerSpec c;
-    read_controller(*(*arr)[i].as_table(), i, f, c);
+    const toml::table& t = *(*arr)[i].as_table();
+    if (const auto* k = t.get_as<std::string>("kind"); k && k->get() == "lqr")
+      read_lqr(t, i, s, c);
+    else
+      read_controller(t, i, f, c);
     s.controllers.push_back(std::move(c));
   }
 }
