@@ -30,21 +30,18 @@ M4_FLAGS = ["-mcpu=cortex-m4", "-mthumb", "-mfpu=fpv4-sp-d16", "-mfloat-abi=hard
 C_FLAGS = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic"]
 QEMU = ["qemu-system-arm", "-M", "mps2-an386", "-nographic", "-monitor", "none", "-serial",
         "none", "-icount", "shift=0"]
-# Issue 16's targets (n = 3, float): instructions per step, controller flash, RAM per window
-# sample. The mean step meets 1,500; the slowest does not yet: on this noisy loop the norm takes
-# up to 8 iterations (~250 instructions each) where V halves between samples (docs/deploy.md).
-# WORST_INSTRUCTIONS bounds the slowest step as measured (2,260), with 10 % spare: a regression
-# of the norm's worst case fails the test.
+# Issue 16's targets (n = 3, float): instructions per step (the mean and every step), controller
+# flash, RAM per window sample. Measured: mean 949, the slowest 1,453 (5 evaluations of the norm,
+# ~150 instructions each, where V falls by 3 between samples of this noisy loop; docs/deploy.md).
 MAX_INSTRUCTIONS = 1500
-WORST_INSTRUCTIONS = 2500
+WORST_INSTRUCTIONS = 1500
 MAX_FLASH = 8192
 RAM_BASE, RAM_PER_SAMPLE = 256, 4
 # Tolerances, relative to the largest |value| of the host's run. The M4 runs the same C99 with
-# the same IEEE float and double operations (no contraction under -std=c99); only libm differs:
-# newlib's powf (fdlibm) against glibc's in Ψ's e^{1−χ} M^χ, eq. (Psi): one float ulp for 32 of
-# the 178 values of M the replay meets, which the loop carries along. Measured on the paper's
-# loop: trajectory 8.0e-8 (x3) and 4.4e-7 (u) relative, the first difference at sample 128 in
-# u with x equal; replay 5.1e-7.
+# the same IEEE float and double operations (no contraction under -std=c99), and the float
+# controller calls no libm function on its normal path (M^χ of eq. (Psi) is the kernel's own):
+# the controller is bit for bit the host's; only the plant's sin/cos (double, newlib against
+# glibc) differ, by an ulp now and then. Measured: trajectory 8.8e-18 (x3) relative, u equal.
 TRAJECTORY_RTOL = 1e-4
 REPLAY_RTOL = 1e-5  # about 80 float ulp of max |u|
 

@@ -85,16 +85,34 @@ typedef struct {
 
 #ifndef DHOSMC_KERNEL_TYPES_ONLY
 /* ---- functions ---- */
+#ifndef DHOSMC_K_INLINE
+/* The norm inlined into its caller, its loops over the order unrolled: with a constant order (a
+ * generated controller's) the compiler then drops the loop overhead, half of an iteration's
+ * instructions on a Cortex-M4. The same operations in the same order either way. */
+#if defined(__GNUC__) && !defined(__clang__)
+#define DHOSMC_K_INLINE __attribute__((always_inline)) static inline
+#define DHOSMC_K_UNROLL _Pragma("GCC unroll 40")
+#define DHOSMC_K_UNROLL4 _Pragma("GCC unroll 4")
+#elif defined(__clang__)
+#define DHOSMC_K_INLINE __attribute__((always_inline)) static inline
+#define DHOSMC_K_UNROLL _Pragma("unroll 40")
+#define DHOSMC_K_UNROLL4 _Pragma("unroll 4")
+#else
+#define DHOSMC_K_INLINE static inline
+#define DHOSMC_K_UNROLL
+#define DHOSMC_K_UNROLL4
+#endif
+#endif
 #if DHOSMC_IS_FLOAT
-/* The Newton step below which the next iterate is accepted: e_{k+1} ≈ A e_k² ≈ n 2^-24. */
-#define DHOSMC_K_TOL 0x1p-12f
+/* Halley's step below which the next iterate is accepted: e_{k+1} ≈ A e_k³ ≈ 2^-24. */
+#define DHOSMC_K_TOL 0x1p-8f
 #define DHOSMC_K_EPS 0x1p-23f
 /* λ where λ^{-r}, r ≤ 20, cannot overflow: the fast path of the feedback. */
 #define DHOSMC_K_LAMBDA_LO 0x1p-6f
 #define DHOSMC_K_LAMBDA_HI 0x1p6f
 #define DHOSMC_K_REAL_MAX 0x1.fffffep127f
 #else
-#define DHOSMC_K_TOL 0x1p-27
+#define DHOSMC_K_TOL 0x1p-18
 #define DHOSMC_K_EPS 0x1p-52
 #define DHOSMC_K_LAMBDA_LO 1e-12
 #define DHOSMC_K_LAMBDA_HI 1e12
@@ -232,21 +250,27 @@ static inline DHOSMC_REAL DHOSMC_FN(rough_exp_times)(DHOSMC_REAL x, DHOSMC_REAL 
 /* V(y) > 0 with q(V) = yᵀ D_r(V⁻¹) P D_r(V⁻¹) y = 1; V(0) = 0; y must be finite (all_finite).
  * guess > 0 (the last sample's V) warm-starts the solve. Relative to V0 = 2^k, k the
  * single-component estimate (ys = D_r(V0⁻¹) y exactly, so nothing overflows whatever |y|), it
- * solves q(x) = Σ P_ij ys_i ys_j x^{r_i + r_j} = 1 for x = V0/V: q is increasing in x since
- * S_1 = x dq/dx = zᵀ(PG + GP)z > 0. Newton in ln x on ln q, d = −ln q · q/S_1: exact in one step
- * where one power of x dominates q (far from the root, and for n = 1), so a warm start that is
- * off by a factor 10 costs an iteration or two. Near the root (¼ ≤ q ≤ 4) ln q and e^d are
- * series, exact to rounding once the step is small; far from it, rough ones. A bracket [lo, hi]
- * kept from the signs of q − 1 catches any step that leaves it or is not below half the step
- * before last (geometric bisection).
+ * solves q(x) = zᵀPz = 1 for x = V0/V, z_i = ys_i x^{r_i}: q is increasing in x since
+ * S_1 = x dq/dx = zᵀ(PG + GP)z > 0. S_1 and S_2 = x dS_1/dx, which only shape the steps (q is
+ * evaluated from z: the polynomial's coefficients lose more to cancellation in float), are
+ * polynomials in x: Σ_m m c_m x^m and
+ * Σ_m m² c_m x^m, c_m = Σ_{r_i + r_j = m} P_ij ys_i ys_j formed once per call (Horner, no pow).
+ * Near the root (½ ≤ q ≤ 2): Halley's step on q(e^s) = 1, d = −2 f S_1/(2 S_1² − f S_2),
+ * f = q − 1 (third order: the root's curvature where V halves between samples of a noisy loop
+ * cost Newton 3 more steps); accepted once |d| ≤ DHOSMC_K_TOL. Far from it: Newton in ln x on
+ * ln q, d = −ln q · q/S_1, exact in one step where one power of x dominates q, with a rough ln.
+ * A bracket [lo, hi] kept from the signs of q − 1 catches any step that leaves it or is not
+ * below half the step before last (geometric bisection).
  * *iterations (if not null) gets the number of evaluations of q. */
-static inline DHOSMC_REAL DHOSMC_FN(norm)(int n, const DHOSMC_REAL* P,
-                                          const DHOSMC_REAL* half_log2_diag, const DHOSMC_REAL* y,
+DHOSMC_K_INLINE DHOSMC_REAL DHOSMC_FN(norm)(int n, const DHOSMC_REAL* P,
+                                            const DHOSMC_REAL* half_log2_diag,
+                                            const DHOSMC_REAL* y,
                                           DHOSMC_REAL guess, int* iterations, unsigned* status) {
   DHOSMC_REAL ys[DHOSMC_KERNEL_MAX_ORDER], z[DHOSMC_KERNEL_MAX_ORDER];
+  DHOSMC_REAL c1[2 * DHOSMC_KERNEL_MAX_ORDER + 1], c2[2 * DHOSMC_KERNEL_MAX_ORDER + 1];
   DHOSMC_REAL best = 0, x = 1, lo = 0, hi = 0;
   DHOSMC_REAL step_last = (DHOSMC_REAL)1e30, step_before = (DHOSMC_REAL)1e30; /* |Δ ln x| */
-  int i, j, k, it, has_hi = 0, any = 0;
+  int i, j, k, m, it, has_hi = 0, any = 0;
   /* s = max_i (log2|y_i| + ½ log2 P_ii)/r_i, with log2|y_i| ≈ e_i − ½ from y_i = m 2^{e_i}. */
   for (i = 0; i < n; ++i) {
     DHOSMC_REAL s;
@@ -268,22 +292,43 @@ static inline DHOSMC_REAL DHOSMC_FN(norm)(int n, const DHOSMC_REAL* P,
     if (x0 > DHOSMC_FN(scale2)((DHOSMC_REAL)1, -w) && x0 < DHOSMC_FN(scale2)((DHOSMC_REAL)1, w))
       x = x0;
   }
+  /* m c_m and m² c_m, m = 2 … 2n (|P_ij ys_i| ≤ 2 √P_jj: no overflow of the products). */
+  for (m = 2; m <= 2 * n; ++m) c1[m] = 0;
+  for (i = 0; i < n; ++i) {
+    c1[2 * (n - i)] += (P[i * n + i] * ys[i]) * ys[i];
+    for (j = i + 1; j < n; ++j)
+      c1[2 * n - i - j] += (DHOSMC_REAL)2 * ((P[i * n + j] * ys[i]) * ys[j]);
+  }
+  for (m = 2; m <= 2 * n; ++m) {
+    c1[m] *= (DHOSMC_REAL)m;
+    c2[m] = (DHOSMC_REAL)m * c1[m];
+  }
   for (it = 1; it <= DHOSMC_K_MAX_ITERATIONS; ++it) {
-    DHOSMC_REAL q = 0, s1 = 0, p = x, d, step, lnq, next;
+    DHOSMC_REAL q = 0, s1 = c1[2 * n], s2 = c2[2 * n], p = x, d, step, next;
     int converged, near = 0;
+    DHOSMC_K_UNROLL
     for (i = n - 1; i >= 0; --i) { /* z_i = ys_i x^{r_i}, r_i = n − i */
       z[i] = ys[i] * p;
       p *= x;
     }
-    for (i = 0; i < n; ++i) { /* q = zᵀPz, S_1 = zᵀ(PG + GP)z = 2 Σ_i r_i z_i (Pz)_i */
+    DHOSMC_K_UNROLL
+    for (i = 0; i < n; ++i) { /* q = zᵀPz */
       DHOSMC_REAL w = 0;
+      DHOSMC_K_UNROLL
       for (j = 0; j < n; ++j) w += P[i * n + j] * z[j];
       q += z[i] * w;
-      s1 += (DHOSMC_REAL)(2 * (n - i)) * (z[i] * w);
     }
-    /* q or S_1 overflows (inf, or inf − inf = NaN) only far above the root: an upper end, and
-     * no usable Newton step (bisect). A far step of the float solve can reach x ~ 2^48. */
-    if (!DHOSMC_FN(finite)(q) || !DHOSMC_FN(finite)(s1)) {
+    DHOSMC_K_UNROLL
+    for (m = 2 * n - 1; m >= 2; --m) {
+      s1 = s1 * x + c1[m];
+      s2 = s2 * x + c2[m];
+    }
+    s1 *= x * x;
+    s2 *= x * x;
+    /* q, S_1 or S_2 overflows (inf, or inf − inf = NaN) only far above the root (S_1/q and
+     * S_2/q are bounded by P): an upper end, and no usable Newton step (bisect). A far step of
+     * the float solve can reach x ~ 2^48. */
+    if (!DHOSMC_FN(finite)(q + s1 + s2)) {
       hi = x;
       has_hi = 1;
       s1 = 0;
@@ -300,23 +345,23 @@ static inline DHOSMC_REAL DHOSMC_FN(norm)(int n, const DHOSMC_REAL* P,
       d = step = (DHOSMC_REAL)1e30;
       next = -(DHOSMC_REAL)1;
     } else {
-      if (q >= (DHOSMC_REAL)0.25 && q <= (DHOSMC_REAL)4) {
+      if (q >= (DHOSMC_REAL)0.5 && q <= (DHOSMC_REAL)2) {
+        const DHOSMC_REAL f = q - (DHOSMC_REAL)1, s11 = s1 * s1, den = (DHOSMC_REAL)2 * s11 - f * s2;
         near = 1;
-        /* ln q = 2 atanh u, u = (q − 1)/(q + 1), |u| ≤ 0.6 (truncation 2u⁹/9 < 0.003) */
-        const DHOSMC_REAL u = (q - (DHOSMC_REAL)1) / (q + (DHOSMC_REAL)1), u2 = u * u;
-        lnq = (DHOSMC_REAL)2 * u *
-              ((DHOSMC_REAL)1 +
-               u2 * ((DHOSMC_REAL)(1.0 / 3) + u2 * ((DHOSMC_REAL)0.2 + u2 * (DHOSMC_REAL)(1.0 / 7))));
+        /* Halley's factor 2/(2 − f S_2/S_1²) below 2, else Newton's step. It shrinks the step
+         * where q bends up ahead (S_2 ≫ S_1), as below the paper's flat region. */
+        d = den > s11 ? (DHOSMC_REAL)-2 * (f * s1) / den : -f / s1;
+        step = d;
       } else {
-        lnq = DHOSMC_FN(rough_ln)(q);
+        const DHOSMC_REAL lnq = DHOSMC_FN(rough_ln)(q);
+        d = -lnq * (q / s1); /* the Newton step: d ln q/d ln x = S_1/q */
+        /* Below the root where q is flat (slope < 2, the least power of x: terms cancel), the
+         * slope rises before the root and Newton would overshoot by orders of magnitude (the
+         * paper's P, noisy y): a large step assumes the slope 2 instead. */
+        step = q < (DHOSMC_REAL)1 && (DHOSMC_REAL)2 * q > s1 && d > (DHOSMC_REAL)1
+                   ? (DHOSMC_REAL)-0.5 * lnq
+                   : d;
       }
-      d = -lnq * (q / s1); /* the Newton step: d ln q/d ln x = S_1/q */
-      /* Below the root where q is flat (slope < 2, the least power of x: terms cancel), the
-       * slope rises before the root and Newton would overshoot by orders of magnitude (the
-       * paper's P, noisy y): a large step assumes the slope 2 instead. */
-      step = q < (DHOSMC_REAL)1 && (DHOSMC_REAL)2 * q > s1 && d > (DHOSMC_REAL)1
-                 ? (DHOSMC_REAL)-0.5 * lnq
-                 : d;
       if (step >= (DHOSMC_REAL)-1 && step <= (DHOSMC_REAL)1) /* e^step to step⁵ (error step⁶/720) */
         next = x + x * (step * ((DHOSMC_REAL)1 +
                                 step * ((DHOSMC_REAL)0.5 +
@@ -331,7 +376,10 @@ static inline DHOSMC_REAL DHOSMC_FN(norm)(int n, const DHOSMC_REAL* P,
      * the bracket or, from the fifth iteration on, as in rtsafe, is not below half the step
      * before last (Newton cycling across the root, as between the near and the far branch: the
      * limit was reached). */
-    converged = near && (d < (DHOSMC_REAL)0 ? -d : d) <= DHOSMC_K_TOL;
+    /* Halley's error constant grows with the degree 2n: the tolerance shrinks as 3/n beyond
+     * n = 3 (the adversarial search's ill-conditioned n = 11 needs 2^-10 in float). */
+    converged = near && (d < (DHOSMC_REAL)0 ? -d : d) * (DHOSMC_REAL)(n < 3 ? 3 : n) <=
+                            (DHOSMC_REAL)3 * DHOSMC_K_TOL;
     if (!converged &&
         (!(next > lo) || (has_hi && !(next < hi)) ||
          (it > 4 && has_hi && lo > (DHOSMC_REAL)0 &&
@@ -432,10 +480,59 @@ static inline DHOSMC_REAL DHOSMC_FN(saturate)(DHOSMC_REAL u, DHOSMC_REAL u_max, 
   return u;
 }
 
-/* The delayed term of eq. (Psi): e^{1−χ} min(M, M^χ); M^χ ≤ M exactly when M ≤ 1. */
+#if DHOSMC_IS_FLOAT
+/* M^χ for 0 ≤ M ≤ 1, χ > 1, without powf (newlib's costs ~230 instructions and 1.9 KB on a
+ * Cortex-M4F, and differs from glibc's in the last bit): M = m 2^e, m ∈ [√½, √2), log2 m by
+ * the atanh series; χ = χ_h + χ_l with χ_h of 12 bits, so that χ_h e is exact and the exponent's
+ * rounding does not grow with |e|; 2^f, |f| ≤ ½, by its Taylor series to degree 7 (truncation
+ * < 5e-9). A few float ulp (tests/fixed). */
+static inline DHOSMC_REAL DHOSMC_FN(pow_unit)(DHOSMC_REAL M, DHOSMC_REAL chi) {
+  DHOSMC_REAL m, t, t2, l2m, big, ch, a1, a2, f, y, r;
+  int e, k, k2;
+  if (!(M > (DHOSMC_REAL)0)) return 0;
+  e = DHOSMC_FN(exponent)(M);
+  m = DHOSMC_FN(scale2)(M, -e);
+  if (m < (DHOSMC_REAL)0.70710678118654752) {
+    m = (DHOSMC_REAL)2 * m;
+    --e;
+  }
+  t = (m - (DHOSMC_REAL)1) / (m + (DHOSMC_REAL)1);
+  t2 = t * t;
+  l2m = t * (DHOSMC_REAL)2.8853900817779268 * /* 2/ln 2 */
+        ((DHOSMC_REAL)1 +
+         t2 * ((DHOSMC_REAL)(1.0 / 3) +
+               t2 * ((DHOSMC_REAL)0.2 + t2 * ((DHOSMC_REAL)(1.0 / 7) + t2 * (DHOSMC_REAL)(1.0 / 9)))));
+  /* χ log2 M below −151: M^χ is below half the least subnormal (also χ huge: −inf). */
+  if (chi * ((DHOSMC_REAL)e + l2m) < (DHOSMC_REAL)-151) return 0;
+  big = chi * (DHOSMC_REAL)4097; /* Dekker's split (|χ e| ≤ 302·150 here: no overflow) */
+  ch = big - (big - chi);
+  a1 = ch * (DHOSMC_REAL)e;                          /* exact */
+  a2 = (chi - ch) * (DHOSMC_REAL)e + chi * l2m;      /* χ log2 M = a1 + a2 */
+  k = DHOSMC_FN(floor_int)(a1 + (DHOSMC_REAL)0.5);
+  f = (a1 - (DHOSMC_REAL)k) + a2; /* a1 − k exact */
+  k2 = DHOSMC_FN(floor_int)(f + (DHOSMC_REAL)0.5);
+  f -= (DHOSMC_REAL)k2;
+  y = f * (DHOSMC_REAL)0.69314718055994531;
+  r = (DHOSMC_REAL)1 +
+      y * ((DHOSMC_REAL)1 +
+           y * ((DHOSMC_REAL)0.5 +
+                y * ((DHOSMC_REAL)(1.0 / 6) +
+                     y * ((DHOSMC_REAL)(1.0 / 24) +
+                          y * ((DHOSMC_REAL)(1.0 / 120) +
+                               y * ((DHOSMC_REAL)(1.0 / 720) + y * (DHOSMC_REAL)(1.0 / 5040)))))));
+  return DHOSMC_FN(scale2)(r, k + k2);
+}
+#endif
+
+/* The delayed term of eq. (Psi): e^{1−χ} min(M, M^χ); M^χ ≤ M exactly when M ≤ 1. Double:
+ * <math.h>'s pow (the dynamic classes' outputs); float: pow_unit. */
 static inline DHOSMC_REAL DHOSMC_FN(delayed_floor)(DHOSMC_REAL M, DHOSMC_REAL chi,
                                                    DHOSMC_REAL e1chi) {
+#if DHOSMC_IS_FLOAT
+  return e1chi * (M <= (DHOSMC_REAL)1 ? DHOSMC_FN(pow_unit)(M, chi) : M);
+#else
   return e1chi * (M <= (DHOSMC_REAL)1 ? DHOSMC_M(pow)(M, chi) : M);
+#endif
 }
 
 /* ---- The delay window: M(t) = max of V_y over [t − η, t], eq. (Psi), in time. ----------------
@@ -457,6 +554,7 @@ static inline void DHOSMC_FN(window_reset)(DHOSMC_FN(window) * w) {
 static inline void DHOSMC_FN(window_rescan)(DHOSMC_FN(window) * w) {
   int i;
   DHOSMC_REAL m = w->ring[0];
+  DHOSMC_K_UNROLL4
   for (i = 1; i < w->filled; ++i)
     if (w->ring[i] > m) m = w->ring[i];
   w->max = m;
@@ -498,12 +596,15 @@ static inline DHOSMC_REAL DHOSMC_FN(window_add)(DHOSMC_FN(window) * w, int bins,
  * step after minutes); their difference, a few steps, is the scalar's. */
 static inline int DHOSMC_FN(bins_since)(double t, double t_last, DHOSMC_REAL inv_step, int length,
                                         unsigned* status) {
+  /* dt > 0 exactly when t > t_last (also false for NaN): one soft-double operation fewer on a
+   * single-precision FPU. In float it also rejects a t less than 1.4e-45 s after the last. */
+  const DHOSMC_REAL dt = (DHOSMC_REAL)(t - t_last);
   DHOSMC_REAL g;
-  if (!(t > t_last)) { /* also NaN */
+  if (!(dt > (DHOSMC_REAL)0)) {
     *status |= DHOSMC_STATUS_TIME_REJECTED;
     return -1;
   }
-  g = (DHOSMC_REAL)(t - t_last) * inv_step;
+  g = dt * inv_step;
   if (!DHOSMC_FN(finite)(g)) { /* t = +inf */
     *status |= DHOSMC_STATUS_TIME_REJECTED;
     return -1;
