@@ -31,7 +31,7 @@ C_FLAGS = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic"]
 QEMU = ["qemu-system-arm", "-M", "mps2-an386", "-nographic", "-monitor", "none", "-serial",
         "none", "-icount", "shift=0"]
 # Issue 16's targets (n = 3, float): instructions per step (the mean and every step), controller
-# flash, RAM per window sample. Measured: mean 949, the slowest 1,453 (5 evaluations of the norm,
+# flash, RAM per window sample. Measured: mean 969, the slowest 1,494 (5 evaluations of the norm,
 # ~150 instructions each, where V falls by 3 between samples of this noisy loop; docs/deploy.md).
 MAX_INSTRUCTIONS = 1500
 WORST_INSTRUCTIONS = 1500
