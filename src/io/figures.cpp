@@ -65,7 +65,7 @@ bool parse(const char* b, const char* e, double& v) {
   return r.ec == std::errc() && r.ptr == e;
 }
 
-Run scan_csv(const fs::path& path, int n, double t_half) {
+Run scan_csv(const fs::path& path, int n, double t_half, bool with_d) {
   Run r;
   r.x.resize(n);
   std::ifstream in(path, std::ios::binary);
@@ -90,7 +90,8 @@ Run scan_csv(const fs::path& path, int n, double t_half) {
     double sq = 0;
     for (int i = 0; i < n; ++i) r.x[i].add(v[1 + i]), sq += v[1 + i] * v[1 + i];
     r.norm.add(std::sqrt(sq));
-    r.u_and_minus_d.add(u), r.u_and_minus_d.add(-d);
+    r.u_and_minus_d.add(u);
+    if (with_d) r.u_and_minus_d.add(-d);
     r.d_abs.add(std::abs(d));
     r.V.add(v[2 * n + 3]), r.psi.add(v[2 * n + 4]);
     if (t >= t_half) r.u_plus_d_late.add(u + d);
@@ -131,6 +132,13 @@ struct Figures {
   std::vector<std::size_t> drawn;  // controllers with samples
   int n;
   int u_col, d_col, v_col, psi_col;
+  // u ≈ −d reads only on the chain: elsewhere u is the plant input and d the chain's d_eff.
+  bool with_d = true;
+  std::string minus_d(std::size_t i) const {
+    return with_d ? ", " + csv(i) + " using 1:(-column(" + std::to_string(d_col) +
+                        ")) with lines lw 1.5 dt 2 lc rgb 'black' title '−d'"
+                  : std::string();
+  }
 
   std::string csv(std::size_t i) const { return quoted(s.controllers[i].name + ".csv"); }
   bool diverged(std::size_t i) const { return i < status.size() && status[i].diverged; }
@@ -206,8 +214,7 @@ void controller_figure(std::ostream& gp, const Figures& f, std::size_t i,
   gp << lay.place(lay.rows - 1) << kTimeAxis << plot::range("y", ur) << short_ylabel("u")
      << "set key inside top right horizontal samplen 3\n"
      << "plot " << csv << " using 1:" << f.u_col << " with lines lw 1 lc rgb '" << color
-     << "' title 'u', " << csv << " using 1:(-column(" << f.d_col
-     << ")) with lines lw 1.5 dt 2 lc rgb 'black' title '−d'\n"
+     << "' title 'u'" << f.minus_d(i) << "\n"
      << "unset multiplot\n";
 }
 
@@ -226,7 +233,8 @@ void controls_figure(std::ostream& gp, const Figures& f, Range u_range) {
   const Layout lay = panel_grid(f.drawn.size(), 130);
   gp << "eval terminal(ext, " << lay.width << ", " << lay.height() << ")\n"
      << "set output 'controls.'.ext\nset multiplot\n"
-     << plot::titles("Control inputs u(t) with −d(t)", plot::scenario_label(f.s), lay.height())
+     << plot::titles(f.with_d ? "Control inputs u(t) with −d(t)" : "Plant inputs u(t)",
+                     plot::scenario_label(f.s), lay.height())
      << short_ylabel("u") << "set key inside top right horizontal samplen 3\n";
   for (std::size_t k = 0; k < f.drawn.size(); ++k) {
     const std::size_t i = f.drawn[k];
@@ -236,8 +244,7 @@ void controls_figure(std::ostream& gp, const Figures& f, Range u_range) {
                                                                                  : kNoTimeAxis)
        << plot::range("y", ur) << "set title " << quoted(f.label(i)) << "\n"
        << "plot " << f.csv(i) << " using 1:" << f.u_col << " with lines lw 1 lc rgb '"
-       << plot::color(i) << "' title 'u', " << f.csv(i) << " using 1:(-column(" << f.d_col
-       << ")) with lines lw 1.5 dt 2 lc rgb 'black' title '−d'\n";
+       << plot::color(i) << "' title 'u'" << f.minus_d(i) << "\n";
     if (k == 0) gp << "unset label\n";
   }
   gp << "unset title\nunset multiplot\n";
@@ -435,11 +442,12 @@ void write_figures(const std::filesystem::path& dir, const Scenario& s,
                    const std::vector<RunMetrics>& metrics, const std::vector<LoopStatus>& status) {
   const int n = s.order;
   Figures f{s, {}, status, {}, n, 2 * n + 2, 2 * n + 3, 2 * n + 4, 2 * n + 5};
+  f.with_d = s.plant.kind == PlantKind::kChain;
   const double t_half = 0.5 * s.simulation.duration;
   for (std::size_t i = 0; i < s.controllers.size(); ++i) {
     f.runs.push_back(i < metrics.size() && metrics[i].samples == 0
                          ? Run{}
-                         : scan_csv(dir / (s.controllers[i].name + ".csv"), n, t_half));
+                         : scan_csv(dir / (s.controllers[i].name + ".csv"), n, t_half, f.with_d));
     if (f.runs.back().rows > 0) f.drawn.push_back(i);
   }
   std::ostringstream gp;
@@ -467,7 +475,7 @@ void write_figures(const std::filesystem::path& dir, const Scenario& s,
     gp << "do for [ext in formats] {\n";
     for (std::size_t i : f.drawn) controller_figure(gp, f, i, x_ranges, u_range);
     controls_figure(gp, f, u_range);
-    identification_figure(gp, f);
+    if (f.with_d) identification_figure(gp, f);  // u + d ≈ 0: the chain's reading
     convergence_figure(gp, f);
     gp << "}\n";
   }
