@@ -15,11 +15,17 @@ MetricsSink::MetricsSink(const Scenario& s, const MetricsOptions& options, Obser
   o.actuator = !s.actuator.identity();  // saturation_share only with an actuator
   for (std::size_t i = 0; i < s.controllers.size(); ++i)
     accumulators_.emplace_back(s.order, 0.5 * s.simulation.duration, o);
+  e_.setZero(s.order);
 }
 
 void MetricsSink::on_sample(int loop, const Sample& s) {
   if (!std::isfinite(s.u)) return;  // the diverging sample: reported in the loop's status
-  accumulators_[loop].add(s.t, s.x, s.u, s.d, s.limited);
+  if (s.x_ref) {                    // tracking: every state metric is of the error e = x − x_ref
+    e_ = s.x - *s.x_ref;
+    accumulators_[loop].add(s.t, e_, s.u, s.d, s.limited);
+  } else {
+    accumulators_[loop].add(s.t, s.x, s.u, s.d, s.limited);
+  }
   if (next_) next_->on_sample(loop, s);
 }
 

@@ -28,7 +28,7 @@ namespace {
 // ---- schema ------------------------------------------------------------------------------------
 
 const std::vector<std::string> kTopLevel{"plant",    "signals", "simulation", "output",
-                                         "actuator", "sensor",  "controller"};
+                                         "actuator", "sensor",  "reference",  "controller"};
 
 const std::map<std::string, std::vector<std::string>>& section_keys() {
   static const std::map<std::string, std::vector<std::string>> keys{
@@ -38,6 +38,7 @@ const std::map<std::string, std::vector<std::string>>& section_keys() {
       {"output", {"every", "figures", "settle_radius", "settle_dwell", "hf_cutoff"}},
       {"actuator", {"u_max", "rate_max", "delay_samples"}},
       {"sensor", {"quantization"}},
+      {"reference", {"r", "derivatives", "differentiator", "L"}},
   };
   return keys;
 }
@@ -581,6 +582,18 @@ void convert(const toml::table& root, ScenarioFile& f) {
     s.sensor.quantization = vector(v, "sensor.quantization");
     validate(s.sensor, s.order);
   });
+  // [reference]: checked against plant.order by ReferenceGenerator (the simulator builds it).
+  const toml::table* ref = section(root, "reference");
+  if (ref) check_keys(*ref, keys.at("reference"), "reference.");
+  if_present(ref, "r", [&](auto& v) { s.reference.r = expression(v, "reference.r"); });
+  if_present(ref, "derivatives",
+             [&](auto& v) { s.reference.derivatives = expressions(v, "reference.derivatives"); });
+  if_present(ref, "differentiator", [&](auto& v) {
+    s.reference.differentiate =
+        choice(v, "reference.differentiator", {"levant", "none"}) == "levant";
+  });
+  if_present(ref, "L",
+             [&](auto& v) { s.reference.L = number(v, "reference.L", NumberRange::positive()); });
 
   const toml::table* out = section(root, "output");
   if (out) check_keys(*out, keys.at("output"), "output.");

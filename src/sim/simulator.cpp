@@ -1,5 +1,6 @@
 #include "dhosmc/sim/simulator.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -83,6 +84,42 @@ Simulator::Simulator(const SimulationSpec& spec, const Eigen::Ref<const Vector>&
   for (std::size_t j = 0; j < controllers_.size(); ++j)
     actuators_.emplace_back(hardware.actuator, spec_.step);
   sd_delta_.setZero(n_);
+  if (!hardware.reference.r.empty()) {
+    if (plant.kind == PlantKind::kLinear) {
+      if (plant.c.size() == 0)
+        throw InputError(
+            "reference.r: a linear plant tracks its output y = c x; give plant.c (n entries)");
+      // The output in chain coordinates, y = (c T⁻¹) z: it must be γ z_1 (relative degree n),
+      // so that y ≡ r fixes the whole reference state z_ref = (r, …, r^(n−1))/γ.
+      const Vector row = plant.form.T_inv.transpose() * plant.c;
+      const double scale = plant.c.norm() * plant.form.T_inv.norm(), tol = kOutputTolerance;
+      double worst = 0.0;
+      for (int i = 1; i < n_; ++i) worst = std::max(worst, std::abs(row[i]));
+      gamma_ = row[0];
+      if (!(std::abs(gamma_) > tol * scale) || !(worst <= tol * scale)) {
+        std::string shown;
+        for (int i = 0; i < n_; ++i) {
+          char buf[32];
+          std::snprintf(buf, sizeof buf, "%s%.6g", i ? ", " : "", row[i]);
+          shown += buf;
+        }
+        char tail[160];
+        std::snprintf(tail, sizeof tail,
+                      "] is not gamma e_1' (each later entry <= %g x |c| |T^-1| = %.3g, gamma "
+                      "nonzero)",
+                      tol, tol * scale);
+        throw InputError(
+            "plant.c: the output c x must have relative degree n (c b = ... = c A^(n-2) "
+            "b = 0, c A^(n-1) b != 0) to track a reference: c T^-1 = [" +
+            shown + tail);
+      }
+    }
+    reference_ = std::make_unique<ReferenceGenerator>(hardware.reference, n_, spec_.step);
+    r_.assign(static_cast<std::size_t>(n_) + 1, 0.0);
+    z_ref_.setZero(n_);
+    x_ref_.setZero(n_);
+    e_.assign(controllers_.size(), StateVector::Zero(n_));
+  }
   if (state_signals_) signals_.reserve(stages_);
   plant_->start(StateVector(x0));
   z_.assign(controllers_.size(), StateVector::Zero(n_));
@@ -201,6 +238,12 @@ void Simulator::sample(std::vector<detail::NormJob>& jobs) {
       for (int i = 1; i < stages_.count; ++i)
         signals_.disturbances(stages_.at(t, i), stage_d_[i], stage_delta_[i]);
   }
+  if (reference_) {  // the same reference for every loop
+    reference_->sample(t, r_.data());
+    for (int i = 0; i < n_; ++i) z_ref_[i] = r_[i] / gamma_;
+    feedforward_ = r_[n_] / gamma_;
+    plant_->from_chain(z_ref_, x_ref_);
+  }
   // The norms the ILF controllers begin with, evaluated together (their latencies overlap).
   const int loops = static_cast<int>(controllers_.size());
   for (int j = 0; j < loops; ++j) {
@@ -213,6 +256,10 @@ void Simulator::sample(std::vector<detail::NormJob>& jobs) {
       quantize(hardware_.sensor, y_[j]);
       plant_->to_chain(y_[j], z_[j]);
       in = &z_[j];
+      if (reference_) {
+        e_[j] = z_[j] - z_ref_;
+        in = &e_[j];
+      }
     } else {
       y_[j] = x_[j] + w_;
     }
@@ -261,9 +308,11 @@ void Simulator::advance_plant(Observer& observer, int j, double t, bool last) {
   const double h = spec_.step;
   StateVector& x = x_[j];
   const StateVector& z = z_[j];
-  const ControlSample c = requests_[j].norm ? controllers_[j]->step_with_norm(t, z, V_[j])
-                                            : controllers_[j]->step(t, z);
-  const double v = c.u;
+  const StateVector& in = reference_ ? e_[j] : z;  // tracking: the controller sees z − z_ref
+  const ControlSample c = requests_[j].norm ? controllers_[j]->step_with_norm(t, in, V_[j])
+                                            : controllers_[j]->step(t, in);
+  // Tracking: ė_n = v + d_eff − r^(n)/γ, so v carries the feed-forward r^(n)/γ.
+  const double v = reference_ ? c.u + feedforward_ : c.u;
   double u_command = std::numeric_limits<double>::quiet_NaN();
   const bool input_ok = std::isfinite(v) && plant_->input(t, y_[j], z, v, u_command);
   // The actuator between the controller and the plant: delay, rate limit, saturation.
@@ -283,6 +332,7 @@ void Simulator::advance_plant(Observer& observer, int j, double t, bool last) {
                 d_eff, c.V, c.psi, c.xhat,
                 v};
   sample.limited = limited;
+  if (reference_) sample.x_ref = &x_ref_;
   observer.on_sample(j, sample);
   if (!std::isfinite(v)) return diverge(j, t, "the control v is not finite");
   if (!input_ok)

@@ -31,6 +31,7 @@ class MetricsSink final : public Observer {
  private:
   std::vector<MetricsAccumulator> accumulators_;
   Observer* next_;
+  StateVector e_;  // with a reference: the tracking error x − x_ref the metrics are taken on
 };
 
 /// Hands every sample to each of its observers, in the order given (borrowed, not owned).

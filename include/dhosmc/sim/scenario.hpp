@@ -18,10 +18,11 @@ namespace dhosmc {
 struct Scenario {
   int order = 0;
   Vector x0;
-  PlantSpec plant;        ///< [plant] kind and its model (default: the chain of eq. (LS))
-  ActuatorSpec actuator;  ///< [actuator], the same for every loop (default: none)
-  SensorSpec sensor;      ///< [sensor] (default: exact)
-  LoopHardware hardware() const { return {actuator, sensor}; }
+  PlantSpec plant;          ///< [plant] kind and its model (default: the chain of eq. (LS))
+  ActuatorSpec actuator;    ///< [actuator], the same for every loop (default: none)
+  SensorSpec sensor;        ///< [sensor] (default: exact)
+  ReferenceSpec reference;  ///< [reference] (default: none, regulation to 0)
+  LoopHardware hardware() const { return {actuator, sensor, reference}; }
   SignalSpec signals;
   SimulationSpec simulation;
   std::vector<ControllerSpec> controllers;

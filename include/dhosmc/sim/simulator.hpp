@@ -12,6 +12,7 @@
 #include "dhosmc/model/homogeneous_norm.hpp"
 #include "dhosmc/sim/actuator.hpp"
 #include "dhosmc/sim/plant.hpp"
+#include "dhosmc/sim/reference.hpp"
 #include "dhosmc/sim/sensor.hpp"
 #include "dhosmc/sim/signals.hpp"
 
@@ -74,15 +75,24 @@ struct Sample {
   double v = 0.0;
   /// Whether the actuator clipped this sample's command (u_max or rate_max).
   bool limited = false;
+  /// With a [reference]: x_ref in the plant's coordinates (T⁻¹ z_ref for a linear plant), the
+  /// same for every loop at t; the tracking error is x − x_ref. Null without a reference.
+  const StateVector* x_ref = nullptr;
 };
 
 /// What stands between a controller and the plant, the same for every loop: the actuator
-/// (applied to the plant input u) and the sensor's quantization (of y = x + w).
+/// (applied to the plant input u), the sensor's quantization (of y = x + w) and the reference
+/// the controllers track (their input is z − z_ref, v gains the feed-forward).
 struct LoopHardware {
   ActuatorSpec actuator;
   SensorSpec sensor;
-  bool identity() const { return actuator.identity() && sensor.identity(); }
+  ReferenceSpec reference;
+  bool identity() const { return actuator.identity() && sensor.identity() && reference.r.empty(); }
 };
+
+/// The relative tolerance of the test c T⁻¹ = γ e_1ᵀ (a linear plant with a reference): each
+/// |(c T⁻¹)_i|, i ≥ 2, must be ≤ this × ‖c‖ ‖T⁻¹‖ (rounding of T⁻¹ is ~1e-16 ‖T⁻¹‖).
+inline constexpr double kOutputTolerance = 1e-9;
 
 /// Receives the samples of every loop, in time order (loop index = controller index).
 class Observer {
@@ -105,8 +115,12 @@ class Simulator {
             SignalGenerator& signals, const std::vector<Controller*>& controllers);
   /// The same for any plant (dhosmc/sim/plant.hpp): each loop measures y = x + w in the plant's
   /// coordinates, its controller acts on z = T y (linear) or y, and its v is applied as the
-  /// plant input u. A chain plant runs exactly the constructor above. Throws InputError as
-  /// validate(plant, n) does.
+  /// plant input u. A chain plant without hardware runs exactly the constructor above. Throws
+  /// InputError as validate(plant, n) does. With hardware.reference (tracking): each loop's
+  /// controller acts on z − z_ref and v = v_controller + r^(n)/γ, where z_ref = (r, …, r^(n−1))
+  /// (chain, normal form: γ = 1) or (r, …, r^(n−1))/γ for a linear plant whose output c x = γ z_1
+  /// (c T⁻¹ = γ e_1ᵀ within kOutputTolerance, else InputError naming plant.c; no plant.c:
+  /// InputError naming reference.r). ReferenceGenerator's errors name reference.KEY.
   Simulator(const SimulationSpec& spec, const Eigen::Ref<const Vector>& x0,
             SignalGenerator& signals, const std::vector<Controller*>& controllers,
             const PlantSpec& plant, const LoopHardware& hardware = {});
@@ -158,7 +172,13 @@ class Simulator {
   LoopHardware hardware_;
   std::vector<Actuator> actuators_;  // per loop (general path only)
   bool state_signals_ = false;       // the signals use x: evaluated per loop and stage
-  double sd_d_ = 0.0;                // a state-dependent stage's d and δ
+  std::unique_ptr<ReferenceGenerator> reference_;  // null: regulation to 0
+  double gamma_ = 1.0;                             // c x = γ z_1 (linear plant with c)
+  std::vector<double> r_;                          // r, r^(1), …, r^(n) at the sample
+  StateVector z_ref_, x_ref_;                      // the reference in chain / plant coordinates
+  double feedforward_ = 0.0;                       // r^(n)/γ
+  std::vector<StateVector> e_;                     // per loop: z − z_ref (the controller's input)
+  double sd_d_ = 0.0;                              // a state-dependent stage's d and δ
   StateVector sd_delta_;
   std::int64_t k_ = 0, steps_;
   int alive_;
