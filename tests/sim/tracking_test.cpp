@@ -4,6 +4,8 @@
 // refusals naming the key.
 #include <gtest/gtest.h>
 
+#include <Eigen/LU>
+
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -155,6 +157,34 @@ TEST(Tracking, DcMotorTracksItsOutput) {
   // ≤ 10 h on average over a sample, which ë + 4ė + 4e divides by 4: ≲ 2.5 h (measured 2.0e-3).
   EXPECT_LT(worst, 1.5 * 2.5 * h);
   EXPECT_LT(late, 1.5 * 2.5 * h);  // the transient (0.5 + ...)e^{-10} is below 1e-3 by then
+  // The same motor in the coordinates x' = S x: another T, γ ≠ 1, x_ref' = T'⁻¹ z_ref' = S x_ref.
+  // A linear law is invariant under the scaling of z, so the output y = c' x' = x1 must be the
+  // run above to rounding (an independent check of z_ref, γ, the feed-forward and x_ref).
+  Matrix S(2, 2);
+  S << 2, 1, -1, 3;
+  PlantSpec q;
+  q.kind = PlantKind::kLinear;
+  q.A = S * p.A * S.inverse();
+  q.b = S * p.b;
+  q.c = S.inverse().transpose() * p.c;
+  q.form = chain_form(q.A, q.b);
+  const double gamma_q = q.c.dot(q.form.T_inv.col(0));
+  LinearFeedback c2(vec({-4, -4}));
+  SignalGenerator s2(sig, 2, 1, true);
+  Simulator sim2(rk4(h, 6.0), S * x0, s2, {&c2}, q, hw);
+  Rec rq;
+  sim2.run(rq);
+  ASSERT_EQ(rq.rows.size(), r.rows.size());
+  double dev = 0, dev_ref = 0;
+  for (std::size_t k = 0; k < r.rows.size(); ++k) {
+    dev = std::max(dev, std::abs(q.c.dot(rq.rows[k].x) - r.rows[k].x[0]));
+    dev_ref = std::max(dev_ref, (rq.rows[k].x_ref - S * r.rows[k].x_ref).cwiseAbs().maxCoeff());
+  }
+  std::printf(
+      "dc motor in x' = S x: gamma = %g, max |y' - y| = %.3g, max |x_ref' - S x_ref| = %.3g\n",
+      gamma_q, dev, dev_ref);
+  EXPECT_LT(dev, 1e-12);
+  EXPECT_LT(dev_ref, 1e-12);
   // The same run from a scenario file: metrics on e = x − x_ref.
   const std::string text = R"toml([plant]
 order = 2
