@@ -217,6 +217,36 @@ K = [-4, -4]
   EXPECT_LT(res.metrics[0].settle_time, 3.0);  // |e| ≤ 0.1 early; |x| itself stays ≈ 1
 }
 
+TEST(Tracking, NormalFormPendulumWithExactModelTracksLikeTheChain) {
+  // ẍ = −9.81 sin x1 + u, cancelled by the (exact) nominal model: the loop is the chain's up to
+  // f held over a sample.
+  PlantSpec p;
+  p.kind = PlantKind::kNormalForm;
+  p.f = "-9.81*sin(x1)";
+  p.g = "1";
+  LoopHardware hw;
+  hw.reference = {.r = "0.5*sin(t)", .derivatives = {"0.5*cos(t)", "-0.5*sin(t)"}};
+  const double h = 1e-3;
+  LinearFeedback c(vec({-4, -4})), c_chain(vec({-4, -4}));
+  SignalSpec sig;
+  SignalGenerator s(sig, 2, 1), s_chain(sig, 2, 1);
+  Simulator sim(rk4(h, 6.0), vec({0.3, 0}), s, {&c}, p, hw);
+  Simulator chain(rk4(h, 6.0), vec({0.3, 0}), s_chain, {&c_chain}, PlantSpec{}, hw);
+  Rec r, rc;
+  sim.run(r);
+  chain.run(rc);
+  ASSERT_EQ(r.rows.size(), rc.rows.size());
+  double dev = 0;
+  for (std::size_t k = 0; k < r.rows.size(); ++k) {
+    EXPECT_EQ(r.rows[k].x_ref, rc.rows[k].x_ref);
+    dev = std::max(dev, std::abs(r.rows[k].x[0] - rc.rows[k].x[0]));
+  }
+  // f moves by 9.81 |ẋ1| h/2 ≤ 9.81·1.3·h/2 on average over a sample (|ẋ1| ≤ 1.3 here); the error
+  // loop divides it by 4: ≲ 1.6 h (measured 4.9e-4 at h = 1e-3).
+  std::printf("pendulum vs chain: max |x1 - x1_chain| = %.3g\n", dev);
+  EXPECT_LT(dev, 1.6 * h);
+}
+
 std::string error_of(const std::string& text, const std::vector<std::string>& sets) {
   try {
     read_scenario_text(text, "s.toml", sets);
