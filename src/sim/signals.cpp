@@ -311,10 +311,7 @@ void SignalGenerator::disturbances(double t, double& d, StateVector& delta) {
   d = spec_.d_scale * d_->Eval();
   for (int i = 0; i < static_cast<int>(delta_.size()); ++i)
     delta[i] = spec_.delta_scale * delta_[i]->Eval();
-  if (delta[n_ - 1] != 0.0 && !matched_delta_allowed_)
-    throw InputError("signals.delta[" + std::to_string(n_ - 1) + "] = \"" + spec_.delta.back() +
-                     "\" is not zero (at t = " + std::to_string(t) +
-                     "): δ must satisfy bᵀδ = 0; put the matched part into signals.d");
+  check_unmatched(delta, t);
   if (call_ == recorded_ && recorded_ < record_capacity_) {
     double* r = &record_[recorded_++ * width];
     r[0] = t;
@@ -323,6 +320,13 @@ void SignalGenerator::disturbances(double t, double& d, StateVector& delta) {
     for (std::size_t i = 0; i < lets_.size(); ++i) r[2 + n_ + i] = let_values_[i];
   }
   ++call_;
+}
+
+void SignalGenerator::check_unmatched(const StateVector& delta, double t) const {
+  if (delta[n_ - 1] != 0.0 && !matched_delta_allowed_)
+    throw InputError("signals.delta[" + std::to_string(n_ - 1) + "] = \"" + spec_.delta.back() +
+                     "\" is not zero (at t = " + std::to_string(t) +
+                     "): δ must satisfy bᵀδ = 0; put the matched part into signals.d");
 }
 
 void SignalGenerator::noise(StateVector& w) {
@@ -360,10 +364,7 @@ void SignalGenerator::evaluate(double& d, StateVector& delta) {
   d = spec_.d_scale * d_->Eval();
   for (int i = 0; i < static_cast<int>(delta_.size()); ++i)
     delta[i] = spec_.delta_scale * delta_[i]->Eval();
-  if (delta[n_ - 1] != 0.0 && !matched_delta_allowed_)
-    throw InputError("signals.delta[" + std::to_string(n_ - 1) + "] = \"" + spec_.delta.back() +
-                     "\" is not zero (at t = " + std::to_string(t_) +
-                     "): δ must satisfy bᵀδ = 0; put the matched part into signals.d");
+  check_unmatched(delta, t_);
 }
 
 void SignalGenerator::disturbances(int stage, const StateVector& x, double& d, StateVector& delta) {

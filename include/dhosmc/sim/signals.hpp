@@ -123,6 +123,8 @@ class SignalGenerator {
   void bind(mu::Parser& p, const std::string& expr, const std::string& key);
   void check_state_variables(const std::string& expr, const std::string& key);
   void evaluate(double& d, StateVector& delta);  // lets, d, δ at t_ and x_
+  // InputError unless δ_n = 0 (the chain and the normal form; linear plants allow any channel).
+  void check_unmatched(const StateVector& delta, double t) const;
 
   int n_;
   bool matched_delta_allowed_ = false;
