@@ -98,14 +98,16 @@ find_package(CLI11 REQUIRED)
 find_package(LAPACK REQUIRED)
 find_package(CSDP REQUIRED)  # cmake/FindCSDP.cmake: CSDP::CSDP
 find_package(SLICOT REQUIRED)  # cmake/FindSLICOT.cmake: SLICOT::SLICOT
+find_package(NLopt 2.7 CONFIG REQUIRED)  # NLopt::nlopt (+ the header-only nlopt.hpp of libnlopt-cxx-dev): `dhosmc tune`
+find_package(Boost 1.74 CONFIG REQUIRED)  # Boost::headers (Boost.Interval): the numeric certificate
 
 dhosmc_layer(sim src/sim/*.cpp)
 target_link_libraries(dhosmc_sim PUBLIC dhosmc_core PRIVATE muparser::muparser)
 dhosmc_layer(design src/design/*.cpp)
-target_link_libraries(dhosmc_design PUBLIC dhosmc_core PRIVATE CSDP::CSDP SLICOT::SLICOT LAPACK::LAPACK m)
+target_link_libraries(dhosmc_design PUBLIC dhosmc_core PRIVATE CSDP::CSDP SLICOT::SLICOT LAPACK::LAPACK Boost::headers m)
 target_compile_definitions(dhosmc_design PRIVATE NOSHORTS)  # CSDP's headers
 dhosmc_layer(analysis src/analysis/*.cpp)
-target_link_libraries(dhosmc_analysis PUBLIC dhosmc_sim dhosmc_design)
+target_link_libraries(dhosmc_analysis PUBLIC dhosmc_sim dhosmc_design PRIVATE NLopt::nlopt)
 dhosmc_layer(io src/io/*.cpp)
 target_link_libraries(dhosmc_io PUBLIC dhosmc_analysis dhosmc_design
                                 PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
