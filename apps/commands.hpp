@@ -10,7 +10,8 @@ namespace dhosmc::cli {
 using Action = std::function<int()>;
 
 void register_simulate(CLI::App& app, Action& run);  // simulate_command.cpp
-void register_design(CLI::App& app, Action& run);    // design_command.cpp (design, certify)
+void register_design(CLI::App& app, Action& run);    // design_command.cpp
+void register_certify(CLI::App& app, Action& run);   // certify_command.cpp
 void register_sweep(CLI::App& app, Action& run);     // sweep_command.cpp
 void register_codegen(CLI::App& app, Action& run);   // codegen_command.cpp
 

@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   dhosmc::cli::Action run;
   dhosmc::cli::register_simulate(app, run);
   dhosmc::cli::register_design(app, run);
+  dhosmc::cli::register_certify(app, run);
   dhosmc::cli::register_sweep(app, run);
   dhosmc::cli::register_codegen(app, run);
   try {
