@@ -14,5 +14,6 @@ void register_design(CLI::App& app, Action& run);    // design_command.cpp
 void register_certify(CLI::App& app, Action& run);   // certify_command.cpp
 void register_sweep(CLI::App& app, Action& run);     // sweep_command.cpp
 void register_codegen(CLI::App& app, Action& run);   // codegen_command.cpp
+void register_tune(CLI::App& app, Action& run);      // tune_command.cpp
 
 }  // namespace dhosmc::cli

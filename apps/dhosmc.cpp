@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   dhosmc::cli::register_certify(app, run);
   dhosmc::cli::register_sweep(app, run);
   dhosmc::cli::register_codegen(app, run);
+  dhosmc::cli::register_tune(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -667,4 +667,73 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   return read_scenario_file(path, overrides).scenario;
 }
 
+namespace {
+
+toml::table overridden_root(const std::string& path, const std::vector<std::string>& overrides) {
+  const std::string text = read_input_file(path, "scenario file \"" + path + "\"");
+  toml::table root;
+  try {
+    root = toml::parse(text, path);
+  } catch (const toml::parse_error& e) {
+    const auto& b = e.source().begin;
+    throw InputError(path + ":" + std::to_string(b.line) + ":" + std::to_string(b.column) +
+                     ": TOML syntax error: " + std::string(e.description()));
+  }
+  for (const auto& o : overrides) apply_override(root, o);
+  return root;
+}
+
+}  // namespace
+
+std::string scenario_toml(const std::string& path, const std::vector<std::string>& overrides) {
+  toml::table root = overridden_root(path, overrides);
+  if (toml::array* a = root.get_as<toml::array>("controller"))
+    for (auto& e : *a)
+      if (toml::table* t = e.as_table())
+        if (const auto* d = t->get_as<std::string>("design")) {
+          std::filesystem::path p(d->get());
+          if (p.is_relative())
+            t->insert_or_assign(
+                "design",
+                std::filesystem::absolute(std::filesystem::path(path).parent_path() / p).string());
+        }
+  std::ostringstream out;
+  out << root << "\n";
+  return out.str();
+}
+
+std::optional<double> scenario_number(const std::string& path,
+                                      const std::vector<std::string>& overrides,
+                                      const std::string& key) {
+  toml::table root = overridden_root(path, overrides);
+  const auto parts = split(key, '.');
+  const toml::node* n = nullptr;
+  if (parts.size() == 2) {
+    if (const toml::table* t = root.get_as<toml::table>(parts[0])) n = t->get(parts[1]);
+  } else if (parts.size() >= 3 && parts[0] == "controller") {
+    const toml::table* t = nullptr;
+    if (parts[1] == "*") {  // the first controller whose kind has the key, as --set sets it
+      if (const toml::array* a = root.get_as<toml::array>("controller"))
+        for (const auto& e : *a) {
+          const toml::table* c = e.as_table();
+          const auto* k = c ? c->get_as<std::string>("kind") : nullptr;
+          const auto kind = k ? parse_controller_kind(k->get()) : std::nullopt;
+          if (kind && contains(kind_keys(*kind), parts[2])) {
+            t = c;
+            break;
+          }
+        }
+    } else {
+      t = &select_controller(root, parts[1], "--set '" + key + "'");
+    }
+    if (t && parts.size() == 3) n = t->get(parts[2]);
+    if (t && parts.size() == 4 && parts[2] == "observer")
+      if (const toml::table* o = t->get_as<toml::table>("observer")) n = o->get(parts[3]);
+  }
+  if (n == nullptr) return std::nullopt;
+  if (const auto* f = n->as_floating_point()) return f->get();
+  if (const auto* i = n->as_integer()) return static_cast<double>(i->get());
+  return std::nullopt;
+}
+
 }  // namespace dhosmc

@@ -31,6 +31,7 @@
 #pragma once
 
 #include <limits>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -76,6 +77,17 @@ ScenarioFile read_scenario_file(const std::string& path, const std::vector<std::
 ScenarioFile read_scenario_text(const std::string& text, const std::string& path,
                                 const std::vector<std::string>& overrides,
                                 ScenarioChecks checks = ScenarioChecks::kAll);
+
+/// The TOML text of the scenario file `path` with `overrides` applied (toml++'s formatting:
+/// comments are dropped), each relative `design` file path made absolute, so that the text reads
+/// the same from any folder (dhosmc tune's best.toml). Throws InputError as read_scenario_file.
+std::string scenario_toml(const std::string& path, const std::vector<std::string>& overrides);
+
+/// The number at `key` (as --set takes it) of the file `path` with `overrides` applied; nullopt
+/// when the key is not in the file (its default applies) or is not a number.
+std::optional<double> scenario_number(const std::string& path,
+                                      const std::vector<std::string>& overrides,
+                                      const std::string& key);
 
 /// read_scenario_file(path, overrides).scenario.
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides);

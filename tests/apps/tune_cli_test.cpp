@@ -1,0 +1,224 @@
+// `dhosmc tune` as a subprocess: the chosen point and the Pareto set against brute force over
+// evaluations.csv, best.toml reproduced by `dhosmc sweep`, thread-count independence, resuming
+// from a journal cut by a kill, bad input (exit 2, nothing written), infeasible constraints (3).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "../io/test_util.hpp"
+
+namespace dhosmc {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::fresh_dir;
+using testing::paper_toml;
+using testing::read_csv;
+using testing::read_file;
+using testing::replaced;
+using testing::run_cli;
+using testing::write_file;
+
+fs::path short_paper(const fs::path& dir) {
+  write_file(dir / "paper.toml", replaced(paper_toml(), "duration = 10.0", "duration = 2.0"));
+  return dir / "paper.toml";
+}
+
+std::vector<std::string> tune_args(const fs::path& toml, const fs::path& out, int threads,
+                                   std::vector<std::string> extra = {}) {
+  std::vector<std::string> a{"tune",          toml.string(),
+                             "--vary",        "controller.delayed.chi=1.001:3",
+                             "--vary",        "controller.delayed.eta=0.005:1:log",
+                             "--minimize",    "chattering",
+                             "--minimize",    "ultimate_bound",
+                             "--seeds",       "3",
+                             "--evaluations", "24",
+                             "--threads",     std::to_string(threads),
+                             "--out",         out.string()};
+  a.insert(a.end(), extra.begin(), extra.end());
+  return a;
+}
+
+struct Row {
+  std::map<std::string, std::string> f;
+  double num(const std::string& k) const { return std::stod(f.at(k)); }
+};
+
+std::vector<Row> rows(const fs::path& csv) {
+  const auto t = read_csv(csv);
+  std::vector<Row> out;
+  for (std::size_t i = 1; i < t.size(); ++i) {
+    Row r;
+    for (std::size_t k = 0; k < t[0].size(); ++k) r.f[t[0][k]] = t[i].at(k);
+    out.push_back(r);
+  }
+  return out;
+}
+
+TEST(TuneCli, ChoosesTheBestFeasiblePointAndItsParetoSet) {
+  const auto dir = fresh_dir("best");
+  const auto toml = short_paper(dir);
+  const auto r = run_cli(tune_args(toml, dir / "out", 2), dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* f : {"evaluations.csv", "pareto.csv", "best.toml", "tune.json", "pareto.png"})
+    EXPECT_TRUE(fs::exists(dir / "out" / f)) << f;
+  const auto ev = rows(dir / "out" / "evaluations.csv");
+  ASSERT_EQ(ev.size(), 24u);
+  EXPECT_EQ(ev[0].f.at("stage"), "original");
+  EXPECT_EQ(ev[0].num("controller.delayed.chi"), 1.1);
+  EXPECT_EQ(ev[0].num("controller.delayed.eta"), 0.1);
+  // The chosen row: the least mean chattering (all rows are feasible without --subject-to).
+  std::size_t best = 0;
+  for (std::size_t i = 0; i < ev.size(); ++i)
+    if (ev[i].num("chattering_mean") < ev[best].num("chattering_mean")) best = i;
+  for (std::size_t i = 0; i < ev.size(); ++i)
+    EXPECT_EQ(ev[i].f.at("chosen"), i == best ? "1" : "0") << i;
+  // pareto.csv = the non-dominated rows, by brute force.
+  std::set<std::string> front;
+  for (const auto& p : rows(dir / "out" / "pareto.csv")) front.insert(p.f.at("index"));
+  for (const auto& a : ev) {
+    bool dominated = false;
+    for (const auto& b : ev) {
+      const double ca = a.num("chattering_mean"), cb = b.num("chattering_mean"),
+                   ua = a.num("ultimate_bound_mean"), ub = b.num("ultimate_bound_mean");
+      dominated = dominated || (cb <= ca && ub <= ua && (cb < ca || ub < ua));
+    }
+    EXPECT_EQ(front.count(a.f.at("index")) == 1, !dominated) << a.f.at("index");
+    EXPECT_EQ(a.f.at("pareto"), dominated ? "0" : "1");
+  }
+  // tune.json agrees with the table; the original is the paper's χ = 1.1, η = 0.1.
+  const auto j = nlohmann::json::parse(read_file(dir / "out" / "tune.json"));
+  EXPECT_EQ(j["status"], "ok");
+  EXPECT_EQ(j["chosen"]["values"]["controller.delayed.chi"].get<double>(),
+            ev[best].num("controller.delayed.chi"));
+  EXPECT_EQ(j["chosen"]["metrics"]["chattering"].get<double>(), ev[best].num("chattering_mean"));
+  EXPECT_EQ(j["original"]["values"]["controller.delayed.eta"].get<double>(), 0.1);
+  EXPECT_EQ(j["run_seeds"].size(), 3u);
+  EXPECT_TRUE(j["chosen"]["certificate"].contains("note"));
+
+  // best.toml is a scenario `dhosmc sweep` accepts; its delayed rows reproduce the tuned mean
+  // chattering bit for bit (the other controller runs beside it without changing it).
+  const auto s = run_cli({"sweep", (dir / "out" / "best.toml").string(), "--seeds", "3", "--out",
+                          (dir / "sweep").string(), "--no-figures", "--quiet"},
+                         dir);
+  ASSERT_EQ(s.code, 0) << s.err;
+  const auto runs = rows(dir / "sweep" / "runs.csv");
+  double sum = 0;
+  int n = 0;
+  for (const auto& row : runs)
+    if (row.f.at("controller") == "delayed") sum += row.num("chattering"), ++n;
+  ASSERT_EQ(n, 3);
+  EXPECT_EQ(sum / 3, ev[best].num("chattering_mean"));
+  // ...and simulate runs it.
+  const auto sim = run_cli({"simulate", (dir / "out" / "best.toml").string(), "--out",
+                            (dir / "sim").string(), "--no-figures"},
+                           dir);
+  EXPECT_EQ(sim.code, 0) << sim.err;
+}
+
+TEST(TuneCli, OutputsDoNotDependOnTheThreadCountAndResumeAfterAKill) {
+  const auto dir = fresh_dir("threads");
+  const auto toml = short_paper(dir);
+  ASSERT_EQ(run_cli(tune_args(toml, dir / "one", 1, {"--no-figures"}), dir).code, 0);
+  ASSERT_EQ(run_cli(tune_args(toml, dir / "two", 2, {"--no-figures"}), dir).code, 0);
+  // (journal.csv is in completion order: a work file, not an output.)
+  for (const char* f : {"evaluations.csv", "pareto.csv", "best.toml", "tune.json"})
+    EXPECT_TRUE(read_file(dir / "one" / f) == read_file(dir / "two" / f)) << f;
+
+  // A kill mid-append leaves whole lines and a torn last one: the journal cut to 10 points and
+  // half a line. The rerun reuses the 10 and gives the same files.
+  const std::string journal = read_file(dir / "one" / "journal.csv");
+  std::size_t pos = 0;
+  for (int line = 0; line < 11; ++line) pos = journal.find('\n', pos) + 1;
+  const auto next = journal.find('\n', pos);
+  fs::create_directories(dir / "cut");
+  write_file(dir / "cut" / "journal.csv", journal.substr(0, pos + (next - pos) / 2));
+  const auto r = run_cli(tune_args(toml, dir / "cut", 2, {"--no-figures"}), dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("tune: 10 evaluated points in"), std::string::npos) << r.err;
+  for (const char* f : {"evaluations.csv", "pareto.csv", "best.toml"})
+    EXPECT_TRUE(read_file(dir / "one" / f) == read_file(dir / "cut" / f)) << f;
+  const auto j = nlohmann::json::parse(read_file(dir / "cut" / "tune.json"));
+  EXPECT_EQ(j["evaluations"]["from_journal"].get<int>(), 10);
+
+  // A real interruption (SIGINT after a moment, or a finished run if the machine was quick):
+  // the rerun finishes with the same files.
+  const auto i =
+      run_cli(tune_args(toml, dir / "int", 1, {"--no-figures"}), dir, "timeout -s INT 0.6");
+  EXPECT_TRUE(i.code == 130 || i.code == 0) << i.code << i.err;
+  ASSERT_EQ(run_cli(tune_args(toml, dir / "int", 1, {"--no-figures"}), dir).code, 0);
+  for (const char* f : {"evaluations.csv", "pareto.csv", "best.toml"})
+    EXPECT_TRUE(read_file(dir / "one" / f) == read_file(dir / "int" / f)) << f;
+}
+
+TEST(TuneCli, AConstraintNoPointMeetsExitsThreeWithoutBestToml) {
+  const auto dir = fresh_dir("infeasible");
+  const auto toml = short_paper(dir);
+  const auto r = run_cli(
+      tune_args(toml, dir / "out", 2, {"--subject-to", "ultimate_bound<=1e-9", "--no-figures"}),
+      dir);
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_NE(r.err.find("--subject-to: no evaluated point meets 'ultimate_bound<=1e-9'"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("least violation"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "out" / "best.toml"));
+  EXPECT_TRUE(fs::exists(dir / "out" / "evaluations.csv"));
+  const auto j = nlohmann::json::parse(read_file(dir / "out" / "tune.json"));
+  EXPECT_EQ(j["status"], "infeasible");
+}
+
+TEST(TuneCli, BadInputExitsTwoNamingTheArgumentAndWritesNothing) {
+  const auto dir = fresh_dir("bad");
+  const auto toml = short_paper(dir);
+  auto with = [&](std::vector<std::string> args) {
+    std::vector<std::string> a{"tune", toml.string(), "--seeds",
+                               "2",    "--out",       (dir / "out").string()};
+    a.insert(a.end(), args.begin(), args.end());
+    return run_cli(a, dir);
+  };
+  const std::vector<std::string> chi{"--vary", "controller.delayed.chi=1.01:2"};
+  const std::vector<std::string> chat{"--minimize", "chattering"};
+  auto cat = [](std::vector<std::string> a, const std::vector<std::string>& b) {
+    a.insert(a.end(), b.begin(), b.end());
+    return a;
+  };
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases{
+      {cat({"--vary", "controller.delayed.chii=1:2"}, chat), "controller.delayed.chii"},
+      {cat({"--vary", "simulation.method=1:2"}, chat), "--vary simulation.method"},
+      {cat({"--vary", "controller.delayed.chi=3:1.5"}, chat), "reversed"},
+      {cat({"--vary", "controller.delayed.chi=2:2"}, chat), "reversed"},
+      {cat({"--vary", "controller.delayed.chi=a:2"}, chat), "lower bound 'a'"},
+      {cat({"--vary", "controller.delayed.chi=1.1:inf"}, chat), "upper bound 'inf'"},
+      {cat({"--vary", "controller.delayed.chi=1.1"}, chat), "--vary"},
+      {cat({"--vary", "controller.delayed.eta=0:1:log"}, chat), "lo > 0"},
+      {cat({"--vary", "controller.delayed.chi=0.5:2"}, chat), "--vary controller.delayed.chi"},
+      {cat(chi, {"--minimize", "chatering"}), "did you mean 'chattering'"},
+      {cat(cat(chi, chat), {"--subject-to", "ultimate_bound<0.1"}), "--subject-to"},
+      {cat(cat(chi, chat), {"--subject-to", "ultimate<=0.1"}), "not a metric"},
+      {cat(cat(chi, chat), {"--subject-to", "ultimate_bound<=x"}), "bound 'x'"},
+      {cat(cat(chi, chat), {"--controller", "hosmc"}), "--controller 'hosmc'"},
+      {cat(cat(chi, chat), {"--controller", "nope"}), "no such controller"},
+      {cat({"--vary", "signals.w_scale=0.5:2"}, chat), "--controller"},
+      {cat(cat(chi, chat), {"--evaluations", "1"}), "--evaluations"},
+      {cat(cat(chi, chat), {"--aggregate", "mode"}), "--aggregate"},
+  };
+  for (const auto& [args, what] : cases) {
+    const auto r = with(args);
+    EXPECT_EQ(r.code, 2) << what << ": " << r.err;
+    EXPECT_NE(r.err.find(what), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "out")) << what;
+  }
+  const auto s =
+      run_cli({"tune", toml.string(), "--seeds", "0", "--vary", "controller.delayed.chi=1.01:2",
+               "--minimize", "chattering", "--out", (dir / "out").string()},
+              dir);
+  EXPECT_EQ(s.code, 2);
+  EXPECT_NE(s.err.find("--seeds"), std::string::npos) << s.err;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
+}  // namespace
+}  // namespace dhosmc
