@@ -1,5 +1,5 @@
 // dhosmc tune FILE.toml --vary KEY=LO:HI[:log]... --minimize METRIC... [--subject-to 'M<=V']...
-//                       --seeds N [--evaluations E] [--controller NAME] [--aggregate
+//                       --seeds N [--evaluations E] [--global G] [--controller NAME] [--aggregate
 //                       mean|median|max]
 //                       --out DIR [--threads k] [--set key=value]... [--no-figures] [--quiet]
 // Tunes one controller's keys (docs/tune.md): a Halton design of the box, then NLopt's BOBYQA
@@ -32,7 +32,8 @@ extern "C" void on_tune_signal(int) {
 }
 
 struct TuneOptions {
-  std::string file, out, seeds, evaluations = "200", controller, aggregate = "mean", threads;
+  std::string file, out, seeds, evaluations = "200", global, controller, aggregate = "mean",
+                                threads;
   std::vector<std::string> vary, minimize, subject_to, sets;
   bool no_figures = false, quiet = false;
 };
@@ -44,6 +45,9 @@ int tune(const TuneOptions& o) {
   constexpr std::int64_t kIntMax = std::numeric_limits<int>::max();
   spec.seeds = static_cast<int>(parse_integer(o.seeds, "--seeds", 1, 100000));
   spec.evaluations = static_cast<int>(parse_integer(o.evaluations, "--evaluations", 2, 1000000));
+  if (!o.global.empty())
+    spec.global = static_cast<int>(
+        parse_integer(o.global, "--global", 1, std::max<std::int64_t>(1, spec.evaluations - 1)));
   const std::int64_t threads_in =
       o.threads.empty() ? 0 : parse_integer(o.threads, "--threads", 0, kIntMax);
   if (threads_in > kMaxSweepThreads)
@@ -202,6 +206,9 @@ void register_tune(CLI::App& app, Action& run) {
       ->type_name("INT")
       ->required();
   cmd->add_option("--evaluations", o->evaluations, "total points evaluated (default 200)")
+      ->type_name("INT");
+  cmd->add_option("--global", o->global,
+                  "points of the global (Halton) stage, < --evaluations (default: half the budget)")
       ->type_name("INT");
   cmd->add_option("--controller", o->controller,
                   "the controller tuned (default: the only one the varied keys change)");

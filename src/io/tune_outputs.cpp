@@ -225,7 +225,7 @@ void write_figure(const fs::path& dir, const TuneSession& s, const TuneReport& r
   }
   if (plots.empty()) return;
   std::string script = plot::script_prelude("Pareto front (dhosmc tune)");
-  script += "formats = 'png'\neval terminal('png', 900, 660)\nset output 'pareto.png'\n";
+  script += "formats = 'png'\neval terminal('png', 1100, 640)\nset output 'pareto.png'\n";
   const std::string xlabel = xaxis >= 0 ? p.axes[xaxis].key : names[xm] + " (" + agg + ")";
   script += "set xlabel " + plot::quoted(xlabel) + "\nset ylabel " +
             plot::quoted(names[ym] + " (" + agg + ")") + "\n";
@@ -246,7 +246,7 @@ void write_figure(const fs::path& dir, const TuneSession& s, const TuneReport& r
       std::to_string(ev.size()) + " evaluations, " + agg + " over " +
       std::to_string(s.spec().seeds) + " seeds";
   script += "set title " + plot::quoted(title) + " font ',13'\n";
-  script += "set key below box\n" + plots + "\nunset output\n";
+  script += "set key outside right top vertical box\n" + plots + "\nunset output\n";
   write_file_synced(tmp / "pareto.gp", script);
   run_gnuplot(tmp / "pareto.gp");
   fs::rename(tmp / "pareto.png", dir / "pareto.png", ec);
@@ -282,6 +282,7 @@ void write_tune_outputs(const fs::path& dir, const TuneSession& s, const TuneRep
   a["set"] = spec.sets;
   a["seeds"] = spec.seeds;
   a["evaluations"] = spec.evaluations;
+  if (spec.global > 0) a["global"] = spec.global;
   a["controller"] = spec.controller;
   a["aggregate"] = aggregate_name(spec.aggregate);
   j["arguments"] = a;
@@ -327,6 +328,11 @@ void write_tune_outputs(const fs::path& dir, const TuneSession& s, const TuneRep
   j["chosen"]["rule"] = "least " + s.metric_names()[p.objectives[0]] +
                         " among the evaluations that meet every --subject-to";
   j["chosen"]["certificate"] = certificate_json(s, ev[b].x, rep.runs[b]);
+  // A chosen value on the edge of its range: the optimum may lie beyond it.
+  j["chosen"]["at_range_edge"] = json::array();
+  for (std::size_t i = 0; i < p.axes.size(); ++i)
+    if (ev[b].x[i] == axis_value(p.axes[i], 0) || ev[b].x[i] == axis_value(p.axes[i], 1))
+      j["chosen"]["at_range_edge"].push_back(p.axes[i].key);
 
   // best.toml: checked before it is written.
   std::string head = "# dhosmc tune: " + spec.scenario_path + " with";

@@ -229,6 +229,7 @@ TuneSession::TuneSession(const TuneSpec& spec) : spec_(spec) {
   }
   problem_.axes = spec_.axes;
   problem_.evaluations = spec_.evaluations;
+  problem_.global = spec_.global;
   if (known) problem_.original = original_;
 
   std::string text = "dhosmc tune 1";

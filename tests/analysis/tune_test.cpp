@@ -45,6 +45,20 @@ TEST(Tune, AxisValuesHitTheBoundsAndTheGeometricMidpoint) {
   EXPECT_NEAR(axis_value(log, 0.25), std::pow(10.0, -2.0), 1e-16);
 }
 
+TEST(Tune, AQuantizedAxisTakesTheNearestMultipleInsideTheRange) {
+  const TuneAxis q{"eta", 0.012, 1, true, 0.005};  // multiples 0.015 … 1
+  EXPECT_DOUBLE_EQ(axis_value(q, 0), 0.015);       // 0.012 rounds to 0.010, below the range
+  EXPECT_DOUBLE_EQ(axis_value(q, 1), 1.0);
+  EXPECT_DOUBLE_EQ(axis_value(q, 0.5), 0.110);  // √(0.012) = 0.1095… → 22·0.005
+  TuneProblem p;
+  p.axes = {{"eta", 0.001, 0.004, false, 0.005}};
+  p.objectives = {0};
+  EXPECT_THROW(
+      run_tune(p,
+               [](const auto& xs) { return std::vector<std::vector<double>>(xs.size(), {0.0}); }),
+      InputError);
+}
+
 TEST(Tune, AggregatesOverSeeds) {
   const std::vector<double> v{4, 1, 3, 2};
   EXPECT_EQ(aggregate(v, TuneAggregate::kMean), 2.5);

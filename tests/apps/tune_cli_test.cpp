@@ -142,15 +142,54 @@ TEST(TuneCli, OutputsDoNotDependOnTheThreadCountAndResumeAfterAKill) {
     EXPECT_TRUE(read_file(dir / "one" / f) == read_file(dir / "cut" / f)) << f;
   const auto j = nlohmann::json::parse(read_file(dir / "cut" / "tune.json"));
   EXPECT_EQ(j["evaluations"]["from_journal"].get<int>(), 10);
+}
 
-  // A real interruption (SIGINT after a moment, or a finished run if the machine was quick):
-  // the rerun finishes with the same files.
-  const auto i =
-      run_cli(tune_args(toml, dir / "int", 1, {"--no-figures"}), dir, "timeout -s INT 0.6");
+TEST(TuneCli, ResumesAfterSigintAndSigkillWithTheSameFiles) {
+  // The full 10 s scenario, long enough to be stopped midway (a quick machine may finish first:
+  // then the rerun only rewrites the same files).
+  const auto dir = fresh_dir("kill");
+  write_file(dir / "paper.toml", paper_toml());
+  auto args = [&](const fs::path& out) {
+    return std::vector<std::string>{"tune",          (dir / "paper.toml").string(),
+                                    "--vary",        "controller.delayed.chi=1.001:3",
+                                    "--vary",        "controller.delayed.eta=0.005:1:log",
+                                    "--minimize",    "chattering",
+                                    "--seeds",       "4",
+                                    "--evaluations", "80",
+                                    "--threads",     "2",
+                                    "--no-figures",  "--out",
+                                    out.string()};
+  };
+  ASSERT_EQ(run_cli(args(dir / "whole"), dir).code, 0);
+  const auto i = run_cli(args(dir / "int"), dir, "timeout --preserve-status -s INT 0.5");
   EXPECT_TRUE(i.code == 130 || i.code == 0) << i.code << i.err;
-  ASSERT_EQ(run_cli(tune_args(toml, dir / "int", 1, {"--no-figures"}), dir).code, 0);
-  for (const char* f : {"evaluations.csv", "pareto.csv", "best.toml"})
-    EXPECT_TRUE(read_file(dir / "one" / f) == read_file(dir / "int" / f)) << f;
+  if (i.code == 130) {
+    EXPECT_NE(i.err.find("rerun the same command to continue"), std::string::npos) << i.err;
+    EXPECT_FALSE(fs::exists(dir / "int" / "best.toml"));
+  }
+  const auto k = run_cli(args(dir / "kill"), dir, "timeout -s KILL 0.5");
+  EXPECT_NE(k.code, 2) << k.err;
+  for (const char* out : {"int", "kill"}) {
+    const auto r = run_cli(args(dir / out), dir);
+    ASSERT_EQ(r.code, 0) << out << r.err;
+    for (const char* f : {"evaluations.csv", "pareto.csv", "best.toml"})
+      EXPECT_TRUE(read_file(dir / "whole" / f) == read_file(dir / out / f)) << out << " " << f;
+  }
+  std::printf("(SIGINT exit %d, SIGKILL exit %d)\n", i.code, k.code);
+}
+
+TEST(TuneCli, EtaTakesMultiplesOfTheStep) {
+  const auto dir = fresh_dir("eta");
+  const auto toml = short_paper(dir);
+  ASSERT_EQ(run_cli(tune_args(toml, dir / "out", 2, {"--no-figures", "--global", "23"}), dir).code,
+            0);
+  const auto ev = rows(dir / "out" / "evaluations.csv");
+  ASSERT_EQ(ev.size(), 24u);
+  for (const auto& r : ev) {
+    EXPECT_NE(r.f.at("stage"), "local");  // --global 23: the whole budget is the Halton design
+    const double k = r.num("controller.delayed.eta") / 5e-3;
+    EXPECT_NEAR(k, std::round(k), 1e-9) << r.f.at("controller.delayed.eta");
+  }
 }
 
 TEST(TuneCli, AConstraintNoPointMeetsExitsThreeWithoutBestToml) {
@@ -204,6 +243,11 @@ TEST(TuneCli, BadInputExitsTwoNamingTheArgumentAndWritesNothing) {
       {cat({"--vary", "signals.w_scale=0.5:2"}, chat), "--controller"},
       {cat(cat(chi, chat), {"--evaluations", "1"}), "--evaluations"},
       {cat(cat(chi, chat), {"--aggregate", "mode"}), "--aggregate"},
+      {cat(cat(chi, chat), {"--global", "0"}), "--global"},
+      {cat({"--vary", "controller.delayed.eta=0.001:0.004"}, chat), "no multiple of the step"},
+      {cat({"--vary", "controller.delayed.chi=1.1:2", "--vary", "controller.delayed.chi=1.2:3"},
+           chat),
+       "varied twice"},
   };
   for (const auto& [args, what] : cases) {
     const auto r = with(args);

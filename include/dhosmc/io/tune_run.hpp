@@ -25,6 +25,7 @@ struct TuneSpec {
   std::vector<std::string> subject_to;  ///< as given, e.g. "ultimate_bound<=0.05"
   int seeds = 1;
   int evaluations = 200;
+  int global = 0;          ///< --global: points of the Halton stage; 0: half the budget
   std::string controller;  ///< --controller; empty: the one the varied keys touch
   TuneAggregate aggregate = TuneAggregate::kMean;
   int threads = 1;
