@@ -85,49 +85,15 @@ int tune(const TuneOptions& o) {
   TuneReport report;
   const auto t0 = std::chrono::steady_clock::now();
   int last_decile = -1;
-  auto evaluate = [&](const std::vector<std::vector<double>>& xs) {
-    if (g_stop) throw TuneInterrupted();
-    std::vector<TuneSession::PointRuns> runs(xs.size());
-    std::vector<std::size_t> missing;
-    std::vector<std::vector<double>> todo;
-    for (std::size_t i = 0; i < xs.size(); ++i) {
-      if (const auto* r = journal.find(xs[i])) {
-        runs[i] = *r;
-        ++report.reused;
-      } else {
-        missing.push_back(i);
-        todo.push_back(xs[i]);
-      }
-    }
-    if (!todo.empty()) {
-      auto got = session.run_points(
-          todo, g_stop, [&](std::size_t k, const auto& r) { journal.append(todo[k], r); });
-      for (std::size_t k = 0; k < todo.size(); ++k) runs[missing[k]] = std::move(got[k]);
-    }
-    std::vector<std::vector<double>> out;
-    const std::size_t metrics = session.metric_names().size();
-    for (auto& r : runs) {
-      std::vector<double> agg(metrics);
-      std::vector<double> v(r.size());
-      for (std::size_t m = 0; m < metrics; ++m) {
-        for (std::size_t s = 0; s < r.size(); ++s) v[s] = r[s][m];
-        agg[m] = aggregate(v, spec.aggregate);
-      }
-      out.push_back(std::move(agg));
-      report.runs.push_back(std::move(r));
-    }
-    const int decile = static_cast<int>(10 * report.runs.size() / spec.evaluations);
-    if (!o.quiet && decile != last_decile) {
-      last_decile = decile;
-      const double el =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      std::fprintf(stderr, "tune: %zu/%d evaluations, %.1f s\n", report.runs.size(),
-                   spec.evaluations, el);
-    }
-    return out;
+  auto progress = [&](std::size_t done) {
+    const int decile = static_cast<int>(10 * done / spec.evaluations);
+    if (o.quiet || decile == last_decile) return;
+    last_decile = decile;
+    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::fprintf(stderr, "tune: %zu/%d evaluations, %.1f s\n", done, spec.evaluations, el);
   };
   try {
-    report.result = run_tune(session.problem(), evaluate);
+    report = run_tune_session(session, &journal, g_stop, progress);
   } catch (const TuneInterrupted&) {
     std::fprintf(stderr,
                  "tune: interrupted with %zu evaluated points in %s; rerun the same command to "
@@ -138,7 +104,6 @@ int tune(const TuneOptions& o) {
     throw InputError(std::string(e.what()) + "; the points evaluated so far are kept in " +
                      journal.path().string() + " (a rerun reuses them)");
   }
-  report.front = pareto_front(session.problem(), report.result.evaluations);
   try {
     write_tune_outputs(o.out, session, report, figures, g_stop);
   } catch (const TuneInterrupted&) {

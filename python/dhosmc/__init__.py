@@ -140,3 +140,44 @@ def _grid_number(v):
     except (tomllib.TOMLDecodeError, KeyError):
         return v
     return parsed if isinstance(parsed, (int, float)) and not isinstance(parsed, bool) else v
+
+
+def tune(scenario, vary, minimize, *, subject_to=(), seeds=1, evaluations=200, global_points=0,
+         controller="", aggregate="mean", overrides=(), threads=0, out=None, figures=False):
+    """Tune one controller's keys, as `dhosmc tune` does (docs/tune.md): the same search, seeds
+    and results.
+
+    vary: {key: (lo, hi)} or {key: (lo, hi, "log")}, scenario keys as in --set.
+    minimize: a metric name or a list of them (the first is optimized; all form the Pareto front).
+    subject_to: strings "metric<=value" / "metric>=value". global_points: Halton points (0: half
+    the budget). out: a folder for the journal (a rerun resumes) and the files of `dhosmc tune`
+    (figures draws pareto.png); None keeps nothing.
+    Returns {keys, metrics, controller, x: (E, keys), values: (E, metrics) aggregated over the
+    seeds, stage, feasible, violation, best (index or None), best_violation, pareto (indices),
+    local_algorithm, local_result, from_journal, run_seeds}.
+    """
+    if isinstance(minimize, str):
+        minimize = [minimize]
+    if isinstance(subject_to, str):
+        subject_to = [subject_to]
+    if isinstance(overrides, str):
+        overrides = [overrides]
+    args = []
+    for k, r in vary.items():
+        r = list(r)
+        text = f"{k}={float(r[0])!r}:{float(r[1])!r}"
+        if len(r) == 3:
+            text += ":" + str(r[2])
+        args.append(text)
+    call = (args, list(minimize), list(subject_to), seeds, evaluations, global_points, controller,
+            aggregate, list(overrides), threads, "" if out is None else os.fspath(out), figures)
+    if isinstance(scenario, dict):
+        import tempfile
+
+        with tempfile.NamedTemporaryFile("w", suffix=".toml", delete=False) as f:
+            f.write(to_toml(scenario))
+        try:
+            return _core._tune(f.name, *call)
+        finally:
+            os.unlink(f.name)
+    return _core._tune(os.fspath(scenario), *call)

@@ -23,6 +23,7 @@ void bind_model(py::module_& m);    // model.cpp: HomogeneousNorm, chain matrice
 void bind_design(py::module_& m);   // design.cpp: designs, certificate, design files
 void bind_control(py::module_& m);  // control.cpp: controllers
 void bind_sim(py::module_& m);      // sim.cpp: simulate
+void bind_tune(py::module_& m);     // tune.cpp: tune (io/tune_run.hpp)
 
 /// The Python exception type dhosmc.NumericalError (set by bind_errors).
 py::object numerical_error_type();

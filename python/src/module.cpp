@@ -55,4 +55,5 @@ PYBIND11_MODULE(_core, m) {
   bind_design(m);
   bind_control(m);
   bind_sim(m);
+  bind_tune(m);
 }

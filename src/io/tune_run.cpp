@@ -424,4 +424,47 @@ void TuneJournal::append(const std::vector<double>& x, const TuneSession::PointR
   entries_.emplace_back(x, runs);
 }
 
+TuneReport run_tune_session(const TuneSession& session, TuneJournal* journal,
+                            const std::atomic<bool>& stop,
+                            const std::function<void(std::size_t)>& progress) {
+  TuneReport report;
+  auto evaluate = [&](const std::vector<std::vector<double>>& xs) {
+    if (stop) throw TuneInterrupted();
+    std::vector<TuneSession::PointRuns> runs(xs.size());
+    std::vector<std::size_t> missing;
+    std::vector<std::vector<double>> todo;
+    for (std::size_t i = 0; i < xs.size(); ++i) {
+      if (const auto* r = journal ? journal->find(xs[i]) : nullptr) {
+        runs[i] = *r;
+        ++report.reused;
+      } else {
+        missing.push_back(i);
+        todo.push_back(xs[i]);
+      }
+    }
+    if (!todo.empty()) {
+      auto got = session.run_points(todo, stop, [&](std::size_t k, const auto& r) {
+        if (journal) journal->append(todo[k], r);
+      });
+      for (std::size_t k = 0; k < todo.size(); ++k) runs[missing[k]] = std::move(got[k]);
+    }
+    std::vector<std::vector<double>> out;
+    const std::size_t metrics = session.metric_names().size();
+    for (auto& r : runs) {
+      std::vector<double> agg(metrics), v(r.size());
+      for (std::size_t m = 0; m < metrics; ++m) {
+        for (std::size_t s = 0; s < r.size(); ++s) v[s] = r[s][m];
+        agg[m] = aggregate(v, session.spec().aggregate);
+      }
+      out.push_back(std::move(agg));
+      report.runs.push_back(std::move(r));
+    }
+    if (progress) progress(report.runs.size());
+    return out;
+  };
+  report.result = run_tune(session.problem(), evaluate);
+  report.front = pareto_front(session.problem(), report.result.evaluations);
+  return report;
+}
+
 }  // namespace dhosmc

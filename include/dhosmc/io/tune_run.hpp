@@ -125,6 +125,14 @@ struct TuneReport {
   std::size_t reused = 0;                    ///< evaluations taken from the journal
 };
 
+/// Runs the tune: run_tune with an evaluator that takes each point from `journal` if it is there
+/// (counted in `reused`), else runs its seeds and appends it (journal may be null: nothing kept),
+/// and aggregates the seeds in seed order. `progress` gets the evaluations done after each batch.
+/// Throws TuneInterrupted once `stop` is set, SweepInputError for a signal refused mid-run.
+TuneReport run_tune_session(const TuneSession& session, TuneJournal* journal,
+                            const std::atomic<bool>& stop,
+                            const std::function<void(std::size_t)>& progress = {});
+
 /// Writes evaluations.csv, tune.json and, when a feasible point exists, pareto.csv, best.toml
 /// (checked first: read back, its seeds rerun, the metrics equal bit for bit) and pareto.png
 /// (when `figures`), each atomically. When none is feasible, best.toml, pareto.csv and
