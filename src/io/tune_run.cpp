@@ -376,7 +376,7 @@ TuneJournal::TuneJournal(const fs::path& dir, const TuneSession& session)
           rewrite = true;
           continue;
         }
-        entries_.emplace_back(std::move(x), std::move(runs));
+        entries_.emplace(std::move(x), std::move(runs));
       }
     }
     if (rewrite) {
@@ -407,9 +407,8 @@ TuneJournal::~TuneJournal() {
 }
 
 const TuneSession::PointRuns* TuneJournal::find(const std::vector<double>& x) const {
-  for (const auto& [y, runs] : entries_)
-    if (y == x) return &runs;
-  return nullptr;
+  const auto it = entries_.find(x);
+  return it == entries_.end() ? nullptr : &it->second;
 }
 
 void TuneJournal::append(const std::vector<double>& x, const TuneSession::PointRuns& runs) {
@@ -421,7 +420,7 @@ void TuneJournal::append(const std::vector<double>& x, const TuneSession::PointR
   // One write(2): a kill leaves whole lines and at most a torn last one. Not synced: a killed
   // process loses nothing the kernel has; a power loss may lose the last points (recomputed).
   write_all(fd_, line.data(), line.size(), path_);
-  entries_.emplace_back(x, runs);
+  entries_.emplace(x, runs);
 }
 
 TuneReport run_tune_session(const TuneSession& session, TuneJournal* journal,

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -114,7 +115,7 @@ class TuneJournal {
   int fd_ = -1, lock_fd_ = -1;
   std::size_t metrics_ = 0;
   int seeds_ = 0, axes_ = 0;
-  std::vector<std::pair<std::vector<double>, TuneSession::PointRuns>> entries_;
+  std::map<std::vector<double>, TuneSession::PointRuns> entries_;  // by the exact values
 };
 
 /// What the tune found, for the output files.
