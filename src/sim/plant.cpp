@@ -282,6 +282,12 @@ bool Plant::input(double t, const StateVector& y, const StateVector& z, double v
   return false;
 }
 
+void Plant::signals_to_chain(double d, const StateVector& delta, double& beta_d,
+                             StateVector& delta_z) const {
+  beta_d = beta_ * d;
+  to_chain(delta, delta_z);
+}
+
 double Plant::chain_disturbance(double t, const StateVector& x, const StateVector& z_meas,
                                 double u_command, double u_applied, double d,
                                 const StateVector& delta, double v) {

@@ -84,6 +84,7 @@ Simulator::Simulator(const SimulationSpec& spec, const Eigen::Ref<const Vector>&
   for (std::size_t j = 0; j < controllers_.size(); ++j)
     actuators_.emplace_back(hardware.actuator, spec_.step);
   sd_delta_.setZero(n_);
+  delta_chain_.setZero(n_);
   if (!hardware.reference.r.empty()) {
     if (plant.kind == PlantKind::kLinear) {
       if (plant.c.size() == 0)
@@ -198,16 +199,21 @@ int Simulator::integrate_plant(StateVector& x, double u, double t) {
   double& d = sd_d_;
   StateVector& delta = sd_delta_;
   for (int j = 0; j < spec_.substeps; ++j) {
+    // Stage 0 is (t, x) with the sample's signals: its rhs is k1_ already (advance_plant).
     if (spec_.method == Method::kEuler) {
-      stage_signals(j, x, d, delta);
-      if (!p.rhs(stages_.at(t, j), x, u + d, delta, k1_)) return j;
+      if (j > 0) {
+        stage_signals(j, x, d, delta);
+        if (!p.rhs(stages_.at(t, j), x, u + d, delta, k1_)) return j;
+      }
       x += hs * k1_;
       continue;
     }
     const int s = 2 * j;  // stages s (t_j), s+1 (t_j + hs/2), s+2 (t_j + hs)
     const double t0 = stages_.at(t, s), t1 = stages_.at(t, s + 1), t2 = stages_.at(t, s + 2);
-    stage_signals(s, x, d, delta);
-    if (!p.rhs(t0, x, u + d, delta, k1_)) return s;
+    if (j > 0) {
+      stage_signals(s, x, d, delta);
+      if (!p.rhs(t0, x, u + d, delta, k1_)) return s;
+    }
     tmp_ = x + 0.5 * hs * k1_;
     stage_signals(s + 1, tmp_, d, delta);
     if (!p.rhs(t1, tmp_, u + d, delta, k2_)) return s + 1;
@@ -321,18 +327,26 @@ void Simulator::advance_plant(Observer& observer, int j, double t, bool last) {
   // d_eff = ż_n − v at the sample, with the true state and the applied u.
   double d_eff = std::numeric_limits<double>::quiet_NaN();
   bool g_ok = true;
+  const bool linear = plant_->kind() == PlantKind::kLinear;
+  double beta_d = std::numeric_limits<double>::quiet_NaN();
   if (input_ok) {
     double& d = sd_d_;
     StateVector& delta = sd_delta_;
     stage_signals(0, x, d, delta);
+    // ẋ at the sample, stage 0 of the integration (k1_ is reused there).
     g_ok = plant_->rhs(t, x, u + d, delta, k1_);
-    d_eff = plant_->chain_disturbance(t, x, z, u_command, u, d, delta, v);
+    // Normal form: d_eff = f + g (u + d) + δ_n − v, which is k1_[n−1] − v (the same sum).
+    d_eff = plant_->kind() == PlantKind::kNormalForm
+                ? k1_[n_ - 1] - v
+                : plant_->chain_disturbance(t, x, z, u_command, u, d, delta, v);
+    if (linear) plant_->signals_to_chain(d, delta, beta_d, delta_chain_);
   }
   Sample sample{t,     x,   y_[j], input_ok ? u : std::numeric_limits<double>::quiet_NaN(),
                 d_eff, c.V, c.psi, c.xhat,
                 v};
   sample.limited = limited;
   if (reference_) sample.x_ref = &x_ref_;
+  if (linear && input_ok) sample.beta_d = beta_d, sample.delta_chain = &delta_chain_;
   observer.on_sample(j, sample);
   if (!std::isfinite(v)) return diverge(j, t, "the control v is not finite");
   if (!input_ok)

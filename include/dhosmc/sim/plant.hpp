@@ -77,6 +77,10 @@ class Plant {
   /// The plant input for the chain input v, at (t, y) with z = to_chain(y): (v − aᵀz)/β or
   /// (v − f̂(y, t))/ĝ(y, t). False when ĝ(y, t) = 0 or the result is not finite.
   bool input(double t, const StateVector& y, const StateVector& z, double v, double& u);
+  /// The signals d, δ in chain coordinates: beta_d = β d (all of d is matched, it enters
+  /// through b) and delta_z = T δ (z = x for the chain and the normal form: β = 1, T = I).
+  void signals_to_chain(double d, const StateVector& delta, double& beta_d,
+                        StateVector& delta_z) const;
   /// d_eff = ż_n − v at a sample: the matched disturbance the chain sees when the controller
   /// asked for v, measured z_meas = T y, was given u_applied (u_command the input for v) and the
   /// plant has the true x, d and δ. Linear: β d + β (u_applied − u_command) + aᵀ(T x − z_meas) +

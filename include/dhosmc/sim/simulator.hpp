@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -78,6 +79,12 @@ struct Sample {
   /// With a [reference]: x_ref in the plant's coordinates (T⁻¹ z_ref for a linear plant), the
   /// same for every loop at t; the tracking error is x − x_ref. Null without a reference.
   const StateVector* x_ref = nullptr;
+  /// Linear plant: the sample's true d and δ (at t, at the loop's state) in chain coordinates,
+  /// T (b d + δ) = e_n (β d + (T δ)_n) + ((T δ)_1, …, (T δ)_{n−1}, 0): beta_d = β d and
+  /// delta_chain = T δ, whose last entry is matched and the others the mismatched δ of
+  /// Theorem 3. NaN and null for the other plants (there δ_n = 0 is required: no split).
+  double beta_d = std::numeric_limits<double>::quiet_NaN();
+  const StateVector* delta_chain = nullptr;
 };
 
 /// What stands between a controller and the plant, the same for every loop: the actuator
@@ -147,6 +154,7 @@ class Simulator {
   bool advance(Observer& observer);
   void integrate(StateVector& x, double u) const;
   /// integrate() for a linear or normal-form plant; the stage index at which g = 0, or −1.
+  /// k1_ must hold the rhs at (t, x) with the stage-0 signals (advance_plant computed it).
   int integrate_plant(StateVector& x, double u, double t);
   void stage_signals(int stage, const StateVector& x, double& d, StateVector& delta);
   void advance_plant(Observer& observer, int loop, double t, bool last);
@@ -180,6 +188,7 @@ class Simulator {
   std::vector<StateVector> e_;                     // per loop: z − z_ref (the controller's input)
   double sd_d_ = 0.0;                              // a state-dependent stage's d and δ
   StateVector sd_delta_;
+  StateVector delta_chain_;  // T δ of the current sample (linear plant)
   std::int64_t k_ = 0, steps_;
   int alive_;
 };
