@@ -94,9 +94,18 @@ int simulate(const SimulateOptions& o) {
   OutputDirectory out(o.out, "--out " + o.out);
   const fs::path dir = out.path();
   RunResult result;
+  // A linear plant's samples carry the split of d and δ in chain coordinates: recorded on the way.
+  const bool split = s.plant.kind == PlantKind::kLinear;
+  std::vector<SignalSplit> splits;
   try {
     auto simulate_into = [&](Observer& sink) {
       try {
+        if (split) {
+          SignalSplitSink splitter(s, &sink);
+          RunResult r = run.run(splitter);
+          splits = splitter.splits();
+          return r;
+        }
         return run.run(sink);
       } catch (const InputError& e) {  // δ_n ≠ 0 at a time the trial evaluation missed
         throw InputError(std::string(e.what()) + " (nothing was written to --out " + o.out + ")");
@@ -111,7 +120,8 @@ int simulate(const SimulateOptions& o) {
       result = simulate_into(writer);
       writer.close();
     }
-    write_metrics_json(dir / "metrics.json", s, result.metrics, result.status);
+    write_metrics_json(dir / "metrics.json", s, result.metrics, result.status,
+                       split ? &splits : nullptr);
     if (figures) write_figures(dir, s, result.metrics, result.status);
     out.commit();
   } catch (const IoError& e) {
@@ -126,7 +136,10 @@ int simulate(const SimulateOptions& o) {
                   (out.target_changed() ? " (some of its files are new, the others old)"
                                         : " (nothing was written to --out " + o.out + ")"));
   }
-  if (!o.quiet) std::fputs(metrics_table(s, result.metrics, result.status).c_str(), stdout);
+  if (!o.quiet) {
+    std::fputs(metrics_table(s, result.metrics, result.status).c_str(), stdout);
+    std::fputs(signal_split_text(s, splits).c_str(), stdout);
+  }
   if (!result.divergence.empty()) throw NumericalError(result.divergence);
   return 0;
 }

@@ -56,8 +56,10 @@ struct Run {
   std::int64_t rows = 0;
   double t0 = 0, dt = 0;  // the first time and the spacing of the first two rows
   bool estimates = false;
-  std::vector<Stats> x;
-  Stats u_and_minus_d, norm, V, psi, d_abs, u_plus_d_late;  // late: t ≥ T/2
+  int xref_col = 0;      // tracking: the 1-based column of xref1 (0: no reference in the CSV)
+  std::vector<Stats> x;  // x_i, and x_ref,i with a reference (they share a panel)
+  Stats u_and_minus_d, V, psi, d_abs, u_plus_d_late;  // late: t ≥ T/2
+  Stats norm;  // |x|, or |e| = |x − x_ref| with a reference (what the metrics are of)
 };
 
 bool parse(const char* b, const char* e, double& v) {
@@ -72,7 +74,10 @@ Run scan_csv(const fs::path& path, int n, double t_half, bool with_d) {
   std::string line;
   if (!std::getline(in, line)) return r;
   r.estimates = line.find(",xhat1") != std::string::npos;
-  const std::size_t cols = 2 * n + 5 + (r.estimates ? n : 0);
+  const std::size_t xref = 2 * n + 5 + (r.estimates ? n : 0);  // 0-based index of xref1
+  const bool tracking = line.find(",xref1") != std::string::npos;
+  if (tracking) r.xref_col = static_cast<int>(xref) + 1;
+  const std::size_t cols = xref + (tracking ? n : 0);
   std::vector<double> v(cols);
   while (std::getline(in, line)) {
     std::size_t k = 0;
@@ -88,7 +93,16 @@ Run scan_csv(const fs::path& path, int n, double t_half, bool with_d) {
     if (!ok || k != cols) continue;
     const double t = v[0], u = v[2 * n + 1], d = v[2 * n + 2];
     double sq = 0;
-    for (int i = 0; i < n; ++i) r.x[i].add(v[1 + i]), sq += v[1 + i] * v[1 + i];
+    for (int i = 0; i < n; ++i) {
+      r.x[i].add(v[1 + i]);
+      if (tracking) {
+        r.x[i].add(v[xref + i]);
+        const double e = v[1 + i] - v[xref + i];
+        sq += e * e;
+      } else {
+        sq += v[1 + i] * v[1 + i];
+      }
+    }
     r.norm.add(std::sqrt(sq));
     r.u_and_minus_d.add(u);
     if (with_d) r.u_and_minus_d.add(-d);
@@ -134,6 +148,7 @@ struct Figures {
   int u_col, d_col, v_col, psi_col;
   // u ≈ −d reads only on the chain: elsewhere u is the plant input and d the chain's d_eff.
   bool with_d = true;
+  bool tracking = false;  // a [reference]: the state norm drawn is |e| = |x − x_ref|
   std::string minus_d(std::size_t i) const {
     return with_d ? ", " + csv(i) + " using 1:(-column(" + std::to_string(d_col) +
                         ")) with lines lw 1.5 dt 2 lc rgb 'black' title '−d'"
@@ -186,6 +201,7 @@ void controller_figure(std::ostream& gp, const Figures& f, std::size_t i,
   const std::string color = plot::color(i);
   std::string sub = plot::scenario_label(f.s);
   if (f.runs[i].estimates) sub += "; dashed: x̂ᵢ (differentiator)";
+  if (f.runs[i].xref_col) sub += "; dotted: the reference x_ref";
   gp << "eval terminal(ext, " << lay.width << ", " << lay.height() << ")\n"
      << "set output " << quoted(c.name + ".") << ".ext\nset multiplot\n"
      << plot::titles(f.label(i), sub, lay.height());
@@ -200,6 +216,9 @@ void controller_figure(std::ostream& gp, const Figures& f, std::size_t i,
       if (f.runs[i].estimates)
         gp << ", " << csv << " using 1:" << 2 * n + 6 + p
            << " with lines lw 1 dt 2 lc rgb '#444444' notitle";
+      if (f.runs[i].xref_col)
+        gp << ", " << csv << " using 1:" << f.runs[i].xref_col + p
+           << " with lines lw 1.2 dt 3 lc rgb 'black' notitle";
       gp << "\n";
     } else {
       gp << "set autoscale y\n" << short_ylabel("x") << "set key top right horizontal\nplot ";
@@ -321,24 +340,31 @@ void convergence_figure(std::ostream& gp, const Figures& f) {
   const int key_cols = longest * 6.5 + 60 < lay.width / 2 - 40 && f.drawn.size() > 1 ? 2 : 1;
   lay.key = 18 * static_cast<int>((f.drawn.size() + key_cols - 1) / key_cols) + 14;
   const double key_y = (lay.key - 2.0) / lay.height();  // the top of the key, below t [s]
-  std::string what = "|x(t)|";
+  // With a reference the state norm is that of the tracking error, as in the metrics.
+  std::string what = f.tracking ? "|e(t)| (tracking error e = x − x_ref)" : "|x(t)|";
   if (has_v) what += has_psi ? ", V(y(t)) and Ψ(t)" : " and V(y(t))";
   gp << "eval terminal(ext, " << lay.width << ", " << lay.height() << ")\n"
      << "set output 'convergence.'.ext\nset multiplot\n"
      << plot::titles("Convergence on log scales: " + what, plot::scenario_label(f.s), lay.height())
      << "set logscale y\n";
-  std::string norm = "sqrt(";
-  for (int j = 0; j < f.n; ++j)
-    norm += (j ? " + " : "") + ("column(" + std::to_string(2 + j) + ")**2");
-  norm += ")";
+  auto norm = [&f](const Run& r) {
+    std::string out = "sqrt(";
+    for (int j = 0; j < f.n; ++j) {
+      std::string e = "column(" + std::to_string(2 + j) + ")";
+      if (r.xref_col) e = "(" + e + " - column(" + std::to_string(r.xref_col + j) + "))";
+      out += (j ? " + " : "") + e + "**2";
+    }
+    return out + ")";
+  };
   const Range rx = plot::decades(nx.pos, nx.hi);
   gp << lay.place(0) << (lay.rows == 1 ? kTimeAxis : kNoTimeAxis) << plot::range("y", rx)
-     << plot::log_tics("y", rx.lo, rx.hi) << short_ylabel("|x|") << "set key at screen 0.075,"
-     << key_y << " left top horizontal maxcols " << key_cols << " reverse Left samplen 3\nplot ";
+     << plot::log_tics("y", rx.lo, rx.hi) << short_ylabel(f.tracking ? "|e|" : "|x|")
+     << "set key at screen 0.075," << key_y << " left top horizontal maxcols " << key_cols
+     << " reverse Left samplen 3\nplot ";
   for (std::size_t k = 0; k < f.drawn.size(); ++k) {
     const std::size_t i = f.drawn[k];
-    gp << (k ? ", " : "") << f.csv(i) << " using 1:(pos(" << norm << ")) with lines lw 1.2 lc rgb '"
-       << plot::color(i) << "' title " << quoted(f.label(i));
+    gp << (k ? ", " : "") << f.csv(i) << " using 1:(pos(" << norm(f.runs[i])
+       << ")) with lines lw 1.2 lc rgb '" << plot::color(i) << "' title " << quoted(f.label(i));
   }
   gp << "\nunset label\nunset key\n";
   // V and Ψ of the ILF controllers; kinds without them (NaN columns) are left out.
@@ -443,6 +469,7 @@ void write_figures(const std::filesystem::path& dir, const Scenario& s,
   const int n = s.order;
   Figures f{s, {}, status, {}, n, 2 * n + 2, 2 * n + 3, 2 * n + 4, 2 * n + 5};
   f.with_d = s.plant.kind == PlantKind::kChain;
+  f.tracking = !s.reference.r.empty();
   const double t_half = 0.5 * s.simulation.duration;
   for (std::size_t i = 0; i < s.controllers.size(); ++i) {
     f.runs.push_back(i < metrics.size() && metrics[i].samples == 0

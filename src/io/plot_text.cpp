@@ -153,7 +153,7 @@ std::string titles(const std::string& title, const std::string& subtitle, int he
 }
 
 std::string controller_label(const ControllerSpec& c, bool parameters) {
-  const std::string kind(to_string(c.kind));
+  const std::string kind = kind_name(c);  // "lqr" for a law resolved from it
   const std::string semi = c.discretization == IlfDiscretization::kSemiImplicit ? ", semi-implicit"
                            : c.discretization == IlfDiscretization::kConsistent ? ", consistent"
                                                                                 : "";
@@ -167,6 +167,7 @@ std::string controller_label(const ControllerSpec& c, bool parameters) {
     d = kind;
     for (const auto& k : names)
       if (kind == k[0]) d = k[1];
+    if (kind == "lqr") d = "LQR";
   } else if (kind == "delayed-hosmc") {
     d = "delayed HOSMC (χ = " + number(c.chi) + ", η = " + number(c.eta) + " s" + semi + ")";
   } else if (kind == "hosmc") {
@@ -175,6 +176,17 @@ std::string controller_label(const ControllerSpec& c, bool parameters) {
     if (std::isfinite(c.v_max)) p += (p.empty() ? "" : ", ") + ("V_max = " + number(c.v_max));
     if (!semi.empty()) p += (p.empty() ? "" : ", ") + semi.substr(2);
     d = "ILF HOSMC" + (p.empty() ? "" : " (" + p + ")");
+  } else if (kind == "lqr") {
+    // The LQR gain is of the plant's coordinates (u = −K x); shown with its weights.
+    std::string q;
+    const Matrix& Q = c.lqr_Q;
+    if (Q.size() > 0 && Q.isDiagonal(0.0)) {
+      for (Eigen::Index i = 0; i < Q.rows(); ++i) q += (i ? ", " : "") + number(Q(i, i));
+      q = "Q = diag(" + q + ")";
+    } else if (Q.size() > 0) {
+      q = "Q " + std::to_string(Q.rows()) + "×" + std::to_string(Q.cols());
+    }
+    d = "LQR u = −K x" + (q.empty() ? "" : " (" + q + ", R = " + number(c.lqr_R) + ")");
   } else if (kind == "linear") {
     d = "linear feedback u = Kx";
   } else if (kind == "smc") {

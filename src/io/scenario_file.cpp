@@ -506,6 +506,9 @@ void read_lqr(const toml::table& t, std::size_t index, const Scenario& s, Contro
   const Vector b = linear ? s.plant.b : input_vector(n);
   const LqrGain g = lqr_gain(A, b, Q, R, p);
   c.kind = ControllerKind::kLinear;
+  c.resolved_from = "lqr";  // outputs report the kind the user chose
+  c.lqr_Q = Q;
+  c.lqr_R = R;
   if (!linear) {
     c.K = -g.K;
     return;

@@ -57,7 +57,17 @@ struct ControllerSpec {
   Vector betas;                        ///< quasi-continuous β (empty: published defaults)
   ObserverSpec observer;
   DesignProvenance design;  ///< hosmc, delayed-hosmc with a `design` file
+  /// The kind the scenario named when it was resolved into this one at load ("lqr": a linear
+  /// law), with the weights it was solved with; "" otherwise. Outputs report it (kind_name).
+  std::string resolved_from;
+  Matrix lqr_Q;
+  double lqr_R = 0.0;
 };
+
+/// The kind outputs report: resolved_from if set ("lqr"), else to_string(kind).
+inline std::string kind_name(const ControllerSpec& c) {
+  return c.resolved_from.empty() ? std::string(to_string(c.kind)) : c.resolved_from;
+}
 
 /// "hosmc", "delayed-hosmc", "linear", "smc", "super-twisting", "twisting", "quasi-continuous".
 const std::vector<std::string>& controller_kinds();
