@@ -83,17 +83,32 @@ inline double slope(const std::vector<double>& h, const std::vector<double>& e) 
   return sxy / sxx;
 }
 
-/// Keeps every sample of every loop (tests only: memory grows with the run).
+/// Keeps every sample of every loop (tests only: memory grows with the run). Vectors a sample
+/// does not carry (x_ref without a reference, delta_chain but for a linear plant) stay empty.
 struct Recorder : Observer {
   struct Row {
-    double t, u, d, V, psi;
-    Vector x, y;
+    double t, u, d, V, psi, v;
+    bool limited;
+    Vector x, y, x_ref;
+    double beta_d;
+    Vector delta_chain;
   };
   std::vector<std::vector<Row>> loops;
   void on_sample(int loop, const Sample& s) override {
     if (static_cast<int>(loops.size()) <= loop) loops.resize(loop + 1);
-    loops[loop].push_back(Row{s.t, s.u, s.d, s.V, s.psi, s.x, s.y});
+    loops[loop].push_back(Row{s.t, s.u, s.d, s.V, s.psi, s.v, s.limited, s.x, s.y,
+                              s.x_ref ? Vector(*s.x_ref) : Vector(), s.beta_d,
+                              s.delta_chain ? Vector(*s.delta_chain) : Vector()});
   }
 };
+
+/// A vector from its entries: vec({1, 2}) (StateVector, or vec<Vector>({…})).
+template <class V = StateVector>
+V vec(std::initializer_list<double> values) {
+  V out(static_cast<Eigen::Index>(values.size()));
+  Eigen::Index i = 0;
+  for (double e : values) out[i++] = e;
+  return out;
+}
 
 }  // namespace dhosmc::test

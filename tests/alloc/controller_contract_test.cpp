@@ -41,10 +41,7 @@ DelayedHosmcParams delayed(IlfDiscretization disc) {
 }
 
 Vector vec(std::initializer_list<double> v) {
-  Vector out(static_cast<Eigen::Index>(v.size()));
-  Eigen::Index i = 0;
-  for (double x : v) out[i++] = x;
-  return out;
+  return test::vec<Vector>(v);
 }
 
 LevantParams observer() {

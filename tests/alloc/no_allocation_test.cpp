@@ -2,6 +2,7 @@
 // counting scope is open (glibc's __libc_* functions do the work).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstddef>
 #include <cstdlib>
 #include <vector>
@@ -41,10 +42,21 @@ TEST(NoAllocation, HomogeneousNormEvaluation) {
   EXPECT_GT(acc, 0);
 }
 
-TEST(NoAllocation, ControllerSteps) {
-  DelayedHosmc d(DelayedHosmcParams{
-      .gains = {test::paper_K(), test::paper_P()}, .chi = 1.1, .eta = 0.1, .step = 5e-3});
-  Hosmc h(HosmcParams{.gains = {test::paper_K(), test::paper_P()}, .v_min = 0.1});
+// Both ILF laws' steps, for each discretization whose step has its own code: explicit (the
+// paper's) and consistent (the implicit solve of s, then u).
+class ControllerSteps : public ::testing::TestWithParam<IlfDiscretization> {};
+
+TEST_P(ControllerSteps, AllocateNothing) {
+  const IlfDiscretization disc = GetParam();
+  DelayedHosmc d(DelayedHosmcParams{.gains = {test::paper_K(), test::paper_P()},
+                                    .chi = 1.1,
+                                    .eta = 0.1,
+                                    .discretization = disc,
+                                    .step = 5e-3});
+  Hosmc h(HosmcParams{.gains = {test::paper_K(), test::paper_P()},
+                      .v_min = 0.1,
+                      .discretization = disc,
+                      .step = 5e-3});
   std::mt19937_64 rng(2);
   std::vector<Vector> ys;
   for (int k = 0; k < 200; ++k) ys.push_back(test::random_direction(3, rng) * std::exp(-0.05 * k));
@@ -57,6 +69,14 @@ TEST(NoAllocation, ControllerSteps) {
   }
   EXPECT_TRUE(std::isfinite(acc));
 }
+
+INSTANTIATE_TEST_SUITE_P(NoAllocation, ControllerSteps,
+                         ::testing::Values(IlfDiscretization::kExplicit,
+                                           IlfDiscretization::kConsistent),
+                         [](const ::testing::TestParamInfo<IlfDiscretization>& info) {
+                           return info.param == IlfDiscretization::kExplicit ? "Explicit"
+                                                                             : "Consistent";
+                         });
 
 TEST(NoAllocation, ClassicsDifferentiatorAndOutputFeedbackSteps) {
   LevantDifferentiator diff(LevantParams{.order = 5, .input_order = 3}, 1e-3);

@@ -108,5 +108,41 @@ TEST(OutputWriter, HosmcHasNoPsi) {
   EXPECT_TRUE(std::isfinite(std::strtod(rows[1][9].c_str(), nullptr)));
 }
 
+// The split's sup, by hand: three samples of a third-order plant, one without a split (another
+// plant's), one with a NaN β d (a diverging sample: no sup may become NaN); forwarded to `next`.
+TEST(SignalSplitSink, SupOfEachPartOverTheSamples) {
+  Scenario s = short_paper(0.05);
+  struct Count final : Observer {
+    int n = 0;
+    void on_sample(int, const Sample&) override { ++n; }
+  } next;
+  SignalSplitSink sink(s, &next);
+  StateVector x = StateVector::Zero(3), dz(3);
+  auto sample = [&](double beta_d, double a, double b, double c, bool split) {
+    dz << a, b, c;
+    Sample smp{0.0, x, x, 0.0, 0.0, 0.0, 0.0};
+    smp.beta_d = beta_d;
+    if (split) smp.delta_chain = &dz;
+    sink.on_sample(1, smp);
+  };
+  sample(-2.0, 0.5, -0.25, 1.0, true);
+  sample(1.5, -0.75, 0.125, -3.0, true);
+  sample(9.0, 9.0, 9.0, 9.0, false);
+  sample(std::nan(""), 0.0, 0.0, 0.0, true);
+  EXPECT_EQ(next.n, 4);
+  const SignalSplit& sp = sink.splits()[1];
+  EXPECT_EQ(sp.samples, 3);
+  EXPECT_EQ(sp.beta_d, 2.0);
+  EXPECT_EQ(sp.matched_delta, 3.0);
+  EXPECT_EQ(sp.mismatched, (std::vector<double>{0.75, 0.25}));
+  EXPECT_EQ(sink.splits()[0].samples, 0);
+  const std::string text = signal_split_text(s, sink.splits());
+  EXPECT_EQ(text.find("delayed"), std::string::npos);  // loop 0 has no split
+  EXPECT_NE(text.find("hosmc" + std::string(12, ' ') + "matched 2 + 3, mismatched [0.75, 0.25]\n"),
+            std::string::npos)
+      << text;
+  EXPECT_EQ(signal_split_text(s, SignalSplitSink(s).splits()), "");
+}
+
 }  // namespace
 }  // namespace dhosmc

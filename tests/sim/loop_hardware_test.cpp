@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "../test_util.hpp"
 #include "dhosmc/analysis/run_scenario.hpp"
 #include "dhosmc/control/baselines.hpp"
 #include "dhosmc/error.hpp"
@@ -13,18 +14,8 @@
 namespace dhosmc {
 namespace {
 
-struct Row {
-  double t, u, d, v;
-  bool limited;
-  Vector x, y;
-};
-struct Rec : Observer {
-  std::vector<std::vector<Row>> loops;
-  void on_sample(int loop, const Sample& s) override {
-    if (static_cast<int>(loops.size()) <= loop) loops.resize(loop + 1);
-    loops[loop].push_back(Row{s.t, s.u, s.d, s.v, s.limited, s.x, s.y});
-  }
-};
+using Rec = test::Recorder;
+using Row = test::Recorder::Row;
 
 Vector K2() {
   Vector K(2);

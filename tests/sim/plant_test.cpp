@@ -20,17 +20,8 @@
 namespace dhosmc {
 namespace {
 
-struct Row {
-  double t, u, d, v;
-  Vector x, y;
-};
-struct Rec : Observer {
-  std::vector<std::vector<Row>> loops;
-  void on_sample(int loop, const Sample& s) override {
-    if (static_cast<int>(loops.size()) <= loop) loops.resize(loop + 1);
-    loops[loop].push_back(Row{s.t, s.u, s.d, s.v, s.x, s.y});
-  }
-};
+using Rec = test::Recorder;
+using Row = test::Recorder::Row;
 
 // The controller form of a controllable single-input pair, computed here independently of the
 // design layer: q the last row of the inverse controllability matrix, T = [q; qA; …; qA^{n−1}],
@@ -181,6 +172,61 @@ TEST(Plant, RandomLinearPlantInClosedLoopIsTheChainMappedBack) {
     // And the loop converged: the chain's finite-time law does its job on the real plant.
     EXPECT_LT(rc.loops[0].back().x.norm(), 0.5 * z0.norm()) << n;
   }
+}
+
+// The split of the signals a linear plant's samples carry, against T from the controller form
+// computed above: β d and T δ for δ in every channel and depending on the state, and the matched
+// part β d + (T δ)_n is the d_eff the chain sees (no noise, no actuator: nothing else enters).
+TEST(Plant, LinearPlantSamplesSplitTheSignalsInChainCoordinates) {
+  Matrix A(3, 3);
+  A << 0.5, -1.0, 0.2, 1.0, 0.0, 0.3, -0.4, 0.7, -1.0;
+  Vector b(3);
+  b << 0.3, -0.2, 1.1;
+  PlantSpec p;
+  p.kind = PlantKind::kLinear;
+  p.A = A;
+  p.b = b;
+  p.form = controller_form(A, b);
+  const Matrix& T = p.form.T;
+  ASSERT_GT((T - Matrix::Identity(3, 3)).norm(), 0.1);  // a dense T: the split is not trivial
+  SignalSpec sig;
+  sig.d = "0.4*sign(x2)";
+  sig.delta = {"0.2*cos(t)", "0.1*x1", "0.05"};
+  SignalGenerator signals(sig, 3, 1, /*matched_delta_allowed=*/true);
+  Vector K(3);
+  K << -8, -12, -6;  // (s + 2)^3
+  LinearFeedback c(K);
+  SimulationSpec spec;
+  spec.step = 1e-2;
+  spec.duration = 1.0;
+  spec.method = Method::kRk4;
+  Vector x0(3);
+  x0 << 0.5, -0.3, 0.2;
+  Simulator sim(spec, x0, signals, {&c}, p);
+  Rec r;
+  sim.run(r);
+  ASSERT_EQ(r.loops[0].size(), 101u);
+  for (const Row& row : r.loops[0]) {
+    Vector delta(3);
+    delta << 0.2 * std::cos(row.t), 0.1 * row.x[0], 0.05;
+    const double d = row.x[1] > 0 ? 0.4 : row.x[1] < 0 ? -0.4 : 0.0;
+    ASSERT_EQ(row.delta_chain.size(), 3);
+    const Vector want = T * delta;
+    for (int i = 0; i < 3; ++i)
+      EXPECT_NEAR(row.delta_chain[i], want[i], 1e-14 * (1 + T.norm() * delta.norm())) << row.t;
+    EXPECT_EQ(row.beta_d, p.form.beta * d);
+    EXPECT_NEAR(row.d, row.beta_d + row.delta_chain[2], 1e-14) << row.t;
+  }
+  // The other plants carry no split.
+  SignalGenerator s2(test::paper_signals(), 3, 1);
+  LinearFeedback c2(K);
+  LoopHardware hw;
+  hw.actuator.u_max = 100;
+  Simulator chain(spec, x0, s2, {&c2}, PlantSpec{}, hw);
+  Rec rc;
+  chain.run(rc);
+  EXPECT_EQ(rc.loops[0][0].delta_chain.size(), 0);
+  EXPECT_TRUE(std::isnan(rc.loops[0][0].beta_d));
 }
 
 // θ̈ = −(g₀/ℓ) sin θ... upright pendulum: ẋ1 = x2, ẋ2 = 9.81 sin x1 − 0.2 x2 + (1 + 0.5 cos x1) u.

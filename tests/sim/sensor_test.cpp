@@ -5,18 +5,14 @@
 #include <limits>
 #include <random>
 
+#include "../test_util.hpp"
 #include "dhosmc/error.hpp"
 #include "dhosmc/sim/sensor.hpp"
 
 namespace dhosmc {
 namespace {
 
-StateVector vec(std::initializer_list<double> v) {
-  StateVector y(static_cast<int>(v.size()));
-  int i = 0;
-  for (double e : v) y[i++] = e;
-  return y;
-}
+using test::vec;
 
 SensorSpec spec(std::initializer_list<double> q) {
   SensorSpec s;

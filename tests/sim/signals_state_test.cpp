@@ -5,6 +5,7 @@
 #include <cmath>
 #include <string>
 
+#include "../test_util.hpp"
 #include "dhosmc/error.hpp"
 #include "dhosmc/sim/signals.hpp"
 #include "dhosmc/sim/simulator.hpp"
@@ -12,12 +13,7 @@
 namespace dhosmc {
 namespace {
 
-StateVector vec(std::initializer_list<double> v) {
-  StateVector y(static_cast<int>(v.size()));
-  int i = 0;
-  for (double e : v) y[i++] = e;
-  return y;
-}
+using test::vec;
 
 std::string error_of(const SignalSpec& s, int n, bool matched_allowed = false) {
   try {

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "../test_util.hpp"
 #include "dhosmc/analysis/run_scenario.hpp"
 #include "dhosmc/control/baselines.hpp"
 #include "dhosmc/design/plant_transform.hpp"
@@ -21,23 +22,9 @@
 namespace dhosmc {
 namespace {
 
-struct Row {
-  double t, u, v;
-  Vector x, x_ref;
-};
-struct Rec : Observer {
-  std::vector<Row> rows;
-  void on_sample(int, const Sample& s) override {
-    rows.push_back(Row{s.t, s.u, s.v, s.x, s.x_ref ? Vector(*s.x_ref) : Vector()});
-  }
-};
-
-Vector vec(std::initializer_list<double> v) {
-  Vector x(static_cast<Eigen::Index>(v.size()));
-  int i = 0;
-  for (double d : v) x[i++] = d;
-  return x;
-}
+using Rec = test::Recorder;
+using Row = test::Recorder::Row;
+using test::vec;
 
 // ë = −4ė − 4e, double pole at −2: e(t) = (e0 + (ė0 + 2 e0) t) e^{−2t}, by hand.
 double error_ode(double e0, double de0, double t) {
@@ -66,10 +53,10 @@ TEST(Tracking, ChainErrorObeysTheClosedLoopErrorOde) {
   Simulator sim(rk4(h, 6.0), vec({1, 0}), s, {&c}, PlantSpec{}, hw);
   Rec r;
   sim.run(r);
-  ASSERT_EQ(r.rows.size(), 6001u);
+  ASSERT_EQ(r.loops[0].size(), 6001u);
   // e(0) = x0 − (sin 0, cos 0) = (1, −1).
   double worst = 0;
-  for (const Row& row : r.rows) {
+  for (const Row& row : r.loops[0]) {
     const double t = row.t;
     ASSERT_EQ(row.x_ref.size(), 2);
     EXPECT_EQ(row.x_ref[0], std::sin(t));
@@ -99,7 +86,7 @@ TEST(Tracking, LevantDerivativesTrackWithinABound) {
   Rec r;
   sim.run(r);
   double worst = 0, worst_ref = 0;
-  for (const Row& row : r.rows) {
+  for (const Row& row : r.loops[0]) {
     if (row.t < 5.0) continue;
     worst = std::max(worst, std::abs(row.x[0] - std::sin(row.t)));
     worst_ref = std::max(worst_ref, std::abs(row.x_ref[1] - std::cos(row.t)));
@@ -144,7 +131,7 @@ TEST(Tracking, DcMotorTracksItsOutput) {
   const Vector z0 = p.form.T * x0;
   const double e0 = z0[0] - 0.0 / gamma, de0 = z0[1] - 1.0 / gamma;
   double worst = 0, late = 0;
-  for (const Row& row : r.rows) {
+  for (const Row& row : r.loops[0]) {
     EXPECT_NEAR(row.x_ref[0], std::sin(row.t), 1e-12);
     EXPECT_NEAR(row.x_ref[1], std::cos(row.t), 1e-12);
     worst =
@@ -174,11 +161,12 @@ TEST(Tracking, DcMotorTracksItsOutput) {
   Simulator sim2(rk4(h, 6.0), S * x0, s2, {&c2}, q, hw);
   Rec rq;
   sim2.run(rq);
-  ASSERT_EQ(rq.rows.size(), r.rows.size());
+  ASSERT_EQ(rq.loops[0].size(), r.loops[0].size());
   double dev = 0, dev_ref = 0;
-  for (std::size_t k = 0; k < r.rows.size(); ++k) {
-    dev = std::max(dev, std::abs(q.c.dot(rq.rows[k].x) - r.rows[k].x[0]));
-    dev_ref = std::max(dev_ref, (rq.rows[k].x_ref - S * r.rows[k].x_ref).cwiseAbs().maxCoeff());
+  for (std::size_t k = 0; k < r.loops[0].size(); ++k) {
+    dev = std::max(dev, std::abs(q.c.dot(rq.loops[0][k].x) - r.loops[0][k].x[0]));
+    dev_ref =
+        std::max(dev_ref, (rq.loops[0][k].x_ref - S * r.loops[0][k].x_ref).cwiseAbs().maxCoeff());
   }
   std::printf(
       "dc motor in x' = S x: gamma = %g, max |y' - y| = %.3g, max |x_ref' - S x_ref| = %.3g\n",
@@ -210,8 +198,8 @@ K = [-4, -4]
   ASSERT_EQ(f.scenario.reference.derivatives.size(), 2u);
   Rec r2;
   const RunResult res = run_scenario(f.scenario, {}, r2);
-  ASSERT_EQ(r2.rows.size(), r.rows.size());
-  const Row& last = r2.rows.back();
+  ASSERT_EQ(r2.loops[0].size(), r.loops[0].size());
+  const Row& last = r2.loops[0].back();
   EXPECT_DOUBLE_EQ(res.metrics[0].final_norm, (last.x - last.x_ref).norm());
   EXPECT_LT(res.metrics[0].final_norm, 0.03);
   EXPECT_LT(res.metrics[0].settle_time, 3.0);  // |e| ≤ 0.1 early; |x| itself stays ≈ 1
@@ -235,11 +223,11 @@ TEST(Tracking, NormalFormPendulumWithExactModelTracksLikeTheChain) {
   Rec r, rc;
   sim.run(r);
   chain.run(rc);
-  ASSERT_EQ(r.rows.size(), rc.rows.size());
+  ASSERT_EQ(r.loops[0].size(), rc.loops[0].size());
   double dev = 0;
-  for (std::size_t k = 0; k < r.rows.size(); ++k) {
-    EXPECT_EQ(r.rows[k].x_ref, rc.rows[k].x_ref);
-    dev = std::max(dev, std::abs(r.rows[k].x[0] - rc.rows[k].x[0]));
+  for (std::size_t k = 0; k < r.loops[0].size(); ++k) {
+    EXPECT_EQ(r.loops[0][k].x_ref, rc.loops[0][k].x_ref);
+    dev = std::max(dev, std::abs(r.loops[0][k].x[0] - rc.loops[0][k].x[0]));
   }
   // f moves by 9.81 |ẋ1| h/2 ≤ 9.81·1.3·h/2 on average over a sample (|ẋ1| ≤ 1.3 here); the error
   // loop divides it by 4: ≲ 1.6 h (measured 4.9e-4 at h = 1e-3).
