@@ -1,6 +1,6 @@
 // The simulator's general per-loop path allocates nothing per sample with everything on: a
 // linear plant, an actuator, a quantizing sensor, noise and a reference with Levant's
-// differentiator, under the paper's delayed HOSMC and a linear law.
+// differentiator, under the paper's delayed HOSMC and a linear law, into the split sink.
 #include <gtest/gtest.h>
 
 #include "../test_util.hpp"
@@ -8,6 +8,7 @@
 #include "dhosmc/control/baselines.hpp"
 #include "dhosmc/control/delayed_hosmc.hpp"
 #include "dhosmc/design/plant_transform.hpp"
+#include "dhosmc/io/outputs.hpp"
 #include "dhosmc/sim/simulator.hpp"
 
 namespace dhosmc {
@@ -48,13 +49,18 @@ TEST(NoAllocation, TrackingWithActuatorAndSensorOnALinearPlant) {
   x0 << 0.1, 0, 0;
   Simulator sim(spec, x0, sig, {&d, &lin}, p, hw);
   SumObserver obs;
-  for (int k = 0; k < 5; ++k) sim.step(obs);  // warm up
+  Scenario scenario;  // what SignalSplitSink sizes itself by: the order and two loops
+  scenario.order = 3;
+  scenario.controllers.resize(2);
+  SignalSplitSink split(scenario, &obs);        // simulate's sink of the matched/mismatched split
+  for (int k = 0; k < 5; ++k) sim.step(split);  // warm up
   {
     test::CountingScope scope;
-    for (int k = 0; k < 1000; ++k) ASSERT_TRUE(sim.step(obs));
+    for (int k = 0; k < 1000; ++k) ASSERT_TRUE(sim.step(split));
     EXPECT_EQ(scope.count(), 0);
   }
   EXPECT_TRUE(std::isfinite(obs.acc));
+  EXPECT_EQ(split.splits()[1].samples, 1005);
 }
 
 }  // namespace
