@@ -12,6 +12,7 @@
 #include <string>
 
 #include "../detail/binary128.hpp"
+#include "dhosmc/design/plant_transform.hpp"
 #include "dhosmc/design/sdp.hpp"
 #include "dhosmc/error.hpp"
 #include "dhosmc/input.hpp"
@@ -261,6 +262,7 @@ LmiDesign design_lmi(int n, double rho1, double rho2, double Delta, const LmiOpt
   check_parameter(rho1, "rho1");
   check_parameter(rho2, "rho2");
   check_parameter(Delta, "Delta");
+  if (options.control_bound != 0) check_parameter(options.control_bound, "control bound U");
   if (!(rho1 > rho2 * Delta * Delta))
     throw InputError("rho1 must exceed rho2*Delta^2 (Theorem 1): rho1 = " + std::to_string(rho1) +
                      ", rho2*Delta^2 = " + std::to_string(rho2 * Delta * Delta));
@@ -307,6 +309,14 @@ LmiDesign design_lmi(int n, double rho1, double rho2, double Delta, const LmiOpt
         shrink * options.upsilon_margin, "[Upsilon b; b' -rho2] < 0");
     pb.add_psd(sdp::block({{XGt, Xt * T.transpose()}, {T * Xt, sdp::Expr::identity(n)}}),
                shrink * options.schur_margin, "[XG+GX X; X I] > 0");
+    // Ỹ X̃⁻¹ Ỹᵀ ≤ U² (Schur complement); not in the rough solve: its solution only supplies T,
+    // and an extra constraint there would change T, hence the objective's coordinates, even
+    // where the bound is inactive.
+    if (options.control_bound > 0 && !rough) {
+      const double u2 = options.control_bound * options.control_bound;
+      pb.add_psd(sdp::block({{sdp::Expr(Matrix::Constant(1, 1, u2)), Yt}, {Yt.transpose(), Xt}}),
+                 shrink * options.margin, "[U^2 Y~; Y~' X~] >= 0");
+    }
     sdp::Expr cost = sdp::Expr::zero(1, 1);
     if (objective == LmiObjective::kBalanced || objective == LmiObjective::kTrace) {
       const sdp::Expr Wv = pb.symmetric(n, "W");
@@ -387,11 +397,17 @@ LmiDesign design_lmi(int n, double rho1, double rho2, double Delta, const LmiOpt
         d.Y = T * s.Yt;
         const LmiCertificate cert = certify_lmi(d.K, d.P, d.T, rho1, rho2);
         std::string norm_failure;
-        if (cert.ok) {
+        if (cert.ok && options.control_bound > 0) {
+          const double u = ilf_control_bound(d.P, d.K);
+          if (!(u <= options.control_bound * (1 + 1e-8)))
+            norm_failure = "its control bound sqrt(K P^-1 K^T) = " + num(u) +
+                           " exceeds U = " + num(options.control_bound);
+        }
+        if (cert.ok && norm_failure.empty()) {
           try {
             HomogeneousNorm check(d.P);  // what the rest of dhosmc demands of P
           } catch (const InputError& e) {
-            norm_failure = e.what();
+            norm_failure = std::string("the homogeneous norm refuses P: ") + e.what();
           }
         }
         if (cert.ok && norm_failure.empty()) {
@@ -413,7 +429,7 @@ LmiDesign design_lmi(int n, double rho1, double rho2, double Delta, const LmiOpt
           note(where + ": " + cert.failure);
           boost = std::min(4 * boost, 16.0);
         } else if (!norm_failure.empty())
-          note(where + ": the homogeneous norm refuses P: " + norm_failure);
+          note(where + ": " + norm_failure);
       } else if (round > 0) {
         note(where + ": " + s.r.message);
       }

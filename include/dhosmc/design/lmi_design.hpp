@@ -63,6 +63,12 @@ struct LmiOptions {
   /// the whole design (this process and the CSDP children); exceeding it is a numerical failure.
   double solve_time_limit_s = 0.4;
   double time_limit_s = 0.95;
+  /// A-priori control bound U > 0 to impose, or 0 (default: no such LMI, the SDP unchanged). With
+  /// U, the LMI [U², Ỹ; Ỹᵀ, X̃] ⪰ εI is added (ε = margin): the Schur complement of
+  /// √(K P⁻¹ Kᵀ) = √(Y X⁻¹ Yᵀ) = √(Ỹ X̃⁻¹ Ỹᵀ) ≤ U (K = Y X⁻¹, X = T X̃ Tᵀ, Y = Ỹ Tᵀ), so the
+  /// ILF law's |u| ≤ U (design/plant_transform.hpp, ilf_control_bound). design_lmi then also
+  /// refuses a design whose bound recomputed from K, P exceeds U (1 + 1e-8).
+  double control_bound = 0;
 };
 
 /// The certified margins of (LMI_imp_Rn) for K, P in the coordinates x = Tz (see the top):
