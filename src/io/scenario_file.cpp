@@ -663,6 +663,27 @@ ScenarioFile read_scenario_file(const std::string& path, const std::vector<std::
   return f;
 }
 
+ScenarioPlant read_scenario_plant(const std::string& path) {
+  const std::string text = read_input_file(path, "scenario file \"" + path + "\"");
+  toml::table root;
+  try {
+    root = toml::parse(text, path);
+  } catch (const toml::parse_error& e) {
+    const auto& b = e.source().begin;
+    throw InputError(path + ":" + std::to_string(b.line) + ":" + std::to_string(b.column) +
+                     ": TOML syntax error: " + std::string(e.description()));
+  }
+  const toml::table* plant = section(root, "plant");
+  if (plant == nullptr) throw InputError("plant.order is required (there is no [plant] table)");
+  check_keys(*plant, section_keys().at("plant"), "plant.");
+  const toml::node* order = plant->get("order");
+  if (order == nullptr) throw InputError("plant.order is required");
+  Scenario s;
+  s.order = static_cast<int>(integer(*order, "plant.order", 1, kMaxOrder));
+  read_plant(*plant, s);
+  return {s.order, s.plant};
+}
+
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides) {
   return read_scenario_file(path, overrides).scenario;
 }

@@ -77,6 +77,16 @@ ScenarioFile read_scenario_text(const std::string& text, const std::string& path
                                 const std::vector<std::string>& overrides,
                                 ScenarioChecks checks = ScenarioChecks::kAll);
 
+/// The [plant] table of a scenario file alone, read and checked as read_scenario_file does
+/// (plant.order, plant.kind, A, b, …; plant.x0 not required), for `design --plant`: the rest of
+/// the scenario is not read (its controllers may name the very design being made). Throws
+/// InputError naming the key.
+struct ScenarioPlant {
+  int order = 0;
+  PlantSpec plant;
+};
+ScenarioPlant read_scenario_plant(const std::string& path);
+
 /// read_scenario_file(path, overrides).scenario.
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides);
 
