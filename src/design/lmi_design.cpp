@@ -312,10 +312,12 @@ LmiDesign design_lmi(int n, double rho1, double rho2, double Delta, const LmiOpt
     // Ỹ X̃⁻¹ Ỹᵀ ≤ U² (Schur complement); not in the rough solve: its solution only supplies T,
     // and an extra constraint there would change T, hence the objective's coordinates, even
     // where the bound is inactive.
+    // Posed as [1, Ỹ/U; Ỹᵀ/U, X̃] ⪰ εI (the congruence by diag(1/U, I)): U² next to X̃ ≈ I
+    // would be badly scaled for CSDP once U ≫ 1.
     if (options.control_bound > 0 && !rough) {
-      const double u2 = options.control_bound * options.control_bound;
-      pb.add_psd(sdp::block({{sdp::Expr(Matrix::Constant(1, 1, u2)), Yt}, {Yt.transpose(), Xt}}),
-                 shrink * options.margin, "[U^2 Y~; Y~' X~] >= 0");
+      const sdp::Expr Ys = (1.0 / options.control_bound) * Yt;
+      pb.add_psd(sdp::block({{sdp::Expr(Matrix::Constant(1, 1, 1.0)), Ys}, {Ys.transpose(), Xt}}),
+                 shrink * options.margin, "[1 Y~/U; Y~'/U X~] >= 0");
     }
     sdp::Expr cost = sdp::Expr::zero(1, 1);
     if (objective == LmiObjective::kBalanced || objective == LmiObjective::kTrace) {
