@@ -13,10 +13,12 @@
 #include "dhosmc/design/homogeneous_design.hpp"
 #include "dhosmc/design/lmi_design.hpp"
 #include "dhosmc/design/plant_transform.hpp"
+#include "dhosmc/design/spec_design.hpp"
 #include "dhosmc/error.hpp"
 #include "dhosmc/input.hpp"
 #include "dhosmc/io/design_file.hpp"
 #include "dhosmc/io/files.hpp"
+#include "dhosmc/io/scenario_file.hpp"
 #include "dhosmc/model/homogeneous_norm.hpp"
 
 namespace dhosmc::cli {
@@ -27,9 +29,16 @@ struct DesignArgs {
   double rho = 0, rho1 = 0, rho2 = 0, delta = 0;
   double time_limit = LmiOptions{}.time_limit_s;
   std::string x0, objective = "balanced", out, design_file;
-  std::string A, b;  // a linear plant's A, b as TOML/JSON array literals
+  std::string A, b;   // a linear plant's A, b as TOML/JSON array literals
+  std::string plant;  // --plant SCENARIO.toml: its [plant] table
   double u_max = 0;
   bool have_delta = false, have_u_max = false;
+  // The plant resolved by design_order (from --A/--b or a linear --plant): empty for the chain.
+  Matrix plant_A;
+  Vector plant_b;
+  // design spec
+  double settle = 0;
+  std::string box, method = "homogeneous", prefer = "effort";
 };
 
 int order_arg(const std::string& text) {
@@ -55,22 +64,42 @@ Vector parse_x0(const std::string& s, int n) {
   return Eigen::Map<Vector>(v.data(), n);
 }
 
-// --order, or the order of --A; the plant options are checked here, before the design is
-// computed (an uncontrollable pair is refused with its reason, exit 2).
-int design_order(const DesignArgs& a) {
+// --order, or the order of --A or --plant; the plant options are checked here, before the
+// design is computed (an uncontrollable pair is refused with its reason, exit 2).
+int design_order(DesignArgs& a) {
   if (a.have_u_max) checked_number(a.u_max, "--u-max", NumberRange::positive());
   if (a.A.empty() != a.b.empty()) throw InputError("--A and --b go together");
-  if (a.A.empty()) {
-    if (a.order.empty()) throw InputError("--order is required (or give the plant as --A and --b)");
+  if (!a.plant.empty() && !a.A.empty()) throw InputError("--plant excludes --A and --b");
+  int n = 0;
+  std::string from;
+  if (!a.plant.empty()) {
+    ScenarioPlant p;
+    try {
+      p = read_scenario_plant(a.plant);
+    } catch (const InputError& e) {
+      throw InputError("--plant " + a.plant + ": " + e.what());
+    }
+    n = p.order;
+    from = "--plant " + a.plant + " (plant.order)";
+    // A normal-form plant's nominal cancellation leaves the chain: designed as the chain.
+    if (p.plant.kind == PlantKind::kLinear) {
+      a.plant_A = p.plant.A;
+      a.plant_b = p.plant.b;
+    }
+  } else if (!a.A.empty()) {
+    a.plant_A = parse_matrix_literal(a.A, "--A");
+    a.plant_b = parse_vector_literal(a.b, "--b");
+    chain_form(a.plant_A, a.plant_b);
+    n = static_cast<int>(a.plant_A.rows());
+    from = "--A";
+  } else {
+    if (a.order.empty())
+      throw InputError("--order is required (or give the plant as --A and --b, or --plant)");
     return order_arg(a.order);
   }
-  const Matrix A = parse_matrix_literal(a.A, "--A");
-  const Vector b = parse_vector_literal(a.b, "--b");
-  chain_form(A, b);
-  const int n = static_cast<int>(A.rows());
   if (!a.order.empty() && order_arg(a.order) != n)
     throw InputError("--order " + a.order + " does not match the order " + std::to_string(n) +
-                     " of --A");
+                     " of " + from);
   return n;
 }
 
@@ -79,6 +108,9 @@ void plant_options(CLI::App* c, DesignArgs& a) {
                 "a linear plant's A as an array literal, e.g. '[[0, 1], [0, -20]]': also write "
                 "the design in its coordinates (\"plant\" in the JSON; needs --b)");
   c->add_option("--b", a.b, "the plant's b, e.g. '[0, 50]'");
+  c->add_option("--plant", a.plant,
+                "design for the [plant] of this scenario file (kind chain, normal-form: the "
+                "chain; linear: its A, b as --A, --b); only that table is read");
   c->add_option("--u-max", a.u_max,
                 "fail (exit 3, nothing written) when the a-priori control bound exceeds U");
 }
@@ -91,7 +123,7 @@ void design_output(const DesignArgs& a, const Design& d) {
   std::snprintf(line, sizeof line, "a-priori control bound |v| <= sqrt(K P^-1 K^T) = %.12g\n",
                 v_bound);
   std::string summary = line;
-  if (a.A.empty()) {
+  if (a.plant_A.size() == 0) {
     if (a.have_u_max && v_bound > a.u_max)
       throw NumericalError(
           "the a-priori control bound sqrt(K P^-1 K^T) = " + shortest_number(v_bound) +
@@ -101,9 +133,7 @@ void design_output(const DesignArgs& a, const Design& d) {
     std::fputs(summary.c_str(), stderr);
     return;
   }
-  const Matrix A = parse_matrix_literal(a.A, "--A");
-  const Vector b = parse_vector_literal(a.b, "--b");
-  const PlantCoordinates p = plant_coordinates(d, A, b);
+  const PlantCoordinates p = plant_coordinates(d, a.plant_A, a.plant_b);
   std::snprintf(line, sizeof line,
                 "plant: z = T x with cond(T) = %.6g (residual %.3g), beta = %.12g; |u| <= %.12g + "
                 "|a^T T x|/|beta|\n",
@@ -117,6 +147,70 @@ void design_output(const DesignArgs& a, const Design& d) {
                          "nothing written");
   emit(design_to_json_string(d, p), a.out);
   std::fputs(summary.c_str(), stderr);
+}
+
+// --x0-box x1=lo:hi,x2=lo:hi,…: every state x1..xn exactly once, lo < hi.
+void parse_box(const std::string& text, int n, Vector& lo, Vector& hi) {
+  lo = Vector::Constant(n, std::nan(""));
+  hi = lo;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    const std::size_t eq = item.find('='), colon = item.find(':', eq == std::string::npos ? 0 : eq);
+    if (eq == std::string::npos || colon == std::string::npos)
+      throw InputError("--x0-box: each entry is xK=lo:hi, got \"" + item + "\"");
+    const std::string name = item.substr(0, eq);
+    int k = 0;
+    if (name.size() < 2 || name[0] != 'x' ||
+        name.find_first_not_of("0123456789", 1) != std::string::npos ||
+        (k = static_cast<int>(parse_integer(name.substr(1), "--x0-box " + name, 1, kMaxOrder))) > n)
+      throw InputError("--x0-box: \"" + name + "\" is not a state of order " + std::to_string(n) +
+                       " (x1..x" + std::to_string(n) + ")");
+    if (!std::isnan(lo(k - 1))) throw InputError("--x0-box: " + name + " is given twice");
+    const std::string key = "--x0-box " + name;
+    lo(k - 1) = parse_number(item.substr(eq + 1, colon - eq - 1), key + " lo");
+    hi(k - 1) = parse_number(item.substr(colon + 1), key + " hi");
+    if (!(lo(k - 1) < hi(k - 1)))
+      throw InputError(key + ": lo < hi required, got " + shortest_number(lo(k - 1)) + ":" +
+                       shortest_number(hi(k - 1)));
+  }
+  for (int k = 0; k < n; ++k)
+    if (std::isnan(lo(k)))
+      throw InputError("--x0-box: x" + std::to_string(k + 1) + " is missing (give x1..x" +
+                       std::to_string(n) + ")");
+}
+
+// The design JSON with a "spec" block: the specification, the binding one and what is achieved.
+std::string spec_json(const DesignArgs& a, const Specification& s, const SpecDesign& r) {
+  nlohmann::json j = nlohmann::json::parse(design_to_json_string(r.design));
+  nlohmann::json box = nlohmann::json::object();
+  for (int k = 0; k < s.n; ++k) box["x" + std::to_string(k + 1)] = {s.lo(k), s.hi(k)};
+  nlohmann::json vertex = nlohmann::json::array();
+  for (int k = 0; k < s.n; ++k) vertex.push_back(r.vmax.vertex(k));
+  j["spec"] = {{"u_max", s.u_max},
+               {"settle", s.settle},
+               {"x0_box", box},
+               {"method", a.method},
+               {"prefer", a.prefer},
+               {"binding", r.binding},
+               {"rho", r.rho},
+               {"settle_bound", r.settle_bound},
+               {"control_bound", r.control_bound},
+               {"V_max", r.vmax.V},
+               {"V_max_vertex", vertex},
+               {"V_max_residual", r.vmax.residual},
+               {"grid_max", r.vmax.grid_max},
+               {"grid_points", r.vmax.grid_points},
+               {"rho_settle", r.rho_settle},
+               {"rho_control", r.rho_control},
+               {"designs", r.designs},
+               {"meaning",
+                "rho: decay rate, dV/dt <= -rho; settle_bound = V_max/rho >= the settling time "
+                "from every x0 of x0_box (V_max at a vertex: V is quasi-convex; grid_max checks "
+                "it); control_bound = sqrt(K P^-1 K^T) >= |u| of the ILF law; binding: the "
+                "specifications met within 1 %"}};
+  if (s.Delta != 0) j["spec"]["Delta"] = s.Delta;
+  return j.dump(2) + "\n";
 }
 
 }  // namespace
@@ -183,6 +277,56 @@ void register_design(CLI::App& app, Action& run) {
       o.solve_time_limit_s = defaults.solve_time_limit_s / defaults.time_limit_s * args->time_limit;
       const LmiDesign d = design_lmi(order, args->rho1, args->rho2, args->delta, o);
       design_output(*args, to_design(d));
+      return 0;
+    };
+  });
+  CLI::App* spec = design->add_subcommand(
+      "spec",
+      "choose rho (and the gains) so that every x0 of a box settles within --settle with "
+      "|u| <= --u-max");
+  spec->add_option("--order", args->order, "order n of the chain of integrators")
+      ->type_name("INT")
+      ->required();
+  spec->add_option("--u-max", args->u_max, "U > 0: the a-priori control bound to meet")->required();
+  spec->add_option("--settle", args->settle, "T > 0: the settling time to meet over the box")
+      ->required();
+  spec->add_option("--x0-box", args->box, "the initial states, x1=lo:hi,x2=lo:hi,... (all n)")
+      ->required();
+  spec->add_option("--delta", args->delta, "Delta > 0, the bound on |d| (--method lmi)");
+  spec->add_option("--method", args->method,
+                   "homogeneous (default: the closed form, dV/dt = -rho) or lmi (Theorem 1's "
+                   "LMIs with rho1 = 2 rho, rho2 = rho/Delta^2 and [U^2 Y; Y' X] >= 0)");
+  spec->add_option("--prefer", args->prefer,
+                   "effort (default: the smallest rho meeting --settle) or speed (the largest rho "
+                   "meeting --u-max)");
+  spec->add_option("--out", args->out, "write the design JSON here (default: stdout)");
+  CLI::Option* spec_delta = spec->get_option("--delta");
+  spec->callback([args, spec_delta, &run] {
+    args->have_delta = spec_delta->count() > 0;
+    run = [args] {
+      Specification s;
+      s.n = order_arg(args->order);
+      s.u_max = checked_number(args->u_max, "--u-max", NumberRange::positive());
+      s.settle = checked_number(args->settle, "--settle", NumberRange::positive());
+      parse_box(args->box, s.n, s.lo, s.hi);
+      SpecOptions o;
+      if (args->method != "homogeneous" && args->method != "lmi")
+        throw InputError("--method must be homogeneous or lmi, got \"" + args->method + "\"");
+      if (args->prefer != "effort" && args->prefer != "speed")
+        throw InputError("--prefer must be effort or speed, got \"" + args->prefer + "\"");
+      o.method = args->method == "lmi" ? SpecMethod::kLmi : SpecMethod::kHomogeneous;
+      o.prefer = args->prefer == "speed" ? SpecPreference::kSpeed : SpecPreference::kEffort;
+      if (args->have_delta) {
+        s.Delta = checked_number(args->delta, "--delta", NumberRange::positive());
+      }
+      const SpecDesign r = design_spec(s, o);
+      const std::string text = spec_json(*args, s, r);
+      emit(text, args->out);
+      std::fprintf(stderr,
+                   "spec: rho = %.12g; settling bound max V/rho = %.6g <= %.6g; control bound "
+                   "sqrt(K P^-1 K^T) = %.6g <= %.6g; binding: %s (%d designs tried)\n",
+                   r.rho, r.settle_bound, s.settle, r.control_bound, s.u_max, r.binding.c_str(),
+                   r.designs);
       return 0;
     };
   });
