@@ -306,6 +306,9 @@ void register_design(CLI::App& app, Action& run) {
     run = [args] {
       Specification s;
       s.n = order_arg(args->order);
+      if (s.n > kMaxSpecOrder)
+        throw InputError("--order must be in 1.." + std::to_string(kMaxSpecOrder) +
+                         " for design spec, got " + std::to_string(s.n));
       s.u_max = checked_number(args->u_max, "--u-max", NumberRange::positive());
       s.settle = checked_number(args->settle, "--settle", NumberRange::positive());
       parse_box(args->box, s.n, s.lo, s.hi);

@@ -96,9 +96,11 @@ BoxMaximum box_maximum(const Matrix& P, const Vector& lo, const Vector& hi, long
 
 SpecDesign design_spec(const Specification& s, const SpecOptions& o) {
   const int n = s.n;
-  if (n < 1 || n > kMaxOrder)
-    throw InputError("--order must be in 1.." + std::to_string(kMaxOrder) + ", got " +
-                     std::to_string(n));
+  // 2ⁿ vertices per design of the search, and neither design is written in double beyond
+  // n = 12 (design_homogeneous refuses n ≥ 13 for rho ≥ 0.5; design_lmi is tested to 12).
+  if (n < 1 || n > kMaxSpecOrder)
+    throw InputError("--order must be in 1.." + std::to_string(kMaxSpecOrder) +
+                     " for design spec, got " + std::to_string(n));
   checked_number(s.u_max, "--u-max", NumberRange::positive());
   checked_number(s.settle, "--settle", NumberRange::positive());
   const bool lmi = o.method == SpecMethod::kLmi;
@@ -109,9 +111,6 @@ SpecDesign design_spec(const Specification& s, const SpecOptions& o) {
     if (s.Delta == 0)
       throw InputError("--delta (the bound on |d| of Theorem 1) is required for --method lmi");
     checked_number(s.Delta, "--delta", NumberRange::positive());
-    if (n > 12)
-      throw InputError("--order " + std::to_string(n) +
-                       ": the LMI design is tested up to n = 12 (use --method homogeneous)");
   }
   if (s.lo.size() != n || s.hi.size() != n)
     throw InputError("--x0-box must give all " + std::to_string(n) + " states x1..x" +

@@ -132,6 +132,9 @@ TEST(DesignSpecCli, BadArgumentsExitTwoNamingThem) {
   cases.push_back({with(spec_args(ok, "10", "1", "o.json"), {"--method", "lmi"}), "--delta"});
   cases.push_back({with(spec_args(ok, "10", "1", "o.json"), {"--method", "lqr"}), "--method"});
   cases.push_back({with(spec_args(ok, "10", "1", "o.json"), {"--prefer", "fast"}), "--prefer"});
+  cases.push_back({{"design", "spec", "--order", "13", "--u-max", "1", "--settle", "1", "--x0-box",
+                    "x1=-1:1", "--out", "o.json"},
+                   "--order must be in 1..12 for design spec"});
   for (const Case& c : cases) {
     const auto r = run_cli(c.args, dir, cd);
     EXPECT_EQ(r.code, 2) << c.expect << ": " << r.err;

@@ -64,10 +64,10 @@ struct LmiOptions {
   double solve_time_limit_s = 0.4;
   double time_limit_s = 0.95;
   /// A-priori control bound U > 0 to impose, or 0 (default: no such LMI, the SDP unchanged). With
-  /// U, the LMI [U², Ỹ; Ỹᵀ, X̃] ⪰ εI is added (ε = margin): the Schur complement of
-  /// √(K P⁻¹ Kᵀ) = √(Y X⁻¹ Yᵀ) = √(Ỹ X̃⁻¹ Ỹᵀ) ≤ U (K = Y X⁻¹, X = T X̃ Tᵀ, Y = Ỹ Tᵀ), so the
-  /// ILF law's |u| ≤ U (design/plant_transform.hpp, ilf_control_bound). design_lmi then also
-  /// refuses a design whose bound recomputed from K, P exceeds U (1 + 1e-8).
+  /// U, [1, Ỹ/U; Ỹᵀ/U, X̃] ⪰ εI (ε = margin; after the rough solve) is added: by the congruence
+  /// diag(U, I) and Schur, √(K P⁻¹ Kᵀ) = √(Y X⁻¹ Yᵀ) = √(Ỹ X̃⁻¹ Ỹᵀ) ≤ U (K = Y X⁻¹, X = T X̃ Tᵀ,
+  /// Y = Ỹ Tᵀ), so the ILF law's |u| ≤ U (design/plant_transform.hpp, ilf_control_bound).
+  /// design_lmi then also refuses a design whose bound recomputed from K, P exceeds U (1 + 1e-8).
   double control_bound = 0;
 };
 

@@ -24,6 +24,9 @@
 
 namespace dhosmc {
 
+/// Largest order design_spec accepts.
+inline constexpr int kMaxSpecOrder = 12;
+
 enum class SpecMethod { kHomogeneous, kLmi };
 /// Which end of the feasible range of ρ: kEffort (default) the smallest ρ whose settling bound
 /// meets T (least gains and control); kSpeed the largest ρ whose control bound meets U (fastest).
