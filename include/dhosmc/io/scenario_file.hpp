@@ -89,6 +89,16 @@ std::optional<double> scenario_number(const std::string& path,
                                       const std::vector<std::string>& overrides,
                                       const std::string& key);
 
+/// The [plant] table of a scenario file alone, read and checked as read_scenario_file does
+/// (plant.order, plant.kind, A, b, …; plant.x0 not required), for `design --plant`: the rest of
+/// the scenario is not read (its controllers may name the very design being made). Throws
+/// InputError naming the key.
+struct ScenarioPlant {
+  int order = 0;
+  PlantSpec plant;
+};
+ScenarioPlant read_scenario_plant(const std::string& path);
+
 /// read_scenario_file(path, overrides).scenario.
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides);
 
