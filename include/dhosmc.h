@@ -83,7 +83,7 @@ enum {
   DHOSMC_E_NOT_A_NORM = 5,         /* P G_r + G_r P is not positive definite */
   DHOSMC_E_CHI = 6,                /* chi ≤ 1 */
   DHOSMC_E_ETA = 7,                /* eta not a positive multiple of step */
-  DHOSMC_E_STEP = 8,               /* step ≤ 0 */
+  DHOSMC_E_STEP = 8,               /* step ≤ 0 or not finite (0 allowed: ILF, explicit) */
   DHOSMC_E_WINDOW_TOO_LONG = 9,    /* eta/step + 1 > DHOSMC_MAX_WINDOW */
   DHOSMC_E_PSI_MIN = 10,           /* psi_min < 0 */
   DHOSMC_E_U_MAX = 11,             /* u_max ≤ 0 or NaN (inf: no saturation) */
@@ -102,7 +102,7 @@ typedef struct dhosmc_config {
   int n;             /* order, 1..20 */
   const double* K;   /* n gains, K = Y X⁻¹ */
   const double* P;   /* n×n, row-major, symmetric, P ≻ 0, P G_r + G_r P ≻ 0 */
-  double step;       /* h > 0, the nominal sampling step (seconds) */
+  double step;       /* h > 0, the nominal sampling step (seconds); ILF explicit: ≥ 0 */
   double chi;        /* delayed: χ > 1 */
   double eta;        /* delayed: η, a positive multiple of step (seconds) */
   double psi_min;    /* delayed: a floor on Ψ, ≥ 0 (0: none) */

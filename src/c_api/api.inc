@@ -3,7 +3,6 @@
  *   API(name)    the public name (dhosmc_name, dhosmcf_name)
  *   KN(name)     kernel.h's name for the scalar
  *   API_MAGIC    the word marking an initialized storage of this scalar
- *   API_ETA_TOL  the relative tolerance of η/h to an integer
  * No include guard: once per scalar. */
 
 /* The storage's header; K, P, ½ log2 P_ii and the window follow at DHOSMC_STORAGE_HEADER. */
@@ -75,9 +74,10 @@ void API(config_default)(API(config) * c) {
   c->on_nonfinite = DHOSMC_HOLD;
 }
 
-/* The checks of dhosmc::fixed's init, in its order (K, P, step, u_max, then the kind's own),
- * after the C API's own (null, kind, n, options). Fills half_log2_diag (n) and the window. */
-static int API(check_)(const API(config) * c, R* half_log2_diag, int* window_length) {
+/* The C API's own checks (null, kind, n, options), then dhosmc::fixed's in its order: K finite,
+ * norm_setup (filling half_log2_diag), and kernel.h's parameter rules (filling p's scalars; the
+ * window's length is p->window_length). */
+static int API(check_)(const API(config) * c, R* half_log2_diag, KN(ilf_params) * p) {
   int i, code;
   if (!c) return DHOSMC_E_NULL;
   if (c->kind != DHOSMC_DELAYED && c->kind != DHOSMC_ILF) return DHOSMC_E_KIND;
@@ -91,78 +91,47 @@ static int API(check_)(const API(config) * c, R* half_log2_diag, int* window_len
   /* norm_setup's codes 1 … 5 are DHOSMC_E_ORDER … DHOSMC_E_NOT_A_NORM. */
   code = KN(norm_setup)(c->n, c->P, half_log2_diag);
   if (code != 0) return code;
-  if (!(c->step > 0) || !KN(finite)(c->step)) return DHOSMC_E_STEP;
-  if (!(c->u_max > 0)) return DHOSMC_E_U_MAX;
-  *window_length = 1;
-  if (c->kind == DHOSMC_ILF) {
-    if (!(c->v_min >= 0) || !(c->v_max > 0) || c->v_min > c->v_max) return DHOSMC_E_V_BOUNDS;
-  } else {
-    double ratio, rounded;
-    if (!(c->chi > 1) || !KN(finite)(c->chi)) return DHOSMC_E_CHI;
-    if (!(c->psi_min >= 0) || !KN(finite)(c->psi_min)) return DHOSMC_E_PSI_MIN;
-    if (!(c->eta > 0) || !KN(finite)(c->eta)) return DHOSMC_E_ETA;
-    ratio = (double)c->eta / (double)c->step;
-    rounded = round(ratio);
-    if (rounded < 1.0 || fabs(ratio - rounded) > API_ETA_TOL * ratio) return DHOSMC_E_ETA;
-    if (!(rounded + 1.0 <= (double)DHOSMC_MAX_WINDOW)) return DHOSMC_E_WINDOW_TOO_LONG;
-    *window_length = (int)rounded + 1;
-  }
-  return DHOSMC_OK;
+  return KN(ilf_params_init)(p, c->n, c->kind == DHOSMC_DELAYED, c->semi_implicit, c->step,
+                             c->u_max, c->on_nonfinite == DHOSMC_HOLD, c->v_min, c->v_max, c->chi,
+                             c->eta, c->psi_min, (double)DHOSMC_MAX_WINDOW);
 }
 
 int API(storage_size)(const API(config) * c, size_t* bytes) {
   R half_log2_diag[DHOSMC_MAX_ORDER];
-  int length = 1, status;
+  KN(ilf_params) p;
+  int status;
   if (!bytes) return DHOSMC_E_NULL;
   *bytes = 0;
-  status = API(check_)(c, half_log2_diag, &length);
-  if (status == DHOSMC_OK) *bytes = DHOSMC_STORAGE_BYTES_OF(sizeof(R), c->n, length);
+  status = API(check_)(c, half_log2_diag, &p);
+  if (status == DHOSMC_OK) *bytes = DHOSMC_STORAGE_BYTES_OF(sizeof(R), c->n, p.window_length);
   return status;
 }
 
 int API(init)(void* storage, size_t bytes, const API(config) * c) {
   R half_log2_diag[DHOSMC_MAX_ORDER];
+  KN(ilf_params) p;
   API(header_) * h;
   R* d;
-  int i, n, length = 1, status;
+  int i, n, length, status;
   if (!storage) return DHOSMC_E_NULL;
   if (!API(aligned_)(storage)) return DHOSMC_E_STORAGE_ALIGN;
   h = (API(header_)*)storage;
   if (bytes >= DHOSMC_STORAGE_HEADER) h->magic = 0; /* a failed init leaves no controller */
-  status = API(check_)(c, half_log2_diag, &length);
+  status = API(check_)(c, half_log2_diag, &p);
   if (status != DHOSMC_OK) return status;
   n = c->n;
+  length = p.window_length;
   if (bytes < DHOSMC_STORAGE_BYTES_OF(sizeof(R), n, length)) return DHOSMC_E_STORAGE_TOO_SMALL;
   h->kind = c->kind;
   h->n = n;
   h->window_length = length;
+  h->p = p; /* the parameters as dhosmc::fixed's init sets them; rebind_ points K, P, ... */
   API(rebind_)(h);
   d = (R*)(void*)((unsigned char*)h + DHOSMC_STORAGE_HEADER);
   for (i = 0; i < n; ++i) d[i] = c->K[i];
   for (i = 0; i < n * n; ++i) d[n + i] = c->P[i];
   for (i = 0; i < n; ++i) d[n + n * n + i] = half_log2_diag[i];
   for (i = 0; i < length; ++i) d[2 * n + n * n + i] = 0;
-  /* The parameters as dhosmc::fixed's init_ilf and Hosmc/DelayedHosmc::init set them. */
-  h->p.n = n;
-  h->p.semi_implicit = c->semi_implicit;
-  h->p.step = c->step;
-  h->p.inv_step = (R)(1.0 / (double)c->step);
-  h->p.u_max = c->u_max;
-  h->p.hold_on_nonfinite = c->on_nonfinite == DHOSMC_HOLD;
-  h->p.v_min = 0;
-  h->p.v_max = (R)INFINITY;
-  h->p.chi = 1;
-  h->p.e1chi = 1;
-  h->p.psi_min = 0;
-  h->p.window_length = length;
-  if (c->kind == DHOSMC_ILF) {
-    h->p.v_min = c->v_min;
-    h->p.v_max = c->v_max;
-  } else {
-    h->p.chi = c->chi;
-    h->p.e1chi = (R)exp(1.0 - (double)c->chi);
-    h->p.psi_min = c->psi_min;
-  }
   KN(ilf_reset)(&h->s, h->s.win.ring, length);
   h->magic = API_MAGIC;
   return DHOSMC_OK;

@@ -26,31 +26,40 @@
 #undef DHOSMC_M
 #undef DHOSMC_IS_FLOAT
 
+/* The status codes are kernel.h's rule codes (one set of rules: kernel.h's ilf_params_init). */
+typedef char dhosmc_codes_match_
+    [DHOSMC_E_ORDER == DHOSMC_CODE_ORDER && DHOSMC_E_NONFINITE == DHOSMC_CODE_NONFINITE &&
+             DHOSMC_E_NOT_SYMMETRIC == DHOSMC_CODE_NOT_SYMMETRIC &&
+             DHOSMC_E_NOT_POSITIVE == DHOSMC_CODE_NOT_POSITIVE &&
+             DHOSMC_E_NOT_A_NORM == DHOSMC_CODE_NOT_A_NORM && DHOSMC_E_CHI == DHOSMC_CODE_CHI &&
+             DHOSMC_E_ETA == DHOSMC_CODE_ETA && DHOSMC_E_STEP == DHOSMC_CODE_STEP &&
+             DHOSMC_E_WINDOW_TOO_LONG == DHOSMC_CODE_WINDOW_TOO_LONG &&
+             DHOSMC_E_PSI_MIN == DHOSMC_CODE_PSI_MIN && DHOSMC_E_U_MAX == DHOSMC_CODE_U_MAX &&
+             DHOSMC_E_V_BOUNDS == DHOSMC_CODE_V_BOUNDS
+         ? 1
+         : -1];
+
 /* The API for double. */
 #define R double
 #define API(name) dhosmc_##name
 #define KN(name) dhosmc_k_##name
 #define API_MAGIC 0x64686d63ul /* "dhmc" */
-#define API_ETA_TOL 1e-9       /* η/h within this of an integer (as dhosmc::fixed's init) */
 #include "api.inc"
 #undef R
 #undef API
 #undef KN
 #undef API_MAGIC
-#undef API_ETA_TOL
 
 /* The API for float. */
 #define R float
 #define API(name) dhosmcf_##name
 #define KN(name) dhosmcf_k_##name
 #define API_MAGIC 0x64686d66ul /* "dhmf" */
-#define API_ETA_TOL 1e-5
 #include "api.inc"
 #undef R
 #undef API
 #undef KN
 #undef API_MAGIC
-#undef API_ETA_TOL
 
 const char* dhosmc_status_string(int status) {
   switch (status) {

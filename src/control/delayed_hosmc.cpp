@@ -13,34 +13,32 @@ double delayed_psi(double V, double M, double chi) {
   return V > floor ? V : floor;
 }
 
-namespace {
-
-std::size_t window_samples(double eta, double step) {
-  if (!(step > 0.0) || !std::isfinite(step)) raise_error(InputError("step must be > 0"));
-  if (!(eta > 0.0) || !std::isfinite(eta)) raise_error(InputError("eta must be > 0"));
-  const double ratio = eta / step;
-  const double rounded = std::round(ratio);
-  if (rounded < 1.0 || std::abs(ratio - rounded) > 1e-9 * ratio)
-    raise_error(InputError("eta = " + std::to_string(eta) + " is not a multiple of the step " +
-                           std::to_string(step)));
-  if (rounded > 1e8) raise_error(InputError("eta/step exceeds 1e8 samples"));
-  return static_cast<std::size_t>(rounded) + 1;  // samples t−η, …, t inclusive
-}
-
-}  // namespace
-
 DelayedHosmc::DelayedHosmc(const DelayedHosmcParams& p)
     : norm_(p.gains.P, p.norm), K_(detail::checked_gain(p.gains.K, norm_.order())), eta_(p.eta) {
-  detail::checked_u_max(p.u_max);
-  ring_.resize(window_samples(p.eta, p.step));
-  if (!(p.chi > 1.0) || !std::isfinite(p.chi)) raise_error(InputError("chi must be > 1"));
-  if (!(p.psi_min >= 0.0) || !std::isfinite(p.psi_min))
-    raise_error(InputError("psi_min must be a finite number >= 0"));
-  p_ = detail::ilf_kernel_params(K_, p.discretization, p.step, p.u_max);
-  p_.chi = p.chi;
-  p_.e1chi = std::exp(1.0 - p.chi);
-  p_.psi_min = p.psi_min;
-  p_.window_length = static_cast<int>(ring_.size());
+  // The rules are kernel.h's (as the fixed core's and the C API's); the messages are ours.
+  const int code = fixed::kernel::ilf_params_init(
+      &p_, static_cast<int>(K_.size()), 1, p.discretization != IlfDiscretization::kExplicit, p.step,
+      p.u_max, 1, 0.0, 0.0, p.chi, p.eta, p.psi_min, 1e8 + 1.0);
+  switch (code) {
+    case DHOSMC_CODE_OK:
+      break;
+    case DHOSMC_CODE_STEP:
+      raise_error(InputError("step must be > 0"));
+    case DHOSMC_CODE_U_MAX:
+      raise_error(InputError("u_max must be > 0"));
+    case DHOSMC_CODE_CHI:
+      raise_error(InputError("chi must be > 1"));
+    case DHOSMC_CODE_PSI_MIN:
+      raise_error(InputError("psi_min must be a finite number >= 0"));
+    case DHOSMC_CODE_ETA:
+      if (!(p.eta > 0.0) || !std::isfinite(p.eta)) raise_error(InputError("eta must be > 0"));
+      raise_error(InputError("eta = " + std::to_string(p.eta) + " is not a multiple of the step " +
+                             std::to_string(p.step)));
+    default:  // DHOSMC_CODE_WINDOW_TOO_LONG
+      raise_error(InputError("eta/step exceeds 1e8 samples"));
+  }
+  p_.K = K_.data();
+  ring_.resize(static_cast<std::size_t>(p_.window_length));  // samples t−η, …, t inclusive
   consistent_ = p.discretization == IlfDiscretization::kConsistent;
   reset();
 }

@@ -19,31 +19,6 @@ IlfDiscretization parse_ilf_discretization(const std::string& s) {
 
 namespace detail {
 
-fixed::kernel_double::ilf_params ilf_kernel_params(const StateVector& K, IlfDiscretization disc,
-                                                   double step, double u_max) {
-  // The consistent law is the semi-implicit one at an implicitly solved λ.
-  const bool semi = disc != IlfDiscretization::kExplicit;
-  const double saturation = checked_u_max(u_max);
-  if (semi && (!(step > 0.0) || !std::isfinite(step)))
-    raise_error(
-        InputError(std::string("step must be > 0 for the ") +
-                   (disc == IlfDiscretization::kConsistent ? "consistent" : "semi-implicit") +
-                   " discretization"));
-  fixed::kernel_double::ilf_params p{};
-  p.n = static_cast<int>(K.size());
-  p.K = K.data();
-  p.semi_implicit = semi;
-  p.step = step;
-  p.inv_step = step > 0.0 ? 1.0 / step : 0.0;
-  p.u_max = saturation;
-  p.hold_on_nonfinite = 1;
-  p.v_min = 0.0;
-  p.v_max = std::numeric_limits<double>::infinity();
-  p.chi = p.e1chi = 1.0;
-  p.window_length = 1;
-  return p;
-}
-
 ControlSample control_sample(double u, double V, double lambda, unsigned status) {
   constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   if (status & (DHOSMC_STATUS_TIME_REJECTED | DHOSMC_STATUS_NONFINITE))
@@ -55,12 +30,27 @@ ControlSample control_sample(double u, double V, double lambda, unsigned status)
 
 Hosmc::Hosmc(const HosmcParams& p)
     : norm_(p.gains.P, p.norm), K_(detail::checked_gain(p.gains.K, norm_.order())) {
-  p_ = detail::ilf_kernel_params(K_, p.discretization, p.step, p.u_max);
-  if (!(p.v_min >= 0.0)) raise_error(InputError("v_min must be >= 0"));
-  if (!(p.v_max > 0.0)) raise_error(InputError("v_max must be > 0"));
-  if (p.v_min > p.v_max) raise_error(InputError("v_min must not exceed v_max"));
-  p_.v_min = p.v_min;
-  p_.v_max = p.v_max;
+  // The rules are kernel.h's (as the fixed core's and the C API's); the messages are ours.
+  const bool semi = p.discretization != IlfDiscretization::kExplicit;
+  const int code = fixed::kernel::ilf_params_init(&p_, static_cast<int>(K_.size()), 0, semi, p.step,
+                                                  p.u_max, 1, p.v_min, p.v_max, 1.0, 0.0, 0.0, 1.0);
+  switch (code) {
+    case DHOSMC_CODE_OK:
+      break;
+    case DHOSMC_CODE_STEP:
+      if (!semi) raise_error(InputError("step must be a finite number >= 0"));
+      raise_error(InputError(
+          std::string("step must be > 0 for the ") +
+          (p.discretization == IlfDiscretization::kConsistent ? "consistent" : "semi-implicit") +
+          " discretization"));
+    case DHOSMC_CODE_U_MAX:
+      raise_error(InputError("u_max must be > 0"));
+    default:  // DHOSMC_CODE_V_BOUNDS
+      if (!(p.v_min >= 0.0)) raise_error(InputError("v_min must be >= 0"));
+      if (!(p.v_max > 0.0)) raise_error(InputError("v_max must be > 0"));
+      raise_error(InputError("v_min must not exceed v_max"));
+  }
+  p_.K = K_.data();
   consistent_ = p.discretization == IlfDiscretization::kConsistent;
   reset();
 }

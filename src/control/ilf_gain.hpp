@@ -1,4 +1,4 @@
-// Internal: the checks of the ILF controllers' gain K and saturation (Hosmc, DelayedHosmc).
+// Internal: the check of the ILF controllers' gain K (Hosmc, DelayedHosmc).
 #pragma once
 
 #include <string>
@@ -14,12 +14,6 @@ inline StateVector checked_gain(const Vector& K, int n) {
                            std::to_string(n) + " (the order of P)"));
   if (!K.allFinite()) raise_error(InputError("K has a non-finite entry"));
   return K;
-}
-
-/// u_max > 0 (inf allowed: no saturation).
-inline double checked_u_max(double u_max) {
-  if (!(u_max > 0.0)) raise_error(InputError("u_max must be > 0"));
-  return u_max;
 }
 
 }  // namespace dhosmc::detail

@@ -5,13 +5,41 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <string>
 
 #include "dhosmc/fixed/homogeneous_norm.hpp"
 #include "fixed_test_util.hpp"
 
+// The kernel once more for float with DHOSMC_KERNEL_ACCURATE_NORM (its last step from q − 1 in
+// twice float's precision): kernel.h has no include guard, by design.
+namespace dhosmc::fixed::accurate_float {
+#define DHOSMC_REAL float
+#define DHOSMC_FN(name) name
+#define DHOSMC_M(name) name##f
+#define DHOSMC_IS_FLOAT 1
+#define DHOSMC_KERNEL_ACCURATE_NORM
+#include "dhosmc/fixed/kernel.h"
+#undef DHOSMC_KERNEL_ACCURATE_NORM
+#undef DHOSMC_REAL
+#undef DHOSMC_FN
+#undef DHOSMC_M
+#undef DHOSMC_IS_FLOAT
+}  // namespace dhosmc::fixed::accurate_float
+
 namespace dhosmc::fixed {
 namespace {
+
+// KernelNorm<float> through the accurate kernel.
+struct AccurateFloatNorm : test::fixed::KernelNorm<float> {
+  using KernelNorm<float>::KernelNorm;
+  float operator()(const float* y, float guess = 0, int* iterations = nullptr,
+                   unsigned* status = nullptr) const {
+    unsigned st = 0;
+    return accurate_float::norm(n, P.data(), half_log2_diag.data(), y, guess, iterations,
+                                status ? status : &st);
+  }
+};
 
 using test::fixed::hard_P;
 using test::fixed::hard_y;
@@ -34,9 +62,9 @@ struct Accuracy {
 };
 
 // Cold and warm (guess e^±3 away) evaluations of `samples` hard y for P, against the reference.
-template <class T>
+template <class T, class Norm = KernelNorm<T>>
 void measure(int n, const NamedP& np, long long samples, std::uint64_t seed, Accuracy& a) {
-  const KernelNorm<T> norm(np.P);
+  const Norm norm(np.P);
   if (norm.setup != 0) return;  // valid in double, not once rounded to T
   const ReferenceNorm ref(n, norm.P.data());
   std::mt19937_64 rng(seed);
@@ -88,12 +116,13 @@ void measure(int n, const NamedP& np, long long samples, std::uint64_t seed, Acc
   }
 }
 
-template <class T>
+template <class T, class Norm = KernelNorm<T>>
 Accuracy run_accuracy(const char* label) {
   Accuracy a;
   for (int n = 1; n <= 12; ++n)
-    for (const NamedP& np : hard_P(n, 2, 2, 5)) measure<T>(n, np, n <= 4 ? 150 : 60, 17 + n, a);
-  for (const NamedP& np : hard_P(20, 2, 1, 5)) measure<T>(20, np, 40, 99, a);
+    for (const NamedP& np : hard_P(n, 2, 2, 5))
+      measure<T, Norm>(n, np, n <= 4 ? 150 : 60, 17 + n, a);
+  for (const NamedP& np : hard_P(20, 2, 1, 5)) measure<T, Norm>(20, np, 40, 99, a);
   std::printf(
       "[%s] %lld cases (%lld out of range): max rel err %.3g (%s); with kappa <= 16: %.3g; "
       "max rel/(u(1+kappa)) %.3g; max |Q|/(u(|q|+S1)) %.3g; max kappa %.3g\n",
@@ -121,6 +150,15 @@ TEST(FixedNormAccuracy, FloatAgainstLongDoubleBisectionOnTheFloatValues) {
   EXPECT_LE(a.max_q_ratio, 4.0);
   EXPECT_LE(a.max_rel_well, 1e-6);  // issue 16's target: ≤ 2e-6
   EXPECT_LE(a.max_rel, 1e-5) << a.worst;
+}
+
+// DHOSMC_KERNEL_ACCURATE_NORM: issue 16's 2e-6 over the whole hard set, ill-conditioned roots
+// included (5.2e-6 at κ ≈ 258 without it): the error is then a few u, not u κ.
+TEST(FixedNormAccuracy, AccurateFloatMeetsTwoMillionthsEverywhere) {
+  const Accuracy a = run_accuracy<float, AccurateFloatNorm>("float, accurate last step");
+  EXPECT_LE(a.max_rel, 2e-6) << a.worst;
+  EXPECT_LE(a.max_rel, 16 * std::numeric_limits<float>::epsilon() / 2) << a.worst;
+  EXPECT_LE(a.max_rel_well, 1e-6);
 }
 
 // V(D_r(λ) y) = λ V(y): bit for bit for λ = 2^m (D_r(2^m) y is exact and so is the kernel's

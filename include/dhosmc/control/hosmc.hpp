@@ -67,9 +67,6 @@ class Hosmc final : public Controller {
 };
 
 namespace detail {
-/// The kernel's parameters of an ILF law with gain K (its storage must outlive them).
-fixed::kernel_double::ilf_params ilf_kernel_params(const StateVector& K, IlfDiscretization disc,
-                                                   double step, double u_max);
 /// The ControlSample of a kernel step.
 ControlSample control_sample(double u, double V, double lambda, unsigned status);
 }  // namespace detail

@@ -34,70 +34,24 @@ struct Sample {
 };
 
 namespace detail {
-/// The scalar rules of an ILF law and the parameters they give, for a runtime order n: what
-/// init_ilf applies after validating K and P, and what `dhosmc codegen` bakes into C (so the two
-/// cannot disagree). K, P and half_log2_diag (norm_setup's) must outlive p.
-template <class T>
-Status ilf_params_init(int n, const T* K, const T* P, const T* half_log2_diag, T step,
-                       bool semi_implicit, T u_max, OnNonFinite on_nonfinite,
-                       typename Kernel<T>::IlfParams& p) {
-  if (!(step > T(0)) || !kernel::finite(step)) return Status::kBadStep;
-  if (!(u_max > T(0))) return Status::kBadUMax;
-  p = {};
-  p.n = n;
-  p.K = K;
-  p.P = P;
-  p.half_log2_diag = half_log2_diag;
-  p.semi_implicit = semi_implicit;
-  p.step = step;
-  p.inv_step = static_cast<T>(1.0 / static_cast<double>(step));
-  p.u_max = u_max;
-  p.hold_on_nonfinite = on_nonfinite == OnNonFinite::kHold;
-  p.v_min = T(0);
-  p.v_max = std::numeric_limits<T>::infinity();
-  p.chi = T(1);
-  p.e1chi = T(1);
-  p.psi_min = T(0);
-  p.window_length = 1;
-  return Status::kOk;
-}
-
-/// The ILF HOSMC's λ bounds (on top of ilf_params_init).
-template <class T>
-Status hosmc_params_init(T v_min, T v_max, typename Kernel<T>::IlfParams& p) {
-  if (!(v_min >= T(0)) || !(v_max > T(0)) || v_min > v_max) return Status::kBadVBounds;
-  p.v_min = v_min;
-  p.v_max = v_max;
-  return Status::kOk;
-}
-
-/// The delayed HOSMC's χ, psi_min and η (on top of ilf_params_init, whose step it uses); the
-/// window η/h + 1 samples must fit `capacity`.
-template <class T>
-Status delayed_params_init(T chi, T eta, T psi_min, double capacity,
-                           typename Kernel<T>::IlfParams& p) {
-  if (!(chi > T(1)) || !kernel::finite(chi)) return Status::kBadChi;
-  if (!(psi_min >= T(0)) || !kernel::finite(psi_min)) return Status::kBadPsiMin;
-  if (!(eta > T(0)) || !kernel::finite(eta)) return Status::kBadEta;
-  const double ratio = static_cast<double>(eta) / static_cast<double>(p.step);
-  const double rounded = std::round(ratio);
-  const double tol = Kernel<T>::kFloat ? 1e-5 : 1e-9;
-  if (rounded < 1.0 || std::abs(ratio - rounded) > tol * ratio) return Status::kBadEta;
-  if (rounded + 1.0 > capacity) return Status::kWindowTooLong;
-  p.chi = chi;
-  p.e1chi = static_cast<T>(std::exp(1.0 - static_cast<double>(chi)));
-  p.psi_min = psi_min;
-  p.window_length = static_cast<int>(rounded) + 1;
-  return Status::kOk;
-}
-
+/// The law's parameter rules (kernel.h's ilf_params_init, the one text the C API, codegen and
+/// the dynamic classes call too) after validating K and P. K, P and half_log2_diag
+/// (norm_setup's) must outlive p. delayed: χ, η, psi_min and the window capacity are used;
+/// else v_min, v_max.
 template <class T, int N>
-Status init_ilf(const IlfConfig<T, N>& c, HomogeneousNorm<T, N>& norm,
+Status init_ilf(const IlfConfig<T, N>& c, HomogeneousNorm<T, N>& norm, bool delayed, T v_min,
+                T v_max, T chi, T eta, T psi_min, double capacity,
                 typename Kernel<T>::IlfParams& p) {
   if (!kernel::all_finite(N, c.K.data())) return Status::kNonFiniteParameter;
   if (const Status s = norm.init(c.P); s != Status::kOk) return s;
-  return ilf_params_init<T>(N, c.K.data(), norm.P().data(), norm.half_log2_diag().data(), c.step,
-                            c.semi_implicit, c.u_max, c.on_nonfinite, p);
+  p = {};
+  const Status s = static_cast<Status>(kernel::ilf_params_init(
+      &p, N, delayed, c.semi_implicit, c.step, c.u_max, c.on_nonfinite == OnNonFinite::kHold, v_min,
+      v_max, chi, eta, psi_min, capacity));
+  p.K = c.K.data();
+  p.P = norm.P().data();
+  p.half_log2_diag = norm.half_log2_diag().data();
+  return s;
 }
 template <class T>
 Sample<T> sample(T u, unsigned status, const typename Kernel<T>::StepInfo& info) {
@@ -116,8 +70,9 @@ class Hosmc {
   Status init(const Config& c) {
     ok_ = false;
     config_ = c;  // p_ points into config_ and norm_
-    if (const Status s = detail::init_ilf<T, N>(config_, norm_, p_); s != Status::kOk) return s;
-    if (const Status s = detail::hosmc_params_init(c.v_min, c.v_max, p_); s != Status::kOk)
+    if (const Status s = detail::init_ilf<T, N>(config_, norm_, false, c.v_min, c.v_max, T(1), T(0),
+                                                T(0), 1.0, p_);
+        s != Status::kOk)
       return s;
     ok_ = true;
     reset();
@@ -161,8 +116,8 @@ class DelayedHosmc {
   Status init(const Config& c) {
     ok_ = false;
     config_ = c;
-    if (const Status s = detail::init_ilf<T, N>(config_, norm_, p_); s != Status::kOk) return s;
-    if (const Status s = detail::delayed_params_init(c.chi, c.eta, c.psi_min, W, p_);
+    if (const Status s = detail::init_ilf<T, N>(config_, norm_, true, T(0), T(0), c.chi, c.eta,
+                                                c.psi_min, W, p_);
         s != Status::kOk)
       return s;
     ok_ = true;

@@ -25,7 +25,24 @@
 #define DHOSMC_STATUS_SATURATED 16u    /* |u| clamped to u_max */
 #define DHOSMC_STATUS_NORM_LIMIT 32u   /* the norm stopped at its iteration limit (not seen) */
 #endif
-
+#ifndef DHOSMC_KERNEL_CODES
+#define DHOSMC_KERNEL_CODES
+/* Codes of the parameter rules (norm_setup, ilf_params_init): dhosmc.h's DHOSMC_E_* and
+ * dhosmc::fixed::Status have these values. */
+#define DHOSMC_CODE_OK 0
+#define DHOSMC_CODE_ORDER 1
+#define DHOSMC_CODE_NONFINITE 2
+#define DHOSMC_CODE_NOT_SYMMETRIC 3
+#define DHOSMC_CODE_NOT_POSITIVE 4
+#define DHOSMC_CODE_NOT_A_NORM 5
+#define DHOSMC_CODE_CHI 6
+#define DHOSMC_CODE_ETA 7
+#define DHOSMC_CODE_STEP 8
+#define DHOSMC_CODE_WINDOW_TOO_LONG 9
+#define DHOSMC_CODE_PSI_MIN 10
+#define DHOSMC_CODE_U_MAX 11
+#define DHOSMC_CODE_V_BOUNDS 12
+#endif
 
 typedef DHOSMC_REAL DHOSMC_FN(real);
 
@@ -85,6 +102,13 @@ typedef struct {
 
 #ifndef DHOSMC_KERNEL_TYPES_ONLY
 /* ---- functions ---- */
+/* The per-state arrays of the norm and the semi-implicit law (on the stack) hold
+ * DHOSMC_KERNEL_ORDER_BOUND entries: generated code defines it as its order before this text
+ * (n = 3: the norm's 122 scalars become 20), else it is the largest order. A larger n gives
+ * V = NaN and the explicit law instead of overrunning them. Undefined at the end. */
+#ifndef DHOSMC_KERNEL_ORDER_BOUND
+#define DHOSMC_KERNEL_ORDER_BOUND DHOSMC_KERNEL_MAX_ORDER
+#endif
 #ifndef DHOSMC_K_INLINE
 /* The norm inlined into its caller, its loops over the order unrolled: with a constant order (a
  * generated controller's) the compiler then drops the loop overhead, half of an iteration's
@@ -131,6 +155,61 @@ static inline int DHOSMC_FN(all_finite)(int n, const DHOSMC_REAL* y) {
   for (i = 0; i < n; ++i)
     if (!DHOSMC_FN(finite)(y[i])) return 0;
   return 1;
+}
+
+/* ---- The parameter rules of the ILF laws, written once: the C++ templates, the dynamic classes,
+ * the C API and codegen's checks all call this, so that a rule cannot differ between them. ---- */
+
+/* Checks the scalar parameters and fills p with them (K, P and half_log2_diag are the caller's to
+ * set, after its checks of K and norm_setup). Returns 0 or the code of the first rule broken, in
+ * this order: the step h (finite and > 0; for the ILF HOSMC's explicit law, which does not use
+ * it, 0 is allowed too), u_max > 0 (inf: none), then the law's own: for the ILF HOSMC
+ * (delayed = 0) v_min ≥ 0, v_max > 0, v_min ≤ v_max; for the delayed HOSMC χ > 1 finite,
+ * psi_min ≥ 0 finite, η > 0 finite and a multiple of h (to 1e-9 relative in double, 1e-5 in
+ * float: η and h rounded to float), η/h + 1 ≤ capacity (the window's samples). */
+static inline int DHOSMC_FN(ilf_params_init)(DHOSMC_FN(ilf_params) * p, int n, int delayed,
+                                             int semi_implicit, DHOSMC_REAL step, DHOSMC_REAL u_max,
+                                             int hold_on_nonfinite, DHOSMC_REAL v_min,
+                                             DHOSMC_REAL v_max, DHOSMC_REAL chi, DHOSMC_REAL eta,
+                                             DHOSMC_REAL psi_min, double capacity) {
+  const int step_used = delayed || semi_implicit;
+  double ratio, rounded;
+  if (!DHOSMC_FN(finite)(step) || !(step > 0 || (!step_used && step == 0))) return DHOSMC_CODE_STEP;
+  if (!(u_max > 0)) return DHOSMC_CODE_U_MAX;
+  p->n = n;
+  p->K = 0;
+  p->P = 0;
+  p->half_log2_diag = 0;
+  p->semi_implicit = semi_implicit;
+  p->step = step;
+  p->inv_step = step > 0 ? (DHOSMC_REAL)(1.0 / (double)step) : (DHOSMC_REAL)0;
+  p->u_max = u_max;
+  p->hold_on_nonfinite = hold_on_nonfinite;
+  p->v_min = 0;
+  p->v_max = (DHOSMC_REAL)INFINITY;
+  p->chi = 1;
+  p->e1chi = 1;
+  p->psi_min = 0;
+  p->window_length = 1;
+  if (!delayed) {
+    if (!(v_min >= 0) || !(v_max > 0) || v_min > v_max) return DHOSMC_CODE_V_BOUNDS;
+    p->v_min = v_min;
+    p->v_max = v_max;
+    return DHOSMC_CODE_OK;
+  }
+  if (!(chi > 1) || !DHOSMC_FN(finite)(chi)) return DHOSMC_CODE_CHI;
+  if (!(psi_min >= 0) || !DHOSMC_FN(finite)(psi_min)) return DHOSMC_CODE_PSI_MIN;
+  if (!(eta > 0) || !DHOSMC_FN(finite)(eta)) return DHOSMC_CODE_ETA;
+  ratio = (double)eta / (double)step;
+  rounded = round(ratio);
+  if (rounded < 1.0 || fabs(ratio - rounded) > (DHOSMC_IS_FLOAT ? 1e-5 : 1e-9) * ratio)
+    return DHOSMC_CODE_ETA;
+  if (!(rounded + 1.0 <= capacity)) return DHOSMC_CODE_WINDOW_TOO_LONG;
+  p->chi = chi;
+  p->e1chi = (DHOSMC_REAL)exp(1.0 - (double)chi);
+  p->psi_min = psi_min;
+  p->window_length = (int)rounded + 1;
+  return DHOSMC_CODE_OK;
 }
 
 /* ---- Setup (once, from P): what the norm needs besides P. ------------------------------------ */
@@ -247,6 +326,53 @@ static inline DHOSMC_REAL DHOSMC_FN(rough_exp_times)(DHOSMC_REAL x, DHOSMC_REAL 
   return DHOSMC_FN(scale2)(x * ((DHOSMC_REAL)1 + (a - (DHOSMC_REAL)k)), k);
 }
 
+/* DHOSMC_KERNEL_ACCURATE_NORM (defined before this text; float only): the norm's last step
+ * takes q − 1 in twice float's precision (q_minus_one). Float's rounding of q, ~u Σ|P_ij z_i z_j|,
+ * is otherwise V's error times the root's condition number κ = Σ|P_ij z_i z_j| / S_1: the
+ * worst relative error of the float norm over tests/fixed's hard set goes from 5.2e-6 (κ ≈ 258)
+ * to 4.0e-7. Off by default: on the paper's loop it costs a Cortex-M4F ~180 instructions a step
+ * (the slowest 1,494 → 1,686, over issue 16's 1,500) and 870 B of flash (docs/deploy.md). */
+#if DHOSMC_IS_FLOAT && defined(DHOSMC_KERNEL_ACCURATE_NORM)
+#define DHOSMC_K_ACCURATE 1
+#else
+#define DHOSMC_K_ACCURATE 0
+#endif
+#if DHOSMC_K_ACCURATE
+/* q(x) − 1 = zᵀPz − 1, z_i = ys_i x^{r_i}, to about float's rounding of the result (not of
+ * Σ|P_ij z_i z_j|): the powers and z as unevaluated sums hi + lo, each product's error from a
+ * fused multiply-add (one instruction on a Cortex-M4F), the terms P_ii z_i², 2 P_ij z_i z_j
+ * summed from −1 with Knuth's two-sum and their errors accumulated (Ogita, Rump & Oishi's Dot2).
+ * For q within [½, 2] (no overflow). */
+static inline DHOSMC_REAL DHOSMC_FN(q_minus_one)(int n, const DHOSMC_REAL* P, const DHOSMC_REAL* ys,
+                                                 DHOSMC_REAL x) {
+  DHOSMC_REAL zh[DHOSMC_KERNEL_ORDER_BOUND], zl[DHOSMC_KERNEL_ORDER_BOUND];
+  DHOSMC_REAL ph = x, pl = 0, s = -1, e = 0;
+  int i, j;
+  DHOSMC_K_UNROLL
+  for (i = n - 1; i >= 0; --i) { /* z_i = ys_i x^{r_i}, x^{r_i} = ph + pl */
+    const DHOSMC_REAL h = ph * x;
+    zh[i] = ys[i] * ph;
+    zl[i] = DHOSMC_M(fma)(ys[i], ph, -zh[i]) + ys[i] * pl;
+    pl = DHOSMC_M(fma)(ph, x, -h) + pl * x;
+    ph = h;
+  }
+  DHOSMC_K_UNROLL
+  for (i = 0; i < n; ++i) {
+    DHOSMC_K_UNROLL
+    for (j = i; j < n; ++j) {
+      const DHOSMC_REAL c = i == j ? P[i * n + i] : (DHOSMC_REAL)2 * P[i * n + j];
+      const DHOSMC_REAL ah = zh[i] * zh[j];
+      const DHOSMC_REAL al = DHOSMC_M(fma)(zh[i], zh[j], -ah) + (zh[i] * zl[j] + zl[i] * zh[j]);
+      const DHOSMC_REAL th = c * ah, tl = DHOSMC_M(fma)(c, ah, -th) + c * al;
+      const DHOSMC_REAL t = s + th, b = t - s;
+      e += ((s - (t - b)) + (th - b)) + tl;
+      s = t;
+    }
+  }
+  return s + e;
+}
+#endif
+
 /* V(y) > 0 with q(V) = yᵀ D_r(V⁻¹) P D_r(V⁻¹) y = 1; V(0) = 0; y must be finite (all_finite).
  * guess > 0 (the last sample's V) warm-starts the solve. Relative to V0 = 2^k, k the
  * single-component estimate (ys = D_r(V0⁻¹) y exactly, so nothing overflows whatever |y|), it
@@ -266,8 +392,8 @@ DHOSMC_K_INLINE DHOSMC_REAL DHOSMC_FN(norm)(int n, const DHOSMC_REAL* P,
                                             const DHOSMC_REAL* half_log2_diag,
                                             const DHOSMC_REAL* y,
                                           DHOSMC_REAL guess, int* iterations, unsigned* status) {
-  DHOSMC_REAL ys[DHOSMC_KERNEL_MAX_ORDER], z[DHOSMC_KERNEL_MAX_ORDER];
-  DHOSMC_REAL c1[2 * DHOSMC_KERNEL_MAX_ORDER + 1], c2[2 * DHOSMC_KERNEL_MAX_ORDER + 1];
+  DHOSMC_REAL ys[DHOSMC_KERNEL_ORDER_BOUND], z[DHOSMC_KERNEL_ORDER_BOUND];
+  DHOSMC_REAL c1[2 * DHOSMC_KERNEL_ORDER_BOUND + 1], c2[2 * DHOSMC_KERNEL_ORDER_BOUND + 1];
   DHOSMC_REAL best = 0, x = 1, lo = 0, hi = 0;
   DHOSMC_REAL step_last = (DHOSMC_REAL)1e30, step_before = (DHOSMC_REAL)1e30; /* |Δ ln x| */
   int i, j, k, m, it, has_hi = 0, any = 0;
@@ -282,6 +408,7 @@ DHOSMC_K_INLINE DHOSMC_REAL DHOSMC_FN(norm)(int n, const DHOSMC_REAL* P,
   }
   if (iterations) *iterations = 0;
   if (!any) return 0;
+  if (n > DHOSMC_KERNEL_ORDER_BOUND) return (DHOSMC_REAL)NAN;
   k = DHOSMC_FN(floor_int)(best + (DHOSMC_REAL)0.5);
   for (i = 0; i < n; ++i) ys[i] = DHOSMC_FN(scale2)(y[i], -(n - i) * k);
   if (guess > (DHOSMC_REAL)0 && DHOSMC_FN(finite)(guess)) {
@@ -338,8 +465,10 @@ DHOSMC_K_INLINE DHOSMC_REAL DHOSMC_FN(norm)(int n, const DHOSMC_REAL* P,
     } else if (q < (DHOSMC_REAL)1) {
       lo = x;
     } else {
+#if !DHOSMC_K_ACCURATE /* else q = 1 as rounded is the near branch's d = 0, then refined */
       if (iterations) *iterations = it;
       return DHOSMC_FN(scale2)((DHOSMC_REAL)1 / x, k);
+#endif
     }
     if (!(s1 > (DHOSMC_REAL)0) || !(q > (DHOSMC_REAL)0)) { /* rounding or overflow: bisect */
       d = step = (DHOSMC_REAL)1e30;
@@ -380,6 +509,17 @@ DHOSMC_K_INLINE DHOSMC_REAL DHOSMC_FN(norm)(int n, const DHOSMC_REAL* P,
      * n = 3 (the adversarial search's ill-conditioned n = 11 needs 2^-10 in float). */
     converged = near && (d < (DHOSMC_REAL)0 ? -d : d) * (DHOSMC_REAL)(n < 3 ? 3 : n) <=
                             (DHOSMC_REAL)3 * DHOSMC_K_TOL;
+#if DHOSMC_K_ACCURATE
+    if (converged) {
+      /* The last step from f = q − 1 in twice float's precision; S_1, S_2 only shape it. */
+      const DHOSMC_REAL f = DHOSMC_FN(q_minus_one)(n, P, ys, x), s11 = s1 * s1,
+                        den = (DHOSMC_REAL)2 * s11 - f * s2;
+      d = den > s11 ? (DHOSMC_REAL)-2 * (f * s1) / den : -f / s1;
+      next = x + x * (d * ((DHOSMC_REAL)1 +
+                           d * ((DHOSMC_REAL)0.5 +
+                                d * ((DHOSMC_REAL)(1.0 / 6) + d * (DHOSMC_REAL)(1.0 / 24)))));
+    }
+#endif
     if (!converged &&
         (!(next > lo) || (has_hi && !(next < hi)) ||
          (it > 4 && has_hi && lo > (DHOSMC_REAL)0 &&
@@ -447,10 +587,11 @@ static inline DHOSMC_REAL DHOSMC_FN(feedback)(int n, const DHOSMC_REAL* K, DHOSM
 static inline DHOSMC_REAL DHOSMC_FN(semi_implicit_feedback)(int n, const DHOSMC_REAL* K,
                                                             DHOSMC_REAL lambda, DHOSMC_REAL h,
                                                             const DHOSMC_REAL* y) {
-  DHOSMC_REAL Kh[DHOSMC_KERNEL_MAX_ORDER];
+  DHOSMC_REAL Kh[DHOSMC_KERNEL_ORDER_BOUND];
   DHOSMC_REAL inv, p, a = 0, b = 1, Ka = 0, Kb, den;
   int i;
   if (lambda == (DHOSMC_REAL)0) return 0;
+  if (n > DHOSMC_KERNEL_ORDER_BOUND) return DHOSMC_FN(feedback)(n, K, lambda, y);
   inv = (DHOSMC_REAL)1 / lambda;
   p = inv;
   for (i = n - 1; i >= 0; --i, p *= inv) Kh[i] = K[i] * p;
@@ -842,6 +983,8 @@ static inline void DHOSMC_FN(levant_update)(const DHOSMC_FN(levant_params) * p, 
   for (i = 0; i <= p->k; ++i) z[i] = next[i];
 }
 
+#undef DHOSMC_KERNEL_ORDER_BOUND
+#undef DHOSMC_K_ACCURATE
 #undef DHOSMC_K_TOL
 #undef DHOSMC_K_EPS
 #undef DHOSMC_K_REAL_MAX

@@ -14,7 +14,7 @@ enum class Status {
   kNotANorm,             ///< P G_r + G_r P is not ≻ 0: V would not be a norm
   kBadChi,               ///< χ ≤ 1
   kBadEta,               ///< η ≤ 0, or not a multiple of the step
-  kBadStep,              ///< h ≤ 0
+  kBadStep,              ///< h ≤ 0 or not finite (0 allowed for the ILF HOSMC's explicit law)
   kWindowTooLong,        ///< η/h + 1 exceeds the window's capacity
   kBadPsiMin,            ///< psi_min < 0
   kBadUMax,              ///< u_max ≤ 0
@@ -22,6 +22,19 @@ enum class Status {
   kBadDifferentiator,    ///< L ≤ 0, λ ≤ 0 or input_order out of range
   kNotInitialized,       ///< init() has not succeeded
 };
+
+// The codes of kernel.h's rules (norm_setup, ilf_params_init) are these statuses.
+static_assert(int(Status::kBadOrder) == DHOSMC_CODE_ORDER &&
+              int(Status::kNonFiniteParameter) == DHOSMC_CODE_NONFINITE &&
+              int(Status::kNotSymmetric) == DHOSMC_CODE_NOT_SYMMETRIC &&
+              int(Status::kNotPositiveDefinite) == DHOSMC_CODE_NOT_POSITIVE &&
+              int(Status::kNotANorm) == DHOSMC_CODE_NOT_A_NORM &&
+              int(Status::kBadChi) == DHOSMC_CODE_CHI && int(Status::kBadEta) == DHOSMC_CODE_ETA &&
+              int(Status::kBadStep) == DHOSMC_CODE_STEP &&
+              int(Status::kWindowTooLong) == DHOSMC_CODE_WINDOW_TOO_LONG &&
+              int(Status::kBadPsiMin) == DHOSMC_CODE_PSI_MIN &&
+              int(Status::kBadUMax) == DHOSMC_CODE_U_MAX &&
+              int(Status::kBadVBounds) == DHOSMC_CODE_V_BOUNDS);
 
 /// A short reason, naming the parameter.
 constexpr const char* to_string(Status s) {
