@@ -31,6 +31,8 @@ void register_codegen(CLI::App& app, Action& run) {
   CLI::Option* vmax =
       c->add_option("--v-max", a->o.v_max, "upper clamp of V (hosmc; default: none)");
   c->add_flag("--semi-implicit", a->o.semi_implicit, "the semi-implicit feedback law");
+  c->add_option("--discretization", a->o.discretization,
+                "explicit (default) or semi-implicit; consistent is refused (docs/embedded.md)");
   c->add_option("--on-nonfinite", a->o.on_nonfinite, "a NaN or inf in y: hold (default) or zero");
   c->add_option("--name", a->o.name, "prefix of the identifiers and files (default dhosmc_ctrl)");
   c->add_option("--vectors", a->o.vectors, "samples of the test vectors (default 2000)");

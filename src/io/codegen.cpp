@@ -152,31 +152,38 @@ GeneratedController generate(const Design& d, const CodegenOptions& o, bool dela
   if (const Status s = fixed::norm_setup_status(k::norm_setup(n, P.data(), hl.data()));
       s != Status::kOk)
     refuse(src + ": P (in " + scalar + ")", s);
+  // The test vectors run the loop at the step: > 0 here even for the ILF's explicit law (which
+  // kernel.h's rules let be 0, unused by the controller).
+  if (!(o.step > 0.0)) refuse(shown<T>("--step", o.step), Status::kBadStep);
+  // kernel.h's parameter rules, the ones the generated controller's library twins apply.
   Params p{};
-  const T step = static_cast<T>(o.step);
-  if (const Status s = fixed::detail::ilf_params_init<T>(
-          n, K.data(), P.data(), hl.data(), step, o.semi_implicit, static_cast<T>(o.u_max),
-          o.on_nonfinite == "hold" ? fixed::OnNonFinite::kHold : fixed::OnNonFinite::kZero, p);
-      s != Status::kOk)
-    refuse(s == Status::kBadStep ? shown<T>("--step", o.step) : shown<T>("--u-max", o.u_max), s);
-  if (delayed) {
-    if (const Status s =
-            fixed::detail::delayed_params_init<T>(static_cast<T>(o.chi), static_cast<T>(o.eta),
-                                                  static_cast<T>(o.psi_min), kCodegenMaxWindow, p);
-        s != Status::kOk) {
-      if (s == Status::kBadChi) refuse(shown<T>("--chi", o.chi), s);
-      if (s == Status::kBadPsiMin) refuse(shown<T>("--psi-min", o.psi_min), s);
-      const std::string eta = shown<T>("--eta", o.eta) + " with " + shown<T>("--step", o.step);
-      if (s == Status::kWindowTooLong)
-        throw InputError(eta + ": " + fixed::to_string(s) + " (" +
-                         std::to_string(kCodegenMaxWindow) + " samples)");
-      refuse(eta, s);
-    }
-  } else if (const Status s = fixed::detail::hosmc_params_init<T>(static_cast<T>(o.v_min),
-                                                                  static_cast<T>(o.v_max), p);
-             s != Status::kOk) {
-    refuse(shown<T>("--v-min", o.v_min) + ", " + shown<T>("--v-max", o.v_max), s);
+  const Status s = static_cast<Status>(k::ilf_params_init(
+      &p, n, delayed, o.semi_implicit, static_cast<T>(o.step), static_cast<T>(o.u_max),
+      o.on_nonfinite == "hold", static_cast<T>(o.v_min), static_cast<T>(o.v_max),
+      static_cast<T>(o.chi), static_cast<T>(o.eta), static_cast<T>(o.psi_min), kCodegenMaxWindow));
+  switch (s) {
+    case Status::kOk:
+      break;
+    case Status::kBadStep:
+      refuse(shown<T>("--step", o.step), s);
+    case Status::kBadUMax:
+      refuse(shown<T>("--u-max", o.u_max), s);
+    case Status::kBadChi:
+      refuse(shown<T>("--chi", o.chi), s);
+    case Status::kBadPsiMin:
+      refuse(shown<T>("--psi-min", o.psi_min), s);
+    case Status::kBadVBounds:
+      refuse(shown<T>("--v-min", o.v_min) + ", " + shown<T>("--v-max", o.v_max), s);
+    case Status::kWindowTooLong:
+      throw InputError(shown<T>("--eta", o.eta) + " with " + shown<T>("--step", o.step) + ": " +
+                       fixed::to_string(s) + " (" + std::to_string(kCodegenMaxWindow) +
+                       " samples)");
+    default:  // kBadEta
+      refuse(shown<T>("--eta", o.eta) + " with " + shown<T>("--step", o.step), s);
   }
+  p.K = K.data();
+  p.P = P.data();
+  p.half_log2_diag = hl.data();
 
   const std::string& N = o.name;
   std::string U = N;
@@ -185,9 +192,11 @@ GeneratedController generate(const Design& d, const CodegenOptions& o, bool dela
   const std::string macros =
       std::string("#define DHOSMC_REAL ") + scalar + "\n#define DHOSMC_FN(name) " + N +
       "_k_##name\n#define DHOSMC_M(name) " + (is_float ? "name##f" : "name") +
-      "\n#define DHOSMC_IS_FLOAT " + (is_float ? "1" : "0") + "\n";
+      "\n#define DHOSMC_IS_FLOAT " + (is_float ? "1" : "0") +
+      "\n#define DHOSMC_KERNEL_ORDER_BOUND " + std::to_string(n) + "\n";
   const std::string undefs =
-      "#undef DHOSMC_REAL\n#undef DHOSMC_FN\n#undef DHOSMC_M\n#undef DHOSMC_IS_FLOAT\n";
+      "#undef DHOSMC_REAL\n#undef DHOSMC_FN\n#undef DHOSMC_M\n#undef DHOSMC_IS_FLOAT\n"
+      "#undef DHOSMC_KERNEL_ORDER_BOUND\n";
   std::string what =
       delayed
           ? "delayed HOSMC of Theorem 2 (chi = " + shortest_number(o.chi) +
@@ -300,7 +309,19 @@ GeneratedController generate(const Design& d, const CodegenOptions& o, bool dela
 
 }  // namespace
 
-GeneratedController generate_controller(const Design& d, const CodegenOptions& o) {
+GeneratedController generate_controller(const Design& d, const CodegenOptions& options) {
+  CodegenOptions o = options;
+  if (!o.discretization.empty()) {
+    if (o.discretization == "consistent")
+      throw InputError(std::string("--discretization consistent is not generated: ") +
+                       kConsistentRefusal);
+    if (o.discretization != "explicit" && o.discretization != "semi-implicit")
+      throw InputError("--discretization must be explicit or semi-implicit, got \"" +
+                       o.discretization + "\"");
+    if (o.semi_implicit && o.discretization == "explicit")
+      throw InputError("--discretization explicit contradicts --semi-implicit");
+    o.semi_implicit = o.discretization == "semi-implicit";
+  }
   if (o.controller != "delayed-hosmc" && o.controller != "hosmc")
     throw InputError("--controller must be delayed-hosmc or hosmc, got \"" + o.controller + "\"");
   if (o.scalar != "float" && o.scalar != "double")

@@ -115,6 +115,16 @@ std::vector<Bad> bad_inputs() {
       {"StepNotANumber", with(base, "--step", "abc"), "--step"},
       {"PsiMinNegative", with(base, "--psi-min", "-1"), "--psi-min"},
       {"UMaxZero", with(base, "--u-max", "0"), "--u-max"},
+      {"DiscretizationConsistent", with(base, "--discretization", "consistent"),
+       "--discretization consistent"},
+      {"DiscretizationUnknown", with(base, "--discretization", "implicit"), "--discretization"},
+      {"DiscretizationContradicted",
+       [&] {
+         auto a = with(base, "--discretization", "explicit");
+         a.push_back("--semi-implicit");
+         return a;
+       }(),
+       "--discretization"},
       {"VMinForDelayed", with(base, "--v-min", "0.1"), "--v-min"},
       {"ChiForHosmc", with(base, "--controller", "hosmc"), "--chi"},
       {"UnknownScalar", with(base, "--scalar", "half"), "--scalar"},

@@ -23,6 +23,9 @@ struct CodegenOptions {
   double v_min = 0, v_max = std::numeric_limits<double>::infinity();  ///< hosmc only
   bool have_v_min = false, have_v_max = false;
   bool semi_implicit = false;
+  /// "explicit" or "semi-implicit" (the same as semi_implicit); "consistent" is refused
+  /// (kConsistentRefusal); "": semi_implicit decides.
+  std::string discretization;
   std::string on_nonfinite = "hold";     ///< "hold" or "zero"
   long long vectors = 2000;              ///< samples of the test vectors
   std::string design_source = "design";  ///< names the design in messages and in the files
@@ -31,13 +34,20 @@ struct CodegenOptions {
 /// The largest window (η/h + 1 samples) and the most test-vector samples codegen writes.
 inline constexpr int kCodegenMaxWindow = 1000000;
 inline constexpr long long kCodegenMaxVectors = 1000000;
+/// Why codegen (and the fixed core, the C API) has no `discretization = "consistent"`
+/// (docs/embedded.md): its measured cost on a controller board.
+inline constexpr const char* kConsistentRefusal =
+    "its implicit solve needs double (residual <= 1e-10) and 9 evaluations of the norm's "
+    "quadratic form a sample (42 at worst) on the paper's loop, where a Cortex-M4F's double step "
+    "already takes 25,800 instructions against the 1,500 of a float step; use semi-implicit "
+    "(the same feedback at the measured V)";
 
 struct GeneratedController {
   std::string header, source, vectors;  ///< NAME.h, NAME.c, NAME_vectors.h
 };
 
 /// The three files' text. Every parameter is checked by the fixed core's own rules
-/// (norm_setup and the init rules of dhosmc/fixed/delayed_hosmc.hpp) on the values converted to
+/// (norm_setup and the parameter rules of kernel.h, ilf_params_init) on the values converted to
 /// the scalar; throws InputError naming the option (or the design) otherwise.
 GeneratedController generate_controller(const Design& design, const CodegenOptions& options);
 
