@@ -36,6 +36,8 @@ QEMU = ["qemu-system-arm", "-M", "mps2-an386", "-nographic", "-monitor", "none",
 MAX_INSTRUCTIONS = 1500
 WORST_INSTRUCTIONS = 1500
 MAX_FLASH = 8192
+# The controller's stack (n = 3, float): measured 252 B (the step 248, reset 4), was 692 B.
+MAX_STACK = 320
 RAM_BASE, RAM_PER_SAMPLE = 256, 4
 # Tolerances, relative to the largest |value| of the host's run. The M4 runs the same C99 with
 # the same IEEE float and double operations (no contraction under -std=c99), and the float
@@ -387,13 +389,19 @@ def main():
             f = line.split()
             if len(f) >= 2:
                 frames[f[0].rsplit(":", 1)[-1]] = int(f[1])
-    print(f"  stack: {name}_step's own frame {frames.get(name + '_step', '?')} B (-fstack-usage; "
-          "not in the RAM figure, which is the state and static data)")
+    # Every function of the controller's object, summed: a bound on its deepest call chain
+    # (the norm, once a separate 568 B frame for n = 20, is now inlined and sized for n).
+    stack = sum(frames.values())
+    print(f"  stack: {name}_step's own frame {frames.get(name + '_step', '?')} B, all the "
+          f"controller's frames {stack} B (target {MAX_STACK}; -fstack-usage; not in the RAM "
+          "figure, which is the state and static data)")
     print("  flash+RAM by object: " + ", ".join(f"{o} {s}" for s, o in extra))
     if flash > MAX_FLASH:
         problems.append(f"flash {flash} B > {MAX_FLASH} B")
     if ram > ram_target:
         problems.append(f"RAM {ram} B > {ram_target} B")
+    if frames and stack > MAX_STACK:
+        problems.append(f"stack {stack} B > {MAX_STACK} B")
     for p in problems:
         print("deploy.cortex_m4: FAIL: " + p)
     print("deploy.cortex_m4: " + ("FAIL" if problems else "PASS"))
