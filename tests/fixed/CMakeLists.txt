@@ -7,8 +7,8 @@ add_test(NAME fixed.compile_no_exceptions
                  -I${PROJECT_SOURCE_DIR}/include -c ${CMAKE_CURRENT_SOURCE_DIR}/no_exceptions_tu.cpp
                  -o ${CMAKE_CURRENT_BINARY_DIR}/no_exceptions_tu.o)
 
-# The full adversarial search of the norm's iteration count (behind kNormWorstIterations; about
-# 3 min on one core): not in the default run (a configuration of its own), run by
+# The full adversarial search of the norm's iteration count (behind kNormWorstIterations; 71 s
+# of CPU): not in the default run (a configuration of its own), run by
 #   ctest --test-dir build -C fixed_search -L fixed_search --output-on-failure
 add_executable(dhosmc_fixed_norm_search norm_search.cpp)
 target_link_libraries(dhosmc_fixed_norm_search PRIVATE dhosmc)

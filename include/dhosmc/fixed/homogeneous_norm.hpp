@@ -10,17 +10,17 @@
 namespace dhosmc::fixed {
 
 /// Worst case of the norm's evaluations of q per call, measured by the adversarial search of
-/// tests/fixed/norm_search.cpp (`ctest -C fixed_search -L fixed_search`), run with 20000 and
-/// 100000 hard y per P: 116 million double and 103 million float evaluations over n = 1 … 12
-/// and 20; the closed-form designs for ρ = 0.5, 1, 2, 5, the paper's P, random and
+/// tests/fixed/norm_search.cpp (`ctest -C fixed_search -L fixed_search`), run on this solver
+/// with 100000 hard y per P: 96.6 million double and 86.1 million float evaluations over
+/// n = 1 … 12 and 20; the closed-form designs for ρ = 0.5, 1, 2, 5, the paper's P, random and
 /// Lyapunov-built ill-conditioned P; y over 10^±30 per component, zeros, single components at
 /// T's extremes, P's extreme eigendirections; cold, and warm from 1e-3, e^±3, 2^±4, 10^±12,
-/// 10^±(1…30) away and from the previous sample. Median 3; more than 20 in 9 of the 100000 run's
-/// 96.6 million double and 9 of its 86.1 million float cases; the worst: n = 2, a Lyapunov-built
-/// P with Q's eigenvalues over 10^10, a warm start 2^±4 away.
+/// 10^±(1…30) away and from the previous sample. Median 3; the limit flag never set. The value
+/// is the worst found, as measured: double 18 (n = 6, the ρ = 5 design, warm from the previous
+/// sample; more than 15 in 8 cases), float 15 (n = 2, a P of condition 1e10, cold; 8 cases).
 /// tests/fixed/norm_iterations_test.cpp enforces it on a subset.
 template <class T>
-inline constexpr int kNormWorstIterations = Kernel<T>::kFloat ? 29 : 30;
+inline constexpr int kNormWorstIterations = Kernel<T>::kFloat ? 15 : 18;
 
 template <class T, int N>
 class HomogeneousNorm {
