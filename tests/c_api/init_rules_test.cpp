@@ -12,13 +12,13 @@
 #include <string>
 #include <vector>
 
+#include "../test_util.hpp"
 #include "dhosmc.h"
 #include "dhosmc/control/delayed_hosmc.hpp"
 #include "dhosmc/control/hosmc.hpp"
 #include "dhosmc/error.hpp"
 #include "dhosmc/fixed/delayed_hosmc.hpp"
 #include "dhosmc/io/codegen.hpp"
-#include "../test_util.hpp"
 
 namespace dhosmc {
 namespace {
