@@ -2,11 +2,13 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "commands.hpp"
 #include "dhosmc/design/certificate.hpp"
+#include "dhosmc/design/numeric_certificate.hpp"
 #include "dhosmc/design/plant_transform.hpp"  // ilf_control_bound
 #include "dhosmc/error.hpp"
 #include "dhosmc/input.hpp"
@@ -21,7 +23,96 @@ struct CertifyArgs {
   std::string design_file, out;
   double chi = 0, delta = 0, w_sup = 0, delta_sup = 0, u_max = 0;
   std::vector<double> rho12;
+  // --numeric
+  bool numeric = false;
+  std::string controller;
+  double eta = 0, v_min = 0, d_sup = 0, r_max = 1e6, q = 0;
+  std::vector<double> w_box, delta_box;
 };
+
+// One value for every component or n values, each finite and >= 0.
+Vector component_sups(const std::vector<double>& v, int n, const std::string& option) {
+  if (v.size() != 1 && static_cast<int>(v.size()) != n)
+    throw InputError(option + " takes 1 or " + std::to_string(n) + " values (per component), got " +
+                     std::to_string(v.size()));
+  Vector r(n);
+  for (int i = 0; i < n; ++i)
+    r[i] = checked_number(v.size() == 1 ? v[0] : v[i], option, NumberRange::non_negative());
+  return r;
+}
+
+void write_output(const std::string& out, const std::string& json, const std::string& summary) {
+  // The JSON alone on stdout (so that it can be piped), the summary beside it on stderr.
+  if (out.empty()) {
+    std::fputs(json.c_str(), stdout);
+    std::fputs(summary.c_str(), stderr);
+  } else {
+    write_file_atomically(out, json);
+    std::fputs(summary.c_str(), stdout);
+  }
+}
+
+// dhosmc certify DESIGN --numeric …: numeric_certificate.hpp.
+int run_numeric(const CertifyArgs& a, bool have_chi, bool have_eta, bool have_vmin, bool have_w,
+                bool have_ds, bool have_d) {
+  NumericCertificateOptions o;
+  if (a.controller == "hosmc") {
+    o.controller = NumericController::kHosmc;
+    if (have_chi || have_eta)
+      throw InputError("--chi/--eta are the delayed law's: not with --controller hosmc");
+    o.v_min = checked_number(a.v_min, "--v-min", NumberRange::non_negative());
+  } else if (a.controller == "delayed") {
+    o.controller = NumericController::kDelayedHosmc;
+    if (have_vmin) throw InputError("--v-min is the ILF law's: not with --controller delayed");
+    if (!have_chi) throw InputError("--chi is required with --controller delayed");
+    if (!have_eta) throw InputError("--eta is required with --controller delayed");
+    o.chi = checked_number(a.chi, "--chi", NumberRange::above(1.0));
+    o.eta = checked_number(a.eta, "--eta", NumberRange::positive());
+    if (a.q != 0.0) o.q = checked_number(a.q, "--q", NumberRange{1.0, 1e150});
+  } else {
+    throw InputError("--controller must be hosmc or delayed with --numeric, got \"" + a.controller +
+                     "\"");
+  }
+  if (!have_w) throw InputError("--w-sup is required with --numeric");
+  if (!have_ds) throw InputError("--delta-sup is required with --numeric");
+  if (!have_d) throw InputError("--d-sup is required with --numeric");
+  o.d_sup = checked_number(a.d_sup, "--d-sup", NumberRange::non_negative());
+  o.r_max = checked_number(a.r_max, "--r-max", NumberRange::positive());
+  const Design d = read_design_file(a.design_file);
+  const int n = d.n > 0 ? d.n : static_cast<int>(d.P.rows());
+  o.w_sup = component_sups(a.w_box, n, "--w-sup");
+  o.delta_sup = component_sups(a.delta_box, n, "--delta-sup");
+  const NumericCertificate c = numeric_certificate(d.K, d.P, o);
+  if (!c.certified) throw NumericalError(c.reason + "; nothing written");
+  nlohmann::ordered_json j;
+  j["kind"] = "numeric ISS certificate";
+  j["controller"] = a.controller;
+  j["n"] = n;
+  if (o.controller == NumericController::kHosmc) {
+    j["v_min"] = o.v_min;
+  } else {
+    j["chi"] = o.chi;
+    j["eta"] = o.eta;
+    j["q"] = c.q;
+  }
+  j["w_sup"] = std::vector<double>(o.w_sup.data(), o.w_sup.data() + n);
+  j["delta_sup"] = std::vector<double>(o.delta_sup.data(), o.delta_sup.data() + n);
+  j["d_sup"] = o.d_sup;
+  j["r_star"] = c.r_star;
+  j["x_max"] = std::vector<double>(c.x_max.data(), c.x_max.data() + n);
+  j["x_norm_max"] = c.x_norm_max;
+  j["r_lower"] = c.r_lower;
+  j["gap"] = std::isfinite(c.gap) ? nlohmann::ordered_json(c.gap) : nlohmann::ordered_json();
+  j["N_upper"] = c.N_upper;
+  j["N_sampled"] = c.N_sampled;
+  j["floor_bound"] = c.floor_bound;
+  if (o.controller == NumericController::kDelayedHosmc) j["u_bar"] = c.u_bar;
+  j["boxes"] = c.boxes;
+  j["boxes_total"] = c.boxes_total;
+  j["bb_runs"] = c.bb_runs;
+  write_output(a.out, j.dump(2) + "\n", numeric_certificate_summary(c));
+  return 0;
+}
 
 }  // namespace
 
@@ -29,7 +120,7 @@ void register_certify(CLI::App& app, Action& run) {
   auto args = std::make_shared<CertifyArgs>();
   CLI::App* cert = app.add_subcommand("certify", "Theorem 3 certificate of a design file");
   cert->add_option("design", args->design_file, "design JSON file")->required();
-  cert->add_option("--chi", args->chi, "chi > 1")->required();
+  CLI::Option* chi_opt = cert->add_option("--chi", args->chi, "chi > 1");
   CLI::Option* d_opt =
       cert->add_option("--delta", args->delta, "Delta > 0 (default: design's, or 1)");
   cert->add_option("--rho", args->rho12, "rho1,rho2 overriding the design's")
@@ -38,15 +129,46 @@ void register_certify(CLI::App& app, Action& run) {
   cert->add_option("--out", args->out,
                    "write the certificate JSON here and the summary to stdout (default: the JSON "
                    "to stdout, the summary to stderr)");
-  CLI::Option* w_opt =
-      cert->add_option("--w-sup", args->w_sup,
-                       "sup |w|: also print the certified ultimate bound (with --delta-sup)");
-  CLI::Option* ds_opt =
-      cert->add_option("--delta-sup", args->delta_sup, "sup |delta| for the ultimate bound");
+  CLI::Option* w_opt = cert->add_option(
+      "--w-sup", args->w_box,
+      "sup |w|: also print the certified ultimate bound (with --delta-sup); with --numeric: "
+      "per component, one value or n comma-separated");
+  w_opt->delimiter(',');
+  CLI::Option* ds_opt = cert->add_option(
+      "--delta-sup", args->delta_box,
+      "sup |delta| for the ultimate bound; with --numeric: per component, 1 or n values");
+  ds_opt->delimiter(',');
+  cert->add_flag("--numeric", args->numeric,
+                 "the numeric certificate (branch and bound on the level sets of V)");
+  cert->add_option("--controller", args->controller, "with --numeric: hosmc | delayed");
+  CLI::Option* eta_opt = cert->add_option("--eta", args->eta, "with --numeric delayed: eta > 0");
+  CLI::Option* vmin_opt =
+      cert->add_option("--v-min", args->v_min, "with --numeric hosmc: V_min >= 0 (default 0)");
+  CLI::Option* dsup_opt = cert->add_option("--d-sup", args->d_sup, "with --numeric: sup |d|");
+  cert->add_option("--r-max", args->r_max,
+                   "with --numeric: the largest level searched (default 1e6)");
+  cert->add_option("--q", args->q,
+                   "with --numeric delayed: Razumikhin factor q >= 1 (default e^(chi-1))");
   CLI::Option* cu_opt =
       cert->add_option("--u-max", args->u_max,
                        "fail (exit 3, nothing written) when the a-priori control bound exceeds U");
-  cert->callback([args, d_opt, w_opt, ds_opt, cu_opt, &run] {
+  cert->callback([args, d_opt, w_opt, ds_opt, cu_opt, chi_opt, eta_opt, vmin_opt, dsup_opt, &run] {
+    if (args->numeric) {
+      run = [args, have_chi = chi_opt->count() > 0, have_eta = eta_opt->count() > 0,
+             have_vmin = vmin_opt->count() > 0, have_w = w_opt->count() > 0,
+             have_ds = ds_opt->count() > 0, have_d = dsup_opt->count() > 0] {
+        return run_numeric(*args, have_chi, have_eta, have_vmin, have_w, have_ds, have_d);
+      };
+      return;
+    }
+    if (chi_opt->count() == 0) throw CLI::RequiredError("--chi");
+    if (!args->controller.empty() || eta_opt->count() || vmin_opt->count() || dsup_opt->count())
+      throw CLI::ValidationError("--controller/--eta/--v-min/--d-sup", "need --numeric");
+    if (args->w_box.size() > 1 || args->delta_box.size() > 1)
+      throw CLI::ValidationError("--w-sup/--delta-sup",
+                                 "take one number (Euclidean) without --numeric");
+    if (!args->w_box.empty()) args->w_sup = args->w_box[0];
+    if (!args->delta_box.empty()) args->delta_sup = args->delta_box[0];
     run = [args, have_delta = d_opt->count() > 0,
            have_bound = w_opt->count() > 0 || ds_opt->count() > 0, have_u = cu_opt->count() > 0] {
       if (have_u) checked_number(args->u_max, "--u-max", NumberRange::positive());
@@ -96,14 +218,7 @@ void register_certify(CLI::App& app, Action& run) {
                       args->w_sup, args->delta_sup, b.V, b.x);
         summary += line;
       }
-      // The JSON alone on stdout (so that it can be piped), the summary beside it on stderr.
-      if (args->out.empty()) {
-        std::fputs(json.c_str(), stdout);
-        std::fputs(summary.c_str(), stderr);
-      } else {
-        write_file_atomically(args->out, json);
-        std::fputs(summary.c_str(), stdout);
-      }
+      write_output(args->out, json, summary);
       return 0;
     };
   });

@@ -1,0 +1,799 @@
+// The numeric ISS certificate (numeric_certificate.hpp; the argument: docs/certificate.md).
+// Rounding: every bound that the certificate relies on is computed in Boost.Interval with
+// outward rounding (rounded_arith_std switches the FPU mode per operation); -frounding-math keeps
+// the compiler from folding or moving operations across those switches.
+#pragma GCC optimize("rounding-math")
+
+#include "dhosmc/design/numeric_certificate.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <array>
+#include <boost/numeric/interval.hpp>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "dhosmc/error.hpp"
+#include "dhosmc/model/homogeneous_norm.hpp"
+
+namespace dhosmc {
+namespace {
+
+namespace bi = boost::numeric::interval_lib;
+using I = boost::numeric::interval<
+    double, bi::policies<bi::save_state<bi::rounded_arith_std<double>>, bi::checking_base<double>>>;
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr int kMaxCertOrder = 5;
+constexpr int kMaxDim = 2 * kMaxCertOrder + 2;
+
+double up(const I& x) {
+  return x.upper();
+}
+double down(const I& x) {
+  return x.lower();
+}
+I pw(const I& x, int k) {
+  return k == 0 ? I(1.0) : boost::numeric::pow(x, k);
+}
+double mag(const I& x) {
+  return std::max(std::abs(x.lower()), std::abs(x.upper()));
+}
+bool is_empty(const I& x) {
+  return !(x.lower() <= x.upper());
+}
+
+// xᵀPx over an interval vector, the diagonal by square() (no dependency there).
+template <class V>
+I quad(const Matrix& P, const V& x, int n) {
+  I s(0.0);
+  for (int i = 0; i < n; ++i) {
+    s += P(i, i) * boost::numeric::square(x[i]);
+    for (int j = i + 1; j < n; ++j) s += 2.0 * P(i, j) * (x[i] * x[j]);
+  }
+  return s;
+}
+
+using IMat = std::array<std::array<I, kMaxCertOrder>, kMaxCertOrder>;
+
+// The same with an interval matrix.
+template <class V>
+I quad(const IMat& P, const V& x, int n) {
+  I s(0.0);
+  for (int i = 0; i < n; ++i) {
+    s += P[i][i] * boost::numeric::square(x[i]);
+    for (int j = i + 1; j < n; ++j) s += 2.0 * P[i][j] * (x[i] * x[j]);
+  }
+  return s;
+}
+
+// X̃ ≈ P⁻¹ with a rigorous bound κ: |gᵀP⁻¹g − gᵀX̃g| ≤ κ|g|² for every g. With E = I − PX̃,
+// P⁻¹ = X̃(I − E)⁻¹, so P⁻¹ − X̃ = X̃E(I − E)⁻¹ and ‖·‖₂ ≤ ‖X̃‖_F θ/(1 − θ), θ = ‖E‖_F < 1.
+struct Inverse {
+  Matrix X;
+  double kappa = 0;
+};
+
+Inverse rigorous_inverse(const Matrix& P) {
+  const int n = static_cast<int>(P.rows());
+  Inverse r;
+  r.X = P.llt().solve(Matrix::Identity(n, n));
+  r.X = (0.5 * (r.X + r.X.transpose())).eval();
+  I theta2(0.0), x2(0.0);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      I e(i == j ? 1.0 : 0.0);
+      for (int k = 0; k < n; ++k) e -= I(P(i, k)) * r.X(k, j);
+      theta2 += boost::numeric::square(I(mag(e)));
+      x2 += boost::numeric::square(I(r.X(i, j)));
+    }
+  const I theta = boost::numeric::sqrt(I(up(theta2)));
+  if (!(up(theta) < 0.5))
+    raise_error(
+        NumericalError("the numeric certificate: P is too ill-conditioned to invert "
+                       "with a rigorous error bound"));
+  const I kappa = boost::numeric::sqrt(I(up(x2))) * I(up(theta)) / (1.0 - I(up(theta)));
+  r.kappa = up(kappa);
+  return r;
+}
+
+// A ⪰ 0 for every matrix in the interval matrix (lo, hi): interval Cholesky with every pivot's
+// lower end > 0 (so A ≻ 0).
+bool interval_positive_definite(const std::array<std::array<I, kMaxCertOrder>, kMaxCertOrder>& A,
+                                int n) {
+  std::array<std::array<I, kMaxCertOrder>, kMaxCertOrder> L;
+  for (int j = 0; j < n; ++j) {
+    I d = A[j][j];
+    for (int k = 0; k < j; ++k) d -= boost::numeric::square(L[j][k]);
+    if (!(d.lower() > 0.0)) return false;
+    L[j][j] = boost::numeric::sqrt(d);
+    for (int i = j + 1; i < n; ++i) {
+      I e = A[i][j];
+      for (int k = 0; k < j; ++k) e -= L[i][k] * L[j][k];
+      L[i][j] = e / L[j][j];
+    }
+  }
+  return true;
+}
+
+// {V ≤ 1} + box(ω) ⊂ {V ≤ s} (outer, s > 1): with ‖y‖_s = √(yᵀP_s y), P_s = D(s⁻¹)PD(s⁻¹)
+// (V(y) ≤ s ⟺ ‖y‖_s ≤ 1), the triangle inequality gives ‖z + ω‖_s ≤ a + b with
+// a² = max{zᵀP_s z : zᵀPz = 1} (< 1 for s > 1: the sets are nested) and b = max over the box's
+// vertices of ‖ω‖_s (a convex function's maximum over a box); a² ≤ μ is certified by
+// μP − P_s ≻ 0 (interval Cholesky). Inner (s < 1): V(z + ω) ≥ s for zᵀPz = 1 when
+// ‖z + ω‖_s ≥ a − b ≥ 1, a² = min{zᵀP_s z : zᵀPz = 1} ≥ μ certified by P_s − μP ≻ 0.
+bool sum_fits(const Matrix& P, const Vector& omega, double s, bool outer) {
+  const int n = static_cast<int>(omega.size());
+  std::array<I, kMaxCertOrder> sk;
+  for (int i = 0; i < n; ++i) sk[i] = pw(I(s), n - i);
+  IMat Ps, M;
+  Matrix Psd(n, n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      Ps[i][j] = I(P(i, j)) / (sk[i] * sk[j]);
+      Psd(i, j) = P(i, j) / (std::pow(s, n - i) * std::pow(s, n - j));
+    }
+  const Vector ev = Eigen::GeneralizedSelfAdjointEigenSolver<Matrix>(Psd, P, Eigen::EigenvaluesOnly)
+                        .eigenvalues();
+  double mu = outer ? ev.maxCoeff() * (1.0 + 1e-7) : ev.minCoeff() * (1.0 - 1e-7);
+  bool ok = false;
+  for (int attempt = 0; attempt < 4 && !ok; ++attempt) {
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j)
+        M[i][j] = outer ? mu * I(P(i, j)) - Ps[i][j] : Ps[i][j] - mu * I(P(i, j));
+    ok = interval_positive_definite(M, n);
+    mu *= outer ? 1.0 + 1e-6 * std::pow(10.0, attempt) : 1.0 - 1e-6 * std::pow(10.0, attempt);
+  }
+  if (!ok || !(mu > 0.0)) return false;
+  I bmax(0.0);
+  for (int c = 0; c < (1 << n); ++c) {
+    std::array<I, kMaxCertOrder> w;
+    for (int i = 0; i < n; ++i) w[i] = I((c >> i) & 1 ? omega[i] : -omega[i]);
+    bmax = I(std::max(bmax.upper(), quad(Ps, w, n).upper()));
+  }
+  if (outer) return up(boost::numeric::sqrt(I(mu)) + boost::numeric::sqrt(bmax)) <= 1.0;
+  return down(boost::numeric::sqrt(I(mu)) - boost::numeric::sqrt(bmax)) >= 1.0;
+}
+
+// The largest s < 1 found with V(z + ω) ≥ s on {V(z) = 1} (0 when none).
+double sum_norm_inf(const Matrix& P, const Vector& omega) {
+  if (omega.maxCoeff() <= 0.0) return 1.0;
+  double lo = 1.0 - 1e-3;
+  int guard = 0;
+  while (!sum_fits(P, omega, lo, false)) {
+    lo /= 2.0;
+    if (++guard > 60) return 0.0;
+  }
+  double hi = guard == 0 ? 1.0 : 2.0 * lo;
+  for (int it = 0; it < 30 && hi / lo > 1.0 + 1e-5; ++it) {
+    const double mid = std::sqrt(lo * hi);
+    (sum_fits(P, omega, mid, false) ? lo : hi) = mid;
+  }
+  return lo;
+}
+
+double sum_norm_sup_inv(const Matrix& P, const Vector& omega) {
+  if (omega.maxCoeff() <= 0.0) return 1.0;
+  double hi = 1.0 + 1e-3;
+  int guard = 0;
+  while (!sum_fits(P, omega, hi, true)) {
+    hi *= 2.0;
+    if (++guard > 60) return kInf;
+  }
+  double lo = guard == 0 ? 1.0 : hi / 2.0;
+  for (int it = 0; it < 30 && hi / lo > 1.0 + 1e-5; ++it) {
+    const double mid = std::sqrt(lo * hi);
+    (sum_fits(P, omega, mid, true) ? hi : lo) = mid;
+  }
+  return hi;
+}
+
+// ---- The level-set condition at one r_k ------------------------------------------------------
+
+struct Level {
+  double r = 0;
+  Vector omega, eps;  ///< ω̄_i ≥ r^{−(n−i+1)} w̄_i, ε̄_i ≥ r^{i−n} δ̄_i (1-based i)
+  double f_hi = 0;    ///< f = Ψ floor / r ∈ [0, f_hi]
+  double v_lo = 0, v_hi = 0;  ///< V(z + ω) ∈ [v_lo, v_hi] for V(z) = 1, ω in its box
+  double u_bar = 0;           ///< delayed: ū(q r)
+};
+
+struct Box {
+  std::array<double, kMaxDim> lo, hi;
+};
+
+// The coordinates of the branch and bound: z = T t with TᵀPT ≈ I and Tᵀ(P A_cl + A_clᵀP)T ≈ Λ
+// (A_cl = A + bK): t on the (near) unit sphere, the unperturbed 2zᵀPA_cl z = Σ λ_i t_i² without
+// dependency. T is a double matrix; G = TᵀPT, S = Tᵀ(PA_cl + A_clᵀP)T and PT are enclosed in
+// intervals, so z = Tt is exact in the argument and every z on ∂E is T t with tᵀGt = 1.
+struct Problem {
+  int n = 0;
+  Vector K;
+  Matrix P, T;
+  IMat G, S, PT;
+  Inverse inv;
+  Vector scale;  // √(P⁻¹)_ii (+κ): the half-extent of {zᵀPz ≤ 1} along e_i
+  double t_bound = 1.0;
+  const HomogeneousNorm* norm = nullptr;
+};
+
+void setup_coordinates(Problem& p) {
+  const int n = p.n;
+  const Matrix U = p.P.llt().matrixU();
+  const Matrix Uinv = U.triangularView<Eigen::Upper>().solve(Matrix::Identity(n, n));
+  Matrix Acl = Matrix::Zero(n, n);
+  for (int i = 0; i + 1 < n; ++i) Acl(i, i + 1) = 1.0;
+  Acl.row(n - 1) += p.K.transpose();
+  const Matrix Mcl = p.P * Acl + Acl.transpose() * p.P;
+  const Matrix C = Uinv.transpose() * Mcl * Uinv;
+  Eigen::SelfAdjointEigenSolver<Matrix> es(0.5 * (C + C.transpose()));
+  p.T = Uinv * es.eigenvectors();
+  // Interval enclosures: PT, G = TᵀPT, M_cl exactly, S = TᵀM_cl T.
+  IMat Mi;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      I m(0.0);
+      // (PA)_ij = P_{i,j−1}; (A_clᵀP)_ij = (PA_cl)_ji; (P b K)_ij = P_{i,n−1} K_j
+      if (j >= 1) m += p.P(i, j - 1);
+      if (i >= 1) m += p.P(j, i - 1);
+      m += I(p.P(i, n - 1)) * p.K[j] + I(p.P(j, n - 1)) * p.K[i];
+      Mi[i][j] = m;
+      I pt(0.0);
+      for (int k = 0; k < n; ++k) pt += I(p.P(i, k)) * p.T(k, j);
+      p.PT[i][j] = pt;
+    }
+  for (int a = 0; a < n; ++a)
+    for (int b = 0; b < n; ++b) {
+      I g(0.0), s(0.0);
+      for (int i = 0; i < n; ++i) {
+        g += I(p.T(i, a)) * p.PT[i][b];
+        I mt(0.0);
+        for (int j = 0; j < n; ++j) mt += Mi[i][j] * p.T(j, b);
+        s += I(p.T(i, a)) * mt;
+      }
+      p.G[a][b] = g;
+      p.S[a][b] = s;
+    }
+  // |t|² ≤ 1/λmin(G) on tᵀGt = 1; λmin(G) ≥ 1 − ‖G − I‖_F.
+  I e2(0.0);
+  for (int a = 0; a < n; ++a)
+    for (int b = 0; b < n; ++b)
+      e2 += boost::numeric::square(I(mag(p.G[a][b] - (a == b ? 1.0 : 0.0))));
+  const I e = boost::numeric::sqrt(I(up(e2)));
+  if (!(up(e) < 0.5))
+    raise_error(
+        NumericalError("the numeric certificate: the coordinates z = Tt are too "
+                       "inaccurate (P ill-conditioned)"));
+  p.t_bound = up(boost::numeric::sqrt(1.0 / (1.0 - I(up(e))))) * (1.0 + 1e-12);
+}
+
+struct BbResult {
+  bool certified = false;
+  long boxes = 0;
+  double N_upper = -kInf;
+};
+
+template <class V>
+void z_of_t(const Problem& p, const V& t, std::array<I, kMaxCertOrder>& Z) {
+  for (int i = 0; i < p.n; ++i) {
+    I z(0.0);
+    for (int j = 0; j < p.n; ++j) z += p.T(i, j) * t[j];
+    Z[i] = z;
+  }
+}
+
+// N over a box of (t, Δ, ρ), ẑ = z + Δ, maximised over |d| ≤ d̄, |ε_i| ≤ ε̄_i:
+//   N = tᵀSt + 2g[K(D(ρ) − I)ẑ + KΔ] + 2|g| d̄ + Σ 2|(Pz)_i| ε̄_i,  g = (Pz)_n
+// (2zᵀPAz + 2g K D(ρ)ẑ = 2zᵀPA_cl z + 2g(K D(ρ)ẑ − Kz), Kz cancelled exactly).
+I numerator(const Problem& p, const std::array<I, kMaxCertOrder>& t,
+            const std::array<I, kMaxCertOrder>& D, const I& R, const Vector& eps, double d_bar) {
+  const int n = p.n;
+  I N = quad(p.S, t, n);
+  std::array<I, kMaxCertOrder> Z, Pz;
+  z_of_t(p, t, Z);
+  for (int i = 0; i < n; ++i) {
+    I s(0.0);
+    for (int j = 0; j < n; ++j) s += p.PT[i][j] * t[j];
+    Pz[i] = s;
+  }
+  const I& g = Pz[n - 1];
+  I du(0.0);
+  for (int i = 0; i < n; ++i) du += p.K[i] * ((pw(R, n - i) - 1.0) * (Z[i] + D[i]) + D[i]);
+  N += 2.0 * g * du + 2.0 * I(mag(g)) * d_bar;
+  for (int i = 0; i < n; ++i)
+    if (eps[i] != 0.0) N += 2.0 * I(mag(Pz[i])) * eps[i];
+  return N;
+}
+
+// N at a point, directly from its definition 2zᵀP[Az + b(K D(ρ)ẑ + d) + ε] (double).
+double numerator_double(const Problem& p, const double* z, const double* zh, double rho,
+                        const Vector& eps, double d_bar) {
+  const int n = p.n;
+  double pz[kMaxCertOrder];
+  for (int i = 0; i < n; ++i) {
+    pz[i] = 0;
+    for (int j = 0; j < n; ++j) pz[i] += p.P(i, j) * z[j];
+  }
+  double t = 0;
+  for (int i = 0; i + 1 < n; ++i) t += 2.0 * pz[i] * z[i + 1];
+  double u = 0;
+  for (int i = 0; i < n; ++i) u += p.K[i] * std::pow(rho, n - i) * zh[i];
+  t += 2.0 * pz[n - 1] * u + 2.0 * std::abs(pz[n - 1]) * d_bar;
+  for (int i = 0; i < n; ++i) t += 2.0 * std::abs(pz[i]) * eps[i];
+  return t;
+}
+
+// N at the point (z ∈ ∂E, ω) for the floors f (double arithmetic), d = 0; the largest.
+double point_value(const Problem& p, const double* z, const double* omega, const Level& L,
+                   const double* floors, int nfloors) {
+  const int n = p.n;
+  Vector y(n);
+  for (int i = 0; i < n; ++i) y[i] = z[i] + omega[i];
+  const double v = (*p.norm)(y);
+  if (!(v > 0.0) || !std::isfinite(v)) return -kInf;
+  double zh[kMaxCertOrder];
+  for (int i = 0; i < n; ++i) zh[i] = y[i] / std::pow(v, n - i);
+  double best = -kInf;
+  for (int k = 0; k < nfloors; ++k) {
+    const double rho = floors[k] > v ? v / floors[k] : 1.0;
+    best = std::max(best, numerator_double(p, z, zh, rho, L.eps, 0.0));
+  }
+  return best;
+}
+
+// Contracts the box by ω = D(v)(z + Δ) − z ∈ box(ω̄), tᵀGt = 1, ẑᵀPẑ = 1 and ρ ≥ min(1, v/f_hi);
+// false when the box holds no admissible point.
+bool contract(const Problem& p, const Level& L, Box& b) {
+  const int n = p.n;
+  const int iv = 2 * n, ir = 2 * n + 1;
+  std::array<I, kMaxCertOrder> t, Z, D;
+  for (int i = 0; i < n; ++i) t[i] = I(b.lo[i], b.hi[i]);
+  const I qt = quad(p.G, t, n);
+  if (qt.lower() > 1.0 || qt.upper() < 1.0) return false;
+  z_of_t(p, t, Z);
+  for (int pass = 0; pass < 2; ++pass) {
+    for (int i = 0; i < n; ++i) {
+      const int k = n - i;
+      const I Vk = pw(I(b.lo[iv], b.hi[iv]), k);
+      const I W(-L.omega[i], L.omega[i]);
+      I Di(b.lo[n + i], b.hi[n + i]);
+      if (Vk.lower() > 0.0) {
+        // v^k(z_i + Δ_i) − z_i ∈ W ⟺ Δ_i ∈ W/v^k + (v^{−k} − 1) z_i
+        const I inv = 1.0 / Vk;
+        Di = boost::numeric::intersect(Di, W * inv + (inv - 1.0) * Z[i]);
+        if (is_empty(Di)) return false;
+        b.lo[n + i] = Di.lower(), b.hi[n + i] = Di.upper();
+      }
+      const I Zh = Z[i] + Di;
+      if (Zh.lower() > 0.0 || Zh.upper() < 0.0) {
+        const I Tk = (W + Z[i]) / Zh;  // v^k
+        if (Tk.upper() < 0.0) return false;
+        double tlo = std::max(0.0, Tk.lower()), thi = Tk.upper();
+        if (k > 1) {  // v ∈ [tlo^{1/k}, thi^{1/k}], widened by far more than pow's error
+          tlo = std::pow(tlo, 1.0 / k) * (1.0 - 1e-12);
+          thi = std::pow(thi, 1.0 / k) * (1.0 + 1e-12);
+        }
+        b.lo[iv] = std::max(b.lo[iv], tlo);
+        b.hi[iv] = std::min(b.hi[iv], thi);
+        if (b.lo[iv] > b.hi[iv]) return false;
+      }
+    }
+  }
+  // ẑᵀPẑ = 1 with zᵀPz = 1: 2(Pz)ᵀΔ + ΔᵀPΔ = 0.
+  for (int i = 0; i < n; ++i) D[i] = I(b.lo[n + i], b.hi[n + i]);
+  I lin(0.0);
+  for (int i = 0; i < n; ++i) {
+    I s(0.0);
+    for (int j = 0; j < n; ++j) s += p.PT[i][j] * t[j];
+    lin += s * D[i];
+  }
+  const I diff = 2.0 * lin + quad(p.P, D, n);
+  if (diff.lower() > 0.0 || diff.upper() < 0.0) return false;
+  if (L.f_hi > 0.0) {
+    const double rmin = std::min(1.0, down(I(b.lo[iv]) / L.f_hi));
+    b.lo[ir] = std::max(b.lo[ir], rmin);
+    if (b.lo[ir] > b.hi[ir]) return false;
+  }
+  return true;
+}
+
+// Does the box hold a (double-arithmetic) point with N ≥ 0? Its centre, made admissible.
+bool box_counterexample(const Problem& p, const Level& L, const Box& b, double d_bar) {
+  const int n = p.n;
+  Vector t(n), D(n);
+  for (int i = 0; i < n; ++i)
+    t[i] = 0.5 * (b.lo[i] + b.hi[i]), D[i] = 0.5 * (b.lo[n + i] + b.hi[n + i]);
+  Vector z = p.T * t;
+  const double qz = z.dot(p.P * z);
+  if (!(qz > 0)) return false;
+  z /= std::sqrt(qz);
+  const double v = 0.5 * (b.lo[2 * n] + b.hi[2 * n]);
+  double omega[kMaxCertOrder];
+  for (int i = 0; i < n; ++i)
+    omega[i] = std::clamp(std::pow(v, n - i) * (z[i] + D[i]) - z[i], -L.omega[i], L.omega[i]);
+  const double floors[2] = {0.0, L.f_hi};
+  const double N = point_value(p, z.data(), omega, L, floors, 2);
+  const double g = (p.P.row(n - 1) * z)(0);
+  return N + 2.0 * std::abs(g) * d_bar >= 0.0;
+}
+
+BbResult branch_and_bound(const Problem& p, const Level& L, double d_bar, long budget) {
+  const int n = p.n;
+  const int dim = 2 * n + 2;
+  BbResult res;
+  Box b0;
+  for (int i = 0; i < n; ++i) {
+    b0.lo[i] = -p.t_bound, b0.hi[i] = p.t_bound;
+    b0.lo[n + i] = -2.0 * p.scale[i], b0.hi[n + i] = 2.0 * p.scale[i];
+  }
+  b0.lo[2 * n] = L.v_lo;
+  b0.hi[2 * n] = L.v_hi;
+  b0.lo[2 * n + 1] = L.f_hi > 0.0 ? 0.0 : 1.0;
+  b0.hi[2 * n + 1] = 1.0;
+  // Split the coordinate widest relative to its width after the first contraction (the ranges
+  // of Δ and v shrink with the perturbations; a fixed scale would never split them).
+  if (!contract(p, L, b0)) {
+    res.certified = true;
+    return res;
+  }
+  std::array<double, kMaxDim> sc;
+  for (int i = 0; i < dim; ++i) {
+    const double w0 = b0.hi[i] - b0.lo[i];
+    sc[i] = w0 > 0.0 ? 1.0 / w0 : 0.0;
+  }
+  std::vector<Box> stack{b0};
+  while (!stack.empty()) {
+    Box b = stack.back();
+    stack.pop_back();
+    if (++res.boxes > budget) return res;
+    if (!contract(p, L, b)) continue;
+    std::array<I, kMaxCertOrder> t, D;
+    for (int i = 0; i < n; ++i) t[i] = I(b.lo[i], b.hi[i]), D[i] = I(b.lo[n + i], b.hi[n + i]);
+    const double N = up(numerator(p, t, D, I(b.lo[2 * n + 1], b.hi[2 * n + 1]), L.eps, d_bar));
+    if (N < 0.0) {
+      res.N_upper = std::max(res.N_upper, N);
+      continue;
+    }
+    if (box_counterexample(p, L, b, d_bar)) return res;
+    int k = 0;
+    double w = -1;
+    for (int i = 0; i < dim; ++i) {
+      const double wi = (b.hi[i] - b.lo[i]) * sc[i];
+      if (wi > w) w = wi, k = i;
+    }
+    if (w < 1e-9) return res;
+    Box a = b, c = b;
+    a.hi[k] = c.lo[k] = 0.5 * (b.lo[k] + b.hi[k]);
+    stack.push_back(a);
+    stack.push_back(c);
+  }
+  res.certified = true;
+  return res;
+}
+
+struct Solver {
+  Problem p;
+  NumericCertificateOptions o;
+  HomogeneousNorm norm;
+  double e1chi_up = 1.0;  // ≥ e^{1−χ}
+  long boxes_total = 0;
+  int runs = 0;
+
+  Solver(const Vector& K, const Matrix& P, const NumericCertificateOptions& opt) : o(opt), norm(P) {
+    p.n = static_cast<int>(P.rows());
+    p.K = K;
+    p.P = P;
+    p.inv = rigorous_inverse(P);
+    p.scale.resize(p.n);
+    for (int i = 0; i < p.n; ++i)
+      p.scale[i] = up(boost::numeric::sqrt(I(p.inv.X(i, i)) + p.inv.kappa)) * (1.0 + 1e-9);
+    p.norm = &norm;
+    setup_coordinates(p);
+    if (o.controller == NumericController::kDelayedHosmc)
+      e1chi_up = std::nextafter(std::nextafter(std::exp(1.0 - o.chi), kInf), kInf);
+  }
+
+  Vector omega_at(double r) const {
+    Vector w(p.n);
+    for (int i = 0; i < p.n; ++i) w[i] = up(I(o.w_sup[i]) / pw(I(r), p.n - i));
+    return w;
+  }
+
+  Level level(double r) const {
+    const int n = p.n;
+    Level L;
+    L.r = r;
+    L.omega = omega_at(r);
+    L.eps.resize(n);
+    for (int i = 0; i < n; ++i) L.eps[i] = up(I(o.delta_sup[i]) / pw(I(r), n - 1 - i));
+    L.v_hi = sum_norm_sup_inv(p.P, L.omega);
+    L.v_lo = sum_norm_inf(p.P, L.omega);
+    if (o.controller == NumericController::kHosmc) {
+      L.f_hi = o.v_min > 0.0 ? up(I(o.v_min) / r) : 0.0;
+    } else {
+      L.u_bar = sum_norm_sup_inv(p.P, omega_at(o.q * r));
+      L.f_hi = up(I(e1chi_up) * o.q * L.u_bar);
+    }
+    return L;
+  }
+
+  BbResult bb(double r) {
+    const Level L = level(r);
+    BbResult res;
+    if (!std::isfinite(L.v_hi) || !std::isfinite(L.f_hi)) return res;
+    res = branch_and_bound(p, L, o.d_sup, o.box_budget);
+    if (std::getenv("DHOSMC_NC_DEBUG"))
+      std::fprintf(stderr, "bb r=%g f=%g vhi=%g cert=%d boxes=%ld N=%g\n", r, L.f_hi, L.v_hi,
+                   res.certified, res.boxes, res.N_upper);
+    boxes_total += res.boxes;
+    ++runs;
+    return res;
+  }
+
+  // The largest N over sampled points at exactly the level r: z uniform on ∂E's sphere image,
+  // ω at the 2ⁿ corners and 8 random points of its box, the worst d and δ, Ψ's floors.
+  double sampled(double r, int samples) const {
+    const int n = p.n;
+    const Level L = level(r);
+    std::mt19937 gen(o.seed);
+    std::normal_distribution<double> nd;
+    std::uniform_real_distribution<double> ud(-1.0, 1.0);
+    const Matrix U = p.P.llt().matrixU();  // P = UᵀU: z = U⁻¹s, |s| = 1 ⇒ zᵀPz = 1
+    double floors[2] = {0.0, L.f_hi};
+    if (o.controller == NumericController::kHosmc) floors[0] = floors[1];
+    double best = -kInf;
+    Vector s(n), z(n);
+    double omega[kMaxCertOrder];
+    for (int k = 0; k < samples; ++k) {
+      for (int i = 0; i < n; ++i) s[i] = nd(gen);
+      s.normalize();
+      z = U.triangularView<Eigen::Upper>().solve(s);
+      double g[kMaxCertOrder];
+      for (int i = 0; i < n; ++i) g[i] = (p.P.row(i) * z)(0);
+      const double dterm = 2.0 * std::abs(g[n - 1]) * o.d_sup;
+      for (int c = 0; c < (1 << n) + 8; ++c) {
+        for (int i = 0; i < n; ++i)
+          omega[i] = L.omega[i] * (c < (1 << n) ? ((c >> i) & 1 ? 1.0 : -1.0) : ud(gen));
+        best = std::max(best, point_value(p, z.data(), omega, L, floors, 2) + dterm);
+      }
+    }
+    return best;
+  }
+};
+
+void check_sups(const Vector& v, int n, const char* name) {
+  if (v.size() != n)
+    raise_error(InputError(std::string(name) + " has " + std::to_string(v.size()) +
+                           " entries, expected " + std::to_string(n)));
+  for (int i = 0; i < n; ++i)
+    if (!(v[i] >= 0.0) || !std::isfinite(v[i]))
+      raise_error(InputError(std::string(name) + " must be finite and >= 0"));
+}
+
+}  // namespace
+
+NumericCertificate numeric_certificate(const Vector& K, const Matrix& P,
+                                       const NumericCertificateOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const HomogeneousNorm check(P);  // P ≻ 0, PG + GP ≻ 0, square, symmetric
+  const int n = check.order();
+  if (n > kMaxCertOrder)
+    raise_error(InputError("the numeric certificate handles n <= " + std::to_string(kMaxCertOrder) +
+                           ", got n = " + std::to_string(n)));
+  if (K.size() != n || !K.allFinite())
+    raise_error(InputError("K must have " + std::to_string(n) + " finite entries"));
+  NumericCertificateOptions o = options;
+  check_sups(o.w_sup, n, "w_sup");
+  check_sups(o.delta_sup, n, "delta_sup");
+  if (!(o.d_sup >= 0.0) || !std::isfinite(o.d_sup))
+    raise_error(InputError("d_sup must be finite and >= 0"));
+  if (!(o.r_max > 0.0) || !std::isfinite(o.r_max)) raise_error(InputError("r_max must be > 0"));
+  if (!(o.rel_tol > 0.0) || !(o.rel_tol < 1.0))
+    raise_error(InputError("rel_tol must be in (0, 1)"));
+  if (o.controller == NumericController::kHosmc) {
+    if (!(o.v_min >= 0.0) || !std::isfinite(o.v_min))
+      raise_error(InputError("v_min must be finite and >= 0"));
+  } else {
+    if (!(o.chi > 1.0) || !std::isfinite(o.chi)) raise_error(InputError("chi must be > 1"));
+    if (!(o.eta > 0.0) || !std::isfinite(o.eta)) raise_error(InputError("eta must be > 0"));
+    if (o.q == 0.0) o.q = std::exp(o.chi - 1.0);
+    if (!(o.q >= 1.0) || !std::isfinite(o.q)) raise_error(InputError("q must be >= 1"));
+  }
+
+  Solver S(K, P, o);
+  NumericCertificate c;
+  c.n = n;
+  c.q = o.q;
+  auto finish = [&](NumericCertificate& r) -> NumericCertificate& {
+    r.boxes_total = S.boxes_total;
+    r.bb_runs = S.runs;
+    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return r;
+  };
+
+  BbResult top = S.bb(o.r_max);
+  if (!top.certified) {
+    c.reason =
+        "not ISS-certified at that size: the level sets are not proven decreasing even at "
+        "V = r_max = " +
+        std::to_string(o.r_max) +
+        " (at large V only d_sup and delta_sup_n remain: they are not dominated)";
+    return finish(c);
+  }
+  // Sampled descent: the largest level (by factors of 2) with a sampled point N ≥ 0.
+
+  double lo = 0.0, hi = o.r_max;
+  BbResult hi_res = top;
+  for (double r = o.r_max / 2.0; r > o.r_max * 1e-15; r /= 2.0) {
+    if (S.sampled(r, o.samples) >= 0.0) {
+      lo = r;
+      break;
+    }
+  }
+  if (lo == 0.0) {
+    // No sampled failure: walk the branch and bound down.
+    for (double r = o.r_max / 16.0; r > o.r_max * 1e-15; r /= 16.0) {
+      BbResult b = S.bb(r);
+      if (!b.certified) {
+        lo = r;
+        break;
+      }
+      hi = r, hi_res = b;
+    }
+  } else {
+    c.r_lower = lo;
+    for (hi = 2.0 * lo; hi < o.r_max; hi *= 2.0) {
+      hi_res = S.bb(hi);
+      if (hi_res.certified) break;
+      lo = hi;
+    }
+    if (hi >= o.r_max) hi = o.r_max, hi_res = top;
+  }
+  while (lo > 0.0 && hi / lo > 1.0 + o.rel_tol) {
+    const double mid = std::sqrt(lo * hi);
+    if (S.sampled(mid, o.samples) >= 0.0) {
+      lo = mid;
+      c.r_lower = std::max(c.r_lower, mid);
+      continue;
+    }
+    BbResult b = S.bb(mid);
+    if (b.certified)
+      hi = mid, hi_res = b;
+    else
+      lo = mid;
+  }
+  c.certified = true;
+  c.r_star = hi;
+  c.boxes = hi_res.boxes;
+  c.N_upper = hi_res.N_upper;
+  c.N_sampled = S.sampled(hi, o.samples);
+  c.gap = c.r_lower > 0.0 ? c.r_star / c.r_lower : kInf;
+  const Level L = S.level(hi);
+  c.floor_bound = L.f_hi;
+  c.u_bar = L.u_bar;
+  // Extents of {V ≤ r*} = D(r*){zᵀPz ≤ 1}, with X̃'s error bound κ.
+  const double kappa = S.p.inv.kappa;
+  c.x_max.resize(n);
+  Matrix DXD(n, n);
+  double dmax = 0;
+  for (int i = 0; i < n; ++i) {
+    const double ri = std::pow(hi, n - i);
+    dmax = std::max(dmax, ri);
+    c.x_max[i] = up(boost::numeric::sqrt(I(S.p.inv.X(i, i)) + kappa) * pw(I(hi), n - i));
+    for (int j = 0; j < n; ++j) DXD(i, j) = ri * S.p.inv.X(i, j) * std::pow(hi, n - j);
+  }
+  const double lmax =
+      Eigen::SelfAdjointEigenSolver<Matrix>(DXD, Eigen::EigenvaluesOnly).eigenvalues().maxCoeff();
+  // Eigenvalue error ≤ ~n·ε‖DXD‖ (backward stable), widened generously, plus κ·max D².
+  c.x_norm_max = std::sqrt(lmax * (1.0 + 1e-10) + kappa * dmax * dmax) * (1.0 + 1e-12);
+  return finish(c);
+}
+
+std::string numeric_certificate_summary(const NumericCertificate& c) {
+  char buf[1024];
+  if (!c.certified) {
+    std::snprintf(buf, sizeof buf, "numeric certificate: NOT certified: %s\n", c.reason.c_str());
+    return buf;
+  }
+  std::string s;
+  std::snprintf(buf, sizeof buf,
+                "numeric certificate (continuous-time loop): limsup V <= r* = %.6g, limsup |x| <= "
+                "%.6g\n  max |x_i| on {V <= r*}:",
+                c.r_star, c.x_norm_max);
+  s += buf;
+  for (int i = 0; i < c.x_max.size(); ++i) {
+    std::snprintf(buf, sizeof buf, " %.6g", c.x_max[i]);
+    s += buf;
+  }
+  std::snprintf(
+      buf, sizeof buf,
+      "\n  sampled lower level r = %.6g (gap r*/r = %.4g); at r*: sup N <= %.6g "
+      "(certified), sampled max %.6g\n  branch and bound: %ld boxes at r*, %ld in %d runs, "
+      "%.3g s\n",
+      c.r_lower, c.gap, c.N_upper, c.N_sampled, c.boxes, c.boxes_total, c.bb_runs, c.seconds);
+  s += buf;
+  return s;
+}
+
+namespace numeric_certificate_detail {
+
+Range enclose_norm(const Matrix& P, const Vector& lo, const Vector& hi) {
+  const int n = static_cast<int>(P.rows());
+  std::array<I, kMaxCertOrder> Y;
+  for (int i = 0; i < n; ++i) Y[i] = I(lo[i], hi[i]);
+  auto Q = [&](double s) {
+    std::array<I, kMaxCertOrder> W;
+    for (int i = 0; i < n; ++i) W[i] = Y[i] / pw(I(s), n - i);
+    return quad(P, W, n) - 1.0;
+  };
+  Range r;
+  // Upper: V(y) ≤ s for all y in the box when sup Q(s, ·) ≤ 0.
+  double a = 1.0;
+  while (Q(a).upper() > 0.0) a *= 2.0;
+  double b = a;
+  while (b > 1e-300 && Q(b / 2.0).upper() <= 0.0) b /= 2.0;
+  double l = b / 2.0, h = b;  // Q(l) fails, Q(h) passes
+  for (int it = 0; it < 60; ++it) {
+    const double m = 0.5 * (l + h);
+    (Q(m).upper() <= 0.0 ? h : l) = m;
+  }
+  r.hi = h;
+  // Lower: V(y) > s for all y in the box when inf Q(s, ·) > 0.
+  double s = h;
+  while (s > 1e-300 && !(Q(s).lower() > 0.0)) s /= 2.0;
+  if (!(Q(s).lower() > 0.0)) {
+    r.lo = 0.0;
+    return r;
+  }
+  l = s, h = 2.0 * s;  // Q(l) passes (lower > 0), Q(h) not known
+  for (int it = 0; it < 60; ++it) {
+    const double m = 0.5 * (l + h);
+    (Q(m).lower() > 0.0 ? l : h) = m;
+  }
+  r.lo = l;
+  return r;
+}
+
+double sum_norm_sup(const Matrix& P, const Vector& omega) {
+  return sum_norm_sup_inv(P, omega);
+}
+
+Matrix coordinates(const Vector& K, const Matrix& P) {
+  Problem p;
+  p.n = static_cast<int>(P.rows());
+  p.K = K;
+  p.P = P;
+  setup_coordinates(p);
+  return p.T;
+}
+
+double numerator_upper(const Vector& K, const Matrix& P, const Vector& t_lo, const Vector& t_hi,
+                       const Vector& D_lo, const Vector& D_hi, double rho_lo, double rho_hi,
+                       const Vector& eps_bar, double d_bar) {
+  Problem p;
+  p.n = static_cast<int>(P.rows());
+  p.K = K;
+  p.P = P;
+  setup_coordinates(p);
+  std::array<I, kMaxCertOrder> t, D;
+  for (int i = 0; i < p.n; ++i) t[i] = I(t_lo[i], t_hi[i]), D[i] = I(D_lo[i], D_hi[i]);
+  return up(numerator(p, t, D, I(rho_lo, rho_hi), eps_bar, d_bar));
+}
+
+double numerator_point(const Vector& K, const Matrix& P, const Vector& z, const Vector& zh,
+                       double rho, const Vector& eps_bar, double d_bar) {
+  Problem p;
+  p.n = static_cast<int>(P.rows());
+  p.K = K;
+  p.P = P;
+  return numerator_double(p, z.data(), zh.data(), rho, eps_bar, d_bar);
+}
+
+}  // namespace numeric_certificate_detail
+}  // namespace dhosmc
