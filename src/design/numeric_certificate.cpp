@@ -161,37 +161,33 @@ bool sum_fits(const Matrix& P, const Vector& omega, double s, bool outer) {
   return down(boost::numeric::sqrt(I(mu)) - boost::numeric::sqrt(bmax)) >= 1.0;
 }
 
-// The largest s < 1 found with V(z + ω) ≥ s on {V(z) = 1} (0 when none).
-double sum_norm_inf(const Matrix& P, const Vector& omega) {
+// The largest s < 1 found with V(z + ω) ≥ s on {V(z) = 1} (0 when none), and the smallest
+// s > 1 with {V ≤ 1} + box(ω) ⊂ {V ≤ s} (+inf when none): bisection on e = |s − 1| in log scale
+// (to 0.1 % of e, which is what the branch and bound needs of ρ = v/f near 1).
+double sum_norm_bound(const Matrix& P, const Vector& omega, bool outer) {
   if (omega.maxCoeff() <= 0.0) return 1.0;
-  double lo = 1.0 - 1e-3;
-  int guard = 0;
-  while (!sum_fits(P, omega, lo, false)) {
-    lo /= 2.0;
-    if (++guard > 60) return 0.0;
+  const double sign = outer ? 1.0 : -1.0;
+  auto fits = [&](double e) { return sum_fits(P, omega, 1.0 + sign * e, outer); };
+  double e_hi = 1e-14;
+  while (!fits(e_hi)) {
+    e_hi *= 4.0;
+    if (outer ? e_hi > 1e30 : e_hi >= 1.0) return outer ? kInf : 0.0;
   }
-  double hi = guard == 0 ? 1.0 : 2.0 * lo;
-  for (int it = 0; it < 30 && hi / lo > 1.0 + 1e-5; ++it) {
-    const double mid = std::sqrt(lo * hi);
-    (sum_fits(P, omega, mid, false) ? lo : hi) = mid;
+  double e_lo = e_hi / 4.0;
+  if (e_hi == 1e-14) return 1.0 + sign * e_hi;
+  for (int it = 0; it < 40 && e_hi / e_lo > 1.001; ++it) {
+    const double mid = std::sqrt(e_lo * e_hi);
+    (fits(mid) ? e_hi : e_lo) = mid;
   }
-  return lo;
+  return 1.0 + sign * e_hi;
+}
+
+double sum_norm_inf(const Matrix& P, const Vector& omega) {
+  return sum_norm_bound(P, omega, false);
 }
 
 double sum_norm_sup_inv(const Matrix& P, const Vector& omega) {
-  if (omega.maxCoeff() <= 0.0) return 1.0;
-  double hi = 1.0 + 1e-3;
-  int guard = 0;
-  while (!sum_fits(P, omega, hi, true)) {
-    hi *= 2.0;
-    if (++guard > 60) return kInf;
-  }
-  double lo = guard == 0 ? 1.0 : hi / 2.0;
-  for (int it = 0; it < 30 && hi / lo > 1.0 + 1e-5; ++it) {
-    const double mid = std::sqrt(lo * hi);
-    (sum_fits(P, omega, mid, true) ? hi : lo) = mid;
-  }
-  return hi;
+  return sum_norm_bound(P, omega, true);
 }
 
 // ---- The level-set condition at one r_k ------------------------------------------------------
