@@ -311,7 +311,7 @@ I numerator(const Problem& p, const std::array<I, kMaxCertOrder>& t,
 double numerator_double(const Problem& p, const double* z, const double* zh, double rho,
                         const Vector& eps, double d_bar) {
   const int n = p.n;
-  double pz[kMaxCertOrder];
+  double pz[kMaxCertOrder] = {};
   for (int i = 0; i < n; ++i) {
     pz[i] = 0;
     for (int j = 0; j < n; ++j) pz[i] += p.P(i, j) * z[j];
