@@ -149,7 +149,8 @@ std::vector<ControllerParameter> make_table() {
       });
   add("design", ParameterType::kDesign, any, 0, 0, {}, ilf,
       "a design supplying K and P, exclusive with them (TOML: a design file, relative to the "
-      "scenario file; Python: a dict of design_homogeneous/design_lmi or a path; Octave: a "
+      "scenario file, or \"inline\": the scenario's [design] table; Python: a dict of "
+      "design_homogeneous/design_lmi or a path; Octave: a "
       "struct of dhosmc_design_* or a path)",
       "", std::string("design.json"), nullptr);
   add("discretization", choice, any, 0, 0, {"explicit", "semi-implicit", "consistent"}, ilf,

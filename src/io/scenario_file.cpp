@@ -8,11 +8,14 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <mutex>
 #include <sstream>
 #include <stdexcept>
 
 #include "dhosmc/analysis/controller_design.hpp"
 #include "dhosmc/control/controller_parameters.hpp"
+#include "dhosmc/design/homogeneous_design.hpp"
+#include "dhosmc/design/lmi_design.hpp"
 #include "dhosmc/design/lqr.hpp"
 #include "dhosmc/design/plant_transform.hpp"
 #include "dhosmc/error.hpp"
@@ -27,8 +30,9 @@ namespace {
 
 // ---- schema ------------------------------------------------------------------------------------
 
-const std::vector<std::string> kTopLevel{"plant",    "signals", "simulation", "output",
-                                         "actuator", "sensor",  "reference",  "controller"};
+const std::vector<std::string> kTopLevel{"plant",     "signals",  "simulation",
+                                         "output",    "actuator", "sensor",
+                                         "reference", "design",   "controller"};
 
 const std::map<std::string, std::vector<std::string>>& section_keys() {
   static const std::map<std::string, std::vector<std::string>> keys{
@@ -39,6 +43,7 @@ const std::map<std::string, std::vector<std::string>>& section_keys() {
       {"actuator", {"u_max", "rate_max", "delay_samples"}},
       {"sensor", {"quantization"}},
       {"reference", {"r", "derivatives", "differentiator", "L"}},
+      {"design", {"method", "rho", "rho1", "rho2", "delta", "objective", "time_limit"}},
   };
   return keys;
 }
@@ -311,6 +316,16 @@ void apply_override(toml::table& root, const std::string& text) {
     target = ctl.get("observer")->as_table();
     if (target == nullptr) throw InputError(where + ": observer must be a table");
     leaf = parts[3];
+  } else if (parts.size() == 4 && parts[0] == "controller" && parts[2] == "design" &&
+             contains(section_keys().at("design"), parts[3])) {
+    // controller.<sel>.design.<key>: the controller's own design table (created if absent).
+    toml::table& ctl = select_controller(root, parts[1], where);
+    if (!ctl.contains("design")) ctl.insert("design", toml::table{});
+    target = ctl.get("design")->as_table();
+    if (target == nullptr)
+      throw InputError(where + ": controller." + parts[1] +
+                       ".design is not a table (design = {method = …}) here");
+    leaf = parts[3];
   } else {
     std::vector<std::string> candidates;
     for (const auto& [s, keys] : sections)
@@ -375,9 +390,121 @@ std::vector<std::string> keys_of(const toml::table& t, const std::string& prefix
   return keys;
 }
 
+// ---- [design]: a design computed at load -------------------------------------------------------
+
+// A controller says design = "inline" to take its K and P from the scenario's [design] table
+// rather than from a file (a file of that name is written "./inline"). One table for all such
+// controllers: the paper's comparison (delayed vs ILF HOSMC) needs both on one design, so that
+// one key (design.rho) moves both.
+const char* const kInlineDesign = "inline";
+
+struct InlineDesign {
+  bool present = false, used = false;
+  std::string method;  // "homogeneous" | "lmi"
+  double rho = 0, rho1 = 0, rho2 = 0, delta = 0;
+  std::string objective = "balanced";
+  double time_limit = LmiOptions{}.time_limit_s;
+  std::string provenance;  // where a design file's path goes: names the method and parameters
+  std::string json;        // the design as its file would hold it (computed on first use)
+};
+
+// The keys of each method; the other method's keys are refused by name.
+const std::vector<std::string> kHomogeneousKeys{"method", "rho"};
+const std::vector<std::string> kLmiKeys{"method", "rho1",      "rho2",
+                                        "delta",  "objective", "time_limit"};
+
+// `ctx` prefixes the messages (a controller's tag for its own design table); `origin` starts the
+// provenance.
+InlineDesign read_design_table(const toml::table* t, const std::string& ctx = "",
+                               const std::string& origin = kInlineDesignPrefix) {
+  InlineDesign d;
+  if (t == nullptr) return d;
+  d.present = true;
+  check_keys(*t, section_keys().at("design"), "design.", ctx);
+  const toml::node* m = t->get("method");
+  if (m == nullptr)
+    throw InputError(ctx +
+                     "design.method is required (\"homogeneous\" with design.rho, or \"lmi\" "
+                     "with design.rho1, design.rho2, design.delta)");
+  d.method = choice(*m, ctx + "design.method", {"homogeneous", "lmi"});
+  const bool hom = d.method == "homogeneous";
+  const auto& own = hom ? kHomogeneousKeys : kLmiKeys;
+  std::vector<std::string> own_names;
+  for (const auto& o : own) own_names.push_back("design." + o);
+  for (auto&& [k, v] : *t)
+    if (const std::string key(k.str()); !contains(own, key))
+      throw InputError(ctx + "design." + key + " needs design.method = \"" +
+                       (hom ? "lmi" : "homogeneous") + "\" (design.method = \"" + d.method +
+                       "\" takes " + join(own_names) + ")");
+  auto required = [&](const char* key) -> double {
+    const toml::node* n = t->get(key);
+    const std::string name = ctx + "design." + key;
+    if (n == nullptr)
+      throw InputError(name + " is required for design.method = \"" + d.method + "\"");
+    return number(*n, name, NumberRange::positive());
+  };
+  if (hom) {
+    d.rho = required("rho");
+    d.provenance = origin + "homogeneous rho=" + shortest_number(d.rho);
+    return d;
+  }
+  d.rho1 = required("rho1");
+  d.rho2 = required("rho2");
+  d.delta = required("delta");
+  if (!(d.rho1 > d.rho2 * d.delta * d.delta))
+    throw InputError(ctx + "design.rho1 = " + shortest_number(d.rho1) +
+                     " must exceed design.rho2*design.delta^2 = " +
+                     shortest_number(d.rho2 * d.delta * d.delta) + " (Theorem 1)");
+  if_present(t, "objective", [&](auto& v) {
+    d.objective = choice(v, ctx + "design.objective", {"balanced", "trace", "gain", "feasibility"});
+  });
+  if_present(t, "time_limit", [&](auto& v) {
+    NumberRange r = NumberRange::positive();
+    r.hi = 3600;  // CPU seconds of one design: a sweep computes one per distinct value
+    d.time_limit = number(v, ctx + "design.time_limit", r);
+  });
+  d.provenance = origin + "lmi rho1=" + shortest_number(d.rho1) +
+                 " rho2=" + shortest_number(d.rho2) + " delta=" + shortest_number(d.delta) +
+                 " objective=" + d.objective;
+  return d;
+}
+
+// The design's JSON (design_to_json_string, as `dhosmc design …` writes it), computed once per
+// process for each (order, parameters): a sweep reads the scenario once per point and per axis
+// value, and identical parameters must give one design (the LMI's time limit could otherwise let
+// a loaded machine pick another scaling).
+std::string inline_design_json(const InlineDesign& d, int n) {
+  const std::string key =
+      std::to_string(n) + " " + d.provenance + " time_limit=" + shortest_number(d.time_limit);
+  static std::mutex mutex;
+  static std::map<std::string, std::string> cache;
+  const std::lock_guard<std::mutex> lock(mutex);
+  if (const auto it = cache.find(key); it != cache.end()) return it->second;
+  Design g;
+  try {
+    if (d.method == "homogeneous") {
+      g = to_design(design_homogeneous(n, d.rho));
+    } else {
+      LmiOptions o;
+      o.objective = parse_lmi_objective(d.objective);
+      // As `design lmi --time-limit`: each CSDP run gets its share of the budget.
+      const LmiOptions defaults;
+      o.time_limit_s = d.time_limit;
+      o.solve_time_limit_s = defaults.solve_time_limit_s / defaults.time_limit_s * d.time_limit;
+      g = to_design(design_lmi(n, d.rho1, d.rho2, d.delta, o));
+    }
+  } catch (const InputError& e) {
+    throw InputError("design (" + d.provenance + "): " + e.what());
+  } catch (const NumericalError& e) {
+    throw NumericalError("design (" + d.provenance + "): " + e.what());
+  }
+  if (cache.size() >= 4096) cache.clear();  // bounded: a long-lived Python process
+  return cache.emplace(key, design_to_json_string(g)).first->second;
+}
+
 // Driven by controller_parameters(): the keys, their types, ranges and kinds.
 void read_controller(const toml::table& t, std::size_t index, ScenarioFile& file,
-                     ControllerSpec& c) {
+                     InlineDesign& inline_design, ControllerSpec& c) {
   const std::string tag = "controller[" + std::to_string(index) + "]";
   if (const toml::node* n = t.get("name")) c.name = string(*n, tag + ".name");
   const std::string prefix = tag + (c.name.empty() ? "" : " \"" + c.name + "\"") + ": ";
@@ -424,9 +551,42 @@ void read_controller(const toml::table& t, std::size_t index, ScenarioFile& file
   });
   // The design file: the TOML conversion of the table's kDesign key.
   if_present(&t, "design", [&](auto& n) {
-    const std::string rel = string(n, p + "design");
     if (t.contains("K") || t.contains("P"))
       throw InputError(p + "design and K/P are exclusive: the design file supplies K and P");
+    // A design computed here: the [design] table (design = "inline") or the controller's own
+    // table (design = {method = …}), checked as a design file is (the same parser and order check).
+    auto computed = [&](InlineDesign& d) {
+      if (d.json.empty()) d.json = inline_design_json(d, file.scenario.order);
+      const bool known = std::any_of(file.sources.begin(), file.sources.end(),
+                                     [&](const auto& f) { return f.first == d.provenance; });
+      if (!known) file.sources.emplace_back(d.provenance, d.json);  // the sweep's identity
+      d.used = true;
+      try {
+        use_design(c, design_from_json_string(d.json, d.provenance, file.scenario.order),
+                   d.provenance);
+      } catch (const InputError& e) {
+        throw InputError(p + "design: " + e.what());
+      }
+    };
+    if (const toml::table* own = n.as_table()) {
+      InlineDesign d = read_design_table(own, p, "controller design table: ");
+      computed(d);
+      return;
+    }
+    if (!n.is_string())
+      wrong_type(n, p + "design",
+                 "a design file, \"inline\" ([design]) or a table {method = \"homogeneous\", "
+                 "rho = …}");
+    const std::string rel = string(n, p + "design");
+    if (rel == kInlineDesign) {
+      if (!inline_design.present)
+        throw InputError(p +
+                         "design = \"inline\" needs a [design] table (design.method = "
+                         "\"homogeneous\" with design.rho, or \"lmi\" with design.rho1, "
+                         "design.rho2, design.delta)");
+      computed(inline_design);
+      return;
+    }
     std::filesystem::path path(rel);
     if (path.is_relative()) path = std::filesystem::path(file.path).parent_path() / path;
     try {
@@ -615,6 +775,8 @@ void convert(const toml::table& root, ScenarioFile& f) {
     f.output.settle_dwell = number(v, "output.settle_dwell", NumberRange::non_negative());
   });
 
+  InlineDesign inline_design = read_design_table(section(root, "design"));
+
   const toml::node* ctl = root.get("controller");
   if (ctl == nullptr) throw InputError("the scenario has no [[controller]] table");
   const toml::array* arr = ctl->as_array();
@@ -627,12 +789,21 @@ void convert(const toml::table& root, ScenarioFile& f) {
     if (const auto* k = t.get_as<std::string>("kind"); k && k->get() == "lqr")
       read_lqr(t, i, s, c);
     else
-      read_controller(t, i, f, c);
+      read_controller(t, i, f, inline_design, c);
     s.controllers.push_back(std::move(c));
   }
+  // An unused table would make design.* keys (--set, --grid) silently change nothing.
+  if (inline_design.present && !inline_design.used)
+    throw InputError(
+        "design: the [design] table is used by no controller; give each controller that should "
+        "use it design = \"inline\" (instead of K and P)");
 }
 
 }  // namespace
+
+bool uses_inline_design(const ControllerSpec& c) {
+  return c.design.path.rfind(kInlineDesignPrefix, 0) == 0;
+}
 
 ScenarioFile read_scenario_text(const std::string& text, const std::string& path,
                                 const std::vector<std::string>& overrides, ScenarioChecks checks) {

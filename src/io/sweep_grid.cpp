@@ -197,6 +197,11 @@ std::vector<char> shared_controllers(const SweepSpec& spec, const Scenario& base
   for (const GridAxis& a : spec.axes) {
     // controller.<index|name>.key or controller.<sel>.observer.key: that controller only.
     const std::string& k = a.key;
+    if (k.rfind("design.", 0) == 0) {  // [design]: the controllers with design = "inline"
+      for (std::size_t c = 0; c < base.controllers.size(); ++c)
+        if (uses_inline_design(base.controllers[c])) shared[c] = 0;
+      continue;
+    }
     const std::string prefix = "controller.";
     if (k.rfind(prefix, 0) != 0) return {};
     const auto dot = k.find('.', prefix.size());

@@ -18,7 +18,15 @@
 //                 controller_parameters() (dhosmc/control/controller_parameters.hpp), listed in
 //                 examples/README.md ("Controller keys", generated from it); observer.<key> is
 //                 <key> of the sub-table [controller.observer]. A design = "file.json" is
-//                 relative to the scenario file.
+//                 relative to the scenario file; design = "inline" takes K and P from [design].
+//   [design]      method = "homogeneous" with rho (> 0), or method = "lmi" with rho1, rho2, delta
+//                 (> 0, rho1 > rho2·delta²), objective ("balanced" | "trace" | "gain" |
+//                 "feasibility") and time_limit (CPU seconds, default 0.95): the design of
+//                 `dhosmc design homogeneous|lmi` for plant.order, computed at load (once per
+//                 process for each parameter set) and checked as a design file is. Every
+//                 controller with design = "inline" uses it; a [design] no controller uses is an
+//                 error. Its provenance ("[design] homogeneous rho=2") is the controller's
+//                 design path and a source of the scenario (sweep.json "files").
 // Integers are accepted where numbers are expected, not the reverse. Every number is checked where
 // it is read (dhosmc/input.hpp): finite (inf only for v_max) and |x| <= 1e150, or the key's own
 // range; every integer is checked against its range before it is narrowed. The scenario file and
@@ -28,6 +36,7 @@
 // 'signals.w=["0","0","0"]', 'simulation.method="rk4"'. A controller is addressed by its index
 // in the file or by its name: "controller.0.chi=1.2" or "controller.delayed.chi=1.2" (an
 // all-digit selector is always an index, which is why names may not be all digits).
+// "design.rho=2" sets a key of [design] (creating the table).
 #pragma once
 
 #include <limits>
@@ -59,6 +68,11 @@ struct ScenarioFile {
   /// design files, so that a sweep's identity covers exactly what was parsed.
   std::vector<std::pair<std::string, std::string>> sources;
 };
+
+/// The provenance (ControllerSpec::design.path) of a design from the [design] table starts so.
+inline constexpr const char* kInlineDesignPrefix = "[design] ";
+/// Whether the controller's K, P come from the scenario's [design] table (design = "inline").
+bool uses_inline_design(const ControllerSpec& c);
 
 /// How far read_scenario_file and read_scenario_text check the scenario they convert.
 enum class ScenarioChecks {

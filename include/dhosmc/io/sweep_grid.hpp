@@ -52,7 +52,8 @@ std::vector<SweepPoint> load_sweep_points(const SweepSpec& spec, OutputSpec* out
                                           std::vector<SweepSource>* sources = nullptr);
 
 /// One flag per controller of `base`: 1 when no axis can change its inputs, i.e. every axis is
-/// a controller.<sel>.key of other controllers (run_sweep then runs it once per seed). Empty when
+/// a controller.<sel>.key of other controllers, or a design.key ([design]) and the controller does
+/// not use the inline design (run_sweep then runs it once per seed). Empty when
 /// some axis is not a controller key (then every controller may change) or there is no axis.
 std::vector<char> shared_controllers(const SweepSpec& spec, const Scenario& base);
 
