@@ -295,6 +295,11 @@ void apply_override(toml::table& root, const std::string& text) {
       throw InputError(where + ": no controller has the key '" + parts[2] +
                        "' (controllers: " + (list.empty() ? "none" : list) + ")");
     leaf = parts[2];
+  } else if (parts.size() == 1 && parts[0] == "design") {
+    // The whole [design] table as one inline table: how a --set or a grid value switches the
+    // method (each method refuses the other's keys).
+    target = &root;
+    leaf = "design";
   } else if (parts.size() == 2 && sections.count(parts[0]) &&
              contains(sections.at(parts[0]), parts[1])) {
     toml::node* n = root.get(parts[0]);

@@ -42,7 +42,13 @@ std::string key_label(const std::string& key, const Scenario& s) {
       {"plant.x0", "x₀"},
       {"output.settle_radius", "settling radius r"},
       {"output.hf_cutoff", "cutoff f_c [Hz]"},
-      {"output.every", "every k-th sample"}};
+      {"output.every", "every k-th sample"},
+      {"design.rho", "ρ of the design (dV/dt = −ρ)"},
+      {"design.rho1", "ϱ₁ of the LMI design"},
+      {"design.rho2", "ϱ₂ of the LMI design"},
+      {"design.delta", "Δ of the LMI design (|d| ≤ Δ)"},
+      {"design.method", "design method"},
+      {"design.objective", "LMI objective"}};
   if (const auto it = plain.find(key); it != plain.end()) return it->second;
   const auto dot = key.find('.', 11);
   if (key.rfind("controller.", 0) != 0 || dot == std::string::npos) return key;
@@ -73,6 +79,9 @@ std::string key_label(const std::string& key, const Scenario& s) {
 std::vector<bool> swept_controllers(const SweepSpec& spec, const Scenario& s) {
   std::vector<bool> out(s.controllers.size(), false);
   for (const auto& a : spec.axes) {
+    if (a.key.rfind("design.", 0) == 0)  // [design]: the controllers with design = "inline"
+      for (std::size_t i = 0; i < s.controllers.size(); ++i)
+        if (uses_inline_design(s.controllers[i])) out[i] = true;
     const auto dot = a.key.find('.', 11);
     if (a.key.rfind("controller.", 0) != 0 || dot == std::string::npos) continue;
     const std::string sel = a.key.substr(11, dot - 11);
@@ -348,11 +357,28 @@ void write_sweep_figures(const fs::path& dir, const SweepSpec& spec, const Scena
             "abs(v) >= 1e3 ? sprintf('%.0f', v) : sprintf('%.3g', v)\n";
     body << "unset logscale x\nunset logscale y\n"
          << "set style fill solid 1.0 noborder\n";
-    const std::string sub = "median over " + seeds + " (n/a: undefined)";
+    // A controller no axis touches runs once per seed (shared_controllers): its map would be one
+    // colour. It gets none; its median is quoted under the others' titles, the baseline they beat
+    // or not.
+    std::vector<char> fixed = shared_controllers(spec, s);
+    if (std::all_of(fixed.begin(), fixed.end(), [](char f) { return f != 0; })) fixed.clear();
+    fixed.resize(nc, 0);
+    // Small grids: each cell also shows the min–max over the seeds under its median.
+    const bool ranges = nx <= 8 && ny <= 10 && spec.seeds > 1;
+    const std::string sub =
+        ranges ? "cell: median and [min, max] over " + seeds + " (n/a: undefined)"
+               : "median over " + seeds + " (n/a: undefined; min and max: summary.json)";
     for (std::size_t m = 0; m < nm; ++m) {
+      std::string baseline;  // the fixed controllers' medians
+      for (std::size_t c = 0; c < nc; ++c)
+        if (fixed[c]) {
+          const double y = sp[c * nx * ny][m].median;
+          baseline += (baseline.empty() ? "" : "; ") + who[c] + " (not on the grid): " +
+                      (std::isfinite(y) ? plot::number(y) : std::string("n/a"));
+        }
       double lo = INFINITY, hi = -INFINITY, pos = INFINITY;
       for (std::size_t c = 0; c < nc; ++c)
-        for (std::size_t p = 0; p < nx * ny; ++p) {
+        for (std::size_t p = 0; p < nx * ny && !fixed[c]; ++p) {
           const double y = sp[c * nx * ny + p][m].median;
           if (!std::isfinite(y)) continue;
           lo = std::min(lo, y), hi = std::max(hi, y);
@@ -364,14 +390,17 @@ void write_sweep_figures(const fs::path& dir, const SweepSpec& spec, const Scena
       const double mid = logc ? std::sqrt(cr.lo * cr.hi) : 0.5 * (cr.lo + cr.hi);
       for (std::size_t c = 0; c < nc; ++c) {
         bool any = false;
-        for (std::size_t p = 0; p < nx * ny; ++p)
+        for (std::size_t p = 0; p < nx * ny && !fixed[c]; ++p)
           any = any || std::isfinite(sp[c * nx * ny + p][m].median);
         if (!any) continue;
         const std::string out = names[m] + "_vs_" + base + "__" + s.controllers[c].name;
         const std::string dat = plot::quoted(base + "__" + s.controllers[c].name + ".dat");
         const std::string col = "column(" + std::to_string(6 + 3 * m) + ")";
+        const std::string lo_col = "column(" + std::to_string(5 + 3 * m) + ")";
+        const std::string hi_col = "column(" + std::to_string(7 + 3 * m) + ")";
         body << "eval terminal(ext, 860, 660)\nset output " << plot::quoted(out + ".") << ".ext\n"
-             << plot::titles(metric_label(names[m]) + " — " + who[c], sub, 660, scenario)
+             << plot::titles(metric_label(names[m]) + " — " + who[c],
+                             baseline.empty() ? sub : sub + "; " + baseline, 660, scenario)
              << "unset grid\nset bmargin 4\n"
              << "set xrange [-0.5:" << nx - 0.5 << "]\nset yrange [-0.5:" << ny - 0.5 << "]\n"
              << tics("x", 0, ox) << tics("y", 1, oy) << "set xlabel "
@@ -391,8 +420,147 @@ void write_sweep_figures(const fs::path& dir, const SweepSpec& spec, const Scena
              << ") with boxxyerror fc palette, " << dat << " using 1:2:(" << col << " == " << col
              << " ? cell(" << col << ") : 'n/a'):(" << col << " == " << col << " && " << col
              << " > " << csv::number_text(mid)
-             << " ? 0 : 0xffffff) with labels tc rgb variable font ',10'\n"
-             << "unset object 1\nunset label\nset grid\n";
+             << " ? 0 : 0xffffff) with labels tc rgb variable font ',10'"
+             << (ranges ? " offset 0,0.6" : "");
+        if (ranges)
+          body << ", " << dat << " using 1:2:(" << col << " == " << col << " ? '[' . cell("
+               << lo_col << ") . ', ' . cell(" << hi_col << ") . ']' : ''):(" << col
+               << " == " << col << " && " << col << " > " << csv::number_text(mid)
+               << " ? 0 : 0xffffff) with labels tc rgb variable font ',8' offset 0,-0.6";
+        body << "\nunset object 1\nunset label\nset grid\n";
+      }
+      // Theorem 3 beside the measurement: where a reference curve exists for one of the two keys
+      // (a noise scale), the metric against that key, one median line per value of the other
+      // key and controller, the min–max band over all of them, and the certificate (the largest
+      // bound over the other key's values, as certificate_curves gives it).
+      for (std::size_t a = 0; a < 2; ++a) {
+        const GridAxis& axis = spec.axes[a];
+        const std::size_t b = 1 - a, nv = axis.values.size(), nu = spec.axes[b].values.size();
+        std::vector<const ReferenceCurve*> refs;
+        for (const auto& ref : references)
+          if (ref.key == axis.key && ref.metric == names[m] && !ref.x.empty()) refs.push_back(&ref);
+        if (refs.empty() || !numeric[a]) continue;
+        const auto& o = a == 0 ? ox : oy;
+        const auto& ou = a == 0 ? oy : ox;
+        auto point = [&](std::size_t v, std::size_t u) { return a == 0 ? v * ny + u : u * ny + v; };
+        double ylo = INFINITY, yhi = -INFINITY;
+        auto extend = [&](double y) {
+          if (std::isfinite(y)) ylo = std::min(ylo, y), yhi = std::max(yhi, y);
+        };
+        for (std::size_t c = 0; c < nc; ++c)
+          for (std::size_t p = 0; p < nx * ny; ++p)
+            extend(sp[c * nx * ny + p][m].min), extend(sp[c * nx * ny + p][m].max);
+        for (const auto* ref : refs)
+          for (double y : ref->y)
+            if (y > 0 || ylo <= 0) extend(y);
+        if (!(ylo <= yhi)) continue;
+        const bool logy = ylo > 0 && yhi >= 10 * ylo;
+        const double x0 = xs[a][o.front()], x1 = xs[a][o.back()];
+        const bool logx = x0 > 0 && x1 >= 10 * x0;
+        std::vector<std::string> plots;
+        const bool lines = nu <= 6;  // else the band and the pooled median only
+        for (std::size_t c = 0; c < nc; ++c) {
+          const std::string color = std::string("rgb '") + plot::color(c) + "'";
+          std::string band, pooled;
+          for (std::size_t v : o) {
+            std::vector<double> all;
+            double lo = INFINITY, hi = -INFINITY;
+            for (std::size_t u = 0; u < nu; ++u) {
+              const Spread& q = sp[c * nx * ny + point(v, u)][m];
+              if (std::isfinite(q.min)) lo = std::min(lo, q.min);
+              if (std::isfinite(q.max)) hi = std::max(hi, q.max);
+              all.push_back(q.median);
+            }
+            if (lo <= hi)
+              band += csv::number_text(xs[a][v]) + ' ' + csv::number_text(lo) + ' ' +
+                      csv::number_text(hi) + '\n';
+            pooled += csv::number_text(xs[a][v]) + ' ' + nan_text(spread(all).median) + '\n';
+          }
+          if (band.empty()) continue;
+          const std::string bb = "$band" + std::to_string(blocks++);
+          head << bb << " << EOD\n" << band << "EOD\n";
+          plots.push_back(bb + " using 1:2:3 with filledcurves fc " + color +
+                          " fs transparent solid 0.15 noborder notitle");
+          if (fixed[c] || !lines) {
+            const std::string pb = "$median" + std::to_string(blocks++);
+            head << pb << " << EOD\n" << pooled << "EOD\n";
+            plots.push_back(pb + " using 1:2 with linespoints lw 2 pt 7 ps 0.7 lc " + color +
+                            " title " +
+                            plot::quoted(who[c] + (fixed[c] ? " (not on the grid)"
+                                                            : ", median of the medians")));
+            continue;
+          }
+          for (std::size_t k = 0; k < nu; ++k) {
+            std::string data;
+            for (std::size_t v : o)
+              data += csv::number_text(xs[a][v]) + ' ' +
+                      nan_text(sp[c * nx * ny + point(v, ou[k])][m].median) + '\n';
+            const std::string mb = "$median" + std::to_string(blocks++);
+            head << mb << " << EOD\n" << data << "EOD\n";
+            plots.push_back(mb + " using 1:2 with linespoints lw 1.5 dt " + std::to_string(1 + k) +
+                            " pt " + std::to_string(5 + 2 * static_cast<int>(k % 4)) +
+                            " ps 0.7 lc " + color + " title " +
+                            plot::quoted(who[c] + ", " + key_label(spec.axes[b].key, s) + " = " +
+                                         value_label(spec.axes[b].values[ou[k]])));
+          }
+        }
+        int nref = 0;
+        for (const auto* ref : refs) {
+          std::string data;
+          for (std::size_t i = 0; i < ref->x.size() && i < ref->y.size(); ++i)
+            if (std::isfinite(ref->x[i]) && std::isfinite(ref->y[i]) && (!logy || ref->y[i] > 0) &&
+                (!logx || ref->x[i] > 0))
+              data += csv::number_text(ref->x[i]) + ' ' + csv::number_text(ref->y[i]) + '\n';
+          if (data.empty()) continue;
+          const std::string block = "$reference" + std::to_string(blocks++);
+          head << block << " << EOD\n" << data << "EOD\n";
+          plots.push_back(block + " using 1:2 with linespoints dt " +
+                          std::to_string(2 + nref++ % 4) + " lw 2.5 pt 6 lc rgb 'black' title " +
+                          plot::quoted(ref->title));
+        }
+        if (plots.empty()) continue;
+        const std::string out = names[m] + "_vs_" + file_name_part(axis.key) + "__certified";
+        const auto titled = static_cast<std::size_t>(
+            std::count_if(plots.begin(), plots.end(),
+                          [](const std::string& p) { return p.find("notitle") == p.npos; }));
+        std::string xtics;
+        if (nv <= 12) {  // the grid values as tics
+          xtics = "set xtics (";
+          for (std::size_t k = 0; k < nv; ++k)
+            xtics += (k ? ", " : "") + plot::quoted(value_label(axis.values[o[k]])) + " " +
+                     csv::number_text(xs[a][o[k]]);
+          xtics += ")\nset mxtics 1\n";
+        } else {
+          xtics = logx ? plot::log_tics("x", x0, x1) : "set xtics autofreq\nset mxtics default\n";
+        }
+        body << "eval terminal(ext, 900, 700)\nset output " << plot::quoted(out + ".") << ".ext\n"
+             << plot::titles(metric_label(names[m]) + " against " + key_label(axis.key, s) +
+                                 ": measured and certified",
+                             "median per " + key_label(spec.axes[b].key, s) +
+                                 " (lines), min–max over " + seeds + " and all " +
+                                 key_label(spec.axes[b].key, s) + " (band)",
+                             700, scenario)
+             << "set xlabel " << plot::quoted(key_label(axis.key, s)) << "\nset ylabel "
+             << plot::quoted(metric_label(names[m])) << "\n"
+             << (logx ? "set logscale x\n" : "unset logscale x\n") << xtics
+             << plot::range("x",
+                            logx ? plot::Range{x0 / 1.2, x1 * 1.2} : plot::padded(x0, x1, 0.04));
+        if (logy) {
+          const plot::Range yr = plot::decades(ylo, yhi);
+          body << "set logscale y\n" << plot::range("y", yr) << plot::log_tics("y", yr.lo, yr.hi);
+        } else {
+          body << "unset logscale y\nset yrange [*:*]\nset ytics autofreq\nset mytics default\n";
+        }
+        std::size_t longest_title = 0;  // two legend columns when the titles fit (6.5 px each)
+        for (const auto& p : plots)
+          if (const auto t = p.find(" title "); t != p.npos)
+            longest_title = std::max(longest_title, plot::width(p.substr(t + 7)));
+        const std::size_t cols = longest_title * 6.5 + 60 < 440 ? 2 : 1;
+        body << "set key below horizontal maxcols " << cols
+             << " reverse Left samplen 3\nset bmargin " << 4.5 + 1.5 * ((titled + cols - 1) / cols)
+             << "\nplot ";
+        for (std::size_t i = 0; i < plots.size(); ++i) body << (i ? ", " : "") << plots[i];
+        body << "\nunset label\nunset key\nunset logscale x\nunset logscale y\n";
       }
     }
   }

@@ -40,6 +40,15 @@ const std::string kP =
     "P = [[60.2035, 14.0373, 1.1637], [14.0373, 3.4227, 0.3023], "
     "[1.1637, 0.3023, 0.0302]]\nchi";
 
+// The paper's scenario with its K, P from a [design] table (examples/paper_inline.toml).
+std::string inline_design_paper() {
+  const std::string kp = "K = [-310.4, -91.7333, -12.0]\n" + kP.substr(0, kP.size() - 3);
+  std::string t = replaced(paper_toml(), kp, "design = \"inline\"\n");
+  t = replaced(t, kp, "design = \"inline\"\n");
+  return replaced(t, "[[controller]]",
+                  "[design]\nmethod = \"homogeneous\"\nrho = 2\n[[controller]]");
+}
+
 std::vector<BadInput> bad_inputs() {
   const std::string paper = paper_toml();
   return {
@@ -324,6 +333,25 @@ std::vector<BadInput> bad_inputs() {
        {R"(controller.hosmc.discretization="implicit")"},
        {"controller[1] \"hosmc\": discretization = \"implicit\" is not one of explicit | "
         "semi-implicit"}},
+      // [design] (design = "inline"): the paper's file with both K, P replaced.
+      {"DesignUnknownKey", inline_design_paper(), {"design.foo=1"}, {"unknown key 'design.foo'"}},
+      {"DesignKeyOfTheOtherMethod",
+       inline_design_paper(),
+       {"design.rho1=1"},
+       {"design.rho1 needs design.method = \"lmi\""}},
+      {"DesignRhoNotPositive", inline_design_paper(), {"design.rho=0"}, {"design.rho must be"}},
+      {"DesignLmiRho1AtMostRho2Delta2",
+       inline_design_paper(),
+       {R"(design={method="lmi", rho1=0.4, rho2=0.5, delta=1})"},
+       {"design.rho1 = 0.4 must exceed design.rho2*design.delta^2 = 0.5"}},
+      {"DesignInlineWithoutTable",
+       replaced(inline_design_paper(), "[design]\nmethod = \"homogeneous\"\nrho = 2\n", ""),
+       {},
+       {"controller[0] \"delayed\": design = \"inline\" needs a [design] table"}},
+      {"DesignTableUnused",
+       paper,
+       {R"(design={method="homogeneous", rho=2})"},
+       {"the [design] table is used by no controller"}},
       {"DiscretizationOnSmc",
        paper + "[[controller]]\nname = \"s\"\nkind = \"smc\"\nc = [1, 1, 1]\n"
                "discretization = \"semi-implicit\"\n",

@@ -198,6 +198,11 @@ TEST(ScenarioDesign, BadKeysAreNamed) {
   m = input_error(ok,
                   {"design.method=\"lmi\"", "design.rho1=1", "design.rho2=1", "design.delta=1"});
   EXPECT_TRUE(has(m, "design.rho")) << m;  // rho still there
+  // The whole table as one value switches the method.
+  m = input_error(ok, {R"(design={method="lmi", rho1=1, rho2=0.5, delta=1})"});
+  EXPECT_EQ(m, "");
+  m = input_error(ok, {"design=2"});
+  EXPECT_TRUE(has(m, "design must be a table ([design]), got an integer (2)")) << m;
   m = input_error(replaced(ok, "rho = 2.0\n", ""));
   EXPECT_TRUE(has(m, "design.rho is required for design.method = \"homogeneous\"")) << m;
   m = input_error(replaced(ok, "method = \"homogeneous\"\n", ""));
@@ -308,7 +313,7 @@ TEST(ScenarioDesign, Cli) {
   const auto sweep = dir / "sweep";
   const auto r =
       run_cli({"sweep", example, "--grid", "design.rho=1,2", "--set", "simulation.duration=2",
-               "--set", "output.figures=false", "--out", sweep.string()},
+               "--seeds", "1", "--no-figures", "--out", sweep.string()},
               dir);
   ASSERT_EQ(r.code, 0) << r.err;
   const auto rows = read_csv(sweep / "runs.csv");

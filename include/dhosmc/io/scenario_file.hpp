@@ -36,7 +36,9 @@
 // 'signals.w=["0","0","0"]', 'simulation.method="rk4"'. A controller is addressed by its index
 // in the file or by its name: "controller.0.chi=1.2" or "controller.delayed.chi=1.2" (an
 // all-digit selector is always an index, which is why names may not be all digits).
-// "design.rho=2" sets a key of [design] (creating the table).
+// "design.rho=2" sets a key of [design] (creating the table); 'design={method="lmi", rho1=1,
+// rho2=0.5, delta=1}' replaces the table (how the method is switched); "controller.X.design.rho=2"
+// a key of X's own design table (design = {method = …}).
 #pragma once
 
 #include <limits>
