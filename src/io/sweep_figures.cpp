@@ -75,13 +75,11 @@ std::string key_label(const std::string& key, const Scenario& s) {
   return (p != params.end() ? p->second : field) + " of " + name;
 }
 
-// Which controllers a controller.<index|name>.* key changes.
+// Which controllers a controller.<index|name>.* key changes (their legend drops the parameters;
+// a design.* key leaves χ, η, … as they are, so they stay in the legend).
 std::vector<bool> swept_controllers(const SweepSpec& spec, const Scenario& s) {
   std::vector<bool> out(s.controllers.size(), false);
   for (const auto& a : spec.axes) {
-    if (a.key.rfind("design.", 0) == 0)  // [design]: the controllers with design = "inline"
-      for (std::size_t i = 0; i < s.controllers.size(); ++i)
-        if (uses_inline_design(s.controllers[i])) out[i] = true;
     const auto dot = a.key.find('.', 11);
     if (a.key.rfind("controller.", 0) != 0 || dot == std::string::npos) continue;
     const std::string sel = a.key.substr(11, dot - 11);
@@ -557,7 +555,7 @@ void write_sweep_figures(const fs::path& dir, const SweepSpec& spec, const Scena
             longest_title = std::max(longest_title, plot::width(p.substr(t + 7)));
         const std::size_t cols = longest_title * 6.5 + 60 < 440 ? 2 : 1;
         body << "set key below horizontal maxcols " << cols
-             << " reverse Left samplen 3\nset bmargin " << 4.5 + 1.5 * ((titled + cols - 1) / cols)
+             << " reverse Left samplen 3\nset bmargin " << 4 + 1.2 * ((titled + cols - 1) / cols)
              << "\nplot ";
         for (std::size_t i = 0; i < plots.size(); ++i) body << (i ? ", " : "") << plots[i];
         body << "\nunset label\nunset key\nunset logscale x\nunset logscale y\n";
