@@ -95,6 +95,28 @@ TEST(ScenarioDesign, InlineHomogeneousIsTheDesignCommandsFile) {
   }
 }
 
+// A linear plant (the cart-pole, n = 4): its design file was written by `design homogeneous
+// --rho 0.5 --A … --b …`; [design] rho = 0.5 gives the same K and P (the chain form's design).
+TEST(ScenarioDesign, LinearPlantInlineIsItsDesignFile) {
+  const std::string path = std::string(DHOSMC_SOURCE_DIR) + "/examples/cart_pole.toml";
+  const Scenario file = read_scenario_file(path, {}).scenario;
+  std::string text = read_file(path);
+  for (int i = 0; i < 2; ++i)
+    text = replaced(text, "design = \"cart_pole_design.json\"", "design = \"inline\"");
+  text = replaced(text, "[[controller]]",
+                  "[design]\nmethod = \"homogeneous\"\nrho = 0.5\n[[controller]]");
+  const Scenario in = read_scenario_text(text, path, {}).scenario;
+  ASSERT_EQ(in.controllers.size(), file.controllers.size());
+  int designed = 0;
+  for (std::size_t c = 0; c < in.controllers.size(); ++c) {
+    if (!uses_inline_design(in.controllers[c])) continue;
+    ++designed;
+    EXPECT_TRUE(same_bits(in.controllers[c].K, file.controllers[c].K)) << c;
+    EXPECT_TRUE(same_bits(in.controllers[c].P, file.controllers[c].P)) << c;
+  }
+  EXPECT_EQ(designed, 2);
+}
+
 TEST(ScenarioDesign, InlineLmiIsTheDesignCommandsFile) {
   const auto dir = fresh_dir("lmi");
   const auto file = dir / "lmi.json";
