@@ -868,7 +868,7 @@ std::string scenario_toml(const std::string& path, const std::vector<std::string
       if (toml::table* t = e.as_table())
         if (const auto* d = t->get_as<std::string>("design")) {
           std::filesystem::path p(d->get());
-          if (p.is_relative())
+          if (p.is_relative() && d->get() != kInlineDesign)  // "inline": the [design] table
             t->insert_or_assign(
                 "design",
                 std::filesystem::absolute(std::filesystem::path(path).parent_path() / p).string());
@@ -903,8 +903,8 @@ std::optional<double> scenario_number(const std::string& path,
       t = &select_controller(root, parts[1], "--set '" + key + "'");
     }
     if (t && parts.size() == 3) n = t->get(parts[2]);
-    if (t && parts.size() == 4 && parts[2] == "observer")
-      if (const toml::table* o = t->get_as<toml::table>("observer")) n = o->get(parts[3]);
+    if (t && parts.size() == 4 && (parts[2] == "observer" || parts[2] == "design"))
+      if (const toml::table* o = t->get_as<toml::table>(parts[2])) n = o->get(parts[3]);
   }
   if (n == nullptr) return std::nullopt;
   if (const auto* f = n->as_floating_point()) return f->get();

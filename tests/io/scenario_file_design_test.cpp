@@ -117,6 +117,25 @@ TEST(ScenarioDesign, LinearPlantInlineIsItsDesignFile) {
   EXPECT_EQ(designed, 2);
 }
 
+// best.toml of `dhosmc tune --vary design.rho`: the text keeps design = "inline" (not a file
+// path) and reads back to the same design; the design keys are read as numbers.
+TEST(ScenarioDesign, ScenarioTomlKeepsTheInlineDesign) {
+  const std::string path = std::string(DHOSMC_SOURCE_DIR) + "/examples/paper_inline.toml";
+  const std::string text = scenario_toml(path, {"design.rho=1.5"});
+  EXPECT_NE(text.find("design = 'inline'"), std::string::npos) << text;
+  const Scenario back = read_scenario_text(text, "/elsewhere/best.toml", {}).scenario;
+  const Scenario direct = read_scenario_file(path, {"design.rho=1.5"}).scenario;
+  EXPECT_TRUE(same_bits(back.controllers[0].K, direct.controllers[0].K));
+  EXPECT_TRUE(same_bits(back.controllers[1].P, direct.controllers[1].P));
+  EXPECT_EQ(scenario_number(path, {"design.rho=1.5"}, "design.rho"), 1.5);
+  const std::string own = with_design("{method = \"homogeneous\", rho = 2}", "");
+  const auto dir = fresh_dir("toml");
+  write_file(dir / "own.toml", own);
+  EXPECT_EQ(scenario_number((dir / "own.toml").string(), {"controller.hosmc.design.rho=3"},
+                            "controller.hosmc.design.rho"),
+            3.0);
+}
+
 TEST(ScenarioDesign, InlineLmiIsTheDesignCommandsFile) {
   const auto dir = fresh_dir("lmi");
   const auto file = dir / "lmi.json";
