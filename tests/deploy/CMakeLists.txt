@@ -8,6 +8,6 @@ add_test(NAME deploy.cortex_m4
                  --cli $<TARGET_FILE:dhosmc_cli>
                  --design ${CMAKE_CURRENT_SOURCE_DIR}/paper_design.json
                  --work ${CMAKE_CURRENT_BINARY_DIR}/cortex_m4)
-# qemu-system-arm signals its vCPU threads: under test.sh's execve trace (strace -f) the test takes
-# ~75 s instead of ~9 s, and more on a loaded machine.
+# Under test.sh's execve trace (strace -f) the QEMU run is slow: measured 73 s against 9 s untraced,
+# and it passed 120 s on a loaded machine.
 set_tests_properties(deploy.cortex_m4 PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
