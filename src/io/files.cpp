@@ -334,4 +334,24 @@ void write_file_atomically(const std::string& path, const std::string& text,
   if (how.boundary) how.boundary(name.c_str());
 }
 
+int lock_output_directory(const fs::path& dir, const std::string& busy) {
+  const std::string out = "--out " + dir.string();
+  std::error_code ec;
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
+    throw InputError(out + ": exists and is not a directory");
+  if (!fs::exists(dir, ec)) {
+    fs::create_directories(dir, ec);
+    if (ec) throw InputError(out + ": cannot create the directory: " + ec.message());
+  }
+  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0) throw InputError(out + ": cannot open the directory: " + std::strerror(errno));
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    const int err = errno;
+    ::close(fd);
+    if (err == EWOULDBLOCK) throw InputError(out + busy);
+    throw InputError(out + ": cannot lock the directory: " + std::strerror(err));
+  }
+  return fd;
+}
+
 }  // namespace dhosmc

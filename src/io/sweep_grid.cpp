@@ -11,7 +11,6 @@
 #include "dhosmc/io/outputs.hpp"
 
 namespace dhosmc {
-namespace {
 
 std::string fnv1a(const std::string& text) {
   std::uint64_t h = 0xcbf29ce484222325ull;  // FNV-1a, 64 bits
@@ -20,8 +19,6 @@ std::string fnv1a(const std::string& text) {
   std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
   return buf;
 }
-
-}  // namespace
 
 GridAxis parse_grid(const std::string& arg) {
   std::string shown;  // control characters as C escapes: the message stays on one line
@@ -97,6 +94,15 @@ std::vector<int> point_coordinates(const SweepSpec& spec, std::int64_t point) {
   return c;
 }
 
+bool same_columns(const Scenario& a, const Scenario& b) {
+  if (a.order != b.order || a.controllers.size() != b.controllers.size()) return false;
+  for (std::size_t c = 0; c < a.controllers.size(); ++c)
+    if (a.controllers[c].name != b.controllers[c].name ||
+        a.controllers[c].kind != b.controllers[c].kind)
+      return false;
+  return true;
+}
+
 std::vector<SweepPoint> load_sweep_points(const SweepSpec& spec, OutputSpec* output,
                                           std::vector<SweepSource>* sources) {
   if (spec.seeds < 1)
@@ -132,14 +138,6 @@ std::vector<SweepPoint> load_sweep_points(const SweepSpec& spec, OutputSpec* out
   };
   // The columns of runs.csv and the summary come from the base scenario: a grid value must not
   // rename, reorder or change the kind of a controller, nor change plant.order.
-  auto same_columns = [](const Scenario& a, const Scenario& b) {
-    if (a.order != b.order || a.controllers.size() != b.controllers.size()) return false;
-    for (std::size_t c = 0; c < a.controllers.size(); ++c)
-      if (a.controllers[c].name != b.controllers[c].name ||
-          a.controllers[c].kind != b.controllers[c].kind)
-        return false;
-    return true;
-  };
   const std::string columns_msg =
       "changes the controllers (names, kinds) or plant.order, which every point of a sweep "
       "shares (the columns of runs.csv); sweep another key, or run one sweep per value";

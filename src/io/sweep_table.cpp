@@ -1,7 +1,6 @@
 #include "dhosmc/io/sweep_table.hpp"
 
 #include <fcntl.h>
-#include <sys/file.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -184,29 +183,13 @@ SweepTable::SweepTable(const fs::path& dir, const SweepSpec& spec, const Scenari
       header_(table_header(spec, s)),
       controllers_(static_cast<int>(s.controllers.size())),
       table_limit_(table_limit(spec, s)) {
-  const std::string out = "--out " + dir.string();
-  std::error_code ec;
   if (dir.empty()) throw InputError("--out must not be empty");
-  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
-    throw InputError(out + ": exists and is not a directory");
-  if (!fs::exists(dir, ec)) {
-    fs::create_directories(dir, ec);
-    if (ec) throw InputError(out + ": cannot create the directory: " + ec.message());
-  }
   // The lock comes first: a second sweep must not read, prune or rename anything the first one
-  // is writing. It is on the directory (not on runs.csv, which is replaced by renames).
-  lock_fd_ = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (lock_fd_ < 0) throw InputError(out + ": cannot open the directory: " + std::strerror(errno));
-  if (::flock(lock_fd_, LOCK_EX | LOCK_NB) != 0) {
-    const int err = errno;
-    ::close(lock_fd_);
-    lock_fd_ = -1;
-    if (err == EWOULDBLOCK)
-      throw InputError(out +
-                       ": another sweep is running in this directory (it holds the lock); wait "
-                       "for it to finish or use another directory (nothing was changed)");
-    throw InputError(out + ": cannot lock the directory: " + std::strerror(err));
-  }
+  // is writing.
+  lock_fd_ = lock_output_directory(dir,
+                                   ": another sweep is running in this directory (it holds the "
+                                   "lock); wait for it to finish or use another directory "
+                                   "(nothing was changed)");
   try {
     open_table(spec, s, sources);
   } catch (...) {

@@ -1,7 +1,6 @@
 #include "dhosmc/io/tune_run.hpp"
 
 #include <fcntl.h>
-#include <sys/file.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -25,14 +24,6 @@ namespace {
 
 namespace fs = std::filesystem;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-std::string fnv1a(const std::string& text) {
-  std::uint64_t h = 0xcbf29ce484222325ull;  // FNV-1a, 64 bits
-  for (unsigned char c : text) h = (h ^ c) * 0x100000001b3ull;
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-  return buf;
-}
 
 bool finite_number(const std::string& s, double& v) {
   return csv::read_number(trim(s), v) && std::isfinite(v);
@@ -149,14 +140,6 @@ TuneSession::TuneSession(const TuneSpec& spec) : spec_(spec) {
         throw InputError("--vary " + spec_.axes[i].key + ": the key is varied twice");
   // Each axis at its bounds and midpoint alone: a key that is not a number (or an integer, or
   // out of its range there) is refused before anything runs, naming its --vary argument.
-  auto same_columns = [](const Scenario& a, const Scenario& b) {
-    if (a.order != b.order || a.controllers.size() != b.controllers.size()) return false;
-    for (std::size_t c = 0; c < a.controllers.size(); ++c)
-      if (a.controllers[c].name != b.controllers[c].name ||
-          a.controllers[c].kind != b.controllers[c].kind)
-        return false;
-    return true;
-  };
   // η of the delayed HOSMC is a whole number of steps: its axis takes the multiples of h.
   for (TuneAxis& a : spec_.axes) {
     const auto dot = a.key.rfind('.');
@@ -312,26 +295,11 @@ TuneJournal::TuneJournal(const fs::path& dir, const TuneSession& session)
       metrics_(session.metric_names().size()),
       seeds_(session.spec().seeds),
       axes_(static_cast<int>(session.spec().axes.size())) {
+  lock_fd_ = lock_output_directory(dir,
+                                   ": another tune or sweep is running in this directory (it "
+                                   "holds the lock); wait for it or use another directory");
   const std::string out = "--out " + dir.string();
   std::error_code ec;
-  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
-    throw InputError(out + ": exists and is not a directory");
-  if (!fs::exists(dir, ec)) {
-    fs::create_directories(dir, ec);
-    if (ec) throw InputError(out + ": cannot create the directory: " + ec.message());
-  }
-  lock_fd_ = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (lock_fd_ < 0) throw InputError(out + ": cannot open the directory: " + std::strerror(errno));
-  if (::flock(lock_fd_, LOCK_EX | LOCK_NB) != 0) {
-    const int err = errno;
-    ::close(lock_fd_);
-    lock_fd_ = -1;
-    throw InputError(out +
-                     (err == EWOULDBLOCK
-                          ? ": another tune or sweep is running in this directory (it holds "
-                            "the lock); wait for it or use another directory"
-                          : ": cannot lock the directory: " + std::string(std::strerror(err))));
-  }
   const std::string header = "dhosmc tune journal," + session.hash() + "," + std::to_string(axes_) +
                              "," + std::to_string(seeds_) + "," + std::to_string(metrics_) + "\n";
   try {

@@ -33,6 +33,13 @@ void write_file_synced(const std::filesystem::path& path, const std::string& tex
 /// ancestor (statvfs f_bavail × f_frsize); UINT64_MAX when unknown.
 std::uint64_t free_bytes(const std::filesystem::path& path);
 
+/// Makes the output directory `dir` (and its parents) if missing and takes an exclusive,
+/// non-blocking flock on it; returns the descriptor holding the lock. The lock is on the
+/// directory, not on a file in it that is replaced by renames. InputError "--out <dir>: ..." if
+/// `dir` is not a directory, cannot be made or opened, or cannot be locked; `busy` is appended
+/// when another process holds the lock.
+int lock_output_directory(const std::filesystem::path& dir, const std::string& busy);
+
 /// How write_file_atomically names its temporary file and classifies failures.
 struct AtomicWrite {
   /// The temporary file is `<path><tmp_suffix>`; empty: `.tmp-<pid>` (writers that may run at

@@ -42,6 +42,13 @@ std::int64_t point_count(const SweepSpec& spec);
 /// Index of each axis' value at `point`.
 std::vector<int> point_coordinates(const SweepSpec& spec, std::int64_t point);
 
+/// 16 hex digits: the 64-bit FNV-1a hash of `text` (sweep and tune hashes, source checks).
+std::string fnv1a(const std::string& text);
+
+/// Whether `a` and `b` have the same plant.order and the same controllers (names, kinds, in
+/// order): the columns of runs.csv and of a tune's journal, which every point shares.
+bool same_columns(const Scenario& a, const Scenario& b);
+
 /// Reads the scenario at every point (sets, then key=value of each axis), validated. Throws
 /// InputError naming the --grid argument for unknown keys, wrong types or invalid values, and
 /// for duplicate keys, no values, seeds < 1, and for a value that changes the controllers (names,
