@@ -807,6 +807,17 @@ void convert(const toml::table& root, ScenarioFile& f) {
         "use it design = \"inline\" (instead of K and P)");
 }
 
+// A syntax error names the file, line and column.
+toml::table parse_toml(const std::string& text, const std::string& path) {
+  try {
+    return toml::parse(text, path);
+  } catch (const toml::parse_error& e) {
+    const auto& b = e.source().begin;
+    throw InputError(path + ":" + std::to_string(b.line) + ":" + std::to_string(b.column) +
+                     ": TOML syntax error: " + std::string(e.description()));
+  }
+}
+
 }  // namespace
 
 bool uses_inline_design(const ControllerSpec& c) {
@@ -815,14 +826,7 @@ bool uses_inline_design(const ControllerSpec& c) {
 
 ScenarioFile read_scenario_text(const std::string& text, const std::string& path,
                                 const std::vector<std::string>& overrides, ScenarioChecks checks) {
-  toml::table root;
-  try {
-    root = toml::parse(text, path);
-  } catch (const toml::parse_error& e) {
-    const auto& b = e.source().begin;
-    throw InputError(path + ":" + std::to_string(b.line) + ":" + std::to_string(b.column) +
-                     ": TOML syntax error: " + std::string(e.description()));
-  }
+  toml::table root = parse_toml(text, path);
   for (const auto& o : overrides) apply_override(root, o);
   ScenarioFile f;
   f.path = path;
@@ -844,14 +848,7 @@ ScenarioFile read_scenario_file(const std::string& path, const std::vector<std::
 
 ScenarioPlant read_scenario_plant(const std::string& path) {
   const std::string text = read_input_file(path, "scenario file \"" + path + "\"");
-  toml::table root;
-  try {
-    root = toml::parse(text, path);
-  } catch (const toml::parse_error& e) {
-    const auto& b = e.source().begin;
-    throw InputError(path + ":" + std::to_string(b.line) + ":" + std::to_string(b.column) +
-                     ": TOML syntax error: " + std::string(e.description()));
-  }
+  const toml::table root = parse_toml(text, path);
   const toml::table* plant = section(root, "plant");
   if (plant == nullptr) throw InputError("plant.order is required (there is no [plant] table)");
   check_keys(*plant, section_keys().at("plant"), "plant.");
@@ -871,14 +868,7 @@ namespace {
 
 toml::table overridden_root(const std::string& path, const std::vector<std::string>& overrides) {
   const std::string text = read_input_file(path, "scenario file \"" + path + "\"");
-  toml::table root;
-  try {
-    root = toml::parse(text, path);
-  } catch (const toml::parse_error& e) {
-    const auto& b = e.source().begin;
-    throw InputError(path + ":" + std::to_string(b.line) + ":" + std::to_string(b.column) +
-                     ": TOML syntax error: " + std::string(e.description()));
-  }
+  toml::table root = parse_toml(text, path);
   for (const auto& o : overrides) apply_override(root, o);
   return root;
 }
