@@ -17,15 +17,12 @@
 namespace dhosmc {
 namespace {
 
+using testing::example;
 using testing::fresh_dir;
 using testing::read_csv;
 
 bool same_bits(double a, double b) {
   return std::memcmp(&a, &b, sizeof a) == 0;
-}
-
-std::string example(const char* name) {
-  return std::string(DHOSMC_SOURCE_DIR) + "/examples/" + name;
 }
 
 std::string message_of(const std::function<void()>& f) {

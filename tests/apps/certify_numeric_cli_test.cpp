@@ -10,9 +10,7 @@
 namespace dhosmc {
 namespace {
 
-using testing::fresh_dir;
-using testing::read_file;
-using testing::run_cli;
+using namespace dhosmc::testing;  // fresh_dir, read_file, run_cli
 
 // The homogeneous design n = 2, ρ = 1 (fast to certify).
 std::string design(const std::filesystem::path& dir) {

@@ -20,11 +20,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-using testing::fresh_dir;
-using testing::read_file;
-using testing::run_cli;
-using testing::sh_quote;
-using testing::write_file;
+using namespace dhosmc::testing;  // fresh_dir, read_file, run_cli, sh_quote, …
 
 std::vector<std::string> spec_args(const std::string& box, const std::string& u,
                                    const std::string& T, const std::string& out) {

@@ -16,10 +16,6 @@ namespace {
 namespace fs = std::filesystem;
 using namespace dhosmc::testing;  // fresh_dir, run_cli, read_csv, …
 
-std::string example(const char* name) {
-  return std::string(DHOSMC_SOURCE_DIR) + "/examples/" + name;
-}
-
 testing::RunResult simulate_file(const fs::path& dir, const std::string& file,
                                  std::vector<std::string> extra) {
   std::vector<std::string> args{"simulate", file, "--out", (dir / "out").string()};

@@ -13,13 +13,7 @@ namespace dhosmc {
 namespace {
 
 namespace fs = std::filesystem;
-using testing::fresh_dir;
-using testing::paper_toml;
-using testing::read_csv;
-using testing::read_file;
-using testing::replaced;
-using testing::run_cli;
-using testing::write_file;
+using namespace dhosmc::testing;  // fresh_dir, paper_toml, read_csv, read_file, …
 
 fs::path short_paper(const fs::path& dir) {
   write_file(dir / "paper.toml", replaced(paper_toml(), "duration = 10.0", "duration = 2.0"));

@@ -17,13 +17,7 @@
 namespace dhosmc {
 namespace {
 
-using testing::fresh_dir;
-using testing::paper_toml;
-using testing::read_csv;
-using testing::read_file;
-using testing::replaced;
-using testing::run_cli;
-using testing::write_file;
+using namespace dhosmc::testing;  // fresh_dir, paper_toml, read_csv, read_file, …
 
 const std::string kPaperKP =
     "K = [-310.4, -91.7333, -12.0]\nP = [[60.2035, 14.0373, 1.1637], "

@@ -13,13 +13,7 @@ namespace dhosmc {
 namespace {
 
 namespace fs = std::filesystem;
-using testing::fresh_dir;
-using testing::read_file;
-using testing::run_cli;
-
-std::string example(const char* name) {
-  return std::string(DHOSMC_SOURCE_DIR) + "/examples/" + name;
-}
+using namespace dhosmc::testing;  // fresh_dir, read_file, run_cli
 
 bool has_gnuplot() {
   return std::system("command -v gnuplot >/dev/null 2>&1") == 0;

@@ -14,6 +14,11 @@
 
 namespace dhosmc::testing {
 
+/// The path of examples/<name> in the source tree.
+inline std::string example(const char* name) {
+  return std::string(DHOSMC_SOURCE_DIR) + "/examples/" + name;
+}
+
 /// The Section 6 scenario exactly as given in the brief of examples/paper.toml.
 inline std::string paper_toml() {
   return R"toml([plant]
