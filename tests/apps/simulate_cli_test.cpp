@@ -829,7 +829,7 @@ TEST(ErrorCatalogue, MatchesDocs) {
     doc += catalogue_row(c.name, shown, r.code, r.err);
   }
   doc +=
-      "\n## design, certify, sweep, codegen\n\n| case | input | exit | message "
+      "\n## design, certify, sweep, codegen, tune\n\n| case | input | exit | message "
       "|\n|---|---|---|---|\n";
   write_file(dir / "scenario.toml", paper_toml());
   write_file(dir / "bad.json", "{ \"kind\": \"lmi\", \"n\": 2 ");
@@ -913,6 +913,51 @@ TEST(ErrorCatalogue, MatchesDocs) {
       {"CodegenOutIsAFile",
        {"codegen", "good.json", "--controller", "delayed-hosmc", "--chi", "1.1", "--eta", "0.1",
         "--step", "5e-3", "--scalar", "float", "--out", "good.json"}},
+      {"TuneUnknownVaryKey",
+       {"tune", "scenario.toml", "--vary", "controller.delayed.chii=1:2", "--minimize",
+        "chattering", "--seeds", "2", "--out", "tn"}},
+      {"TuneReversedRange",
+       {"tune", "scenario.toml", "--vary", "controller.delayed.chi=3:1.5", "--minimize",
+        "chattering", "--seeds", "2", "--out", "tn"}},
+      {"TuneEtaNoMultipleOfStep",
+       {"tune", "scenario.toml", "--vary", "controller.delayed.eta=0.001:0.004", "--minimize",
+        "chattering", "--seeds", "2", "--out", "tn"}},
+      {"TuneUnknownMetric",
+       {"tune", "scenario.toml", "--vary", "controller.delayed.chi=1.01:2", "--minimize",
+        "chatering", "--seeds", "2", "--out", "tn"}},
+      {"TuneStrictConstraint",
+       {"tune", "scenario.toml", "--vary", "controller.delayed.chi=1.01:2", "--minimize",
+        "chattering", "--subject-to", "ultimate_bound<0.1", "--seeds", "2", "--out", "tn"}},
+      {"TuneNoSeeds",
+       {"tune", "scenario.toml", "--vary", "controller.delayed.chi=1.01:2", "--minimize",
+        "chattering", "--seeds", "0", "--out", "tn"}},
+      {"DesignSpecBoxMissingState",
+       {"design", "spec", "--order", "3", "--u-max", "10", "--settle", "1", "--x0-box",
+        "x1=-1:1,x2=-1:1", "--out", "s.json"}},
+      {"DesignSpecBoxEmptyInterval",
+       {"design", "spec", "--order", "3", "--u-max", "10", "--settle", "1", "--x0-box",
+        "x1=-1:1,x2=1:1,x3=-1:1", "--out", "s.json"}},
+      {"DesignSpecSettleNotPositive",
+       {"design", "spec", "--order", "3", "--u-max", "10", "--settle", "0", "--x0-box",
+        "x1=-1:1,x2=-1:1,x3=-1:1", "--out", "s.json"}},
+      {"DesignSpecDeltaWithoutLmi",
+       {"design", "spec", "--order", "3", "--u-max", "10", "--settle", "1", "--x0-box",
+        "x1=-1:1,x2=-1:1,x3=-1:1", "--delta", "1", "--out", "s.json"}},
+      {"DesignSpecOrderTooLarge",
+       {"design", "spec", "--order", "13", "--u-max", "10", "--settle", "1", "--x0-box", "x1=-1:1",
+        "--out", "s.json"}},
+      {"CertifyNumericUnknownController",
+       {"certify", "good.json", "--numeric", "--controller", "pid", "--w-sup", "0.01",
+        "--delta-sup", "0.01", "--d-sup", "0.01", "--out", "cert.json"}},
+      {"CertifyNumericChiAtMostOne",
+       {"certify", "good.json", "--numeric", "--controller", "delayed", "--chi", "1.0", "--eta",
+        "0.1", "--w-sup", "0.01", "--delta-sup", "0.01", "--d-sup", "0.01", "--out", "cert.json"}},
+      {"CertifyNumericWSupSize",
+       {"certify", "good.json", "--numeric", "--controller", "hosmc", "--w-sup", "0.1,0.1",
+        "--delta-sup", "0.01", "--d-sup", "0.01", "--out", "cert.json"}},
+      {"CertifyNumericMissingDSup",
+       {"certify", "good.json", "--numeric", "--controller", "hosmc", "--w-sup", "0.01",
+        "--delta-sup", "0.01", "--out", "cert.json"}},
   };
   for (const auto& [name, args] : others) {
     const auto r = run_cli(args, dir, cd);
