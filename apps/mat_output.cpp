@@ -32,7 +32,8 @@ std::uint64_t mat_collected_bytes(const Scenario& s, int every) {
   std::uint64_t columns = 0;
   for (const auto& c : s.controllers)
     columns += static_cast<std::uint64_t>(2 * s.order + 5 +
-                                          (c.observer.kind == ObserverKind::kNone ? 0 : s.order));
+                                          (c.observer.kind == ObserverKind::kNone ? 0 : s.order) +
+                                          (s.reference.r.empty() ? 0 : s.order));
   return rows * columns * sizeof(double);
 }
 
@@ -92,8 +93,15 @@ void write_simulation_mat(const std::filesystem::path& file, const Scenario& sce
   // xhat only when a loop has an observer: the file of a state-feedback scenario stays as it was.
   bool estimates = false;
   for (const Trace& tr : traces) estimates = estimates || tr.has_observer;
-  const char* fields[] = {"name", "kind", "t", "x", "y", "u", "d", "V", "Psi", "xhat", nullptr};
-  if (!estimates) fields[9] = nullptr;
+  // x_ref only with a [reference], likewise.
+  const bool reference = !scenario.reference.r.empty();
+  const char* fields[] = {"name", "kind", "t",   "x",    "y",     "u",
+                          "d",    "V",    "Psi", "xhat", "x_ref", nullptr};
+  if (!estimates) {
+    fields[9] = fields[10];
+    fields[10] = nullptr;
+  }
+  if (!reference) fields[estimates ? 10 : 9] = nullptr;
   std::size_t dims[2] = {1, traces.size()};
   matvar_t* s = Mat_VarCreateStruct2("controllers", 2, dims, fields);
   ok = ok && s != nullptr;
@@ -110,7 +118,7 @@ void write_simulation_mat(const std::filesystem::path& file, const Scenario& sce
     const std::size_t N = l.t.size();
     const auto x = columns(l.x, n), y = columns(l.y, n);
     field(i, "name", text(nullptr, scenario.controllers[i].name));
-    field(i, "kind", text(nullptr, std::string(to_string(scenario.controllers[i].kind))));
+    field(i, "kind", text(nullptr, kind_name(scenario.controllers[i])));
     field(i, "t", doubles(nullptr, N, 1, l.t.data()));
     field(i, "x", doubles(nullptr, N, n, x.data()));
     field(i, "y", doubles(nullptr, N, n, y.data()));
@@ -123,6 +131,10 @@ void write_simulation_mat(const std::filesystem::path& file, const Scenario& sce
       field(i, "xhat",
             l.has_observer ? doubles(nullptr, N, n, xhat.data()) : doubles(nullptr, 0, 0, nullptr));
     }
+    if (reference) {
+      const auto x_ref = columns(l.x_ref, n);
+      field(i, "x_ref", doubles(nullptr, N, n, x_ref.data()));
+    }
   }
   put(s);
   const bool closed = Mat_Close(mat) == 0;
@@ -131,7 +143,7 @@ void write_simulation_mat(const std::filesystem::path& file, const Scenario& sce
   std::uint64_t values = 0;
   for (const Trace& l : traces)
     values += l.t.size() + l.x.size() + l.y.size() + l.u.size() + l.d.size() + l.V.size() +
-              l.psi.size() + l.xhat.size();
+              l.psi.size() + l.xhat.size() + l.x_ref.size();
   std::error_code ec;
   const auto size = std::filesystem::file_size(file, ec);
   if (ec || size < values * sizeof(double))

@@ -182,14 +182,16 @@ std::string simulate(int nrhs, const mxArray* prhs[], mxArray* plhs[]) {
   TraceRecorder recorder(s, f.output.every);
   const RunResult r = run.run(recorder);  // InputError if δ_n ≠ 0 at some time
   const int n = s.order;
-  const char* names[] = {"name", "kind", "t", "x", "y", "u", "d", "V", "Psi", "xhat", "metrics"};
-  mxArray* ctrl = mxCreateStructMatrix(1, s.controllers.size(), 11, names);
+  // x_ref only with a [reference]: the struct of a regulation scenario stays as it was.
+  const bool reference = !s.reference.r.empty();
+  const char* names[] = {"name", "kind", "t",   "x",    "y",       "u",
+                         "d",    "V",    "Psi", "xhat", "metrics", "x_ref"};
+  mxArray* ctrl = mxCreateStructMatrix(1, s.controllers.size(), reference ? 12 : 11, names);
   const auto metric_name = metric_names(n);
   for (std::size_t i = 0; i < s.controllers.size(); ++i) {
     const Trace& l = recorder.traces()[i];
     mxSetField(ctrl, i, "name", mxCreateString(s.controllers[i].name.c_str()));
-    mxSetField(ctrl, i, "kind",
-               mxCreateString(std::string(to_string(s.controllers[i].kind)).c_str()));
+    mxSetField(ctrl, i, "kind", mxCreateString(kind_name(s.controllers[i]).c_str()));
     mxSetField(ctrl, i, "t", column(l.t));
     mxSetField(ctrl, i, "x", samples(l.x, n));
     mxSetField(ctrl, i, "y", samples(l.y, n));
@@ -200,6 +202,7 @@ std::string simulate(int nrhs, const mxArray* prhs[], mxArray* plhs[]) {
     // x̂ of the controller's observer; [] for a controller without one.
     mxSetField(ctrl, i, "xhat",
                l.has_observer ? samples(l.xhat, n) : mxCreateDoubleMatrix(0, 0, mxREAL));
+    if (reference) mxSetField(ctrl, i, "x_ref", samples(l.x_ref, n));
     const RunMetrics& m = r.metrics[i];
     const auto values = metric_values(m);
     std::vector<std::pair<std::string, mxArray*>> mf;

@@ -33,7 +33,7 @@ py::object finite_or_none(double v) {
 /// The "controllers" entries of metrics.json for one loop (null where undefined or infinite).
 py::dict metrics_dict(const ControllerSpec& c, const RunMetrics& m, const LoopStatus& st, int n) {
   py::dict out;
-  out["kind"] = std::string(to_string(c.kind));
+  out["kind"] = kind_name(c);
   const auto names = metric_names(n);
   const auto values = metric_values(m);
   for (std::size_t i = 0; i < names.size(); ++i) out[names[i].c_str()] = finite_or_none(values[i]);
@@ -76,7 +76,7 @@ py::dict simulate(const std::string& source, bool is_text, const std::vector<std
     Trace& tr = recorder->traces()[i];
     const auto rows = static_cast<py::ssize_t>(tr.t.size());
     py::dict r;
-    r["kind"] = std::string(to_string(s.controllers[i].kind));
+    r["kind"] = kind_name(s.controllers[i]);
     r["t"] = to_numpy(std::move(tr.t), {rows});
     r["x"] = to_numpy(std::move(tr.x), {rows, n});
     r["y"] = to_numpy(std::move(tr.y), {rows, n});
@@ -85,6 +85,7 @@ py::dict simulate(const std::string& source, bool is_text, const std::vector<std
     r["V"] = to_numpy(std::move(tr.V), {rows});
     r["psi"] = to_numpy(std::move(tr.psi), {rows});
     if (tr.has_observer) r["xhat"] = to_numpy(std::move(tr.xhat), {rows, n});
+    if (tr.has_reference) r["x_ref"] = to_numpy(std::move(tr.x_ref), {rows, n});
     r["metrics"] = metrics_dict(s.controllers[i], run.metrics[i], run.status[i], n);
     metric_table[s.controllers[i].name.c_str()] = r["metrics"];
     runs[s.controllers[i].name.c_str()] = r;

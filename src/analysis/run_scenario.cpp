@@ -47,6 +47,8 @@ TraceRecorder::TraceRecorder(const Scenario& s, int every)
     tr.y.reserve(rows * n);
     tr.has_observer = s.controllers[i].observer.kind != ObserverKind::kNone;
     if (tr.has_observer) tr.xhat.reserve(rows * n);
+    tr.has_reference = !s.reference.r.empty();
+    if (tr.has_reference) tr.x_ref.reserve(rows * n);
   }
 }
 
@@ -60,12 +62,18 @@ void TraceRecorder::on_sample(int loop, const Sample& s) {
   tr.d.push_back(s.d);
   tr.V.push_back(s.V);
   tr.psi.push_back(s.psi);
+  constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+  if (tr.has_reference) {
+    if (s.x_ref)
+      tr.x_ref.insert(tr.x_ref.end(), s.x_ref->data(), s.x_ref->data() + n_);
+    else
+      tr.x_ref.insert(tr.x_ref.end(), static_cast<std::size_t>(n_), nan);
+  }
   if (!tr.has_observer) return;
   if (s.xhat)
     tr.xhat.insert(tr.xhat.end(), s.xhat->data(), s.xhat->data() + n_);
   else
-    tr.xhat.insert(tr.xhat.end(), static_cast<std::size_t>(n_),
-                   std::numeric_limits<double>::quiet_NaN());
+    tr.xhat.insert(tr.xhat.end(), static_cast<std::size_t>(n_), nan);
 }
 
 ScenarioRun::ScenarioRun(const Scenario& scenario, const MetricsOptions& options)

@@ -64,7 +64,7 @@ void write_sweep_summary(const fs::path& dir, const SweepSpec& spec, const Scena
     ordered_json ctl = ordered_json::object();
     for (std::size_t k = 0; k < nc; ++k) {
       ordered_json e;
-      e["kind"] = std::string(to_string(s.controllers[k].kind));
+      e["kind"] = kind_name(s.controllers[k]);
       e["runs"] = runs[p][k];
       e["diverged"] = diverged[p][k];
       ordered_json ms = ordered_json::object();

@@ -168,8 +168,7 @@ std::string sweep_rows(const SweepSpec& spec, const Scenario& s, const SweepRun&
     prefix += "," + csv::field(spec.axes[i].values[c[i]]);
   std::string out;
   for (std::size_t j = 0; j < s.controllers.size(); ++j) {
-    out += prefix + "," + s.controllers[j].name + "," +
-           std::string(to_string(s.controllers[j].kind)) + "," +
+    out += prefix + "," + s.controllers[j].name + "," + kind_name(s.controllers[j]) + "," +
            (run.status[j].diverged ? "1" : "0");
     for (double v : metric_values(run.metrics[j])) out += "," + csv::number_text(v);
     out += '\n';

@@ -54,13 +54,17 @@ struct Trace {
   /// gave none; empty for a loop whose controller has no observer.
   std::vector<double> xhat;
   bool has_observer = false;
+  /// With a [reference]: x_ref, as the CSV's xref columns hold it; empty without one.
+  std::vector<double> x_ref;
+  bool has_reference = false;
   std::int64_t received = 0;  ///< samples seen, recorded or not
 };
 
 /// Records in memory, per loop, every `every`-th sample it receives (counted per loop from the
 /// first, exactly as the CSV writer counts its rows): t, x, y, u, d, V, psi and, for a loop whose
-/// controller has an observer, xhat. Reserves room for a whole run at construction, so that
-/// on_sample allocates nothing. Put it behind a MetricsSink to leave out the diverging sample.
+/// controller has an observer, xhat, and with a [reference] x_ref. Reserves room for a whole run at
+/// construction, so that on_sample allocates nothing. Put it behind a MetricsSink to leave out the
+/// diverging sample.
 class TraceRecorder final : public Observer {
  public:
   explicit TraceRecorder(const Scenario& scenario, int every = 1);
