@@ -51,15 +51,17 @@ int simulate(const SimulateOptions& o) {
   };
   // MAT files are written at the end from memory: bounded, refused before any work.
   if (mat && mat_collected_bytes(s, every) > kMaxMatBytes)
-    throw InputError("--format mat: the run would collect " + mib(mat_collected_bytes(s, every)) +
-                     " in memory (simulation.duration / simulation.step / output.every = " +
-                     std::to_string(rows) +
-                     " rows × (2·plant.order + 5, + plant.order with an observer) columns × 8 "
-                     "bytes × " +
-                     std::to_string(s.controllers.size()) + " controllers), above the limit of " +
-                     mib(kMaxMatBytes) +
-                     "; raise output.every, shorten simulation.duration or use --format csv "
-                     "(streamed)");
+    throw InputError(
+        "--format mat: the run would collect " + mib(mat_collected_bytes(s, every)) +
+        " in memory (simulation.duration / simulation.step / output.every = " +
+        std::to_string(rows) +
+        " rows × (2·plant.order + 5, + plant.order with an observer, + plant.order with a "
+        "[reference]) columns × 8 "
+        "bytes × " +
+        std::to_string(s.controllers.size()) + " controllers), above the limit of " +
+        mib(kMaxMatBytes) +
+        "; raise output.every, shorten simulation.duration or use --format csv "
+        "(streamed)");
   if (mat && !mat_available())
     throw InputError("--format mat: this dhosmc was built without libmatio (libmatio-dev)");
   // The figures are drawn from the CSV files: none with --format mat.

@@ -113,7 +113,8 @@ if ! isempty (cli)
   [st, txt] = system (sprintf ('"%s" simulate "%s" --out "%s" --format mat --quiet', cli, paper, out));
   if st == 0
     S = load (fullfile (out, 'simulation.mat'));
-    check (S.order == 3 && numel (S.controllers) == 2, '--format mat: variables');
+    check (S.order == 3 && numel (S.controllers) == 2 && ! isfield (S.controllers, 'x_ref'), ...
+           '--format mat: variables (no x_ref without a reference)');
     same = true;
     for i = 1:2
       a = S.controllers(i); b = R.controllers(i);
@@ -166,6 +167,46 @@ if ! isempty (cli)
     S = load (fullfile (out, 'mat', 'simulation.mat'));
     check (isequal (S.controllers(5).xhat, o.xhat) && isempty (S.controllers(1).xhat) && ...
            isequal (S.controllers(5).t, o.t), '--format mat: xhat and every as dhosmc_simulate');
+  end
+  confirm_recursive_rmdir (false);
+  rmdir (out, 's');
+end
+% A [reference] (dc_motor.toml): x_ref is the CSV's xref columns, in the struct and the MAT
+% file; a scenario without one has no x_ref field. kind = "lqr" is reported as "lqr".
+motor = fullfile (src, 'examples', 'dc_motor.toml');
+msets = {'simulation.duration=0.2'};
+M = dhosmc_simulate (motor, msets);
+names = arrayfun (@(c) c.name, M.controllers, 'UniformOutput', false);
+kinds = arrayfun (@(c) c.kind, M.controllers, 'UniformOutput', false);
+check (isequal (names, {'delayed', 'hosmc', 'super-twisting', 'lqr'}) && ...
+       isequal (kinds, {'delayed-hosmc', 'hosmc', 'super-twisting', 'lqr'}), 'simulate: kind lqr');
+t = M.controllers(1).t;
+check (isfield (M.controllers, 'x_ref') && isequal (size (M.controllers(4).x_ref), [201 2]) && ...
+       max (abs (M.controllers(4).x_ref - [0.5 * sin(2 * t), cos(2 * t)])(:)) < 1e-15 && ...
+       ! isfield (R.controllers, 'x_ref'), 'simulate: x_ref = (r, r'') only with a reference');
+if ! isempty (cli)
+  out = tempname ();
+  [st, txt] = system (sprintf ('"%s" simulate "%s" --out "%s" --no-figures --quiet --set %s', ...
+                               cli, motor, out, msets{:}));
+  check (st == 0, 'simulate dc_motor.toml with the CLI');
+  same = true;
+  for i = 1:numel (M.controllers)
+    c = M.controllers(i);
+    data = dlmread (fullfile (out, [c.name '.csv']), ',', 1, 0);
+    same = same && columns (data) == 11 && isequal (c.t, data(:, 1)) && ...
+           isequal (c.x, data(:, 2:3)) && isequal (c.x_ref, data(:, 10:11));
+  end
+  check (same, 'simulate: x_ref as in the CLI''s CSV files');
+  [st, txt] = system (sprintf ('"%s" simulate "%s" --out "%s/mat" --format mat --quiet --set %s', ...
+                               cli, motor, out, msets{:}));
+  if st == 0
+    S = load (fullfile (out, 'mat', 'simulation.mat'));
+    same = numel (S.controllers) == 4 && ! isfield (S.controllers, 'xhat');
+    for i = 1:4
+      same = same && strcmp (S.controllers(i).kind, M.controllers(i).kind) && ...
+             isequal (S.controllers(i).x_ref, M.controllers(i).x_ref);
+    end
+    check (same, '--format mat: x_ref and kind lqr as dhosmc_simulate');
   end
   confirm_recursive_rmdir (false);
   rmdir (out, 's');

@@ -71,8 +71,9 @@ def simulate(scenario, overrides=(), *, every=None, allow_divergence=False):
     Returns a dict: order, seed, step, duration, every, table (the CLI's metrics table),
     metrics ({name: the metrics.json entry}) and controllers ({name: {kind, t, x, y, u, d, V, psi,
     metrics}}) with t, u, d, V, psi of shape (N,) and x, y of shape (N, n); a controller with an
-    observer also has xhat of shape (N, n), the estimate x̂ (the CSV's xhat1..xhatn). The samples
-    are the rows of the CLI's CSV files.
+    observer also has xhat of shape (N, n), the estimate x̂ (the CSV's xhat1..xhatn), and with a
+    [reference] every controller has x_ref of shape (N, n) (the CSV's xref1..xrefn). kind is the
+    scenario's ("lqr" for a kind = "lqr" law). The samples are the rows of the CLI's CSV files.
     """
     if isinstance(scenario, dict):
         source, is_text = to_toml(scenario), True

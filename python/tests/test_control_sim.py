@@ -129,6 +129,30 @@ def test_every_and_xhat_agree_with_the_cli_csv(paper_toml, cli, tmp_path):
                                   r["controllers"]["delayed-output"]["xhat"])
 
 
+def test_x_ref_and_kind_lqr_agree_with_the_cli_csv(paper_toml, cli, tmp_path):
+    # dc_motor.toml tracks r = 0.5 sin 2t (x_ref = (r, r') with T = I) and has kind = "lqr".
+    motor = os.path.join(os.path.dirname(paper_toml), "dc_motor.toml")
+    sets = ["simulation.duration=0.2"]
+    r = dhosmc.simulate(motor, sets)
+    subprocess.run([cli, "simulate", motor, "--out", str(tmp_path), "--no-figures", "--quiet",
+                    "--set", sets[0]], check=True)
+    kinds = {name: run["kind"] for name, run in r["controllers"].items()}
+    assert kinds == {"delayed": "delayed-hosmc", "hosmc": "hosmc",
+                     "super-twisting": "super-twisting", "lqr": "lqr"}
+    assert r["metrics"]["lqr"]["kind"] == "lqr"
+    for name, run in r["controllers"].items():
+        header, data = read_csv(tmp_path / f"{name}.csv")
+        assert_same_samples(run, header, data)
+        assert header[9:] == ["xref1", "xref2"] and run["x_ref"].shape == (201, 2)
+        np.testing.assert_array_equal(run["x_ref"], data[:, 9:11])
+        t = run["t"]
+        np.testing.assert_allclose(run["x_ref"], np.column_stack([0.5 * np.sin(2 * t),
+                                                                  np.cos(2 * t)]), atol=1e-15)
+    # without a [reference] there is no x_ref
+    assert all("x_ref" not in run
+               for run in dhosmc.simulate(paper_toml, sets)["controllers"].values())
+
+
 def test_simulate_arrays_are_views_of_the_collected_vectors(paper_toml):
     r = dhosmc.simulate(paper_toml, ["simulation.duration=1"])
     x = r["controllers"]["delayed"]["x"]

@@ -42,6 +42,29 @@ TEST(NoAllocation, MetricsTraceAndCsvSinksWithAnObserverLoop) {
   std::filesystem::remove_all(dir);
 }
 
+// With a [reference] (dc_motor.toml: a linear plant tracking r = 0.5 sin 2t) the recorder also
+// keeps x_ref, within its reservation.
+TEST(NoAllocation, TraceRecorderWithAReference) {
+  const Scenario s = load_scenario(std::string(DHOSMC_SOURCE_DIR) + "/examples/dc_motor.toml",
+                                   {"simulation.duration=0.5"});
+  auto signals = make_signal_generator(s);
+  auto owned = make_controllers(s);
+  std::vector<Controller*> loops;
+  for (auto& c : owned) loops.push_back(c.get());
+  Simulator sim(s.simulation, s.x0, *signals, loops, s.plant, s.hardware());
+  TraceRecorder recorder(s, 1);
+  MetricsSink sink(s, {}, &recorder);
+  for (int k = 0; k < 5; ++k) sim.step(sink);
+  {
+    test::CountingScope scope;
+    while (sim.step(sink)) {
+    }
+    EXPECT_EQ(scope.count(), 0);
+  }
+  ASSERT_TRUE(recorder.traces()[3].has_reference);
+  EXPECT_EQ(recorder.traces()[3].x_ref.size(), 501u * 2);
+}
+
 struct Discard final : Observer {
   void on_sample(int, const Sample&) override {}
 };

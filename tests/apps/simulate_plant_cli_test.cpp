@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "../io/test_util.hpp"
@@ -83,6 +84,34 @@ TEST(SimulatePlant, LqrIsReportedAsLqrWithItsWeights) {
   // x_ref dotted in each state panel.
   EXPECT_NE(gp.find("plot 'delayed.csv' using 1:2 with lines"), std::string::npos);
   EXPECT_NE(gp.find("'delayed.csv' using 1:10 with lines lw 1.2 dt 3"), std::string::npos);
+}
+
+// A sweep reports the kind as simulate does: "lqr" in runs.csv and summary.json, every other
+// kind by its own name.
+TEST(SimulatePlant, SweepReportsLqrAsLqr) {
+  const auto dir = fresh_dir("");
+  const auto r = run_cli(
+      {"sweep", example("dc_motor.toml"), "--seeds", "1", "--set", "simulation.duration=0.1",
+       "--out", (dir / "sw").string(), "--quiet", "--no-figures"},
+      dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto rows = read_csv(dir / "sw" / "runs.csv");
+  ASSERT_EQ(rows.size(), 1u + 4u);
+  std::size_t name = 0, kind = 0;
+  for (std::size_t i = 0; i < rows[0].size(); ++i) {
+    if (rows[0][i] == "controller") name = i;
+    if (rows[0][i] == "kind") kind = i;
+  }
+  ASSERT_GT(kind, 0u);
+  const std::map<std::string, std::string> want{{"delayed", "delayed-hosmc"},
+                                                {"hosmc", "hosmc"},
+                                                {"super-twisting", "super-twisting"},
+                                                {"lqr", "lqr"}};
+  for (std::size_t k = 1; k < rows.size(); ++k)
+    EXPECT_EQ(rows[k][kind], want.at(rows[k][name])) << rows[k][name];
+  const auto j = nlohmann::json::parse(read_file(dir / "sw" / "summary.json"));
+  ASSERT_EQ(j["points"].size(), 1u);
+  for (const auto& [c, k] : want) EXPECT_EQ(j["points"][0]["controllers"][c]["kind"], k) << c;
 }
 
 // A linear plant already in Brunovsky form (T = I, β = b_2 = 2 exactly) with δ in both
