@@ -30,10 +30,7 @@
 #include "dhosmc/io/sweep_grid.hpp"
 #include "dhosmc/io/sweep_summary.hpp"
 #include "dhosmc/io/sweep_table.hpp"
-
-#ifdef DHOSMC_WITH_MPI
-#include <mpi.h>
-#endif
+#include "mpi_world.hpp"
 
 namespace dhosmc::cli {
 namespace {
@@ -113,59 +110,18 @@ class Progress {
   std::int64_t last_done_ = -1;
 };
 
-// The MPI world (size 1 without MPI or outside mpirun).
-struct World {
-  int rank = 0, size = 1, local_size = 1;
-  bool mpi = false;
-};
-
-World init_world() {
-  World w;
-#ifdef DHOSMC_WITH_MPI
-  // Only under a launcher: a plain run never starts MPI.
-  if (std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMI_SIZE") || std::getenv("PMIX_RANK")) {
-    int provided = 0;
-    MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided);
-    MPI_Comm_rank(MPI_COMM_WORLD, &w.rank);
-    MPI_Comm_size(MPI_COMM_WORLD, &w.size);
-    MPI_Comm local;
-    MPI_Comm_split_type(MPI_COMM_WORLD, MPI_COMM_TYPE_SHARED, w.rank, MPI_INFO_NULL, &local);
-    MPI_Comm_size(local, &w.local_size);
-    MPI_Comm_free(&local);
-    w.mpi = true;
-  }
-#endif
-  return w;
-}
-
-#ifdef DHOSMC_WITH_MPI
 constexpr int kTagRun = 1, kTagDone = 2, kTagRefusal = 3;  // a peer's mid-run refusal
-
-// MPI_Finalize busy-waits for the slowest rank, taking a core from its workers: wait in a
-// sleeping loop on a non-blocking barrier first.
-void finalize_quietly() {
-  MPI_Request req;
-  MPI_Ibarrier(MPI_COMM_WORLD, &req);
-  for (int done = 0; !done;) {
-    MPI_Test(&req, &done, MPI_STATUS_IGNORE);
-    if (!done) std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  }
-  MPI_Finalize();
-}
 
 // Rank 0's verdict on the output directory (0 ok, else exit code) and its message; then the
 // done flags of every run.
-void broadcast_status(int& code, std::string& message, std::vector<char>& done) {
-  long long sizes[2] = {static_cast<long long>(message.size()),
-                        static_cast<long long>(done.size())};
-  MPI_Bcast(&code, 1, MPI_INT, 0, MPI_COMM_WORLD);
-  MPI_Bcast(sizes, 2, MPI_LONG_LONG, 0, MPI_COMM_WORLD);
-  message.resize(sizes[0]);
-  done.resize(sizes[1]);
-  MPI_Bcast(message.data(), static_cast<int>(sizes[0]), MPI_CHAR, 0, MPI_COMM_WORLD);
-  MPI_Bcast(done.data(), static_cast<int>(sizes[1]), MPI_CHAR, 0, MPI_COMM_WORLD);
+void broadcast_status(const World& world, int& code, std::string& message,
+                      std::vector<char>& done) {
+  std::string flags(done.begin(), done.end());
+  broadcast(world, code);
+  broadcast(world, message);
+  broadcast(world, flags);
+  done.assign(flags.begin(), flags.end());
 }
-#endif
 
 int sweep(const SweepOptions& o, const World& world) {
   namespace fs = std::filesystem;
@@ -208,17 +164,13 @@ int sweep(const SweepOptions& o, const World& world) {
     } catch (const InputError& e) {
       code = 2, message = e.what();
     }
-#ifdef DHOSMC_WITH_MPI
-    if (world.mpi) broadcast_status(code, message, done);
-#endif
+    if (world.mpi) broadcast_status(world, code, message, done);
     if (code) throw InputError(message);
   } else {
-#ifdef DHOSMC_WITH_MPI
     int code = 0;
     std::string message;
-    broadcast_status(code, message, done);
+    broadcast_status(world, code, message, done);
     if (code) return code;  // rank 0 reports it
-#endif
   }
 
   std::vector<std::int64_t> tasks;
@@ -238,32 +190,21 @@ int sweep(const SweepOptions& o, const World& world) {
   int peers_running = world.size - 1;  // rank 0: ranks that have not reported done
   std::string peer_refusal;            // rank 0: the first mid-run refusal a peer reported
   auto poll_peers = [&] {
-#ifdef DHOSMC_WITH_MPI
     if (!world.mpi || world.rank != 0) return;
-    for (;;) {
-      int flag = 0;
-      MPI_Status st;
-      MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &st);
-      if (!flag) return;
-      int count = 0;
-      MPI_Get_count(&st, MPI_CHAR, &count);
-      std::string msg(static_cast<std::size_t>(count), '\0');
-      MPI_Recv(msg.data(), count, MPI_CHAR, st.MPI_SOURCE, st.MPI_TAG, MPI_COMM_WORLD,
-               MPI_STATUS_IGNORE);
-      if (st.MPI_TAG == kTagDone) {
+    for (Message m; poll_message(world, m);) {
+      if (m.tag == kTagDone) {
         --peers_running;
         continue;
       }
-      if (st.MPI_TAG == kTagRefusal) {  // stop here too; the peers' finished runs still arrive
-        if (peer_refusal.empty()) peer_refusal = msg;
+      if (m.tag == kTagRefusal) {  // stop here too; the peers' finished runs still arrive
+        if (peer_refusal.empty()) peer_refusal = m.bytes;
         g_stop = true;
         continue;
       }
-      const auto nl = msg.find('\n');  // "<run>\n<rows>"
-      table->append(std::stoll(msg.substr(0, nl)), msg.substr(nl + 1));
+      const auto nl = m.bytes.find('\n');  // "<run>\n<rows>"
+      table->append(std::stoll(m.bytes.substr(0, nl)), m.bytes.substr(nl + 1));
       ++finished;
     }
-#endif
   };
   auto on_run = [&](SweepRun&& r) {
     const std::string rows = sweep_rows(spec, points[r.point].scenario, r);
@@ -273,10 +214,7 @@ int sweep(const SweepOptions& o, const World& world) {
       progress.update(finished);
       return;
     }
-#ifdef DHOSMC_WITH_MPI
-    const std::string msg = std::to_string(r.index) + "\n" + rows;
-    MPI_Send(msg.data(), static_cast<int>(msg.size()), MPI_CHAR, 0, kTagRun, MPI_COMM_WORLD);
-#endif
+    send_to_root(world, kTagRun, std::to_string(r.index) + "\n" + rows);
   };
   auto idle = [&] {
     poll_peers();
@@ -307,13 +245,10 @@ int sweep(const SweepOptions& o, const World& world) {
     refusal = "--threads " + std::to_string(threads) + ": " + e.what();
   }
 
-#ifdef DHOSMC_WITH_MPI
   if (world.mpi) {
     if (world.rank != 0) {
-      if (!refusal.empty())
-        MPI_Send(refusal.data(), static_cast<int>(refusal.size()), MPI_CHAR, 0, kTagRefusal,
-                 MPI_COMM_WORLD);
-      MPI_Send(nullptr, 0, MPI_CHAR, 0, kTagDone, MPI_COMM_WORLD);
+      if (!refusal.empty()) send_to_root(world, kTagRefusal, refusal);
+      send_to_root(world, kTagDone, "");
       if (!refusal.empty()) throw InputError(refusal);  // (rank 0 reports it)
     } else {
       while (peers_running > 0) {
@@ -323,7 +258,6 @@ int sweep(const SweepOptions& o, const World& world) {
       }
     }
   }
-#endif
   if (world.rank != 0) return 0;
   if (refusal.empty()) refusal = peer_refusal;
   if (!refusal.empty()) throw InputError(refusal + kept());
@@ -379,27 +313,7 @@ void register_sweep(CLI::App& app, Action& run) {
   cmd->callback([o, &run] {
     run = [o] {
       const World world = init_world();
-      int code = 0;
-      try {
-        code = sweep(*o, world);
-      } catch (const InputError&) {
-        // Every rank validates the same input; rank 0 alone reports it.
-#ifdef DHOSMC_WITH_MPI
-        if (world.mpi) finalize_quietly();
-        if (world.mpi && world.rank != 0) return 2;
-#endif
-        throw;
-      } catch (...) {
-#ifdef DHOSMC_WITH_MPI
-        if (world.mpi && world.rank != 0) MPI_Abort(MPI_COMM_WORLD, 1);
-        if (world.mpi) MPI_Finalize();
-#endif
-        throw;
-      }
-#ifdef DHOSMC_WITH_MPI
-      if (world.mpi) finalize_quietly();
-#endif
-      return code;
+      return run_in_world(world, [&] { return sweep(*o, world); });
     };
   });
 }
