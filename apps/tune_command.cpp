@@ -5,12 +5,16 @@
 // Tunes one controller's keys (docs/tune.md): a Halton design of the box, then NLopt's BOBYQA
 // (COBYLA with constraints) from its best point, every point run over the same seeds. Each
 // evaluated point goes to DIR/journal.csv at once, so that a rerun of an interrupted tune reuses
-// it; the outputs are written, each atomically, once the tune is finished.
+// it; the outputs are written, each atomically, once the tune is finished. Under mpirun (built
+// with DHOSMC_WITH_MPI) rank 0 runs the search, the journal and the outputs; each batch of points
+// it needs is broadcast and its (point, seed) runs are split over all the ranks.
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
+#include <exception>
 #include <limits>
 #include <memory>
 #include <string>
@@ -22,6 +26,7 @@
 #include "dhosmc/input.hpp"
 #include "dhosmc/io/outputs.hpp"
 #include "dhosmc/io/tune_run.hpp"
+#include "mpi_world.hpp"
 
 namespace dhosmc::cli {
 namespace {
@@ -38,7 +43,138 @@ struct TuneOptions {
   bool no_figures = false, quiet = false;
 };
 
-int tune(const TuneOptions& o) {
+// ---- under MPI: rank 0 broadcasts each batch (the points' exact values), every rank runs the
+// tasks t = point·seeds + seed with t mod size = rank and sends their metric vectors to rank 0;
+// an empty batch ends the workers. A run's result depends on its point and seed only, so the
+// outputs do not depend on the ranks.
+constexpr int kTagSeed = 11, kTagBatchDone = 12;  // a task's metrics; a rank's batch finished
+
+std::string encode_doubles(std::int64_t head, const std::vector<double>& v) {
+  std::string b(sizeof head + v.size() * sizeof(double), '\0');
+  std::memcpy(b.data(), &head, sizeof head);
+  if (!v.empty()) std::memcpy(b.data() + sizeof head, v.data(), v.size() * sizeof(double));
+  return b;
+}
+
+std::vector<double> decode_doubles(const std::string& b, std::int64_t& head) {
+  std::memcpy(&head, b.data(), sizeof head);
+  std::vector<double> v((b.size() - sizeof head) / sizeof(double));
+  if (!v.empty()) std::memcpy(v.data(), b.data() + sizeof head, v.size() * sizeof(double));
+  return v;
+}
+
+// The batch as bytes: the number of coordinates, then the values, point after point.
+std::string encode_batch(const std::vector<std::vector<double>>& xs) {
+  std::vector<double> flat;
+  for (const auto& x : xs) flat.insert(flat.end(), x.begin(), x.end());
+  return encode_doubles(xs.empty() ? 0 : static_cast<std::int64_t>(xs[0].size()), flat);
+}
+
+std::vector<std::vector<double>> decode_batch(const std::string& b) {
+  std::int64_t d = 0;
+  const auto flat = decode_doubles(b, d);
+  std::vector<std::vector<double>> xs;
+  for (std::size_t i = 0; d > 0 && i < flat.size(); i += static_cast<std::size_t>(d))
+    xs.emplace_back(flat.begin() + static_cast<std::ptrdiff_t>(i),
+                    flat.begin() + static_cast<std::ptrdiff_t>(i + d));
+  return xs;
+}
+
+std::vector<std::int64_t> share(std::size_t points, int seeds, const World& w) {
+  std::vector<std::int64_t> tasks;
+  for (std::int64_t t = w.rank; t < static_cast<std::int64_t>(points) * seeds; t += w.size)
+    tasks.push_back(t);
+  return tasks;
+}
+
+// A rank other than 0: runs its share of every batch until the empty one.
+void serve_batches(const TuneSession& session, const World& world) {
+  for (;;) {
+    std::string batch;
+    broadcast(world, batch, /*sleeping=*/true);  // rank 0 may search for a while
+    if (batch.empty()) return;
+    const auto xs = decode_batch(batch);
+    std::string refusal;  // a signal refused mid-run: rank 0 reports it
+    try {
+      session.run_seeds(session.points(xs), share(xs.size(), session.spec().seeds, world), g_stop,
+                        [&](std::int64_t t, std::vector<double>&& v) {
+                          send_to_root(world, kTagSeed, encode_doubles(t, v));
+                        });
+    } catch (const InputError& e) {
+      refusal = *e.what() ? e.what() : "refused";
+    }
+    send_to_root(world, kTagBatchDone, refusal);  // (fewer seeds than its share: stopped)
+  }
+}
+
+// Rank 0's batch runner: the contract of TuneSession::run_points, its share run here while it
+// collects the others' runs.
+std::vector<TuneSession::PointRuns> run_batch_on_ranks(
+    const TuneSession& session, const World& world, const std::vector<std::vector<double>>& xs,
+    const std::atomic<bool>& stop,
+    const std::function<void(std::size_t, const TuneSession::PointRuns&)>& on_point) {
+  const auto points = session.points(xs);  // refuses a point before any rank runs it
+  std::string batch = encode_batch(xs);
+  broadcast(world, batch);
+  const int seeds = session.spec().seeds;
+  std::vector<TuneSession::PointRuns> out(xs.size(),
+                                          TuneSession::PointRuns(static_cast<std::size_t>(seeds)));
+  std::vector<int> left(xs.size(), seeds);
+  std::size_t complete = 0;
+  auto take = [&](std::int64_t t, std::vector<double>&& v) {
+    const auto p = static_cast<std::size_t>(t / seeds);
+    out[p][static_cast<std::size_t>(t % seeds)] = std::move(v);
+    if (--left[p] == 0) {
+      ++complete;
+      if (on_point) on_point(p, out[p]);
+    }
+  };
+  int running = world.size - 1;
+  std::string refusal;
+  auto poll = [&] {
+    for (Message m; poll_message(world, m);) {
+      if (m.tag == kTagBatchDone) {
+        --running;
+        if (refusal.empty()) refusal = m.bytes;
+      } else {
+        std::int64_t t = 0;
+        auto v = decode_doubles(m.bytes, t);
+        take(t, std::move(v));
+      }
+    }
+  };
+  // Every rank reports its batch done, refused or not: nothing finished is lost, no rank waits
+  // for ever. Rank 0 drains the peers often (a full shared-memory queue makes MPI_Send spin).
+  std::exception_ptr own;
+  try {
+    session.run_seeds(points, share(xs.size(), seeds, world), stop, take, poll, 0.002);
+  } catch (const InputError&) {
+    own = std::current_exception();
+  }
+  while (running > 0) {
+    poll();
+    if (running > 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  if (own) std::rethrow_exception(own);
+  if (!refusal.empty()) throw SweepInputError(refusal, -1, -1);
+  if (complete < xs.size()) throw TuneInterrupted();
+  return out;
+}
+
+// Rank 0 ends the workers' loop once (an empty batch), however the search ends.
+struct ReleaseWorkers {
+  const World& world;
+  bool released = false;
+  void operator()() {
+    if (released || !world.mpi || world.rank != 0) return;
+    released = true;
+    std::string none;
+    broadcast(world, none);
+  }
+  ~ReleaseWorkers() { (*this)(); }
+};
+
+int tune(const TuneOptions& o, const World& world) {
   TuneSpec spec;
   spec.scenario_path = o.file;
   spec.sets = o.sets;
@@ -54,7 +190,8 @@ int tune(const TuneOptions& o) {
     throw InputError("--threads " + std::to_string(threads_in) + " exceeds the limit of " +
                      std::to_string(kMaxSweepThreads) + " (docs/limits.md)");
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  spec.threads = threads_in > 0 ? static_cast<int>(threads_in) : cores;
+  spec.threads =
+      threads_in > 0 ? static_cast<int>(threads_in) : std::max(1, cores / world.local_size);
   if (o.aggregate == "mean")
     spec.aggregate = TuneAggregate::kMean;
   else if (o.aggregate == "median")
@@ -74,13 +211,36 @@ int tune(const TuneOptions& o) {
         "gnuplot was not found on PATH; pareto.png needs it (install gnuplot, or "
         "pass --no-figures)");
 
-  TuneJournal journal(o.out, session);
+  // Rank 0 owns the directory (lock, journal, outputs); the others learn its verdict and serve.
+  std::signal(SIGINT, on_tune_signal);
+  std::signal(SIGTERM, on_tune_signal);
+  if (world.rank != 0) {
+    int code = 0;
+    std::string message;
+    broadcast(world, code);
+    broadcast(world, message);
+    if (code) return code;  // rank 0 reports it
+    serve_batches(session, world);
+    return 0;
+  }
+  std::unique_ptr<TuneJournal> opened;
+  {
+    int code = 0;
+    std::string message;
+    try {
+      opened = std::make_unique<TuneJournal>(o.out, session);
+    } catch (const InputError& e) {
+      code = 2, message = e.what();
+    }
+    broadcast(world, code);
+    broadcast(world, message);
+    if (code) throw InputError(message);
+  }
+  TuneJournal& journal = *opened;
   const std::size_t journaled = journal.size();
   if (!o.quiet && journaled > 0)
     std::fprintf(stderr, "tune: %zu evaluated points in %s, reusing them\n", journaled,
                  journal.path().c_str());
-  std::signal(SIGINT, on_tune_signal);
-  std::signal(SIGTERM, on_tune_signal);
 
   TuneReport report;
   const auto t0 = std::chrono::steady_clock::now();
@@ -92,8 +252,15 @@ int tune(const TuneOptions& o) {
     const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::fprintf(stderr, "tune: %zu/%d evaluations, %.1f s\n", done, spec.evaluations, el);
   };
+  ReleaseWorkers release{world};
+  TuneBatchRunner runner;
+  if (world.mpi)
+    runner = [&](const auto& xs, const std::atomic<bool>& stop, const auto& on_point) {
+      return run_batch_on_ranks(session, world, xs, stop, on_point);
+    };
   try {
-    report = run_tune_session(session, &journal, g_stop, progress);
+    report = run_tune_session(session, &journal, g_stop, progress, runner);
+    release();  // best.toml's check runs here alone
   } catch (const TuneInterrupted&) {
     std::fprintf(stderr,
                  "tune: interrupted with %zu evaluated points in %s; rerun the same command to "
@@ -151,7 +318,8 @@ void register_tune(CLI::App& app, Action& run) {
       "tune",
       "Tune a controller's keys for the noise: a Halton design of the box, then NLopt's BOBYQA "
       "(COBYLA with --subject-to) over the same seeds at every point; writes evaluations.csv, "
-      "pareto.csv, best.toml, tune.json, pareto.png (resumable)");
+      "pareto.csv, best.toml, tune.json, pareto.png (resumable; splits the runs over MPI ranks "
+      "under mpirun)");
   cmd->add_option("FILE", o->file, "scenario file (TOML)")->required();
   cmd->add_option("--vary", o->vary,
                   "KEY=LO:HI or KEY=LO:HI:log, a numeric scenario key as in --set, e.g. "
@@ -185,7 +353,12 @@ void register_tune(CLI::App& app, Action& run) {
       ->take_all();
   cmd->add_flag("--no-figures", o->no_figures, "do not draw pareto.png");
   cmd->add_flag("--quiet", o->quiet, "no progress on stderr");
-  cmd->callback([o, &run] { run = [o] { return tune(*o); }; });
+  cmd->callback([o, &run] {
+    run = [o] {
+      const World world = init_world();
+      return run_in_world(world, [&] { return tune(*o, world); });
+    };
+  });
 }
 
 }  // namespace dhosmc::cli

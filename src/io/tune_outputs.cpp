@@ -125,10 +125,7 @@ void check_best(const fs::path& dir, const std::string& text, const TuneSession&
   run_sweep(
       {p}, seeds, tasks, s.spec().threads, stop,
       [&](SweepRun&& r) {
-        std::vector<double> v = metric_values(r.metrics.at(0));
-        const bool diverged = r.status.at(0).diverged;
-        if (diverged) std::fill(v.begin(), v.end(), std::numeric_limits<double>::quiet_NaN());
-        v.push_back(diverged ? 1.0 : 0.0);
+        const std::vector<double> v = TuneSession::seed_metrics(r);
         const auto& e = expected.at(static_cast<std::size_t>(r.seed_index));
         same = same && v.size() == e.size() &&
                std::memcmp(v.data(), e.data(), v.size() * sizeof(double)) == 0;

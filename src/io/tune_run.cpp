@@ -256,11 +256,33 @@ SweepPoint TuneSession::point(const std::vector<double>& x) const {
   return SweepPoint{f.scenario, metrics_options(f)};
 }
 
+std::vector<SweepPoint> TuneSession::points(const std::vector<std::vector<double>>& xs) const {
+  std::vector<SweepPoint> out;
+  for (const auto& x : xs) out.push_back(point(x));
+  return out;
+}
+
+std::vector<double> TuneSession::seed_metrics(const SweepRun& r) {
+  std::vector<double> v = metric_values(r.metrics.at(0));
+  const bool diverged = r.status.at(0).diverged;
+  if (diverged) std::fill(v.begin(), v.end(), kNaN);
+  v.push_back(diverged ? 1.0 : 0.0);
+  return v;
+}
+
+void TuneSession::run_seeds(const std::vector<SweepPoint>& points,
+                            const std::vector<std::int64_t>& tasks, const std::atomic<bool>& stop,
+                            const std::function<void(std::int64_t, std::vector<double>&&)>& on_seed,
+                            const std::function<void()>& idle, double idle_seconds) const {
+  run_sweep(
+      points, spec_.seeds, tasks, spec_.threads, stop,
+      [&](SweepRun&& r) { on_seed(r.index, seed_metrics(r)); }, idle, idle_seconds);
+}
+
 std::vector<TuneSession::PointRuns> TuneSession::run_points(
     const std::vector<std::vector<double>>& xs, const std::atomic<bool>& stop,
     const std::function<void(std::size_t, const PointRuns&)>& on_point) const {
-  std::vector<SweepPoint> points;
-  for (const auto& x : xs) points.push_back(point(x));
+  const auto batch = points(xs);
   const int seeds = spec_.seeds;
   std::vector<PointRuns> out(xs.size(), PointRuns(static_cast<std::size_t>(seeds)));
   std::vector<int> left(xs.size(), seeds);
@@ -268,20 +290,14 @@ std::vector<TuneSession::PointRuns> TuneSession::run_points(
   for (std::int64_t r = 0; r < static_cast<std::int64_t>(xs.size()) * seeds; ++r)
     tasks.push_back(r);
   std::size_t complete = 0;
-  run_sweep(
-      points, seeds, tasks, spec_.threads, stop,
-      [&](SweepRun&& r) {
-        std::vector<double> v = metric_values(r.metrics.at(0));
-        const bool diverged = r.status.at(0).diverged;
-        if (diverged) std::fill(v.begin(), v.end(), kNaN);
-        v.push_back(diverged ? 1.0 : 0.0);
-        out[r.point][r.seed_index] = std::move(v);
-        if (--left[r.point] == 0) {
-          ++complete;
-          if (on_point) on_point(static_cast<std::size_t>(r.point), out[r.point]);
-        }
-      },
-      [] {});
+  run_seeds(batch, tasks, stop, [&](std::int64_t t, std::vector<double>&& v) {
+    const auto p = static_cast<std::size_t>(t / seeds);
+    out[p][static_cast<std::size_t>(t % seeds)] = std::move(v);
+    if (--left[p] == 0) {
+      ++complete;
+      if (on_point) on_point(p, out[p]);
+    }
+  });
   if (complete < xs.size()) throw TuneInterrupted();
   return out;
 }
@@ -393,7 +409,8 @@ void TuneJournal::append(const std::vector<double>& x, const TuneSession::PointR
 
 TuneReport run_tune_session(const TuneSession& session, TuneJournal* journal,
                             const std::atomic<bool>& stop,
-                            const std::function<void(std::size_t)>& progress) {
+                            const std::function<void(std::size_t)>& progress,
+                            const TuneBatchRunner& runner) {
   TuneReport report;
   auto evaluate = [&](const std::vector<std::vector<double>>& xs) {
     if (stop) throw TuneInterrupted();
@@ -410,9 +427,10 @@ TuneReport run_tune_session(const TuneSession& session, TuneJournal* journal,
       }
     }
     if (!todo.empty()) {
-      auto got = session.run_points(todo, stop, [&](std::size_t k, const auto& r) {
+      auto on_point = [&](std::size_t k, const TuneSession::PointRuns& r) {
         if (journal) journal->append(todo[k], r);
-      });
+      };
+      auto got = runner ? runner(todo, stop, on_point) : session.run_points(todo, stop, on_point);
       for (std::size_t k = 0; k < todo.size(); ++k) runs[missing[k]] = std::move(got[k]);
     }
     std::vector<std::vector<double>> out;

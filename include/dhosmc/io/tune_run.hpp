@@ -69,6 +69,22 @@ class TuneSession {
   /// The scenario at x with the tuned controller only.
   SweepPoint point(const std::vector<double>& x) const;
 
+  /// The points of a batch (point(x) for each x).
+  std::vector<SweepPoint> points(const std::vector<std::vector<double>>& xs) const;
+
+  /// The metric vector of one seed as a tune keeps it: metric_values of the tuned controller, all
+  /// NaN when it diverged, then the `diverged` flag (1 or 0).
+  static std::vector<double> seed_metrics(const SweepRun& run);
+
+  /// Runs the tasks t = point·seeds + seed index of `points` (points(xs)) on spec().threads
+  /// threads; on_seed(t, seed_metrics) and idle on this thread, as run_sweep calls on_run and
+  /// idle. Tasks not started are skipped once `stop` is set. Throws as run_sweep does.
+  void run_seeds(
+      const std::vector<SweepPoint>& points, const std::vector<std::int64_t>& tasks,
+      const std::atomic<bool>& stop,
+      const std::function<void(std::int64_t, std::vector<double>&&)>& on_seed,
+      const std::function<void()>& idle = [] {}, double idle_seconds = 0.1) const;
+
   /// Per-seed metric vectors (seeds × metric_names) of a batch of points, in seed order; runs
   /// the seeds of all points of the batch on spec().threads threads. Throws TuneInterrupted once
   /// `stop` is set (the finished points were reported to `on_point` first).
@@ -126,13 +142,21 @@ struct TuneReport {
   std::size_t reused = 0;                    ///< evaluations taken from the journal
 };
 
+/// What runs the seeds of the points a batch does not find in the journal: the contract of
+/// TuneSession::run_points (its default), e.g. spread over MPI ranks by `dhosmc tune`.
+using TuneBatchRunner = std::function<std::vector<TuneSession::PointRuns>(
+    const std::vector<std::vector<double>>& xs, const std::atomic<bool>& stop,
+    const std::function<void(std::size_t, const TuneSession::PointRuns&)>& on_point)>;
+
 /// Runs the tune: run_tune with an evaluator that takes each point from `journal` if it is there
-/// (counted in `reused`), else runs its seeds and appends it (journal may be null: nothing kept),
-/// and aggregates the seeds in seed order. `progress` gets the evaluations done after each batch.
-/// Throws TuneInterrupted once `stop` is set, SweepInputError for a signal refused mid-run.
+/// (counted in `reused`), else runs its seeds (with `runner`, default session.run_points) and
+/// appends it (journal may be null: nothing kept), and aggregates the seeds in seed order.
+/// `progress` gets the evaluations done after each batch. Throws TuneInterrupted once `stop` is
+/// set, SweepInputError for a signal refused mid-run.
 TuneReport run_tune_session(const TuneSession& session, TuneJournal* journal,
                             const std::atomic<bool>& stop,
-                            const std::function<void(std::size_t)>& progress = {});
+                            const std::function<void(std::size_t)>& progress = {},
+                            const TuneBatchRunner& runner = {});
 
 /// Writes evaluations.csv, tune.json and, when a feasible point exists, pareto.csv, best.toml
 /// (checked first: read back, its seeds rerun, the metrics equal bit for bit) and pareto.png
