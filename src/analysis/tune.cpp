@@ -241,6 +241,23 @@ TuneResult run_tune(const TuneProblem& p, const TuneEvaluator& evaluate) {
       }
       return hi >= lo ? hi + (hi - lo) + 1 : 1e300;
     };
+    // A constraint that is not a number there (a NaN metric, a settling time of +∞: never
+    // settled) likewise, as a finite value worse than any seen for it (COBYLA's linear models
+    // overflow on ±∞ or 1e300); −∞ on the side that meets it as met.
+    auto constraint_of = [&](const TuneEvaluation& e, std::size_t c) {
+      const TuneConstraint& k = p.constraints[c];
+      auto g_of = [&](const TuneEvaluation& f) {
+        const double m = f.metrics[k.metric];
+        return (k.upper ? m - k.bound : k.bound - m) / std::max(std::abs(k.bound), 1e-300);
+      };
+      const double g = g_of(e);
+      if (std::isfinite(g)) return g;
+      if (g < 0) return -1.0;
+      double hi = 0;
+      for (const auto& f : r.evaluations)
+        if (const double v = g_of(f); std::isfinite(v)) hi = std::max(hi, v);
+      return 2 * hi + 1;
+    };
     nlopt::opt opt(r.local_algorithm == "BOBYQA" ? nlopt::LN_BOBYQA : nlopt::LN_COBYLA,
                    static_cast<unsigned>(d));
     opt.set_lower_bounds(std::vector<double>(static_cast<std::size_t>(d), 0.0));
@@ -256,10 +273,10 @@ TuneResult run_tune(const TuneProblem& p, const TuneEvaluator& evaluate) {
     struct Ctx {
       decltype(evaluation_at)* at;
       decltype(objective_of)* objective;
-      const TuneProblem* p;
+      decltype(constraint_of)* constraint;
       std::size_t c;
     };
-    Ctx ctx{&evaluation_at, &objective_of, &p, 0};
+    Ctx ctx{&evaluation_at, &objective_of, &constraint_of, 0};
     opt.set_min_objective(
         [](unsigned n, const double* u, double*, void* data) {
           auto* c = static_cast<Ctx*>(data);
@@ -268,16 +285,12 @@ TuneResult run_tune(const TuneProblem& p, const TuneEvaluator& evaluate) {
         &ctx);
     std::vector<Ctx> cctx;
     for (std::size_t c = 0; c < p.constraints.size(); ++c)
-      cctx.push_back({&evaluation_at, &objective_of, &p, c});
+      cctx.push_back({&evaluation_at, &objective_of, &constraint_of, c});
     for (auto& c : cctx)
       opt.add_inequality_constraint(
           [](unsigned n, const double* u, double*, void* data) {
             auto* c = static_cast<Ctx*>(data);
-            const TuneConstraint& k = c->p->constraints[c->c];
-            const double m = (*c->at)(std::vector<double>(u, u + n)).metrics[k.metric];
-            if (std::isnan(m)) return 1e300;
-            const double g = k.upper ? m - k.bound : k.bound - m;
-            return g / std::max(std::abs(k.bound), 1e-300);
+            return (*c->constraint)((*c->at)(std::vector<double>(u, u + n)), c->c);
           },
           &c, 0.0);
     double f = 0;

@@ -82,8 +82,11 @@ std::vector<double> halton_point(std::int64_t i, int d);
 /// Runs the stages: the original point (if given), `global` Halton points (one batch), then NLopt's
 /// LN_BOBYQA (LN_COBYLA with constraints, each g(x) = (value − bound)/max(|bound|, 1e-300) ≤ 0)
 /// on the unit cube of the axes from the best point so far, until the budget is spent or the
-/// search converges (relative step 1e-6 of the box). Throws InputError on an empty or invalid
-/// problem. Exceptions of the evaluator propagate (the evaluations before stay unreported).
+/// search converges (relative step 1e-6 of the box). A global stage larger than the budget left
+/// after the original point is cut to it (no local stage then). A non-finite objective or
+/// constraint is given to NLopt as a finite value worse than any seen. Throws InputError on an
+/// empty or invalid problem. Exceptions of the evaluator propagate (the evaluations before stay
+/// unreported).
 TuneResult run_tune(const TuneProblem& problem, const TuneEvaluator& evaluate);
 
 /// Indices of the non-dominated feasible evaluations in the objectives of `problem` (a dominates
