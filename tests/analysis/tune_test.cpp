@@ -240,6 +240,136 @@ TEST(Tune, IsDeterministicAndStopsOnTheEvaluatorsException) {
                Stop);
 }
 
+TEST(Tune, ALogAxisOverSevenDecadesSpreadsTheDesignAndFindsTheOptimum) {
+  // η ∈ [1e-6, 10]: the minimum at η = 10^-4.3 (5.0119e-5), five decades below the top, where
+  // a linear axis would put 1e-5 of the design.
+  TuneProblem p;
+  p.axes = {{"eta", 1e-6, 1e1, true}, {"c", -1, 1, false}};
+  p.objectives = {0};
+  p.evaluations = 80;
+  const auto r = run_tune(p, from([](const std::vector<double>& x) {
+                            const double l = std::log10(x[0]) + 4.3;
+                            return std::vector<double>{l * l + (x[1] - 0.2) * (x[1] - 0.2)};
+                          }));
+  // Every decade holds Halton points (40 points over 7 decades: 5.7 expected in each).
+  int per_decade[7] = {};
+  for (const auto& e : r.evaluations) {
+    ASSERT_GE(e.x[0], 1e-6);
+    ASSERT_LE(e.x[0], 10.0);
+    if (e.stage == TuneStage::kGlobal)
+      ++per_decade[std::min(6, static_cast<int>(std::floor(std::log10(e.x[0]) + 6)))];
+  }
+  for (int d = 0; d < 7; ++d) EXPECT_GE(per_decade[d], 4) << "decade 1e" << d - 6;
+  ASSERT_GE(r.best, 0);
+  EXPECT_NEAR(std::log10(r.evaluations[r.best].x[0]), -4.3, 1e-3);
+  EXPECT_NEAR(r.evaluations[r.best].x[1], 0.2, 1e-3);
+}
+
+TEST(Tune, AOneParameterLogAxisFindsAnOptimumAtItsLowEnd) {
+  // |log10 k − log10 3e-6| on [1e-6, 10]: a kink 0.48 decades above the lower bound (COBYLA).
+  TuneProblem p;
+  p.axes = {{"k", 1e-6, 1e1, true}};
+  p.objectives = {0};
+  p.evaluations = 40;
+  const auto r = run_tune(p, from([](const std::vector<double>& x) {
+                            return std::vector<double>{std::abs(std::log10(x[0] / 3e-6))};
+                          }));
+  EXPECT_EQ(r.local_algorithm, "COBYLA");
+  ASSERT_GE(r.best, 0);
+  EXPECT_NEAR(r.evaluations[r.best].x[0] / 3e-6, 1, 1e-3);
+}
+
+TEST(Tune, ABudgetBelowTheGlobalStageTruncatesItAndSkipsTheLocalStage) {
+  // --global 50 with a budget of 10: the original, then the first 9 Halton points, no local
+  // stage; the best is the least of those 10.
+  TuneProblem p;
+  p.axes = {{"x", 0, 1, false}, {"y", 0, 2, false}};
+  p.objectives = {0};
+  p.evaluations = 10;
+  p.global = 50;
+  p.original = {0.9, 0.1};
+  auto f = [](const std::vector<double>& x) {
+    return std::vector<double>{(x[0] - 0.3) * (x[0] - 0.3) + (x[1] - 1.2) * (x[1] - 1.2)};
+  };
+  int calls = 0;
+  const auto r = run_tune(p, from(f, &calls));
+  ASSERT_EQ(r.evaluations.size(), 10u);
+  EXPECT_EQ(calls, 10);
+  EXPECT_EQ(r.local_result, "no budget left");
+  EXPECT_EQ(r.evaluations[0].stage, TuneStage::kOriginal);
+  for (int i = 1; i < 10; ++i) {
+    EXPECT_EQ(r.evaluations[i].stage, TuneStage::kGlobal);
+    const auto u = halton_point(i, 2);
+    EXPECT_EQ(r.evaluations[i].x[0], u[0]);
+    EXPECT_EQ(r.evaluations[i].x[1], 2 * u[1]);
+  }
+  int least = 0;
+  for (int i = 1; i < 10; ++i)
+    if (f(r.evaluations[i].x)[0] < f(r.evaluations[least].x)[0]) least = i;
+  EXPECT_EQ(r.best, least);
+  // The smallest budgets: 2 with an original (one Halton point), 1 without.
+  p.evaluations = 2;
+  const auto two = run_tune(p, from(f));
+  ASSERT_EQ(two.evaluations.size(), 2u);
+  EXPECT_EQ(two.evaluations[1].stage, TuneStage::kGlobal);
+  p.original.clear();
+  p.evaluations = 1;
+  EXPECT_EQ(run_tune(p, from(f)).evaluations.size(), 1u);
+  p.original = {0.9, 0.1};
+  EXPECT_THROW(run_tune(p, from(f)), InputError);  // 1 < the original + one point
+}
+
+TEST(Tune, ThreeParametersWithAConstraintActiveAtTheOptimum) {
+  // min |v − (1, 1, 1)|² subject to x + 2y + 3z ≤ 1, x on a log axis over 4 decades: the
+  // projection onto the half-space, v* = a − (a·n − 1)/|n|² n = (9, 4, −1)/14 by hand, with the
+  // constraint active. COBYLA sees it curved (x = 10^(4u − 3)).
+  TuneProblem p;
+  p.axes = {{"x", 1e-3, 10, true}, {"y", -1, 2, false}, {"z", -1, 2, false}};
+  p.objectives = {0};
+  p.constraints = {{1, true, 1.0}};
+  p.evaluations = 300;
+  const auto r =
+      run_tune(p, from([](const std::vector<double>& v) {
+                 const double a = v[0] - 1, b = v[1] - 1, c = v[2] - 1;
+                 return std::vector<double>{a * a + b * b + c * c, v[0] + 2 * v[1] + 3 * v[2]};
+               }));
+  EXPECT_EQ(r.local_algorithm, "COBYLA");
+  ASSERT_GE(r.best, 0);
+  const auto& b = r.evaluations[r.best];
+  EXPECT_TRUE(b.feasible);
+  EXPECT_LE(b.metrics[1], 1.0);
+  EXPECT_GT(b.metrics[1], 1.0 - 1e-3);  // active
+  EXPECT_NEAR(b.x[0], 9.0 / 14, 5e-3);
+  EXPECT_NEAR(b.x[1], 4.0 / 14, 5e-3);
+  EXPECT_NEAR(b.x[2], -1.0 / 14, 5e-3);
+  // The optimum's value by hand: (a·n − 1)²/|n|² = 25/14.
+  EXPECT_NEAR(b.metrics[0], 25.0 / 14, 1e-4);
+}
+
+TEST(Tune, AConstraintMetricThatIsInfiniteInPartOfTheBoxIsInfeasibleThere) {
+  // A settling time: +∞ (never settles) for k < 0.18, else 0.9/k; minimize k (max |u|) subject
+  // to settle ≤ 3: the optimum k = 0.3 with the constraint active, on a log axis over 7 decades.
+  TuneProblem p;
+  p.axes = {{"k", 1e-6, 10, true}};
+  p.objectives = {0};
+  p.constraints = {{1, true, 3.0}};
+  p.evaluations = 60;
+  const auto r = run_tune(p, from([](const std::vector<double>& x) {
+                            const double settle = x[0] < 0.18 ? INFINITY : 0.9 / x[0];
+                            return std::vector<double>{x[0], settle};
+                          }));
+  ASSERT_GE(r.best, 0);
+  const auto& b = r.evaluations[r.best];
+  EXPECT_LE(b.metrics[1], 3.0);
+  EXPECT_NEAR(b.x[0], 0.3, 0.3e-3);
+  for (const auto& e : r.evaluations) {
+    if (e.x[0] < 0.18) {
+      EXPECT_FALSE(e.feasible);
+      EXPECT_EQ(e.violation, INFINITY);
+    }
+  }
+}
+
 TEST(Tune, ParetoFrontIsTheBruteForceNonDominatedSet) {
   TuneProblem p;
   p.objectives = {0, 1};

@@ -6,8 +6,10 @@
 #include <cmath>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "../io/test_util.hpp"
+#include "dhosmc/io/outputs.hpp"
 
 namespace dhosmc {
 namespace {
@@ -172,6 +174,232 @@ TEST(TuneCli, ResumesAfterSigintAndSigkillWithTheSameFiles) {
   std::printf("(SIGINT exit %d, SIGKILL exit %d)\n", i.code, k.code);
 }
 
+// mpirun as the sweep's MPI tests run it (OpenMPI's allocations look leaked to LeakSanitizer).
+std::string mpirun(int ranks) {
+  return "ASAN_OPTIONS=detect_leaks=0 timeout 120 mpirun --allow-run-as-root --oversubscribe -x "
+         "ASAN_OPTIONS -np " +
+         std::to_string(ranks);
+}
+
+TEST(TuneCli, MpiRanksAndThreadsWriteTheSameFiles) {
+  // scripts/setup.sh installs openmpi-bin: a missing mpirun is a broken setup, not a skip.
+  ASSERT_FALSE(find_program("mpirun").empty()) << "mpirun is not on PATH: install openmpi-bin";
+  const auto dir = fresh_dir("mpi");
+  const auto toml = short_paper(dir);
+  ASSERT_EQ(run_cli(tune_args(toml, dir / "single", 1, {"--no-figures"}), dir).code, 0);
+  // 1 rank under mpirun takes the MPI path with no peers; 3 ranks share a local batch of one
+  // point's 3 seeds one each.
+  for (const auto& [ranks, threads] :
+       std::vector<std::pair<int, int>>{{1, 1}, {2, 1}, {3, 1}, {2, 2}}) {
+    const std::string name = "np" + std::to_string(ranks) + "t" + std::to_string(threads);
+    const auto r =
+        run_cli(tune_args(toml, dir / name, threads, {"--no-figures"}), dir, mpirun(ranks));
+    ASSERT_EQ(r.code, 0) << name << r.err;
+    // Rank 0 alone reports.
+    std::size_t chosen = 0;
+    for (auto pos = r.err.find("tune: chosen"); pos != std::string::npos;
+         pos = r.err.find("tune: chosen", pos + 1))
+      ++chosen;
+    EXPECT_EQ(chosen, 1u) << r.err;
+    for (const char* f : {"evaluations.csv", "pareto.csv", "best.toml", "tune.json"})
+      EXPECT_TRUE(read_file(dir / "single" / f) == read_file(dir / name / f)) << name << " " << f;
+  }
+}
+
+TEST(TuneCli, MpiResumesFromAJournalAndAfterRankZeroIsKilled) {
+  ASSERT_FALSE(find_program("mpirun").empty()) << "mpirun is not on PATH: install openmpi-bin";
+  const auto dir = fresh_dir("mpi_resume");
+  const auto toml = short_paper(dir);
+  ASSERT_EQ(run_cli(tune_args(toml, dir / "whole", 2, {"--no-figures"}), dir).code, 0);
+  // A journal of 10 points and a torn line, resumed by 2 ranks.
+  const std::string journal = read_file(dir / "whole" / "journal.csv");
+  std::size_t pos = 0;
+  for (int line = 0; line < 11; ++line) pos = journal.find('\n', pos) + 1;
+  fs::create_directories(dir / "cut");
+  write_file(dir / "cut" / "journal.csv", journal.substr(0, pos + 7));
+  const auto r = run_cli(tune_args(toml, dir / "cut", 1, {"--no-figures"}), dir, mpirun(2));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("tune: 10 evaluated points in"), std::string::npos) << r.err;
+  for (const char* f : {"evaluations.csv", "pareto.csv", "best.toml"})
+    EXPECT_TRUE(read_file(dir / "whole" / f) == read_file(dir / "cut" / f)) << f;
+
+  // SIGKILL of rank 0 (the writer) once its journal holds a few points: mpirun ends the job; a
+  // rerun under MPI gives the files of the whole run. The 10 s scenario, 4 seeds, 80 points.
+  write_file(dir / "long.toml", paper_toml());
+  std::vector<std::string> args{"tune",          (dir / "long.toml").string(),
+                                "--vary",        "controller.delayed.chi=1.001:3",
+                                "--vary",        "controller.delayed.eta=0.005:1:log",
+                                "--minimize",    "chattering",
+                                "--seeds",       "4",
+                                "--evaluations", "80",
+                                "--threads",     "1",
+                                "--no-figures"};
+  auto with_out = [&](const char* out) {
+    auto a = args;
+    a.push_back("--out");
+    a.push_back((dir / out).string());
+    return a;
+  };
+  ASSERT_EQ(run_cli(with_out("ref"), dir).code, 0);
+  std::string cmd = testing::sh_quote(DHOSMC_CLI);
+  for (const auto& a : with_out("killed")) cmd += " " + testing::sh_quote(a);
+  const std::string pidfile = testing::sh_quote((dir / "rank0.pid").string());
+  const std::string table = testing::sh_quote((dir / "killed" / "journal.csv").string());
+  // Each rank: rank 0 records its pid, then both exec dhosmc (the same pid).
+  const std::string rank = "if [ \"$OMPI_COMM_WORLD_RANK\" = 0 ]; then echo $$ > " + pidfile +
+                           "; fi; exec " + cmd + " 2>/dev/null";
+  const std::string script = mpirun(2) + " sh -c " + testing::sh_quote(rank) +
+                             " & job=$!; i=0; while [ \"$(wc -l 2>/dev/null < " + table +
+                             " || echo 0)\" -lt 6 ] && [ $i -lt 3000 ]; do sleep 0.01; "
+                             "i=$((i+1)); done; kill -KILL $(cat " +
+                             pidfile + "); wait $job; exit $?";
+  const int status = std::system(("sh -c " + testing::sh_quote(script) + " 2>/dev/null").c_str());
+  const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  EXPECT_NE(code, 0) << "the job was not killed";
+  EXPECT_FALSE(fs::exists(dir / "killed" / "best.toml"));
+  const auto again = run_cli(with_out("killed"), dir, mpirun(2));
+  ASSERT_EQ(again.code, 0) << again.err;
+  EXPECT_NE(again.err.find("evaluated points in"), std::string::npos) << again.err;
+  for (const char* f : {"evaluations.csv", "pareto.csv", "best.toml"})
+    EXPECT_TRUE(read_file(dir / "ref" / f) == read_file(dir / "killed" / f)) << f;
+}
+
+TEST(TuneCli, MpiRefusesABadInputOnRankZeroOnlyAndALockedDirectory) {
+  ASSERT_FALSE(find_program("mpirun").empty()) << "mpirun is not on PATH: install openmpi-bin";
+  const auto dir = fresh_dir("mpi_bad");
+  const auto toml = short_paper(dir);
+  auto r = run_cli(tune_args(toml, dir / "out", 1, {"--vary", "controller.delayed.chii=1:2"}), dir,
+                   mpirun(2));
+  EXPECT_EQ(r.code, 2) << r.err;
+  std::size_t said = 0;
+  for (auto pos = r.err.find("controller.delayed.chii"); pos != std::string::npos;
+       pos = r.err.find("controller.delayed.chii", pos + 1))
+    ++said;
+  EXPECT_EQ(said, 1u) << "rank 0 alone reports: " << r.err;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+  // A journal of another tune: rank 0's verdict reaches the peer, which exits too.
+  ASSERT_EQ(run_cli(tune_args(toml, dir / "other", 1, {"--no-figures"}), dir).code, 0);
+  auto args = tune_args(toml, dir / "other", 1, {"--no-figures"});
+  args[9] = "2";  // --seeds 2
+  r = run_cli(args, dir, mpirun(2));
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("journal.csv belongs to another tune"), std::string::npos) << r.err;
+}
+
+TEST(TuneCli, AThreeParameterVaryWithTheDesignsRho) {
+  // ρ of the inline design with χ and η: every controller naming the design moves with ρ, so
+  // --controller picks the delayed law; best.toml keeps design = "inline" with the chosen ρ.
+  const auto dir = fresh_dir("rho");
+  write_file(dir / "inline.toml", replaced(read_file(example("paper_inline.toml")),
+                                           "duration = 10.0", "duration = 2.0"));
+  const std::vector<std::string> args{"tune",
+                                      (dir / "inline.toml").string(),
+                                      "--vary",
+                                      "design.rho=0.5:5",
+                                      "--vary",
+                                      "controller.delayed.chi=1.001:3",
+                                      "--vary",
+                                      "controller.delayed.eta=0.005:1:log",
+                                      "--controller",
+                                      "delayed",
+                                      "--minimize",
+                                      "chattering",
+                                      "--seeds",
+                                      "2",
+                                      "--evaluations",
+                                      "30",
+                                      "--no-figures",
+                                      "--out",
+                                      (dir / "out").string()};
+  const auto r = run_cli(args, dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto ev = rows(dir / "out" / "evaluations.csv");
+  ASSERT_EQ(ev.size(), 30u);
+  EXPECT_EQ(ev[0].f.at("stage"), "original");
+  EXPECT_EQ(ev[0].num("design.rho"), 2.0);
+  std::set<std::string> rhos;
+  std::size_t best = 0;
+  for (std::size_t i = 0; i < ev.size(); ++i) {
+    rhos.insert(ev[i].f.at("design.rho"));
+    EXPECT_GE(ev[i].num("design.rho"), 0.5);
+    EXPECT_LE(ev[i].num("design.rho"), 5.0);
+    if (ev[i].num("chattering_mean") < ev[best].num("chattering_mean")) best = i;
+  }
+  EXPECT_GE(rhos.size(), 25u);  // ρ really varies
+  EXPECT_EQ(ev[best].f.at("chosen"), "1");
+  // best.toml: ρ the chosen one; dhosmc sweep reproduces the tuned mean chattering bit for bit,
+  // the ILF law (on the same design) beside it.
+  const std::string best_toml = read_file(dir / "out" / "best.toml");
+  EXPECT_NE(best_toml.find("inline"), std::string::npos) << best_toml;
+  const auto s = run_cli({"sweep", (dir / "out" / "best.toml").string(), "--seeds", "2", "--out",
+                          (dir / "sweep").string(), "--no-figures", "--quiet"},
+                         dir);
+  ASSERT_EQ(s.code, 0) << s.err;
+  double sum = 0;
+  int n = 0;
+  for (const auto& row : rows(dir / "sweep" / "runs.csv"))
+    if (row.f.at("controller") == "delayed") sum += row.num("chattering"), ++n;
+  ASSERT_EQ(n, 2);
+  EXPECT_EQ(sum / 2, ev[best].num("chattering_mean"));
+  const auto j = nlohmann::json::parse(read_file(dir / "out" / "tune.json"));
+  EXPECT_EQ(j["chosen"]["values"]["design.rho"].get<double>(), ev[best].num("design.rho"));
+}
+
+// A first-order plant under u = −k sign(x) from x₀ = 1, no noise, Euler with h = 1e-3: x falls by
+// h·k a step and chatters within h·k < r = 0.1 once in, so max |u| = k and the settling time is
+// h·⌈0.9/(h·k)⌉ (+∞ for k < 0.9/(5 − 0.5), no dwell of 0.5 s left in the 5 s run). Minimizing
+// max |u| subject to settle_time ≤ 3 puts the optimum at k = 0.9/3 = 0.3, the constraint active.
+TEST(TuneCli, ALogGainOverSevenDecadesFindsTheOptimumOnAnActiveConstraint) {
+  const auto dir = fresh_dir("smc");
+  write_file(dir / "smc.toml", R"toml([plant]
+order = 1
+x0 = [1.0]
+[signals]
+d = "0"
+w = ["0"]
+[simulation]
+step = 1e-3
+duration = 5.0
+seed = 1
+[output]
+settle_radius = 0.1
+figures = false
+[[controller]]
+name = "smc"
+kind = "smc"
+k = 1.0
+c = [1.0]
+)toml");
+  const auto r =
+      run_cli({"tune", (dir / "smc.toml").string(), "--vary", "controller.smc.k=1e-6:10:log",
+               "--minimize", "max_abs_u", "--subject-to", "settle_time<=3", "--seeds", "1",
+               "--evaluations", "60", "--no-figures", "--out", (dir / "out").string()},
+              dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto ev = rows(dir / "out" / "evaluations.csv");
+  int below = 0, decades[7] = {};
+  for (const auto& e : ev) {
+    const double k = e.num("controller.smc.k");
+    EXPECT_EQ(e.num("max_abs_u_mean"), k);  // |u| = k at every sample
+    if (e.f.at("stage") == "global")
+      ++decades[std::min(6, static_cast<int>(std::floor(std::log10(k) + 6)))];
+    // Never settled below 0.9/4.5 = 0.2: infeasible, the settling time +∞ in the table.
+    if (k < 0.199) {
+      ++below;
+      EXPECT_EQ(e.f.at("feasible"), "0") << k;
+    }
+  }
+  for (int d = 0; d < 7; ++d) EXPECT_GE(decades[d], 2) << "decade 1e" << d - 6;
+  EXPECT_GE(below, 10);
+  const auto j = nlohmann::json::parse(read_file(dir / "out" / "tune.json"));
+  const double k = j["chosen"]["values"]["controller.smc.k"].get<double>();
+  EXPECT_GE(k, 0.3 * (1 - 1e-9));
+  EXPECT_LT(k, 0.3 * (1 + 2e-3)) << "the optimum is k = 0.3";
+  const double settle = j["chosen"]["metrics"]["settle_time"].get<double>();
+  EXPECT_LE(settle, 3.0);
+  EXPECT_GT(settle, 3.0 - 2e-3);  // active: within two steps of the bound
+}
+
 TEST(TuneCli, EtaTakesMultiplesOfTheStep) {
   const auto dir = fresh_dir("eta");
   const auto toml = short_paper(dir);
@@ -238,6 +466,8 @@ TEST(TuneCli, BadInputExitsTwoNamingTheArgumentAndWritesNothing) {
       {cat(cat(chi, chat), {"--evaluations", "1"}), "--evaluations"},
       {cat(cat(chi, chat), {"--aggregate", "mode"}), "--aggregate"},
       {cat(cat(chi, chat), {"--global", "0"}), "--global"},
+      // A Halton stage as large as the budget: refused (docs/tune.md, Stages).
+      {cat(cat(chi, chat), {"--evaluations", "10", "--global", "10"}), "--global"},
       {cat({"--vary", "controller.delayed.eta=0.001:0.004"}, chat), "no multiple of the step"},
       {cat({"--vary", "controller.delayed.chi=1.1:2", "--vary", "controller.delayed.chi=1.2:3"},
            chat),
