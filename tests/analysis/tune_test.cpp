@@ -370,6 +370,25 @@ TEST(Tune, AConstraintMetricThatIsInfiniteInPartOfTheBoxIsInfeasibleThere) {
   }
 }
 
+TEST(Tune, AnInfiniteConstraintInCobylasFirstSimplexDoesNotStopTheSearch) {
+  // min 1/(1 + x) subject to m(x) ≤ 0.4, m(x) = x up to 0.41 and +∞ above: the optimum x = 0.4.
+  // COBYLA starts at the best Halton point 0.375 and its first step (0.025) lands at 0.4, its
+  // next beyond 0.41: given +∞ there, it stopped on roundoff at 0.375 after 12 evaluations.
+  TuneProblem p;
+  p.axes = {{"x", 0, 1, false}};
+  p.objectives = {0};
+  p.constraints = {{1, true, 0.4}};
+  p.evaluations = 20;
+  const auto r =
+      run_tune(p, from([](const std::vector<double>& x) {
+                 return std::vector<double>{1 / (1 + x[0]), x[0] > 0.41 ? INFINITY : x[0]};
+               }));
+  EXPECT_NE(r.local_result, "stopped: roundoff limited");
+  ASSERT_GE(r.best, 0);
+  EXPECT_NEAR(r.evaluations[r.best].x[0], 0.4, 1e-4);
+  EXPECT_LE(r.evaluations[r.best].metrics[1], 0.4);
+}
+
 TEST(Tune, ParetoFrontIsTheBruteForceNonDominatedSet) {
   TuneProblem p;
   p.objectives = {0, 1};

@@ -264,7 +264,7 @@ TEST(TuneCli, MpiResumesFromAJournalAndAfterRankZeroIsKilled) {
     EXPECT_TRUE(read_file(dir / "ref" / f) == read_file(dir / "killed" / f)) << f;
 }
 
-TEST(TuneCli, MpiRefusesABadInputOnRankZeroOnlyAndALockedDirectory) {
+TEST(TuneCli, MpiReportsBadInputOnRankZeroOnlyAndRefusesAForeignJournal) {
   ASSERT_FALSE(find_program("mpirun").empty()) << "mpirun is not on PATH: install openmpi-bin";
   const auto dir = fresh_dir("mpi_bad");
   const auto toml = short_paper(dir);
@@ -272,18 +272,47 @@ TEST(TuneCli, MpiRefusesABadInputOnRankZeroOnlyAndALockedDirectory) {
                    mpirun(2));
   EXPECT_EQ(r.code, 2) << r.err;
   std::size_t said = 0;
-  for (auto pos = r.err.find("controller.delayed.chii"); pos != std::string::npos;
-       pos = r.err.find("controller.delayed.chii", pos + 1))
+  for (auto pos = r.err.find("dhosmc: error:"); pos != std::string::npos;
+       pos = r.err.find("dhosmc: error:", pos + 1))
     ++said;
   EXPECT_EQ(said, 1u) << "rank 0 alone reports: " << r.err;
+  EXPECT_NE(r.err.find("--vary controller.delayed.chii"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir / "out"));
   // A journal of another tune: rank 0's verdict reaches the peer, which exits too.
   ASSERT_EQ(run_cli(tune_args(toml, dir / "other", 1, {"--no-figures"}), dir).code, 0);
   auto args = tune_args(toml, dir / "other", 1, {"--no-figures"});
-  args[9] = "2";  // --seeds 2
+  ASSERT_EQ(args[10], "--seeds");
+  args[11] = "2";
   r = run_cli(args, dir, mpirun(2));
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_NE(r.err.find("journal.csv belongs to another tune"), std::string::npos) << r.err;
+}
+
+TEST(TuneCli, MpiRefusalDuringARunIsExitTwoAndNothingFeasibleExitThree) {
+  ASSERT_FALSE(find_program("mpirun").empty()) << "mpirun is not on PATH: install openmpi-bin";
+  // δ_n ≠ 0 first at t = 0.505, after the load's trial evaluation: refused during the runs of
+  // the first batch, on rank 0 and on the peers; no rank may wait for ever (`timeout`).
+  const auto dir = fresh_dir("mpi_refusal");
+  const auto toml = short_paper(dir);
+  for (int ranks : {2, 3}) {
+    const auto out = dir / ("np" + std::to_string(ranks));
+    const auto r = run_cli(
+        tune_args(toml, out, 1,
+                  {"--no-figures", "--set", R"x(signals.delta=["0","0","(t>0.5)*(t<0.6)"])x"}),
+        dir, mpirun(ranks));
+    EXPECT_EQ(r.code, 2) << r.err;
+    EXPECT_NE(r.err.find("signals.delta[2]"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("the points evaluated so far are kept"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(out / "best.toml"));
+  }
+  // Nothing feasible: exit 3 from rank 0 after the peers were released (no rank left waiting).
+  const auto r = run_cli(tune_args(toml, dir / "infeasible", 1,
+                                   {"--no-figures", "--subject-to", "ultimate_bound<=1e-9"}),
+                         dir, mpirun(2));
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_NE(r.err.find("no evaluated point meets"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::exists(dir / "infeasible" / "tune.json"));
+  EXPECT_FALSE(fs::exists(dir / "infeasible" / "best.toml"));
 }
 
 TEST(TuneCli, AThreeParameterVaryWithTheDesignsRho) {
