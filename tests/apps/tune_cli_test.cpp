@@ -429,6 +429,29 @@ c = [1.0]
   EXPECT_GT(settle, 3.0 - 2e-3);  // active: within two steps of the bound
 }
 
+TEST(TuneCli, ABudgetAtOrBelowTheGlobalStageLeavesNoLocalStage) {
+  // --evaluations 2: the original and one Halton point; --global 9 of 10: the original and 9
+  // Halton points. Neither leaves a local stage; --global 10 of 10 is refused (bad input table).
+  const auto dir = fresh_dir("budget");
+  const auto toml = short_paper(dir);
+  for (const auto& [budget, global] :
+       std::vector<std::pair<std::string, std::string>>{{"2", ""}, {"10", "9"}}) {
+    std::vector<std::string> extra{"--no-figures"};
+    if (!global.empty()) extra.insert(extra.end(), {"--global", global});
+    auto args = tune_args(toml, dir / ("e" + budget), 1, extra);
+    ASSERT_EQ(args[12], "--evaluations");
+    args[13] = budget;
+    const auto r = run_cli(args, dir);
+    ASSERT_EQ(r.code, 0) << r.err;
+    const auto ev = rows(dir / ("e" + budget) / "evaluations.csv");
+    ASSERT_EQ(ev.size(), std::stoul(budget));
+    EXPECT_EQ(ev[0].f.at("stage"), "original");
+    for (std::size_t i = 1; i < ev.size(); ++i) EXPECT_EQ(ev[i].f.at("stage"), "global") << i;
+    const auto j = nlohmann::json::parse(read_file(dir / ("e" + budget) / "tune.json"));
+    EXPECT_EQ(j["local_result"], "no budget left") << j.dump();
+  }
+}
+
 TEST(TuneCli, EtaTakesMultiplesOfTheStep) {
   const auto dir = fresh_dir("eta");
   const auto toml = short_paper(dir);
