@@ -101,7 +101,7 @@ void broadcast(const World& world, std::string& bytes, bool sleeping) {
   MPI_Ibcast(bytes.data(), static_cast<int>(size), MPI_CHAR, 0, MPI_COMM_WORLD, &req);
   wait(req, sleeping);
 #else
-  (void)sleeping;
+  (void)bytes, (void)sleeping;
   no_mpi();
 #endif
 }
@@ -113,6 +113,7 @@ void broadcast(const World& world, int& value) {
   MPI_Ibcast(&value, 1, MPI_INT, 0, MPI_COMM_WORLD, &req);
   wait(req, false);
 #else
+  (void)value;
   no_mpi();
 #endif
 }
