@@ -75,8 +75,8 @@ int run_in_world(const World& world, const std::function<int()>& body) {
   } catch (...) {
 #ifdef DHOSMC_WITH_MPI
     if (world.mpi && world.rank != 0) MPI_Abort(MPI_COMM_WORLD, 1);
-    // The peers end in finalize_quietly's barrier: a plain MPI_Finalize here would wait for
-    // them in another synchronization and never return.
+    // The peers end in finalize_quietly's barrier: join it (after a plain MPI_Finalize here
+    // they would wait in it until mpirun kills them).
     if (world.mpi) finalize_quietly();
 #endif
     throw;
