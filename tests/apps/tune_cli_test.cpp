@@ -157,21 +157,38 @@ TEST(TuneCli, ResumesAfterSigintAndSigkillWithTheSameFiles) {
                                     out.string()};
   };
   ASSERT_EQ(run_cli(args(dir / "whole"), dir).code, 0);
-  const auto i = run_cli(args(dir / "int"), dir, "timeout --preserve-status -s INT 0.5");
-  EXPECT_TRUE(i.code == 130 || i.code == 0) << i.code << i.err;
-  if (i.code == 130) {
-    EXPECT_NE(i.err.find("rerun the same command to continue"), std::string::npos) << i.err;
+  // The signal goes once the journal holds a few points (whatever the machine's load: a fixed
+  // delay can land before the handler is installed), then the exit code and stderr.
+  auto stopped = [&](const fs::path& out, const char* sig) {
+    std::string cmd = testing::sh_quote(DHOSMC_CLI);
+    for (const auto& a : args(out)) cmd += " " + testing::sh_quote(a);
+    const fs::path err = dir / (out.filename().string() + ".err");
+    const std::string journal = testing::sh_quote((out / "journal.csv").string());
+    const std::string script =
+        cmd + " 2>" + testing::sh_quote(err.string()) +
+        " & pid=$!; i=0; while [ \"$(wc -l 2>/dev/null < " + journal +
+        " 2>/dev/null || echo 0)\" -lt 4 ] && [ $i -lt 6000 ]; do sleep 0.01; i=$((i+1)); "
+        "done; kill -" +
+        sig + " $pid; wait $pid; exit $?";
+    const int status = std::system(("sh -c " + testing::sh_quote(script)).c_str());
+    return std::pair<int, std::string>{WIFEXITED(status) ? WEXITSTATUS(status) : -1,
+                                       read_file(err)};
+  };
+  const auto [i_code, i_err] = stopped(dir / "int", "INT");
+  EXPECT_TRUE(i_code == 130 || i_code == 0) << i_code << i_err;
+  if (i_code == 130) {
+    EXPECT_NE(i_err.find("rerun the same command to continue"), std::string::npos) << i_err;
     EXPECT_FALSE(fs::exists(dir / "int" / "best.toml"));
   }
-  const auto k = run_cli(args(dir / "kill"), dir, "timeout -s KILL 0.5");
-  EXPECT_NE(k.code, 2) << k.err;
+  const auto [k_code, k_err] = stopped(dir / "kill", "KILL");
+  EXPECT_NE(k_code, 2) << k_err;
   for (const char* out : {"int", "kill"}) {
     const auto r = run_cli(args(dir / out), dir);
     ASSERT_EQ(r.code, 0) << out << r.err;
     for (const char* f : {"evaluations.csv", "pareto.csv", "best.toml"})
       EXPECT_TRUE(read_file(dir / "whole" / f) == read_file(dir / out / f)) << out << " " << f;
   }
-  std::printf("(SIGINT exit %d, SIGKILL exit %d)\n", i.code, k.code);
+  std::printf("(SIGINT exit %d, SIGKILL exit %d)\n", i_code, k_code);
 }
 
 // mpirun as the sweep's MPI tests run it (OpenMPI's allocations look leaked to LeakSanitizer).
