@@ -9,7 +9,6 @@
 #include "commands.hpp"
 
 #include <cmath>
-#include <nlohmann/json.hpp>
 #include "dhosmc/design/homogeneous_design.hpp"
 #include "dhosmc/design/lmi_design.hpp"
 #include "dhosmc/design/plant_transform.hpp"
@@ -19,6 +18,7 @@
 #include "dhosmc/io/design_file.hpp"
 #include "dhosmc/io/files.hpp"
 #include "dhosmc/io/scenario_file.hpp"
+#include "dhosmc/io/spec_file.hpp"
 #include "dhosmc/model/homogeneous_norm.hpp"
 
 namespace dhosmc::cli {
@@ -37,7 +37,7 @@ struct DesignArgs {
   Matrix plant_A;
   Vector plant_b;
   // design spec
-  double settle = 0;
+  double settle = 0, w_sup = 0, chi = 1.1, ultimate = 0;
   std::string box, method = "homogeneous", prefer = "effort";
 };
 
@@ -180,37 +180,46 @@ void parse_box(const std::string& text, int n, Vector& lo, Vector& hi) {
                        std::to_string(n) + ")");
 }
 
-// The design JSON with a "spec" block: the specification, the binding one and what is achieved.
-std::string spec_json(const DesignArgs& a, const Specification& s, const SpecDesign& r) {
-  nlohmann::json j = nlohmann::json::parse(design_to_json_string(r.design));
-  nlohmann::json box = nlohmann::json::object();
-  for (int k = 0; k < s.n; ++k) box["x" + std::to_string(k + 1)] = {s.lo(k), s.hi(k)};
-  nlohmann::json vertex = nlohmann::json::array();
-  for (int k = 0; k < s.n; ++k) vertex.push_back(r.vmax.vertex(k));
-  j["spec"] = {{"u_max", s.u_max},
-               {"settle", s.settle},
-               {"x0_box", box},
-               {"method", a.method},
-               {"prefer", a.prefer},
-               {"binding", r.binding},
-               {"rho", r.rho},
-               {"settle_bound", r.settle_bound},
-               {"control_bound", r.control_bound},
-               {"V_max", r.vmax.V},
-               {"V_max_vertex", vertex},
-               {"V_max_residual", r.vmax.residual},
-               {"grid_max", r.vmax.grid_max},
-               {"grid_points", r.vmax.grid_points},
-               {"rho_settle", r.rho_settle},
-               {"rho_control", r.rho_control},
-               {"designs", r.designs},
-               {"meaning",
-                "rho: decay rate, dV/dt <= -rho; settle_bound = V_max/rho >= the settling time "
-                "from every x0 of x0_box (V_max at a vertex: V is quasi-convex; grid_max checks "
-                "it); control_bound = sqrt(K P^-1 K^T) >= |u| of the ILF law; binding: the "
-                "specifications met within 1 %"}};
-  if (s.Delta != 0) j["spec"]["Delta"] = s.Delta;
-  return j.dump(2) + "\n";
+// The summary on stderr: one row per specification, the binding ones marked.
+std::string spec_summary(const Specification& s, const SpecDesign& r) {
+  auto binds = [&](const char* name) {
+    return r.binding.find(name) != std::string::npos ? "  binding" : "";
+  };
+  std::string out;
+  char line[400];
+  std::snprintf(line, sizeof line, "spec: rho = %.12g; binding: %s (%d designs tried)\n", r.rho,
+                r.binding.c_str(), r.designs);
+  out += line;
+  std::snprintf(line, sizeof line, "  settling time  max V/rho = %-12.6g <= --settle %.6g%s\n",
+                r.settle_bound, s.settle, binds("settle"));
+  out += line;
+  std::snprintf(line, sizeof line, "  control bound  %-21s = %-12.6g <= --u-max %.6g%s\n",
+                r.plant ? "|u|" : "sqrt(K P^-1 K^T)", r.control_bound, s.u_max, binds("control"));
+  out += line;
+  if (r.plant) {
+    std::snprintf(line, sizeof line,
+                  "  plant: z = T x with cond(T) = %.6g (residual %.3g), beta = %.12g; |u| <= "
+                  "%.6g/|beta| + %.6g\n",
+                  r.plant->cond_T, r.plant_residual, r.plant->beta, r.v_bound, r.u_plant);
+    out += line;
+  }
+  if (r.noise) {
+    const SpecNoise& z = *r.noise;
+    if (z.certified && s.ultimate)
+      std::snprintf(line, sizeof line,
+                    "  ultimate bound limsup |x| = %-12.6g <= --ultimate %.6g%s (Theorem 3, "
+                    "|w| <= %.6g, chi = %.6g; limsup V <= %.6g)\n",
+                    z.ultimate_x, *s.ultimate, binds("ultimate"), z.w_sup, s.chi, z.bound.V);
+    else if (z.certified)
+      std::snprintf(line, sizeof line,
+                    "  ultimate bound limsup |x| = %.6g (Theorem 3, |w| <= %.6g, chi = %.6g; "
+                    "limsup V <= %.6g)\n",
+                    z.ultimate_x, z.w_sup, s.chi, z.bound.V);
+    else
+      std::snprintf(line, sizeof line, "  ultimate bound: not certified (%s)\n", z.why.c_str());
+    out += line;
+  }
+  return out;
 }
 
 }  // namespace
@@ -283,32 +292,51 @@ void register_design(CLI::App& app, Action& run) {
   CLI::App* spec = design->add_subcommand(
       "spec",
       "choose rho (and the gains) so that every x0 of a box settles within --settle with "
-      "|u| <= --u-max");
-  spec->add_option("--order", args->order, "order n of the chain of integrators")
-      ->type_name("INT")
+      "|u| <= --u-max (and, under --w-sup noise, a certified ultimate bound <= --ultimate)");
+  spec->add_option("--order", args->order,
+                   "order n of the chain of integrators (default: of --plant)")
+      ->type_name("INT");
+  spec->add_option("--plant", args->plant,
+                   "design for the [plant] of this scenario file (chain, normal-form: the chain; "
+                   "linear: its Brunovsky form z = T x, the box in x); only that table is read");
+  spec->add_option("--u-max", args->u_max,
+                   "U > 0: the a-priori bound on |u| to meet (a linear plant's u)")
       ->required();
-  spec->add_option("--u-max", args->u_max, "U > 0: the a-priori control bound to meet")->required();
   spec->add_option("--settle", args->settle, "T > 0: the settling time to meet over the box")
       ->required();
   spec->add_option("--x0-box", args->box, "the initial states, x1=lo:hi,x2=lo:hi,... (all n)")
       ->required();
   spec->add_option("--delta", args->delta, "Delta > 0, the bound on |d| (--method lmi)");
+  spec->add_option("--w-sup,--noise", args->w_sup,
+                   "sup |w| >= 0 of the measurement noise (Euclidean, in x): the design carries "
+                   "Theorem 3's certified ultimate bound for the delayed HOSMC with --chi");
+  spec->add_option("--chi", args->chi, "chi > 1 of that certificate (default 1.1, the paper's)");
+  spec->add_option("--ultimate", args->ultimate,
+                   "X > 0: require the certified limsup |x| <= X under --w-sup");
   spec->add_option("--method", args->method,
                    "homogeneous (default: the closed form, dV/dt = -rho) or lmi (Theorem 1's "
                    "LMIs with rho1 = 2 rho, rho2 = rho/Delta^2 and [U^2 Y; Y' X] >= 0)");
   spec->add_option("--prefer", args->prefer,
-                   "effort (default: the smallest rho meeting --settle) or speed (the largest rho "
-                   "meeting --u-max)");
+                   "effort (default: the smallest rho meeting every specification) or speed "
+                   "(the largest)");
   spec->add_option("--out", args->out, "write the design JSON here (default: stdout)");
   CLI::Option* spec_delta = spec->get_option("--delta");
-  spec->callback([args, spec_delta, &run] {
+  CLI::Option* spec_w = spec->get_option("--w-sup");
+  CLI::Option* spec_chi = spec->get_option("--chi");
+  CLI::Option* spec_ult = spec->get_option("--ultimate");
+  spec->callback([args, spec_delta, spec_w, spec_chi, spec_ult, &run] {
     args->have_delta = spec_delta->count() > 0;
-    run = [args] {
+    run = [args, have_w = spec_w->count() > 0, have_chi = spec_chi->count() > 0,
+           have_ult = spec_ult->count() > 0] {
       Specification s;
-      s.n = order_arg(args->order);
+      if (args->plant.empty() && args->order.empty())
+        throw InputError("--order is required (or give the plant as --plant)");
+      s.n = design_order(*args);
       if (s.n > kMaxSpecOrder)
         throw InputError("--order must be in 1.." + std::to_string(kMaxSpecOrder) +
                          " for design spec, got " + std::to_string(s.n));
+      s.A = args->plant_A;
+      s.b = args->plant_b;
       s.u_max = checked_number(args->u_max, "--u-max", NumberRange::positive());
       s.settle = checked_number(args->settle, "--settle", NumberRange::positive());
       parse_box(args->box, s.n, s.lo, s.hi);
@@ -322,14 +350,18 @@ void register_design(CLI::App& app, Action& run) {
       if (args->have_delta) {
         s.Delta = checked_number(args->delta, "--delta", NumberRange::positive());
       }
+      if (have_chi && !have_w) throw InputError("--chi needs --w-sup (the noise to certify)");
+      if (have_w) {
+        s.w_sup = checked_number(args->w_sup, "--w-sup", NumberRange::non_negative());
+        s.chi = checked_number(args->chi, "--chi", NumberRange::above(1.0));
+      }
+      if (have_ult) {
+        if (!have_w) throw InputError("--ultimate needs --w-sup (the noise it is certified for)");
+        s.ultimate = checked_number(args->ultimate, "--ultimate", NumberRange::positive());
+      }
       const SpecDesign r = design_spec(s, o);
-      const std::string text = spec_json(*args, s, r);
-      emit(text, args->out);
-      std::fprintf(stderr,
-                   "spec: rho = %.12g; settling bound max V/rho = %.6g <= %.6g; control bound "
-                   "sqrt(K P^-1 K^T) = %.6g <= %.6g; binding: %s (%d designs tried)\n",
-                   r.rho, r.settle_bound, s.settle, r.control_bound, s.u_max, r.binding.c_str(),
-                   r.designs);
+      emit(spec_to_json_string(s, o, r), args->out);
+      std::fputs(spec_summary(s, r).c_str(), stderr);
       return 0;
     };
   });

@@ -30,6 +30,7 @@ from ._core import (  # noqa: F401
     controller_parameters,
     design_homogeneous,
     design_lmi,
+    design_spec,
     design_to_json,
     dilation,
     dilation_generator,
