@@ -1,7 +1,5 @@
 #include "dhosmc/design/design.hpp"
 
-#include <cstdio>
-
 namespace dhosmc {
 
 Design to_design(const HomogeneousDesign& h) {
@@ -14,12 +12,6 @@ Design to_design(const HomogeneousDesign& h) {
   d.Y = h.X * h.K;  // Y = K X (X symmetric)
   d.rho = h.rho;
   return d;
-}
-
-std::string format_g6(double v) {
-  char s[32];
-  std::snprintf(s, sizeof s, "%.6g", v);
-  return s;
 }
 
 }  // namespace dhosmc

@@ -5,6 +5,7 @@
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <map>
 #include <optional>
@@ -18,6 +19,13 @@
 #include "dhosmc/model/homogeneous_norm.hpp"
 
 namespace dhosmc {
+
+std::string format_g6(double v) {
+  char s[32];
+  std::snprintf(s, sizeof s, "%.6g", v);
+  return s;
+}
+
 namespace {
 
 const auto num = format_g6;
@@ -63,7 +71,16 @@ double linear_form_maximum(const Matrix& P, const Vector& a, double c) {
   const Vector w = dilation_diagonal(static_cast<int>(a.size()), c).cwiseProduct(a);
   const Eigen::LLT<Matrix> llt(P);
   if (llt.info() != Eigen::Success) throw NumericalError("design spec: P is not positive definite");
-  return std::sqrt(std::max(0.0, w.dot(llt.solve(w))));
+  const Vector y = llt.solve(w);
+  const double m = std::sqrt(std::max(0.0, w.dot(y)));
+  if (m == 0) return 0;
+  // Checked at the maximizer ξ* = P⁻¹w/m (Cauchy–Schwarz in the P inner product): ξ*ᵀPξ* = 1
+  // and wᵀξ* = m.
+  const Vector xi = y / m;
+  if (!(std::abs(xi.dot(P * xi) - 1) <= 1e-9 && std::abs(w.dot(xi) - m) <= 1e-9 * m))
+    throw NumericalError("design spec: max |a^T z| over the level set fails its check (" +
+                         format_g6(xi.dot(P * xi)) + ", " + format_g6(w.dot(xi) / m) + ")");
+  return m;
 }
 
 // One design of the search at decay rate rho (nullopt: none can be computed there).
@@ -351,11 +368,15 @@ SpecDesign design_spec(const Specification& s, const SpecOptions& o) {
                       num(s.u_max) + " by " + num(at_settle->bound - s.u_max) + " (" +
                       num(100 * (at_settle->bound / s.u_max - 1)) + " %)");
     if (at_control && !meets_settle(at_control))
-      parts.push_back("the largest rho within --u-max, " + num(at_control->rho) +
-                      ", has the settling bound max V/rho = " + num(at_control->settle) +
-                      " > --settle " + num(s.settle) + " (by " +
-                      num(at_control->settle - s.settle) + ", " +
-                      num(100 * (at_control->settle / s.settle - 1)) + " %)");
+      // (Above it, no design could be computed: the closed form beyond its range at large n.)
+      parts.push_back(
+          std::string(candidate(rho_control * (1 + 2 * tol))
+                          ? "the largest rho within --u-max, "
+                          : "the largest rho within --u-max for which a design "
+                            "could be computed, ") +
+          num(at_control->rho) + ", has the settling bound max V/rho = " + num(at_control->settle) +
+          " > --settle " + num(s.settle) + " (by " + num(at_control->settle - s.settle) + ", " +
+          num(100 * (at_control->settle / s.settle - 1)) + " %)");
     const std::string range = "no rho in [" + num(rho_min) + ", " + num(rho_max) + "]";
     if (!at_control)
       parts.push_back(
@@ -373,6 +394,7 @@ SpecDesign design_spec(const Specification& s, const SpecOptions& o) {
       tried.push_back(rho_settle);
       tried.push_back(rho_control);
       for (double rho : tried) {
+        if (rho <= 0) continue;  // an end not found
         std::optional<Candidate>& c = candidate(rho);
         if (!meets_settle(c) || !meets_control(c)) continue;
         const SpecNoise& z = noise(c);

@@ -212,5 +212,129 @@ TEST(DesignPlantCli, BadPlantExitsTwoNamingPlantAndTheKey) {
   }
 }
 
+// design spec --plant: a linear plant's design in its coordinates (T, cond(T), K_x = K T,
+// P_x = Tᵀ P T, the box's worst vertex in x); a chain scenario gives the file of --order byte
+// for byte, a linear plant already in chain form the same K, P and rho.
+TEST(DesignSpecCli, PlantScenarioInTheUsersCoordinates) {
+  const fs::path dir = fresh_dir("");
+  const std::string cd = "cd " + sh_quote(dir.string()) + " &&";
+  write_file(dir / "lin.toml",
+             "[plant]\nkind = \"linear\"\norder = 3\nA = [[-1, 2, 0], [0.5, -3, 1], [0, 1, 0.5]]\n"
+             "b = [1, 0, 1]\nx0 = [1, 0, 0]\n");
+  write_file(dir / "chain.toml", "[plant]\norder = 3\nx0 = [1, 0, 0]\n");
+  write_file(dir / "shift.toml",
+             "[plant]\nkind = \"linear\"\norder = 3\nA = [[0, 1, 0], [0, 0, 1], [0, 0, 0]]\n"
+             "b = [0, 0, 1]\nx0 = [1, 0, 0]\n");
+  const std::vector<std::string> box = {"--u-max", "50",       "--settle",
+                                        "4",       "--x0-box", "x1=-1:1,x2=-0.5:0.5,x3=-2:2"};
+  auto args = [&](std::vector<std::string> head, const std::string& out) {
+    head.insert(head.begin(), {"design", "spec"});
+    head.insert(head.end(), box.begin(), box.end());
+    head.insert(head.end(), {"--out", out});
+    return head;
+  };
+  auto r = run_cli(args({"--plant", "lin.toml"}, "lin.json"), dir, cd);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("cond(T) = "), std::string::npos) << r.err;
+  const json j = json::parse(read_file(dir / "lin.json"));
+  const json& p = j["plant"];
+  Matrix T(3, 3), Px(3, 3);
+  Vector Kx(3);
+  for (int i = 0; i < 3; ++i) {
+    Kx(i) = p["K_x"][i].get<double>();
+    for (int k = 0; k < 3; ++k) {
+      T(i, k) = p["T"][i][k].get<double>();
+      Px(i, k) = p["P_x"][i][k].get<double>();
+    }
+  }
+  const Design d = read_design_file((dir / "lin.json").string(), 3);
+  EXPECT_GT(p["cond_T"].get<double>(), 5);
+  EXPECT_NEAR((Kx - T.transpose() * d.K).norm(), 0, 1e-12 * Kx.norm());
+  EXPECT_NEAR((Px - T.transpose() * d.P * T).norm(), 0, 1e-12 * Px.norm());
+  // The worst vertex is in x: V(T v) there is V_max, and no other vertex exceeds it.
+  const HomogeneousNorm V(d.P);
+  Vector v(3);
+  for (int i = 0; i < 3; ++i) v(i) = j["spec"]["V_max_vertex"][i].get<double>();
+  EXPECT_EQ(V(Vector(T * v)), j["spec"]["V_max"].get<double>());
+  EXPECT_LE(j["spec"]["control_bound"].get<double>(), 50);
+  EXPECT_NEAR(j["spec"]["control_bound"].get<double>(),
+              j["spec"]["v_bound"].get<double>() / std::abs(p["beta"].get<double>()) +
+                  j["spec"]["u_plant"].get<double>(),
+              1e-12 * 50);
+  r = run_cli(args({"--plant", "chain.toml"}, "c.json"), dir, cd);
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = run_cli(args({"--order", "3"}, "o.json"), dir, cd);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(read_file(dir / "c.json"), read_file(dir / "o.json"));
+  r = run_cli(args({"--plant", "shift.toml"}, "s.json"), dir, cd);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json a = json::parse(read_file(dir / "s.json")), b = json::parse(read_file(dir / "o.json"));
+  EXPECT_EQ(a["K"], b["K"]);
+  EXPECT_EQ(a["P"], b["P"]);
+  EXPECT_EQ(a["spec"]["rho"], b["spec"]["rho"]);
+  EXPECT_EQ(a["spec"]["control_bound"], b["spec"]["control_bound"]);
+  EXPECT_EQ(a["plant"]["cond_T"].get<double>(), 1.0);
+  // Bad plants and a mismatched order: exit 2, naming --plant and the key; nothing written.
+  write_file(dir / "unc.toml",
+             "[plant]\nkind = \"linear\"\norder = 2\nA = [[1, 0], [0, 2]]\nb = [0, 1]\n");
+  for (const auto& [a2, expect] : std::vector<std::pair<std::vector<std::string>, std::string>>{
+           {{"--plant", "unc.toml"}, "--plant unc.toml: plant."},
+           {{"--plant", "missing.toml"}, "--plant missing.toml"},
+           {{"--plant", "lin.toml", "--order", "2"}, "does not match the order 3"}}) {
+    r = run_cli(args(a2, "bad.json"), dir, cd);
+    EXPECT_EQ(r.code, 2) << expect << ": " << r.err;
+    EXPECT_NE(r.err.find(expect), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "bad.json"));
+  }
+}
+
+// --w-sup: the design carries Theorem 3's certified ultimate bound, the same `dhosmc certify`
+// computes from the written file; --ultimate binds (exit 0) or is infeasible by how much (exit 3,
+// nothing written); bad values exit 2 naming the option.
+TEST(DesignSpecCli, NoiseCertifiedUltimateBoundAndCertifyAgrees) {
+  const fs::path dir = fresh_dir("");
+  const std::string cd = "cd " + sh_quote(dir.string()) + " &&";
+  auto a = spec_args("x1=-1:1,x2=-2:2,x3=-0.5:0.5", "200", "30", "n.json");
+  a.insert(a.end(), {"--w-sup", "0.01", "--ultimate", "5000"});
+  auto r = run_cli(a, dir, cd);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("<= --ultimate 5000  binding"), std::string::npos) << r.err;
+  const json s = json::parse(read_file(dir / "n.json"))["spec"];
+  EXPECT_EQ(s["binding"], "ultimate");
+  const json& z = s["noise"];
+  EXPECT_TRUE(z["certified"].get<bool>());
+  EXPECT_LE(z["ultimate_x"].get<double>(), 5000);
+  EXPECT_EQ(z["certificate"]["Delta"].get<double>(), 1e-9);
+  r = run_cli({"certify", "n.json", "--chi", "1.1", "--delta", "1e-9", "--w-sup", "0.01", "--out",
+               "c.json"},
+              dir, cd);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json c = json::parse(read_file(dir / "c.json"));
+  EXPECT_EQ(c["ultimate_bound"]["x"], z["ultimate_x"]);
+  EXPECT_EQ(c["ultimate_bound"]["V"], z["ultimate_V"]);
+  // The window that meets T = 3 cannot reach 5000.
+  a = spec_args("x1=-1:1,x2=-2:2,x3=-0.5:0.5", "200", "3", "i.json");
+  a.insert(a.end(), {"--w-sup", "0.01", "--ultimate", "5000"});
+  r = run_cli(a, dir, cd);
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_NE(r.err.find("> --ultimate 5000 (by"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "i.json"));
+  const std::string ok = "x1=-1:1,x2=-1:1,x3=-1:1";
+  for (const auto& [extra, expect] : std::vector<std::pair<std::vector<std::string>, std::string>>{
+           {{"--ultimate", "1"}, "--ultimate needs --w-sup"},
+           {{"--chi", "2"}, "--chi needs --w-sup"},
+           {{"--w-sup", "-1"}, "--w-sup"},
+           {{"--w-sup", "nan"}, "--w-sup"},
+           {{"--w-sup", "0.1", "--chi", "1"}, "--chi"},
+           {{"--w-sup", "0.1", "--ultimate", "0"}, "--ultimate"}}) {
+    a = spec_args(ok, "100", "5", "o.json");
+    a.insert(a.end(), extra.begin(), extra.end());
+    r = run_cli(a, dir, cd);
+    EXPECT_EQ(r.code, 2) << expect << ": " << r.err;
+    EXPECT_NE(r.err.find(expect), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "o.json"));
+  }
+}
+
 }  // namespace
 }  // namespace dhosmc

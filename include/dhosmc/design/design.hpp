@@ -35,7 +35,4 @@ struct Design {
 /// The homogeneous design as a Design (kind "homogeneous", with X, Y = KX and rho).
 Design to_design(const HomogeneousDesign& h);
 
-/// printf's "%.6g" of v: the numbers of messages and summaries.
-std::string format_g6(double v);
-
 }  // namespace dhosmc

@@ -39,6 +39,9 @@
 
 namespace dhosmc {
 
+/// printf's "%.6g" of v: the numbers of messages and summaries.
+std::string format_g6(double v);
+
 /// Largest order design_spec accepts.
 inline constexpr int kMaxSpecOrder = 12;
 
@@ -117,9 +120,11 @@ struct SpecDesign {
   /// specifications met within 1 % (a spec binds when relaxing it would allow a design that
   /// this one is not).
   std::string binding;
-  double rho_settle = 0;   ///< smallest ρ found meeting T (the end kEffort takes)
-  double rho_control = 0;  ///< largest ρ found meeting U (kSpeed; 0 if not searched)
-  int designs = 0;         ///< designs computed by the search
+  /// Smallest ρ found meeting T and largest meeting U (each to the bisection's width); 0 when
+  /// none, or not searched (the LMI locates the end it does not prefer only when needed).
+  double rho_settle = 0;
+  double rho_control = 0;
+  int designs = 0;  ///< designs computed by the search
 };
 
 /// Throws InputError for a malformed specification (naming "--order", "--u-max", "--settle",
