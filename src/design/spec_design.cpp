@@ -298,21 +298,29 @@ SpecDesign design_spec(const Specification& s, const SpecOptions& o) {
     return meets_settle(c) && meets_control(c) && meets_ultimate(c);
   };
   const double tol = lmi ? 5e-3 : 1e-9;  // relative width of the final bracket of rho
-  double rho_min = kRhoMin, rho_max = kRhoMax;
+  double rho_min = kRhoMin, rho_max = kRhoMax, rho0 = 1;
   // The first guess: max V of the rho = 1 design over the box (max V changes little with rho).
   if (lmi) {
-    double rho0 = 1;
     if (const std::optional<Candidate>& c1 = candidate(1.0))
       rho0 = std::clamp(c1->settle / s.settle, 1e-6, 1e6);
     rho_min = rho0 / kLmiSpan;
     rho_max = rho0 * kLmiSpan;
   }
-  // The scan: rho_min·10^{k/m}, k = 0…K (rho_max the last).
+  // The scan: rho_min·10^{k/m} (rho_max the last); for the LMI also rho0·2^j, the points from
+  // which a doubling search would bracket the settling time: on the LMI's floor (an active
+  // U-LMI) max V/rho hovers about T and windows that meet it can be narrower than 10^{1/2}.
   const int per_decade = lmi ? kLmiPerDecade : kClosedFormPerDecade;
-  const int K = static_cast<int>(std::lround(std::log10(rho_max / rho_min) * per_decade));
-  std::vector<double> grid(K + 1);
-  for (int k = 0; k <= K; ++k)
-    grid[k] = k == K ? rho_max : rho_min * std::pow(10.0, static_cast<double>(k) / per_decade);
+  const int decades = static_cast<int>(std::lround(std::log10(rho_max / rho_min) * per_decade));
+  std::vector<double> grid(decades + 1);
+  for (int k = 0; k <= decades; ++k)
+    grid[k] =
+        k == decades ? rho_max : rho_min * std::pow(10.0, static_cast<double>(k) / per_decade);
+  if (lmi) {
+    for (double r = rho0 * 2; r < rho_max; r *= 2) grid.push_back(r);
+    for (double r = rho0 / 2; r > rho_min; r /= 2) grid.push_back(r);
+    std::sort(grid.begin(), grid.end());
+  }
+  const int K = static_cast<int>(grid.size()) - 1;
   // Bisection between a rho where ok holds and one where it does not (either order), to the
   // relative width tol: the end where it holds. Needs no monotonicity: it ends at a change of ok.
   auto bisect = [&](double good, double bad, const auto& ok) {
@@ -342,6 +350,27 @@ SpecDesign design_spec(const Specification& s, const SpecOptions& o) {
   double rho_settle = !lmi || effort ? edge(true, meets_settle) : 0.0;
   double rho_control = !lmi || !effort ? edge(false, meets_control) : 0.0;
   double chosen = edge(effort, feasible);
+  // A window that meets all may lie between two grid points before the chosen one (from the
+  // preferred end), where the preferred end's own bound (T for effort, U for speed) changes: the
+  // LMI's max V/rho is not monotone on its floor (an active U-LMI). Each such grid interval is
+  // bisected on that bound, in order from the preferred end, and its crossing taken when it meets
+  // all. The closed form's bounds change once: the interval of rho_settle / rho_control, cached.
+  {
+    const auto& own = [&](std::optional<Candidate>& c) {
+      return effort ? meets_settle(c) : meets_control(c);
+    };
+    for (int i = 0; i < K; ++i) {
+      const int a = effort ? i : K - i, b = effort ? i + 1 : K - i - 1;  // a before b
+      if (chosen != 0 && (effort ? grid[b] > chosen : grid[b] < chosen)) break;
+      const bool at_a = own(candidate(grid[a])), at_b = own(candidate(grid[b]));
+      if (at_a == at_b) continue;
+      const double r = at_a ? bisect(grid[a], grid[b], own) : bisect(grid[b], grid[a], own);
+      if ((chosen == 0 || (effort ? r < chosen : r > chosen)) && feasible(candidate(r))) {
+        chosen = r;
+        break;
+      }
+    }
+  }
   // No grid point meets all: the two ends, located to tol, may (a window narrower than a step).
   if (chosen == 0) {
     if (rho_settle == 0) rho_settle = edge(true, meets_settle);

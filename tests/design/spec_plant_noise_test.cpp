@@ -360,5 +360,22 @@ TEST(SpecHard, BoxesFromTinyToHugeAndOrderTwelve) {
   EXPECT_EQ(r.vmax.grid_points, 4096);  // 2 per axis: the vertices only (2^12 ≤ 20000 < 3^12)
 }
 
+// On the LMI's floor (an active U-LMI) max V/rho hovers about T: the rho meeting T = 6.74 lie in
+// narrow windows. The smallest found is 68.97 with the points rho0·2^j in the scan (what the
+// former doubling search found); 2 points per decade alone gave 7948. Effort means the smallest.
+TEST(SpecSearch, LmiFloorWindowBetweenGridPoints) {
+  const int n = 4;
+  Vector hi(n);
+  hi << 1, 0.1, 0.01, 0.001;
+  Specification s = spec(n, 11, 6.74, -hi, hi);
+  s.Delta = 0.5;
+  SpecOptions o;
+  o.method = SpecMethod::kLmi;
+  const SpecDesign r = design_spec(s, o);
+  EXPECT_LE(r.settle_bound, 6.74);
+  EXPECT_LE(r.control_bound, 11 * (1 + 1e-8));
+  EXPECT_LT(r.rho, 100) << "a feasible rho near 69 exists";
+}
+
 }  // namespace
 }  // namespace dhosmc

@@ -20,12 +20,14 @@
 // ϱ2 = ρ/Δ², so that ϱ1 − ϱ2Δ² = ρ for |d| ≤ Δ): the control bound is an LMI of the SDP
 // (LmiOptions::control_bound).
 //
-// The search (no monotonicity assumed): a scan of ρ over a logarithmic grid, then bisection on
-// the grid interval where "meets every specification" changes; when no grid point meets all, the
-// smallest ρ meeting the settling time and the largest meeting U are each located by bisection on
-// the interval where that one changes, and kept if they meet all. A feasible ρ is missed only if
-// a bound crosses its limit twice within one grid step (a factor 10^{1/4} for the closed form,
-// 10^{1/2} for the LMI).
+// The search (no monotonicity assumed): a scan of ρ over a logarithmic grid (the LMI's with the
+// points ρ0·2^j of a doubling search from its first guess ρ0), then bisection on the grid
+// interval where "meets every specification" changes; before that point (from the preferred
+// end) every interval where the preferred end's own bound (T for effort, U for speed) changes is
+// bisected on it and its crossing taken if it meets all; when no grid point meets all, the
+// smallest ρ meeting T and the largest meeting U are each located by bisection and kept if they
+// meet all. A feasible ρ is missed only if a bound crosses its limit twice within one grid step
+// (a factor 10^{1/4} for the closed form, at most 2 for the LMI).
 #pragma once
 
 #include <optional>
