@@ -10,6 +10,7 @@
 #include "dhosmc/design/certificate.hpp"
 #include "dhosmc/design/numeric_certificate.hpp"
 #include "dhosmc/design/plant_transform.hpp"  // ilf_control_bound
+#include "dhosmc/design/sampled_certificate.hpp"
 #include "dhosmc/error.hpp"
 #include "dhosmc/input.hpp"
 #include "dhosmc/io/certificate_file.hpp"
@@ -28,6 +29,7 @@ struct CertifyArgs {
   std::string controller;
   double eta = 0, v_min = 0, d_sup = 0, r_max = 1e6, q = 0;
   std::vector<double> w_box, delta_box;
+  double step = 0;  // --numeric --step h: the sampled-data certificate
 };
 
 // One value for every component or n values, each finite and >= 0.
@@ -54,7 +56,7 @@ void write_output(const std::string& out, const std::string& json, const std::st
 
 // dhosmc certify DESIGN --numeric …: numeric_certificate.hpp.
 int run_numeric(const CertifyArgs& a, bool have_chi, bool have_eta, bool have_vmin, bool have_w,
-                bool have_ds, bool have_d) {
+                bool have_ds, bool have_d, bool have_step) {
   NumericCertificateOptions o;
   if (a.controller == "hosmc") {
     o.controller = NumericController::kHosmc;
@@ -82,6 +84,36 @@ int run_numeric(const CertifyArgs& a, bool have_chi, bool have_eta, bool have_vm
   const int n = d.n > 0 ? d.n : static_cast<int>(d.P.rows());
   o.w_sup = component_sups(a.w_box, n, "--w-sup");
   o.delta_sup = component_sups(a.delta_box, n, "--delta-sup");
+  // --- --step h: the Euler loop's certificate (design/sampled_certificate.hpp) ---
+  if (have_step) {
+    const double h = checked_number(a.step, "--step", NumberRange::positive());
+    if (o.controller != NumericController::kHosmc)
+      throw InputError("--step: the sampled-data certificate covers --controller hosmc only");
+    const SampledCertificate s = sampled_certificate(d.K, d.P, o, h);
+    if (!s.certified)
+      throw NumericalError("--step " + shortest_number(h) + ": " + s.reason + "; nothing written");
+    nlohmann::ordered_json j;
+    j["kind"] = "sampled-data numeric ISS certificate";
+    j["controller"] = a.controller;
+    j["n"] = n;
+    j["v_min"] = o.v_min;
+    j["step"] = h;
+    j["w_sup"] = std::vector<double>(o.w_sup.data(), o.w_sup.data() + n);
+    j["delta_sup"] = std::vector<double>(o.delta_sup.data(), o.delta_sup.data() + n);
+    j["d_sup"] = o.d_sup;
+    j["r_star"] = s.r_star;
+    j["r_star_continuous"] = s.r_continuous;
+    j["x_max"] = std::vector<double>(s.x_max.data(), s.x_max.data() + n);
+    j["x_norm_max"] = s.x_norm_max;
+    j["d_extra"] = s.deviation.d_extra;
+    j["delta_extra"] =
+        std::vector<double>(s.deviation.delta_extra.data(), s.deviation.delta_extra.data() + n);
+    j["v_lo"] = s.deviation.v_lo;
+    j["outer_runs"] = s.outer_runs;
+    write_output(a.out, j.dump(2) + "\n", sampled_certificate_summary(s));
+    return 0;
+  }
+  // --- end of --step ---
   const NumericCertificate c = numeric_certificate(d.K, d.P, o);
   if (!c.certified) throw NumericalError(c.reason + "; nothing written");
   nlohmann::ordered_json j;
@@ -149,21 +181,28 @@ void register_certify(CLI::App& app, Action& run) {
                    "with --numeric: the largest level searched (default 1e6)");
   cert->add_option("--q", args->q,
                    "with --numeric delayed: Razumikhin factor q >= 1 (default e^(chi-1))");
+  CLI::Option* step_opt = cert->add_option(
+      "--step", args->step,
+      "with --numeric hosmc: the explicit-Euler loop sampled at step h > 0 (u held)");
   CLI::Option* cu_opt =
       cert->add_option("--u-max", args->u_max,
                        "fail (exit 3, nothing written) when the a-priori control bound exceeds U");
-  cert->callback([args, d_opt, w_opt, ds_opt, cu_opt, chi_opt, eta_opt, vmin_opt, dsup_opt, &run] {
+  cert->callback([args, d_opt, w_opt, ds_opt, cu_opt, chi_opt, eta_opt, vmin_opt, dsup_opt,
+                  step_opt, &run] {
     if (args->numeric) {
       run = [args, have_chi = chi_opt->count() > 0, have_eta = eta_opt->count() > 0,
              have_vmin = vmin_opt->count() > 0, have_w = w_opt->count() > 0,
-             have_ds = ds_opt->count() > 0, have_d = dsup_opt->count() > 0] {
-        return run_numeric(*args, have_chi, have_eta, have_vmin, have_w, have_ds, have_d);
+             have_ds = ds_opt->count() > 0, have_d = dsup_opt->count() > 0,
+             have_step = step_opt->count() > 0] {
+        return run_numeric(*args, have_chi, have_eta, have_vmin, have_w, have_ds, have_d,
+                           have_step);
       };
       return;
     }
     if (chi_opt->count() == 0) throw CLI::RequiredError("--chi");
-    if (!args->controller.empty() || eta_opt->count() || vmin_opt->count() || dsup_opt->count())
-      throw CLI::ValidationError("--controller/--eta/--v-min/--d-sup", "need --numeric");
+    if (!args->controller.empty() || eta_opt->count() || vmin_opt->count() || dsup_opt->count() ||
+        step_opt->count())
+      throw CLI::ValidationError("--controller/--eta/--v-min/--d-sup/--step", "need --numeric");
     if (args->w_box.size() > 1 || args->delta_box.size() > 1)
       throw CLI::ValidationError("--w-sup/--delta-sup",
                                  "take one number (Euclidean) without --numeric");

@@ -48,6 +48,7 @@ struct SweepOptions {
   std::vector<std::string> grids, sets;
   std::string seeds, threads;  // text, parsed by parse_integer: no octal "010", no wrapping
   bool no_figures = false, quiet = false;
+  bool numeric_certificate = false;  // also draw numeric_certificate_curves (seconds per point)
 };
 
 // Progress on stderr, counted as runs.csv counts (a run = one controller on one realization):
@@ -340,7 +341,10 @@ int sweep(const SweepOptions& o, const World& world) {
   write_sweep_summary(o.out, spec, base, hash);
   if (figures) {
     std::vector<std::string> notes;
-    const auto references = certificate_curves(points, spec.seeds, curve_axes(spec), &notes);
+    auto references = certificate_curves(points, spec.seeds, curve_axes(spec), &notes);
+    if (o.numeric_certificate)
+      for (auto& r : numeric_certificate_curves(points, spec.seeds, curve_axes(spec), &notes))
+        references.push_back(std::move(r));
     if (!o.quiet)
       for (const auto& line : notes) std::fprintf(stderr, "sweep: %s\n", line.c_str());
     write_sweep_figures(o.out, spec, base, references);
@@ -375,6 +379,9 @@ void register_sweep(CLI::App& app, Action& run) {
       ->allow_extra_args(false)
       ->take_all();
   cmd->add_flag("--no-figures", o->no_figures, "do not run gnuplot");
+  cmd->add_flag("--numeric-certificate", o->numeric_certificate,
+                "the figures against a noise scale also draw the numeric ISS certificate of each "
+                "hosmc/delayed-hosmc controller (certify --numeric per point: seconds each)");
   cmd->add_flag("--quiet", o->quiet, "no progress on stderr");
   cmd->callback([o, &run] {
     run = [o] {

@@ -1,5 +1,6 @@
-// Theorem 3's certified ultimate bound (design/certificate.hpp) as reference curves on a sweep's
-// figures: what the certificate promises, drawn against what the runs measured.
+// Theorem 3's certified ultimate bound (design/certificate.hpp) and the numeric ISS certificate
+// (design/numeric_certificate.hpp) as reference curves on a sweep's figures: what a certificate
+// promises, drawn against what the runs measured.
 #pragma once
 
 #include <string>
@@ -39,5 +40,20 @@ struct CurveAxis {
 std::vector<ReferenceCurve> certificate_curves(const std::vector<SweepPoint>& points, int seeds,
                                                const std::vector<CurveAxis>& axes,
                                                std::vector<std::string>* notes = nullptr);
+
+/// The numeric ISS certificate's bound max |x| on {V ≤ r*} (numeric_certificate's x_norm_max, the
+/// same Euclidean norm as ultimate_bound) as reference curves against each swept noise scale
+/// (signals.w_scale or signals.delta_scale): one curve "numeric certificate (<name>)" per hosmc
+/// (with its v_min) or delayed-hosmc (chi, eta) controller that the grid leaves unchanged, on the
+/// chain plant with no actuator limit, sensor, reference, observer, v_max, u_max or psi_min (the
+/// certificate's loop). The sups per component, max |w_i|, max |δ_i| and max |d|, are measured per
+/// point as certificate_curves measures its Euclidean ones (the values the runs use); a curve's
+/// value at a grid value is the largest bound over the points with that value, and a grid value
+/// with an uncertified point has none (a note says why). One numeric_certificate() per point and
+/// controller: seconds each, so `dhosmc sweep` computes these only with --numeric-certificate.
+std::vector<ReferenceCurve> numeric_certificate_curves(const std::vector<SweepPoint>& points,
+                                                       int seeds,
+                                                       const std::vector<CurveAxis>& axes,
+                                                       std::vector<std::string>* notes = nullptr);
 
 }  // namespace dhosmc
