@@ -114,8 +114,12 @@ def run(args, path):
             return json.load(f)
     t0 = time.time()
     p = subprocess.run(["nice", dhosmc] + args + ["--out", path + ".tmp"], capture_output=True, text=True)
-    if p.returncode == 3:
-        return {"refused": p.stderr.strip().splitlines()[-1]}
+    if p.returncode == 3:  # not certified: kept too, so that a rerun does not repeat it
+        j = {"refused": p.stderr.strip().splitlines()[-1], "wall_seconds": time.time() - t0}
+        with open(path + ".tmp", "w") as f:
+            json.dump(j, f)
+        os.replace(path + ".tmp", path)
+        return j
     if p.returncode != 0:
         sys.exit(f"certificate_check: {' '.join(args)}: exit {p.returncode}: {p.stderr}")
     with open(path + ".tmp") as f:
@@ -182,8 +186,10 @@ def g(v, digits=3):
     if v is None:
         return "—"
     e = math.floor(math.log10(abs(v))) if v else 0
-    if -2 <= e < 4:
+    if -2 <= e < 3:
         return f"{v:.{digits}g}"
+    if e < 5:
+        return f"{v:.0f}"
     m = v / 10 ** e
     return f"{m:.{digits - 1}f}·10^{e}"
 
@@ -208,7 +214,7 @@ print(table)
 import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
-fig, ax = plt.subplots(figsize=(9, 6.5), dpi=100)
+fig, ax = plt.subplots(figsize=(9, 7.5), dpi=100)
 colors = {"hosmc": "tab:blue", "delayed-hosmc": "tab:red"}
 for c in controllers:
     rs = [r for r in rows if r["controller"] == c["name"]]
@@ -220,10 +226,10 @@ for c in controllers:
             label=f"{c['name']}: measured max (band: min–max over {rs[0]['runs']} runs)")
     ax.plot(xs, [r["measured_median"] for r in rs], "o-", color=col, ms=4, lw=1.5,
             label=f"{c['name']}: measured median")
-    cx = [r["scale"] for r in rs if r["numeric"]]
-    if cx:
-        ax.plot(cx, [r["numeric"] for r in rs if r["numeric"]], "s--", color=col, lw=2, ms=6,
-                label=f"numeric certificate ({c['name']})")
+    if any(r["numeric"] for r in rs):  # a scale it does not certify is a gap in the line
+        ax.plot(xs, [r["numeric"] or float("nan") for r in rs], "s--", color=col, lw=2, ms=6,
+                label=f"numeric certificate ({c['name']})" +
+                ("; gap: not certified" if not all(r["numeric"] for r in rs) else ""))
     tx = [r["scale"] for r in rs if r["theorem3"]]
     if tx:
         ax.plot(tx, [r["theorem3"] for r in rs if r["theorem3"]], "^:", color="black", lw=2, ms=6,
@@ -235,7 +241,7 @@ ax.set_xlabel("noise scale s (w̄ᵢ = %g·s, δ̄ = (%s)·s; dimensionless)" %
 ax.set_ylabel("ultimate bound max |x| (state units, Euclidean)")
 ax.set_title(f"Certified and measured ultimate bounds, d̄ = {d_bar:g} ({os.path.basename(scenario)})")
 ax.grid(True, which="major", alpha=0.4)
-ax.legend(fontsize=8, loc="upper left", ncol=2)
+ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2)
 fig.tight_layout()
 fig.savefig(figure + ".tmp.png")
 os.replace(figure + ".tmp.png", figure)

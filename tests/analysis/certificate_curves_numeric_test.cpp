@@ -1,39 +1,54 @@
 // numeric_certificate_curves: the numeric ISS certificate's max |x| against the swept noise scale,
-// from the per-component sups the runs use, and no curve (with a note) where the certificate's
-// loop is not the scenario's.
+// from the per-component sups the runs use (computed here from the expressions), and no curve (with
+// a note) where the certificate's loop is not the scenario's.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "../io/test_util.hpp"
 #include "dhosmc/analysis/certificate_curves.hpp"
+#include "dhosmc/design/homogeneous_design.hpp"
 #include "dhosmc/design/numeric_certificate.hpp"
 #include "dhosmc/io/sweep_grid.hpp"
 
 namespace dhosmc {
 namespace {
 
-// Section 6's ILF HOSMC with d = 0.1 sin 10t, and a second controller with u_max (not the
-// certificate's loop).
-std::string scenario() {
-  return "[plant]\norder = 3\nx0 = [0.1, 1, 3]\n[signals]\nd = \"sin(10*t)\"\nd_scale = 0.1\n"
-         "delta = [\"0.03*sin(3*t)\", \"0.05*cos(5*t)\", \"0\"]\n"
-         "w = [\"0.1*rand()\", \"0.1*rand()\", \"0.1*rand()\"]\n"
-         "[simulation]\nstep = 1e-3\nduration = 1\n"
-         "[[controller]]\nname = \"ilf\"\nkind = \"hosmc\"\nK = [-310.4, -91.7333, -12.0]\n"
-         "P = [[60.2035, 14.0373, 1.1637], [14.0373, 3.4227, 0.3023], [1.1637, 0.3023, 0.0302]]\n"
+std::string row(const Vector& v) {
+  std::string s = "[";
+  for (int i = 0; i < v.size(); ++i) {
+    char b[40];
+    std::snprintf(b, sizeof b, "%.17g", v[i]);
+    s += (i ? ", " : "") + std::string(b);
+  }
+  return s + "]";
+}
+
+// The ILF HOSMC of the closed-form design n = 2, ρ = 1 (fast to certify), deterministic signals
+// (so that the sups the runs use can be computed here), explicit Euler at h = 1e-2 for 1 s; a
+// second controller with u_max is not the certificate's loop.
+std::string scenario(const HomogeneousDesign& d) {
+  const std::string P =
+      "[" + row(d.P.row(0).transpose()) + ", " + row(d.P.row(1).transpose()) + "]";
+  const std::string law = "kind = \"hosmc\"\nK = " + row(d.K) + "\nP = " + P + "\n";
+  return "[plant]\norder = 2\nx0 = [0.1, 0.2]\n[signals]\nd = \"0.05*sin(10*t)\"\n"
+         "delta = [\"0.002*cos(3*t)\", \"0\"]\nw = [\"0.001*sin(7*t)\", \"0.002*cos(11*t)\"]\n"
+         "[simulation]\nstep = 1e-2\nduration = 1\nmethod = \"euler\"\n"
+         "[[controller]]\nname = \"ilf\"\n" +
+         law +
          "v_min = 0.1\n"
-         "[[controller]]\nname = \"limited\"\nkind = \"hosmc\"\nK = [-310.4, -91.7333, -12.0]\n"
-         "P = [[60.2035, 14.0373, 1.1637], [14.0373, 3.4227, 0.3023], [1.1637, 0.3023, 0.0302]]\n"
-         "u_max = 50\n";
+         "[[controller]]\nname = \"limited\"\n" +
+         law + "u_max = 50\n";
 }
 
 TEST(SweepNumericCertificate, OneCurvePerCertifiedControllerFromTheRunsSups) {
+  const HomogeneousDesign d = design_homogeneous(2, 1.0);
   const auto dir = testing::fresh_dir("numeric_curves");
-  testing::write_file(dir / "s.toml", scenario());
+  testing::write_file(dir / "s.toml", scenario(d));
   SweepSpec spec;
   spec.scenario_path = (dir / "s.toml").string();
-  spec.axes = {parse_grid("signals.w_scale=1,0.01")};
+  spec.axes = {parse_grid("signals.w_scale=1,0.1")};
   spec.seeds = 2;
   std::vector<std::string> notes;
   const auto curves =
@@ -45,33 +60,32 @@ TEST(SweepNumericCertificate, OneCurvePerCertifiedControllerFromTheRunsSups) {
   EXPECT_EQ(c.title, "numeric certificate (ilf)");
   EXPECT_EQ(c.key, "signals.w_scale");
   EXPECT_EQ(c.metric, "ultimate_bound");
-  ASSERT_EQ(c.x, (std::vector<double>{0.01, 1}));
-  EXPECT_GT(c.y[1], c.y[0]);
-  // The same certificate from the sups read off the expressions (0.1·rand() < 0.1, |sin| ≤ 1):
-  // the sampled sups are a little below them, so the curve is at most that bound and, the
-  // search's tolerance aside, not far below it.
+  ASSERT_EQ(c.x, (std::vector<double>{0.1, 1}));
+  // The sups the Euler runs see, at t = k h, computed here from the expressions: the same
+  // certificate, bit for bit.
   for (std::size_t i = 0; i < 2; ++i) {
     NumericCertificateOptions o;
     o.controller = NumericController::kHosmc;
     o.v_min = 0.1;
-    o.w_sup = Vector::Constant(3, 0.1 * c.x[i]);
-    o.delta_sup = Vector(3);
-    o.delta_sup << 0.03 * c.x[i], 0.05 * c.x[i], 0;
-    o.d_sup = 0.1;
-    Vector K(3);
-    K << -310.4, -91.7333, -12.0;
-    Matrix P(3, 3);
-    P << 60.2035, 14.0373, 1.1637, 14.0373, 3.4227, 0.3023, 1.1637, 0.3023, 0.0302;
-    const NumericCertificate nc = numeric_certificate(K, P, o);
+    o.w_sup = Vector::Zero(2);
+    o.delta_sup = Vector::Zero(2);
+    for (int k = 0; k <= 100; ++k) {
+      const double t = k * 1e-2;
+      o.w_sup[0] = std::max(o.w_sup[0], std::abs(c.x[i] * (0.001 * std::sin(7 * t))));
+      o.w_sup[1] = std::max(o.w_sup[1], std::abs(c.x[i] * (0.002 * std::cos(11 * t))));
+      o.delta_sup[0] = std::max(o.delta_sup[0], std::abs(0.002 * std::cos(3 * t)));
+      o.d_sup = std::max(o.d_sup, std::abs(0.05 * std::sin(10 * t)));
+    }
+    const NumericCertificate nc = numeric_certificate(d.K, d.P, o);
     ASSERT_TRUE(nc.certified);
-    EXPECT_GT(c.y[i], nc.x_norm_max / 1.5) << c.x[i];
-    EXPECT_LT(c.y[i], nc.x_norm_max * 1.5) << c.x[i];
+    EXPECT_EQ(c.y[i], nc.x_norm_max) << c.x[i];
   }
 }
 
 TEST(SweepNumericCertificate, NoCurveWhereTheLoopDiffers) {
   const auto dir = testing::fresh_dir("numeric_curves_none");
-  testing::write_file(dir / "s.toml", scenario() + "[actuator]\nu_max = 100\n");
+  testing::write_file(dir / "s.toml",
+                      scenario(design_homogeneous(2, 1.0)) + "[actuator]\nu_max = 100\n");
   SweepSpec spec;
   spec.scenario_path = (dir / "s.toml").string();
   spec.axes = {parse_grid("signals.w_scale=0.1,1")};
@@ -83,7 +97,7 @@ TEST(SweepNumericCertificate, NoCurveWhereTheLoopDiffers) {
   EXPECT_NE(notes[0].find("actuator"), std::string::npos) << notes[0];
   // Not a noise key: nothing, silently.
   notes.clear();
-  spec.axes = {parse_grid("simulation.step=1e-3,2e-3")};
+  spec.axes = {parse_grid("simulation.step=1e-2,2e-2")};
   EXPECT_TRUE(
       numeric_certificate_curves(load_sweep_points(spec), 1, curve_axes(spec), &notes).empty());
   EXPECT_TRUE(notes.empty());
