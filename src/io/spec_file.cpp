@@ -15,7 +15,11 @@ std::string spec_to_json_string(const Specification& s, const SpecOptions& o, co
       json::parse(r.plant ? design_to_json_string(r.design, plant_coordinates(r.design, s.A, s.b))
                           : design_to_json_string(r.design));
   json box = json::object();
-  for (int k = 0; k < s.n; ++k) box["x" + std::to_string(k + 1)] = {s.lo(k), s.hi(k)};
+  for (int k = 0; k < s.n; ++k) {
+    std::string name = "x";  // (not "x" + …: GCC 12's -Wrestrict false positive)
+    name += std::to_string(k + 1);
+    box[name] = {s.lo(k), s.hi(k)};
+  }
   json vertex = json::array();
   for (int k = 0; k < s.n; ++k) vertex.push_back(r.vmax.vertex(k));
   json spec = {{"u_max", s.u_max},
