@@ -958,6 +958,13 @@ TEST(ErrorCatalogue, MatchesDocs) {
       {"CertifyNumericMissingDSup",
        {"certify", "good.json", "--numeric", "--controller", "hosmc", "--w-sup", "0.01",
         "--delta-sup", "0.01", "--out", "cert.json"}},
+      {"CertifyNumericStepNotPositive",
+       {"certify", "good.json", "--numeric", "--controller", "hosmc", "--w-sup", "0.01",
+        "--delta-sup", "0.01", "--d-sup", "0.01", "--step", "0", "--out", "cert.json"}},
+      {"CertifyNumericStepDelayed",
+       {"certify", "good.json", "--numeric", "--controller", "delayed", "--chi", "1.1", "--eta",
+        "0.1", "--w-sup", "0.01", "--delta-sup", "0.01", "--d-sup", "0.01", "--step", "1e-3",
+        "--out", "cert.json"}},
   };
   for (const auto& [name, args] : others) {
     const auto r = run_cli(args, dir, cd);

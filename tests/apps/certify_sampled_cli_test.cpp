@@ -1,0 +1,58 @@
+// dhosmc certify DESIGN --numeric --step h (the sampled-data certificate): bad input exits 2
+// naming the option, nothing written; a run that certifies writes r*_h ≥ the continuous r*.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "../io/test_util.hpp"
+
+namespace dhosmc {
+namespace {
+
+using namespace dhosmc::testing;  // fresh_dir, read_file, run_cli
+
+TEST(CertifySampledCli, BadStepExits2AndACertifiedStepWritesTheBound) {
+  const auto dir = fresh_dir("certify_sampled");
+  const auto d = (dir / "design.json").string();
+  ASSERT_EQ(run_cli({"design", "homogeneous", "--order", "2", "--rho", "1", "--out", d}, dir).code,
+            0);
+  const auto out = (dir / "cert.json").string();
+  const std::vector<std::string> ok = {"certify", d,         "--numeric",   "--out", out,
+                                       "--w-sup", "0.001",   "--delta-sup", "0",     "--d-sup",
+                                       "0.05",    "--r-max", "1e9"};
+  struct Case {
+    std::vector<std::string> extra;
+    std::string names;
+  } cases[] = {
+      {{"--controller", "hosmc", "--v-min", "0.1", "--step", "0"}, "--step"},
+      {{"--controller", "hosmc", "--v-min", "0.1", "--step", "-1e-3"}, "--step"},
+      {{"--controller", "hosmc", "--v-min", "0.1", "--step", "nan"}, "--step"},
+      {{"--controller", "delayed", "--chi", "1.1", "--eta", "0.1", "--step", "1e-3"}, "--step"},
+  };
+  for (const Case& c : cases) {
+    std::vector<std::string> args = ok;
+    args.insert(args.end(), c.extra.begin(), c.extra.end());
+    const auto r = run_cli(args, dir);
+    EXPECT_EQ(r.code, 2) << c.names << ": " << r.err;
+    EXPECT_NE(r.err.find(c.names), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(out)) << c.names;
+  }
+  // --step without --numeric.
+  auto r = run_cli({"certify", d, "--chi", "1.1", "--step", "1e-3"}, dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--step"), std::string::npos) << r.err;
+  std::vector<std::string> args = ok;
+  for (const char* a : {"--controller", "hosmc", "--v-min", "0.1", "--step", "1e-4"})
+    args.push_back(a);
+  r = run_cli(args, dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(read_file(out));
+  EXPECT_EQ(j["step"].get<double>(), 1e-4);
+  EXPECT_GE(j["r_star"].get<double>(), j["r_star_continuous"].get<double>());
+  EXPECT_GT(j["d_extra"].get<double>(), 0.0);
+  EXPECT_GE(j["x_norm_max"].get<double>(), j["x_max"][0].get<double>());
+}
+
+}  // namespace
+}  // namespace dhosmc
