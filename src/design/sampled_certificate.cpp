@@ -1,3 +1,8 @@
+// The sampled-data certificate (sampled_certificate.hpp; the argument: docs/certificate.md,
+// "Sampled data"). Every bound it relies on is computed in Boost.Interval with outward rounding;
+// rounding-math keeps the compiler from folding or moving operations across the mode switches.
+#pragma GCC optimize("rounding-math")
+
 #include "dhosmc/design/sampled_certificate.hpp"
 
 #include <Eigen/Eigenvalues>
