@@ -30,6 +30,9 @@ struct NumberRange {
 /// "a finite number > 0 and <= 1e150", …: the range as the messages show it.
 std::string describe(const NumberRange& range);
 
+/// printf's "%.6g" of v: the numbers of messages and summaries.
+std::string format_g6(double v);
+
 /// "an integer >= 1 and <= 20" (no upper end shown for INT64_MAX).
 std::string integer_range(std::int64_t lo, std::int64_t hi);
 

@@ -11,17 +11,12 @@
 #include "dhosmc/design/certificate.hpp"
 #include "dhosmc/design/numeric_certificate.hpp"
 #include "dhosmc/error.hpp"
+#include "dhosmc/input.hpp"
 #include "dhosmc/sim/signals.hpp"
 #include "dhosmc/sim/simulator.hpp"
 
 namespace dhosmc {
 namespace {
-
-std::string short_number(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
 
 // The grid leaves the controller as it is at the first point (its design file included).
 bool same_controller(const ControllerSpec& a, const ControllerSpec& b) {
@@ -118,7 +113,7 @@ std::vector<ReferenceCurve> certificate_curves(const std::vector<SweepPoint>& po
     }
     if (!cert.theorem3 || !cert.gains) {
       note("no Theorem 3 curve for " + who + ": its design does not meet Theorem 3's conditions " +
-           "(dhosmc certify with --chi " + short_number(cs.chi) + ")");
+           "(dhosmc certify with --chi " + format_g6(cs.chi) + ")");
       continue;
     }
     for (const CurveAxis* axis : axes) {

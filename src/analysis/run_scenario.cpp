@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "dhosmc/error.hpp"
+#include "dhosmc/input.hpp"
 
 namespace dhosmc {
 
@@ -104,8 +105,7 @@ RunResult ScenarioRun::run(Observer& observer) {
   r.metrics = metrics.metrics();
   for (std::size_t i = 0; i < r.status.size(); ++i) {
     if (!r.status[i].diverged) continue;
-    char t[32];
-    std::snprintf(t, sizeof t, "%.6g", r.status[i].time);
+    const std::string t = format_g6(r.status[i].time);
     r.divergence += (r.divergence.empty() ? "" : "; ") +
                     ("controller \"" + scenario_.controllers[i].name + "\" diverged at t = " + t +
                      ": " + r.status[i].reason);

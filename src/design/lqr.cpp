@@ -69,12 +69,6 @@ bool newton_step(const Matrix& A, const Vector& b, double R, const Matrix& X, co
   return X_new.allFinite();
 }
 
-std::string six_digits(double v) {
-  char s[32];
-  std::snprintf(s, sizeof s, "%.6g", v);
-  return s;
-}
-
 std::string complex_text(std::complex<double> z) {
   if (z.imag() == 0) return shortest_number(z.real());
   return shortest_number(z.real()) + (z.imag() < 0 ? " - " : " + ") +
@@ -105,7 +99,7 @@ void check_weights(int n, const Matrix& Q, double R, const std::string& prefix) 
       Eigen::SelfAdjointEigenSolver<Matrix>(Q, Eigen::EigenvaluesOnly).eigenvalues().minCoeff();
   if (lmin < -1e-12 * std::max(qn, 1e-300) * n)
     throw InputError(kq + " must be positive semidefinite, its smallest eigenvalue is " +
-                     six_digits(lmin));
+                     format_g6(lmin));
   if (!std::isfinite(R) || !(R > 0))
     throw InputError(kr + " must be a finite number > 0, got " + shortest_number(R));
 }

@@ -20,12 +20,6 @@
 
 namespace dhosmc {
 
-std::string format_g6(double v) {
-  char s[32];
-  std::snprintf(s, sizeof s, "%.6g", v);
-  return s;
-}
-
 namespace {
 
 const auto num = format_g6;

@@ -41,9 +41,6 @@
 
 namespace dhosmc {
 
-/// printf's "%.6g" of v: the numbers of messages and summaries.
-std::string format_g6(double v);
-
 /// Largest order design_spec accepts.
 inline constexpr int kMaxSpecOrder = 12;
 
