@@ -326,13 +326,15 @@ static inline DHOSMC_REAL DHOSMC_FN(rough_exp_times)(DHOSMC_REAL x, DHOSMC_REAL 
   return DHOSMC_FN(scale2)(x * ((DHOSMC_REAL)1 + (a - (DHOSMC_REAL)k)), k);
 }
 
-/* DHOSMC_KERNEL_ACCURATE_NORM (defined before this text; float only): the norm's last step
- * takes q − 1 in twice float's precision (q_minus_one). Float's rounding of q, ~u Σ|P_ij z_i z_j|,
- * is otherwise V's error times the root's condition number κ = Σ|P_ij z_i z_j| / S_1: the
- * worst relative error of the float norm over tests/fixed's hard set goes from 5.2e-6 (κ ≈ 258)
- * to 4.0e-7. Off by default: on the paper's loop it costs a Cortex-M4F ~180 instructions a step
- * (the slowest 1,494 → 1,686, over issue 16's 1,500) and 870 B of flash (docs/deploy.md). */
-#if DHOSMC_IS_FLOAT && defined(DHOSMC_KERNEL_ACCURATE_NORM)
+/* Float's norm takes its last step from q − 1 in twice float's precision (q_minus_one). Float's
+ * rounding of q, ~u Σ|P_ij z_i z_j|, would otherwise be V's error times the root's condition
+ * number κ = Σ|P_ij z_i z_j| / S_1: the worst relative error of the float norm over tests/fixed's
+ * hard set is 4.0e-7 with it, 5.2e-6 without (κ ≈ 258; issue 16 asks for 2e-6). What pays for it
+ * on a Cortex-M4F: the iterations before the last evaluate q, like S_1 and S_2, from its
+ * polynomial's coefficients (no z, no matrix product); only the signs of q − 1 and the steps
+ * depend on them, and the last step corrects their rounding (docs/deploy.md). Double: q from z
+ * at every iteration, unchanged. */
+#if DHOSMC_IS_FLOAT
 #define DHOSMC_K_ACCURATE 1
 #else
 #define DHOSMC_K_ACCURATE 0
@@ -392,8 +394,14 @@ DHOSMC_K_INLINE DHOSMC_REAL DHOSMC_FN(norm)(int n, const DHOSMC_REAL* P,
                                             const DHOSMC_REAL* half_log2_diag,
                                             const DHOSMC_REAL* y,
                                           DHOSMC_REAL guess, int* iterations, unsigned* status) {
-  DHOSMC_REAL ys[DHOSMC_KERNEL_ORDER_BOUND], z[DHOSMC_KERNEL_ORDER_BOUND];
+  DHOSMC_REAL ys[DHOSMC_KERNEL_ORDER_BOUND];
+#if !DHOSMC_K_ACCURATE
+  DHOSMC_REAL z[DHOSMC_KERNEL_ORDER_BOUND];
+#endif
   DHOSMC_REAL c1[2 * DHOSMC_KERNEL_ORDER_BOUND + 1], c2[2 * DHOSMC_KERNEL_ORDER_BOUND + 1];
+#if DHOSMC_K_ACCURATE
+  DHOSMC_REAL c0[2 * DHOSMC_KERNEL_ORDER_BOUND + 1]; /* q = Σ_m c_m x^m */
+#endif
   DHOSMC_REAL best = 0, x = 1, lo = 0, hi = 0;
   DHOSMC_REAL step_last = (DHOSMC_REAL)1e30, step_before = (DHOSMC_REAL)1e30; /* |Δ ln x| */
   int i, j, k, m, it, has_hi = 0, any = 0;
@@ -427,12 +435,27 @@ DHOSMC_K_INLINE DHOSMC_REAL DHOSMC_FN(norm)(int n, const DHOSMC_REAL* P,
       c1[2 * n - i - j] += (DHOSMC_REAL)2 * ((P[i * n + j] * ys[i]) * ys[j]);
   }
   for (m = 2; m <= 2 * n; ++m) {
+#if DHOSMC_K_ACCURATE
+    c0[m] = c1[m];
+#endif
     c1[m] *= (DHOSMC_REAL)m;
     c2[m] = (DHOSMC_REAL)m * c1[m];
   }
   for (it = 1; it <= DHOSMC_K_MAX_ITERATIONS; ++it) {
-    DHOSMC_REAL q = 0, s1 = c1[2 * n], s2 = c2[2 * n], p = x, d, step, next;
+    DHOSMC_REAL s1 = c1[2 * n], s2 = c2[2 * n], d, step, next;
     int converged, near = 0;
+#if DHOSMC_K_ACCURATE
+    /* S_2 is needed near the root only: evaluated there. */
+    DHOSMC_REAL q = c0[2 * n];
+    DHOSMC_K_UNROLL
+    for (m = 2 * n - 1; m >= 2; --m) {
+      q = q * x + c0[m];
+      s1 = s1 * x + c1[m];
+    }
+    q *= x * x;
+    s1 *= x * x;
+#else
+    DHOSMC_REAL q = 0, p = x;
     DHOSMC_K_UNROLL
     for (i = n - 1; i >= 0; --i) { /* z_i = ys_i x^{r_i}, r_i = n − i */
       z[i] = ys[i] * p;
@@ -452,10 +475,15 @@ DHOSMC_K_INLINE DHOSMC_REAL DHOSMC_FN(norm)(int n, const DHOSMC_REAL* P,
     }
     s1 *= x * x;
     s2 *= x * x;
+#endif
     /* q, S_1 or S_2 overflows (inf, or inf − inf = NaN) only far above the root (S_1/q and
      * S_2/q are bounded by P): an upper end, and no usable Newton step (bisect). A far step of
      * the float solve can reach x ~ 2^48. */
+#if DHOSMC_K_ACCURATE
+    if (!DHOSMC_FN(finite)(q + s1)) {
+#else
     if (!DHOSMC_FN(finite)(q + s1 + s2)) {
+#endif
       hi = x;
       has_hi = 1;
       s1 = 0;
@@ -475,7 +503,17 @@ DHOSMC_K_INLINE DHOSMC_REAL DHOSMC_FN(norm)(int n, const DHOSMC_REAL* P,
       next = -(DHOSMC_REAL)1;
     } else {
       if (q >= (DHOSMC_REAL)0.5 && q <= (DHOSMC_REAL)2) {
+#if DHOSMC_K_ACCURATE
+        const DHOSMC_REAL f = q - (DHOSMC_REAL)1, s11 = s1 * s1;
+        DHOSMC_REAL den;
+        DHOSMC_K_UNROLL
+        for (m = 2 * n - 1; m >= 2; --m) s2 = s2 * x + c2[m];
+        s2 *= x * x;
+        /* S_2 beyond float (it is not, for q ≤ 2 and an admissible P): Newton's step. */
+        den = DHOSMC_FN(finite)(s2) ? (DHOSMC_REAL)2 * s11 - f * s2 : (DHOSMC_REAL)0;
+#else
         const DHOSMC_REAL f = q - (DHOSMC_REAL)1, s11 = s1 * s1, den = (DHOSMC_REAL)2 * s11 - f * s2;
+#endif
         near = 1;
         /* Halley's factor 2/(2 − f S_2/S_1²) below 2, else Newton's step. It shrinks the step
          * where q bends up ahead (S_2 ≫ S_1), as below the paper's flat region. */
@@ -491,6 +529,13 @@ DHOSMC_K_INLINE DHOSMC_REAL DHOSMC_FN(norm)(int n, const DHOSMC_REAL* P,
                    ? (DHOSMC_REAL)-0.5 * lnq
                    : d;
       }
+#if DHOSMC_K_ACCURATE
+      /* Converged (the test below): the last step is taken from the accurate q − 1 instead. */
+      if (near && (d < (DHOSMC_REAL)0 ? -d : d) * (DHOSMC_REAL)(n < 3 ? 3 : n) <=
+                      (DHOSMC_REAL)3 * DHOSMC_K_TOL)
+        next = x;
+      else
+#endif
       if (step >= (DHOSMC_REAL)-1 && step <= (DHOSMC_REAL)1) /* e^step to step⁵ (error step⁶/720) */
         next = x + x * (step * ((DHOSMC_REAL)1 +
                                 step * ((DHOSMC_REAL)0.5 +
@@ -694,11 +739,27 @@ static inline void DHOSMC_FN(window_reset)(DHOSMC_FN(window) * w) {
 
 static inline void DHOSMC_FN(window_rescan)(DHOSMC_FN(window) * w) {
   int i;
+#if DHOSMC_IS_FLOAT
+  /* V ≥ 0 (never −0, never NaN): its bits order as unsigned integers, one compare cheaper than
+   * the FPU's on a Cortex-M4F. The same maximum. */
+  DHOSMC_FN(pun) p;
+  DHOSMC_FN(uint_bits) m;
+  p.value = w->ring[0];
+  m = p.bits;
+  DHOSMC_K_UNROLL4
+  for (i = 1; i < w->filled; ++i) {
+    p.value = w->ring[i];
+    if (p.bits > m) m = p.bits;
+  }
+  p.bits = m;
+  w->max = p.value;
+#else
   DHOSMC_REAL m = w->ring[0];
   DHOSMC_K_UNROLL4
   for (i = 1; i < w->filled; ++i)
     if (w->ring[i] > m) m = w->ring[i];
   w->max = m;
+#endif
 }
 
 /* A new bin holding v. */
@@ -732,6 +793,55 @@ static inline DHOSMC_REAL DHOSMC_FN(window_add)(DHOSMC_FN(window) * w, int bins,
   return w->max;
 }
 
+#if DHOSMC_IS_FLOAT
+typedef union {
+  double value;
+  unsigned long long bits;
+} DHOSMC_FN(pun_double);
+
+/* t finite (its exponent bits not all ones): what t − t == 0 tests, without soft double. */
+static inline int DHOSMC_FN(finite_time)(double t) {
+  DHOSMC_FN(pun_double) a;
+  a.value = t;
+  return ((a.bits >> 52) & 0x7ffu) != 0x7ffu;
+}
+
+/* (float)(t − t_last), the same value (or ≤ 0 where that is ≤ 0), without libgcc's soft double
+ * (~96 instructions a step on a single-precision FPU): for positive normal stamps at most 2^10
+ * apart in magnitude, t_last ≥ 2^-74, the significands' difference D is exact in 64 bits; below
+ * 2^53 it is the double difference exactly, and D shifted to 26 … 32 bits with the bits shifted
+ * out kept as a sticky bit rounds to float in one conversion as D does (round to nearest even).
+ * Anything else takes the double subtraction. tests/fixed/window_test.cpp checks it bit for bit. */
+static inline DHOSMC_REAL DHOSMC_FN(time_difference)(double t, double t_last) {
+  DHOSMC_FN(pun_double) a, b;
+  unsigned long long D;
+  int ea, eb;
+  a.value = t;
+  b.value = t_last;
+  ea = (int)(a.bits >> 52); /* the sign bit makes a negative stamp ≥ 0x800 */
+  eb = (int)(b.bits >> 52);
+  if (eb >= 949 && ea >= eb && ea <= eb + 10 && ea < 0x7ff) {
+    if (a.bits <= b.bits) return 0; /* t ≤ t_last */
+    if (ea == eb) { /* one binade, the usual case: the exponents cancel */
+      D = a.bits - b.bits;
+    } else {
+      const unsigned long long mant = 0xfffffffffffffull, one = 0x10000000000000ull;
+      D = (((a.bits & mant) | one) << (ea - eb)) - ((b.bits & mant) | one);
+    }
+    {
+      const unsigned hi = (unsigned)(D >> 32), lo = (unsigned)D;
+      if (hi == 0u) return DHOSMC_FN(scale2)((DHOSMC_REAL)lo, eb - 1075);
+      if (hi < 0x200000u) { /* D < 2^53 */
+        const int sh = hi < 0x40u ? 6 : hi < 0x1000u ? 12 : hi < 0x40000u ? 18 : 24;
+        const unsigned v = (hi << (32 - sh)) | (lo >> sh) | (unsigned)((lo << (32 - sh)) != 0u);
+        return DHOSMC_FN(scale2)((DHOSMC_REAL)v, eb - 1075 + sh);
+      }
+    }
+  }
+  return (DHOSMC_REAL)(t - t_last);
+}
+#endif
+
 /* Bins between the last sample and t from the time stamps: 0, 1 or the gap rounded; −1 for a t
  * that is not finite or not after the last sample. The stamps are double (a float clock loses the
  * step after minutes); their difference, a few steps, is the scalar's. */
@@ -739,7 +849,11 @@ static inline int DHOSMC_FN(bins_since)(double t, double t_last, DHOSMC_REAL inv
                                         unsigned* status) {
   /* dt > 0 exactly when t > t_last (also false for NaN): one soft-double operation fewer on a
    * single-precision FPU. In float it also rejects a t less than 1.4e-45 s after the last. */
+#if DHOSMC_IS_FLOAT
+  const DHOSMC_REAL dt = DHOSMC_FN(time_difference)(t, t_last);
+#else
   const DHOSMC_REAL dt = (DHOSMC_REAL)(t - t_last);
+#endif
   DHOSMC_REAL g;
   if (!(dt > (DHOSMC_REAL)0)) {
     *status |= DHOSMC_STATUS_TIME_REJECTED;
@@ -786,7 +900,11 @@ static inline int DHOSMC_FN(ilf_admit)(const DHOSMC_FN(ilf_params) * p, DHOSMC_F
     /* The ILF HOSMC has no window: its u does not depend on t. */
   } else if (s->started) {
     bins = DHOSMC_FN(bins_since)(t, s->t_last, p->inv_step, p->window_length, status);
+#if DHOSMC_IS_FLOAT
+  } else if (!DHOSMC_FN(finite_time)(t)) {
+#else
   } else if (!(t - t == 0.0)) {
+#endif
     *status |= DHOSMC_STATUS_TIME_REJECTED;
     bins = -1;
   }
