@@ -34,110 +34,112 @@ struct Scalars {
   double v_min = 0, v_max = std::numeric_limits<double>::infinity();
 };
 
-struct Case {
-  const char* name;
-  std::function<void(Scalars&)> set;
-  int code;            // the rule's verdict (DHOSMC_E_*)
-  const char* names;   // what the dynamic class's message names
-  const char* option;  // what codegen's message names
-};
-
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-std::vector<Case> cases() {
-  auto ilf = [](Scalars& s) { s.delayed = false; };
-  return {
-      {"delayed, the paper's", [](Scalars&) {}, DHOSMC_OK, "", ""},
-      {"ilf, defaults", ilf, DHOSMC_OK, "", ""},
-      {"delayed, step 0", [](Scalars& s) { s.step = 0; }, DHOSMC_E_STEP, "step", "--step"},
-      {"delayed, step < 0", [](Scalars& s) { s.step = -5e-3; }, DHOSMC_E_STEP, "step", "--step"},
-      {"delayed, step inf", [](Scalars& s) { s.step = kInf; }, DHOSMC_E_STEP, "step", "--step"},
-      {"ilf semi-implicit, step 0",
-       [&](Scalars& s) {
-         ilf(s);
-         s.semi_implicit = true;
-         s.step = 0;
-       },
-       DHOSMC_E_STEP, "step", "--step"},
-      {"ilf, step NaN",
-       [&](Scalars& s) {
-         ilf(s);
-         s.step = kNaN;
-       },
-       DHOSMC_E_STEP, "step", "--step"},
-      {"ilf, step < 0",
-       [&](Scalars& s) {
-         ilf(s);
-         s.step = -1;
-       },
-       DHOSMC_E_STEP, "step", "--step"},
-      {"delayed, u_max 0", [](Scalars& s) { s.u_max = 0; }, DHOSMC_E_U_MAX, "u_max", "--u-max"},
-      {"ilf, u_max NaN",
-       [&](Scalars& s) {
-         ilf(s);
-         s.u_max = kNaN;
-       },
-       DHOSMC_E_U_MAX, "u_max", "--u-max"},
-      {"delayed, u_max -inf", [](Scalars& s) { s.u_max = -kInf; }, DHOSMC_E_U_MAX, "u_max",
-       "--u-max"},
-      {"delayed, chi 1", [](Scalars& s) { s.chi = 1; }, DHOSMC_E_CHI, "chi", "--chi"},
-      {"delayed, chi NaN", [](Scalars& s) { s.chi = kNaN; }, DHOSMC_E_CHI, "chi", "--chi"},
-      {"delayed, chi inf", [](Scalars& s) { s.chi = kInf; }, DHOSMC_E_CHI, "chi", "--chi"},
-      {"delayed, psi_min < 0", [](Scalars& s) { s.psi_min = -1e-3; }, DHOSMC_E_PSI_MIN, "psi_min",
-       "--psi-min"},
-      {"delayed, psi_min inf", [](Scalars& s) { s.psi_min = kInf; }, DHOSMC_E_PSI_MIN, "psi_min",
-       "--psi-min"},
-      {"delayed, eta 0", [](Scalars& s) { s.eta = 0; }, DHOSMC_E_ETA, "eta", "--eta"},
-      {"delayed, eta half a step", [](Scalars& s) { s.eta = 2.5e-3; }, DHOSMC_E_ETA, "eta",
-       "--eta"},
-      {"delayed, eta 20.26 steps", [](Scalars& s) { s.eta = 0.1013; }, DHOSMC_E_ETA, "eta",
-       "--eta"},
-      {"delayed, eta NaN", [](Scalars& s) { s.eta = kNaN; }, DHOSMC_E_ETA, "eta", "--eta"},
-      {"delayed, eta one step", [](Scalars& s) { s.eta = 5e-3; }, DHOSMC_OK, "", ""},
-      {"ilf, v_min < 0",
-       [&](Scalars& s) {
-         ilf(s);
-         s.v_min = -1;
-       },
-       DHOSMC_E_V_BOUNDS, "v_min", "--v-min"},
-      {"ilf, v_max 0",
-       [&](Scalars& s) {
-         ilf(s);
-         s.v_max = 0;
-       },
-       DHOSMC_E_V_BOUNDS, "v_max", "--v-max"},
-      {"ilf, v_min > v_max",
-       [&](Scalars& s) {
-         ilf(s);
-         s.v_min = 2;
-         s.v_max = 1;
-       },
-       DHOSMC_E_V_BOUNDS, "v_min", "--v-min"},
-      {"ilf, v_min NaN",
-       [&](Scalars& s) {
-         ilf(s);
-         s.v_min = kNaN;
-       },
-       DHOSMC_E_V_BOUNDS, "v_min", "--v-min"},
-      {"ilf, v bounds 0.1 … 10",
-       [&](Scalars& s) {
-         ilf(s);
-         s.v_min = 0.1;
-         s.v_max = 10;
-       },
-       DHOSMC_OK, "", ""},
-      // What a law does not use is not checked.
-      {"ilf, chi 0 eta NaN (unused)",
-       [&](Scalars& s) {
-         ilf(s);
-         s.chi = 0;
-         s.eta = kNaN;
-       },
-       DHOSMC_OK, "", ""},
-      {"delayed, v_min -1 (unused)", [](Scalars& s) { s.v_min = -1; }, DHOSMC_OK, "", ""},
-  };
-}
+// The doors a case is put to (the window's capacity is each door's own: the template's W = 64,
+// DHOSMC_MAX_WINDOW, codegen's limit).
+enum Door : unsigned {
+  kFixed = 1,      // the templates, float and double
+  kCApi = 2,       // dhosmc_storage_size, float and double
+  kDynamic = 4,    // dhosmc::Hosmc, dhosmc::DelayedHosmc
+  kGenDouble = 8,  // codegen --scalar double
+  kGenFloat = 16,  // codegen --scalar float
+  kAll = 31,
+};
+
+struct Case {
+  const char* name;
+  Scalars s;
+  int code;            // the rule's verdict (DHOSMC_E_*) from the templates and the C API
+  const char* names;   // what the dynamic class's message names ("": it accepts)
+  const char* option;  // what codegen's message names ("": it accepts)
+  unsigned doors = kAll;
+};
+
+constexpr double kCapStep = 1.0 / 1024;  // exact in float: η/h is an integer in both scalars
+
+const Case kCases[] = {
+    {"delayed, the paper's", {}, DHOSMC_OK, "", ""},
+    {"ilf, defaults", {.delayed = false}, DHOSMC_OK, "", ""},
+    {"delayed, step 0", {.step = 0}, DHOSMC_E_STEP, "step", "--step"},
+    {"delayed, step < 0", {.step = -5e-3}, DHOSMC_E_STEP, "step", "--step"},
+    {"delayed, step inf", {.step = kInf}, DHOSMC_E_STEP, "step", "--step"},
+    {"ilf semi-implicit, step 0",
+     {.delayed = false, .semi_implicit = true, .step = 0},
+     DHOSMC_E_STEP,
+     "step",
+     "--step"},
+    {"ilf, step NaN", {.delayed = false, .step = kNaN}, DHOSMC_E_STEP, "step", "--step"},
+    {"ilf, step < 0", {.delayed = false, .step = -1}, DHOSMC_E_STEP, "step", "--step"},
+    {"delayed, u_max 0", {.u_max = 0}, DHOSMC_E_U_MAX, "u_max", "--u-max"},
+    {"ilf, u_max NaN", {.delayed = false, .u_max = kNaN}, DHOSMC_E_U_MAX, "u_max", "--u-max"},
+    {"delayed, u_max -inf", {.u_max = -kInf}, DHOSMC_E_U_MAX, "u_max", "--u-max"},
+    {"delayed, chi 1", {.chi = 1}, DHOSMC_E_CHI, "chi", "--chi"},
+    {"delayed, chi NaN", {.chi = kNaN}, DHOSMC_E_CHI, "chi", "--chi"},
+    {"delayed, chi inf", {.chi = kInf}, DHOSMC_E_CHI, "chi", "--chi"},
+    {"delayed, psi_min < 0", {.psi_min = -1e-3}, DHOSMC_E_PSI_MIN, "psi_min", "--psi-min"},
+    {"delayed, psi_min inf", {.psi_min = kInf}, DHOSMC_E_PSI_MIN, "psi_min", "--psi-min"},
+    {"delayed, eta 0", {.eta = 0}, DHOSMC_E_ETA, "eta", "--eta"},
+    {"delayed, eta half a step", {.eta = 2.5e-3}, DHOSMC_E_ETA, "eta", "--eta"},
+    {"delayed, eta 20.26 steps", {.eta = 0.1013}, DHOSMC_E_ETA, "eta", "--eta"},
+    {"delayed, eta NaN", {.eta = kNaN}, DHOSMC_E_ETA, "eta", "--eta"},
+    {"delayed, eta one step", {.eta = 5e-3}, DHOSMC_OK, "", ""},
+    {"ilf, v_min < 0", {.delayed = false, .v_min = -1}, DHOSMC_E_V_BOUNDS, "v_min", "--v-min"},
+    {"ilf, v_max 0", {.delayed = false, .v_max = 0}, DHOSMC_E_V_BOUNDS, "v_max", "--v-max"},
+    {"ilf, v_min > v_max",
+     {.delayed = false, .v_min = 2, .v_max = 1},
+     DHOSMC_E_V_BOUNDS,
+     "v_min",
+     "--v-min"},
+    {"ilf, v_min NaN", {.delayed = false, .v_min = kNaN}, DHOSMC_E_V_BOUNDS, "v_min", "--v-min"},
+    {"ilf, v bounds 0.1 … 10", {.delayed = false, .v_min = 0.1, .v_max = 10}, DHOSMC_OK, "", ""},
+    // What a law does not use is not checked.
+    {"ilf, chi 0 eta NaN (unused)", {.delayed = false, .chi = 0, .eta = kNaN}, DHOSMC_OK, "", ""},
+    {"delayed, v_min -1 (unused)", {.v_min = -1}, DHOSMC_OK, "", ""},
+    // The ILF HOSMC's explicit law does not use the step: 0 is accepted by the rule (the dynamic
+    // class's default), by the fixed core and the C API alike; codegen alone needs it > 0 for its
+    // test vectors' loop.
+    {"ilf, step 0", {.delayed = false, .step = 0}, DHOSMC_OK, "", "--step", kAll & ~kGenDouble},
+    // The window's capacity rule η/h + 1 ≤ capacity, at each door's boundary.
+    {"delayed, 64 samples (W = 64)",
+     {.step = kCapStep, .eta = 63 * kCapStep},
+     DHOSMC_OK,
+     "",
+     "",
+     kFixed},
+    {"delayed, 65 samples (W = 64)",
+     {.step = kCapStep, .eta = 64 * kCapStep},
+     DHOSMC_E_WINDOW_TOO_LONG,
+     "",
+     "",
+     kFixed},
+    {"delayed, DHOSMC_MAX_WINDOW samples",
+     {.step = kCapStep, .eta = (DHOSMC_MAX_WINDOW - 1) * kCapStep},
+     DHOSMC_OK,
+     "",
+     "",
+     kCApi},
+    {"delayed, DHOSMC_MAX_WINDOW + 1 samples",
+     {.step = kCapStep, .eta = DHOSMC_MAX_WINDOW * kCapStep},
+     DHOSMC_E_WINDOW_TOO_LONG,
+     "",
+     "",
+     kCApi},
+    {"delayed, codegen's limit + 1 samples",
+     {.step = kCapStep, .eta = kCodegenMaxWindow * kCapStep},
+     DHOSMC_E_WINDOW_TOO_LONG,
+     "",
+     "--eta",
+     kGenDouble},
+    // Accepted (a million-sample window: the vectors' loop is short).
+    {"delayed, codegen's limit",
+     {.step = kCapStep, .eta = (kCodegenMaxWindow - 1) * kCapStep},
+     DHOSMC_OK,
+     "",
+     "",
+     kGenDouble},
+};
 
 template <class T>
 int fixed_code(const Scalars& s) {
@@ -261,71 +263,39 @@ std::string codegen_message(const Scalars& s, const char* scalar) {
   return "";
 }
 
+// One table, every door: the templates and the C API return the case's code in float and double,
+// the dynamic classes and codegen (in both scalars) accept or name the parameter.
 TEST(InitRules, EveryFrontDoorGivesTheRulesVerdict) {
   int refused = 0;
-  for (const Case& c : cases()) {
-    Scalars s;
-    c.set(s);
+  for (const Case& c : kCases) {
     SCOPED_TRACE(c.name);
-    EXPECT_EQ(fixed_code<double>(s), c.code);
-    EXPECT_EQ(c_api_code<double>(s), c.code);
-    EXPECT_EQ(fixed_code<float>(s), c.code);
-    EXPECT_EQ(c_api_code<float>(s), c.code);
-    const std::string dyn = dynamic_message(s);
-    const std::string gen = codegen_message(s, "double");
-    const std::string genf = codegen_message(s, "float");
-    if (c.code == DHOSMC_OK) {
-      EXPECT_EQ(dyn, "");
-      EXPECT_EQ(gen, "");
-      EXPECT_EQ(genf, "");
-    } else {
-      ++refused;
-      EXPECT_NE(dyn.find(c.names), std::string::npos) << dyn;
-      EXPECT_NE(gen.find(c.option), std::string::npos) << gen;
-      EXPECT_NE(genf.find(c.option), std::string::npos) << genf;
+    const Scalars& s = c.s;
+    refused += c.code != DHOSMC_OK;
+    if (c.doors & kFixed) {
+      EXPECT_EQ(fixed_code<double>(s), c.code);
+      EXPECT_EQ(fixed_code<float>(s), c.code);
+    }
+    if (c.doors & kCApi) {
+      EXPECT_EQ(c_api_code<double>(s), c.code);
+      EXPECT_EQ(c_api_code<float>(s), c.code);
+    }
+    if (c.doors & kDynamic) {
+      const std::string dyn = dynamic_message(s);
+      if (*c.names)
+        EXPECT_NE(dyn.find(c.names), std::string::npos) << dyn;
+      else
+        EXPECT_EQ(dyn, "");
+    }
+    for (const auto& [door, scalar] : {std::pair{kGenDouble, "double"}, {kGenFloat, "float"}}) {
+      if (!(c.doors & door)) continue;
+      const std::string gen = codegen_message(s, scalar);
+      if (*c.option)
+        EXPECT_NE(gen.find(c.option), std::string::npos) << scalar << ": " << gen;
+      else
+        EXPECT_EQ(gen, "") << scalar;
     }
   }
   EXPECT_GE(refused, 20);
-}
-
-// The ILF HOSMC's explicit law does not use the step: 0 is accepted by the rule (the dynamic
-// class's default), by the fixed core and the C API alike; codegen alone needs it > 0 for its
-// test vectors' loop.
-TEST(InitRules, TheExplicitIlfAcceptsStepZeroEverywhereButCodegen) {
-  Scalars s;
-  s.delayed = false;
-  s.step = 0;
-  EXPECT_EQ(fixed_code<double>(s), DHOSMC_OK);
-  EXPECT_EQ(fixed_code<float>(s), DHOSMC_OK);
-  EXPECT_EQ(c_api_code<double>(s), DHOSMC_OK);
-  EXPECT_EQ(c_api_code<float>(s), DHOSMC_OK);
-  EXPECT_EQ(dynamic_message(s), "");
-  EXPECT_NE(codegen_message(s, "float").find("--step"), std::string::npos);
-}
-
-// The window's capacity is each door's own (the template's W, DHOSMC_MAX_WINDOW, codegen's
-// limit): the same rule η/h + 1 ≤ capacity, checked at the boundary.
-TEST(InitRules, TheWindowCapacityRuleAtItsBoundary) {
-  Scalars s;
-  s.step = 1.0 / 1024;  // exact in float: η/h is an integer in both scalars
-  s.eta = 63.0 / 1024;  // 64 samples: fits DelayedHosmc<T, 3, 64>
-  EXPECT_EQ(fixed_code<double>(s), DHOSMC_OK);
-  EXPECT_EQ(fixed_code<float>(s), DHOSMC_OK);
-  s.eta = 64.0 / 1024;
-  EXPECT_EQ(fixed_code<double>(s), DHOSMC_E_WINDOW_TOO_LONG);
-  EXPECT_EQ(fixed_code<float>(s), DHOSMC_E_WINDOW_TOO_LONG);
-  s.eta = (DHOSMC_MAX_WINDOW - 1) / 1024.0;
-  EXPECT_EQ(c_api_code<double>(s), DHOSMC_OK);
-  EXPECT_EQ(c_api_code<float>(s), DHOSMC_OK);
-  s.eta = DHOSMC_MAX_WINDOW / 1024.0;
-  EXPECT_EQ(c_api_code<double>(s), DHOSMC_E_WINDOW_TOO_LONG);
-  EXPECT_EQ(c_api_code<float>(s), DHOSMC_E_WINDOW_TOO_LONG);
-  s.eta = kCodegenMaxWindow / 1024.0;
-  EXPECT_NE(codegen_message(s, "double").find("--eta"), std::string::npos);
-  s.eta = (kCodegenMaxWindow - 1) / 1024.0;
-  s.step = 1.0 / 1024;
-  // Accepted (a million-sample window: the vectors' loop is short).
-  EXPECT_EQ(codegen_message(s, "double"), "");
 }
 
 }  // namespace

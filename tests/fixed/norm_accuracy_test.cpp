@@ -11,35 +11,8 @@
 #include "dhosmc/fixed/homogeneous_norm.hpp"
 #include "fixed_test_util.hpp"
 
-// The kernel once more for float with DHOSMC_KERNEL_ACCURATE_NORM (its last step from q − 1 in
-// twice float's precision): kernel.h has no include guard, by design.
-namespace dhosmc::fixed::accurate_float {
-#define DHOSMC_REAL float
-#define DHOSMC_FN(name) name
-#define DHOSMC_M(name) name##f
-#define DHOSMC_IS_FLOAT 1
-#define DHOSMC_KERNEL_ACCURATE_NORM
-#include "dhosmc/fixed/kernel.h"
-#undef DHOSMC_KERNEL_ACCURATE_NORM
-#undef DHOSMC_REAL
-#undef DHOSMC_FN
-#undef DHOSMC_M
-#undef DHOSMC_IS_FLOAT
-}  // namespace dhosmc::fixed::accurate_float
-
 namespace dhosmc::fixed {
 namespace {
-
-// KernelNorm<float> through the accurate kernel.
-struct AccurateFloatNorm : test::fixed::KernelNorm<float> {
-  using KernelNorm<float>::KernelNorm;
-  float operator()(const float* y, float guess = 0, int* iterations = nullptr,
-                   unsigned* status = nullptr) const {
-    unsigned st = 0;
-    return accurate_float::norm(n, P.data(), half_log2_diag.data(), y, guess, iterations,
-                                status ? status : &st);
-  }
-};
 
 using test::fixed::hard_P;
 using test::fixed::hard_y;
@@ -144,18 +117,13 @@ TEST(FixedNormAccuracy, DoubleAgainstLongDoubleBisection) {
   EXPECT_LE(a.max_rel, 2e-14) << a.worst;
 }
 
+// Issue 16's 2e-6 over the whole hard set, ill-conditioned roots included: the float norm's
+// last step is taken from q − 1 in twice float's precision, so its error is a few u, not u κ
+// (5.2e-6 at κ ≈ 258 with q − 1 in float).
 TEST(FixedNormAccuracy, FloatAgainstLongDoubleBisectionOnTheFloatValues) {
   const Accuracy a = run_accuracy<float>("float");
   EXPECT_LE(a.max_unit, 4.0) << a.worst;
   EXPECT_LE(a.max_q_ratio, 4.0);
-  EXPECT_LE(a.max_rel_well, 1e-6);  // issue 16's target: ≤ 2e-6
-  EXPECT_LE(a.max_rel, 1e-5) << a.worst;
-}
-
-// DHOSMC_KERNEL_ACCURATE_NORM: issue 16's 2e-6 over the whole hard set, ill-conditioned roots
-// included (5.2e-6 at κ ≈ 258 without it): the error is then a few u, not u κ.
-TEST(FixedNormAccuracy, AccurateFloatMeetsTwoMillionthsEverywhere) {
-  const Accuracy a = run_accuracy<float, AccurateFloatNorm>("float, accurate last step");
   EXPECT_LE(a.max_rel, 2e-6) << a.worst;
   EXPECT_LE(a.max_rel, 16 * std::numeric_limits<float>::epsilon() / 2) << a.worst;
   EXPECT_LE(a.max_rel_well, 1e-6);

@@ -109,6 +109,97 @@ TEST(FixedWindow, BinsSinceRoundsLateSamplesAndFlagsTheRules) {
   }
 }
 
+// The float window's rescan compares V's bits as unsigned integers: the same maximum as the
+// brute force where the maximum leaves every bin (decreasing V), with ties, zeros and V spanning
+// float's whole range, normal and subnormal.
+TEST(FixedWindow, FloatRescanByBitsIsTheMaximum) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  for (int length : {1, 2, 5, 21, 64}) {
+    for (int pattern = 0; pattern < 3; ++pattern) {
+      std::vector<float> ring(length);
+      kernel_float::window w{};
+      w.ring = ring.data();
+      w.length = length;
+      kernel::window_reset(&w);
+      std::deque<double> bins;
+      int rescans = 0;
+      for (int k = 0; k < 3000; ++k) {
+        float v = static_cast<float>(std::ldexp(U(rng), static_cast<int>(270 * U(rng)) - 170));
+        if (pattern == 1) v = static_cast<float>(3000 - k) * (1 + 0x1p-20f * v);  // decreasing
+        if (pattern == 2) v = k % 7 == 0 ? 0.0f : std::floor(4 * static_cast<float>(U(rng)));
+        const bool leaves = w.filled == length && ring[(w.head + 1) % length] == w.max;
+        rescans += leaves && v < w.max;
+        bins.push_back(v);
+        ASSERT_EQ(kernel::window_add(&w, 1, v), static_cast<float>(brute_max(bins, length)))
+            << "length " << length << " pattern " << pattern << " k " << k;
+      }
+      if (length > 1) EXPECT_GT(rescans, pattern == 1 ? 2000 : 10) << length << " " << pattern;
+    }
+  }
+}
+
+// The float kernel's time_difference(t, t_last) is (float)(t − t_last) bit for bit wherever that
+// is > 0 (and ≤ 0 where it is), without soft double: stamps of a clock of step h at any time,
+// a few ulp apart, across binades, at the edges of its integer path (t_last = 2^-74, D near
+// 2^32, 2^38, 2^44, 2^50, 2^53, exponents 10 and 11 apart), negative, zero, subnormal, inf, NaN.
+TEST(FixedWindow, FloatTimeDifferenceIsTheDoubleDifferenceRounded) {
+  std::mt19937_64 rng(13);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  long long cases = 0, bad = 0;
+  auto check = [&](double t, double tl) {
+    const float got = kernel_float::time_difference(t, tl);
+    const float want = static_cast<float>(t - tl);
+    ++cases;
+    const bool ok = want > 0
+                        ? std::bit_cast<std::uint32_t>(got) == std::bit_cast<std::uint32_t>(want)
+                        : !(got > 0);
+    if (!ok && ++bad <= 5)
+      ADD_FAILURE() << std::hexfloat << "t " << t << " t_last " << tl << ": " << got << ", want "
+                    << want;
+  };
+  for (int k = 0; k < 2000000; ++k) {
+    const double mag = std::ldexp(1.0, static_cast<int>(U(rng) * 240) - 120);
+    const double tl = mag * U(rng);
+    double t = tl;
+    switch (k % 6) {
+      case 0:
+        t = tl + mag * std::ldexp(U(rng), -static_cast<int>(U(rng) * 60));
+        break;
+      case 1:
+        t = tl + kH * (0.3 + 1.5 * U(rng));
+        break;  // a clock of step h
+      case 2:
+        t = std::nextafter(tl, 2 * tl + 1);
+        break;  // one ulp
+      case 3:
+        t = tl * (1 + 3000 * U(rng));
+        break;  // binades apart
+      case 4:
+        t = std::ldexp(1.0, static_cast<int>(U(rng) * 60) - 30) * (1 + 0x1p-52 * k);
+        break;
+      default:
+        t = std::bit_cast<double>(rng());
+        break;  // anything, NaN and inf
+    }
+    check(t, tl);
+    check(tl, t);
+  }
+  const double edges[] = {0x1p-74, 0x1.fffffffffffffp-75, 1.0, 0x1p10, 0x1p11, 0x1.8p40};
+  for (double tl : edges)
+    for (int e : {32, 38, 44, 50, 53})
+      for (double f : {-1.0, 0.0, 1.0, 2.0}) {
+        const double ulp = std::ldexp(1.0, std::ilogb(tl) - 52);
+        check(tl + (std::ldexp(1.0, e) + f) * ulp, tl);
+        check(tl + (std::ldexp(1.0, e) + f) * ulp + 0.5 * tl, tl);
+        check(std::ldexp(tl, 10) * (1 + f * 0x1p-40), tl);
+        check(std::ldexp(tl, 11), tl);
+      }
+  for (double t : {0.0, -0.0, -1.0, 0x1p-1074, double(INFINITY), -double(INFINITY), double(NAN)})
+    for (double tl : {0.0, 1.0, -1.0, 0x1p-1074, double(INFINITY), double(NAN)}) check(t, tl);
+  EXPECT_EQ(bad, 0) << cases << " cases";
+}
+
 using Delayed = DelayedHosmc<double, 3, 64>;
 
 void init_paper(Delayed& c, OnNonFinite on = OnNonFinite::kHold) {
