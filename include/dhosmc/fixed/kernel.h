@@ -379,10 +379,12 @@ static inline DHOSMC_REAL DHOSMC_FN(q_minus_one)(int n, const DHOSMC_REAL* P, co
  * guess > 0 (the last sample's V) warm-starts the solve. Relative to V0 = 2^k, k the
  * single-component estimate (ys = D_r(V0⁻¹) y exactly, so nothing overflows whatever |y|), it
  * solves q(x) = zᵀPz = 1 for x = V0/V, z_i = ys_i x^{r_i}: q is increasing in x since
- * S_1 = x dq/dx = zᵀ(PG + GP)z > 0. S_1 and S_2 = x dS_1/dx, which only shape the steps (q is
- * evaluated from z: the polynomial's coefficients lose more to cancellation in float), are
+ * S_1 = x dq/dx = zᵀ(PG + GP)z > 0. S_1 and S_2 = x dS_1/dx, which only shape the steps, are
  * polynomials in x: Σ_m m c_m x^m and
  * Σ_m m² c_m x^m, c_m = Σ_{r_i + r_j = m} P_ij ys_i ys_j formed once per call (Horner, no pow).
+ * Double evaluates q from z (the polynomial's coefficients lose more to cancellation); float
+ * evaluates q = Σ_m c_m x^m too and takes the last step from q_minus_one, z in twice its
+ * precision.
  * Near the root (½ ≤ q ≤ 2): Halley's step on q(e^s) = 1, d = −2 f S_1/(2 S_1² − f S_2),
  * f = q − 1 (third order: the root's curvature where V halves between samples of a noisy loop
  * cost Newton 3 more steps); accepted once |d| ≤ DHOSMC_K_TOL. Far from it: Newton in ln x on
@@ -529,14 +531,13 @@ DHOSMC_K_INLINE DHOSMC_REAL DHOSMC_FN(norm)(int n, const DHOSMC_REAL* P,
                    ? (DHOSMC_REAL)-0.5 * lnq
                    : d;
       }
-#if DHOSMC_K_ACCURATE
-      /* Converged (the test below): the last step is taken from the accurate q − 1 instead. */
-      if (near && (d < (DHOSMC_REAL)0 ? -d : d) * (DHOSMC_REAL)(n < 3 ? 3 : n) <=
-                      (DHOSMC_REAL)3 * DHOSMC_K_TOL)
+      /* Float, converged (the test below): the last step is taken from the accurate q − 1. */
+      converged = DHOSMC_K_ACCURATE && near &&
+                  (d < (DHOSMC_REAL)0 ? -d : d) * (DHOSMC_REAL)(n < 3 ? 3 : n) <=
+                      (DHOSMC_REAL)3 * DHOSMC_K_TOL;
+      if (converged)
         next = x;
-      else
-#endif
-      if (step >= (DHOSMC_REAL)-1 && step <= (DHOSMC_REAL)1) /* e^step to step⁵ (error step⁶/720) */
+      else if (step >= (DHOSMC_REAL)-1 && step <= (DHOSMC_REAL)1) /* e^step, error step⁶/720 */
         next = x + x * (step * ((DHOSMC_REAL)1 +
                                 step * ((DHOSMC_REAL)0.5 +
                                         step * ((DHOSMC_REAL)(1.0 / 6) +
@@ -822,7 +823,8 @@ static inline DHOSMC_REAL DHOSMC_FN(time_difference)(double t, double t_last) {
   eb = (int)(b.bits >> 52);
   if (eb >= 949 && ea >= eb && ea <= eb + 10 && ea < 0x7ff) {
     if (a.bits <= b.bits) return 0; /* t ≤ t_last */
-    if (ea == eb) { /* one binade, the usual case: the exponents cancel */
+    /* One binade, the usual case: the exponents cancel. */
+    if (ea == eb) {
       D = a.bits - b.bits;
     } else {
       const unsigned long long mant = 0xfffffffffffffull, one = 0x10000000000000ull;
