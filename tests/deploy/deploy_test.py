@@ -31,12 +31,13 @@ C_FLAGS = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic"]
 QEMU = ["qemu-system-arm", "-M", "mps2-an386", "-nographic", "-monitor", "none", "-serial",
         "none", "-icount", "shift=0"]
 # Issue 16's targets (n = 3, float): instructions per step (the mean and every step), controller
-# flash, RAM per window sample. Measured: mean 969, the slowest 1,494 (5 evaluations of the norm,
-# ~150 instructions each, where V falls by 3 between samples of this noisy loop; docs/deploy.md).
+# flash, RAM per window sample. Measured: mean 1,041, the slowest 1,466 (sample 1249: 6
+# evaluations of the norm, ~125 instructions each, where V falls by 10 between samples of this
+# noisy loop; docs/deploy.md), flash 7,768 B.
 MAX_INSTRUCTIONS = 1500
 WORST_INSTRUCTIONS = 1500
 MAX_FLASH = 8192
-# The controller's stack (n = 3, float): measured 252 B (the step 248, reset 4), was 692 B.
+# The controller's stack (n = 3, float): measured 276 B (the step 272, reset 4), was 252 B.
 MAX_STACK = 320
 RAM_BASE, RAM_PER_SAMPLE = 256, 4
 # Tolerances, relative to the largest |value| of the host's run. The M4 runs the same C99 with
