@@ -383,8 +383,8 @@ static inline DHOSMC_REAL DHOSMC_FN(q_minus_one)(int n, const DHOSMC_REAL* P, co
  * polynomials in x: Σ_m m c_m x^m and
  * Σ_m m² c_m x^m, c_m = Σ_{r_i + r_j = m} P_ij ys_i ys_j formed once per call (Horner, no pow).
  * Double evaluates q from z (the polynomial's coefficients lose more to cancellation); float
- * evaluates q = Σ_m c_m x^m too and takes the last step from q_minus_one, z in twice its
- * precision.
+ * evaluates q = Σ_m c_m x^m too (n ≤ 12) and takes the last step from q_minus_one, z in twice
+ * its precision.
  * Near the root (½ ≤ q ≤ 2): Halley's step on q(e^s) = 1, d = −2 f S_1/(2 S_1² − f S_2),
  * f = q − 1 (third order: the root's curvature where V halves between samples of a noisy loop
  * cost Newton 3 more steps); accepted once |d| ≤ DHOSMC_K_TOL. Far from it: Newton in ln x on
@@ -396,13 +396,13 @@ DHOSMC_K_INLINE DHOSMC_REAL DHOSMC_FN(norm)(int n, const DHOSMC_REAL* P,
                                             const DHOSMC_REAL* half_log2_diag,
                                             const DHOSMC_REAL* y,
                                           DHOSMC_REAL guess, int* iterations, unsigned* status) {
-  DHOSMC_REAL ys[DHOSMC_KERNEL_ORDER_BOUND];
-#if !DHOSMC_K_ACCURATE
-  DHOSMC_REAL z[DHOSMC_KERNEL_ORDER_BOUND];
-#endif
+  DHOSMC_REAL ys[DHOSMC_KERNEL_ORDER_BOUND], z[DHOSMC_KERNEL_ORDER_BOUND];
   DHOSMC_REAL c1[2 * DHOSMC_KERNEL_ORDER_BOUND + 1], c2[2 * DHOSMC_KERNEL_ORDER_BOUND + 1];
 #if DHOSMC_K_ACCURATE
-  DHOSMC_REAL c0[2 * DHOSMC_KERNEL_ORDER_BOUND + 1]; /* q = Σ_m c_m x^m */
+  /* q = Σ_m c_m x^m in the iterations for n ≤ 12, the orders of the adversarial search that
+   * found the worst case 15 with it; beyond (its n = 20: 26), q from z as in double. */
+  DHOSMC_REAL c0[2 * DHOSMC_KERNEL_ORDER_BOUND + 1];
+  const int poly = n <= 12;
 #endif
   DHOSMC_REAL best = 0, x = 1, lo = 0, hi = 0;
   DHOSMC_REAL step_last = (DHOSMC_REAL)1e30, step_before = (DHOSMC_REAL)1e30; /* |Δ ln x| */
@@ -444,48 +444,47 @@ DHOSMC_K_INLINE DHOSMC_REAL DHOSMC_FN(norm)(int n, const DHOSMC_REAL* P,
     c2[m] = (DHOSMC_REAL)m * c1[m];
   }
   for (it = 1; it <= DHOSMC_K_MAX_ITERATIONS; ++it) {
-    DHOSMC_REAL s1 = c1[2 * n], s2 = c2[2 * n], d, step, next;
-    int converged, near = 0;
+    DHOSMC_REAL q = 0, s1 = c1[2 * n], s2 = c2[2 * n], d, step, next;
+    int converged, near = 0, have_s2 = 1;
 #if DHOSMC_K_ACCURATE
-    /* S_2 is needed near the root only: evaluated there. */
-    DHOSMC_REAL q = c0[2 * n];
-    DHOSMC_K_UNROLL
-    for (m = 2 * n - 1; m >= 2; --m) {
-      q = q * x + c0[m];
-      s1 = s1 * x + c1[m];
-    }
-    q *= x * x;
-    s1 *= x * x;
-#else
-    DHOSMC_REAL q = 0, p = x;
-    DHOSMC_K_UNROLL
-    for (i = n - 1; i >= 0; --i) { /* z_i = ys_i x^{r_i}, r_i = n − i */
-      z[i] = ys[i] * p;
-      p *= x;
-    }
-    DHOSMC_K_UNROLL
-    for (i = 0; i < n; ++i) { /* q = zᵀPz */
-      DHOSMC_REAL w = 0;
+    if (poly) { /* S_2 is needed near the root only: evaluated there */
+      q = c0[2 * n];
       DHOSMC_K_UNROLL
-      for (j = 0; j < n; ++j) w += P[i * n + j] * z[j];
-      q += z[i] * w;
-    }
-    DHOSMC_K_UNROLL
-    for (m = 2 * n - 1; m >= 2; --m) {
-      s1 = s1 * x + c1[m];
-      s2 = s2 * x + c2[m];
-    }
-    s1 *= x * x;
-    s2 *= x * x;
+      for (m = 2 * n - 1; m >= 2; --m) {
+        q = q * x + c0[m];
+        s1 = s1 * x + c1[m];
+      }
+      q *= x * x;
+      s1 *= x * x;
+      have_s2 = 0;
+    } else
 #endif
+    {
+      DHOSMC_REAL p = x;
+      DHOSMC_K_UNROLL
+      for (i = n - 1; i >= 0; --i) { /* z_i = ys_i x^{r_i}, r_i = n − i */
+        z[i] = ys[i] * p;
+        p *= x;
+      }
+      DHOSMC_K_UNROLL
+      for (i = 0; i < n; ++i) { /* q = zᵀPz */
+        DHOSMC_REAL w = 0;
+        DHOSMC_K_UNROLL
+        for (j = 0; j < n; ++j) w += P[i * n + j] * z[j];
+        q += z[i] * w;
+      }
+      DHOSMC_K_UNROLL
+      for (m = 2 * n - 1; m >= 2; --m) {
+        s1 = s1 * x + c1[m];
+        s2 = s2 * x + c2[m];
+      }
+      s1 *= x * x;
+      s2 *= x * x;
+    }
     /* q, S_1 or S_2 overflows (inf, or inf − inf = NaN) only far above the root (S_1/q and
      * S_2/q are bounded by P): an upper end, and no usable Newton step (bisect). A far step of
      * the float solve can reach x ~ 2^48. */
-#if DHOSMC_K_ACCURATE
-    if (!DHOSMC_FN(finite)(q + s1)) {
-#else
-    if (!DHOSMC_FN(finite)(q + s1 + s2)) {
-#endif
+    if (!DHOSMC_FN(finite)(have_s2 ? q + s1 + s2 : q + s1)) {
       hi = x;
       has_hi = 1;
       s1 = 0;
@@ -508,9 +507,11 @@ DHOSMC_K_INLINE DHOSMC_REAL DHOSMC_FN(norm)(int n, const DHOSMC_REAL* P,
 #if DHOSMC_K_ACCURATE
         const DHOSMC_REAL f = q - (DHOSMC_REAL)1, s11 = s1 * s1;
         DHOSMC_REAL den;
-        DHOSMC_K_UNROLL
-        for (m = 2 * n - 1; m >= 2; --m) s2 = s2 * x + c2[m];
-        s2 *= x * x;
+        if (!have_s2) {
+          DHOSMC_K_UNROLL
+          for (m = 2 * n - 1; m >= 2; --m) s2 = s2 * x + c2[m];
+          s2 *= x * x;
+        }
         /* S_2 beyond float (it is not, for q ≤ 2 and an admissible P): Newton's step. */
         den = DHOSMC_FN(finite)(s2) ? (DHOSMC_REAL)2 * s11 - f * s2 : (DHOSMC_REAL)0;
 #else
