@@ -126,7 +126,7 @@ TEST(FixedWindow, FloatRescanByBitsIsTheMaximum) {
       int rescans = 0;
       for (int k = 0; k < 3000; ++k) {
         float v = static_cast<float>(std::ldexp(U(rng), static_cast<int>(270 * U(rng)) - 170));
-        if (pattern == 1) v = static_cast<float>(3000 - k) * (1 + 0x1p-20f * v);  // decreasing
+        if (pattern == 1) v = static_cast<float>(3000 - k + 0.5 * U(rng));  // decreasing
         if (pattern == 2) v = k % 7 == 0 ? 0.0f : std::floor(4 * static_cast<float>(U(rng)));
         const bool leaves = w.filled == length && ring[(w.head + 1) % length] == w.max;
         rescans += leaves && v < w.max;
