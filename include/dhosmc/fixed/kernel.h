@@ -329,11 +329,11 @@ static inline DHOSMC_REAL DHOSMC_FN(rough_exp_times)(DHOSMC_REAL x, DHOSMC_REAL 
 /* Float's norm takes its last step from q − 1 in twice float's precision (q_minus_one). Float's
  * rounding of q, ~u Σ|P_ij z_i z_j|, would otherwise be V's error times the root's condition
  * number κ = Σ|P_ij z_i z_j| / S_1: the worst relative error of the float norm over tests/fixed's
- * hard set is 4.0e-7 with it, 5.2e-6 without (κ ≈ 258; issue 16 asks for 2e-6). What pays for it
+ * hard set is 3.8e-7 with it, 5.2e-6 without (κ ≈ 258; issue 16 asks for 2e-6). What pays for it
  * on a Cortex-M4F: the iterations before the last evaluate q, like S_1 and S_2, from its
- * polynomial's coefficients (no z, no matrix product); only the signs of q − 1 and the steps
- * depend on them, and the last step corrects their rounding (docs/deploy.md). Double: q from z
- * at every iteration, unchanged. */
+ * polynomial's coefficients (n ≤ 12; no z, no matrix product); only the signs of q − 1 and the
+ * steps depend on them, and the last step corrects their rounding (docs/deploy.md). Double: q
+ * from z at every iteration, unchanged. */
 #if DHOSMC_IS_FLOAT
 #define DHOSMC_K_ACCURATE 1
 #else
