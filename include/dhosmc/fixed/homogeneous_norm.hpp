@@ -17,7 +17,8 @@ namespace dhosmc::fixed {
 /// T's extremes, P's extreme eigendirections; cold, and warm from 1e-3, e^±3, 2^±4, 10^±12,
 /// 10^±(1…30) away and from the previous sample. Median 3; the limit flag never set. The value
 /// is the worst found, as measured: double 18 (n = 6, the ρ = 5 design, warm from the previous
-/// sample; more than 15 in 8 cases), float 15 (n = 2, a P of condition 1e10, cold; 8 cases).
+/// sample; more than 15 in 8 cases), float 15 (n = 2, a P of condition 1e10, cold; 8 cases),
+/// also for float's accurate last step and q from its polynomial (n ≤ 12; at n = 20 that took 26).
 /// tests/fixed/norm_iterations_test.cpp enforces it on a subset.
 template <class T>
 inline constexpr int kNormWorstIterations = Kernel<T>::kFloat ? 15 : 18;
