@@ -326,13 +326,15 @@ static inline DHOSMC_REAL DHOSMC_FN(rough_exp_times)(DHOSMC_REAL x, DHOSMC_REAL 
   return DHOSMC_FN(scale2)(x * ((DHOSMC_REAL)1 + (a - (DHOSMC_REAL)k)), k);
 }
 
-/* DHOSMC_KERNEL_ACCURATE_NORM (defined before this text; float only): the norm's last step
- * takes q − 1 in twice float's precision (q_minus_one). Float's rounding of q, ~u Σ|P_ij z_i z_j|,
- * is otherwise V's error times the root's condition number κ = Σ|P_ij z_i z_j| / S_1: the
- * worst relative error of the float norm over tests/fixed's hard set goes from 5.2e-6 (κ ≈ 258)
- * to 4.0e-7. Off by default: on the paper's loop it costs a Cortex-M4F ~180 instructions a step
- * (the slowest 1,494 → 1,686, over issue 16's 1,500) and 870 B of flash (docs/deploy.md). */
-#if DHOSMC_IS_FLOAT && defined(DHOSMC_KERNEL_ACCURATE_NORM)
+/* Float's norm takes its last step from q − 1 in twice float's precision (q_minus_one). Float's
+ * rounding of q, ~u Σ|P_ij z_i z_j|, would otherwise be V's error times the root's condition
+ * number κ = Σ|P_ij z_i z_j| / S_1: the worst relative error of the float norm over tests/fixed's
+ * hard set is 3.8e-7 with it, 5.2e-6 without (κ ≈ 258; issue 16 asks for 2e-6). What pays for it
+ * on a Cortex-M4F: the iterations before the last evaluate q, like S_1 and S_2, from its
+ * polynomial's coefficients (n ≤ 12; no z, no matrix product); only the signs of q − 1 and the
+ * steps depend on them, and the last step corrects their rounding (docs/deploy.md). Double: q
+ * from z at every iteration, unchanged. */
+#if DHOSMC_IS_FLOAT
 #define DHOSMC_K_ACCURATE 1
 #else
 #define DHOSMC_K_ACCURATE 0
@@ -377,10 +379,12 @@ static inline DHOSMC_REAL DHOSMC_FN(q_minus_one)(int n, const DHOSMC_REAL* P, co
  * guess > 0 (the last sample's V) warm-starts the solve. Relative to V0 = 2^k, k the
  * single-component estimate (ys = D_r(V0⁻¹) y exactly, so nothing overflows whatever |y|), it
  * solves q(x) = zᵀPz = 1 for x = V0/V, z_i = ys_i x^{r_i}: q is increasing in x since
- * S_1 = x dq/dx = zᵀ(PG + GP)z > 0. S_1 and S_2 = x dS_1/dx, which only shape the steps (q is
- * evaluated from z: the polynomial's coefficients lose more to cancellation in float), are
+ * S_1 = x dq/dx = zᵀ(PG + GP)z > 0. S_1 and S_2 = x dS_1/dx, which only shape the steps, are
  * polynomials in x: Σ_m m c_m x^m and
  * Σ_m m² c_m x^m, c_m = Σ_{r_i + r_j = m} P_ij ys_i ys_j formed once per call (Horner, no pow).
+ * Double evaluates q from z (the polynomial's coefficients lose more to cancellation); float
+ * evaluates q = Σ_m c_m x^m too (n ≤ 12) and takes the last step from q_minus_one, z in twice
+ * its precision.
  * Near the root (½ ≤ q ≤ 2): Halley's step on q(e^s) = 1, d = −2 f S_1/(2 S_1² − f S_2),
  * f = q − 1 (third order: the root's curvature where V halves between samples of a noisy loop
  * cost Newton 3 more steps); accepted once |d| ≤ DHOSMC_K_TOL. Far from it: Newton in ln x on
@@ -394,6 +398,12 @@ DHOSMC_K_INLINE DHOSMC_REAL DHOSMC_FN(norm)(int n, const DHOSMC_REAL* P,
                                           DHOSMC_REAL guess, int* iterations, unsigned* status) {
   DHOSMC_REAL ys[DHOSMC_KERNEL_ORDER_BOUND], z[DHOSMC_KERNEL_ORDER_BOUND];
   DHOSMC_REAL c1[2 * DHOSMC_KERNEL_ORDER_BOUND + 1], c2[2 * DHOSMC_KERNEL_ORDER_BOUND + 1];
+#if DHOSMC_K_ACCURATE
+  /* q = Σ_m c_m x^m in the iterations for n ≤ 12, the orders of the adversarial search that
+   * found the worst case 15 with it; beyond (its n = 20: 26), q from z as in double. */
+  DHOSMC_REAL c0[2 * DHOSMC_KERNEL_ORDER_BOUND + 1];
+  const int poly = n <= 12;
+#endif
   DHOSMC_REAL best = 0, x = 1, lo = 0, hi = 0;
   DHOSMC_REAL step_last = (DHOSMC_REAL)1e30, step_before = (DHOSMC_REAL)1e30; /* |Δ ln x| */
   int i, j, k, m, it, has_hi = 0, any = 0;
@@ -427,35 +437,54 @@ DHOSMC_K_INLINE DHOSMC_REAL DHOSMC_FN(norm)(int n, const DHOSMC_REAL* P,
       c1[2 * n - i - j] += (DHOSMC_REAL)2 * ((P[i * n + j] * ys[i]) * ys[j]);
   }
   for (m = 2; m <= 2 * n; ++m) {
+#if DHOSMC_K_ACCURATE
+    c0[m] = c1[m];
+#endif
     c1[m] *= (DHOSMC_REAL)m;
     c2[m] = (DHOSMC_REAL)m * c1[m];
   }
   for (it = 1; it <= DHOSMC_K_MAX_ITERATIONS; ++it) {
-    DHOSMC_REAL q = 0, s1 = c1[2 * n], s2 = c2[2 * n], p = x, d, step, next;
-    int converged, near = 0;
-    DHOSMC_K_UNROLL
-    for (i = n - 1; i >= 0; --i) { /* z_i = ys_i x^{r_i}, r_i = n − i */
-      z[i] = ys[i] * p;
-      p *= x;
-    }
-    DHOSMC_K_UNROLL
-    for (i = 0; i < n; ++i) { /* q = zᵀPz */
-      DHOSMC_REAL w = 0;
+    DHOSMC_REAL q = 0, s1 = c1[2 * n], s2 = c2[2 * n], d, step, next;
+    int converged, near = 0, have_s2 = 1;
+#if DHOSMC_K_ACCURATE
+    if (poly) { /* S_2 is needed near the root only: evaluated there */
+      q = c0[2 * n];
       DHOSMC_K_UNROLL
-      for (j = 0; j < n; ++j) w += P[i * n + j] * z[j];
-      q += z[i] * w;
+      for (m = 2 * n - 1; m >= 2; --m) {
+        q = q * x + c0[m];
+        s1 = s1 * x + c1[m];
+      }
+      q *= x * x;
+      s1 *= x * x;
+      have_s2 = 0;
+    } else
+#endif
+    {
+      DHOSMC_REAL p = x;
+      DHOSMC_K_UNROLL
+      for (i = n - 1; i >= 0; --i) { /* z_i = ys_i x^{r_i}, r_i = n − i */
+        z[i] = ys[i] * p;
+        p *= x;
+      }
+      DHOSMC_K_UNROLL
+      for (i = 0; i < n; ++i) { /* q = zᵀPz */
+        DHOSMC_REAL w = 0;
+        DHOSMC_K_UNROLL
+        for (j = 0; j < n; ++j) w += P[i * n + j] * z[j];
+        q += z[i] * w;
+      }
+      DHOSMC_K_UNROLL
+      for (m = 2 * n - 1; m >= 2; --m) {
+        s1 = s1 * x + c1[m];
+        s2 = s2 * x + c2[m];
+      }
+      s1 *= x * x;
+      s2 *= x * x;
     }
-    DHOSMC_K_UNROLL
-    for (m = 2 * n - 1; m >= 2; --m) {
-      s1 = s1 * x + c1[m];
-      s2 = s2 * x + c2[m];
-    }
-    s1 *= x * x;
-    s2 *= x * x;
     /* q, S_1 or S_2 overflows (inf, or inf − inf = NaN) only far above the root (S_1/q and
      * S_2/q are bounded by P): an upper end, and no usable Newton step (bisect). A far step of
      * the float solve can reach x ~ 2^48. */
-    if (!DHOSMC_FN(finite)(q + s1 + s2)) {
+    if (!DHOSMC_FN(finite)(have_s2 ? q + s1 + s2 : q + s1)) {
       hi = x;
       has_hi = 1;
       s1 = 0;
@@ -475,7 +504,19 @@ DHOSMC_K_INLINE DHOSMC_REAL DHOSMC_FN(norm)(int n, const DHOSMC_REAL* P,
       next = -(DHOSMC_REAL)1;
     } else {
       if (q >= (DHOSMC_REAL)0.5 && q <= (DHOSMC_REAL)2) {
+#if DHOSMC_K_ACCURATE
+        const DHOSMC_REAL f = q - (DHOSMC_REAL)1, s11 = s1 * s1;
+        DHOSMC_REAL den;
+        if (!have_s2) {
+          DHOSMC_K_UNROLL
+          for (m = 2 * n - 1; m >= 2; --m) s2 = s2 * x + c2[m];
+          s2 *= x * x;
+        }
+        /* S_2 beyond float (it is not, for q ≤ 2 and an admissible P): Newton's step. */
+        den = DHOSMC_FN(finite)(s2) ? (DHOSMC_REAL)2 * s11 - f * s2 : (DHOSMC_REAL)0;
+#else
         const DHOSMC_REAL f = q - (DHOSMC_REAL)1, s11 = s1 * s1, den = (DHOSMC_REAL)2 * s11 - f * s2;
+#endif
         near = 1;
         /* Halley's factor 2/(2 − f S_2/S_1²) below 2, else Newton's step. It shrinks the step
          * where q bends up ahead (S_2 ≫ S_1), as below the paper's flat region. */
@@ -491,7 +532,13 @@ DHOSMC_K_INLINE DHOSMC_REAL DHOSMC_FN(norm)(int n, const DHOSMC_REAL* P,
                    ? (DHOSMC_REAL)-0.5 * lnq
                    : d;
       }
-      if (step >= (DHOSMC_REAL)-1 && step <= (DHOSMC_REAL)1) /* e^step to step⁵ (error step⁶/720) */
+      /* Float, converged (the test below): the last step is taken from the accurate q − 1. */
+      converged = DHOSMC_K_ACCURATE && near &&
+                  (d < (DHOSMC_REAL)0 ? -d : d) * (DHOSMC_REAL)(n < 3 ? 3 : n) <=
+                      (DHOSMC_REAL)3 * DHOSMC_K_TOL;
+      if (converged)
+        next = x;
+      else if (step >= (DHOSMC_REAL)-1 && step <= (DHOSMC_REAL)1) /* e^step, error step⁶/720 */
         next = x + x * (step * ((DHOSMC_REAL)1 +
                                 step * ((DHOSMC_REAL)0.5 +
                                         step * ((DHOSMC_REAL)(1.0 / 6) +
@@ -694,11 +741,27 @@ static inline void DHOSMC_FN(window_reset)(DHOSMC_FN(window) * w) {
 
 static inline void DHOSMC_FN(window_rescan)(DHOSMC_FN(window) * w) {
   int i;
+#if DHOSMC_IS_FLOAT
+  /* V ≥ 0 (never −0, never NaN): its bits order as unsigned integers, one compare cheaper than
+   * the FPU's on a Cortex-M4F. The same maximum. */
+  DHOSMC_FN(pun) p;
+  DHOSMC_FN(uint_bits) m;
+  p.value = w->ring[0];
+  m = p.bits;
+  DHOSMC_K_UNROLL4
+  for (i = 1; i < w->filled; ++i) {
+    p.value = w->ring[i];
+    if (p.bits > m) m = p.bits;
+  }
+  p.bits = m;
+  w->max = p.value;
+#else
   DHOSMC_REAL m = w->ring[0];
   DHOSMC_K_UNROLL4
   for (i = 1; i < w->filled; ++i)
     if (w->ring[i] > m) m = w->ring[i];
   w->max = m;
+#endif
 }
 
 /* A new bin holding v. */
@@ -732,6 +795,56 @@ static inline DHOSMC_REAL DHOSMC_FN(window_add)(DHOSMC_FN(window) * w, int bins,
   return w->max;
 }
 
+#if DHOSMC_IS_FLOAT
+typedef union {
+  double value;
+  unsigned long long bits;
+} DHOSMC_FN(pun_double);
+
+/* t finite (its exponent bits not all ones): what t − t == 0 tests, without soft double. */
+static inline int DHOSMC_FN(finite_time)(double t) {
+  DHOSMC_FN(pun_double) a;
+  a.value = t;
+  return ((a.bits >> 52) & 0x7ffu) != 0x7ffu;
+}
+
+/* (float)(t − t_last), the same value (or ≤ 0 where that is ≤ 0), without libgcc's soft double
+ * (~96 instructions a step on a single-precision FPU): for positive normal stamps at most 2^10
+ * apart in magnitude, t_last ≥ 2^-74, the significands' difference D is exact in 64 bits; below
+ * 2^53 it is the double difference exactly, and D shifted to 26 … 32 bits with the bits shifted
+ * out kept as a sticky bit rounds to float in one conversion as D does (round to nearest even).
+ * Anything else takes the double subtraction. tests/fixed/window_test.cpp checks it bit for bit. */
+static inline DHOSMC_REAL DHOSMC_FN(time_difference)(double t, double t_last) {
+  DHOSMC_FN(pun_double) a, b;
+  unsigned long long D;
+  int ea, eb;
+  a.value = t;
+  b.value = t_last;
+  ea = (int)(a.bits >> 52); /* the sign bit makes a negative stamp ≥ 0x800 */
+  eb = (int)(b.bits >> 52);
+  if (eb >= 949 && ea >= eb && ea <= eb + 10 && ea < 0x7ff) {
+    if (a.bits <= b.bits) return 0; /* t ≤ t_last */
+    /* One binade, the usual case: the exponents cancel. */
+    if (ea == eb) {
+      D = a.bits - b.bits;
+    } else {
+      const unsigned long long mant = 0xfffffffffffffull, one = 0x10000000000000ull;
+      D = (((a.bits & mant) | one) << (ea - eb)) - ((b.bits & mant) | one);
+    }
+    {
+      const unsigned hi = (unsigned)(D >> 32), lo = (unsigned)D;
+      if (hi == 0u) return DHOSMC_FN(scale2)((DHOSMC_REAL)lo, eb - 1075);
+      if (hi < 0x200000u) { /* D < 2^53 */
+        const int sh = hi < 0x40u ? 6 : hi < 0x1000u ? 12 : hi < 0x40000u ? 18 : 24;
+        const unsigned v = (hi << (32 - sh)) | (lo >> sh) | (unsigned)((lo << (32 - sh)) != 0u);
+        return DHOSMC_FN(scale2)((DHOSMC_REAL)v, eb - 1075 + sh);
+      }
+    }
+  }
+  return (DHOSMC_REAL)(t - t_last);
+}
+#endif
+
 /* Bins between the last sample and t from the time stamps: 0, 1 or the gap rounded; −1 for a t
  * that is not finite or not after the last sample. The stamps are double (a float clock loses the
  * step after minutes); their difference, a few steps, is the scalar's. */
@@ -739,7 +852,11 @@ static inline int DHOSMC_FN(bins_since)(double t, double t_last, DHOSMC_REAL inv
                                         unsigned* status) {
   /* dt > 0 exactly when t > t_last (also false for NaN): one soft-double operation fewer on a
    * single-precision FPU. In float it also rejects a t less than 1.4e-45 s after the last. */
+#if DHOSMC_IS_FLOAT
+  const DHOSMC_REAL dt = DHOSMC_FN(time_difference)(t, t_last);
+#else
   const DHOSMC_REAL dt = (DHOSMC_REAL)(t - t_last);
+#endif
   DHOSMC_REAL g;
   if (!(dt > (DHOSMC_REAL)0)) {
     *status |= DHOSMC_STATUS_TIME_REJECTED;
@@ -786,7 +903,11 @@ static inline int DHOSMC_FN(ilf_admit)(const DHOSMC_FN(ilf_params) * p, DHOSMC_F
     /* The ILF HOSMC has no window: its u does not depend on t. */
   } else if (s->started) {
     bins = DHOSMC_FN(bins_since)(t, s->t_last, p->inv_step, p->window_length, status);
+#if DHOSMC_IS_FLOAT
+  } else if (!DHOSMC_FN(finite_time)(t)) {
+#else
   } else if (!(t - t == 0.0)) {
+#endif
     *status |= DHOSMC_STATUS_TIME_REJECTED;
     bins = -1;
   }
