@@ -104,7 +104,7 @@ find_package(Boost 1.74 CONFIG REQUIRED)  # Boost::headers (Boost.Interval): the
 dhosmc_layer(sim src/sim/*.cpp)
 target_link_libraries(dhosmc_sim PUBLIC dhosmc_core PRIVATE muparser::muparser)
 dhosmc_layer(design src/design/*.cpp)
-target_link_libraries(dhosmc_design PUBLIC dhosmc_core PRIVATE CSDP::CSDP SLICOT::SLICOT LAPACK::LAPACK Boost::headers m)
+target_link_libraries(dhosmc_design PUBLIC dhosmc_core PRIVATE CSDP::CSDP SLICOT::SLICOT LAPACK::LAPACK Boost::headers NLopt::nlopt m)
 target_compile_definitions(dhosmc_design PRIVATE NOSHORTS)  # CSDP's headers
 dhosmc_layer(analysis src/analysis/*.cpp)
 target_link_libraries(dhosmc_analysis PUBLIC dhosmc_sim dhosmc_design PRIVATE NLopt::nlopt)

@@ -15,7 +15,9 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <functional>
 #include <limits>
+#include <nlopt.hpp>
 #include <random>
 #include <vector>
 
@@ -128,7 +130,10 @@ bool interval_positive_definite(const std::array<std::array<I, kMaxCertOrder>, k
 // vertices of ‖ω‖_s (a convex function's maximum over a box); a² ≤ μ is certified by
 // μP − P_s ≻ 0 (interval Cholesky). Inner (s < 1): V(z + ω) ≥ s for zᵀPz = 1 when
 // ‖z + ω‖_s ≥ a − b ≥ 1, a² = min{zᵀP_s z : zᵀPz = 1} ≥ μ certified by P_s − μP ≻ 0.
-bool sum_fits(const Matrix& P, const Vector& omega, double s, bool outer) {
+//
+// The base set may be another ellipsoid {zᵀBz ≤ 1} (B = P_a, the analysis norm's unit ball): the
+// same argument with a² the generalized eigenvalues of (P_s, B).
+bool sum_fits(const Matrix& P, const Matrix& B, const Vector& omega, double s, bool outer) {
   const int n = static_cast<int>(omega.size());
   std::array<I, kMaxCertOrder> sk;
   for (int i = 0; i < n; ++i) sk[i] = pw(I(s), n - i);
@@ -139,14 +144,14 @@ bool sum_fits(const Matrix& P, const Vector& omega, double s, bool outer) {
       Ps[i][j] = I(P(i, j)) / (sk[i] * sk[j]);
       Psd(i, j) = P(i, j) / (std::pow(s, n - i) * std::pow(s, n - j));
     }
-  const Vector ev = Eigen::GeneralizedSelfAdjointEigenSolver<Matrix>(Psd, P, Eigen::EigenvaluesOnly)
+  const Vector ev = Eigen::GeneralizedSelfAdjointEigenSolver<Matrix>(Psd, B, Eigen::EigenvaluesOnly)
                         .eigenvalues();
   double mu = outer ? ev.maxCoeff() * (1.0 + 1e-7) : ev.minCoeff() * (1.0 - 1e-7);
   bool ok = false;
   for (int attempt = 0; attempt < 4 && !ok; ++attempt) {
     for (int i = 0; i < n; ++i)
       for (int j = 0; j < n; ++j)
-        M[i][j] = outer ? mu * I(P(i, j)) - Ps[i][j] : Ps[i][j] - mu * I(P(i, j));
+        M[i][j] = outer ? mu * I(B(i, j)) - Ps[i][j] : Ps[i][j] - mu * I(B(i, j));
     ok = interval_positive_definite(M, n);
     mu *= outer ? 1.0 + 1e-6 * std::pow(10.0, attempt) : 1.0 - 1e-6 * std::pow(10.0, attempt);
   }
@@ -167,7 +172,7 @@ bool sum_fits(const Matrix& P, const Vector& omega, double s, bool outer) {
 double sum_norm_bound(const Matrix& P, const Vector& omega, bool outer) {
   if (omega.maxCoeff() <= 0.0) return 1.0;
   const double sign = outer ? 1.0 : -1.0;
-  auto fits = [&](double e) { return sum_fits(P, omega, 1.0 + sign * e, outer); };
+  auto fits = [&](double e) { return sum_fits(P, P, omega, 1.0 + sign * e, outer); };
   double e_hi = 1e-14;
   while (!fits(e_hi)) {
     e_hi *= 4.0;
@@ -184,6 +189,39 @@ double sum_norm_bound(const Matrix& P, const Vector& omega, bool outer) {
 
 double sum_norm_inf(const Matrix& P, const Vector& omega) {
   return sum_norm_bound(P, omega, false);
+}
+
+// The same with the base ellipsoid {zᵀBz ≤ 1}, B ≠ P: the answer is not near 1, so a bisection
+// in log s from a bracket (to 10⁻⁴ relative): outer, the smallest s found with
+// {zᵀBz ≤ 1} + box ⊂ {V ≤ s} (+inf when none); inner, the largest s found with V(z + ω) ≥ s on
+// zᵀBz = 1 (0 when none). fits(s) is monotone: increasing in s (outer), decreasing (inner).
+double sum_norm_bound_base(const Matrix& P, const Matrix& B, const Vector& omega, bool outer) {
+  auto fits = [&](double s) { return sum_fits(P, B, omega, s, outer); };
+  double a = 1.0;  // outer: a fits, a/2 (or lo) does not; inner: a fits, 2a does not
+  if (outer) {
+    while (!fits(a)) {
+      a *= 2.0;
+      if (a > 1e30) return kInf;
+    }
+    double lo = a / 2.0;
+    while (fits(lo) && lo > 1e-30) a = lo, lo /= 2.0;
+    for (int it = 0; it < 60 && a / lo > 1.0 + 1e-4; ++it) {
+      const double m = std::sqrt(lo * a);
+      (fits(m) ? a : lo) = m;
+    }
+    return a;
+  }
+  while (!fits(a)) {
+    a /= 2.0;
+    if (a < 1e-30) return 0.0;
+  }
+  double hi = 2.0 * a;
+  while (fits(hi) && hi < 1e30) a = hi, hi *= 2.0;
+  for (int it = 0; it < 60 && hi / a > 1.0 + 1e-4; ++it) {
+    const double m = std::sqrt(a * hi);
+    (fits(m) ? a : hi) = m;
+  }
+  return a;
 }
 
 double sum_norm_sup_inv(const Matrix& P, const Vector& omega) {
@@ -473,15 +511,344 @@ BbResult branch_and_bound(const Problem& p, const Level& L, double d_bar, long b
   return res;
 }
 
+// ---- The analysis norm W = V_{P_a} ≠ V_P (docs/certificate.md, "An analysis norm") -----------
+//
+// On {W = r}: x = D(r)z, zᵀP_a z = 1, y = D(r)(z + ω), σ = Ψ/r = max(v, f), v = V_P(z + ω),
+// u = K D(σ⁻¹)(z + ω), and dW/dt = N_a / zᵀ(HP_a + P_aH)z,
+//   N_a = 2zᵀP_a[Az + b(u + d) + ε].
+// The branch and bound runs over (t, σ) with z = T t (TᵀP_aT ≈ I), ω in its box unsplit and v
+// enclosed per box from V_P's Q(s, z + ω) (V_P(y) ≤ s ⟺ Q(s, y) ≤ 1); σ ∈ [v, max(v, f_hi)].
+
+struct ProblemA {
+  int n = 0;
+  Vector K;
+  Matrix P, Pa, T;
+  IMat G, SA, PaT;  // TᵀP_aT, Tᵀ(P_aA + AᵀP_a)T, P_aT
+  Inverse inv;      // of P_a
+  double t_bound = 1.0;
+  double u_max = kInf;  // ≥ √(K P⁻¹ Kᵀ) ≥ |K D(v/σ) ẑ| for ẑᵀPẑ = 1, v/σ ≤ 1
+  const HomogeneousNorm* norm = nullptr;  // V_P
+};
+
+void setup_coordinates_a(ProblemA& p, double sigma0) {
+  const int n = p.n;
+  const Matrix U = p.Pa.llt().matrixU();
+  const Matrix Uinv = U.triangularView<Eigen::Upper>().solve(Matrix::Identity(n, n));
+  // T diagonalizes the closed loop's 2zᵀP_a(A + bK D(σ0⁻¹))z at a typical σ0 = V_P(z).
+  Matrix Acl = Matrix::Zero(n, n);
+  for (int i = 0; i + 1 < n; ++i) Acl(i, i + 1) = 1.0;
+  for (int j = 0; j < n; ++j) Acl(n - 1, j) += p.K[j] / std::pow(sigma0, n - j);
+  const Matrix Mcl = p.Pa * Acl + Acl.transpose() * p.Pa;
+  const Matrix C = Uinv.transpose() * Mcl * Uinv;
+  Eigen::SelfAdjointEigenSolver<Matrix> es(0.5 * (C + C.transpose()));
+  p.T = Uinv * es.eigenvectors();
+  IMat Mi;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      I m(0.0);
+      if (j >= 1) m += p.Pa(i, j - 1);
+      if (i >= 1) m += p.Pa(j, i - 1);
+      Mi[i][j] = m;
+      I pt(0.0);
+      for (int k = 0; k < n; ++k) pt += I(p.Pa(i, k)) * p.T(k, j);
+      p.PaT[i][j] = pt;
+    }
+  for (int a = 0; a < n; ++a)
+    for (int b = 0; b < n; ++b) {
+      I g(0.0), s(0.0);
+      for (int i = 0; i < n; ++i) {
+        g += I(p.T(i, a)) * p.PaT[i][b];
+        I mt(0.0);
+        for (int j = 0; j < n; ++j) mt += Mi[i][j] * p.T(j, b);
+        s += I(p.T(i, a)) * mt;
+      }
+      p.G[a][b] = g;
+      p.SA[a][b] = s;
+    }
+  I e2(0.0);
+  for (int a = 0; a < n; ++a)
+    for (int b = 0; b < n; ++b)
+      e2 += boost::numeric::square(I(mag(p.G[a][b] - (a == b ? 1.0 : 0.0))));
+  const I e = boost::numeric::sqrt(I(up(e2)));
+  if (!(up(e) < 0.5))
+    raise_error(
+        NumericalError("the numeric certificate: the coordinates z = Tt are too "
+                       "inaccurate (P_a ill-conditioned)"));
+  p.t_bound = up(boost::numeric::sqrt(1.0 / (1.0 - I(up(e))))) * (1.0 + 1e-12);
+  // ū ≥ √(K X̃ Kᵀ + κ|K|²) ≥ √(K P⁻¹ Kᵀ) = max{|Kx| : xᵀPx ≤ 1}.
+  const Inverse ip = rigorous_inverse(p.P);
+  I kxk(0.0), k2(0.0);
+  for (int i = 0; i < n; ++i) {
+    k2 += boost::numeric::square(I(p.K[i]));
+    for (int j = 0; j < n; ++j) kxk += I(p.K[i]) * ip.X(i, j) * p.K[j];
+  }
+  p.u_max = up(boost::numeric::sqrt(kxk + k2 * ip.kappa)) * (1.0 + 1e-12);
+}
+
+// σ^{-(n−i)}, i = 0…n−1, for σ > 0.
+void inverse_powers(const I& sigma, int n, std::array<I, kMaxCertOrder>& sk) {
+  const I inv = 1.0 / sigma;
+  I acc = inv;
+  for (int i = n - 1; i >= 0; --i) {
+    sk[i] = acc;
+    acc *= inv;
+  }
+}
+
+// Upper end of N_a over the box (t, σ), ω in its box, the worst d and ε: the smaller of two
+// enclosures, (1) the quadratic form tᵀ[S_A + a b(σ)ᵀ + b(σ)aᵀ]t (a = row n of P_aT,
+// b(σ)_k = Σ_i K_i σ^{-(n−i)} T_ik: z's dependency removed) plus the ω term, (2) with
+// u ∈ [−ū, ū] (u = K D(v/σ)ẑ, ẑᵀPẑ = 1) intersected with its interval.
+double numerator_a_upper(const ProblemA& p, const std::array<I, kMaxCertOrder>& t, const I& sigma,
+                         const Vector& omega, const Vector& eps, double d_bar) {
+  const int n = p.n;
+  std::array<I, kMaxCertOrder> Z, Pz;
+  for (int i = 0; i < n; ++i) {
+    I z(0.0), s(0.0);
+    for (int j = 0; j < n; ++j) z += p.T(i, j) * t[j], s += p.PaT[i][j] * t[j];
+    Z[i] = z, Pz[i] = s;
+  }
+  const I& g = Pz[n - 1];
+  I rest = 2.0 * I(mag(g)) * d_bar;
+  for (int i = 0; i < n; ++i)
+    if (eps[i] != 0.0) rest += 2.0 * I(mag(Pz[i])) * eps[i];
+  I U(-p.u_max, p.u_max);
+  double best = kInf;
+  if (sigma.lower() > 0.0) {
+    std::array<I, kMaxCertOrder> sk;
+    inverse_powers(sigma, n, sk);
+    std::array<I, kMaxCertOrder> bv;
+    I wterm(0.0), u(0.0);
+    for (int k = 0; k < n; ++k) {
+      I b(0.0);
+      for (int i = 0; i < n; ++i) b += (p.K[i] * sk[i]) * p.T(i, k);
+      bv[k] = b;
+    }
+    for (int i = 0; i < n; ++i) {
+      wterm += std::abs(p.K[i]) * I(up(sk[i])) * omega[i];
+      u += p.K[i] * sk[i] * (Z[i] + I(-omega[i], omega[i]));
+    }
+    IMat M;
+    for (int j = 0; j < n; ++j)
+      for (int k = 0; k < n; ++k) M[j][k] = p.SA[j][k] + p.PaT[n - 1][j] * bv[k] + p.PaT[n - 1][k] * bv[j];
+    best = up(quad(M, t, n) + 2.0 * I(mag(g)) * wterm + rest);
+    if (u.lower() > U.lower()) U = I(u.lower(), U.upper());
+    if (u.upper() < U.upper()) U = I(U.lower(), u.upper());
+    if (is_empty(U)) return best;
+  }
+  return std::min(best, up(quad(p.SA, t, n) + 2.0 * g * U + rest));
+}
+
+// N_a at a point (double arithmetic), the worst d and ε.
+double numerator_a_point(const ProblemA& p, const double* z, const double* omega, double sigma,
+                         const Vector& eps, double d_bar) {
+  const int n = p.n;
+  double pz[kMaxCertOrder];
+  for (int i = 0; i < n; ++i) {
+    pz[i] = 0;
+    for (int j = 0; j < n; ++j) pz[i] += p.Pa(i, j) * z[j];
+  }
+  double t = 0;
+  for (int i = 0; i + 1 < n; ++i) t += 2.0 * pz[i] * z[i + 1];
+  double u = 0;
+  for (int i = 0; i < n; ++i) u += p.K[i] * (z[i] + omega[i]) / std::pow(sigma, n - i);
+  t += 2.0 * pz[n - 1] * u + 2.0 * std::abs(pz[n - 1]) * d_bar;
+  for (int i = 0; i < n; ++i) t += 2.0 * std::abs(pz[i]) * eps[i];
+  return t;
+}
+
+// The largest N_a at z (zᵀP_a z = 1) and ω over σ ∈ {v, max(v, f)}, v = V_P(z + ω).
+double point_value_a(const ProblemA& p, const double* z, const double* omega, const Vector& eps,
+                     double f, double d_bar, bool only_floor = false) {
+  const int n = p.n;
+  Vector y(n);
+  for (int i = 0; i < n; ++i) y[i] = z[i] + omega[i];
+  const double v = (*p.norm)(y);
+  if (!(v > 0.0) || !std::isfinite(v)) return -kInf;
+  if (only_floor) return numerator_a_point(p, z, omega, std::max(v, f), eps, d_bar);
+  double best = numerator_a_point(p, z, omega, v, eps, d_bar);
+  if (f > v) best = std::max(best, numerator_a_point(p, z, omega, f, eps, d_bar));
+  return best;
+}
+
+// V_P(y) ≤ s for every y of a set when sup Q(s, ·) ≤ 1 there; V_P(y) > s when inf Q(s, ·) > 1.
+// Q(s, Tt + ω) in the coordinates t: tᵀ(TᵀP_sT)t + 2ωᵀP_sTt + ωᵀP_sω, P_s = D(s⁻¹)PD(s⁻¹) —
+// z's dependency removed (P is ill-conditioned: Σ P_ij Y_i Y_j over a box of z overestimates
+// by far more).
+I norm_q_t(const ProblemA& p, const std::array<I, kMaxCertOrder>& t, const Vector& omega,
+           double s) {
+  const int n = p.n;
+  std::array<I, kMaxCertOrder> sk;
+  inverse_powers(I(s), n, sk);
+  IMat Ps, PsT, Ms;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) Ps[i][j] = p.P(i, j) * (sk[i] * sk[j]);
+  for (int i = 0; i < n; ++i)
+    for (int b = 0; b < n; ++b) {
+      I a(0.0);
+      for (int j = 0; j < n; ++j) a += Ps[i][j] * p.T(j, b);
+      PsT[i][b] = a;
+    }
+  for (int a = 0; a < n; ++a)
+    for (int b = a; b < n; ++b) {
+      I m(0.0);
+      for (int i = 0; i < n; ++i) m += p.T(i, a) * PsT[i][b];
+      Ms[a][b] = Ms[b][a] = m;
+    }
+  I q = quad(Ms, t, n);
+  if (omega.maxCoeff() > 0.0) {
+    std::array<I, kMaxCertOrder> W;
+    for (int i = 0; i < n; ++i) {
+      W[i] = I(-omega[i], omega[i]);
+      I z(0.0);
+      for (int b = 0; b < n; ++b) z += PsT[i][b] * t[b];
+      q += 2.0 * W[i] * z;
+    }
+    q += quad(Ps, W, n);
+  }
+  return q;
+}
+
+// Box layout of the analysis path: t at 0…n−1, σ at n, v ∈ [lo[n+1], hi[n+1]] (not split).
+bool contract_a(const ProblemA& p, const Level& L, Box& b) {
+  const int n = p.n;
+  const int is = n, iv = n + 1;
+  std::array<I, kMaxCertOrder> t, Y;
+  for (int i = 0; i < n; ++i) t[i] = I(b.lo[i], b.hi[i]);
+  const I qt = quad(p.G, t, n);
+  if (qt.lower() > 1.0 || qt.upper() < 1.0) return false;
+  bool zero = true;
+  for (int i = 0; i < n; ++i) {
+    I z(0.0);
+    for (int j = 0; j < n; ++j) z += p.T(i, j) * t[j];
+    Y[i] = z + I(-L.omega[i], L.omega[i]);
+    if (Y[i].lower() > 0.0 || Y[i].upper() < 0.0) zero = false;
+  }
+  // v's range, refined from the parent's by four bisection steps at each end.
+  double lo = b.lo[iv], hi = b.hi[iv];
+  if (std::isfinite(hi)) {
+    double a = lo > 0.0 ? lo : hi * 1e-3, c = hi;
+    for (int k = 0; k < 4; ++k) {
+      const double m = std::sqrt(a * c);
+      (norm_q_t(p, t, L.omega, m).upper() <= 1.0 ? c : a) = m;
+    }
+    hi = c;
+  }
+  if (!zero && std::isfinite(hi)) {
+    double a = lo, c = hi;
+    if (!(a > 0.0)) {
+      for (double m = hi / 2.0; m > hi * 1e-6; m /= 4.0)
+        if (norm_q_t(p, t, L.omega, m).lower() > 1.0) {
+          a = m;
+          break;
+        }
+    }
+    if (a > 0.0) {
+      for (int k = 0; k < 4; ++k) {
+        const double m = std::sqrt(a * c);
+        (norm_q_t(p, t, L.omega, m).lower() > 1.0 ? a : c) = m;
+      }
+      lo = a;
+    }
+  }
+  b.lo[iv] = lo, b.hi[iv] = hi;
+  b.lo[is] = std::max(b.lo[is], lo);
+  b.hi[is] = std::min(b.hi[is], std::max(hi, L.f_hi));
+  if (!(b.lo[is] <= b.hi[is])) return false;
+  // σ ≥ v: no point with v ≤ σ_hi when Q(σ_hi, ·) > 1 on the box; σ = v wherever σ > f_hi: no
+  // point with v ≥ σ_lo when Q(σ_lo, ·) < 1.
+  if (norm_q_t(p, t, L.omega, b.hi[is]).lower() > 1.0) return false;
+  if (b.lo[is] > L.f_hi && b.lo[is] > 0.0 && norm_q_t(p, t, L.omega, b.lo[is]).upper() < 1.0)
+    return false;
+  return true;
+}
+
+// A point of the box with N_a ≥ 0 (double arithmetic): its centre on zᵀP_a z = 1, ω = 0 and the
+// corner that pushes u towards sign(g), σ ∈ {v, max(v, f_hi)}.
+bool box_counterexample_a(const ProblemA& p, const Level& L, const Box& b, double d_bar) {
+  const int n = p.n;
+  Vector t(n);
+  for (int i = 0; i < n; ++i) t[i] = 0.5 * (b.lo[i] + b.hi[i]);
+  Vector z = p.T * t;
+  const double qz = z.dot(p.Pa * z);
+  if (!(qz > 0)) return false;
+  z /= std::sqrt(qz);
+  const double g = (p.Pa.row(n - 1) * z)(0);
+  double omega[kMaxCertOrder] = {}, corner[kMaxCertOrder];
+  for (int i = 0; i < n; ++i) corner[i] = (g * p.K[i] >= 0.0 ? 1.0 : -1.0) * L.omega[i];
+  return std::max(point_value_a(p, z.data(), omega, L.eps, L.f_hi, d_bar),
+                  point_value_a(p, z.data(), corner, L.eps, L.f_hi, d_bar)) >= 0.0;
+}
+
+BbResult branch_and_bound_a(const ProblemA& p, const Level& L, double d_bar, long budget) {
+  const int n = p.n;
+  const int dim = std::getenv("NC_SPLIT_SIGMA") ? n + 1 : n;
+  BbResult res;
+  Box b0;
+  for (int i = 0; i < n; ++i) b0.lo[i] = -p.t_bound, b0.hi[i] = p.t_bound;
+  b0.lo[n] = L.v_lo, b0.hi[n] = std::max(L.v_hi, L.f_hi);
+  b0.lo[n + 1] = L.v_lo, b0.hi[n + 1] = L.v_hi;
+  if (!contract_a(p, L, b0)) {
+    res.certified = true;
+    return res;
+  }
+  std::array<double, kMaxDim> sc;
+  for (int i = 0; i < dim; ++i) {
+    const double w0 = b0.hi[i] - b0.lo[i];
+    sc[i] = w0 > 0.0 ? 1.0 / w0 : 0.0;
+  }
+  std::vector<Box> stack{b0};
+  while (!stack.empty()) {
+    Box b = stack.back();
+    stack.pop_back();
+    if (++res.boxes > budget) {
+      if (std::getenv("DHOSMC_NC_DEBUG")) {
+        for (int i = 0; i < n + 2; ++i) std::fprintf(stderr, "[%.9g, %.9g] ", b.lo[i], b.hi[i]);
+        std::array<I, kMaxCertOrder> t;
+        for (int i = 0; i < n; ++i) t[i] = I(b.lo[i], b.hi[i]);
+        std::fprintf(stderr, "N=%g\n",
+                     numerator_a_upper(p, t, I(b.lo[n], b.hi[n]), L.omega, L.eps, d_bar));
+      }
+      return res;
+    }
+    if (!contract_a(p, L, b)) continue;
+    std::array<I, kMaxCertOrder> t;
+    for (int i = 0; i < n; ++i) t[i] = I(b.lo[i], b.hi[i]);
+    const double N = numerator_a_upper(p, t, I(b.lo[n], b.hi[n]), L.omega, L.eps, d_bar);
+    if (N < 0.0) {
+      res.N_upper = std::max(res.N_upper, N);
+      continue;
+    }
+    if (box_counterexample_a(p, L, b, d_bar)) return res;
+    int k = 0;
+    double w = -1;
+    for (int i = 0; i < dim; ++i) {
+      const double wi = (b.hi[i] - b.lo[i]) * sc[i];
+      if (wi > w) w = wi, k = i;
+    }
+    if (w < 1e-9) return res;
+    Box a = b, c = b;
+    a.hi[k] = c.lo[k] = 0.5 * (b.lo[k] + b.hi[k]);
+    stack.push_back(a);
+    stack.push_back(c);
+  }
+  res.certified = true;
+  return res;
+}
+
 struct Solver {
   Problem p;
+  ProblemA pa;
+  bool analysis = false;  // W = V_{P_a}, P_a ≠ P: the analysis path
   NumericCertificateOptions o;
   HomogeneousNorm norm;
   double e1chi_up = 1.0;  // ≥ e^{1−χ}
   long boxes_total = 0;
   int runs = 0;
 
-  Solver(const Vector& K, const Matrix& P, const NumericCertificateOptions& opt) : o(opt), norm(P) {
+  Solver(const Vector& K, const Matrix& P, const NumericCertificateOptions& opt,
+         const Matrix* Pa = nullptr)
+      : o(opt), norm(P) {
     p.n = static_cast<int>(P.rows());
     p.K = K;
     p.P = P;
@@ -493,6 +860,19 @@ struct Solver {
     setup_coordinates(p);
     if (o.controller == NumericController::kDelayedHosmc)
       e1chi_up = std::nextafter(std::nextafter(std::exp(1.0 - o.chi), kInf), kInf);
+    if (Pa) {
+      analysis = true;
+      pa.n = p.n;
+      pa.K = K;
+      pa.P = P;
+      pa.Pa = *Pa;
+      pa.norm = &norm;
+      pa.inv = rigorous_inverse(*Pa);
+      const Vector zero = Vector::Zero(p.n);
+      const double lo = sum_norm_bound_base(P, *Pa, zero, false);
+      const double hi = sum_norm_bound_base(P, *Pa, zero, true);
+      setup_coordinates_a(pa, lo > 0.0 && std::isfinite(hi) ? std::sqrt(lo * hi) : 1.0);
+    }
   }
 
   Vector omega_at(double r) const {
@@ -508,12 +888,19 @@ struct Solver {
     L.omega = omega_at(r);
     L.eps.resize(n);
     for (int i = 0; i < n; ++i) L.eps[i] = up(I(o.delta_sup[i]) / pw(I(r), n - 1 - i));
-    L.v_hi = sum_norm_sup_inv(p.P, L.omega);
-    L.v_lo = sum_norm_inf(p.P, L.omega);
+    if (analysis) {
+      L.v_hi = sum_norm_bound_base(p.P, pa.Pa, L.omega, true);
+      L.v_lo = sum_norm_bound_base(p.P, pa.Pa, L.omega, false);
+    } else {
+      L.v_hi = sum_norm_sup_inv(p.P, L.omega);
+      L.v_lo = sum_norm_inf(p.P, L.omega);
+    }
     if (o.controller == NumericController::kHosmc) {
       L.f_hi = o.v_min > 0.0 ? up(I(o.v_min) / r) : 0.0;
     } else {
-      L.u_bar = sum_norm_sup_inv(p.P, omega_at(o.q * r));
+      // Razumikhin: sup{V_P(x + w) : W(x) ≤ qr} = qr·ū, ū over W's unit ball (P_a's ellipsoid).
+      L.u_bar = analysis ? sum_norm_bound_base(p.P, pa.Pa, omega_at(o.q * r), true)
+                         : sum_norm_sup_inv(p.P, omega_at(o.q * r));
       L.f_hi = up(I(e1chi_up) * o.q * L.u_bar);
     }
     return L;
@@ -523,7 +910,8 @@ struct Solver {
     const Level L = level(r);
     BbResult res;
     if (!std::isfinite(L.v_hi) || !std::isfinite(L.f_hi)) return res;
-    res = branch_and_bound(p, L, o.d_sup, o.box_budget);
+    res = analysis ? branch_and_bound_a(pa, L, o.d_sup, o.box_budget)
+                   : branch_and_bound(p, L, o.d_sup, o.box_budget);
     if (std::getenv("DHOSMC_NC_DEBUG"))
       std::fprintf(stderr, "bb r=%g f=%g vhi=%g cert=%d boxes=%ld N=%g\n", r, L.f_hi, L.v_hi,
                    res.certified, res.boxes, res.N_upper);
@@ -535,6 +923,7 @@ struct Solver {
   // The largest N over sampled points at exactly the level r: z uniform on ∂E's sphere image,
   // ω at the 2ⁿ corners and 8 random points of its box, the worst d and δ, Ψ's floors.
   double sampled(double r, int samples) const {
+    if (analysis) return sampled_a(r, samples);
     const int n = p.n;
     const Level L = level(r);
     std::mt19937 gen(o.seed);
@@ -561,7 +950,231 @@ struct Solver {
     }
     return best;
   }
+
+  // The same on {W = r}: z uniform on P_a's sphere image; σ = max(v, f) for the ILF (its true
+  // floor), σ ∈ {v, max(v, f_hi)} for the delayed law.
+  double sampled_a(double r, int samples) const {
+    const int n = p.n;
+    const Level L = level(r);
+    std::mt19937 gen(o.seed);
+    std::normal_distribution<double> nd;
+    std::uniform_real_distribution<double> ud(-1.0, 1.0);
+    const Matrix U = pa.Pa.llt().matrixU();
+    const bool ilf = o.controller == NumericController::kHosmc;
+    double best = -kInf;
+    Vector s(n), z(n);
+    double omega[kMaxCertOrder];
+    for (int k = 0; k < samples; ++k) {
+      for (int i = 0; i < n; ++i) s[i] = nd(gen);
+      s.normalize();
+      z = U.triangularView<Eigen::Upper>().solve(s);
+      for (int c = 0; c < (1 << n) + 8; ++c) {
+        for (int i = 0; i < n; ++i)
+          omega[i] = L.omega[i] * (c < (1 << n) ? ((c >> i) & 1 ? 1.0 : -1.0) : ud(gen));
+        best = std::max(best, point_value_a(pa, z.data(), omega, L.eps, L.f_hi, o.d_sup, ilf));
+      }
+    }
+    return best;
+  }
 };
+
+// ---- Choosing P_a: a sampled proxy, NLopt (derivative-free, deterministic) --------------------
+//
+// Stage 1 (when P itself fails it): the margin at r → ∞, max over fixed samples z of
+// N_a/zᵀ(HP_a + P_aH)z with ω = 0, ε = (0, …, δ̄_n), d = ±d̄ and σ ∈ {v, max(v, f∞)} (f∞ = 0
+// for the ILF, e^{1−χ}q·max V_P(z) for the delayed law), must be < 0. Stage 2: the proxy's
+// ultimate bound, max |x| on {W ≤ r_s}, r_s the smallest level (log bisection) above which the
+// sampled N_a (ω at the box's corners and 0) is < 0. Only a proxy: the chosen P_a is then
+// certified by the branch and bound like any other.
+struct Proxy {
+  const NumericCertificateOptions& o;
+  Vector K;
+  Matrix P;
+  const HomogeneousNorm& norm;
+  std::vector<Vector> s;  // fixed unit vectors (common random numbers across P_a's)
+  double e1chi = 1.0;
+  int evaluations = 0;
+
+  struct Value {
+    bool feasible = false;
+    double margin = kInf, r_s = kInf, x_norm = kInf, J = 1e6;
+  };
+
+  Value operator()(const Matrix& Pa) {
+    ++evaluations;
+    const int n = static_cast<int>(P.rows());
+    Value val;
+    Eigen::LLT<Matrix> llt(Pa);
+    Matrix HP = Pa;
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) HP(i, j) *= (n - i) + (n - j);
+    if (llt.info() != Eigen::Success || Eigen::LLT<Matrix>(HP).info() != Eigen::Success ||
+        !Pa.allFinite())
+      return val;
+    ProblemA p;
+    p.n = n, p.K = K, p.P = P, p.Pa = Pa, p.norm = &norm;
+    const Matrix U = llt.matrixU();
+    std::vector<Vector> Z(s.size());
+    std::vector<double> den(s.size());
+    double vmax = 0;
+    for (std::size_t k = 0; k < s.size(); ++k) {
+      Z[k] = U.triangularView<Eigen::Upper>().solve(s[k]);
+      den[k] = Z[k].dot(HP * Z[k]);
+      vmax = std::max(vmax, norm(Z[k]));
+    }
+    const bool ilf = o.controller == NumericController::kHosmc;
+    Vector eps_inf = Vector::Zero(n);
+    eps_inf[n - 1] = o.delta_sup[n - 1];
+    const double f_inf = ilf ? 0.0 : e1chi * o.q * vmax;
+    const double zero[kMaxCertOrder] = {};
+    val.margin = -kInf;
+    for (std::size_t k = 0; k < s.size(); ++k)
+      val.margin = std::max(
+          val.margin, point_value_a(p, Z[k].data(), zero, eps_inf, f_inf, o.d_sup) / den[k]);
+    if (!(val.margin < 0.0)) {
+      val.J = 100.0 + std::min(val.margin, 1e3);
+      return val;
+    }
+    auto decreasing = [&](double r) {
+      Vector om(n), eps(n), omq(n);
+      for (int i = 0; i < n; ++i) {
+        om[i] = o.w_sup[i] / std::pow(r, n - i);
+        omq[i] = o.w_sup[i] / std::pow(o.q * r, n - i);
+        eps[i] = o.delta_sup[i] / std::pow(r, n - 1 - i);
+      }
+      double omega[kMaxCertOrder];
+      double f = ilf ? o.v_min / r : 0.0;
+      if (!ilf) {
+        double ub = 0;
+        Vector y(n);
+        for (std::size_t k = 0; k < s.size(); ++k)
+          for (int c = 0; c < (1 << n); ++c) {
+            for (int i = 0; i < n; ++i) y[i] = Z[k][i] + ((c >> i) & 1 ? omq[i] : -omq[i]);
+            ub = std::max(ub, norm(y));
+          }
+        f = e1chi * o.q * ub;
+      }
+      for (std::size_t k = 0; k < s.size(); ++k)
+        for (int c = 0; c <= (1 << n); ++c) {
+          for (int i = 0; i < n; ++i)
+            omega[i] = c == (1 << n) ? 0.0 : ((c >> i) & 1 ? om[i] : -om[i]);
+          if (point_value_a(p, Z[k].data(), omega, eps, f, o.d_sup) >= 0.0) return false;
+        }
+      return true;
+    };
+    double hi = o.r_max, lo = o.r_max * 1e-12;
+    if (!decreasing(hi)) {
+      val.J = 50.0;
+      return val;
+    }
+    if (decreasing(lo)) {
+      hi = lo;
+    } else {
+      for (int it = 0; it < 14; ++it) {
+        const double m = std::sqrt(lo * hi);
+        (decreasing(m) ? hi : lo) = m;
+      }
+    }
+    val.feasible = true;
+    val.r_s = hi;
+    const Matrix X = llt.solve(Matrix::Identity(n, n));
+    Matrix DXD(n, n);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) DXD(i, j) = std::pow(hi, n - i) * X(i, j) * std::pow(hi, n - j);
+    val.x_norm = std::sqrt(std::max(
+        0.0, Eigen::SelfAdjointEigenSolver<Matrix>(DXD, Eigen::EigenvaluesOnly).eigenvalues().maxCoeff()));
+    val.J = std::log(val.x_norm);
+    return val;
+  }
+};
+
+struct Choice {
+  Matrix Pa;
+  bool optimized = false;
+  double margin = 0, margin_design = 0, proxy_x = 0, proxy_x_design = 0;
+  int evaluations = 0;
+  double seconds = 0;
+};
+
+// P_a = S L Lᵀ S, S = diag(√P_ii), L lower triangular (the entries scaled to O(1)); the start is
+// P itself, so the result is P unless the proxy finds better.
+Choice choose_analysis_matrix(const Vector& K, const Matrix& P, const NumericCertificateOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const int n = static_cast<int>(P.rows());
+  const HomogeneousNorm norm(P);
+  Proxy proxy{o, K, P, norm, {}, 1.0, 0};
+  if (o.controller == NumericController::kDelayedHosmc) proxy.e1chi = std::exp(1.0 - o.chi);
+  std::mt19937 gen(o.seed);
+  std::normal_distribution<double> nd;
+  for (int k = 0; k < o.optimize_samples; ++k) {
+    Vector v(n);
+    for (int i = 0; i < n; ++i) v[i] = nd(gen);
+    proxy.s.push_back(v.normalized());
+  }
+  Vector S(n);
+  for (int i = 0; i < n; ++i) S[i] = std::sqrt(P(i, i));
+  const Matrix C = S.cwiseInverse().asDiagonal() * P * S.cwiseInverse().asDiagonal();
+  const Matrix L0 = C.llt().matrixL();
+  std::vector<double> x0;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j <= i; ++j) x0.push_back(L0(i, j));
+  auto to_matrix = [&](const std::vector<double>& x) {
+    Matrix L = Matrix::Zero(n, n);
+    int k = 0;
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j <= i; ++j) L(i, j) = x[k++];
+    return Matrix(S.asDiagonal() * (L * L.transpose()) * S.asDiagonal());
+  };
+  const Proxy::Value v0 = proxy(P);
+  Choice ch;
+  ch.Pa = P;
+  ch.margin = ch.margin_design = v0.margin;
+  ch.proxy_x = ch.proxy_x_design = v0.x_norm;
+  std::vector<double> x = x0;
+  struct Objective {
+    Proxy* proxy;
+    const std::function<Matrix(const std::vector<double>&)>* to_matrix;
+    bool margin_stage;
+    double margin_cap;  // stage 2: J is penalized above it (the branch and bound needs a margin)
+  };
+  const std::function<Matrix(const std::vector<double>&)> tm = to_matrix;
+  auto stage = [&](bool margin_stage, double cap) {
+    nlopt::opt opt(nlopt::LN_NELDERMEAD, static_cast<unsigned>(x.size()));
+    opt.set_initial_step(std::vector<double>(x.size(), 0.1));
+    opt.set_maxeval(o.optimize_evaluations);
+    opt.set_xtol_rel(1e-5);
+    Objective obj{&proxy, &tm, margin_stage, cap};
+    opt.set_min_objective(
+        [](unsigned m, const double* xx, double*, void* data) {
+          const Objective& ob = *static_cast<const Objective*>(data);
+          const Proxy::Value v = (*ob.proxy)((*ob.to_matrix)(std::vector<double>(xx, xx + m)));
+          if (ob.margin_stage) return v.J >= 1e6 ? 1e3 : v.margin;
+          return v.margin > ob.margin_cap ? std::max(v.J, 50.0) + v.margin - ob.margin_cap : v.J;
+        },
+        &obj);
+    double fx = 0;
+    try {
+      opt.optimize(x, fx);
+    } catch (const nlopt::roundoff_limited&) {
+    } catch (const std::invalid_argument&) {
+    }
+    return fx;
+  };
+  // Stage 1: the best margin m₁; stage 2 keeps half of it.
+  const double m1 = stage(true, 0.0);
+  stage(false, m1 < 0.0 ? 0.5 * m1 : 0.0);
+  const Matrix Pa = to_matrix(x);
+  const Proxy::Value v = proxy(Pa);
+  if (v.feasible && (!v0.feasible || v.x_norm < v0.x_norm)) {
+    ch.Pa = Pa;
+    ch.optimized = true;
+    ch.margin = v.margin;
+    ch.proxy_x = v.x_norm;
+  }
+  ch.evaluations = proxy.evaluations;
+  ch.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return ch;
+}
 
 void check_sups(const Vector& v, int n, const char* name) {
   if (v.size() != n)
@@ -602,10 +1215,47 @@ NumericCertificate numeric_certificate(const Vector& K, const Matrix& P,
     if (!(o.q >= 1.0) || !std::isfinite(o.q)) raise_error(InputError("q must be >= 1"));
   }
 
-  Solver S(K, P, o);
   NumericCertificate c;
   c.n = n;
   c.q = o.q;
+  c.P_a = P;
+  Matrix Pa;
+  if (o.analysis == AnalysisNorm::kGiven) {
+    if (o.P_a.rows() != n || o.P_a.cols() != n)
+      raise_error(InputError("P_a must be " + std::to_string(n) + "x" + std::to_string(n) +
+                             ", got " + std::to_string(o.P_a.rows()) + "x" +
+                             std::to_string(o.P_a.cols())));
+    try {
+      const HomogeneousNorm check_a(o.P_a);
+    } catch (const InputError& e) {
+      raise_error(InputError(std::string("P_a: ") + e.what()));
+    }
+    Pa = o.P_a;
+    c.analysis = "given";
+  } else if (o.analysis == AnalysisNorm::kOptimized) {
+    if (o.optimize_samples < 10 || o.optimize_samples > 100000)
+      raise_error(InputError("optimize_samples must be in [10, 100000]"));
+    if (o.optimize_evaluations < 1 || o.optimize_evaluations > 1000000)
+      raise_error(InputError("optimize_evaluations must be in [1, 1000000]"));
+    const Choice ch = choose_analysis_matrix(K, P, o);
+    c.margin_sampled = ch.margin;
+    c.margin_design = ch.margin_design;
+    c.proxy_x = ch.proxy_x;
+    c.proxy_x_design = ch.proxy_x_design;
+    c.optimize_evaluations = ch.evaluations;
+    c.optimize_seconds = ch.seconds;
+    if (std::getenv("DHOSMC_NC_DEBUG"))
+      std::fprintf(stderr, "choice: optimized=%d margin=%g (P %g) proxy=%g (P %g) evals=%d %gs\n",
+                   ch.optimized, ch.margin, ch.margin_design, ch.proxy_x, ch.proxy_x_design,
+                   ch.evaluations, ch.seconds);
+    if (ch.optimized) {
+      Pa = ch.Pa;
+      c.analysis = "optimized";
+    }
+  }
+  const bool analysis = Pa.size() > 0 && Pa != P;
+  if (analysis) c.P_a = Pa;
+  Solver S(K, P, o, analysis ? &Pa : nullptr);
   auto finish = [&](NumericCertificate& r) -> NumericCertificate& {
     r.boxes_total = S.boxes_total;
     r.bb_runs = S.runs;
@@ -673,16 +1323,17 @@ NumericCertificate numeric_certificate(const Vector& K, const Matrix& P,
   const Level L = S.level(hi);
   c.floor_bound = L.f_hi;
   c.u_bar = L.u_bar;
-  // Extents of {V ≤ r*} = D(r*){zᵀPz ≤ 1}, with X̃'s error bound κ.
-  const double kappa = S.p.inv.kappa;
+  // Extents of {W ≤ r*} = D(r*){zᵀP_a z ≤ 1} (P_a = P: V's), with X̃'s error bound κ.
+  const Inverse& inv = analysis ? S.pa.inv : S.p.inv;
+  const double kappa = inv.kappa;
   c.x_max.resize(n);
   Matrix DXD(n, n);
   double dmax = 0;
   for (int i = 0; i < n; ++i) {
     const double ri = std::pow(hi, n - i);
     dmax = std::max(dmax, ri);
-    c.x_max[i] = up(boost::numeric::sqrt(I(S.p.inv.X(i, i)) + kappa) * pw(I(hi), n - i));
-    for (int j = 0; j < n; ++j) DXD(i, j) = ri * S.p.inv.X(i, j) * std::pow(hi, n - j);
+    c.x_max[i] = up(boost::numeric::sqrt(I(inv.X(i, i)) + kappa) * pw(I(hi), n - i));
+    for (int j = 0; j < n; ++j) DXD(i, j) = ri * inv.X(i, j) * std::pow(hi, n - j);
   }
   const double lmax =
       Eigen::SelfAdjointEigenSolver<Matrix>(DXD, Eigen::EigenvaluesOnly).eigenvalues().maxCoeff();
@@ -714,6 +1365,27 @@ std::string numeric_certificate_summary(const NumericCertificate& c) {
       "%.3g s\n",
       c.r_lower, c.gap, c.N_upper, c.N_sampled, c.boxes, c.boxes_total, c.bb_runs, c.seconds);
   s += buf;
+  if (c.analysis != "design" || c.optimize_evaluations > 0) {
+    std::snprintf(buf, sizeof buf, "  analysis norm W = V_{P_a}, P_a %s:",
+                  c.analysis == "design" ? "= P (design)" : c.analysis.c_str());
+    s += buf;
+    for (int i = 0; i < c.P_a.rows(); ++i) {
+      s += i == 0 ? " [" : "; ";
+      for (int j = 0; j < c.P_a.cols(); ++j) {
+        std::snprintf(buf, sizeof buf, "%s%.6g", j ? ", " : "", c.P_a(i, j));
+        s += buf;
+      }
+    }
+    s += "]\n";
+    if (c.optimize_evaluations > 0) {
+      std::snprintf(buf, sizeof buf,
+                    "  chosen by a sampled proxy (%d evaluations, %.3g s): margin at large V %.4g "
+                    "(P: %.4g), proxy max |x| %.4g (P: %.4g)\n",
+                    c.optimize_evaluations, c.optimize_seconds, c.margin_sampled, c.margin_design,
+                    c.proxy_x, c.proxy_x_design);
+      s += buf;
+    }
+  }
   return s;
 }
 
@@ -758,6 +1430,48 @@ Range enclose_norm(const Matrix& P, const Vector& lo, const Vector& hi) {
 
 double sum_norm_sup(const Matrix& P, const Vector& omega) {
   return sum_norm_sup_inv(P, omega);
+}
+
+double sum_norm_sup(const Matrix& P, const Matrix& P_a, const Vector& omega) {
+  return sum_norm_bound_base(P, P_a, omega, true);
+}
+
+double sum_norm_inf(const Matrix& P, const Matrix& P_a, const Vector& omega) {
+  return sum_norm_bound_base(P, P_a, omega, false);
+}
+
+double numerator_point_a(const Vector& K, const Matrix& P_a, const Vector& z, const Vector& omega,
+                         double sigma, const Vector& eps_bar, double d_bar) {
+  ProblemA p;
+  p.n = static_cast<int>(P_a.rows());
+  p.K = K;
+  p.Pa = P_a;
+  return numerator_a_point(p, z.data(), omega.data(), sigma, eps_bar, d_bar);
+}
+
+namespace {
+ProblemA make_problem_a(const Vector& K, const Matrix& P, const Matrix& P_a) {
+  ProblemA p;
+  p.n = static_cast<int>(P.rows());
+  p.K = K;
+  p.P = P;
+  p.Pa = P_a;
+  setup_coordinates_a(p, 1.0);
+  return p;
+}
+}  // namespace
+
+Matrix coordinates_a(const Vector& K, const Matrix& P, const Matrix& P_a) {
+  return make_problem_a(K, P, P_a).T;
+}
+
+double numerator_upper_a(const Vector& K, const Matrix& P, const Matrix& P_a, const Vector& t_lo,
+                         const Vector& t_hi, double sigma_lo, double sigma_hi,
+                         const Vector& omega_bar, const Vector& eps_bar, double d_bar) {
+  const ProblemA p = make_problem_a(K, P, P_a);
+  std::array<I, kMaxCertOrder> t;
+  for (int i = 0; i < p.n; ++i) t[i] = I(t_lo[i], t_hi[i]);
+  return numerator_a_upper(p, t, I(sigma_lo, sigma_hi), omega_bar, eps_bar, d_bar);
 }
 
 Matrix coordinates(const Vector& K, const Matrix& P) {

@@ -24,6 +24,11 @@ namespace dhosmc {
 
 enum class NumericController { kHosmc, kDelayedHosmc };
 
+/// The analysis norm W = V_{P_a} on whose level sets the certificate is computed (the controller
+/// keeps V = V_P): P_a = P, a given P_a, or one chosen by a sampled proxy (docs/certificate.md,
+/// "An analysis norm"), falling back to P when P's proxy is at least as good.
+enum class AnalysisNorm { kDesign, kGiven, kOptimized };
+
 struct NumericCertificateOptions {
   NumericController controller = NumericController::kHosmc;
   double v_min = 0.0;  ///< ILF: Ψ = max(V(y), v_min), ≥ 0
@@ -41,6 +46,10 @@ struct NumericCertificateOptions {
   long box_budget = 50000;  ///< boxes per branch and bound before giving up at that r
   int samples = 4000;       ///< points z of the sampled lower bound (each with 2ⁿ + 8 w's)
   unsigned seed = 1;
+  AnalysisNorm analysis = AnalysisNorm::kDesign;
+  Matrix P_a;                 ///< kGiven: P_a ≻ 0 with HP_a + P_aH ≻ 0 (HomogeneousNorm's checks)
+  int optimize_evaluations = 600;  ///< kOptimized: proxy evaluations of each NLopt stage
+  int optimize_samples = 300;      ///< kOptimized: points z of the proxy (fixed, from seed)
 };
 
 struct NumericCertificate {
@@ -61,6 +70,15 @@ struct NumericCertificate {
   long boxes_total = 0;  ///< over the whole search
   int bb_runs = 0;       ///< branch-and-bound runs of the search
   double seconds = 0;
+  /// The analysis norm W = V_{P_a} of r*, x_max, N: "design" (P_a = P), "given" or "optimized".
+  std::string analysis = "design";
+  Matrix P_a;
+  /// Sampled max of dW/dt on {W = r} as r → ∞ (ω = ε = 0, the floor free, d = ±d̄) for P_a and
+  /// for P: < 0 is necessary for any certificate; the proxy's ultimate max |x| for both.
+  double margin_sampled = 0, margin_design = 0;
+  double proxy_x = 0, proxy_x_design = 0;
+  int optimize_evaluations = 0;  ///< proxy evaluations spent choosing P_a
+  double optimize_seconds = 0;
 };
 
 /// Throws InputError (message naming the parameter) on sizes, P (HomogeneousNorm's checks),
@@ -85,6 +103,21 @@ Range enclose_norm(const Matrix& P, const Vector& lo, const Vector& hi);
 /// A rigorous upper bound of ū = sup{V(z + ω) : V(z) ≤ 1, |ω_i| ≤ omega_i}: the smallest s found
 /// with {V ≤ 1} + box ⊂ {V ≤ s}, checked on support functions by branch and bound.
 double sum_norm_sup(const Matrix& P, const Vector& omega);
+/// The same over {V_{P_a} ≤ 1} + box: sup{V_P(z + ω) : zᵀP_a z ≤ 1, |ω_i| ≤ omega_i} (upper
+/// bound), and a lower bound of inf{V_P(z + ω) : zᵀP_a z = 1} (0 when none found).
+double sum_norm_sup(const Matrix& P, const Matrix& P_a, const Vector& omega);
+double sum_norm_inf(const Matrix& P, const Matrix& P_a, const Vector& omega);
+
+/// The analysis path's numerator on {W = r} at z (zᵀP_a z = 1) for the point (ω, σ = Ψ/r):
+/// N = 2zᵀP_a[Az + b(K D(σ⁻¹)(z + ω) + d) + ε] with the worst d and ε (double arithmetic), and
+/// the upper end of its interval enclosure over a box of z = T t, σ, ω in its box, where T is
+/// `coordinates_a` (TᵀP_aT ≈ I).
+double numerator_point_a(const Vector& K, const Matrix& P_a, const Vector& z, const Vector& omega,
+                         double sigma, const Vector& eps_bar, double d_bar);
+Matrix coordinates_a(const Vector& K, const Matrix& P, const Matrix& P_a);
+double numerator_upper_a(const Vector& K, const Matrix& P, const Matrix& P_a, const Vector& t_lo,
+                         const Vector& t_hi, double sigma_lo, double sigma_hi,
+                         const Vector& omega_bar, const Vector& eps_bar, double d_bar);
 
 /// The coordinates z = T t of the branch and bound (TᵀPT ≈ I, Tᵀ(PA_cl + A_clᵀP)T ≈ diagonal).
 Matrix coordinates(const Vector& K, const Matrix& P);
