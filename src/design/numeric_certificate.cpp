@@ -527,6 +527,7 @@ struct ProblemA {
   Inverse inv;      // of P_a
   double t_bound = 1.0;
   double u_max = kInf;  // ≥ √(K P⁻¹ Kᵀ) ≥ |K D(v/σ) ẑ| for ẑᵀPẑ = 1, v/σ ≤ 1
+  double den_lo = 0, den_hi = kInf;  // ẑᵀ(HP + PH)ẑ ∈ [den_lo, den_hi] on ẑᵀPẑ = 1
   const HomogeneousNorm* norm = nullptr;  // V_P
 };
 
@@ -583,6 +584,29 @@ void setup_coordinates_a(ProblemA& p, double sigma0) {
     for (int j = 0; j < n; ++j) kxk += I(p.K[i]) * ip.X(i, j) * p.K[j];
   }
   p.u_max = up(boost::numeric::sqrt(kxk + k2 * ip.kappa)) * (1.0 + 1e-12);
+  // The generalized eigenvalues of (HP + PH, P), certified by interval Cholesky.
+  Matrix HPd(n, n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) HPd(i, j) = ((n - i) + (n - j)) * p.P(i, j);
+  const Vector ev =
+      Eigen::GeneralizedSelfAdjointEigenSolver<Matrix>(HPd, p.P, Eigen::EigenvaluesOnly)
+          .eigenvalues();
+  for (int side = 0; side < 2; ++side) {
+    double mu = side == 0 ? ev.minCoeff() * (1.0 - 1e-6) : ev.maxCoeff() * (1.0 + 1e-6);
+    for (int attempt = 0; attempt < 4; ++attempt) {
+      IMat M;
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+          const I hp = I(p.P(i, j)) * static_cast<double>((n - i) + (n - j));
+          M[i][j] = side == 0 ? hp - mu * I(p.P(i, j)) : mu * I(p.P(i, j)) - hp;
+        }
+      if (interval_positive_definite(M, n)) {
+        (side == 0 ? p.den_lo : p.den_hi) = mu;
+        break;
+      }
+      mu *= side == 0 ? 1.0 - 1e-4 * std::pow(10.0, attempt) : 1.0 + 1e-4 * std::pow(10.0, attempt);
+    }
+  }
 }
 
 // σ^{-(n−i)}, i = 0…n−1, for σ > 0.
@@ -630,7 +654,8 @@ double numerator_a_upper(const ProblemA& p, const std::array<I, kMaxCertOrder>& 
     }
     IMat M;
     for (int j = 0; j < n; ++j)
-      for (int k = 0; k < n; ++k) M[j][k] = p.SA[j][k] + p.PaT[n - 1][j] * bv[k] + p.PaT[n - 1][k] * bv[j];
+      for (int k = 0; k < n; ++k)
+        M[j][k] = p.SA[j][k] + p.PaT[n - 1][j] * bv[k] + p.PaT[n - 1][k] * bv[j];
     best = up(quad(M, t, n) + 2.0 * I(mag(g)) * wterm + rest);
     if (u.lower() > U.lower()) U = I(u.lower(), U.upper());
     if (u.upper() < U.upper()) U = I(U.lower(), u.upper());
@@ -695,7 +720,20 @@ I norm_q_t(const ProblemA& p, const std::array<I, kMaxCertOrder>& t, const Vecto
       for (int i = 0; i < n; ++i) m += p.T(i, a) * PsT[i][b];
       Ms[a][b] = Ms[b][a] = m;
     }
-  I q = quad(Ms, t, n);
+  // Centred at the box's midpoint t_c, h = t − t_c: Q = t_cᵀMt_c + 2(Mt_c)ᵀh + hᵀMh (the
+  // linear term exact per component; P_s is ill-conditioned in these coordinates).
+  std::array<I, kMaxCertOrder> tc, h;
+  for (int i = 0; i < n; ++i) {
+    const double c = 0.5 * (t[i].lower() + t[i].upper());
+    tc[i] = I(c);
+    h[i] = t[i] - c;
+  }
+  I q = quad(Ms, tc, n) + quad(Ms, h, n);
+  for (int a = 0; a < n; ++a) {
+    I mt(0.0);
+    for (int b = 0; b < n; ++b) mt += Ms[a][b] * tc[b];
+    q += 2.0 * mt * h[a];
+  }
   if (omega.maxCoeff() > 0.0) {
     std::array<I, kMaxCertOrder> W;
     for (int i = 0; i < n; ++i) {
@@ -763,6 +801,140 @@ bool contract_a(const ProblemA& p, const Level& L, Box& b) {
   return true;
 }
 
+// N_0(t, σ) = tᵀS_At + 2g(t)·Σ_i K_i σ^{-(n−i)} z_i and its partial derivatives over boxes.
+struct N0Parts {
+  I value, dsigma;
+  std::array<I, kMaxCertOrder> dt;
+};
+
+N0Parts n0_parts(const ProblemA& p, const std::array<I, kMaxCertOrder>& t, const I& sigma) {
+  const int n = p.n;
+  N0Parts r;
+  std::array<I, kMaxCertOrder> Z, sk, St;
+  I g(0.0);
+  for (int i = 0; i < n; ++i) {
+    I z(0.0), st(0.0);
+    for (int j = 0; j < n; ++j) z += p.T(i, j) * t[j], st += p.SA[i][j] * t[j];
+    Z[i] = z, St[i] = st;
+    g += p.PaT[n - 1][i] * t[i];
+  }
+  inverse_powers(sigma, n, sk);
+  I u(0.0), du(0.0);
+  for (int i = 0; i < n; ++i) {
+    u += (p.K[i] * sk[i]) * Z[i];
+    du -= ((n - i) * p.K[i]) * (sk[i] / sigma) * Z[i];
+  }
+  r.value = quad(p.SA, t, n) + 2.0 * g * u;
+  r.dsigma = 2.0 * g * du;
+  for (int j = 0; j < n; ++j) {
+    I kt(0.0);
+    for (int i = 0; i < n; ++i) kt += (p.K[i] * sk[i]) * p.T(i, j);
+    r.dt[j] = 2.0 * St[j] + 2.0 * p.PaT[n - 1][j] * u + 2.0 * g * kt;
+  }
+  return r;
+}
+
+// ∇_z V_P at z (= y) with V_P(y) ∈ Vr: implicit differentiation of Q(v, y) = 1,
+// ∇v = 2v D(v⁻¹)Pẑ / ẑᵀ(HP + PH)ẑ, ẑ = D(v⁻¹)y. False when the denominator is not certified > 0.
+bool norm_gradient(const ProblemA& p, const std::array<I, kMaxCertOrder>& Y, const I& Vr,
+                   std::array<I, kMaxCertOrder>& grad) {
+  const int n = p.n;
+  std::array<I, kMaxCertOrder> sk, zh;
+  inverse_powers(Vr, n, sk);
+  for (int i = 0; i < n; ++i) zh[i] = Y[i] * sk[i];
+  I den(0.0);
+  for (int i = 0; i < n; ++i) {
+    I pz(0.0);
+    for (int j = 0; j < n; ++j) pz += p.P(i, j) * zh[j];
+    grad[i] = 2.0 * Vr * sk[i] * pz;
+  }
+  for (int i = 0; i < n; ++i) {
+    den += ((n - i) + (n - i)) * p.P(i, i) * boost::numeric::square(zh[i]);
+    for (int j = i + 1; j < n; ++j)
+      den += (2.0 * ((n - i) + (n - j)) * p.P(i, j)) * (zh[i] * zh[j]);
+  }
+  // At each point ẑᵀPẑ = 1 exactly, so den ∈ [den_lo, den_hi] too.
+  den = boost::numeric::intersect(den, I(p.den_lo, p.den_hi));
+  if (is_empty(den) || !(den.lower() > 0.0)) return false;
+  for (int i = 0; i < n; ++i) grad[i] /= den;
+  return true;
+}
+
+// The centred (mean-value) form of N_a's upper bound over the box: with φ(t) = N_0(t, v₀(t)),
+// v₀ = V_P(Tt) (the loop on the manifold σ = v, where the large gains cancel),
+//   N_a ≤ φ(t_c) + Σ_j ∇φ_j(box)(t_j − t_cj) + ∂_σN_0·(σ − v₀) + ω, d and ε terms,
+// ∇φ = ∂_tN_0 + ∂_σN_0 ∇_t v₀, σ − v₀ ∈ [−L, L + max(0, f_hi − v_lo)], L = Σ_i sup|∂_i V_P| ω̄_i.
+// Its overestimation is second order in the box width (the plain form's is first order, with the
+// gains' large constant). +inf when a piece cannot be enclosed.
+double numerator_a_centred(const ProblemA& p, const Level& L, const Box& b, double d_bar) {
+  const int n = p.n;
+  const int iv = n + 1;
+  if (!(b.lo[iv] > 0.0) || !std::isfinite(b.hi[iv])) return kInf;
+  std::array<I, kMaxCertOrder> t, tc, Y, Z, gz, gY;
+  double tcd[kMaxCertOrder];
+  for (int i = 0; i < n; ++i) {
+    t[i] = I(b.lo[i], b.hi[i]);
+    tcd[i] = 0.5 * (b.lo[i] + b.hi[i]);
+    tc[i] = I(tcd[i]);
+  }
+  for (int i = 0; i < n; ++i) {
+    I z(0.0);
+    for (int j = 0; j < n; ++j) z += p.T(i, j) * t[j];
+    Z[i] = z;
+    Y[i] = z + I(-L.omega[i], L.omega[i]);
+  }
+  // v₀(t_c): the double value, verified by Q on both sides.
+  Vector zc(n);
+  for (int i = 0; i < n; ++i) {
+    zc[i] = 0;
+    for (int j = 0; j < n; ++j) zc[i] += p.T(i, j) * tcd[j];
+  }
+  const double vd = (*p.norm)(zc);
+  if (!(vd > 0.0) || !std::isfinite(vd)) return kInf;
+  const Vector none = Vector::Zero(n);
+  I Vc;
+  bool ok = false;
+  for (double e = 1e-12; e < 1e-3 && !ok; e *= 100.0) {
+    const double lo = vd * (1.0 - e), hi = vd * (1.0 + e);
+    if (norm_q_t(p, tc, none, hi).upper() <= 1.0 && norm_q_t(p, tc, none, lo).lower() > 1.0)
+      Vc = I(lo, hi), ok = true;
+  }
+  if (!ok) return kInf;
+  const I Vb(b.lo[iv], b.hi[iv]);  // ⊇ v₀ over the box (ω = 0 is admissible)
+  if (!norm_gradient(p, Z, Vb, gz) || !norm_gradient(p, Y, Vb, gY)) return kInf;
+  const N0Parts c = n0_parts(p, tc, Vc);
+  const N0Parts B = n0_parts(p, t, Vb);
+  I phi = c.value;
+  for (int j = 0; j < n; ++j) {
+    I gv(0.0);
+    for (int i = 0; i < n; ++i) gv += p.T(i, j) * gz[i];
+    phi += (B.dt[j] + B.dsigma * gv) * (t[j] - tcd[j]);
+  }
+  // σ − v₀ and ∂_σN_0 over σ's and v₀'s hull.
+  I Lw(0.0);
+  for (int i = 0; i < n; ++i) Lw += I(mag(gY[i])) * L.omega[i];
+  const double floor_gap = std::max(0.0, up(I(L.f_hi) - b.lo[iv]));
+  const I Delta(-up(Lw), up(Lw + floor_gap));
+  const I Xi(std::min(b.lo[n], b.lo[iv]), std::max(b.hi[n], b.hi[iv]));
+  const I Sg(b.lo[n], b.hi[n]);
+  const N0Parts X = n0_parts(p, t, Xi);
+  I g(0.0);
+  std::array<I, kMaxCertOrder> Pz, sk;
+  for (int i = 0; i < n; ++i) {
+    I s(0.0);
+    for (int j = 0; j < n; ++j) s += p.PaT[i][j] * t[j];
+    Pz[i] = s;
+  }
+  g = Pz[n - 1];
+  inverse_powers(Sg, n, sk);
+  I wterm(0.0);
+  for (int i = 0; i < n; ++i) wterm += std::abs(p.K[i]) * I(up(sk[i])) * L.omega[i];
+  I N = phi + X.dsigma * Delta + 2.0 * I(mag(g)) * (wterm + d_bar);
+  for (int i = 0; i < n; ++i)
+    if (L.eps[i] != 0.0) N += 2.0 * I(mag(Pz[i])) * L.eps[i];
+  return up(N);
+}
+
 // A point of the box with N_a ≥ 0 (double arithmetic): its centre on zᵀP_a z = 1, ω = 0 and the
 // corner that pushes u towards sign(g), σ ∈ {v, max(v, f_hi)}.
 bool box_counterexample_a(const ProblemA& p, const Level& L, const Box& b, double d_bar) {
@@ -782,7 +954,8 @@ bool box_counterexample_a(const ProblemA& p, const Level& L, const Box& b, doubl
 
 BbResult branch_and_bound_a(const ProblemA& p, const Level& L, double d_bar, long budget) {
   const int n = p.n;
-  const int dim = std::getenv("NC_SPLIT_SIGMA") ? n + 1 : n;
+  // σ is split only when the floor is active (σ ∈ [v, f]); on σ = v the centred form follows v.
+  const int dim = L.f_hi > L.v_lo ? n + 1 : n;
   BbResult res;
   Box b0;
   for (int i = 0; i < n; ++i) b0.lo[i] = -p.t_bound, b0.hi[i] = p.t_bound;
@@ -806,15 +979,17 @@ BbResult branch_and_bound_a(const ProblemA& p, const Level& L, double d_bar, lon
         for (int i = 0; i < n + 2; ++i) std::fprintf(stderr, "[%.9g, %.9g] ", b.lo[i], b.hi[i]);
         std::array<I, kMaxCertOrder> t;
         for (int i = 0; i < n; ++i) t[i] = I(b.lo[i], b.hi[i]);
-        std::fprintf(stderr, "N=%g\n",
-                     numerator_a_upper(p, t, I(b.lo[n], b.hi[n]), L.omega, L.eps, d_bar));
+        std::fprintf(stderr, "N=%g centred=%g\n",
+                     numerator_a_upper(p, t, I(b.lo[n], b.hi[n]), L.omega, L.eps, d_bar),
+                     numerator_a_centred(p, L, b, d_bar));
       }
       return res;
     }
     if (!contract_a(p, L, b)) continue;
     std::array<I, kMaxCertOrder> t;
     for (int i = 0; i < n; ++i) t[i] = I(b.lo[i], b.hi[i]);
-    const double N = numerator_a_upper(p, t, I(b.lo[n], b.hi[n]), L.omega, L.eps, d_bar);
+    double N = numerator_a_upper(p, t, I(b.lo[n], b.hi[n]), L.omega, L.eps, d_bar);
+    if (!(N < 0.0)) N = std::min(N, numerator_a_centred(p, L, b, d_bar));
     if (N < 0.0) {
       res.N_upper = std::max(res.N_upper, N);
       continue;
@@ -1029,8 +1204,8 @@ struct Proxy {
     const double zero[kMaxCertOrder] = {};
     val.margin = -kInf;
     for (std::size_t k = 0; k < s.size(); ++k)
-      val.margin = std::max(
-          val.margin, point_value_a(p, Z[k].data(), zero, eps_inf, f_inf, o.d_sup) / den[k]);
+      val.margin = std::max(val.margin,
+                            point_value_a(p, Z[k].data(), zero, eps_inf, f_inf, o.d_sup) / den[k]);
     if (!(val.margin < 0.0)) {
       val.J = 100.0 + std::min(val.margin, 1e3);
       return val;
@@ -1081,8 +1256,10 @@ struct Proxy {
     Matrix DXD(n, n);
     for (int i = 0; i < n; ++i)
       for (int j = 0; j < n; ++j) DXD(i, j) = std::pow(hi, n - i) * X(i, j) * std::pow(hi, n - j);
-    val.x_norm = std::sqrt(std::max(
-        0.0, Eigen::SelfAdjointEigenSolver<Matrix>(DXD, Eigen::EigenvaluesOnly).eigenvalues().maxCoeff()));
+    val.x_norm =
+        std::sqrt(std::max(0.0, Eigen::SelfAdjointEigenSolver<Matrix>(DXD, Eigen::EigenvaluesOnly)
+                                    .eigenvalues()
+                                    .maxCoeff()));
     val.J = std::log(val.x_norm);
     return val;
   }
@@ -1098,7 +1275,8 @@ struct Choice {
 
 // P_a = S L Lᵀ S, S = diag(√P_ii), L lower triangular (the entries scaled to O(1)); the start is
 // P itself, so the result is P unless the proxy finds better.
-Choice choose_analysis_matrix(const Vector& K, const Matrix& P, const NumericCertificateOptions& o) {
+Choice choose_analysis_matrix(const Vector& K, const Matrix& P,
+                              const NumericCertificateOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   const int n = static_cast<int>(P.rows());
   const HomogeneousNorm norm(P);
@@ -1463,6 +1641,27 @@ ProblemA make_problem_a(const Vector& K, const Matrix& P, const Matrix& P_a) {
 
 Matrix coordinates_a(const Vector& K, const Matrix& P, const Matrix& P_a) {
   return make_problem_a(K, P, P_a).T;
+}
+
+double numerator_upper_a_centred(const Vector& K, const Matrix& P, const Matrix& P_a,
+                                 const Vector& t_lo, const Vector& t_hi, const Vector& omega_bar,
+                                 const Vector& eps_bar, double d_bar, double f_hi) {
+  ProblemA p = make_problem_a(K, P, P_a);
+  const HomogeneousNorm norm(P);
+  p.norm = &norm;
+  const int n = p.n;
+  Level L;
+  L.omega = omega_bar, L.eps = eps_bar, L.f_hi = f_hi;
+  L.v_lo = sum_norm_bound_base(P, P_a, omega_bar, false);
+  L.v_hi = sum_norm_bound_base(P, P_a, omega_bar, true);
+  Box b;
+  for (int i = 0; i < n; ++i) b.lo[i] = t_lo[i], b.hi[i] = t_hi[i];
+  b.lo[n] = L.v_lo, b.hi[n] = std::max(L.v_hi, f_hi);
+  b.lo[n + 1] = L.v_lo, b.hi[n + 1] = L.v_hi;
+  // The branch and bound's contraction first (v's range over the box); no admissible point: -inf.
+  for (int k = 0; k < 8; ++k)
+    if (!contract_a(p, L, b)) return -kInf;
+  return numerator_a_centred(p, L, b, d_bar);
 }
 
 double numerator_upper_a(const Vector& K, const Matrix& P, const Matrix& P_a, const Vector& t_lo,

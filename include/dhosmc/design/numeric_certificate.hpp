@@ -47,7 +47,7 @@ struct NumericCertificateOptions {
   int samples = 4000;       ///< points z of the sampled lower bound (each with 2ⁿ + 8 w's)
   unsigned seed = 1;
   AnalysisNorm analysis = AnalysisNorm::kDesign;
-  Matrix P_a;                 ///< kGiven: P_a ≻ 0 with HP_a + P_aH ≻ 0 (HomogeneousNorm's checks)
+  Matrix P_a;  ///< kGiven: P_a ≻ 0 with HP_a + P_aH ≻ 0 (HomogeneousNorm's checks)
   int optimize_evaluations = 600;  ///< kOptimized: proxy evaluations of each NLopt stage
   int optimize_samples = 300;      ///< kOptimized: points z of the proxy (fixed, from seed)
 };
@@ -118,6 +118,12 @@ Matrix coordinates_a(const Vector& K, const Matrix& P, const Matrix& P_a);
 double numerator_upper_a(const Vector& K, const Matrix& P, const Matrix& P_a, const Vector& t_lo,
                          const Vector& t_hi, double sigma_lo, double sigma_hi,
                          const Vector& omega_bar, const Vector& eps_bar, double d_bar);
+/// The centred (mean-value) form the branch and bound uses where the plain one fails, over the
+/// box of t after the contraction (σ ∈ [v, max(v, f)], f ∈ [0, f_hi], v = V_P(z + ω)); −inf when
+/// the box holds no point of W's sphere, +inf when a piece cannot be enclosed.
+double numerator_upper_a_centred(const Vector& K, const Matrix& P, const Matrix& P_a,
+                                 const Vector& t_lo, const Vector& t_hi, const Vector& omega_bar,
+                                 const Vector& eps_bar, double d_bar, double f_hi);
 
 /// The coordinates z = T t of the branch and bound (TᵀPT ≈ I, Tᵀ(PA_cl + A_clᵀP)T ≈ diagonal).
 Matrix coordinates(const Vector& K, const Matrix& P);
