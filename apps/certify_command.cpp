@@ -28,6 +28,7 @@ struct CertifyArgs {
   std::string controller;
   double eta = 0, v_min = 0, d_sup = 0, r_max = 1e6, q = 0;
   std::vector<double> w_box, delta_box;
+  std::string analysis = "design";
 };
 
 // One value for every component or n values, each finite and >= 0.
@@ -78,6 +79,10 @@ int run_numeric(const CertifyArgs& a, bool have_chi, bool have_eta, bool have_vm
   if (!have_d) throw InputError("--d-sup is required with --numeric");
   o.d_sup = checked_number(a.d_sup, "--d-sup", NumberRange::non_negative());
   o.r_max = checked_number(a.r_max, "--r-max", NumberRange::positive());
+  if (a.analysis == "optimize")
+    o.analysis = AnalysisNorm::kOptimized;
+  else if (a.analysis != "design")
+    throw InputError("--analysis must be design or optimize, got \"" + a.analysis + "\"");
   const Design d = read_design_file(a.design_file);
   const int n = d.n > 0 ? d.n : static_cast<int>(d.P.rows());
   o.w_sup = component_sups(a.w_box, n, "--w-sup");
@@ -110,6 +115,16 @@ int run_numeric(const CertifyArgs& a, bool have_chi, bool have_eta, bool have_vm
   j["boxes"] = c.boxes;
   j["boxes_total"] = c.boxes_total;
   j["bb_runs"] = c.bb_runs;
+  j["analysis"] = c.analysis;
+  std::vector<std::vector<double>> pa(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i)
+    for (int k = 0; k < n; ++k) pa[static_cast<std::size_t>(i)].push_back(c.P_a(i, k));
+  j["P_a"] = pa;
+  if (o.analysis == AnalysisNorm::kOptimized) {
+    j["margin_sampled"] = c.margin_sampled;
+    j["margin_design"] = c.margin_design;
+    j["optimize_evaluations"] = c.optimize_evaluations;
+  }
   write_output(a.out, j.dump(2) + "\n", numeric_certificate_summary(c));
   return 0;
 }
@@ -145,6 +160,10 @@ void register_certify(CLI::App& app, Action& run) {
   CLI::Option* vmin_opt =
       cert->add_option("--v-min", args->v_min, "with --numeric hosmc: V_min >= 0 (default 0)");
   CLI::Option* dsup_opt = cert->add_option("--d-sup", args->d_sup, "with --numeric: sup |d|");
+  CLI::Option* an_opt =
+      cert->add_option("--analysis", args->analysis,
+                       "with --numeric: the analysis norm W = V_{P_a}: design (P_a = P, default) | "
+                       "optimize (P_a chosen by a sampled proxy, P kept when it is as good)");
   cert->add_option("--r-max", args->r_max,
                    "with --numeric: the largest level searched (default 1e6)");
   cert->add_option("--q", args->q,
@@ -152,7 +171,8 @@ void register_certify(CLI::App& app, Action& run) {
   CLI::Option* cu_opt =
       cert->add_option("--u-max", args->u_max,
                        "fail (exit 3, nothing written) when the a-priori control bound exceeds U");
-  cert->callback([args, d_opt, w_opt, ds_opt, cu_opt, chi_opt, eta_opt, vmin_opt, dsup_opt, &run] {
+  cert->callback([args, d_opt, w_opt, ds_opt, cu_opt, chi_opt, eta_opt, vmin_opt, dsup_opt, an_opt,
+                  &run] {
     if (args->numeric) {
       run = [args, have_chi = chi_opt->count() > 0, have_eta = eta_opt->count() > 0,
              have_vmin = vmin_opt->count() > 0, have_w = w_opt->count() > 0,
@@ -164,6 +184,7 @@ void register_certify(CLI::App& app, Action& run) {
     if (chi_opt->count() == 0) throw CLI::RequiredError("--chi");
     if (!args->controller.empty() || eta_opt->count() || vmin_opt->count() || dsup_opt->count())
       throw CLI::ValidationError("--controller/--eta/--v-min/--d-sup", "need --numeric");
+    if (an_opt->count()) throw CLI::ValidationError("--analysis", "needs --numeric");
     if (args->w_box.size() > 1 || args->delta_box.size() > 1)
       throw CLI::ValidationError("--w-sup/--delta-sup",
                                  "take one number (Euclidean) without --numeric");

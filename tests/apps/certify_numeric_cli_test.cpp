@@ -39,6 +39,7 @@ TEST(CertifyNumericCli, BadInputExits2NamingTheOptionAndWritesNothing) {
       {{"--controller", "hosmc", "--v-min", "-1"}, "--v-min"},
       {{"--controller", "hosmc", "--w-sup", "0.1,0.1,0.1"}, "--w-sup"},
       {{"--controller", "hosmc", "--d-sup", "-0.5"}, "--d-sup"},
+      {{"--controller", "hosmc", "--analysis", "lyapunov"}, "--analysis"},
   };
   for (const Case& c : cases) {
     std::vector<std::string> args = ok;
@@ -54,6 +55,12 @@ TEST(CertifyNumericCli, BadInputExits2NamingTheOptionAndWritesNothing) {
                          dir);
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("--d-sup"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(out));
+  // --analysis is the numeric certificate's.
+  const auto a =
+      run_cli({"certify", d, "--chi", "1.1", "--analysis", "optimize", "--out", out}, dir);
+  EXPECT_EQ(a.code, 2);
+  EXPECT_NE(a.err.find("--analysis"), std::string::npos) << a.err;
   EXPECT_FALSE(std::filesystem::exists(out));
 }
 
@@ -83,6 +90,8 @@ TEST(CertifyNumericCli, CertifiedRunWritesTheJson) {
   EXPECT_LE(j["r_lower"].get<double>(), j["r_star"].get<double>());
   EXPECT_LT(j["N_upper"].get<double>(), 0.0);
   EXPECT_EQ(j["x_max"].size(), 2u);
+  EXPECT_EQ(j["analysis"], "design");  // P_a = P by default, reported
+  EXPECT_EQ(j["P_a"].size(), 2u);
   EXPECT_NE(r.out.find("numeric certificate"), std::string::npos);
 }
 
