@@ -1173,6 +1173,7 @@ struct Proxy {
   struct Value {
     bool feasible = false;
     double margin = kInf, r_s = kInf, x_norm = kInf, J = 1e6;
+    double spread = kInf;  // log(max/min of V_P on W's sampled sphere): the enclosures' cost
   };
 
   Value operator()(const Matrix& Pa) {
@@ -1191,12 +1192,14 @@ struct Proxy {
     const Matrix U = llt.matrixU();
     std::vector<Vector> Z(s.size());
     std::vector<double> den(s.size());
-    double vmax = 0;
+    double vmax = 0, vmin = kInf;
     for (std::size_t k = 0; k < s.size(); ++k) {
       Z[k] = U.triangularView<Eigen::Upper>().solve(s[k]);
       den[k] = Z[k].dot(HP * Z[k]);
-      vmax = std::max(vmax, norm(Z[k]));
+      const double vk = norm(Z[k]);
+      vmax = std::max(vmax, vk), vmin = std::min(vmin, vk);
     }
+    val.spread = std::log(vmax / vmin);
     const bool ilf = o.controller == NumericController::kHosmc;
     Vector eps_inf = Vector::Zero(n);
     eps_inf[n - 1] = o.delta_sup[n - 1];
@@ -1265,6 +1268,8 @@ struct Proxy {
   }
 };
 
+constexpr double kSpreadWeight = 0.25;
+
 struct Choice {
   Matrix Pa;
   bool optimized = false;
@@ -1326,7 +1331,8 @@ Choice choose_analysis_matrix(const Vector& K, const Matrix& P,
         [](unsigned m, const double* xx, double*, void* data) {
           const Objective& ob = *static_cast<const Objective*>(data);
           const Proxy::Value v = (*ob.proxy)((*ob.to_matrix)(std::vector<double>(xx, xx + m)));
-          if (ob.margin_stage) return v.J >= 1e6 ? 1e3 : v.margin;
+          // Stage 1 also keeps V_P's spread on W's sphere small (the enclosures widen with it).
+          if (ob.margin_stage) return v.J >= 1e6 ? 1e3 : v.margin + kSpreadWeight * v.spread;
           return v.margin > ob.margin_cap ? std::max(v.J, 50.0) + v.margin - ob.margin_cap : v.J;
         },
         &obj);
