@@ -1,22 +1,6 @@
 % Tests of the MEX gateway (run by CTest: octave-cli --path build/octave test_dhosmc.m).
-1;
-function check (cond, what)
-  if ! cond
-    error ('dhosmc_test:failed', 'FAILED: %s', what);
-  end
-  printf ('ok   %s\n', what);
-end
-
-function msg = error_of (f)
-  msg = '';
-  try
-    f ();
-  catch err
-    msg = [err.identifier ' ' err.message];
-  end
-end
-
 src = getenv ('DHOSMC_SOURCE_DIR');
+source (fullfile (src, 'octave', 'test_util.m'));  % check, error_of, table_case_failures, …
 paper = fullfile (src, 'examples', 'paper.toml');
 
 % Designs (reference gains: docs/paper-facts.md §1).
@@ -83,28 +67,9 @@ P = dhosmc_mex ('controller_parameters');
 check (any (strcmp ({P.key}, 'observer.order')) && any (strcmp ({P.key}, 'alpha')), ...
        'controller_parameters: the table');
 C = dhosmc_mex ('controller_parameter_cases');
-D2 = dhosmc_design_homogeneous (2, 2);
-failed = {};
-for i = 1:numel (C)
-  c = C(i);
-  p = c.params;
-  if isfield (p, 'design') && ischar (p.design)
-    p.design = D2;  % Octave's design value: a struct of dhosmc_design_*
-  end
-  T = (0:2)' * c.step;
-  msg = error_of (@() dhosmc_control (c.kind, p, T, repmat ([0.1 0.2], 3, 1)));
-  if isempty (c.error)
-    ok = isempty (msg);
-  else
-    ok = ! isempty (strfind (msg, c.error));
-  end
-  if ! ok
-    failed{end + 1} = sprintf ('%s: expected "%s", got "%s"', c.name, c.error, msg);
-  end
-end
-if ! isempty (failed)
-  printf ('%s\n', failed{:});
-end
+failed = table_case_failures (C, @(c, p) error_of (@() dhosmc_control (c.kind, p, (0:2)' * c.step, ...
+                                                                      repmat ([0.1 0.2], 3, 1))), ...
+                              false);
 check (isempty (failed) && numel (C) > 100, sprintf ('control: %d table cases', numel (C)));
 % simulate --format mat (libmatio) holds the same samples as dhosmc_simulate.
 cli = getenv ('DHOSMC_CLI');
@@ -141,35 +106,15 @@ o = C.controllers(5);
 check (strcmp (o.name, 'delayed-output') && isequal (size (o.xhat), [67 3]) && ...
        isempty (C.controllers(1).xhat) && ! isequal (o.xhat, o.y), 'simulate: xhat');
 if ! isempty (cli)
-  out = tempname ();
-  [st, txt] = system (sprintf ('"%s" simulate "%s" --out "%s" --no-figures --quiet --set %s --set %s', ...
-                               cli, compare, out, sets{:}));
-  check (st == 0, 'simulate compare.toml with the CLI');
-  same = true;
-  for i = 1:numel (C.controllers)
-    c = C.controllers(i);
-    data = dlmread (fullfile (out, [c.name '.csv']), ',', 1, 0);
-    % isequaln: V and Psi are NaN where a controller has none.
-    same = same && rows (data) == numel (c.t) && isequal (c.t, data(:, 1)) ...
-           && isequal (c.x, data(:, 2:4)) && isequal (c.y, data(:, 5:7)) ...
-           && isequal (c.u, data(:, 8)) && isequal (c.d, data(:, 9)) ...
-           && isequaln (c.V, data(:, 10)) && isequaln (c.Psi, data(:, 11));
-    if isempty (c.xhat)
-      same = same && columns (data) == 11;
-    else
-      same = same && columns (data) == 14 && isequaln (c.xhat, data(:, 12:14));
-    end
-  end
-  check (same, 'simulate: every and xhat as in the CLI''s CSV files');
-  [st, txt] = system (sprintf ('"%s" simulate "%s" --out "%s/mat" --format mat --quiet --set %s --set %s', ...
-                               cli, compare, out, sets{:}));
-  if st == 0
-    S = load (fullfile (out, 'mat', 'simulation.mat'));
-    check (isequal (S.controllers(5).xhat, o.xhat) && isempty (S.controllers(1).xhat) && ...
-           isequal (S.controllers(5).t, o.t), '--format mat: xhat and every as dhosmc_simulate');
-  end
-  confirm_recursive_rmdir (false);
-  rmdir (out, 's');
+  % isequaln: V and Psi are NaN where a controller has none.
+  layout = {'t', 1, @isequal; 'x', 2:4, @isequal; 'y', 5:7, @isequal; 'u', 8, @isequal; ...
+            'd', 9, @isequal; 'V', 10, @isequaln; 'Psi', 11, @isequaln; 'xhat', 12:14, @isequaln};
+  cli_outputs_match (cli, compare, sets, C, layout, ...
+                     @(S) isequal (S.controllers(5).xhat, o.xhat) && ...
+                          isempty (S.controllers(1).xhat) && isequal (S.controllers(5).t, o.t), ...
+                     {'simulate compare.toml with the CLI', ...
+                      'simulate: every and xhat as in the CLI''s CSV files', ...
+                      '--format mat: xhat and every as dhosmc_simulate'});
 end
 % A [reference] (dc_motor.toml): x_ref is the CSV's xref columns, in the struct and the MAT
 % file; a scenario without one has no x_ref field. kind = "lqr" is reported as "lqr".
@@ -185,30 +130,13 @@ check (isfield (M.controllers, 'x_ref') && isequal (size (M.controllers(4).x_ref
        max (abs (M.controllers(4).x_ref - [0.5 * sin(2 * t), cos(2 * t)])(:)) < 1e-15 && ...
        ! isfield (R.controllers, 'x_ref'), 'simulate: x_ref = (r, r'') only with a reference');
 if ! isempty (cli)
-  out = tempname ();
-  [st, txt] = system (sprintf ('"%s" simulate "%s" --out "%s" --no-figures --quiet --set %s', ...
-                               cli, motor, out, msets{:}));
-  check (st == 0, 'simulate dc_motor.toml with the CLI');
-  same = true;
-  for i = 1:numel (M.controllers)
-    c = M.controllers(i);
-    data = dlmread (fullfile (out, [c.name '.csv']), ',', 1, 0);
-    same = same && columns (data) == 11 && isequal (c.t, data(:, 1)) && ...
-           isequal (c.x, data(:, 2:3)) && isequal (c.x_ref, data(:, 10:11));
-  end
-  check (same, 'simulate: x_ref as in the CLI''s CSV files');
-  [st, txt] = system (sprintf ('"%s" simulate "%s" --out "%s/mat" --format mat --quiet --set %s', ...
-                               cli, motor, out, msets{:}));
-  if st == 0
-    S = load (fullfile (out, 'mat', 'simulation.mat'));
-    same = numel (S.controllers) == 4 && ! isfield (S.controllers, 'xhat');
-    for i = 1:4
-      same = same && strcmp (S.controllers(i).kind, M.controllers(i).kind) && ...
-             isequal (S.controllers(i).x_ref, M.controllers(i).x_ref);
-    end
-    check (same, '--format mat: x_ref and kind lqr as dhosmc_simulate');
-  end
-  confirm_recursive_rmdir (false);
-  rmdir (out, 's');
+  cli_outputs_match (cli, motor, msets, M, {'t', 1, @isequal; 'x', 2:3, @isequal; ...
+                                            'x_ref', 10:11, @isequal}, ...
+                     @(S) numel (S.controllers) == 4 && ! isfield (S.controllers, 'xhat') && ...
+                          isequal ({S.controllers.kind}, {M.controllers.kind}) && ...
+                          isequal ({S.controllers.x_ref}, {M.controllers.x_ref}), ...
+                     {'simulate dc_motor.toml with the CLI', ...
+                      'simulate: x_ref as in the CLI''s CSV files', ...
+                      '--format mat: x_ref and kind lqr as dhosmc_simulate'});
 end
 printf ('all octave tests passed\n');

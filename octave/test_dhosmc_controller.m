@@ -1,22 +1,6 @@
 % Tests of dhosmc_controller, the controller object (run by CTest: octave-cli --path build/octave
 % test_dhosmc_controller.m).
 1;
-function check (cond, what)
-  if ! cond
-    error ('dhosmc_test:failed', 'FAILED: %s', what);
-  end
-  printf ('ok   %s\n', what);
-end
-
-function msg = error_of (f)
-  msg = '';
-  try
-    f ();
-  catch err
-    msg = [err.identifier ' ' err.message];
-  end
-end
-
 % The outputs of c.step over the rows of Y at the times T, as the m-by-3 [u V psi].
 function S = run_object (c, T, Y)
   S = zeros (numel (T), 3);
@@ -30,11 +14,19 @@ function make_and_step (kind, p)
   c.step (0, [0.1 0.2]);
 end
 
+% A case of the controller table as an object of its order and step: the error it gives, or ''.
+function msg = case_message (c, p)
+  p.step = c.step;
+  p.n = c.n;
+  msg = error_of (@() make_and_step (c.kind, p));
+end
+
 function set_property (c, name)
   c.(name) = 2;
 end
 
 src = getenv ('DHOSMC_SOURCE_DIR');
+source (fullfile (src, 'octave', 'test_util.m'));  % check, error_of, table_case_failures
 paper = fullfile (src, 'examples', 'paper.toml');
 h = 5e-3;
 D = dhosmc_design_homogeneous (3, 2);
@@ -138,28 +130,7 @@ check (c.step (0, [1 0]) == -3, 'super-twisting: u = -k1 |sigma|^(1/2) sign(sigm
 % Bad parameters: every case of the controller table is accepted or refused with its message,
 % as by dhosmc_control and the scenario reader.
 C = dhosmc_mex ('controller_parameter_cases');
-D2 = dhosmc_design_homogeneous (2, 2);
-failed = {};
-for i = 1:numel (C)
-  p = C(i).params;
-  if isfield (p, 'design') && ischar (p.design)
-    p.design = D2;
-  end
-  p.step = C(i).step;
-  p.n = C(i).n;
-  msg = error_of (@() make_and_step (C(i).kind, p));
-  if isempty (C(i).error)
-    ok = isempty (msg);
-  else
-    ok = strncmp (msg, 'dhosmc:InputError', 17) && ! isempty (strfind (msg, C(i).error));
-  end
-  if ! ok
-    failed{end + 1} = sprintf ('%s: expected "%s", got "%s"', C(i).name, C(i).error, msg);
-  end
-end
-if ! isempty (failed)
-  printf ('%s\n', failed{:});
-end
+failed = table_case_failures (C, @case_message, true);
 check (isempty (failed) && numel (C) > 100, sprintf ('dhosmc_controller: %d table cases', ...
                                                      numel (C)));
 
