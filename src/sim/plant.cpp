@@ -288,12 +288,14 @@ void Plant::signals_to_chain(double d, const StateVector& delta, double& beta_d,
   to_chain(delta, delta_z);
 }
 
-double Plant::chain_disturbance(double t, const StateVector& x, const StateVector& z_meas,
-                                double u_command, double u_applied, double d,
-                                const StateVector& delta, double v) {
+bool Plant::sample_rhs(double t, const StateVector& x, const StateVector& z_meas, double u_command,
+                       double u_applied, double d, const StateVector& delta, double v,
+                       StateVector& xdot, double& d_eff) {
+  const bool ok = rhs(t, x, u_applied + d, delta, xdot);
   switch (kind_) {
     case PlantKind::kChain:
-      return u_applied == u_command ? d : d + (u_applied - u_command);
+      d_eff = u_applied == u_command ? d : d + (u_applied - u_command);
+      return ok;
     case PlantKind::kLinear: {
       double out = beta_ == 1.0 ? d : beta_ * d;
       if (u_applied != u_command) out += beta_ * (u_applied - u_command);
@@ -312,15 +314,15 @@ double Plant::chain_disturbance(double t, const StateVector& x, const StateVecto
       double td = 0.0;
       for (std::size_t m = 0; m < last.col.size(); ++m) td += last.val[m] * delta[last.col[m]];
       if (td != 0.0) out += td;
-      return out;
+      d_eff = out;
+      return ok;
     }
-    case PlantKind::kNormalForm: {
-      const double f = eval(*f_, t, x);
-      const double g = g_->Eval();
-      return f + g * (u_applied + d) + delta[n_ - 1] - v;
-    }
+    case PlantKind::kNormalForm:
+      // z = x: ż_n = ẋ_n, which rhs() just summed as f + g (u_applied + d) + δ_n.
+      d_eff = xdot[n_ - 1] - v;
+      return ok;
   }
-  return 0.0;
+  return false;
 }
 
 }  // namespace dhosmc

@@ -124,7 +124,7 @@ Simulator::Simulator(const SimulationSpec& spec, const Eigen::Ref<const Vector>&
   if (state_signals_) signals_.reserve(stages_);
   plant_->start(StateVector(x0));
   z_.assign(controllers_.size(), StateVector::Zero(n_));
-  for (StateVector* v : {&k1_, &k2_, &k3_, &k4_, &tmp_}) v->setZero(n_);
+  for (StateVector* v : {&xdot_, &k1_, &k2_, &k3_, &k4_, &tmp_}) v->setZero(n_);
 }
 
 Simulator::Simulator(const SimulationSpec& spec, const Eigen::Ref<const Vector>& x0,
@@ -193,19 +193,20 @@ void Simulator::stage_signals(int stage, const StateVector& x, double& d, StateV
   signals_.disturbances(stage, x, d, delta);
 }
 
-int Simulator::integrate_plant(StateVector& x, double u, double t) {
+int Simulator::integrate_plant(StateVector& x, double u, double t, const StateVector& xdot0) {
   const double hs = spec_.step / spec_.substeps;
   Plant& p = *plant_;
   double& d = sd_d_;
   StateVector& delta = sd_delta_;
   for (int j = 0; j < spec_.substeps; ++j) {
-    // Stage 0 is (t, x) with the sample's signals: its rhs is k1_ already (advance_plant).
+    // The first stage of substep j is (t_j, x): for j = 0 the sample's rhs, given.
+    const StateVector& k1 = j == 0 ? xdot0 : k1_;
     if (spec_.method == Method::kEuler) {
       if (j > 0) {
         stage_signals(j, x, d, delta);
         if (!p.rhs(stages_.at(t, j), x, u + d, delta, k1_)) return j;
       }
-      x += hs * k1_;
+      x += hs * k1;
       continue;
     }
     const int s = 2 * j;  // stages s (t_j), s+1 (t_j + hs/2), s+2 (t_j + hs)
@@ -214,7 +215,7 @@ int Simulator::integrate_plant(StateVector& x, double u, double t) {
       stage_signals(s, x, d, delta);
       if (!p.rhs(t0, x, u + d, delta, k1_)) return s;
     }
-    tmp_ = x + 0.5 * hs * k1_;
+    tmp_ = x + 0.5 * hs * k1;
     stage_signals(s + 1, tmp_, d, delta);
     if (!p.rhs(t1, tmp_, u + d, delta, k2_)) return s + 1;
     tmp_ = x + 0.5 * hs * k2_;
@@ -223,7 +224,7 @@ int Simulator::integrate_plant(StateVector& x, double u, double t) {
     tmp_ = x + hs * k3_;
     stage_signals(s + 2, tmp_, d, delta);
     if (!p.rhs(t2, tmp_, u + d, delta, k4_)) return s + 2;
-    x += (hs / 6.0) * (k1_ + 2.0 * k2_ + 2.0 * k3_ + k4_);
+    x += (hs / 6.0) * (k1 + 2.0 * k2_ + 2.0 * k3_ + k4_);
   }
   return -1;
 }
@@ -333,12 +334,8 @@ void Simulator::advance_plant(Observer& observer, int j, double t, bool last) {
     double& d = sd_d_;
     StateVector& delta = sd_delta_;
     stage_signals(0, x, d, delta);
-    // ẋ at the sample, stage 0 of the integration (k1_ is reused there).
-    g_ok = plant_->rhs(t, x, u + d, delta, k1_);
-    // Normal form: d_eff = f + g (u + d) + δ_n − v, which is k1_[n−1] − v (the same sum).
-    d_eff = plant_->kind() == PlantKind::kNormalForm
-                ? k1_[n_ - 1] - v
-                : plant_->chain_disturbance(t, x, z, u_command, u, d, delta, v);
+    // ẋ at the sample (stage 0 of the integration below) and d_eff from the same evaluation.
+    g_ok = plant_->sample_rhs(t, x, z, u_command, u, d, delta, v, xdot_, d_eff);
     if (linear) plant_->signals_to_chain(d, delta, beta_d, delta_chain_);
   }
   Sample sample{t,     x,   y_[j], input_ok ? u : std::numeric_limits<double>::quiet_NaN(),
@@ -361,7 +358,7 @@ void Simulator::advance_plant(Observer& observer, int j, double t, bool last) {
     status_[j].time = t;
     return;
   }
-  const int stage = integrate_plant(x, u, t);
+  const int stage = integrate_plant(x, u, t, xdot_);
   if (stage >= 0)
     return diverge(j, stages_.at(t, stage),
                    "plant.g reached 0 (changed sign or is not finite) during the integration");

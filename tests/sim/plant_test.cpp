@@ -177,16 +177,20 @@ TEST(Plant, RandomLinearPlantInClosedLoopIsTheChainMappedBack) {
 // The split of the signals a linear plant's samples carry, against T from the controller form
 // computed above: β d and T δ for δ in every channel and depending on the state, and the matched
 // part β d + (T δ)_n is the d_eff the chain sees (no noise, no actuator: nothing else enters).
-TEST(Plant, LinearPlantSamplesSplitTheSignalsInChainCoordinates) {
-  Matrix A(3, 3);
-  A << 0.5, -1.0, 0.2, 1.0, 0.0, 0.3, -0.4, 0.7, -1.0;
-  Vector b(3);
-  b << 0.3, -0.2, 1.1;
+// A third-order linear plant with a dense T, in its controller form (β = 1).
+PlantSpec dense_linear_plant() {
   PlantSpec p;
   p.kind = PlantKind::kLinear;
-  p.A = A;
-  p.b = b;
-  p.form = controller_form(A, b);
+  p.A.resize(3, 3);
+  p.A << 0.5, -1.0, 0.2, 1.0, 0.0, 0.3, -0.4, 0.7, -1.0;
+  p.b.resize(3);
+  p.b << 0.3, -0.2, 1.1;
+  p.form = controller_form(p.A, p.b);
+  return p;
+}
+
+TEST(Plant, LinearPlantSamplesSplitTheSignalsInChainCoordinates) {
+  const PlantSpec p = dense_linear_plant();
   const Matrix& T = p.form.T;
   ASSERT_GT((T - Matrix::Identity(3, 3)).norm(), 0.1);  // a dense T: the split is not trivial
   SignalSpec sig;
@@ -303,6 +307,142 @@ TEST(Plant, PendulumModelErrorIsTheMeasuredDisturbance) {
     biggest = std::max(biggest, std::abs(rows[k].d));
   }
   EXPECT_GT(biggest, 0.5);  // the model error is not small: the check is not vacuous
+}
+
+// Plant::sample_rhs against hand computations: ẋ is rhs() bit for bit and the formula of eq.
+// (LS), and d_eff = ż_n − v with ż = T ẋ (linear, v = aᵀz_meas + β u_command by the definition
+// of u_command) or ż_n = ẋ_n (normal form): for a dense T with β = 2 and a t-dependent f, g. The
+// plant keeps nothing between calls: the points in the reverse order give the same bits.
+TEST(Plant, SampleRhsIsTheRhsAndTheEffectiveDisturbanceOfOneEvaluation) {
+  struct Point {
+    double t, u_command, u_applied, d, v;
+    StateVector x, w, delta;
+  };
+  const std::vector<Point> points{
+      {0.0, 0.3, 0.3, 0.0, 0.4, test::vec({0.5, -0.3, 0.2}), test::vec({0, 0, 0}),
+       test::vec({0, 0, 0})},
+      {1.7, -2.5, -1.0, 0.35, -3.0, test::vec({-1.2, 0.8, 2.5}), test::vec({1e-2, -3e-3, 2e-2}),
+       test::vec({0.1, -0.2, 0.3})},
+      {4.2, 12.0, 10.0, -0.8, 7.5, test::vec({3.0, -4.0, 0.7}), test::vec({-0.2, 0.1, 0.05}),
+       test::vec({-0.4, 0.0, -0.15})},
+  };
+  PlantSpec lin = dense_linear_plant();
+  const Matrix A = lin.A;
+  const Vector b = lin.b;
+  lin.form.T *= 2.0;  // T b = 2 e_n: β = 2, a unchanged (T A T⁻¹ does not see the scale)
+  lin.form.T_inv *= 0.5;
+  lin.form.beta = 2.0;
+  PlantSpec nf;
+  nf.kind = PlantKind::kNormalForm;
+  nf.f = "9.81*sin(x1) - 0.2*x2*x3 + t";
+  nf.g = "1 + 0.5*cos(x1)*(1 + 0.1*t)";
+  for (const PlantSpec& ps : {lin, nf, PlantSpec{}}) {
+    Plant forward(ps, 3), backward(ps, 3), reference(ps, 3);
+    for (Plant* p : {&forward, &backward, &reference}) p->start(points[0].x);
+    std::vector<StateVector> xdot(points.size(), StateVector::Zero(3));
+    std::vector<double> d_eff(points.size());
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const Point& q = points[i];
+      StateVector z(3);
+      forward.to_chain(q.x + q.w, z);
+      ASSERT_TRUE(forward.sample_rhs(q.t, q.x, z, q.u_command, q.u_applied, q.d, q.delta, q.v,
+                                     xdot[i], d_eff[i]))
+          << to_string(ps.kind) << " " << i;
+      StateVector want(3);
+      ASSERT_TRUE(reference.rhs(q.t, q.x, q.u_applied + q.d, q.delta, want));
+      for (int k = 0; k < 3; ++k) EXPECT_TRUE(same_bits(xdot[i][k], want[k])) << i << " " << k;
+      const double scale = 1 + std::abs(q.v) + 10 * q.x.norm() + std::abs(q.u_applied);
+      if (ps.kind == PlantKind::kLinear) {
+        const Vector xd = A * Vector(q.x) + b * (q.u_applied + q.d) + Vector(q.delta);
+        for (int k = 0; k < 3; ++k) EXPECT_NEAR(xdot[i][k], xd[k], 1e-14 * scale);
+        const Matrix& T = lin.form.T;
+        const Vector& a = lin.form.a;
+        const Vector zm = T * Vector(q.x + q.w);
+        const double hand = 2.0 * q.d + 2.0 * (q.u_applied - q.u_command) +
+                            a.dot(T * Vector(q.x) - zm) + (T * Vector(q.delta))[2];
+        EXPECT_NEAR(d_eff[i], hand, 1e-13 * scale * T.norm()) << i;
+        // ż_n − v with v the one u_command realizes from the measurement.
+        const double v = a.dot(zm) + 2.0 * q.u_command;
+        EXPECT_NEAR(d_eff[i] + v, (T * xd)[2], 1e-12 * scale * T.norm()) << i;
+        if (i > 0) EXPECT_GT(std::abs(hand - 2.0 * q.d), 1e-3) << i;  // not d alone
+      } else if (ps.kind == PlantKind::kNormalForm) {
+        const double f = 9.81 * std::sin(q.x[0]) - 0.2 * q.x[1] * q.x[2] + q.t;
+        const double g = 1 + 0.5 * std::cos(q.x[0]) * (1 + 0.1 * q.t);
+        const double xd_n = f + g * (q.u_applied + q.d) + q.delta[2];
+        EXPECT_NEAR(xdot[i][2], xd_n, 1e-14 * scale);
+        EXPECT_NEAR(xdot[i][0], q.x[1] + q.delta[0], 1e-15 * scale);
+        EXPECT_NEAR(d_eff[i], xd_n - q.v, 1e-13 * scale) << i;
+      } else {
+        EXPECT_EQ(d_eff[i], q.d + (q.u_applied - q.u_command)) << i;
+        EXPECT_EQ(xdot[i][2], q.u_applied + q.d + q.delta[2]);
+      }
+    }
+    if (ps.kind == PlantKind::kChain) EXPECT_TRUE(same_bits(d_eff[0], points[0].d));  // u = u_c
+    for (std::size_t i = points.size(); i-- > 0;) {
+      const Point& q = points[i];
+      StateVector z(3), xd(3);
+      double de = 0.0;
+      backward.to_chain(q.x + q.w, z);
+      backward.sample_rhs(q.t, q.x, z, q.u_command, q.u_applied, q.d, q.delta, q.v, xd, de);
+      EXPECT_TRUE(same_bits(de, d_eff[i])) << to_string(ps.kind) << " " << i;
+      for (int k = 0; k < 3; ++k) EXPECT_TRUE(same_bits(xd[k], xdot[i][k]));
+    }
+  }
+}
+
+// Every substep of a sample on the general path: a normal-form plant whose f, g and d depend on
+// the state, u held over the sample, against RK4 and Euler written here (d at each stage's time
+// and state). The first stage of substep 0 is the sample's ẋ, the others are evaluated anew: a
+// stale or misplaced stage shows up as an O(h) error.
+TEST(Plant, SubstepsOfANormalFormPlantAreTheIndependentIntegrator) {
+  auto f = [](double x1, double x2) { return 9.81 * std::sin(x1) - 0.2 * x2; };
+  auto g = [](double x1) { return 1 + 0.5 * std::cos(x1); };
+  auto d = [](double x1, double t) { return 0.3 * std::sin(x1) + 0.2 * std::cos(5 * t); };
+  auto rhs = [&](double t, const Vector& x, double u) {
+    Vector xd(2);
+    xd << x[1] + 0.1 * std::cos(t), f(x[0], x[1]) + g(x[0]) * (u + d(x[0], t));
+    return xd;
+  };
+  for (Method method : {Method::kEuler, Method::kRk4}) {
+    SignalSpec sig;
+    sig.d = "0.3*sin(x1) + 0.2*cos(5*t)";
+    sig.delta = {"0.1*cos(t)", "0"};
+    SignalGenerator s(sig, 2, 1);
+    LinearFeedback c(test::vec<Vector>({-4.0, -4.0}));
+    SimulationSpec spec;
+    spec.step = 2e-2;
+    spec.duration = 2.0;
+    spec.method = method;
+    spec.substeps = 3;
+    Simulator sim(spec, test::vec<Vector>({0.8, -0.5}), s, {&c}, pendulum());
+    Rec r;
+    sim.run(r);
+    ASSERT_FALSE(sim.status()[0].diverged);
+    const auto& rows = r.loops[0];
+    ASSERT_EQ(rows.size(), 101u);
+    const double hs = spec.step / 3;
+    double worst = 0.0, moved = 0.0;
+    for (std::size_t k = 0; k + 1 < rows.size(); ++k) {
+      Vector x = rows[k].x;
+      const double u = rows[k].u, t = rows[k].t;
+      // d_eff = ẋ_2 − v at the sample (δ_2 = 0).
+      EXPECT_NEAR(rows[k].d, rhs(t, x, u)[1] - rows[k].v, 1e-12 * (1 + std::abs(rows[k].v)));
+      for (int j = 0; j < 3; ++j) {
+        const double tj = t + j * hs;
+        if (method == Method::kEuler) {
+          x += hs * rhs(tj, x, u);
+          continue;
+        }
+        const Vector k1 = rhs(tj, x, u), k2 = rhs(tj + hs / 2, x + hs / 2 * k1, u);
+        const Vector k3 = rhs(tj + hs / 2, x + hs / 2 * k2, u), k4 = rhs(tj + hs, x + hs * k3, u);
+        x += hs / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+      }
+      worst = std::max(worst, (x - rows[k + 1].x).norm() / (1 + x.norm()));
+      moved = std::max(moved, (rows[k + 1].x - rows[k].x).norm());
+    }
+    EXPECT_LT(worst, 1e-13) << (method == Method::kRk4 ? "rk4" : "euler");
+    EXPECT_GT(moved, 1e-2);  // the state moves by far more than the tolerance each sample
+  }
 }
 
 TEST(Plant, GReachingZeroIsReportedWithItsTime) {

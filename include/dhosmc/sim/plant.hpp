@@ -81,14 +81,18 @@ class Plant {
   /// through b) and delta_z = T δ (z = x for the chain and the normal form: β = 1, T = I).
   void signals_to_chain(double d, const StateVector& delta, double& beta_d,
                         StateVector& delta_z) const;
-  /// d_eff = ż_n − v at a sample: the matched disturbance the chain sees when the controller
+  /// The plant at a sample, from one evaluation of its right-hand side: xdot = ẋ at (t, x) with
+  /// the applied input u_applied + d and the mismatched δ (what rhs() gives, the integrator's
+  /// stage 0), and d_eff = ż_n − v, the matched disturbance the chain sees when the controller
   /// asked for v, measured z_meas = T y, was given u_applied (u_command the input for v) and the
   /// plant has the true x, d and δ. Linear: β d + β (u_applied − u_command) + aᵀ(T x − z_meas) +
   /// (T δ)_n, each term added only when it is not structurally zero (so the chain's own A, b
-  /// give d itself, bit for bit). Normal form: f(x, t) + g(x, t)(u_applied + d) + δ_n − v.
-  double chain_disturbance(double t, const StateVector& x, const StateVector& z_meas,
-                           double u_command, double u_applied, double d, const StateVector& delta,
-                           double v);
+  /// give d itself, bit for bit); chain: d + (u_applied − u_command); normal form: ẋ_n − v =
+  /// f(x, t) + g(x, t)(u_applied + d) + δ_n − v, the last entry of xdot. Returns what rhs()
+  /// returns (false: g = 0 at the sample).
+  bool sample_rhs(double t, const StateVector& x, const StateVector& z_meas, double u_command,
+                  double u_applied, double d, const StateVector& delta, double v, StateVector& xdot,
+                  double& d_eff);
 
  private:
   struct Sparse {  // the nonzero entries of a row, so that structural zeros add no -0.0 + 0.0

@@ -153,9 +153,10 @@ class Simulator {
   void sample(std::vector<detail::NormJob>& jobs);
   bool advance(Observer& observer);
   void integrate(StateVector& x, double u) const;
-  /// integrate() for a linear or normal-form plant; the stage index at which g = 0, or −1.
-  /// k1_ must hold the rhs at (t, x) with the stage-0 signals (advance_plant computed it).
-  int integrate_plant(StateVector& x, double u, double t);
+  /// integrate() for a linear or normal-form plant from (t, x) with u held; xdot0 is its first
+  /// stage, ẋ at (t, x) with u and the signals of stage 0 (the sample's Plant::sample_rhs).
+  /// The stage index at which g = 0, or −1.
+  int integrate_plant(StateVector& x, double u, double t, const StateVector& xdot0);
   void stage_signals(int stage, const StateVector& x, double& d, StateVector& delta);
   void advance_plant(Observer& observer, int loop, double t, bool last);
   void diverge(int loop, double t, const char* what);
@@ -176,6 +177,7 @@ class Simulator {
   std::vector<detail::NormJob> jobs_;    // the norms of the current sample
   std::unique_ptr<Plant> plant_;         // null: the chain, today's code path
   std::vector<StateVector> z_;           // per loop: the chain coordinates of y (plant_ only)
+  StateVector xdot_;                     // ẋ at the sample (advance_plant)
   StateVector k1_, k2_, k3_, k4_, tmp_;  // integrate_plant's stages
   LoopHardware hardware_;
   std::vector<Actuator> actuators_;  // per loop (general path only)
