@@ -211,7 +211,7 @@ void controller_figure(std::ostream& gp, const Figures& f, std::size_t i,
     if (split) {
       gp << plot::range("y", f.diverged(i) ? plot::padded(f.runs[i].x[p].lo, f.runs[i].x[p].hi)
                                            : x_ranges[p])
-         << short_ylabel("x" + plot::subscript(p + 1)) << "plot " << csv << " using 1:" << 2 + p
+         << short_ylabel('x' + plot::subscript(p + 1)) << "plot " << csv << " using 1:" << 2 + p
          << " with lines lw 1.5 lc rgb '" << color << "' notitle";
       if (f.runs[i].estimates)
         gp << ", " << csv << " using 1:" << 2 * n + 6 + p
@@ -224,7 +224,7 @@ void controller_figure(std::ostream& gp, const Figures& f, std::size_t i,
       gp << "set autoscale y\n" << short_ylabel("x") << "set key top right horizontal\nplot ";
       for (int j = 0; j < n; ++j)
         gp << (j ? ", " : "") << csv << " using 1:" << 2 + j << " with lines lw 1.2 lc rgb '"
-           << plot::color(j) << "' title " << quoted("x" + plot::subscript(j + 1));
+           << plot::color(j) << "' title " << quoted('x' + plot::subscript(j + 1));
       gp << "\n";
     }
     if (p == 0) gp << "unset label\n";

@@ -270,7 +270,7 @@ void OutputDirectory::commit() {
   if (errno != EINVAL && errno != ENOSYS && errno != ENOTSUP)
     throw io_error("replace", target_, errno);
   const fs::path old =
-      parent_ / ("." + target_.filename().string() + ".old-" + std::to_string(::getpid()));
+      parent_ / ('.' + target_.filename().string() + ".old-" + std::to_string(::getpid()));
   checked_rename(target_, old);
   try {
     checked_rename(tmp_, target_);

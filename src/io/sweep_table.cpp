@@ -83,7 +83,7 @@ namespace {
 
 std::string table_header(const SweepSpec& spec, const Scenario& s) {
   std::string h = "run,point,seed_index,seed";
-  for (const auto& a : spec.axes) h += "," + csv::field(a.key);
+  for (const auto& a : spec.axes) h += ',' + csv::field(a.key);
   h += ",controller,kind,diverged";
   for (const auto& m : metric_names(s.order)) h += "," + m;
   return h;
@@ -164,12 +164,12 @@ std::string sweep_rows(const SweepSpec& spec, const Scenario& s, const SweepRun&
                        std::to_string(run.seed_index) + "," + std::to_string(run.seed);
   const auto c = point_coordinates(spec, run.point);
   for (std::size_t i = 0; i < spec.axes.size(); ++i)
-    prefix += "," + csv::field(spec.axes[i].values[c[i]]);
+    prefix += ',' + csv::field(spec.axes[i].values[c[i]]);
   std::string out;
   for (std::size_t j = 0; j < s.controllers.size(); ++j) {
     out += prefix + "," + s.controllers[j].name + "," + kind_name(s.controllers[j]) + "," +
            (run.status[j].diverged ? "1" : "0");
-    for (double v : metric_values(run.metrics[j])) out += "," + csv::number_text(v);
+    for (double v : metric_values(run.metrics[j])) out += ',' + csv::number_text(v);
     out += '\n';
   }
   return out;

@@ -53,7 +53,7 @@ std::unique_ptr<mu::Parser> make_parser(const std::string& expr, const std::stri
                        " (the variables are x1…x" + std::to_string(n) + " and t)");
     }
     p->ClearVar();
-    for (int i = 0; i < n; ++i) p->DefineVar("x" + std::to_string(i + 1), &vars[i]);
+    for (int i = 0; i < n; ++i) p->DefineVar('x' + std::to_string(i + 1), &vars[i]);
     p->DefineVar("t", &vars[n]);
     p->SetExpr(expr);
     p->Eval();
