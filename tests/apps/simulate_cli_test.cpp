@@ -803,6 +803,88 @@ std::string catalogue_row(const std::string& name, const std::string& input, int
          " |\n";
 }
 
+// The catalogue's command lines of the subcommands with many cases: every option a case does not
+// name keeps the value of a valid call, so that each row shows the one thing it breaks. An empty
+// value leaves the option out.
+struct SweepCall {
+  std::string grid, seeds = "1", threads;
+  std::vector<std::string> sets;
+  std::string out = "sw";
+  bool quiet = false;
+};
+struct CodegenCall {
+  std::string design = "good.json", controller = "delayed-hosmc", chi = "1.1", eta = "0.1",
+              scalar = "float", out = "gen";
+};
+struct TuneCall {
+  std::string vary = "controller.delayed.chi=1.01:2", minimize = "chattering", subject_to,
+              seeds = "2";
+};
+struct DesignSpecCall {
+  std::string order = "3", settle = "1", box = "x1=-1:1,x2=-1:1,x3=-1:1", delta;
+};
+struct CertifyNumericCall {
+  std::string controller = "hosmc", chi, eta, w_sup = "0.01", d_sup = "0.01";
+};
+
+// head, then each option with its value, those with an empty value left out.
+std::vector<std::string> command(std::vector<std::string> head,
+                                 std::initializer_list<std::pair<const char*, std::string>> opts) {
+  for (const auto& [name, value] : opts)
+    if (!value.empty()) head.insert(head.end(), {name, value});
+  return head;
+}
+
+std::vector<std::string> args_of(const SweepCall& c) {
+  auto a = command({"sweep", "scenario.toml"},
+                   {{"--grid", c.grid}, {"--seeds", c.seeds}, {"--threads", c.threads}});
+  for (const auto& s : c.sets) a.insert(a.end(), {"--set", s});
+  a.insert(a.end(), {"--out", c.out});
+  if (c.quiet) a.push_back("--quiet");
+  return a;
+}
+std::vector<std::string> args_of(const CodegenCall& c) {
+  return command({"codegen", c.design}, {{"--controller", c.controller},
+                                         {"--chi", c.chi},
+                                         {"--eta", c.eta},
+                                         {"--step", "5e-3"},
+                                         {"--scalar", c.scalar},
+                                         {"--out", c.out}});
+}
+std::vector<std::string> args_of(const TuneCall& c) {
+  return command({"tune", "scenario.toml"}, {{"--vary", c.vary},
+                                             {"--minimize", c.minimize},
+                                             {"--subject-to", c.subject_to},
+                                             {"--seeds", c.seeds},
+                                             {"--out", "tn"}});
+}
+std::vector<std::string> args_of(const DesignSpecCall& c) {
+  return command({"design", "spec"}, {{"--order", c.order},
+                                      {"--u-max", "10"},
+                                      {"--settle", c.settle},
+                                      {"--x0-box", c.box},
+                                      {"--delta", c.delta},
+                                      {"--out", "s.json"}});
+}
+std::vector<std::string> args_of(const CertifyNumericCall& c) {
+  return command({"certify", "good.json", "--numeric"}, {{"--controller", c.controller},
+                                                         {"--chi", c.chi},
+                                                         {"--eta", c.eta},
+                                                         {"--w-sup", c.w_sup},
+                                                         {"--delta-sup", "0.01"},
+                                                         {"--d-sup", c.d_sup},
+                                                         {"--out", "cert.json"}});
+}
+
+// A row of the catalogue beyond simulate's scenario cases: the command line, the fault injected
+// (DHOSMC_FAULT_AT, empty: none) and the exit code it must give.
+struct CliCase {
+  const char* name;
+  std::vector<std::string> args;
+  std::string fault;
+  int code = 2;
+};
+
 TEST(ErrorCatalogue, MatchesDocs) {
   std::string doc =
       "# Error messages of the dhosmc program\n\n"
@@ -828,9 +910,6 @@ TEST(ErrorCatalogue, MatchesDocs) {
     EXPECT_EQ(r.code, 2) << c.name;
     doc += catalogue_row(c.name, shown, r.code, r.err);
   }
-  doc +=
-      "\n## design, certify, sweep, codegen, tune\n\n| case | input | exit | message "
-      "|\n|---|---|---|---|\n";
   write_file(dir / "scenario.toml", paper_toml());
   write_file(dir / "bad.json", "{ \"kind\": \"lmi\", \"n\": 2 ");
   write_file(dir / "good.json", design_to_json_string(to_design(design_homogeneous(3, 2.0))));
@@ -840,7 +919,7 @@ TEST(ErrorCatalogue, MatchesDocs) {
   write_file(
       dir / "p_huge.json",
       R"({"kind": "lmi", "n": 2, "K": [-1, -2], "P": [[1e308, 0], [0, 1e308]], "rho1": 1, "rho2": 0.5})");
-  const std::vector<std::pair<const char*, std::vector<std::string>>> others{
+  const std::vector<CliCase> others{
       {"LmiRho1AtMostRho2Delta2",
        {"design", "lmi", "--order", "3", "--rho1", "0.4", "--rho2", "0.5", "--delta", "1"}},
       {"LmiOrderOutOfRange",
@@ -859,32 +938,23 @@ TEST(ErrorCatalogue, MatchesDocs) {
       {"CertifyNotARegularFile", {"certify", "/dev/zero", "--chi", "1.1"}},
       {"CertifyOrderWraps", {"certify", "n_huge.json", "--chi", "1.1"}},
       {"CertifyPHuge", {"certify", "p_huge.json", "--chi", "1.1"}},
-      {"SweepSeedsOverflow", {"sweep", "scenario.toml", "--seeds", "4294967299", "--out", "sw"}},
-      {"SweepSeedsNotDecimal", {"sweep", "scenario.toml", "--seeds", "0x10", "--out", "sw"}},
-      {"SweepThreadsNegative",
-       {"sweep", "scenario.toml", "--seeds", "1", "--threads", "-2", "--out", "sw"}},
-      {"SweepUnknownGridKey",
-       {"sweep", "scenario.toml", "--grid", "simulation.stepp=1e-3", "--seeds", "1", "--out",
-        "sw"}},
-      {"SweepEmptyGrid",
-       {"sweep", "scenario.toml", "--grid", "simulation.step=", "--seeds", "1", "--out", "sw"}},
-      {"SweepNoSeeds", {"sweep", "scenario.toml", "--seeds", "0", "--out", "sw"}},
-      {"SweepTooManyRuns", {"sweep", "scenario.toml", "--seeds", "200000000", "--out", "sw"}},
-      {"SweepGridLineBreak",
-       {"sweep", "scenario.toml", "--grid", "plant.x0=[0.1,\n1,3],[1,1,1]", "--seeds", "1", "--out",
-        "sw"}},
-      {"SweepGridRenamesController",
-       {"sweep", "scenario.toml", "--grid", "controller.0.name=\"a\",\"b\"", "--seeds", "1",
-        "--out", "sw"}},
+      {"SweepSeedsOverflow", args_of(SweepCall{.seeds = "4294967299"})},
+      {"SweepSeedsNotDecimal", args_of(SweepCall{.seeds = "0x10"})},
+      {"SweepThreadsNegative", args_of(SweepCall{.threads = "-2"})},
+      {"SweepUnknownGridKey", args_of(SweepCall{.grid = "simulation.stepp=1e-3"})},
+      {"SweepEmptyGrid", args_of(SweepCall{.grid = "simulation.step="})},
+      {"SweepNoSeeds", args_of(SweepCall{.seeds = "0"})},
+      {"SweepTooManyRuns", args_of(SweepCall{.seeds = "200000000"})},
+      {"SweepGridLineBreak", args_of(SweepCall{.grid = "plant.x0=[0.1,\n1,3],[1,1,1]"})},
+      {"SweepGridRenamesController", args_of(SweepCall{.grid = "controller.0.name=\"a\",\"b\""})},
       {"SimulateMatTooLarge",
        {"simulate", "scenario.toml", "--out", "out", "--format", "mat", "--set",
         "simulation.duration=10000"}},
-      {"SweepThreadsAboveLimit",
-       {"sweep", "scenario.toml", "--seeds", "1", "--threads", "1000000", "--out", "sw"}},
+      {"SweepThreadsAboveLimit", args_of(SweepCall{.threads = "1000000"})},
       {"SweepDeltaNNotZeroMidRun",
-       {"sweep", "scenario.toml", "--seeds", "1", "--set",
-        R"x(signals.delta=["0", "0", "(t>5)*(t<6)"])x", "--set", "simulation.duration=6", "--out",
-        "sw", "--quiet"}},
+       args_of(SweepCall{
+           .sets = {R"x(signals.delta=["0", "0", "(t>5)*(t<6)"])x", "simulation.duration=6"},
+           .quiet = true})},
       {"UnknownSubcommand", {"simulat", "scenario.toml"}},
       {"DesignPlantUncontrollable",
        {"design", "homogeneous", "--rho", "2", "--A", "[[1, 0], [0, 2]]", "--b", "[1, 0]"}},
@@ -895,94 +965,55 @@ TEST(ErrorCatalogue, MatchesDocs) {
         "--b", "[1]"}},
       {"DesignUMaxNotPositive",
        {"design", "homogeneous", "--order", "3", "--rho", "2", "--u-max", "-5"}},
-      {"CodegenMalformedDesign",
-       {"codegen", "bad.json", "--controller", "delayed-hosmc", "--chi", "1.1", "--eta", "0.1",
-        "--step", "5e-3", "--scalar", "float", "--out", "gen"}},
-      {"CodegenUnknownController",
-       {"codegen", "good.json", "--controller", "pid", "--step", "5e-3", "--scalar", "float",
-        "--out", "gen"}},
-      {"CodegenChiAtMostOne",
-       {"codegen", "good.json", "--controller", "delayed-hosmc", "--chi", "1", "--eta", "0.1",
-        "--step", "5e-3", "--scalar", "float", "--out", "gen"}},
-      {"CodegenEtaNotMultipleOfStep",
-       {"codegen", "good.json", "--controller", "delayed-hosmc", "--chi", "1.1", "--eta", "0.0123",
-        "--step", "5e-3", "--scalar", "double", "--out", "gen"}},
-      {"CodegenUnknownScalar",
-       {"codegen", "good.json", "--controller", "delayed-hosmc", "--chi", "1.1", "--eta", "0.1",
-        "--step", "5e-3", "--scalar", "half", "--out", "gen"}},
-      {"CodegenOutIsAFile",
-       {"codegen", "good.json", "--controller", "delayed-hosmc", "--chi", "1.1", "--eta", "0.1",
-        "--step", "5e-3", "--scalar", "float", "--out", "good.json"}},
-      {"TuneUnknownVaryKey",
-       {"tune", "scenario.toml", "--vary", "controller.delayed.chii=1:2", "--minimize",
-        "chattering", "--seeds", "2", "--out", "tn"}},
-      {"TuneReversedRange",
-       {"tune", "scenario.toml", "--vary", "controller.delayed.chi=3:1.5", "--minimize",
-        "chattering", "--seeds", "2", "--out", "tn"}},
-      {"TuneEtaNoMultipleOfStep",
-       {"tune", "scenario.toml", "--vary", "controller.delayed.eta=0.001:0.004", "--minimize",
-        "chattering", "--seeds", "2", "--out", "tn"}},
-      {"TuneUnknownMetric",
-       {"tune", "scenario.toml", "--vary", "controller.delayed.chi=1.01:2", "--minimize",
-        "chatering", "--seeds", "2", "--out", "tn"}},
-      {"TuneStrictConstraint",
-       {"tune", "scenario.toml", "--vary", "controller.delayed.chi=1.01:2", "--minimize",
-        "chattering", "--subject-to", "ultimate_bound<0.1", "--seeds", "2", "--out", "tn"}},
-      {"TuneNoSeeds",
-       {"tune", "scenario.toml", "--vary", "controller.delayed.chi=1.01:2", "--minimize",
-        "chattering", "--seeds", "0", "--out", "tn"}},
-      {"DesignSpecBoxMissingState",
-       {"design", "spec", "--order", "3", "--u-max", "10", "--settle", "1", "--x0-box",
-        "x1=-1:1,x2=-1:1", "--out", "s.json"}},
-      {"DesignSpecBoxEmptyInterval",
-       {"design", "spec", "--order", "3", "--u-max", "10", "--settle", "1", "--x0-box",
-        "x1=-1:1,x2=1:1,x3=-1:1", "--out", "s.json"}},
-      {"DesignSpecSettleNotPositive",
-       {"design", "spec", "--order", "3", "--u-max", "10", "--settle", "0", "--x0-box",
-        "x1=-1:1,x2=-1:1,x3=-1:1", "--out", "s.json"}},
-      {"DesignSpecDeltaWithoutLmi",
-       {"design", "spec", "--order", "3", "--u-max", "10", "--settle", "1", "--x0-box",
-        "x1=-1:1,x2=-1:1,x3=-1:1", "--delta", "1", "--out", "s.json"}},
-      {"DesignSpecOrderTooLarge",
-       {"design", "spec", "--order", "13", "--u-max", "10", "--settle", "1", "--x0-box", "x1=-1:1",
-        "--out", "s.json"}},
-      {"CertifyNumericUnknownController",
-       {"certify", "good.json", "--numeric", "--controller", "pid", "--w-sup", "0.01",
-        "--delta-sup", "0.01", "--d-sup", "0.01", "--out", "cert.json"}},
+      {"CodegenMalformedDesign", args_of(CodegenCall{.design = "bad.json"})},
+      {"CodegenUnknownController", args_of(CodegenCall{.controller = "pid", .chi = "", .eta = ""})},
+      {"CodegenChiAtMostOne", args_of(CodegenCall{.chi = "1"})},
+      {"CodegenEtaNotMultipleOfStep", args_of(CodegenCall{.eta = "0.0123", .scalar = "double"})},
+      {"CodegenUnknownScalar", args_of(CodegenCall{.scalar = "half"})},
+      {"CodegenOutIsAFile", args_of(CodegenCall{.out = "good.json"})},
+      {"TuneUnknownVaryKey", args_of(TuneCall{.vary = "controller.delayed.chii=1:2"})},
+      {"TuneReversedRange", args_of(TuneCall{.vary = "controller.delayed.chi=3:1.5"})},
+      {"TuneEtaNoMultipleOfStep", args_of(TuneCall{.vary = "controller.delayed.eta=0.001:0.004"})},
+      {"TuneUnknownMetric", args_of(TuneCall{.minimize = "chatering"})},
+      {"TuneStrictConstraint", args_of(TuneCall{.subject_to = "ultimate_bound<0.1"})},
+      {"TuneNoSeeds", args_of(TuneCall{.seeds = "0"})},
+      {"DesignSpecBoxMissingState", args_of(DesignSpecCall{.box = "x1=-1:1,x2=-1:1"})},
+      {"DesignSpecBoxEmptyInterval", args_of(DesignSpecCall{.box = "x1=-1:1,x2=1:1,x3=-1:1"})},
+      {"DesignSpecSettleNotPositive", args_of(DesignSpecCall{.settle = "0"})},
+      {"DesignSpecDeltaWithoutLmi", args_of(DesignSpecCall{.delta = "1"})},
+      {"DesignSpecOrderTooLarge", args_of(DesignSpecCall{.order = "13", .box = "x1=-1:1"})},
+      {"CertifyNumericUnknownController", args_of(CertifyNumericCall{.controller = "pid"})},
       {"CertifyNumericChiAtMostOne",
-       {"certify", "good.json", "--numeric", "--controller", "delayed", "--chi", "1.0", "--eta",
-        "0.1", "--w-sup", "0.01", "--delta-sup", "0.01", "--d-sup", "0.01", "--out", "cert.json"}},
-      {"CertifyNumericWSupSize",
-       {"certify", "good.json", "--numeric", "--controller", "hosmc", "--w-sup", "0.1,0.1",
-        "--delta-sup", "0.01", "--d-sup", "0.01", "--out", "cert.json"}},
-      {"CertifyNumericMissingDSup",
-       {"certify", "good.json", "--numeric", "--controller", "hosmc", "--w-sup", "0.01",
-        "--delta-sup", "0.01", "--out", "cert.json"}},
+       args_of(CertifyNumericCall{.controller = "delayed", .chi = "1.0", .eta = "0.1"})},
+      {"CertifyNumericWSupSize", args_of(CertifyNumericCall{.w_sup = "0.1,0.1"})},
+      {"CertifyNumericMissingDSup", args_of(CertifyNumericCall{.d_sup = ""})},
   };
-  for (const auto& [name, args] : others) {
-    const auto r = run_cli(args, dir, cd);
-    EXPECT_EQ(r.code, 2) << name;
-    std::string shown;
-    for (const auto& a : args) shown += (shown.empty() ? "" : " ") + a;
-    for (std::size_t i; (i = shown.find('\n')) != std::string::npos;) shown.replace(i, 1, "\\n");
-    doc += catalogue_row(name, shown, r.code, r.err);
-  }
-  doc += "\n## I/O errors\n\n| case | input | exit | message |\n|---|---|---|---|\n";
-  const std::vector<std::pair<const char*, std::vector<std::string>>> io{
-      {"SimulateDiskFull", {"simulate", "scenario.toml", "--out", "out", "--no-figures"}},
-      {"SweepDiskFull", {"sweep", "scenario.toml", "--seeds", "1", "--out", "sw2", "--quiet"}},
+  // The first write(2) that reaches the disk (a CSV buffer; the sweep's first append).
+  const std::vector<CliCase> io{
+      {"SimulateDiskFull",
+       {"simulate", "scenario.toml", "--out", "out", "--no-figures"},
+       "write#1:ENOSPC",
+       4},
+      {"SweepDiskFull", args_of(SweepCall{.out = "sw2", .quiet = true}), "write#3:ENOSPC", 4},
       {"DesignDiskFull",
-       {"design", "homogeneous", "--order", "3", "--rho", "2", "--out", "d.json"}},
+       {"design", "homogeneous", "--order", "3", "--rho", "2", "--out", "d.json"},
+       "write#1:ENOSPC",
+       4},
   };
-  for (const auto& [name, args] : io) {
-    // The first write(2) that reaches the disk (a CSV buffer; the sweep's first append).
-    const std::string at =
-        std::string(name) == "SweepDiskFull" ? "write#3:ENOSPC" : "write#1:ENOSPC";
-    const auto r = run_cli(args, dir, cd + " DHOSMC_FAULT_AT=" + at);
-    EXPECT_EQ(r.code, 4) << name << ": " << r.err;
-    std::string shown = "DHOSMC_FAULT_AT=" + at;
-    for (const auto& a : args) shown += " " + a;
-    doc += catalogue_row(name, shown, r.code, r.err);
+  const std::pair<const char*, const std::vector<CliCase>*> sections[] = {
+      {"design, certify, sweep, codegen, tune", &others}, {"I/O errors", &io}};
+  for (const auto& [title, cases] : sections) {
+    doc +=
+        std::string("\n## ") + title + "\n\n| case | input | exit | message |\n|---|---|---|---|\n";
+    for (const CliCase& c : *cases) {
+      const std::string fault = c.fault.empty() ? "" : "DHOSMC_FAULT_AT=" + c.fault;
+      const auto r = run_cli(c.args, dir, fault.empty() ? cd : cd + " " + fault);
+      EXPECT_EQ(r.code, c.code) << c.name << ": " << r.err;
+      std::string shown = fault;
+      for (const auto& a : c.args) shown += (shown.empty() ? "" : " ") + a;
+      for (std::size_t i; (i = shown.find('\n')) != std::string::npos;) shown.replace(i, 1, "\\n");
+      doc += catalogue_row(c.name, shown, r.code, r.err);
+    }
   }
   const fs::path file = fs::path(DHOSMC_SOURCE_DIR) / "docs" / "errors.md";
   if (std::getenv("DHOSMC_UPDATE_DOCS")) {
