@@ -288,41 +288,28 @@ void Plant::signals_to_chain(double d, const StateVector& delta, double& beta_d,
   to_chain(delta, delta_z);
 }
 
-bool Plant::sample_rhs(double t, const StateVector& x, const StateVector& z_meas, double u_command,
-                       double u_applied, double d, const StateVector& delta, double v,
-                       StateVector& xdot, double& d_eff) {
-  const bool ok = rhs(t, x, u_applied + d, delta, xdot);
-  switch (kind_) {
-    case PlantKind::kChain:
-      d_eff = u_applied == u_command ? d : d + (u_applied - u_command);
-      return ok;
-    case PlantKind::kLinear: {
-      double out = beta_ == 1.0 ? d : beta_ * d;
-      if (u_applied != u_command) out += beta_ * (u_applied - u_command);
-      if (!a_.col.empty()) {
-        // aᵀ(T x − z_meas): the part of −aᵀz the measured z did not cancel.
-        double s = 0.0;
-        for (std::size_t k = 0; k < a_.col.size(); ++k) {
-          const Sparse& r = T_[a_.col[k]];
-          double zi = 0.0;
-          for (std::size_t m = 0; m < r.col.size(); ++m) zi += r.val[m] * x[r.col[m]];
-          s += a_.val[k] * (zi - z_meas[a_.col[k]]);
-        }
-        out += s;
-      }
-      const Sparse& last = T_[n_ - 1];
-      double td = 0.0;
-      for (std::size_t m = 0; m < last.col.size(); ++m) td += last.val[m] * delta[last.col[m]];
-      if (td != 0.0) out += td;
-      d_eff = out;
-      return ok;
+double Plant::matched_disturbance(const StateVector& x, const StateVector& z_meas, double u_command,
+                                  double u_applied, double d, const StateVector& delta) const {
+  if (kind_ != PlantKind::kLinear)  // the chain
+    return u_applied == u_command ? d : d + (u_applied - u_command);
+  double out = beta_ == 1.0 ? d : beta_ * d;
+  if (u_applied != u_command) out += beta_ * (u_applied - u_command);
+  if (!a_.col.empty()) {
+    // aᵀ(T x − z_meas): the part of −aᵀz the measured z did not cancel.
+    double s = 0.0;
+    for (std::size_t k = 0; k < a_.col.size(); ++k) {
+      const Sparse& r = T_[a_.col[k]];
+      double zi = 0.0;
+      for (std::size_t m = 0; m < r.col.size(); ++m) zi += r.val[m] * x[r.col[m]];
+      s += a_.val[k] * (zi - z_meas[a_.col[k]]);
     }
-    case PlantKind::kNormalForm:
-      // z = x: ż_n = ẋ_n, which rhs() just summed as f + g (u_applied + d) + δ_n.
-      d_eff = xdot[n_ - 1] - v;
-      return ok;
+    out += s;
   }
-  return false;
+  const Sparse& last = T_[n_ - 1];
+  double td = 0.0;
+  for (std::size_t m = 0; m < last.col.size(); ++m) td += last.val[m] * delta[last.col[m]];
+  if (td != 0.0) out += td;
+  return out;
 }
 
 }  // namespace dhosmc

@@ -92,7 +92,15 @@ class Plant {
   /// returns (false: g = 0 at the sample).
   bool sample_rhs(double t, const StateVector& x, const StateVector& z_meas, double u_command,
                   double u_applied, double d, const StateVector& delta, double v, StateVector& xdot,
-                  double& d_eff);
+                  double& d_eff) {
+    const bool ok = rhs(t, x, u_applied + d, delta, xdot);
+    // Normal form: z = x, so ż_n = ẋ_n, which rhs() has just summed (no second round of f, g).
+    // Inline: once per sample on the hot path, as cheap as the rhs call alone.
+    d_eff = kind_ == PlantKind::kNormalForm
+                ? xdot[n_ - 1] - v
+                : matched_disturbance(x, z_meas, u_command, u_applied, d, delta);
+    return ok;
+  }
 
  private:
   struct Sparse {  // the nonzero entries of a row, so that structural zeros add no -0.0 + 0.0
@@ -100,6 +108,9 @@ class Plant {
     std::vector<double> val;
   };
   double eval(mu::Parser& p, double t, const StateVector& x);
+  /// sample_rhs's d_eff of the chain and the linear plant (no rhs needed).
+  double matched_disturbance(const StateVector& x, const StateVector& z_meas, double u_command,
+                             double u_applied, double d, const StateVector& delta) const;
 
   PlantKind kind_;
   int n_;
