@@ -23,20 +23,26 @@ Vector K2() {
   return K;
 }
 
-TEST(LoopHardware, SaturationClipsTheAppliedInputAndIsCounted) {
+// The chain of order 2 from (x1, 0) under u = K2 x, no signals, h = 0.01, with hardware hw.
+Rec run_with(const LoopHardware& hw, double duration, double x1) {
   LinearFeedback c(K2());
   SignalSpec sig;
   SignalGenerator s(sig, 2, 1);
   SimulationSpec spec;
   spec.step = 0.01;
-  spec.duration = 3.0;
-  LoopHardware hw;
-  hw.actuator.u_max = 0.5;
+  spec.duration = duration;
   Vector x0(2);
-  x0 << 1, 0;
+  x0 << x1, 0;
   Simulator sim(spec, x0, s, {&c}, PlantSpec{}, hw);
   Rec r;
   sim.run(r);
+  return r;
+}
+
+TEST(LoopHardware, SaturationClipsTheAppliedInputAndIsCounted) {
+  LoopHardware hw;
+  hw.actuator.u_max = 0.5;
+  const Rec r = run_with(hw, 3.0, 1.0);
   int limited = 0;
   for (const Row& row : r.loops[0]) {
     const double cmd = K2().dot(row.x);  // no noise: y = x
@@ -51,19 +57,9 @@ TEST(LoopHardware, SaturationClipsTheAppliedInputAndIsCounted) {
 }
 
 TEST(LoopHardware, DelayAppliesTheCommandDSamplesLater) {
-  LinearFeedback c(K2());
-  SignalSpec sig;
-  SignalGenerator s(sig, 2, 1);
-  SimulationSpec spec;
-  spec.step = 0.01;
-  spec.duration = 0.5;
   LoopHardware hw;
   hw.actuator.delay_samples = 2;
-  Vector x0(2);
-  x0 << 1, 0;
-  Simulator sim(spec, x0, s, {&c}, PlantSpec{}, hw);
-  Rec r;
-  sim.run(r);
+  const Rec r = run_with(hw, 0.5, 1.0);
   const auto& rows = r.loops[0];
   EXPECT_EQ(rows[0].u, 0.0);
   EXPECT_EQ(rows[1].u, 0.0);
@@ -74,20 +70,10 @@ TEST(LoopHardware, DelayAppliesTheCommandDSamplesLater) {
 }
 
 TEST(LoopHardware, QuantizedMeasurementIsWhatTheControllerSees) {
-  LinearFeedback c(K2());
-  SignalSpec sig;
-  SignalGenerator s(sig, 2, 1);
-  SimulationSpec spec;
-  spec.step = 0.01;
-  spec.duration = 2.0;
   LoopHardware hw;
   hw.sensor.quantization = Vector(2);
   hw.sensor.quantization << 0.05, 0;  // x₁ by an encoder of 0.05, x₂ exact
-  Vector x0(2);
-  x0 << 0.93, 0;
-  Simulator sim(spec, x0, s, {&c}, PlantSpec{}, hw);
-  Rec r;
-  sim.run(r);
+  const Rec r = run_with(hw, 2.0, 0.93);
   for (const Row& row : r.loops[0]) {
     EXPECT_NEAR(row.y[0], 0.05 * std::round(row.x[0] / 0.05), 1e-15);
     EXPECT_EQ(row.y[1], row.x[1]);
