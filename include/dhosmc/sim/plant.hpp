@@ -81,14 +81,26 @@ class Plant {
   /// through b) and delta_z = T δ (z = x for the chain and the normal form: β = 1, T = I).
   void signals_to_chain(double d, const StateVector& delta, double& beta_d,
                         StateVector& delta_z) const;
-  /// d_eff = ż_n − v at a sample: the matched disturbance the chain sees when the controller
+  /// The plant at a sample, from one evaluation of its right-hand side: xdot = ẋ at (t, x) with
+  /// the applied input u_applied + d and the mismatched δ (what rhs() gives, the integrator's
+  /// stage 0), and d_eff = ż_n − v, the matched disturbance the chain sees when the controller
   /// asked for v, measured z_meas = T y, was given u_applied (u_command the input for v) and the
   /// plant has the true x, d and δ. Linear: β d + β (u_applied − u_command) + aᵀ(T x − z_meas) +
   /// (T δ)_n, each term added only when it is not structurally zero (so the chain's own A, b
-  /// give d itself, bit for bit). Normal form: f(x, t) + g(x, t)(u_applied + d) + δ_n − v.
-  double chain_disturbance(double t, const StateVector& x, const StateVector& z_meas,
-                           double u_command, double u_applied, double d, const StateVector& delta,
-                           double v);
+  /// give d itself, bit for bit); chain: d + (u_applied − u_command); normal form: ẋ_n − v =
+  /// f(x, t) + g(x, t)(u_applied + d) + δ_n − v, the last entry of xdot. Returns what rhs()
+  /// returns (false: g = 0 at the sample).
+  bool sample_rhs(double t, const StateVector& x, const StateVector& z_meas, double u_command,
+                  double u_applied, double d, const StateVector& delta, double v, StateVector& xdot,
+                  double& d_eff) {
+    const bool ok = rhs(t, x, u_applied + d, delta, xdot);
+    // Normal form: z = x, so ż_n = ẋ_n, which rhs() has just summed (no second round of f, g).
+    // Inline: once per sample on the hot path, as cheap as the rhs call alone.
+    d_eff = kind_ == PlantKind::kNormalForm
+                ? xdot[n_ - 1] - v
+                : matched_disturbance(x, z_meas, u_command, u_applied, d, delta);
+    return ok;
+  }
 
  private:
   struct Sparse {  // the nonzero entries of a row, so that structural zeros add no -0.0 + 0.0
@@ -96,6 +108,9 @@ class Plant {
     std::vector<double> val;
   };
   double eval(mu::Parser& p, double t, const StateVector& x);
+  /// sample_rhs's d_eff of the chain and the linear plant (no rhs needed).
+  double matched_disturbance(const StateVector& x, const StateVector& z_meas, double u_command,
+                             double u_applied, double d, const StateVector& delta) const;
 
   PlantKind kind_;
   int n_;
