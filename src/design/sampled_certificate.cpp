@@ -243,6 +243,7 @@ SampledCertificate sampled_certificate(const Vector& K, const Matrix& P,
     ++c.outer_runs;
     if (!d.finite) return false;
     NumericCertificateOptions o = options;
+    o.r_max = r;  // its first branch and bound, at r itself, decides: r* ≤ r or not certified
     o.d_sup = (I(options.d_sup) + I(d.d_extra)).upper();
     for (int i = 0; i < k.n; ++i)
       o.delta_sup[i] = (I(options.delta_sup[i]) + I(d.delta_extra[i])).upper();

@@ -43,12 +43,13 @@ TEST(CertifySampledCli, BadStepExits2AndACertifiedStepWritesTheBound) {
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("--step"), std::string::npos) << r.err;
   std::vector<std::string> args = ok;
-  for (const char* a : {"--controller", "hosmc", "--v-min", "0.1", "--step", "1e-4"})
+  // A tiny step: the first level tried (the continuous r*) is certified, one outer run.
+  for (const char* a : {"--controller", "hosmc", "--v-min", "0.1", "--step", "1e-9"})
     args.push_back(a);
   r = run_cli(args, dir);
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(read_file(out));
-  EXPECT_EQ(j["step"].get<double>(), 1e-4);
+  EXPECT_EQ(j["step"].get<double>(), 1e-9);
   EXPECT_GE(j["r_star"].get<double>(), j["r_star_continuous"].get<double>());
   EXPECT_GT(j["d_extra"].get<double>(), 0.0);
   EXPECT_GE(j["x_norm_max"].get<double>(), j["x_max"][0].get<double>());

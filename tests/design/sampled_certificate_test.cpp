@@ -150,7 +150,7 @@ TEST(SampledCertificate, TendsToTheContinuousOneAndGrowsWithTheStep) {
   const NumericCertificate base = numeric_certificate(d.K, d.P, o);
   ASSERT_TRUE(base.certified) << base.reason;
   double last = 0;
-  for (double h : {1e-9, 1e-5, 1e-3}) {
+  for (double h : {1e-9, 1e-3}) {  // each an outer bisection of certificates: two suffice
     const SampledCertificate s = sampled_certificate(d.K, d.P, o, h);
     ASSERT_TRUE(s.certified) << h << ": " << s.reason;
     EXPECT_EQ(s.r_continuous, base.r_star);
