@@ -257,6 +257,49 @@ struct Problem {
   const HomogeneousNorm* norm = nullptr;
 };
 
+// Interval enclosures in the coordinates z = T t: PT = Pm T, G = TᵀPm T and S = Tᵀ M T with
+// M = Pm A + AᵀPm, plus Pm b K + Kᵀbᵀ Pm when K is given (the closed loop), formed exactly. Returns
+// the bound of |t| on tᵀGt = 1: |t|² ≤ 1/λmin(G), λmin(G) ≥ 1 − ‖G − I‖_F.
+double interval_frame(const Matrix& Pm, const Matrix& T, const Vector* K, const char* name,
+                      IMat& PT, IMat& G, IMat& S) {
+  const int n = static_cast<int>(Pm.rows());
+  IMat Mi;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      I m(0.0);
+      // (PA)_ij = P_{i,j−1}; (AᵀP)_ij = (PA)_ji; (P b K)_ij = P_{i,n−1} K_j
+      if (j >= 1) m += Pm(i, j - 1);
+      if (i >= 1) m += Pm(j, i - 1);
+      if (K) m += I(Pm(i, n - 1)) * (*K)[j] + I(Pm(j, n - 1)) * (*K)[i];
+      Mi[i][j] = m;
+      I pt(0.0);
+      for (int k = 0; k < n; ++k) pt += I(Pm(i, k)) * T(k, j);
+      PT[i][j] = pt;
+    }
+  for (int a = 0; a < n; ++a)
+    for (int b = 0; b < n; ++b) {
+      I g(0.0), s(0.0);
+      for (int i = 0; i < n; ++i) {
+        g += I(T(i, a)) * PT[i][b];
+        I mt(0.0);
+        for (int j = 0; j < n; ++j) mt += Mi[i][j] * T(j, b);
+        s += I(T(i, a)) * mt;
+      }
+      G[a][b] = g;
+      S[a][b] = s;
+    }
+  I e2(0.0);
+  for (int a = 0; a < n; ++a)
+    for (int b = 0; b < n; ++b)
+      e2 += boost::numeric::square(I(mag(G[a][b] - (a == b ? 1.0 : 0.0))));
+  const I e = boost::numeric::sqrt(I(up(e2)));
+  if (!(up(e) < 0.5))
+    raise_error(NumericalError(std::string("the numeric certificate: the coordinates z = Tt are "
+                                           "too inaccurate (") +
+                               name + " ill-conditioned)"));
+  return up(boost::numeric::sqrt(1.0 / (1.0 - I(up(e))))) * (1.0 + 1e-12);
+}
+
 void setup_coordinates(Problem& p) {
   const int n = p.n;
   const Matrix U = p.P.llt().matrixU();
@@ -268,43 +311,7 @@ void setup_coordinates(Problem& p) {
   const Matrix C = Uinv.transpose() * Mcl * Uinv;
   Eigen::SelfAdjointEigenSolver<Matrix> es(0.5 * (C + C.transpose()));
   p.T = Uinv * es.eigenvectors();
-  // Interval enclosures: PT, G = TᵀPT, M_cl exactly, S = TᵀM_cl T.
-  IMat Mi;
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) {
-      I m(0.0);
-      // (PA)_ij = P_{i,j−1}; (A_clᵀP)_ij = (PA_cl)_ji; (P b K)_ij = P_{i,n−1} K_j
-      if (j >= 1) m += p.P(i, j - 1);
-      if (i >= 1) m += p.P(j, i - 1);
-      m += I(p.P(i, n - 1)) * p.K[j] + I(p.P(j, n - 1)) * p.K[i];
-      Mi[i][j] = m;
-      I pt(0.0);
-      for (int k = 0; k < n; ++k) pt += I(p.P(i, k)) * p.T(k, j);
-      p.PT[i][j] = pt;
-    }
-  for (int a = 0; a < n; ++a)
-    for (int b = 0; b < n; ++b) {
-      I g(0.0), s(0.0);
-      for (int i = 0; i < n; ++i) {
-        g += I(p.T(i, a)) * p.PT[i][b];
-        I mt(0.0);
-        for (int j = 0; j < n; ++j) mt += Mi[i][j] * p.T(j, b);
-        s += I(p.T(i, a)) * mt;
-      }
-      p.G[a][b] = g;
-      p.S[a][b] = s;
-    }
-  // |t|² ≤ 1/λmin(G) on tᵀGt = 1; λmin(G) ≥ 1 − ‖G − I‖_F.
-  I e2(0.0);
-  for (int a = 0; a < n; ++a)
-    for (int b = 0; b < n; ++b)
-      e2 += boost::numeric::square(I(mag(p.G[a][b] - (a == b ? 1.0 : 0.0))));
-  const I e = boost::numeric::sqrt(I(up(e2)));
-  if (!(up(e) < 0.5))
-    raise_error(
-        NumericalError("the numeric certificate: the coordinates z = Tt are too "
-                       "inaccurate (P ill-conditioned)"));
-  p.t_bound = up(boost::numeric::sqrt(1.0 / (1.0 - I(up(e))))) * (1.0 + 1e-12);
+  p.t_bound = interval_frame(p.P, p.T, &p.K, "P", p.PT, p.G, p.S);
 }
 
 struct BbResult {
@@ -543,39 +550,7 @@ void setup_coordinates_a(ProblemA& p, double sigma0) {
   const Matrix C = Uinv.transpose() * Mcl * Uinv;
   Eigen::SelfAdjointEigenSolver<Matrix> es(0.5 * (C + C.transpose()));
   p.T = Uinv * es.eigenvectors();
-  IMat Mi;
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) {
-      I m(0.0);
-      if (j >= 1) m += p.Pa(i, j - 1);
-      if (i >= 1) m += p.Pa(j, i - 1);
-      Mi[i][j] = m;
-      I pt(0.0);
-      for (int k = 0; k < n; ++k) pt += I(p.Pa(i, k)) * p.T(k, j);
-      p.PaT[i][j] = pt;
-    }
-  for (int a = 0; a < n; ++a)
-    for (int b = 0; b < n; ++b) {
-      I g(0.0), s(0.0);
-      for (int i = 0; i < n; ++i) {
-        g += I(p.T(i, a)) * p.PaT[i][b];
-        I mt(0.0);
-        for (int j = 0; j < n; ++j) mt += Mi[i][j] * p.T(j, b);
-        s += I(p.T(i, a)) * mt;
-      }
-      p.G[a][b] = g;
-      p.SA[a][b] = s;
-    }
-  I e2(0.0);
-  for (int a = 0; a < n; ++a)
-    for (int b = 0; b < n; ++b)
-      e2 += boost::numeric::square(I(mag(p.G[a][b] - (a == b ? 1.0 : 0.0))));
-  const I e = boost::numeric::sqrt(I(up(e2)));
-  if (!(up(e) < 0.5))
-    raise_error(
-        NumericalError("the numeric certificate: the coordinates z = Tt are too "
-                       "inaccurate (P_a ill-conditioned)"));
-  p.t_bound = up(boost::numeric::sqrt(1.0 / (1.0 - I(up(e))))) * (1.0 + 1e-12);
+  p.t_bound = interval_frame(p.Pa, p.T, nullptr, "P_a", p.PaT, p.G, p.SA);
   // ū ≥ √(K X̃ Kᵀ + κ|K|²) ≥ √(K P⁻¹ Kᵀ) = max{|Kx| : xᵀPx ≤ 1}.
   const Inverse ip = rigorous_inverse(p.P);
   I kxk(0.0), k2(0.0);
