@@ -536,7 +536,14 @@ struct ProblemA {
   double u_max = kInf;  // ≥ √(K P⁻¹ Kᵀ) ≥ |K D(v/σ) ẑ| for ẑᵀPẑ = 1, v/σ ≤ 1
   double den_lo = 0, den_hi = kInf;  // ẑᵀ(HP + PH)ẑ ∈ [den_lo, den_hi] on ẑᵀPẑ = 1
   const HomogeneousNorm* norm = nullptr;  // V_P
+  // The branch variables: ẑ = Tt on V_P's sphere (true, "hat": T, G, t_bound are P's frame) or
+  // z = Tt on W's (false: the frame above).
+  bool hat = true;
+  double dena_lo = 0, dena_hi = kInf;  // zᵀ(HP_a + P_aH)z ∈ [dena_lo, dena_hi] on zᵀP_az = 1
+  double kappa_h = kInf;               // ‖Hy‖_{P_a} ≤ kappa_h ‖y‖_{P_a}
 };
+
+void setup_hat(ProblemA& p);
 
 void setup_coordinates_a(ProblemA& p, double sigma0) {
   const int n = p.n;
@@ -582,6 +589,7 @@ void setup_coordinates_a(ProblemA& p, double sigma0) {
       mu *= side == 0 ? 1.0 - 1e-4 * std::pow(10.0, attempt) : 1.0 + 1e-4 * std::pow(10.0, attempt);
     }
   }
+  if (p.hat) setup_hat(p);
 }
 
 // σ^{-(n−i)}, i = 0…n−1, for σ > 0.
@@ -600,6 +608,7 @@ void inverse_powers(const I& sigma, int n, std::array<I, kMaxCertOrder>& sk) {
 // u ∈ [−ū, ū] (u = K D(v/σ)ẑ, ẑᵀPẑ = 1) intersected with its interval.
 double numerator_a_upper(const ProblemA& p, const std::array<I, kMaxCertOrder>& t, const I& sigma,
                          const Vector& omega, const Vector& eps, double d_bar) {
+  if (p.hat) return kInf;  // the hat path has only the centred form (it needs v's range)
   const int n = p.n;
   std::array<I, kMaxCertOrder> Z, Pz;
   for (int i = 0; i < n; ++i) {
@@ -722,8 +731,485 @@ I norm_q_t(const ProblemA& p, const std::array<I, kMaxCertOrder>& t, const Vecto
   return q;
 }
 
+// ---- The analysis path in V_P's coordinates ("hat", the default) -----------------------------
+//
+// The branch variables t parametrize ẑ = T t on V_P's unit sphere (TᵀPT ≈ I) instead of z on
+// W's: then u = K D(ρ)ẑ, ρ = v/σ ≤ 1, has no σ⁻ᵏ amplification (in z the gains K D(σ⁻¹) ~ 10³
+// cancel to u ~ 10 and every enclosure pays for them), and z = D(v)ẑ − ω with v the root of
+//   F(v) = (D(v)ẑ − ω)ᵀP_a(D(v)ẑ − ω) = 1           (z on W's sphere {zᵀP_a z = 1}),
+// v = V_P(z + ω) ∈ [v_lo, v_hi] (the box's slot n + 1). At a root, F'(v) = 2zᵀP_aHy/v with
+// y = z + ω and zᵀP_aHy = ½zᵀ(HP_a + P_aH)z + (P_a z)ᵀHω, ½zᵀ(HP_a + P_aH)z within the
+// certified generalized eigenvalues of (HP_a + P_aH, P_a): positive, so the root is unique in
+// any v-range where F − 1 changes sign, and v(t, ω) is C¹ (implicit function theorem).
+
+// v^{n−i}, i = 0…n−1.
+void powers_up(const I& v, int n, std::array<I, kMaxCertOrder>& vk) {
+  I acc = v;
+  for (int i = n - 1; i >= 0; --i) {
+    vk[i] = acc;
+    acc *= v;
+  }
+}
+
+// Generalized eigenvalues of (HB + BH, B), certified by interval Cholesky: [lo, hi] (0, +inf
+// when not certified).
+void certified_h_range(const Matrix& B, double& lo, double& hi) {
+  const int n = static_cast<int>(B.rows());
+  Matrix HB(n, n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) HB(i, j) = ((n - i) + (n - j)) * B(i, j);
+  const Vector ev =
+      Eigen::GeneralizedSelfAdjointEigenSolver<Matrix>(HB, B, Eigen::EigenvaluesOnly).eigenvalues();
+  lo = 0.0, hi = kInf;
+  for (int side = 0; side < 2; ++side) {
+    double mu = side == 0 ? ev.minCoeff() * (1.0 - 1e-6) : ev.maxCoeff() * (1.0 + 1e-6);
+    for (int attempt = 0; attempt < 4; ++attempt) {
+      IMat M;
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+          const I hb = I(B(i, j)) * static_cast<double>((n - i) + (n - j));
+          M[i][j] = side == 0 ? hb - mu * I(B(i, j)) : mu * I(B(i, j)) - hb;
+        }
+      if (interval_positive_definite(M, n)) {
+        (side == 0 ? lo : hi) = mu;
+        break;
+      }
+      mu *= side == 0 ? 1.0 - 1e-4 * std::pow(10.0, attempt) : 1.0 + 1e-4 * std::pow(10.0, attempt);
+    }
+  }
+}
+
+// The frame of the hat path: T with TᵀPT ≈ I aligned with P_a (eigenvectors of U⁻ᵀP_aU⁻¹).
+void setup_hat(ProblemA& p) {
+  const int n = p.n;
+  const Matrix U = p.P.llt().matrixU();
+  const Matrix Uinv = U.triangularView<Eigen::Upper>().solve(Matrix::Identity(n, n));
+  const Matrix C = Uinv.transpose() * p.Pa * Uinv;
+  Eigen::SelfAdjointEigenSolver<Matrix> es(0.5 * (C + C.transpose()));
+  p.T = Uinv * es.eigenvectors();
+  IMat PT, S;
+  p.t_bound = interval_frame(p.P, p.T, nullptr, "P", PT, p.G, S);
+  certified_h_range(p.Pa, p.dena_lo, p.dena_hi);
+  // κ_H² ≥ λmax(HP_aH, P_a): μP_a − HP_aH ≻ 0 by interval Cholesky.
+  const int nn = n;
+  Matrix HPH(nn, nn);
+  for (int i = 0; i < nn; ++i)
+    for (int j = 0; j < nn; ++j) HPH(i, j) = (nn - i) * (nn - j) * p.Pa(i, j);
+  double mu = Eigen::GeneralizedSelfAdjointEigenSolver<Matrix>(HPH, p.Pa, Eigen::EigenvaluesOnly)
+                  .eigenvalues()
+                  .maxCoeff() *
+              (1.0 + 1e-6);
+  for (int attempt = 0; attempt < 4; ++attempt, mu *= 1.0 + 1e-4 * std::pow(10.0, attempt)) {
+    IMat M;
+    for (int i = 0; i < nn; ++i)
+      for (int j = 0; j < nn; ++j)
+        M[i][j] = mu * I(p.Pa(i, j)) - I(p.Pa(i, j)) * static_cast<double>((nn - i) * (nn - j));
+    if (interval_positive_definite(M, nn)) {
+      p.kappa_h = up(boost::numeric::sqrt(I(mu)));
+      break;
+    }
+  }
+}
+
+// F is increasing in v wherever F ≥ θ for some θ < 1 when ‖ω‖_{P_a}(1 + 2κ_H/λ) < 1
+// (λ = dena_lo): v F' = yᵀ(HP_a + P_aH)y − 2ωᵀP_aHy ≥ ‖y‖(λ‖y‖ − 2κ_H‖ω‖) > 0 once
+// ‖y‖ > 2κ_H‖ω‖/λ, and F = ‖y − ω‖² ≥ θ gives ‖y‖ ≥ √θ − ‖ω‖ (norms of P_a). F(0) = ‖ω‖² < θ,
+// so F crosses 1 once, upward, for every (ẑ, ω): F(v) > 1 ⟺ v > the root ⟺ not F(v) < 1.
+bool hat_monotone(const ProblemA& p, const Vector& omega) {
+  const int n = p.n;
+  if (!(p.dena_lo > 0.0) || !std::isfinite(p.kappa_h)) return false;
+  double w2 = 0.0;
+  for (int c = 0; c < (1 << n); ++c) {
+    std::array<I, kMaxCertOrder> w;
+    for (int i = 0; i < n; ++i) w[i] = I((c >> i) & 1 ? omega[i] : -omega[i]);
+    w2 = std::max(w2, quad(p.Pa, w, n).upper());
+  }
+  const I nw = boost::numeric::sqrt(I(w2));
+  return up(nw * (1.0 + 2.0 * I(p.kappa_h) / I(p.dena_lo))) < 1.0;
+}
+
+// D(v)T as an interval matrix.
+void dv_t(const ProblemA& p, const I& v, IMat& M) {
+  std::array<I, kMaxCertOrder> vk;
+  powers_up(v, p.n, vk);
+  for (int i = 0; i < p.n; ++i)
+    for (int j = 0; j < p.n; ++j) M[i][j] = vk[i] * p.T(i, j);
+}
+
+// M t for an interval matrix and vector.
+template <class M>
+std::array<I, kMaxCertOrder> mat_vec(const M& A, const std::array<I, kMaxCertOrder>& t, int n) {
+  std::array<I, kMaxCertOrder> r;
+  for (int i = 0; i < n; ++i) {
+    I s(0.0);
+    for (int j = 0; j < n; ++j) s += A[i][j] * t[j];
+    r[i] = s;
+  }
+  return r;
+}
+
+// tᵀMt for a symmetric interval matrix, centred at the box's midpoint (the linear term exact per
+// component: the matrix is ill-conditioned in these coordinates).
+I centred_quad(const IMat& M, const std::array<I, kMaxCertOrder>& t, int n) {
+  std::array<I, kMaxCertOrder> tc, h;
+  for (int i = 0; i < n; ++i) {
+    const double c = 0.5 * (t[i].lower() + t[i].upper());
+    tc[i] = I(c);
+    h[i] = t[i] - c;
+  }
+  I q = quad(M, tc, n) + quad(M, h, n);
+  for (int a = 0; a < n; ++a) {
+    I mt(0.0);
+    for (int b = 0; b < n; ++b) mt += M[a][b] * tc[b];
+    q += 2.0 * mt * h[a];
+  }
+  return q;
+}
+
+// F(v) over the box of t (ẑ = Tt, on or off V_P's sphere), v ∈ V, ω in its box:
+// tᵀ(M_vᵀP_aM_v)t − 2ωᵀP_aM_v t + ωᵀP_aω with M_v = D(v)T (z's dependency removed).
+I hat_f(const ProblemA& p, const std::array<I, kMaxCertOrder>& t, const Vector& omega, const I& V) {
+  const int n = p.n;
+  IMat M, PM, Ms;
+  dv_t(p, V, M);
+  for (int i = 0; i < n; ++i)
+    for (int b = 0; b < n; ++b) {
+      I s(0.0);
+      for (int j = 0; j < n; ++j) s += p.Pa(i, j) * M[j][b];
+      PM[i][b] = s;
+    }
+  for (int a = 0; a < n; ++a)
+    for (int b = a; b < n; ++b) {
+      I s(0.0);
+      for (int i = 0; i < n; ++i) s += M[i][a] * PM[i][b];
+      Ms[a][b] = Ms[b][a] = s;
+    }
+  I q = centred_quad(Ms, t, n);
+  if (omega.maxCoeff() > 0.0) {
+    std::array<I, kMaxCertOrder> W;
+    for (int i = 0; i < n; ++i) W[i] = I(-omega[i], omega[i]);
+    const std::array<I, kMaxCertOrder> pmt = mat_vec(PM, t, n);
+    for (int i = 0; i < n; ++i) q += 2.0 * W[i] * pmt[i];
+    q += quad(p.Pa, W, n);
+  }
+  return q;
+}
+
+// F(v) at a point (double arithmetic).
+double hat_f_point(const ProblemA& p, const double* zh, const double* omega, double v) {
+  const int n = p.n;
+  double z[kMaxCertOrder], vk = 1.0;
+  for (int i = n - 1; i >= 0; --i) {
+    vk *= v;
+    z[i] = vk * zh[i] - omega[i];
+  }
+  double s = 0;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) s += p.Pa(i, j) * z[i] * z[j];
+  return s;
+}
+
+// A root of F(v) = 1 (double arithmetic, bisection; F(0) = ωᵀP_aω < 1 assumed): 0 when none.
+double hat_root(const ProblemA& p, const double* zh, const double* omega, double lo = 0.0,
+                double hi = 0.0) {
+  if (!(hi > lo)) {
+    lo = 0.0, hi = 1.0;
+    while (hat_f_point(p, zh, omega, hi) < 1.0) {
+      lo = hi, hi *= 2.0;
+      if (hi > 1e30) return 0.0;
+    }
+  }
+  for (int it = 0; it < 200 && hi - lo > 1e-15 * hi; ++it) {
+    const double m = 0.5 * (lo + hi);
+    (hat_f_point(p, zh, omega, m) < 1.0 ? lo : hi) = m;
+  }
+  return 0.5 * (lo + hi);
+}
+
+// Contraction of the hat box: ẑᵀPẑ = 1, v shaved at both ends where F ≠ 1 on the whole slice,
+// σ ≥ v and σ = v above the floor.
+bool contract_hat(const ProblemA& p, const Level& L, Box& b) {
+  const int n = p.n;
+  const int is = n, iv = n + 1;
+  std::array<I, kMaxCertOrder> t;
+  for (int i = 0; i < n; ++i) t[i] = I(b.lo[i], b.hi[i]);
+  const I qt = quad(p.G, t, n);
+  if (qt.lower() > 1.0 || qt.upper() < 1.0) return false;
+  double lo = b.lo[iv], hi = b.hi[iv];
+  if (!std::isfinite(hi)) return true;
+  auto F = [&](double a, double c) { return hat_f(p, t, L.omega, I(a, c)); };
+  if (hat_monotone(p, L.omega)) {
+    // Every root is below c when F(c) > 1 on the box, above a when F(a) < 1.
+    if (F(lo, lo).lower() > 1.0 || F(hi, hi).upper() < 1.0) return false;
+    double a = lo, c = hi;
+    for (int k = 0; k < 8; ++k) {
+      const double m = 0.5 * (a + c);
+      (F(m, m).lower() > 1.0 ? c : a) = m;
+    }
+    hi = c;
+    a = lo;
+    for (int k = 0; k < 8; ++k) {
+      const double m = 0.5 * (a + c);
+      (F(m, m).upper() < 1.0 ? a : c) = m;
+    }
+    lo = a;
+  } else {
+    const I whole = F(lo, hi);
+    if (whole.lower() > 1.0 || whole.upper() < 1.0) return false;
+    double a = lo, c = hi;
+    for (int k = 0; k < 5; ++k) {
+      const double m = 0.5 * (a + c);
+      (F(m, c).lower() > 1.0 ? c : a) = m;
+    }
+    hi = c;
+    a = lo;
+    for (int k = 0; k < 5; ++k) {
+      const double m = 0.5 * (a + c);
+      (F(a, m).upper() < 1.0 ? a : c) = m;
+    }
+    lo = a;
+  }
+  // σ ≥ v; σ = v wherever σ > f_hi.
+  hi = std::min(hi, b.hi[is]);
+  if (b.lo[is] > L.f_hi) lo = std::max(lo, b.lo[is]);
+  if (!(lo <= hi)) return false;
+  b.lo[iv] = lo, b.hi[iv] = hi;
+  b.lo[is] = std::max(b.lo[is], lo);
+  b.hi[is] = std::min(b.hi[is], std::max(hi, L.f_hi));
+  return b.lo[is] <= b.hi[is];
+}
+
+// The centred (mean-value) form over the hat box. With ρ ∈ R (an interval that holds v/σ for
+// every admissible point of the box) and ω as parameters, ψ(t) = 2zᵀP_aAz + 2g·K D(ρ)ẑ +
+// 2Σ c_i(P_a z)_i (c_i = ±(ε̄_i + [i = n]d̄) where (P_a z)_i has a sign on the box, the rest as
+// 2|·| terms) is N_a's maximum over d and ε at admissible points, and is C¹ in t on the box:
+//   N_a ≤ ψ(t_c) + ∇ψ(box)·(t − t_c) + the 2|·| terms,
+//   ∇_ẑψ = 2gK D(ρ) + D(v)[a − (aᵀHy / zᵀP_aHy) P_a z],  a = ∂ψ/∂z,
+// (z = D(v)ẑ − ω, ∇_ẑv = −v D(v)P_a z / zᵀP_aHy), ∇_tψ = Tᵀ∇_ẑψ. The overestimation is second
+// order in the box width with moderate constants. +inf when a piece cannot be enclosed.
+double numerator_hat(const ProblemA& p, const Level& L, const Box& b, double d_bar) {
+  const int n = p.n;
+  const int is = n, iv = n + 1;
+  if (!std::isfinite(b.hi[iv]) || !(b.hi[iv] > 0.0)) return kInf;
+  std::array<I, kMaxCertOrder> t, tc, W;
+  double tcd[kMaxCertOrder];
+  for (int i = 0; i < n; ++i) {
+    t[i] = I(b.lo[i], b.hi[i]);
+    tcd[i] = 0.5 * (b.lo[i] + b.hi[i]);
+    tc[i] = I(tcd[i]);
+    W[i] = I(-L.omega[i], L.omega[i]);
+  }
+  // A v-range [a, c] ⊇ the box's where F − 1 changes sign at every point of the box: with
+  // F' > 0 at roots (below) the root in it is unique.
+  const double va0 = b.lo[iv], vc0 = b.hi[iv];
+  double a = 0, c = 0;
+  bool ok = false;
+  for (int attempt = 0; attempt < 4 && !ok; ++attempt) {
+    const double d = (vc0 - va0) * 0.05 * std::pow(4.0, attempt) + 1e-9 * vc0;
+    a = std::max(0.0, va0 - d), c = vc0 + d;
+    ok = hat_f(p, t, L.omega, I(a)).upper() < 1.0 && hat_f(p, t, L.omega, I(c)).lower() > 1.0;
+  }
+  if (!ok || !(a > 0.0)) return kInf;
+  const I V(a, c);
+  std::array<I, kMaxCertOrder> vk, Rk;
+  powers_up(V, n, vk);
+  IMat M, PM;
+  dv_t(p, V, M);
+  for (int i = 0; i < n; ++i)
+    for (int k = 0; k < n; ++k) {
+      I s(0.0);
+      for (int j = 0; j < n; ++j) s += p.Pa(i, j) * M[j][k];
+      PM[i][k] = s;
+    }
+  const std::array<I, kMaxCertOrder> y = mat_vec(M, t, n), pmt = mat_vec(PM, t, n);
+  std::array<I, kMaxCertOrder> z, Pz, zh;
+  for (int i = 0; i < n; ++i) {
+    z[i] = y[i] - W[i];
+    I pw_(0.0), s(0.0);
+    for (int j = 0; j < n; ++j) pw_ += p.Pa(i, j) * W[j], s += p.T(i, j) * t[j];
+    Pz[i] = pmt[i] - pw_;
+    zh[i] = s;
+  }
+  // Matrices in t (z's dependency removed: every product formed before multiplying by t):
+  // C = P_aA + AᵀP_a, MᵀCM, MᵀP_aM, sym(MᵀCHM), sym(MᵀP_aHM).
+  IMat CM, HM, MCM, MPM, QC, QD;
+  for (int i = 0; i < n; ++i)
+    for (int k = 0; k < n; ++k) {
+      I s(0.0);
+      for (int j = 0; j < n; ++j) {
+        I cij(0.0);  // (P_aA)_ij = P_a(i, j−1), (AᵀP_a)_ij = P_a(i−1, j)
+        if (j >= 1) cij += p.Pa(i, j - 1);
+        if (i >= 1) cij += p.Pa(i - 1, j);
+        if (cij.lower() != 0.0 || cij.upper() != 0.0) s += cij * M[j][k];
+      }
+      CM[i][k] = s;
+      HM[i][k] = static_cast<double>(n - i) * M[i][k];
+    }
+  for (int a2 = 0; a2 < n; ++a2)
+    for (int b2 = 0; b2 < n; ++b2) {
+      I mcm(0.0), mpm(0.0), mchm(0.0), mphm(0.0);
+      for (int i = 0; i < n; ++i) {
+        mcm += M[i][a2] * CM[i][b2];
+        mpm += M[i][a2] * PM[i][b2];
+        mchm += CM[i][a2] * HM[i][b2];  // (CM)ᵀ(HM) = MᵀCHM (C symmetric)
+        mphm += PM[i][a2] * HM[i][b2];
+      }
+      MCM[a2][b2] = mcm, MPM[a2][b2] = mpm, QC[a2][b2] = mchm, QD[a2][b2] = mphm;
+    }
+  for (int a2 = 0; a2 < n; ++a2)
+    for (int b2 = a2 + 1; b2 < n; ++b2) {
+      QC[a2][b2] = QC[b2][a2] = 0.5 * (QC[a2][b2] + QC[b2][a2]);
+      QD[a2][b2] = QD[b2][a2] = 0.5 * (QD[a2][b2] + QD[b2][a2]);
+    }
+  const std::array<I, kMaxCertOrder> hmt = mat_vec(HM, t, n);
+  // zᵀP_aHy = tᵀQ_Dt − ωᵀP_aHMt, at roots also ½zᵀ(HP_a + P_aH)z + (P_a z)ᵀHω.
+  I den = centred_quad(QD, t, n), dw(0.0);
+  for (int i = 0; i < n; ++i) {
+    I pw_(0.0);
+    for (int j = 0; j < n; ++j) pw_ += p.Pa(i, j) * W[j];
+    den -= pw_ * hmt[i];
+    dw += static_cast<double>(n - i) * Pz[i] * W[i];
+  }
+  den = boost::numeric::intersect(den, 0.5 * I(p.dena_lo, p.dena_hi) + dw);
+  if (is_empty(den) || !(den.lower() > 0.0)) return kInf;
+  // Signs of (P_a z)_i on the box: the d and ε terms inside ψ or as 2|·| terms.
+  double cf[kMaxCertOrder] = {};
+  I extra(0.0);
+  for (int i = 0; i < n; ++i) {
+    const double coef = up(I(L.eps[i]) + (i == n - 1 ? d_bar : 0.0));
+    if (!(coef > 0.0)) continue;
+    if (Pz[i].lower() > 0.0)
+      cf[i] = coef;
+    else if (Pz[i].upper() < 0.0)
+      cf[i] = -coef;
+    else
+      extra += 2.0 * I(mag(Pz[i])) * coef;
+  }
+  // ρ = v/σ: 1 above the floor, else within [v_lo/σ_hi, min(1, v_hi/σ_lo)] and ≥ min(1, v/f_hi).
+  I R(1.0);
+  if (!(b.lo[is] > L.f_hi)) {
+    double rlo = down(I(b.lo[iv]) / b.hi[is]);
+    if (L.f_hi > 0.0) rlo = std::max(rlo, std::min(1.0, down(I(b.lo[iv]) / L.f_hi)));
+    const double rhi = b.lo[is] > 0.0 ? std::min(1.0, up(I(b.hi[iv]) / b.lo[is])) : 1.0;
+    if (!(rlo <= rhi)) return -kInf;  // no admissible point
+    R = I(std::max(0.0, rlo), rhi);
+  }
+  powers_up(R, n, Rk);
+  // u = (K D(ρ) T) t, a linear form.
+  std::array<I, kMaxCertOrder> kt;
+  I u(0.0);
+  for (int j = 0; j < n; ++j) {
+    I s(0.0);
+    for (int i = 0; i < n; ++i) s += (p.K[i] * Rk[i]) * p.T(i, j);
+    kt[j] = s;
+    u += s * t[j];
+  }
+  const I& g = Pz[n - 1];
+  // a = ∂ψ/∂z = 2Cz + 2u P_a e_n + 2P_a c; aᵀHy = 2(tᵀQ_Ct − ωᵀCHMt) + (2u P_a e_n + 2P_a c)ᵀHMt.
+  std::array<I, kMaxCertOrder> lin;  // 2u P_a e_n + 2P_a c, and Cω
+  std::array<I, kMaxCertOrder> cw;
+  for (int i = 0; i < n; ++i) {
+    I pc(0.0), c2(0.0);
+    for (int j = 0; j < n; ++j) {
+      if (cf[j] != 0.0) pc += p.Pa(i, j) * cf[j];
+      I cij(0.0);
+      if (j >= 1) cij += p.Pa(i, j - 1);
+      if (i >= 1) cij += p.Pa(i - 1, j);
+      c2 += cij * W[j];
+    }
+    lin[i] = 2.0 * u * p.Pa(i, n - 1) + 2.0 * pc;
+    cw[i] = c2;
+  }
+  I ahy = 2.0 * centred_quad(QC, t, n);
+  for (int i = 0; i < n; ++i) ahy += (lin[i] - 2.0 * cw[i]) * hmt[i];
+  const I sratio = ahy / den;
+  // ∇_tψ = 2g·(K D(ρ)T)ᵀ + Mᵀa − s·MᵀP_a z, with Mᵀa = 2MᵀCMt − 2MᵀCω + Mᵀ lin and
+  // MᵀP_a z = MᵀP_aMt − MᵀP_aω.
+  std::array<I, kMaxCertOrder> gt;
+  const std::array<I, kMaxCertOrder> mcmt = mat_vec(MCM, t, n), mpmt = mat_vec(MPM, t, n);
+  for (int j = 0; j < n; ++j) {
+    I ma(0.0), mpw(0.0);
+    for (int i = 0; i < n; ++i) {
+      ma += M[i][j] * (lin[i] - 2.0 * cw[i]);
+      I pw_(0.0);
+      for (int k = 0; k < n; ++k) pw_ += p.Pa(i, k) * W[k];
+      mpw += M[i][j] * pw_;
+    }
+    gt[j] = 2.0 * g * kt[j] + 2.0 * mcmt[j] + ma - sratio * (mpmt[j] - mpw);
+  }
+  // The centre: v there verified on both sides of the double root.
+  double zhc[kMaxCertOrder];
+  std::array<I, kMaxCertOrder> zhci;
+  for (int i = 0; i < n; ++i) {
+    I s(0.0);
+    zhc[i] = 0;
+    for (int j = 0; j < n; ++j) s += p.T(i, j) * tc[j], zhc[i] += p.T(i, j) * tcd[j];
+    zhci[i] = s;
+  }
+  const double zero[kMaxCertOrder] = {};
+  const double vd = hat_root(p, zhc, zero, a, c);
+  I Vc;
+  ok = false;
+  for (double e = 1e-13; e < 1.0 && !ok; e *= 10.0) {
+    const double lo = std::max(a, vd * (1.0 - e)), hi = std::min(c, vd * (1.0 + e));
+    if ((lo == a || hat_f(p, tc, L.omega, I(lo)).upper() < 1.0) &&
+        (hi == c || hat_f(p, tc, L.omega, I(hi)).lower() > 1.0))
+      Vc = I(lo, hi), ok = true;
+  }
+  if (!ok) return kInf;
+  std::array<I, kMaxCertOrder> vkc, zc, Pzc;
+  powers_up(Vc, n, vkc);
+  for (int i = 0; i < n; ++i) zc[i] = vkc[i] * zhci[i] - W[i];
+  for (int i = 0; i < n; ++i) {
+    I s(0.0);
+    for (int j = 0; j < n; ++j) s += p.Pa(i, j) * zc[j];
+    Pzc[i] = s;
+  }
+  I uc(0.0), psi(0.0);
+  for (int i = 0; i < n; ++i) uc += (p.K[i] * Rk[i]) * zhci[i];
+  for (int i = 0; i + 1 < n; ++i) psi += Pzc[i] * zc[i + 1];
+  psi += Pzc[n - 1] * uc;
+  for (int i = 0; i < n; ++i)
+    if (cf[i] != 0.0) psi += cf[i] * Pzc[i];
+  I N = 2.0 * psi + extra;
+  for (int j = 0; j < n; ++j) N += gt[j] * (t[j] - tcd[j]);
+  return up(N);
+}
+
+// A point of the box with N_a ≥ 0 (double arithmetic): ẑ = T t_c scaled onto V_P's sphere,
+// ω = 0 and the corner that pushes u towards sign(g), z = D(v)ẑ − ω on W's sphere.
+bool box_counterexample_hat(const ProblemA& p, const Level& L, const Box& b, double d_bar) {
+  const int n = p.n;
+  Vector t(n);
+  for (int i = 0; i < n; ++i) t[i] = 0.5 * (b.lo[i] + b.hi[i]);
+  Vector zh = p.T * t;
+  const double q = zh.dot(p.P * zh);
+  if (!(q > 0)) return false;
+  zh /= std::sqrt(q);
+  const double zero[kMaxCertOrder] = {};
+  double v = hat_root(p, zh.data(), zero);
+  if (!(v > 0.0)) return false;
+  double z[kMaxCertOrder] = {}, vk = 1.0;
+  for (int i = n - 1; i >= 0; --i) vk *= v, z[i] = vk * zh[i];
+  const double g = (p.Pa.row(n - 1) * Eigen::Map<const Vector>(z, n))(0);
+  double corner[kMaxCertOrder];
+  for (int i = 0; i < n; ++i) corner[i] = (g * p.K[i] >= 0.0 ? 1.0 : -1.0) * L.omega[i];
+  double best = point_value_a(p, z, zero, L.eps, L.f_hi, d_bar);
+  v = hat_root(p, zh.data(), corner);
+  if (v > 0.0) {
+    vk = 1.0;
+    for (int i = n - 1; i >= 0; --i) vk *= v, z[i] = vk * zh[i] - corner[i];
+    best = std::max(best, point_value_a(p, z, corner, L.eps, L.f_hi, d_bar));
+  }
+  if (best >= 0.0 && std::getenv("DHOSMC_NC_DEBUG"))
+    std::fprintf(stderr, "hat counterexample: N = %g at z = (%g, %g, %g), v = %g\n", best, z[0],
+                 z[1], z[2], v);
+  return best >= 0.0;
+}
+
 // Box layout of the analysis path: t at 0…n−1, σ at n, v ∈ [lo[n+1], hi[n+1]] (not split).
 bool contract_a(const ProblemA& p, const Level& L, Box& b) {
+  if (p.hat) return contract_hat(p, L, b);
   const int n = p.n;
   const int is = n, iv = n + 1;
   std::array<I, kMaxCertOrder> t, Y;
@@ -842,6 +1328,7 @@ bool norm_gradient(const ProblemA& p, const std::array<I, kMaxCertOrder>& Y, con
 // Its overestimation is second order in the box width (the plain form's is first order, with the
 // gains' large constant). +inf when a piece cannot be enclosed.
 double numerator_a_centred(const ProblemA& p, const Level& L, const Box& b, double d_bar) {
+  if (p.hat) return numerator_hat(p, L, b, d_bar);
   const int n = p.n;
   const int iv = n + 1;
   if (!(b.lo[iv] > 0.0) || !std::isfinite(b.hi[iv])) return kInf;
@@ -913,6 +1400,7 @@ double numerator_a_centred(const ProblemA& p, const Level& L, const Box& b, doub
 // A point of the box with N_a ≥ 0 (double arithmetic): its centre on zᵀP_a z = 1, ω = 0 and the
 // corner that pushes u towards sign(g), σ ∈ {v, max(v, f_hi)}.
 bool box_counterexample_a(const ProblemA& p, const Level& L, const Box& b, double d_bar) {
+  if (p.hat) return box_counterexample_hat(p, L, b, d_bar);
   const int n = p.n;
   Vector t(n);
   for (int i = 0; i < n; ++i) t[i] = 0.5 * (b.lo[i] + b.hi[i]);
@@ -1609,8 +2097,9 @@ double numerator_point_a(const Vector& K, const Matrix& P_a, const Vector& z, co
 }
 
 namespace {
-ProblemA make_problem_a(const Vector& K, const Matrix& P, const Matrix& P_a) {
+ProblemA make_problem_a(const Vector& K, const Matrix& P, const Matrix& P_a, bool hat = false) {
   ProblemA p;
+  p.hat = hat;
   p.n = static_cast<int>(P.rows());
   p.K = K;
   p.P = P;
@@ -1641,6 +2130,30 @@ double numerator_upper_a_centred(const Vector& K, const Matrix& P, const Matrix&
   b.lo[n + 1] = L.v_lo, b.hi[n + 1] = L.v_hi;
   // The branch and bound's contraction first (v's range over the box); no admissible point: -inf.
   for (int k = 0; k < 8; ++k)
+    if (!contract_a(p, L, b)) return -kInf;
+  return numerator_a_centred(p, L, b, d_bar);
+}
+
+Matrix coordinates_a_hat(const Vector& K, const Matrix& P, const Matrix& P_a) {
+  return make_problem_a(K, P, P_a, true).T;
+}
+
+double numerator_upper_a_hat(const Vector& K, const Matrix& P, const Matrix& P_a,
+                             const Vector& t_lo, const Vector& t_hi, const Vector& omega_bar,
+                             const Vector& eps_bar, double d_bar, double f_hi) {
+  ProblemA p = make_problem_a(K, P, P_a, true);
+  const HomogeneousNorm norm(P);
+  p.norm = &norm;
+  const int n = p.n;
+  Level L;
+  L.omega = omega_bar, L.eps = eps_bar, L.f_hi = f_hi;
+  L.v_lo = sum_norm_bound_base(P, P_a, omega_bar, false);
+  L.v_hi = sum_norm_bound_base(P, P_a, omega_bar, true);
+  Box b;
+  for (int i = 0; i < n; ++i) b.lo[i] = t_lo[i], b.hi[i] = t_hi[i];
+  b.lo[n] = L.v_lo, b.hi[n] = std::max(L.v_hi, f_hi);
+  b.lo[n + 1] = L.v_lo, b.hi[n + 1] = L.v_hi;
+  for (int k = 0; k < 4; ++k)
     if (!contract_a(p, L, b)) return -kInf;
   return numerator_a_centred(p, L, b, d_bar);
 }

@@ -125,6 +125,13 @@ double numerator_upper_a_centred(const Vector& K, const Matrix& P, const Matrix&
                                  const Vector& t_lo, const Vector& t_hi, const Vector& omega_bar,
                                  const Vector& eps_bar, double d_bar, double f_hi);
 
+/// The same in the branch and bound's default coordinates of the analysis path: ẑ = T t on V_P's
+/// unit sphere (TᵀPT ≈ I), z = D(v)ẑ − ω on W's (the box's t are ẑ's coordinates).
+Matrix coordinates_a_hat(const Vector& K, const Matrix& P, const Matrix& P_a);
+double numerator_upper_a_hat(const Vector& K, const Matrix& P, const Matrix& P_a,
+                             const Vector& t_lo, const Vector& t_hi, const Vector& omega_bar,
+                             const Vector& eps_bar, double d_bar, double f_hi);
+
 /// The coordinates z = T t of the branch and bound (TᵀPT ≈ I, Tᵀ(PA_cl + A_clᵀP)T ≈ diagonal).
 Matrix coordinates(const Vector& K, const Matrix& P);
 /// Upper end of the interval enclosure of N = 2zᵀP[Az + b(K D(ρ)ẑ + d) + ε] maximised over
