@@ -1004,8 +1004,10 @@ double numerator_hat(const ProblemA& p, const Level& L, const Box& b, double d_b
   const double va0 = b.lo[iv], vc0 = b.hi[iv];
   double a = 0, c = 0;
   bool ok = false;
-  for (int attempt = 0; attempt < 4 && !ok; ++attempt) {
-    const double d = (vc0 - va0) * 0.05 * std::pow(4.0, attempt) + 1e-9 * vc0;
+  // (The roots spread over ω's box by ~|ω|: the widening grows to that scale too.)
+  for (int attempt = 0; attempt < 8 && !ok; ++attempt) {
+    const double d = std::min(0.5 * va0, std::max((vc0 - va0) * 0.05 * std::pow(4.0, attempt),
+                                                  1e-9 * vc0 * std::pow(10.0, attempt)));
     a = std::max(0.0, va0 - d), c = vc0 + d;
     ok = hat_f(p, t, L.omega, I(a)).upper() < 1.0 && hat_f(p, t, L.omega, I(c)).lower() > 1.0;
   }
