@@ -127,6 +127,13 @@ std::vector<ControllerParameter> make_table() {
       store_number<&ControllerSpec::psi_min>);
   add("u_max", num, positive_or_inf(), 0, 0, {}, ilf, "saturation |u| <= u_max, > 0", "inf", 50.0,
       store_number<&ControllerSpec::u_max>);
+  add("on_nonfinite", choice, any, 0, 0, {"hold", "zero"}, ilf,
+      "u for a non-finite y (a lost measurement): the last u, or 0; flagged either way (as "
+      "`codegen --on-nonfinite`)",
+      "hold", std::string("zero"), [](ControllerSpec& s, const ParameterValue& v) {
+        s.on_nonfinite = std::get<std::string>(v) == "hold" ? fixed::OnNonFinite::kHold
+                                                            : fixed::OnNonFinite::kZero;
+      });
   add("k", num, any, 0, 0, {}, {K::kSmc}, "amplitude of u = −k sign(cᵀy)", "1", 2.0,
       store_number<&ControllerSpec::k>);
   add("c", vector, any, 0, 0, {}, {K::kSmc, K::kSuperTwisting},

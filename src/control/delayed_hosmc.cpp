@@ -18,7 +18,8 @@ DelayedHosmc::DelayedHosmc(const DelayedHosmcParams& p)
   // The rules are kernel.h's (as the fixed core's and the C API's); the messages are ours.
   const int code = fixed::kernel::ilf_params_init(
       &p_, static_cast<int>(K_.size()), 1, p.discretization != IlfDiscretization::kExplicit, p.step,
-      p.u_max, 1, 0.0, 0.0, p.chi, p.eta, p.psi_min, 1e8 + 1.0);
+      p.u_max, p.on_nonfinite == fixed::OnNonFinite::kHold, 0.0, 0.0, p.chi, p.eta, p.psi_min,
+      1e8 + 1.0);
   switch (code) {
     case DHOSMC_CODE_OK:
       break;

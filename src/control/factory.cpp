@@ -60,6 +60,7 @@ Params ilf_params(const ControllerSpec& s, double step) {
   p.norm = s.norm;
   p.discretization = s.discretization;
   p.u_max = s.u_max;
+  p.on_nonfinite = s.on_nonfinite;
   p.step = step;
   return p;
 }

@@ -32,8 +32,9 @@ Hosmc::Hosmc(const HosmcParams& p)
     : norm_(p.gains.P, p.norm), K_(detail::checked_gain(p.gains.K, norm_.order())) {
   // The rules are kernel.h's (as the fixed core's and the C API's); the messages are ours.
   const bool semi = p.discretization != IlfDiscretization::kExplicit;
-  const int code = fixed::kernel::ilf_params_init(&p_, static_cast<int>(K_.size()), 0, semi, p.step,
-                                                  p.u_max, 1, p.v_min, p.v_max, 1.0, 0.0, 0.0, 1.0);
+  const int code = fixed::kernel::ilf_params_init(
+      &p_, static_cast<int>(K_.size()), 0, semi, p.step, p.u_max,
+      p.on_nonfinite == fixed::OnNonFinite::kHold, p.v_min, p.v_max, 1.0, 0.0, 0.0, 1.0);
   switch (code) {
     case DHOSMC_CODE_OK:
       break;

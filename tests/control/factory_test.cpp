@@ -20,7 +20,8 @@ namespace {
 constexpr double kH = 5e-3;
 
 // Samples y_k = D_r(s_k) R_k y_0 with s_k sweeping 1e-6 … 1e3 and back (V_y spans nine decades,
-// so v_min, v_max, psi_min and u_max are all active somewhere) and a turning direction.
+// so v_min, v_max, psi_min and u_max are all active somewhere) and a turning direction; two lost
+// measurements (a NaN) for on_nonfinite.
 std::vector<Vector> samples() {
   std::vector<Vector> out;
   const int m = 400;
@@ -29,6 +30,7 @@ std::vector<Vector> samples() {
     const double s = std::pow(10.0, e), a = 0.05 * k;
     Vector y(3);
     y << std::pow(s, 3) * std::cos(a), s * s * std::sin(a), s * std::cos(2 * a);
+    if (k == 150 || k == 151) y[1] = std::nan("");
     out.push_back(y);
   }
   return out;
@@ -71,6 +73,7 @@ const std::vector<Change>& changes() {
       {"chi", [](ControllerSpec& s) { s.chi = 1.7; }},
       {"eta", [](ControllerSpec& s) { s.eta = 40 * kH; }},
       {"psi_min", [](ControllerSpec& s) { s.psi_min = 1e-2; }},
+      {"on_nonfinite", [](ControllerSpec& s) { s.on_nonfinite = fixed::OnNonFinite::kZero; }},
   };
   return c;
 }
@@ -92,7 +95,8 @@ std::unique_ptr<Controller> direct(const ControllerSpec& s) {
                                                .norm = s.norm,
                                                .discretization = s.discretization,
                                                .u_max = s.u_max,
-                                               .step = kH});
+                                               .step = kH,
+                                               .on_nonfinite = s.on_nonfinite});
   return std::make_unique<DelayedHosmc>(DelayedHosmcParams{.gains = {s.K, s.P},
                                                            .chi = s.chi,
                                                            .eta = s.eta,
@@ -100,7 +104,8 @@ std::unique_ptr<Controller> direct(const ControllerSpec& s) {
                                                            .discretization = s.discretization,
                                                            .psi_min = s.psi_min,
                                                            .u_max = s.u_max,
-                                                           .step = kH});
+                                                           .step = kH,
+                                                           .on_nonfinite = s.on_nonfinite});
 }
 
 TEST(Factory, ForwardsEveryIlfKey) {
@@ -116,7 +121,7 @@ TEST(Factory, ForwardsEveryIlfKey) {
       EXPECT_TRUE(same(made, run(*direct(s)))) << to_string(kind) << " " << c.key;
       EXPECT_FALSE(same(made, plain)) << to_string(kind) << " " << c.key << " has no effect";
     }
-    EXPECT_EQ(tried, kind == ControllerKind::kHosmc ? 7 : 8) << to_string(kind);
+    EXPECT_EQ(tried, kind == ControllerKind::kHosmc ? 8 : 9) << to_string(kind);
   }
 }
 

@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <limits>
+#include <memory>
+#include <string>
 #include <vector>
 
 #include "../test_util.hpp"
@@ -111,6 +113,57 @@ TEST(Safeguards, UMaxSaturatesAndOtherwiseAgrees) {
   EXPECT_EQ(b.u, last_hsat);
   EXPECT_TRUE(a.status & DHOSMC_STATUS_NONFINITE);
   EXPECT_TRUE(b.status & DHOSMC_STATUS_NONFINITE);
+}
+
+// on_nonfinite: a lost measurement gives the last u (hold, the default) or exactly 0 (zero),
+// flagged either way, for every discretization; the window is not fed, so the next finite y gives
+// the same u under both rules.
+TEST(Safeguards, OnNonFiniteHoldsOrZeroesAndTheNextSampleAgrees) {
+  const IlfDiscretization kinds[] = {IlfDiscretization::kExplicit, IlfDiscretization::kSemiImplicit,
+                                     IlfDiscretization::kConsistent};
+  for (const bool delayed_law : {false, true})
+    for (const IlfDiscretization dz : kinds) {
+      if (delayed_law && dz == IlfDiscretization::kConsistent) continue;
+      auto make = [&](fixed::OnNonFinite rule) -> std::unique_ptr<Controller> {
+        if (!delayed_law)
+          return std::make_unique<Hosmc>(HosmcParams{.gains = {test::paper_K(), test::paper_P()},
+                                                     .v_min = 0.1,
+                                                     .discretization = dz,
+                                                     .step = kH,
+                                                     .on_nonfinite = rule});
+        DelayedHosmcParams p = delayed();
+        p.discretization = dz;
+        p.on_nonfinite = rule;
+        return std::make_unique<DelayedHosmc>(p);
+      };
+      auto hold = make(fixed::OnNonFinite::kHold), zero = make(fixed::OnNonFinite::kZero);
+      const std::string what =
+          std::string(delayed_law ? "delayed " : "hosmc ") + std::to_string(static_cast<int>(dz));
+      Vector y = test::paper_x0();
+      double t = 0, last = 0;
+      for (int k = 0; k < 30; ++k, t += kH) {  // identical while every y is finite
+        y *= 0.97;
+        const double a = hold->step(t, y).u, b = zero->step(t, y).u;
+        ASSERT_EQ(a, b) << what;
+        last = a;
+      }
+      ASSERT_NE(last, 0.0) << what;
+      for (const double bad :
+           {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
+        Vector lost = y;
+        lost[0] = bad;
+        const ControlSample a = hold->step(t, lost), b = zero->step(t, lost);
+        t += kH;
+        EXPECT_EQ(a.u, last) << what;
+        EXPECT_EQ(b.u, 0.0) << what;
+        EXPECT_FALSE(std::signbit(b.u)) << what;
+        EXPECT_TRUE(a.status & DHOSMC_STATUS_NONFINITE) << what;
+        EXPECT_TRUE(b.status & DHOSMC_STATUS_NONFINITE) << what;
+      }
+      const double a = hold->step(t, y).u, b = zero->step(t, y).u;
+      EXPECT_TRUE(std::isfinite(a)) << what;
+      EXPECT_EQ(a, b) << what;
+    }
 }
 
 TEST(Safeguards, BadValuesAreRefusedNamingTheKey) {

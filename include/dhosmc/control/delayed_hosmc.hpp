@@ -27,6 +27,8 @@ struct DelayedHosmcParams {
   /// Saturation |u| ≤ u_max > 0 of the actuator the controller drives (inf: none).
   double u_max = std::numeric_limits<double>::infinity();
   double step = 0.0;  ///< sampling step h > 0: the window holds η/h + 1 samples
+  /// A non-finite y: the last u, or u = 0; flagged either way (a rejected time always holds).
+  fixed::OnNonFinite on_nonfinite = fixed::OnNonFinite::kHold;
 };
 
 /// Ψ = max[V, e^{1−χ} min(M, M^χ)] with M the window maximum, eq. (Psi).
@@ -35,8 +37,8 @@ double delayed_psi(double V, double M, double chi);
 /// The law's arithmetic, Ψ and the delay window in time are the fixed-size core's (fixed/kernel.h:
 /// a sample ½h … 1.5h after the last one is the next; earlier joins its bin; later holds the last
 /// V over the missed bins; a t not after the last sample is rejected), on this class's storage;
-/// the norm is HomogeneousNorm's. A rejected time or a non-finite y gives the last u, flagged
-/// (ControlSample::status).
+/// the norm is HomogeneousNorm's. A rejected time gives the last u, a non-finite y the last u or 0
+/// (on_nonfinite), flagged (ControlSample::status).
 class DelayedHosmc final : public Controller {
  public:
   /// Throws InputError on χ ≤ 1, η ≤ 0, step ≤ 0, η not a multiple of step, sizes, P.

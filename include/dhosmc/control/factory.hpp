@@ -47,6 +47,7 @@ struct ControllerSpec {
   double chi = 1.1, eta = 0.1;                                          ///< delayed-hosmc
   double psi_min = 0.0;                                                 ///< delayed-hosmc
   double u_max = std::numeric_limits<double>::infinity();               ///< hosmc, delayed-hosmc
+  fixed::OnNonFinite on_nonfinite = fixed::OnNonFinite::kHold;          ///< hosmc, delayed-hosmc
   double k = 1.0;                                                       ///< smc amplitude
   Vector c;  ///< smc, super-twisting sliding vector
   NormOptions norm;

@@ -10,6 +10,7 @@
 #include "dhosmc/control/consistent_discretization.hpp"
 #include "dhosmc/control/controller.hpp"
 #include "dhosmc/fixed/kernels.hpp"
+#include "dhosmc/fixed/status.hpp"
 #include "dhosmc/model/homogeneous_norm.hpp"
 
 namespace dhosmc {
@@ -37,10 +38,13 @@ struct HosmcParams {
   /// Saturation |u| ≤ u_max > 0 of the actuator the controller drives (inf: none).
   double u_max = std::numeric_limits<double>::infinity();
   double step = 0.0;  ///< sampling step h > 0, required by kSemiImplicit and kConsistent
+  /// A non-finite y (a lost measurement): the last u, or u = 0; flagged NONFINITE either way.
+  fixed::OnNonFinite on_nonfinite = fixed::OnNonFinite::kHold;
 };
 
 /// The law's arithmetic is the fixed-size core's (fixed/kernel.h), on this class's storage; the
-/// norm is HomogeneousNorm's. A non-finite y gives the last u, flagged (ControlSample::status).
+/// norm is HomogeneousNorm's. A non-finite y gives the last u (or 0: on_nonfinite), flagged
+/// (ControlSample::status).
 class Hosmc final : public Controller {
  public:
   /// Throws InputError on sizes, P (see HomogeneousNorm), or v_min > v_max.
