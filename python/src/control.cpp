@@ -256,6 +256,9 @@ void bind_control(py::module_& m) {
   auto hosmc =
       bind_kind<Hosmc>(m, "Hosmc", "hosmc", "ILF HOSMC of Theorem 1: Hosmc(K=, P=, v_min=0, ...)");
   using S = const ControllerSpec&;
+  auto on_nonfinite_name = [](S s) {
+    return std::string(s.on_nonfinite == fixed::OnNonFinite::kHold ? "hold" : "zero");
+  };
   parameter(
       hosmc, "K", [](S s) { return read_only(s.K); }, "the gain row K");
   parameter(
@@ -266,6 +269,7 @@ void bind_control(py::module_& m) {
       hosmc, "v_max", [](S s) { return s.v_max; }, "upper clamp of V in the control");
   parameter(
       hosmc, "u_max", [](S s) { return s.u_max; }, "saturation |u| <= u_max");
+  parameter(hosmc, "on_nonfinite", on_nonfinite_name, "u for a non-finite y: hold | zero");
 
   auto delayed = bind_kind<DelayedHosmc>(
       m, "DelayedHosmc", "delayed-hosmc",
@@ -282,6 +286,7 @@ void bind_control(py::module_& m) {
       delayed, "psi_min", [](S s) { return s.psi_min; }, "floor on Psi (0: none)");
   parameter(
       delayed, "u_max", [](S s) { return s.u_max; }, "saturation |u| <= u_max");
+  parameter(delayed, "on_nonfinite", on_nonfinite_name, "u for a non-finite y: hold | zero");
   delayed.def_property_readonly(
       "window_length", [](const HeldAs<DelayedHosmc>& h) { return h.controller().window_length(); },
       "samples the window of eq. (Psi) holds: eta / step + 1");

@@ -37,7 +37,7 @@ def test_delayed_hosmc_parameters(eta, step):
     # The window of eq. (Psi) holds the samples of the last eta seconds: eta / step + 1.
     assert c.window_length == round(eta / step) + 1
     assert_read_only(c, ["chi", "eta", "K", "P", "window_length", "psi_min", "u_max", "order",
-                         "kind"])
+                         "kind", "on_nonfinite"])
 
 
 def test_hosmc_parameters_and_defaults():
@@ -52,6 +52,23 @@ def test_hosmc_parameters_and_defaults():
     assert d.v_min == 0.0 and d.v_max == math.inf and d.u_max == math.inf
     e = dhosmc.DelayedHosmc(K=K3, P=P3, step=5e-3)
     assert (e.chi, e.eta, e.psi_min, e.u_max, e.window_length) == (1.1, 0.1, 0.0, math.inf, 21)
+    assert d.on_nonfinite == "hold" and e.on_nonfinite == "hold"
+
+
+def test_on_nonfinite_zero_gives_zero_for_a_lost_measurement():
+    for make in (lambda r: dhosmc.Hosmc(K=K3, P=P3, v_min=0.1, on_nonfinite=r),
+                 lambda r: dhosmc.DelayedHosmc(K=K3, P=P3, step=5e-3, on_nonfinite=r)):
+        hold, zero = make("hold"), make("zero")
+        assert zero.on_nonfinite == "zero"
+        y = np.array([0.1, 1.0, 3.0])
+        for k in range(5):
+            assert hold.step(k * 5e-3, y).u == zero.step(k * 5e-3, y).u
+        last = hold.step(5 * 5e-3, y).u
+        zero.step(5 * 5e-3, y)
+        lost = np.array([0.1, math.nan, 3.0])
+        a, b = hold.step(6 * 5e-3, lost), zero.step(6 * 5e-3, lost)
+        assert a.u == last and b.u == 0.0 and last != 0.0
+        assert a.status & 2 and b.status & 2  # flagged NONFINITE under both rules
 
 
 def test_parameters_from_a_design_and_make_controller():
