@@ -10,7 +10,8 @@ classdef dhosmc_controller < handle
   %   u = c.step (t, y)            one sample: y the n measured values at time t
   %   [u, V, psi] = c.step (t, y)  with V = V_y(y) and psi = Psi(y_t) (NaN where not defined)
   %   [u, V, psi, status] = c.step (t, y)  status: the sample rules' bits (0 normal; 1 a time not
-  %                        after the last, u held; 4 early; 8 a gap, V held; 16 saturated)
+  %                        after the last, u held; 2 a non-finite y, u held or 0 by on_nonfinite;
+  %                        4 early; 8 a gap, V held; 16 saturated)
   %   c.reset ()                   back to the state before the first sample
   %
   % The same sequence of step calls gives the outputs of dhosmc_control bit for bit. The
@@ -31,6 +32,7 @@ classdef dhosmc_controller < handle
     chi = [];            % chi of eq. (Psi) (delayed-hosmc)
     eta = [];            % the window of eq. (Psi) in seconds (delayed-hosmc)
     psi_min = [];        % floor on Psi (delayed-hosmc)
+    on_nonfinite = [];   % u for a non-finite y: 'hold' or 'zero' (hosmc, delayed-hosmc)
     window_length = [];  % samples held by the window of eq. (Psi) (delayed-hosmc)
   end
 

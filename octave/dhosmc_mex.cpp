@@ -500,24 +500,34 @@ mxArray* controller_info(const BuiltController& b) {
        {"chi", when(delayed, s.chi)},
        {"eta", when(delayed, s.eta)},
        {"psi_min", when(delayed, s.psi_min)},
+       {"on_nonfinite",
+        ilf ? mxCreateString(s.on_nonfinite == fixed::OnNonFinite::kHold ? "hold" : "zero")
+            : none()},
        {"window_length", d != nullptr ? scalar(static_cast<double>(d->window_length())) : none()}});
 }
 
 // [u, V, psi] = step(id, t, y): one sample, checked as dhosmc_control checks T and Y.
 void controller_step(int nlhs, int nrhs, const mxArray* prhs[], mxArray* plhs[]) {
   if (nrhs != 4) throw InputError("usage: [u, V, psi, status] = c.step(t, y)");
-  Controller& c = *held_controller(prhs[1]).controller;
+  const BuiltController& b = held_controller(prhs[1]);
+  Controller& c = *b.controller;
   const double t = get_scalar(prhs[2], "t");
   const Matrix y = get_matrix(prhs[3], "y");
   if ((y.rows() > 1 && y.cols() > 1) || y.size() != c.order())
     throw InputError("y must be a vector of n = " + std::to_string(c.order()) + " numbers, got " +
                      std::to_string(y.rows()) + " x " + std::to_string(y.cols()));
-  for (Eigen::Index i = 0; i < y.size(); ++i) checked_number(y.data()[i], "y");
+  // An ILF law takes a lost measurement (NaN, inf) as the deployed kernel does: u held or 0 by
+  // on_nonfinite, status 2. The other laws (and an observer) have no such rule.
+  const bool lost_ok =
+      dynamic_cast<const OutputFeedback*>(&c) == nullptr &&
+      (b.spec.kind == ControllerKind::kHosmc || b.spec.kind == ControllerKind::kDelayedHosmc);
+  if (!lost_ok)
+    for (Eigen::Index i = 0; i < y.size(); ++i) checked_number(y.data()[i], "y");
   const ControlSample r = c.step(t, Eigen::Map<const Vector>(y.data(), y.size()));
   plhs[0] = scalar(r.u);
   if (nlhs > 1) plhs[1] = scalar(r.V);
   if (nlhs > 2) plhs[2] = scalar(r.psi);
-  if (nlhs > 3) plhs[3] = scalar(r.status);  // kernel.h's bits: 1 time rejected, 8 gap, 16 saturated
+  if (nlhs > 3) plhs[3] = scalar(r.status);  // kernel.h's bits: 1 time rejected, 2 lost y, 8 gap
 }
 
 mxArray* parameters_struct() {

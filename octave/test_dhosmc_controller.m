@@ -106,25 +106,27 @@ c = dhosmc_controller ('delayed-hosmc', struct ('design', D, 'chi', 1.1, 'eta', 
                                                 'step', h, 'psi_min', 1e-3));
 check (strcmp (c.kind, 'delayed-hosmc') && c.order == 3 && c.sampling_step == h && ...
        isequal (c.K, D.K) && isequal (c.P, D.P) && c.chi == 1.1 && c.eta == 0.1 && ...
-       c.psi_min == 1e-3 && c.u_max == Inf && isempty (c.v_min) && ! c.observer, ...
-       'delayed-hosmc: properties are the values given');
+       c.psi_min == 1e-3 && c.u_max == Inf && isempty (c.v_min) && ! c.observer && ...
+       strcmp (c.on_nonfinite, 'hold'), 'delayed-hosmc: properties are the values given');
 check (c.window_length == round (0.1 / h) + 1, ...
        sprintf ('delayed-hosmc: window_length = eta/h + 1 = %d', c.window_length));
-for f = {'chi', 'eta', 'K', 'window_length', 'order', 'kind'}
+for f = {'chi', 'eta', 'K', 'window_length', 'order', 'kind', 'on_nonfinite'}
   m = error_of (@() set_property (c, f{1}));
   check (! isempty (strfind (m, 'cannot be set')) && c.chi == 1.1, ...
          sprintf ('delayed-hosmc: %s is read-only', f{1}));
 end
 c = dhosmc_controller ('hosmc', struct ('K', D.K, 'P', D.P, 'v_min', 0.2, 'v_max', 7, ...
-                                        'u_max', 30));
+                                        'u_max', 30, 'on_nonfinite', 'zero'));
 check (strcmp (c.kind, 'hosmc') && isequal (c.K, D.K) && c.v_min == 0.2 && c.v_max == 7 && ...
-       c.u_max == 30 && isempty (c.chi) && isempty (c.window_length), 'hosmc: properties');
+       c.u_max == 30 && isempty (c.chi) && isempty (c.window_length) && ...
+       strcmp (c.on_nonfinite, 'zero'), 'hosmc: properties');
 c = dhosmc_controller ('delayed-hosmc', struct ('design', D, 'eta', 0.04, 'step', 1e-3, ...
                                                 'observer', lev));
 check (c.observer && c.window_length == 41 && strcmp (c.kind, 'delayed-hosmc'), ...
        'delayed-hosmc with an observer: window_length 41 for eta = 0.04, h = 1e-3');
 c = dhosmc_controller ('super-twisting', struct ('c', [1 1], 'k1', 3, 'k2', 5, 'step', 1e-3));
-check (c.order == 2 && isempty (c.K) && isempty (c.chi), 'super-twisting: order from c');
+check (c.order == 2 && isempty (c.K) && isempty (c.chi) && isempty (c.on_nonfinite), ...
+       'super-twisting: order from c');
 check (c.step (0, [1 0]) == -3, 'super-twisting: u = -k1 |sigma|^(1/2) sign(sigma)');
 
 % Bad parameters: every case of the controller table is accepted or refused with its message,
@@ -138,8 +140,9 @@ check (isempty (failed) && numel (C) > 100, sprintf ('dhosmc_controller: %d tabl
 c = dhosmc_controller ('delayed-hosmc', struct ('design', D, 'step', h));
 m = error_of (@() c.step (0, [1 2]));
 check (! isempty (strfind (m, 'y must be a vector of n = 3 numbers, got 1 x 2')), 'step: wrong y');
-m = error_of (@() c.step (0, [1 NaN 0]));
-check (! isempty (strfind (m, 'y must be a finite number')), 'step: NaN in y');
+lin = dhosmc_controller ('linear', struct ('K', D.K));
+m = error_of (@() lin.step (0, [1 NaN 0]));
+check (! isempty (strfind (m, 'y must be a finite number')), 'step: NaN in y of a linear law');
 m = error_of (@() c.step (Inf, [1 0 0]));
 check (! isempty (strfind (m, 't must be a finite number')), 'step: t = Inf');
 m = error_of (@() dhosmc_mex ('controller_step', 12345, 0, [1 0 0]));
@@ -203,5 +206,37 @@ c = dhosmc_controller ('delayed-hosmc', struct ('design', D, 'chi', 1.1, 'eta', 
 [u1, ~, ~, s1] = c.step (0, [0.2 1 3]);
 [~, ~, ~, s2] = c.step (4 * h, [0.1 1 3]);
 check (s0 == 0 && s1 == 1 && u1 == u0 && s2 == 8, 'step status: normal, rejected time, gap');
-clear c;
+% A lost measurement (NaN or inf in y) of an ILF law: status 2, u the last u (on_nonfinite =
+% 'hold', the default) or 0 ('zero'), never NaN; the window is not fed, so the delayed law's next
+% sample is a gap (8) and both rules agree on it.
+for kind = {'delayed-hosmc', 'hosmc'}
+  p = struct ('design', D, 'step', h);
+  if strcmp (kind{1}, 'hosmc')
+    p.v_min = 0.1;
+  end
+  hold_c = dhosmc_controller (kind{1}, p);
+  p.on_nonfinite = 'zero';
+  zero_c = dhosmc_controller (kind{1}, p);
+  ok = strcmp (hold_c.on_nonfinite, 'hold') && strcmp (zero_c.on_nonfinite, 'zero');
+  y = [0.1 1 3];
+  for k = 0:9
+    ok = ok && hold_c.step (k * h, y) == zero_c.step (k * h, y);
+    y = 0.97 * y;
+  end
+  last = hold_c.step (10 * h, y);
+  zero_c.step (10 * h, y);
+  [uh, ~, ~, sh] = hold_c.step (11 * h, [y(1) NaN y(3)]);
+  [uz, ~, ~, sz] = zero_c.step (11 * h, [y(1) NaN y(3)]);
+  [uh2, ~, ~, sh2] = hold_c.step (12 * h, [y(1:2) -Inf]);
+  [uz2, ~, ~, sz2] = zero_c.step (12 * h, [y(1:2) -Inf]);
+  [un, ~, ~, sn] = hold_c.step (13 * h, y);
+  [un2, ~, ~, sn2] = zero_c.step (13 * h, y);
+  ok = ok && last != 0 && uh == last && uz == 0 && uh2 == last && uz2 == 0 && ...
+       all ([sh sz] == 2) && all (bitand ([sh2 sz2], 2) == 2) && sh2 == sz2 && un == un2 && isfinite (un) && sn == sn2;
+  if strcmp (kind{1}, 'delayed-hosmc')
+    ok = ok && sn == 8;
+  end
+  check (ok, sprintf ('%s: a lost measurement holds u or gives 0, flagged 2', kind{1}));
+end
+clear c hold_c zero_c;
 printf ('all dhosmc_controller tests passed\n');

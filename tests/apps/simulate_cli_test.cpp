@@ -333,6 +333,20 @@ std::vector<BadInput> bad_inputs() {
        {R"(controller.hosmc.discretization="implicit")"},
        {"controller[1] \"hosmc\": discretization = \"implicit\" is not one of explicit | "
         "semi-implicit"}},
+      // on_nonfinite (the deploy rule for a lost measurement): a choice of the ILF laws only.
+      {"OnNonfiniteUnknown",
+       paper,
+       {R"(controller.delayed.on_nonfinite="skip")"},
+       {"controller[0] \"delayed\": on_nonfinite = \"skip\" is not one of hold | zero"}},
+      {"OnNonfiniteNumber",
+       paper,
+       {"controller.hosmc.on_nonfinite=0"},
+       {"controller[1] \"hosmc\": on_nonfinite"}},
+      {"OnNonfiniteOnSmc",
+       paper + "[[controller]]\nname = \"s\"\nkind = \"smc\"\nc = [1, 1, 1]\n"
+               "on_nonfinite = \"zero\"\n",
+       {},
+       {"controller[2] \"s\": on_nonfinite does not apply to kind \"smc\""}},
       // [design] (design = "inline"): the paper's file with both K, P replaced.
       {"DesignUnknownKey", inline_design_paper(), {"design.foo=1"}, {"unknown key 'design.foo'"}},
       {"DesignKeyOfTheOtherMethod",

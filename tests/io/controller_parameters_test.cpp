@@ -95,15 +95,17 @@ TEST(ControllerParameters, EveryCaseThroughToml) {
   EXPECT_GT(cases.size(), 3 * applicable);
 }
 
-// The key lists of the messages: those before the table, plus psi_min and u_max (issue 16).
+// The key lists of the messages: those before the table, plus psi_min, u_max and on_nonfinite
+// (issue 16).
 TEST(ControllerParameters, KeyLists) {
   EXPECT_EQ(join_for_test(controller_keys()),
-            "name kind K P v_min v_max chi eta psi_min u_max k c norm bisection_tolerance "
-            "bisection_max_steps design discretization L k1 k2 r1 r2 alpha betas observer");
+            "name kind K P v_min v_max chi eta psi_min u_max on_nonfinite k c norm "
+            "bisection_tolerance bisection_max_steps design discretization L k1 k2 r1 r2 alpha "
+            "betas observer");
   EXPECT_EQ(join_for_test(observer_keys()), "kind order L discretization lambda");
   EXPECT_EQ(join_for_test(kind_keys(ControllerKind::kDelayedHosmc)),
-            "K P chi eta psi_min u_max norm bisection_tolerance bisection_max_steps design "
-            "discretization observer");
+            "K P chi eta psi_min u_max on_nonfinite norm bisection_tolerance bisection_max_steps "
+            "design discretization observer");
   EXPECT_EQ(join_for_test(kind_keys(ControllerKind::kSuperTwisting)), "c L k1 k2");
   EXPECT_EQ(join_for_test(kind_keys(ControllerKind::kQuasiContinuous)), "alpha betas observer");
   for (const ControllerKind k : kControllerKinds) {
