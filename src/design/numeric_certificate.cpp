@@ -18,6 +18,7 @@
 #include <functional>
 #include <limits>
 #include <nlopt.hpp>
+#include <optional>
 #include <random>
 #include <vector>
 
@@ -318,6 +319,7 @@ struct BbResult {
   bool certified = false;
   long boxes = 0;
   double N_upper = -kInf;
+  std::optional<Box> stopped;  ///< the box at which the budget ran out
 };
 
 template <class V>
@@ -464,44 +466,40 @@ bool box_counterexample(const Problem& p, const Level& L, const Box& b, double d
   return N + 2.0 * std::abs(g) * d_bar >= 0.0;
 }
 
-BbResult branch_and_bound(const Problem& p, const Level& L, double d_bar, long budget) {
-  const int n = p.n;
-  const int dim = 2 * n + 2;
+// The branch and bound of both problems, depth first: each box is contracted (false: no
+// admissible point), bounded (N < 0 certifies it) or, if a point of it has N ≥ 0
+// (counterexample) or the budget is spent, the run stops uncertified; otherwise it is split at
+// the coordinate (among the first dim) widest relative to its width in box0 after the first
+// contraction (the ranges of Δ and v shrink with the perturbations; a fixed scale would never
+// split them).
+template <class Contract, class Bound, class Counterexample>
+BbResult branch_and_bound(Box box0, int dim, long budget, Contract&& contract, Bound&& bound,
+                          Counterexample&& counterexample) {
   BbResult res;
-  Box b0;
-  for (int i = 0; i < n; ++i) {
-    b0.lo[i] = -p.t_bound, b0.hi[i] = p.t_bound;
-    b0.lo[n + i] = -2.0 * p.scale[i], b0.hi[n + i] = 2.0 * p.scale[i];
-  }
-  b0.lo[2 * n] = L.v_lo;
-  b0.hi[2 * n] = L.v_hi;
-  b0.lo[2 * n + 1] = L.f_hi > 0.0 ? 0.0 : 1.0;
-  b0.hi[2 * n + 1] = 1.0;
-  // Split the coordinate widest relative to its width after the first contraction (the ranges
-  // of Δ and v shrink with the perturbations; a fixed scale would never split them).
-  if (!contract(p, L, b0)) {
+  if (!contract(box0)) {
     res.certified = true;
     return res;
   }
   std::array<double, kMaxDim> sc;
   for (int i = 0; i < dim; ++i) {
-    const double w0 = b0.hi[i] - b0.lo[i];
+    const double w0 = box0.hi[i] - box0.lo[i];
     sc[i] = w0 > 0.0 ? 1.0 / w0 : 0.0;
   }
-  std::vector<Box> stack{b0};
+  std::vector<Box> stack{box0};
   while (!stack.empty()) {
     Box b = stack.back();
     stack.pop_back();
-    if (++res.boxes > budget) return res;
-    if (!contract(p, L, b)) continue;
-    std::array<I, kMaxCertOrder> t, D;
-    for (int i = 0; i < n; ++i) t[i] = I(b.lo[i], b.hi[i]), D[i] = I(b.lo[n + i], b.hi[n + i]);
-    const double N = up(numerator(p, t, D, I(b.lo[2 * n + 1], b.hi[2 * n + 1]), L.eps, d_bar));
+    if (++res.boxes > budget) {
+      res.stopped = b;
+      return res;
+    }
+    if (!contract(b)) continue;
+    const double N = bound(b);
     if (N < 0.0) {
       res.N_upper = std::max(res.N_upper, N);
       continue;
     }
-    if (box_counterexample(p, L, b, d_bar)) return res;
+    if (counterexample(b)) return res;
     int k = 0;
     double w = -1;
     for (int i = 0; i < dim; ++i) {
@@ -516,6 +514,28 @@ BbResult branch_and_bound(const Problem& p, const Level& L, double d_bar, long b
   }
   res.certified = true;
   return res;
+}
+
+// The design norm's problem: the box (t, Δ, v, ρ).
+BbResult branch_and_bound(const Problem& p, const Level& L, double d_bar, long budget) {
+  const int n = p.n;
+  Box b0;
+  for (int i = 0; i < n; ++i) {
+    b0.lo[i] = -p.t_bound, b0.hi[i] = p.t_bound;
+    b0.lo[n + i] = -2.0 * p.scale[i], b0.hi[n + i] = 2.0 * p.scale[i];
+  }
+  b0.lo[2 * n] = L.v_lo;
+  b0.hi[2 * n] = L.v_hi;
+  b0.lo[2 * n + 1] = L.f_hi > 0.0 ? 0.0 : 1.0;
+  b0.hi[2 * n + 1] = 1.0;
+  return branch_and_bound(
+      b0, 2 * n + 2, budget, [&](Box& b) { return contract(p, L, b); },
+      [&](const Box& b) {
+        std::array<I, kMaxCertOrder> t, D;
+        for (int i = 0; i < n; ++i) t[i] = I(b.lo[i], b.hi[i]), D[i] = I(b.lo[n + i], b.hi[n + i]);
+        return up(numerator(p, t, D, I(b.lo[2 * n + 1], b.hi[2 * n + 1]), L.eps, d_bar));
+      },
+      [&](const Box& b) { return box_counterexample(p, L, b, d_bar); });
 }
 
 // ---- The analysis norm W = V_{P_a} ≠ V_P (docs/certificate.md, "An analysis norm") -----------
@@ -927,62 +947,34 @@ bool box_counterexample_a(const ProblemA& p, const Level& L, const Box& b, doubl
                   point_value_a(p, z.data(), corner, L.eps, L.f_hi, d_bar)) >= 0.0;
 }
 
+// The analysis norm's problem: the box (t, σ, v), v not split.
 BbResult branch_and_bound_a(const ProblemA& p, const Level& L, double d_bar, long budget) {
   const int n = p.n;
   // σ is split only when the floor is active (σ ∈ [v, f]); on σ = v the centred form follows v.
   const int dim = L.f_hi > L.v_lo ? n + 1 : n;
-  BbResult res;
   Box b0;
   for (int i = 0; i < n; ++i) b0.lo[i] = -p.t_bound, b0.hi[i] = p.t_bound;
   b0.lo[n] = L.v_lo, b0.hi[n] = std::max(L.v_hi, L.f_hi);
   b0.lo[n + 1] = L.v_lo, b0.hi[n + 1] = L.v_hi;
-  if (!contract_a(p, L, b0)) {
-    res.certified = true;
-    return res;
-  }
-  std::array<double, kMaxDim> sc;
-  for (int i = 0; i < dim; ++i) {
-    const double w0 = b0.hi[i] - b0.lo[i];
-    sc[i] = w0 > 0.0 ? 1.0 / w0 : 0.0;
-  }
-  std::vector<Box> stack{b0};
-  while (!stack.empty()) {
-    Box b = stack.back();
-    stack.pop_back();
-    if (++res.boxes > budget) {
-      if (std::getenv("DHOSMC_NC_DEBUG")) {
-        for (int i = 0; i < n + 2; ++i) std::fprintf(stderr, "[%.9g, %.9g] ", b.lo[i], b.hi[i]);
-        std::array<I, kMaxCertOrder> t;
-        for (int i = 0; i < n; ++i) t[i] = I(b.lo[i], b.hi[i]);
-        std::fprintf(stderr, "N=%g centred=%g\n",
-                     numerator_a_upper(p, t, I(b.lo[n], b.hi[n]), L.omega, L.eps, d_bar),
-                     numerator_a_centred(p, L, b, d_bar));
-      }
-      return res;
-    }
-    if (!contract_a(p, L, b)) continue;
+  auto bound = [&](const Box& b) {
     std::array<I, kMaxCertOrder> t;
     for (int i = 0; i < n; ++i) t[i] = I(b.lo[i], b.hi[i]);
     double N = numerator_a_upper(p, t, I(b.lo[n], b.hi[n]), L.omega, L.eps, d_bar);
     if (!(N < 0.0)) N = std::min(N, numerator_a_centred(p, L, b, d_bar));
-    if (N < 0.0) {
-      res.N_upper = std::max(res.N_upper, N);
-      continue;
-    }
-    if (box_counterexample_a(p, L, b, d_bar)) return res;
-    int k = 0;
-    double w = -1;
-    for (int i = 0; i < dim; ++i) {
-      const double wi = (b.hi[i] - b.lo[i]) * sc[i];
-      if (wi > w) w = wi, k = i;
-    }
-    if (w < 1e-9) return res;
-    Box a = b, c = b;
-    a.hi[k] = c.lo[k] = 0.5 * (b.lo[k] + b.hi[k]);
-    stack.push_back(a);
-    stack.push_back(c);
+    return N;
+  };
+  BbResult res = branch_and_bound(
+      b0, dim, budget, [&](Box& b) { return contract_a(p, L, b); }, bound,
+      [&](const Box& b) { return box_counterexample_a(p, L, b, d_bar); });
+  if (res.stopped && std::getenv("DHOSMC_NC_DEBUG")) {
+    const Box& b = *res.stopped;
+    for (int i = 0; i < n + 2; ++i) std::fprintf(stderr, "[%.9g, %.9g] ", b.lo[i], b.hi[i]);
+    std::array<I, kMaxCertOrder> t;
+    for (int i = 0; i < n; ++i) t[i] = I(b.lo[i], b.hi[i]);
+    std::fprintf(stderr, "N=%g centred=%g\n",
+                 numerator_a_upper(p, t, I(b.lo[n], b.hi[n]), L.omega, L.eps, d_bar),
+                 numerator_a_centred(p, L, b, d_bar));
   }
-  res.certified = true;
   return res;
 }
 
