@@ -10,7 +10,6 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <array>
-#include <boost/numeric/interval.hpp>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -24,33 +23,16 @@
 
 #include "dhosmc/error.hpp"
 #include "dhosmc/model/homogeneous_norm.hpp"
+#include "interval.hpp"
 
 namespace dhosmc {
 namespace {
 
-namespace bi = boost::numeric::interval_lib;
-using I = boost::numeric::interval<
-    double, bi::policies<bi::save_state<bi::rounded_arith_std<double>>, bi::checking_base<double>>>;
+using namespace dhosmc::interval;  // I, up, down, pw, mag, is_empty
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr int kMaxCertOrder = 5;
 constexpr int kMaxDim = 2 * kMaxCertOrder + 2;
-
-double up(const I& x) {
-  return x.upper();
-}
-double down(const I& x) {
-  return x.lower();
-}
-I pw(const I& x, int k) {
-  return k == 0 ? I(1.0) : boost::numeric::pow(x, k);
-}
-double mag(const I& x) {
-  return std::max(std::abs(x.lower()), std::abs(x.upper()));
-}
-bool is_empty(const I& x) {
-  return !(x.lower() <= x.upper());
-}
 
 // xᵀPx over an interval vector, the diagonal by square() (no dependency there).
 template <class V>

@@ -7,7 +7,6 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
-#include <boost/numeric/interval.hpp>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -17,21 +16,13 @@
 
 #include "dhosmc/error.hpp"
 #include "dhosmc/input.hpp"
+#include "interval.hpp"
 
 namespace dhosmc {
 namespace {
 
-namespace bi = boost::numeric::interval_lib;
-using I = boost::numeric::interval<
-    double, bi::policies<bi::save_state<bi::rounded_arith_std<double>>, bi::checking_base<double>>>;
+using namespace dhosmc::interval;  // I, pw, mag
 using IMatrix = std::vector<std::vector<I>>;
-
-I pw(const I& x, int k) {
-  return k == 0 ? I(1.0) : boost::numeric::pow(x, k);
-}
-double mag(const I& x) {
-  return std::max(std::abs(x.lower()), std::abs(x.upper()));
-}
 
 IMatrix to_interval(const Matrix& M) {
   IMatrix r(M.rows(), std::vector<I>(M.cols()));
