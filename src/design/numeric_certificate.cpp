@@ -1309,6 +1309,54 @@ Choice choose_analysis_matrix(const Vector& K, const Matrix& P,
   return ch;
 }
 
+// The search for r* below r_max, where the branch and bound certified (hi, hi_res on entry):
+// on return hi is the smallest level found certified, hi_res its run, c.r_lower the largest
+// sampled level with N ≥ 0.
+void search_below(Solver& S, const NumericCertificateOptions& o, NumericCertificate& c, double& hi,
+                  BbResult& hi_res) {
+  const BbResult top = hi_res;
+  double lo = 0.0;
+  // Sampled descent: the largest level (by factors of 2) with a sampled point N ≥ 0.
+  for (double r = o.r_max / 2.0; r > o.r_max * 1e-15; r /= 2.0) {
+    if (S.sampled(r, o.samples) >= 0.0) {
+      lo = r;
+      break;
+    }
+  }
+  if (lo == 0.0) {
+    // No sampled failure: walk the branch and bound down.
+    for (double r = o.r_max / 16.0; r > o.r_max * 1e-15; r /= 16.0) {
+      BbResult b = S.bb(r);
+      if (!b.certified) {
+        lo = r;
+        break;
+      }
+      hi = r, hi_res = b;
+    }
+  } else {
+    c.r_lower = lo;
+    for (hi = 2.0 * lo; hi < o.r_max; hi *= 2.0) {
+      hi_res = S.bb(hi);
+      if (hi_res.certified) break;
+      lo = hi;
+    }
+    if (hi >= o.r_max) hi = o.r_max, hi_res = top;
+  }
+  while (lo > 0.0 && hi / lo > 1.0 + o.rel_tol) {
+    const double mid = std::sqrt(lo * hi);
+    if (S.sampled(mid, o.samples) >= 0.0) {
+      lo = mid;
+      c.r_lower = std::max(c.r_lower, mid);
+      continue;
+    }
+    BbResult b = S.bb(mid);
+    if (b.certified)
+      hi = mid, hi_res = b;
+    else
+      lo = mid;
+  }
+}
+
 void check_sups(const Vector& v, int n, const char* name) {
   if (v.size() != n)
     raise_error(InputError(std::string(name) + " has " + std::to_string(v.size()) +
@@ -1405,53 +1453,14 @@ NumericCertificate numeric_certificate(const Vector& K, const Matrix& P,
         " (at large V only d_sup and delta_sup_n remain: they are not dominated)";
     return finish(c);
   }
-  // Sampled descent: the largest level (by factors of 2) with a sampled point N ≥ 0.
-
-  double lo = 0.0, hi = o.r_max;
+  double hi = o.r_max;
   BbResult hi_res = top;
-  for (double r = o.r_max / 2.0; r > o.r_max * 1e-15; r /= 2.0) {
-    if (S.sampled(r, o.samples) >= 0.0) {
-      lo = r;
-      break;
-    }
-  }
-  if (lo == 0.0) {
-    // No sampled failure: walk the branch and bound down.
-    for (double r = o.r_max / 16.0; r > o.r_max * 1e-15; r /= 16.0) {
-      BbResult b = S.bb(r);
-      if (!b.certified) {
-        lo = r;
-        break;
-      }
-      hi = r, hi_res = b;
-    }
-  } else {
-    c.r_lower = lo;
-    for (hi = 2.0 * lo; hi < o.r_max; hi *= 2.0) {
-      hi_res = S.bb(hi);
-      if (hi_res.certified) break;
-      lo = hi;
-    }
-    if (hi >= o.r_max) hi = o.r_max, hi_res = top;
-  }
-  while (lo > 0.0 && hi / lo > 1.0 + o.rel_tol) {
-    const double mid = std::sqrt(lo * hi);
-    if (S.sampled(mid, o.samples) >= 0.0) {
-      lo = mid;
-      c.r_lower = std::max(c.r_lower, mid);
-      continue;
-    }
-    BbResult b = S.bb(mid);
-    if (b.certified)
-      hi = mid, hi_res = b;
-    else
-      lo = mid;
-  }
+  if (!o.level_only) search_below(S, o, c, hi, hi_res);
   c.certified = true;
   c.r_star = hi;
   c.boxes = hi_res.boxes;
   c.N_upper = hi_res.N_upper;
-  c.N_sampled = S.sampled(hi, o.samples);
+  c.N_sampled = o.level_only ? -kInf : S.sampled(hi, o.samples);
   c.gap = c.r_lower > 0.0 ? c.r_star / c.r_lower : kInf;
   const Level L = S.level(hi);
   c.floor_bound = L.f_hi;

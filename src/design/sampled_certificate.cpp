@@ -234,12 +234,13 @@ SampledCertificate sampled_certificate(const Vector& K, const Matrix& P,
     ++c.outer_runs;
     if (!d.finite) return false;
     NumericCertificateOptions o = options;
-    o.r_max = r;  // its first branch and bound, at r itself, decides: r* ≤ r or not certified
+    o.r_max = r;  // one branch and bound, at r itself, decides: r* ≤ r or not certified
+    o.level_only = true;
     o.d_sup = (I(options.d_sup) + I(d.d_extra)).upper();
     for (int i = 0; i < k.n; ++i)
       o.delta_sup[i] = (I(options.delta_sup[i]) + I(d.delta_extra[i])).upper();
     const NumericCertificate nc = numeric_certificate(K, P, o);
-    if (!(nc.certified && nc.r_star <= r)) return false;
+    if (!nc.certified) return false;
     *out = nc;
     *dev = d;
     return true;
@@ -272,7 +273,8 @@ SampledCertificate sampled_certificate(const Vector& K, const Matrix& P,
   }
   c.certified = true;
   c.r_star = hi;
-  c.inner = best;
+  c.boxes = best.boxes;
+  c.N_upper = best.N_upper;
   c.deviation = best_dev;
   c.x_max.resize(k.n);
   I sum(0.0);

@@ -155,7 +155,8 @@ TEST(SampledCertificate, TendsToTheContinuousOneAndGrowsWithTheStep) {
     ASSERT_TRUE(s.certified) << h << ": " << s.reason;
     EXPECT_EQ(s.r_continuous, base.r_star);
     EXPECT_GE(s.r_star, base.r_star);
-    EXPECT_LE(s.inner.r_star, s.r_star);
+    EXPECT_LT(s.N_upper, 0.0);  // the run that decided r*_h certified sup N < 0 there
+    EXPECT_GT(s.boxes, 0);
     EXPECT_GE(s.r_star, last / 1.1) << h;  // grows with h (up to the two searches' tolerances)
     if (h == 1e-9) EXPECT_LT(s.r_star, base.r_star * 1.1);
     last = s.r_star;

@@ -50,6 +50,10 @@ struct NumericCertificateOptions {
   Matrix P_a;  ///< kGiven: P_a ≻ 0 with HP_a + P_aH ≻ 0 (HomogeneousNorm's checks)
   int optimize_evaluations = 600;  ///< kOptimized: proxy evaluations of each NLopt stage
   int optimize_samples = 300;      ///< kOptimized: points z of the proxy (fixed, from seed)
+  /// Only the branch and bound at r_max: certified means every level ≥ r_max is decreasing
+  /// (r* = r_max); no search below it, no sampled lower level (the sampled-data certificate's
+  /// outer steps need only that decision).
+  bool level_only = false;
 };
 
 struct NumericCertificate {

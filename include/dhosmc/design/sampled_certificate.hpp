@@ -58,7 +58,8 @@ struct SampledCertificate {
   Vector x_max;                ///< max |x_i| on {V ≤ r_star}
   double x_norm_max = 0;       ///< max |x| on {V ≤ r_star}
   SampledDeviation deviation;  ///< at r_star
-  NumericCertificate inner;    ///< the certificate with the extra sups at r_star
+  long boxes = 0;              ///< of the branch and bound that certified r_star (extra sups)
+  double N_upper = 0;          ///< its certified sup N at r_star (< 0)
   int outer_runs = 0;
   double seconds = 0;
 };
