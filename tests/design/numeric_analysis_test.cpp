@@ -9,6 +9,7 @@
 #include <cmath>
 #include <random>
 
+#include "certificate_fixture.hpp"
 #include "dhosmc/design/homogeneous_design.hpp"
 #include "dhosmc/design/numeric_certificate.hpp"
 #include "dhosmc/error.hpp"
@@ -19,16 +20,14 @@ namespace {
 
 namespace nd = numeric_certificate_detail;
 
+using namespace certificate_fixture;  // paper, on_ellipsoid, h_sym
+
 Vector paper_K() {
-  Vector K(3);
-  K << -310.4, -91.7333, -12.0;
-  return K;
+  return paper().K;
 }
 
 Matrix paper_P() {
-  Matrix P(3, 3);
-  P << 60.2035, 14.0373, 1.1637, 14.0373, 3.4227, 0.3023, 1.1637, 0.3023, 0.0302;
-  return P;
+  return paper().P;
 }
 
 // An analysis matrix the proxy chose for the paper's design at d̄ = 1 (sampled margin −0.73).
@@ -38,23 +37,6 @@ Matrix analysis_P() {
       6.792288727422414, 0.34103378560576203, 0.98832472679057504, 0.34103378560576203,
       0.047470177752362556;
   return 0.5 * (Pa + Pa.transpose());
-}
-
-Vector on_ellipsoid(const Matrix& P, std::mt19937& gen) {
-  std::normal_distribution<double> nd;
-  Vector s(P.rows());
-  for (int i = 0; i < s.size(); ++i) s[i] = nd(gen);
-  s.normalize();
-  const Matrix U = P.llt().matrixU();
-  return U.triangularView<Eigen::Upper>().solve(s);
-}
-
-Matrix h_sym(const Matrix& P) {
-  const int n = static_cast<int>(P.rows());
-  Matrix M = P;
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) M(i, j) *= (n - i) + (n - j);
-  return M;
 }
 
 // sup/inf of V_P over W's unit sphere plus a box contain every sampled V_P(z + ω).

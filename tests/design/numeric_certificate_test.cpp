@@ -10,6 +10,7 @@
 #include <cmath>
 #include <random>
 
+#include "certificate_fixture.hpp"
 #include "dhosmc/design/homogeneous_design.hpp"
 #include "dhosmc/error.hpp"
 #include "dhosmc/model/homogeneous_norm.hpp"
@@ -18,33 +19,7 @@ namespace dhosmc {
 namespace {
 
 namespace nd = numeric_certificate_detail;
-
-struct Gains {
-  Vector K;
-  Matrix P;
-};
-
-Gains paper() {
-  Gains g{Vector(3), Matrix(3, 3)};
-  g.K << -310.4, -91.7333, -12.0;
-  g.P << 60.2035, 14.0373, 1.1637, 14.0373, 3.4227, 0.3023, 1.1637, 0.3023, 0.0302;
-  return g;
-}
-
-Gains second_order() {
-  const HomogeneousDesign h = design_homogeneous(2, 1.0);
-  return {h.K, h.P};
-}
-
-// A point z with zᵀPz = 1.
-Vector on_ellipsoid(const Matrix& P, std::mt19937& gen) {
-  std::normal_distribution<double> nd;
-  Vector s(P.rows());
-  for (int i = 0; i < s.size(); ++i) s[i] = nd(gen);
-  s.normalize();
-  const Matrix U = P.llt().matrixU();
-  return U.triangularView<Eigen::Upper>().solve(s);
-}
+using namespace certificate_fixture;  // Gains, paper, second_order, on_ellipsoid
 
 NumericCertificateOptions ilf_options(int n, double w, double delta, double d, double v_min) {
   NumericCertificateOptions o;

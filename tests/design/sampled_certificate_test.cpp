@@ -10,6 +10,7 @@
 #include <cmath>
 #include <random>
 
+#include "certificate_fixture.hpp"
 #include "dhosmc/design/homogeneous_design.hpp"
 #include "dhosmc/error.hpp"
 #include "dhosmc/model/homogeneous_norm.hpp"
@@ -17,25 +18,7 @@
 namespace dhosmc {
 namespace {
 
-struct Gains {
-  Vector K;
-  Matrix P;
-};
-
-Gains paper() {
-  Gains g{Vector(3), Matrix(3, 3)};
-  g.K << -310.4, -91.7333, -12.0;
-  g.P << 60.2035, 14.0373, 1.1637, 14.0373, 3.4227, 0.3023, 1.1637, 0.3023, 0.0302;
-  return g;
-}
-
-// D(λ)_ii = λ^{n−i} (0-based).
-Vector dilate(double l, const Vector& z) {
-  const int n = static_cast<int>(z.size());
-  Vector y = z;
-  for (int i = 0; i < n; ++i) y[i] *= std::pow(l, n - i);
-  return y;
-}
+using namespace certificate_fixture;  // Gains, paper, dilate
 
 // The ILF law u = K D(Ψ⁻¹) y, Ψ = max(V(y), V_min) (control/hosmc.hpp without v_max).
 double ilf_u(const Vector& K, const HomogeneousNorm& V, const Vector& y, double v_min) {
