@@ -15,94 +15,93 @@ namespace bi = boost::numeric::interval_lib;
 #if defined(__x86_64__) && defined(__SSE2_MATH__)
 // Boost's default control on x86-64 is C99's fesetround, which also rewrites the x87 control
 // word: measured 82 % of the certificate's time (perf, the paper's n = 3 loop). Doubles are
-// computed in SSE here, so the mode that matters is MXCSR's RC field: this policy sets it with
-// one ldmxcsr and otherwise does what rounded_arith_std does, operation by operation. The empty
-// volatile asms pin each operation between its mode switch and the next one (the compiler may
-// not hoist it, reuse x·y across modes, or sink it): volatile asms keep their order, and the
-// operands come out of one, the result goes through the next.
-struct SseRoundedArith {
+// computed in SSE here, so the mode that matters is MXCSR's RC field. This policy works as
+// Boost's rounded_arith_opp: the mode is upward for the object's life (one ldmxcsr, from the
+// MXCSR read once at construction), a lower bound is −((−x) op y) rounded up, which is x op y
+// rounded down exactly (IEEE rounding is symmetric), and only sqrt_down, int_down and median
+// switch. The empty volatile asms pin each operation after its mode switch and before the next
+// one (volatile asms keep their order; the operands come out of one, the result goes through
+// the next), so the compiler cannot hoist, merge or sink it.
+class SseRoundedArith {
+ public:
   using rounding_mode = unsigned int;
+  SseRoundedArith() { get_rounding_mode(csr_); }
   static void set_rounding_mode(rounding_mode m) { asm volatile("ldmxcsr %0" : : "m"(m)); }
   static void get_rounding_mode(rounding_mode& m) { asm volatile("stmxcsr %0" : "=m"(m)); }
-  static void downward() { set_rc(0x2000u); }
-  static void upward() { set_rc(0x4000u); }
-  static void to_nearest() { set_rc(0x0000u); }
-  static void toward_zero() { set_rc(0x6000u); }
-  void init() {}
+  void init() { upward(); }
+  void downward() { set_rc(0x2000u); }
+  void upward() { set_rc(0x4000u); }
+  void to_nearest() { set_rc(0x0000u); }
+  void toward_zero() { set_rc(0x6000u); }
   template <class U>
   double conv_down(const U& v) {
-    return in(
-        0x2000u, [](double a) { return a; }, static_cast<double>(v));
+    return pass(static_cast<double>(v));  // double → double: exact
   }
   template <class U>
   double conv_up(const U& v) {
-    return in(
-        0x4000u, [](double a) { return a; }, static_cast<double>(v));
+    return pass(static_cast<double>(v));
   }
   double add_down(double x, double y) {
-    return in2(0x2000u, x, y, [](double a, double b) { return a + b; });
+    return -up2(-x, -y, [](double a, double b) { return a + b; });
   }
   double sub_down(double x, double y) {
-    return in2(0x2000u, x, y, [](double a, double b) { return a - b; });
+    return -up2(-x, y, [](double a, double b) { return a + b; });
   }
   double mul_down(double x, double y) {
-    return in2(0x2000u, x, y, [](double a, double b) { return a * b; });
+    return -up2(-x, y, [](double a, double b) { return a * b; });
   }
   double div_down(double x, double y) {
-    return in2(0x2000u, x, y, [](double a, double b) { return a / b; });
+    return -up2(-x, y, [](double a, double b) { return a / b; });
   }
   double add_up(double x, double y) {
-    return in2(0x4000u, x, y, [](double a, double b) { return a + b; });
+    return up2(x, y, [](double a, double b) { return a + b; });
   }
   double sub_up(double x, double y) {
-    return in2(0x4000u, x, y, [](double a, double b) { return a - b; });
+    return up2(x, y, [](double a, double b) { return a - b; });
   }
   double mul_up(double x, double y) {
-    return in2(0x4000u, x, y, [](double a, double b) { return a * b; });
+    return up2(x, y, [](double a, double b) { return a * b; });
   }
   double div_up(double x, double y) {
-    return in2(0x4000u, x, y, [](double a, double b) { return a / b; });
+    return up2(x, y, [](double a, double b) { return a / b; });
   }
   double median(double x, double y) {
-    return in2(0x0000u, x, y, [](double a, double b) { return (a + b) / 2; });
+    return switched(0x0000u, x, y, [](double a, double b) { return (a + b) / 2; });
   }
   double sqrt_down(double x) {
-    return in(
-        0x2000u, [](double a) { return std::sqrt(a); }, x);
+    return switched(0x2000u, x, 0.0, [](double a, double) { return std::sqrt(a); });
   }
   double sqrt_up(double x) {
-    return in(
-        0x4000u, [](double a) { return std::sqrt(a); }, x);
+    return up2(x, 0.0, [](double a, double) { return std::sqrt(a); });
   }
   double int_down(double x) {
-    return in(
-        0x2000u, [](double a) { return std::rint(a); }, x);
+    return switched(0x2000u, x, 0.0, [](double a, double) { return std::rint(a); });
   }
   double int_up(double x) {
-    return in(
-        0x4000u, [](double a) { return std::rint(a); }, x);
+    return up2(x, 0.0, [](double a, double) { return std::rint(a); });
   }
 
  private:
-  static void set_rc(unsigned int rc) {
-    rounding_mode m;
-    get_rounding_mode(m);
-    set_rounding_mode((m & ~0x6000u) | rc);
-  }
-  template <class F>
-  static double in(unsigned int rc, F f, double x) {
-    set_rc(rc);
+  rounding_mode csr_;
+  void set_rc(unsigned int rc) { set_rounding_mode((csr_ & ~0x6000u) | rc); }
+  static double pass(double x) {
     asm volatile("" : "+x"(x));
-    double r = f(x);
-    asm volatile("" : "+x"(r));
-    return r;
+    return x;
   }
+  // f in the object's upward mode.
   template <class F>
-  static double in2(unsigned int rc, double x, double y, F f) {
-    set_rc(rc);
+  static double up2(double x, double y, F f) {
     asm volatile("" : "+x"(x), "+x"(y));
     double r = f(x, y);
     asm volatile("" : "+x"(r));
+    return r;
+  }
+  // f in mode rc, then upward again.
+  template <class F>
+  double switched(unsigned int rc, double x, double y, F f) {
+    set_rc(rc);
+    const double r = up2(x, y, f);
+    upward();
     return r;
   }
 };
