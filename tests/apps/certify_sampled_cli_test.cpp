@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "../io/test_util.hpp"
@@ -53,6 +54,27 @@ TEST(CertifySampledCli, BadStepExits2AndACertifiedStepWritesTheBound) {
   EXPECT_GE(j["r_star"].get<double>(), j["r_star_continuous"].get<double>());
   EXPECT_GT(j["d_extra"].get<double>(), 0.0);
   EXPECT_GE(j["x_norm_max"].get<double>(), j["x_max"][0].get<double>());
+}
+
+// The paper's design at h = 0.2 (the Euler loop with K₁ = −310.4 is far beyond its step): the
+// sampled certificate must refuse, exit 3 with the reason, not claim a bound; nothing written.
+TEST(CertifySampledCli, LargeStepIsRefusedWithTheReason) {
+  const auto dir = fresh_dir("certify_sampled_large_step");
+  const auto d = (dir / "paper.json").string();
+  {
+    std::ofstream f(d);
+    f << R"({"kind": "homogeneous", "n": 3, "K": [-310.4, -91.7333, -12.0], "P": [[60.2035, )"
+         R"(14.0373, 1.1637], [14.0373, 3.4227, 0.3023], [1.1637, 0.3023, 0.0302]]})";
+  }
+  const auto out = (dir / "cert.json").string();
+  const auto r = run_cli(
+      {"certify", d, "--numeric", "--controller", "hosmc", "--v-min", "0.1", "--w-sup", "0.001",
+       "--delta-sup", "0.0003,0.0005,0", "--d-sup", "0.1", "--step", "0.2", "--out", out},
+      dir);
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_NE(r.err.find("--step 0.2"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("not ISS-certified at that size"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(out));
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 
 #include "certificate_fixture.hpp"
 #include "dhosmc/design/homogeneous_design.hpp"
+#include "dhosmc/design/lmi_design.hpp"
 #include "dhosmc/error.hpp"
 #include "dhosmc/model/homogeneous_norm.hpp"
 
@@ -255,6 +256,74 @@ TEST(NumericCertificate, SimulatedLoopStaysInAndEntersTheCertifiedSet) {
     EXPECT_LE(vmax, r0 * (1 + 1e-6)) << run;
     EXPECT_LE(V(x), c.r_star * (1 + 1e-3)) << run;
   }
+}
+
+// Hard inputs: n = 4 (the homogeneous design, ρ = 1) and n = 5 (the LMI design). Small sups are
+// certified; the loop (RK4, h = 10⁻⁴ for 8 s, the box's corners switched every 0.02 s, or a
+// sinusoidal d at its bound) started on {V = 1.2 r*} never leaves {V ≤ 1.2 r*} and ends inside {V ≤
+// r*}; a matched disturbance far above what the gains dominate has no r* (not ISS-certified at that
+// size).
+void check_order(const Gains& hd, double sup, double d_bar, double d_refused) {
+  const int n = static_cast<int>(hd.K.size());
+  NumericCertificateOptions o = ilf_options(n, sup, sup, d_bar, 0.1);
+  o.samples = 500;
+  const NumericCertificate c = numeric_certificate(hd.K, hd.P, o);
+  ASSERT_TRUE(c.certified) << "n = " << n << ": " << c.reason;
+  EXPECT_LT(c.N_upper, 0.0);
+  EXPECT_LE(c.r_lower, c.r_star);
+  const HomogeneousNorm V(hd.P);
+  std::mt19937 gen(3 + n);
+  std::uniform_int_distribution<int> coin(0, 1);
+  for (int run = 0; run < 6; ++run) {
+    const double r0 = 1.2 * c.r_star;
+    Vector x = dilate(r0, on_ellipsoid(hd.P, gen));
+    Vector w = Vector::Zero(n), delta = Vector::Zero(n);
+    double d = 0;
+    const bool sinusoid = run % 2 == 1;
+    auto f = [&](const Vector& s, double t) {
+      const Vector y = s + w;
+      const double psi = std::max(V(y), o.v_min);
+      const double u = hd.K.dot(dilate(1.0 / psi, y));
+      Vector r(n);
+      for (int i = 0; i + 1 < n; ++i) r[i] = s[i + 1] + delta[i];
+      r[n - 1] = u + (sinusoid ? o.d_sup * std::sin(10.0 * t) : d) + delta[n - 1];
+      return r;
+    };
+    const double h = 1e-4;
+    double vmax = 0;
+    for (int k = 0; k < 80000; ++k) {
+      if (k % 200 == 0) {  // a new corner of the perturbation box every 0.02 s
+        for (int i = 0; i < n; ++i) {
+          w[i] = (coin(gen) ? 1 : -1) * o.w_sup[i];
+          delta[i] = (coin(gen) ? 1 : -1) * o.delta_sup[i];
+        }
+        d = (coin(gen) ? 1 : -1) * o.d_sup;
+      }
+      const double t = k * h;
+      const Vector k1 = f(x, t), k2 = f(x + 0.5 * h * k1, t + 0.5 * h),
+                   k3 = f(x + 0.5 * h * k2, t + 0.5 * h), k4 = f(x + h * k3, t + h);
+      x += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+      vmax = std::max(vmax, V(x));
+    }
+    EXPECT_LE(vmax, r0 * (1 + 1e-6)) << "n = " << n << ", run " << run;
+    EXPECT_LE(V(x), c.r_star * (1 + 1e-3)) << "n = " << n << ", run " << run;
+  }
+  o.d_sup = d_refused;
+  const NumericCertificate big = numeric_certificate(hd.K, hd.P, o);
+  EXPECT_FALSE(big.certified) << "n = " << n;
+  EXPECT_NE(big.reason.find("not ISS-certified at that size"), std::string::npos) << big.reason;
+}
+
+TEST(NumericCertificate, HardInputsOrderFour) {
+  const HomogeneousDesign h = design_homogeneous(4, 1.0);
+  check_order({h.K, h.P}, 1e-4, 0.01, 10.0);
+}
+
+// n = 5: the homogeneous design's margin is λmax(P A_cl + A_clᵀP, P) = −0.0019 (cond P ≈ 10⁸)
+// and 50 000 boxes do not prove it even at d̄ = 0; Theorem 1's LMI design has −1.31.
+TEST(NumericCertificate, HardInputsOrderFive) {
+  const LmiDesign l = design_lmi(5, 1.0, 0.5, 1.0);
+  check_order({l.K, l.P}, 1e-4, 0.01, 10.0);
 }
 
 }  // namespace
