@@ -1,16 +1,26 @@
-// The numeric ISS certificate beyond n = 3: the homogeneous designs n = 4 and 5 (ρ = 1), ILF
+// The numeric ISS certificate beyond n = 3: the homogeneous design n = 4 (ρ = 1) and Theorem 1's
+// LMI design n = 5 (ϱ1 = 1, ϱ2 = 0.5, Δ = 1; the homogeneous one's margin is too small), ILF
 // HOSMC with V_min = 0.1, w̄ = δ̄_i = 10⁻⁴ (δ̄_n = 0), d̄ = 0.01, 500 samples, 5 % in r (the
 // test NumericCertificate.HardInputsOrderFour/Five certifies the same loops).
 #include <benchmark/benchmark.h>
 
 #include "dhosmc/design/homogeneous_design.hpp"
+#include "dhosmc/design/lmi_design.hpp"
 #include "dhosmc/design/numeric_certificate.hpp"
 
 namespace {
 
 void BM_NumericCertificateOrder(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
-  const dhosmc::HomogeneousDesign h = dhosmc::design_homogeneous(n, 1.0);
+  dhosmc::Vector K;
+  dhosmc::Matrix P;
+  if (n == 5) {
+    const dhosmc::LmiDesign l = dhosmc::design_lmi(n, 1.0, 0.5, 1.0);
+    K = l.K, P = l.P;
+  } else {
+    const dhosmc::HomogeneousDesign h = dhosmc::design_homogeneous(n, 1.0);
+    K = h.K, P = h.P;
+  }
   dhosmc::NumericCertificateOptions o;
   o.controller = dhosmc::NumericController::kHosmc;
   o.v_min = 0.1;
@@ -21,7 +31,7 @@ void BM_NumericCertificateOrder(benchmark::State& state) {
   o.samples = 500;
   o.rel_tol = 0.05;
   for (auto _ : state) {
-    const dhosmc::NumericCertificate c = dhosmc::numeric_certificate(h.K, h.P, o);
+    const dhosmc::NumericCertificate c = dhosmc::numeric_certificate(K, P, o);
     if (!c.certified) {
       state.SkipWithError(c.reason.c_str());
       break;
