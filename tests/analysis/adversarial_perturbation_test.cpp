@@ -1,0 +1,207 @@
+// The greedy adversary (analysis/adversarial_perturbation.hpp): inside the box, deterministic,
+// exact on a loop whose worst case is known by hand, and at least as bad as random noise.
+#include "dhosmc/analysis/adversarial_perturbation.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "../test_util.hpp"
+#include "dhosmc/analysis/run_scenario.hpp"
+#include "dhosmc/error.hpp"
+#include "dhosmc/io/scenario_file.hpp"
+#include "dhosmc/model/homogeneous_norm.hpp"
+
+namespace dhosmc {
+namespace {
+
+NumericCertificateOptions paper_loop(bool delayed, double scale) {
+  NumericCertificateOptions o;
+  o.controller = delayed ? NumericController::kDelayedHosmc : NumericController::kHosmc;
+  o.v_min = delayed ? 0.0 : 0.1;
+  o.chi = 1.1;
+  o.eta = 0.1;
+  o.w_sup = Vector::Constant(3, 0.1 * scale);
+  o.delta_sup = Vector(3);
+  o.delta_sup << 0.03 * scale, 0.05 * scale, 0.0;
+  o.d_sup = 0.1;
+  return o;
+}
+
+TEST(AdversarialPerturbation, EveryPerturbationIsInsideTheBox) {
+  for (bool delayed : {false, true}) {
+    NumericCertificateOptions loop = paper_loop(delayed, 1.0);
+    loop.w_sup << 0.1, 0.02, 0.3;  // unequal sides: a swapped index would show
+    AdversaryOptions o;
+    o.duration = 0.5;
+    o.levels = {0.5};
+    o.directions = 2;
+    long calls = 0, at_vertex = 0;
+    double max_ratio = 0;
+    o.observer = [&](double, const Vector& w, const Vector& delta, double d) {
+      ++calls;
+      bool vertex = true;
+      for (int i = 0; i < 3; ++i) {
+        ASSERT_LE(std::abs(w[i]), loop.w_sup[i]);
+        ASSERT_LE(std::abs(delta[i]), loop.delta_sup[i]);
+        max_ratio = std::max(max_ratio, std::abs(w[i]) / loop.w_sup[i]);
+        vertex = vertex && std::abs(w[i]) == loop.w_sup[i];
+      }
+      ASSERT_LE(std::abs(d), loop.d_sup);
+      at_vertex += vertex;
+    };
+    const AdversarialResult r = adversarial_perturbation(test::paper_K(), test::paper_P(), loop, o);
+    EXPECT_EQ(calls, r.steps);
+    EXPECT_EQ(r.steps, 2 * 5000);
+    EXPECT_EQ(max_ratio, 1.0);  // it uses the box's extent
+    EXPECT_GT(at_vertex, 0);
+  }
+}
+
+TEST(AdversarialPerturbation, SameSeedSameBits) {
+  for (bool delayed : {false, true}) {
+    AdversaryOptions o;
+    o.duration = 0.3;
+    o.levels = {0.2, 2.0};
+    o.directions = 2;
+    const auto loop = paper_loop(delayed, 0.1);
+    const AdversarialResult a = adversarial_perturbation(test::paper_K(), test::paper_P(), loop, o);
+    const AdversarialResult b = adversarial_perturbation(test::paper_K(), test::paper_P(), loop, o);
+    ASSERT_EQ(a.runs.size(), 4u);
+    ASSERT_EQ(b.runs.size(), 4u);
+    for (std::size_t i = 0; i < a.runs.size(); ++i) {
+      EXPECT_EQ(std::memcmp(&a.runs[i].max_W, &b.runs[i].max_W, sizeof(double)), 0);
+      EXPECT_EQ(std::memcmp(&a.runs[i].max_W_all, &b.runs[i].max_W_all, sizeof(double)), 0);
+      EXPECT_EQ(std::memcmp(&a.runs[i].max_x_norm, &b.runs[i].max_x_norm, sizeof(double)), 0);
+      EXPECT_EQ(std::memcmp(a.runs[i].x0.data(), b.runs[i].x0.data(), 3 * sizeof(double)), 0);
+      // x₀ is on the level asked for.
+      EXPECT_NEAR(a.runs[i].level, i < 2 ? 0.2 : 2.0, 1e-12);
+    }
+    o.seed = 2;
+    const AdversarialResult c = adversarial_perturbation(test::paper_K(), test::paper_P(), loop, o);
+    EXPECT_NE(c.runs[0].x0[0], a.runs[0].x0[0]);
+  }
+}
+
+// n = 1, ILF law with V_min = 0: V(y) = √P|y|, u = K sign(y)/√P. While |x| < w̄ the noise can
+// flip sign(y) and push x outwards; beyond w̄, sign(y) = sign(x) and ẋ sign(x) ≤ −|K|/√P + d̄ + δ̄
+// < 0 whatever the perturbation. So the worst-case ultimate bound is exactly V = √P w̄ (up to one
+// step's motion), and a greedy adversary must find it.
+TEST(AdversarialPerturbation, FindsTheHandComputedWorstCaseOfTheScalarLoop) {
+  Matrix P(1, 1);
+  P << 4.0;
+  Vector K(1);
+  K << -3.0;  // |K|/√P = 1.5
+  NumericCertificateOptions loop;
+  loop.controller = NumericController::kHosmc;
+  loop.w_sup = Vector::Constant(1, 0.2);
+  loop.delta_sup = Vector::Constant(1, 0.3);
+  loop.d_sup = 0.4;
+  AdversaryOptions o;
+  o.step = 1e-3;
+  o.duration = 4.0;
+  o.levels = {0.01, 3.0};
+  o.directions = 1;
+  const AdversarialResult r = adversarial_perturbation(K, P, loop, o);
+  const double bound = 2.0 * 0.2, speed = 1.5 + 0.3 + 0.4;
+  EXPECT_GE(r.max_W, bound - 1e-12);
+  EXPECT_LE(r.max_W, bound + 2.0 * (2.0 * o.step * speed));
+  for (const AdversarialRun& run : r.runs) EXPECT_GE(run.max_W, bound - 1e-12);
+  // Without noise the perturbation cannot resist: V → 0 (finite time, to within a step).
+  loop.w_sup[0] = 0;
+  const AdversarialResult z = adversarial_perturbation(K, P, loop, o);
+  EXPECT_LE(z.max_W, 2.0 * 2.0 * o.step * speed);
+}
+
+// The same loop with d̄ + δ̄ > |K|/√P is not robust: beyond w̄ every w gives u = −0.5 sign(x),
+// and the worst d, δ push |x| outwards at exactly d̄ + δ̄ − 0.5 = 0.2, so from |x₀| = 1.5
+// V(T) = 2 (1.5 + 0.2 T) (RK4 is exact on a constant field). A wrong sign of d or δ decays.
+TEST(AdversarialPerturbation, DrivesTheScalarLoopOutwardsAtTheHandComputedRate) {
+  Matrix P(1, 1);
+  P << 4.0;
+  Vector K(1);
+  K << -1.0;
+  NumericCertificateOptions loop;
+  loop.controller = NumericController::kHosmc;
+  loop.w_sup = Vector::Constant(1, 0.2);
+  loop.delta_sup = Vector::Constant(1, 0.3);
+  loop.d_sup = 0.4;
+  AdversaryOptions o;
+  o.step = 1e-3;
+  o.duration = 4.0;
+  o.levels = {3.0};
+  o.directions = 2;
+  const AdversarialResult r = adversarial_perturbation(K, P, loop, o);
+  ASSERT_EQ(r.runs.size(), 2u);
+  for (const AdversarialRun& run : r.runs) {
+    EXPECT_NEAR(run.max_W, 2.0 * (1.5 + 0.2 * 4.0), 1e-9);
+    EXPECT_NEAR(run.max_W_third, 2.0 * (1.5 + 0.2 * 3.0), 1e-3);  // the last sample before 3T/4
+  }
+}
+
+// The paper's loop (examples/certificate_check.toml) with its random noise, simulated by the
+// project's simulator: the adversary with the same sups reaches a larger V(x) after the transient.
+TEST(AdversarialPerturbation, ReachesAtLeastTheRandomNoiseMaximumOnThePaperLoop) {
+  struct MaxV final : Observer {
+    const HomogeneousNorm V{test::paper_P()};
+    double half = 0, max[2] = {0, 0};
+    void on_sample(int loop, const Sample& s) override {
+      if (s.t >= half) max[loop] = std::max(max[loop], V(s.x));
+    }
+  };
+  const double scale = 0.1;
+  for (unsigned seed : {1u, 2u}) {
+    Scenario sc = load_scenario(
+        std::string(DHOSMC_SOURCE_DIR) + "/examples/certificate_check.toml",
+        {"signals.w_scale=" + std::to_string(scale), "signals.delta_scale=" + std::to_string(scale),
+         "simulation.duration=4", "simulation.seed=" + std::to_string(seed)});
+    MaxV m;
+    m.half = 2.0;
+    run_scenario(sc, {}, m);
+    ASSERT_GT(m.max[0], 0.0);
+    for (int loop = 0; loop < 2; ++loop) {  // loop 0: delayed, 1: hosmc (the file's order)
+      AdversaryOptions o;
+      o.duration = 4.0;
+      o.levels = {1.0};
+      o.directions = 1;
+      const AdversarialResult r = adversarial_perturbation(test::paper_K(), test::paper_P(),
+                                                           paper_loop(loop == 0, scale), o);
+      EXPECT_GE(r.max_W, m.max[loop]) << "loop " << loop << " seed " << seed;
+    }
+  }
+}
+
+TEST(AdversarialPerturbation, BadOptionsNameTheField) {
+  const auto loop = paper_loop(true, 1.0);
+  const auto expect = [&](AdversaryOptions o, const NumericCertificateOptions& l,
+                          const std::string& name) {
+    try {
+      adversarial_perturbation(test::paper_K(), test::paper_P(), l, o);
+      ADD_FAILURE() << name;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
+    }
+  };
+  AdversaryOptions o;
+  o.step = 0;
+  expect(o, loop, "step");
+  o = {};
+  o.step = 3e-4;  // η = 0.1 is not a multiple
+  expect(o, loop, "multiple");
+  o = {};
+  o.levels = {1.0, -1.0};
+  expect(o, loop, "levels");
+  o = {};
+  o.duration = NAN;
+  expect(o, loop, "duration");
+  auto l = loop;
+  l.w_sup = Vector::Constant(2, 0.1);
+  expect({}, l, "w_sup");
+  l = loop;
+  l.d_sup = -1;
+  expect({}, l, "d_sup");
+}
+
+}  // namespace
+}  // namespace dhosmc
