@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "dhosmc/analysis/adversarial_perturbation.hpp"
 #include "dhosmc/design/certificate.hpp"
 #include "dhosmc/design/numeric_certificate.hpp"
 #include "dhosmc/design/plant_transform.hpp"  // ilf_control_bound
@@ -31,6 +32,10 @@ struct CertifyArgs {
   std::vector<double> w_box, delta_box;
   double step = 0;  // --numeric --step h: the sampled-data certificate
   std::string analysis = "design";
+  // --numeric --adversary: a greedy worst-case run against r* (analysis/adversarial_perturbation)
+  bool adversary = false;
+  double adversary_step = 1e-4, adversary_duration = 10.0;
+  std::vector<double> adversary_levels = {0.1, 0.3, 1.0};
 };
 
 // One value for every component or n values, each finite and >= 0.
@@ -57,7 +62,7 @@ void write_output(const std::string& out, const std::string& json, const std::st
 
 // dhosmc certify DESIGN --numeric …: numeric_certificate.hpp.
 int run_numeric(const CertifyArgs& a, bool have_chi, bool have_eta, bool have_vmin, bool have_w,
-                bool have_ds, bool have_d, bool have_step) {
+                bool have_ds, bool have_d, bool have_step, bool have_adversary_option) {
   NumericCertificateOptions o;
   if (a.controller == "hosmc") {
     o.controller = NumericController::kHosmc;
@@ -89,6 +94,28 @@ int run_numeric(const CertifyArgs& a, bool have_chi, bool have_eta, bool have_vm
   const int n = d.n > 0 ? d.n : static_cast<int>(d.P.rows());
   o.w_sup = component_sups(a.w_box, n, "--w-sup");
   o.delta_sup = component_sups(a.delta_box, n, "--delta-sup");
+  AdversaryOptions adv;
+  if (have_adversary_option && !a.adversary)
+    throw InputError("--adversary-step/--adversary-duration/--adversary-levels need --adversary");
+  if (a.adversary) {
+    if (have_step)
+      throw InputError("--adversary: the adversary runs the continuous loop, not with --step");
+    adv.step = checked_number(a.adversary_step, "--adversary-step", NumberRange::positive());
+    adv.duration =
+        checked_number(a.adversary_duration, "--adversary-duration", NumberRange::positive());
+    if (adv.duration < 2.0 * adv.step)
+      throw InputError("--adversary-duration must be at least two --adversary-step");
+    if (adv.duration / adv.step > 1e9)
+      throw InputError("--adversary-duration / --adversary-step exceeds 1e9 steps");
+    if (a.adversary_levels.empty()) throw InputError("--adversary-levels needs a value");
+    for (double r : a.adversary_levels)
+      checked_number(r, "--adversary-levels", NumberRange::positive());
+    if (o.controller == NumericController::kDelayedHosmc) {
+      const double k = o.eta / adv.step;
+      if (std::abs(k - std::round(k)) > 1e-9 * k)
+        throw InputError("--adversary-step must divide --eta (" + shortest_number(o.eta) + ")");
+    }
+  }
   // --- --step h: the Euler loop's certificate (design/sampled_certificate.hpp) ---
   if (have_step) {
     const double h = checked_number(a.step, "--step", NumberRange::positive());
@@ -159,7 +186,33 @@ int run_numeric(const CertifyArgs& a, bool have_chi, bool have_eta, bool have_vm
     j["margin_design"] = c.margin_design;
     j["optimize_evaluations"] = c.optimize_evaluations;
   }
-  write_output(a.out, j.dump(2) + "\n", numeric_certificate_summary(c));
+  std::string summary = numeric_certificate_summary(c);
+  if (a.adversary) {
+    // Started inside {W ≤ r*}, which the certificate makes invariant: a run above r* refutes it.
+    adv.levels.clear();
+    for (double r : a.adversary_levels) adv.levels.push_back(r < c.r_star ? r : c.r_star);
+    adv.P_a = c.P_a;
+    const AdversarialResult r = adversarial_perturbation(d.K, d.P, o, adv);
+    if (!(r.max_W <= c.r_star))
+      throw NumericalError(
+          "--adversary: a realizable perturbation reaches V = " + shortest_number(r.max_W) +
+          " after the transient, above the certified r* = " + shortest_number(c.r_star) +
+          ": the certificate is wrong (a bug); nothing written");
+    j["adversarial_max_V"] = r.max_W;
+    j["adversarial_max_x_norm"] = r.max_x_norm;
+    j["certified_over_adversarial"] = c.r_star / r.max_W;
+    j["adversary"] = {{"step", adv.step},
+                      {"duration", adv.duration},
+                      {"levels", adv.levels},
+                      {"directions", adv.directions},
+                      {"steps", r.steps}};
+    summary += adversarial_summary(r);
+    char line[200];
+    std::snprintf(line, sizeof line, "  certified r* / adversarial max V = %.6g\n",
+                  c.r_star / r.max_W);
+    summary += line;
+  }
+  write_output(a.out, j.dump(2) + "\n", summary);
   return 0;
 }
 
@@ -205,21 +258,36 @@ void register_certify(CLI::App& app, Action& run) {
   CLI::Option* step_opt = cert->add_option(
       "--step", args->step,
       "with --numeric hosmc: the explicit-Euler loop sampled at step h > 0 (u held)");
+  cert->add_flag("--adversary", args->adversary,
+                 "with --numeric: also run a greedy worst-case perturbation (RK4) from inside "
+                 "{V <= r*} and report its max V after the transient against r* (exit 3 if above)");
+  CLI::Option* as_opt = cert->add_option("--adversary-step", args->adversary_step,
+                                         "with --adversary: RK4 step (default 1e-4)");
+  CLI::Option* ad_opt = cert->add_option("--adversary-duration", args->adversary_duration,
+                                         "with --adversary: seconds per run (default 10)");
+  CLI::Option* al_opt =
+      cert->add_option("--adversary-levels", args->adversary_levels,
+                       "with --adversary: initial levels V(x0), comma-separated (default "
+                       "0.1,0.3,1; each capped at r*)");
+  al_opt->delimiter(',');
   CLI::Option* cu_opt =
       cert->add_option("--u-max", args->u_max,
                        "fail (exit 3, nothing written) when the a-priori control bound exceeds U");
   cert->callback([args, d_opt, w_opt, ds_opt, cu_opt, chi_opt, eta_opt, vmin_opt, dsup_opt,
-                  step_opt, an_opt, &run] {
+                  step_opt, an_opt, as_opt, ad_opt, al_opt, &run] {
+    const bool have_adv_option = as_opt->count() + ad_opt->count() + al_opt->count() > 0;
     if (args->numeric) {
       run = [args, have_chi = chi_opt->count() > 0, have_eta = eta_opt->count() > 0,
              have_vmin = vmin_opt->count() > 0, have_w = w_opt->count() > 0,
              have_ds = ds_opt->count() > 0, have_d = dsup_opt->count() > 0,
-             have_step = step_opt->count() > 0] {
-        return run_numeric(*args, have_chi, have_eta, have_vmin, have_w, have_ds, have_d,
-                           have_step);
+             have_step = step_opt->count() > 0, have_adv_option] {
+        return run_numeric(*args, have_chi, have_eta, have_vmin, have_w, have_ds, have_d, have_step,
+                           have_adv_option);
       };
       return;
     }
+    if (args->adversary || have_adv_option)
+      throw CLI::ValidationError("--adversary", "needs --numeric");
     if (chi_opt->count() == 0) throw CLI::RequiredError("--chi");
     if (!args->controller.empty() || eta_opt->count() || vmin_opt->count() || dsup_opt->count() ||
         step_opt->count())

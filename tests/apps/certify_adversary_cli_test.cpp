@@ -1,0 +1,103 @@
+// dhosmc certify DESIGN --numeric --adversary: bad input exits 2 naming the option and writes
+// nothing; a certified run adds the greedy adversary's max V, below r*, and the ratio.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "../io/test_util.hpp"
+
+namespace dhosmc {
+namespace {
+
+using namespace dhosmc::testing;  // fresh_dir, read_file, run_cli
+
+// The homogeneous design n = 2, ρ = 1 (fast to certify).
+std::string design(const std::filesystem::path& dir) {
+  const auto file = dir / "design.json";
+  const auto r =
+      run_cli({"design", "homogeneous", "--order", "2", "--rho", "1", "--out", file.string()}, dir);
+  EXPECT_EQ(r.code, 0) << r.err;
+  return file.string();
+}
+
+TEST(CertifyAdversaryCli, BadInputExits2NamingTheOptionAndWritesNothing) {
+  const auto dir = fresh_dir("certify_adversary_bad");
+  const std::string d = design(dir);
+  const auto out = (dir / "cert.json").string();
+  const std::vector<std::string> base = {"certify",     d,      "--out",   out,   "--w-sup", "0.01",
+                                         "--delta-sup", "0.01", "--d-sup", "0.01"};
+  const std::vector<std::string> hosmc = {"--numeric", "--controller", "hosmc", "--adversary"};
+  const std::vector<std::string> delayed = {"--numeric", "--controller", "delayed", "--chi",
+                                            "1.1",       "--eta",        "0.1",     "--adversary"};
+  struct Case {
+    std::vector<std::string> loop, extra;
+    std::string names;
+  } cases[] = {
+      {hosmc, {"--adversary-step", "0"}, "--adversary-step"},
+      {hosmc, {"--adversary-step", "nan"}, "--adversary-step"},
+      {hosmc, {"--adversary-duration", "-1"}, "--adversary-duration"},
+      {hosmc, {"--adversary-duration", "1e-4", "--adversary-step", "1e-4"}, "--adversary-duration"},
+      {hosmc, {"--adversary-levels", "0.1,-2"}, "--adversary-levels"},
+      {hosmc, {"--adversary-levels", "inf"}, "--adversary-levels"},
+      {hosmc, {"--step", "1e-3"}, "--adversary"},                   // the sampled loop
+      {delayed, {"--adversary-step", "3e-4"}, "--adversary-step"},  // η/h not an integer
+      {{"--numeric", "--controller", "hosmc"}, {"--adversary-step", "1e-3"}, "--adversary"},
+      {{"--chi", "1.1"}, {"--adversary"}, "--adversary"},  // without --numeric
+      {{"--chi", "1.1"}, {"--adversary-levels", "1"}, "--adversary"},
+  };
+  for (const Case& c : cases) {
+    std::vector<std::string> args = base;
+    args.insert(args.end(), c.loop.begin(), c.loop.end());
+    args.insert(args.end(), c.extra.begin(), c.extra.end());
+    const auto r = run_cli(args, dir);
+    EXPECT_EQ(r.code, 2) << c.names << ": " << r.err;
+    EXPECT_NE(r.err.find(c.names), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(out)) << c.names;
+  }
+}
+
+TEST(CertifyAdversaryCli, CertifiedRunReportsTheAdversaryBelowRStar) {
+  const auto dir = fresh_dir("certify_adversary_ok");
+  const std::string d = design(dir);
+  const auto out = dir / "cert.json";
+  const auto r = run_cli({"certify",
+                          d,
+                          "--numeric",
+                          "--controller",
+                          "hosmc",
+                          "--v-min",
+                          "0.01",
+                          "--w-sup",
+                          "0.01",
+                          "--delta-sup",
+                          "0.01,0",
+                          "--d-sup",
+                          "0.05",
+                          "--out",
+                          out.string(),
+                          "--adversary",
+                          "--adversary-step",
+                          "1e-3",
+                          "--adversary-duration",
+                          "2",
+                          "--adversary-levels",
+                          "0.05,1e6"},
+                         dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(read_file(out));
+  const double r_star = j["r_star"].get<double>(), adv = j["adversarial_max_V"].get<double>();
+  EXPECT_GT(adv, 0.0);
+  EXPECT_LE(adv, r_star);
+  EXPECT_DOUBLE_EQ(j["certified_over_adversarial"].get<double>(), r_star / adv);
+  EXPECT_GT(j["adversarial_max_x_norm"].get<double>(), 0.0);
+  // The level above r* was started on {V = r*} instead (the certificate's invariant set).
+  ASSERT_EQ(j["adversary"]["levels"].size(), 2u);
+  EXPECT_EQ(j["adversary"]["levels"][1].get<double>(), r_star);
+  EXPECT_EQ(j["adversary"]["steps"].get<long>(), 2 * 4 * 2000);
+  EXPECT_NE(r.out.find("greedy adversary"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("certified r* / adversarial max V"), std::string::npos) << r.out;
+}
+
+}  // namespace
+}  // namespace dhosmc
