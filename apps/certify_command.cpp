@@ -199,6 +199,8 @@ int run_numeric(const CertifyArgs& a, bool have_chi, bool have_eta, bool have_vm
           " after the transient, above the certified r* = " + shortest_number(c.r_star) +
           ": the certificate is wrong (a bug); nothing written");
     j["adversarial_max_V"] = r.max_W;
+    j["adversarial_greedy_max_V"] = r.greedy_max_W;
+    j["adversarial_equilibrium_V"] = r.equilibrium_W;
     j["adversarial_max_x_norm"] = r.max_x_norm;
     j["certified_over_adversarial"] = c.r_star / r.max_W;
     j["adversary"] = {{"step", adv.step},

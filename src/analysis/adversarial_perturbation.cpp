@@ -113,18 +113,59 @@ AdversarialResult adversarial_perturbation(const Vector& K, const Matrix& P,
   const int n_random = o.random_candidates + (n > 10 ? 1024 : 0);  // random vertices beyond
 
   AdversarialResult res;
+  // The constant vertex perturbations' equilibria: ẋ = 0 row by row gives x_{i+1} = −δ_i and
+  // u(x + w) = −(d + δ_n) =: −c; u is continuous in x₁ (bounded by √(K P⁻¹ Kᵀ)), so a sign
+  // change of u + c on [−X, X] brackets x₁. Only d + δ_n matters: c = ±(d̄ + δ̄_n).
+  if (n <= 6) {
+    StateVector xe(n), ye(n);
+    for (unsigned mw = 0; mw < (1u << n); ++mw)
+      for (unsigned md = 0; md < (1u << (n - 1)); ++md)
+        for (double c : {-1.0, 1.0}) {
+          for (int i = 0; i + 1 < n; ++i)
+            xe[i + 1] = -((md >> i & 1u) ? loop.delta_sup[i] : -loop.delta_sup[i]);
+          const double cc = c * (loop.d_sup + loop.delta_sup[n - 1]);
+          const auto g = [&](double x1) {
+            xe[0] = x1;
+            for (int i = 0; i < n; ++i)
+              ye[i] = xe[i] + ((mw >> i & 1u) ? loop.w_sup[i] : -loop.w_sup[i]);
+            double v = 0;
+            return law.u(ye, 0.0, 0.0, &v) + cc;  // M_past = 0: Ψ = V(y) (delayed)
+          };
+          double X = 1.0, g_lo = g(-X), g_hi = g(X);
+          while (!(g_lo * g_hi <= 0) && X < 1e6) X *= 2, g_lo = g(-X), g_hi = g(X);
+          if (!(g_lo * g_hi <= 0)) continue;
+          double a = -X, b = X;
+          for (int k = 0; k < 200 && a < b; ++k) {
+            const double m = 0.5 * (a + b);
+            if (m == a || m == b) break;
+            ((g(m) > 0) == (g_lo > 0) ? a : b) = m;
+          }
+          // A jump of u (at y = 0 when Ψ can vanish) changes sign without a root: not a rest point.
+          if (!(std::abs(g(0.5 * (a + b))) <= 1e-6 * (1.0 + std::abs(cc)))) continue;
+          ++res.equilibria;
+          const double We = W(xe);
+          if (We > res.equilibrium_W) res.equilibrium_W = We, res.equilibrium_x = xe;
+        }
+  }
+  std::vector<Vector> starts;  // (level, direction) runs, then the worst equilibrium
   Rng rng{o.seed};
   const long steps = std::lround(T / h);
   const long half = steps / 2, three_q = (3 * steps) / 4;
   StateVector x(n), k1(n), k2(n), k3(n), k4(n), xs(n), y(n), w(n), wc(n), delta(n), z(n);
   Vector w_out(n), delta_out(n);
   SlidingWindowMax past(delayed ? static_cast<std::size_t>(window) : 1);
-  for (double level : o.levels) {
+  for (double level : o.levels)
     for (int dir = 0; dir < o.directions; ++dir) {
       // x₀ = D(r) z with z a random direction scaled onto zᵀP_a z = 1.
       for (int i = 0; i < n; ++i) z[i] = rng.normal();
       z /= std::sqrt(z.dot(W.P() * z));
       for (int i = 0; i < n; ++i) x[i] = std::pow(level, weight(n, i)) * z[i];
+      starts.push_back(x);
+    }
+  if (res.equilibrium_x.size() == n) starts.push_back(res.equilibrium_x);
+  {
+    for (const Vector& start : starts) {
+      x = start;
       AdversarialRun run;
       run.level = W(x);
       run.x0 = x;
@@ -197,14 +238,15 @@ AdversarialResult adversarial_perturbation(const Vector& K, const Matrix& P,
         ++res.steps;
       }
       if (!run.finite) run.max_W = std::numeric_limits<double>::infinity();
-      if (res.worst_run < 0 || run.max_W > res.max_W) {
-        res.max_W = run.max_W;
+      if (res.worst_run < 0 || run.max_W > res.greedy_max_W) {
+        res.greedy_max_W = run.max_W;
         res.worst_run = static_cast<int>(res.runs.size());
       }
       res.max_x_norm = std::max(res.max_x_norm, run.max_x_norm);
       res.runs.push_back(run);
     }
   }
+  res.max_W = std::max(res.greedy_max_W, res.equilibrium_W);
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   return res;
 }
@@ -213,9 +255,10 @@ std::string adversarial_summary(const AdversarialResult& r) {
   char line[320];
   std::string s;
   std::snprintf(line, sizeof line,
-                "greedy adversary: max V after the transient %.6g (max |x| %.6g) over %zu runs, "
-                "%ld RK4 steps, %.3g s\n",
-                r.max_W, r.max_x_norm, r.runs.size(), r.steps, r.seconds);
+                "adversary: max V %.6g, of the greedy runs after the transient %.6g (max |x| "
+                "%.6g; %zu runs, %ld RK4 steps, %.3g s), of %d constant vertex equilibria %.6g\n",
+                r.max_W, r.greedy_max_W, r.max_x_norm, r.runs.size(), r.steps, r.seconds,
+                r.equilibria, r.equilibrium_W);
   s += line;
   if (r.worst_run >= 0) {
     const AdversarialRun& w = r.runs[static_cast<std::size_t>(r.worst_run)];

@@ -53,8 +53,8 @@ TEST(AdversarialPerturbation, EveryPerturbationIsInsideTheBox) {
     };
     const AdversarialResult r = adversarial_perturbation(test::paper_K(), test::paper_P(), loop, o);
     EXPECT_EQ(calls, r.steps);
-    EXPECT_EQ(r.steps, 2 * 5000);
-    EXPECT_EQ(max_ratio, 1.0);  // it uses the box's extent
+    EXPECT_EQ(r.steps, 3 * 5000);  // two directions and the worst equilibrium
+    EXPECT_EQ(max_ratio, 1.0);     // it uses the box's extent
     EXPECT_GT(at_vertex, 0);
   }
 }
@@ -68,15 +68,17 @@ TEST(AdversarialPerturbation, SameSeedSameBits) {
     const auto loop = paper_loop(delayed, 0.1);
     const AdversarialResult a = adversarial_perturbation(test::paper_K(), test::paper_P(), loop, o);
     const AdversarialResult b = adversarial_perturbation(test::paper_K(), test::paper_P(), loop, o);
-    ASSERT_EQ(a.runs.size(), 4u);
-    ASSERT_EQ(b.runs.size(), 4u);
+    ASSERT_EQ(a.runs.size(), 5u);  // 2 levels × 2 directions, the worst equilibrium
+    ASSERT_EQ(b.runs.size(), 5u);
+    EXPECT_EQ(std::memcmp(&a.max_W, &b.max_W, sizeof(double)), 0);
+    EXPECT_EQ(std::memcmp(&a.equilibrium_W, &b.equilibrium_W, sizeof(double)), 0);
     for (std::size_t i = 0; i < a.runs.size(); ++i) {
       EXPECT_EQ(std::memcmp(&a.runs[i].max_W, &b.runs[i].max_W, sizeof(double)), 0);
       EXPECT_EQ(std::memcmp(&a.runs[i].max_W_all, &b.runs[i].max_W_all, sizeof(double)), 0);
       EXPECT_EQ(std::memcmp(&a.runs[i].max_x_norm, &b.runs[i].max_x_norm, sizeof(double)), 0);
       EXPECT_EQ(std::memcmp(a.runs[i].x0.data(), b.runs[i].x0.data(), 3 * sizeof(double)), 0);
       // x₀ is on the level asked for.
-      EXPECT_NEAR(a.runs[i].level, i < 2 ? 0.2 : 2.0, 1e-12);
+      if (i < 4) EXPECT_NEAR(a.runs[i].level, i < 2 ? 0.2 : 2.0, 1e-12);
     }
     o.seed = 2;
     const AdversarialResult c = adversarial_perturbation(test::paper_K(), test::paper_P(), loop, o);
@@ -170,6 +172,47 @@ TEST(AdversarialPerturbation, ReachesAtLeastTheRandomNoiseMaximumOnThePaperLoop)
       EXPECT_GE(r.max_W, m.max[loop]) << "loop " << loop << " seed " << seed;
     }
   }
+}
+
+// Every constant vertex perturbation (w, δ, d) of the paper's ILF loop has an equilibrium
+// x = (x₁, −δ₁, −δ₂) with u(x + w) = −d (ẋ = 0 row by row), x₁ found here by bisection: each is
+// a realizable worst case the adversary must match: the worst has V = 0.95446 at scale 1, above
+// the greedy run's 0.93273 (numpy bisections give 0.95446 and 0.93272545 for the greedy's vertex).
+TEST(AdversarialPerturbation, AtLeastAsBadAsEveryConstantVertexEquilibrium) {
+  const HomogeneousNorm V(test::paper_P());
+  const Vector K = test::paper_K();
+  const auto loop = paper_loop(false, 1.0);
+  const auto u_of = [&](const Vector& y) {  // eq. (HOSM_ctrl) written out, Ψ = max(V(y), V_min)
+    const double psi = std::max(V(y), loop.v_min);
+    return K[0] * y[0] / (psi * psi * psi) + K[1] * y[1] / (psi * psi) + K[2] * y[2] / psi;
+  };
+  double worst = 0;
+  for (int m = 0; m < 32; ++m) {
+    Vector w(3), x(3);
+    for (int i = 0; i < 3; ++i) w[i] = (m >> i & 1) ? 0.1 : -0.1;
+    const double d1 = (m >> 3 & 1) ? 0.03 : -0.03, d2 = (m >> 4 & 1) ? 0.05 : -0.05;
+    for (double d : {-0.1, 0.1}) {
+      x << -10.0, -d1, -d2;
+      const double f_lo = u_of(x + w) + d;
+      x[0] = 10.0;
+      ASSERT_LT(f_lo * (u_of(x + w) + d), 0.0);  // K₁ < 0: u falls from + to − in x₁
+      double a = -10.0, b = 10.0;
+      for (int k = 0; k < 200; ++k) {
+        x[0] = 0.5 * (a + b);
+        ((u_of(x + w) + d > 0) == (f_lo > 0) ? a : b) = x[0];
+      }
+      worst = std::max(worst, V(x));
+    }
+  }
+  EXPECT_NEAR(worst, 0.954462, 1e-6);
+  AdversaryOptions o;
+  o.levels = {1.0};
+  o.directions = 1;
+  const AdversarialResult r = adversarial_perturbation(K, test::paper_P(), loop, o);
+  EXPECT_GE(r.max_W, worst - 1e-9);
+  EXPECT_NEAR(r.equilibrium_W, worst, 1e-9);
+  EXPECT_EQ(r.equilibria, 64);
+  EXPECT_GE(r.greedy_max_W, 0.93272545 - 1e-7);  // the greedy run's own equilibrium
 }
 
 TEST(AdversarialPerturbation, BadOptionsNameTheField) {

@@ -2,6 +2,7 @@
 // nothing; a certified run adds the greedy adversary's max V, below r*, and the ratio.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
@@ -94,7 +95,10 @@ TEST(CertifyAdversaryCli, CertifiedRunReportsTheAdversaryBelowRStar) {
   // The level above r* was started on {V = r*} instead (the certificate's invariant set).
   ASSERT_EQ(j["adversary"]["levels"].size(), 2u);
   EXPECT_EQ(j["adversary"]["levels"][1].get<double>(), r_star);
-  EXPECT_EQ(j["adversary"]["steps"].get<long>(), 2 * 4 * 2000);
+  EXPECT_GE(j["adversary"]["steps"].get<long>(), 2 * 2 * 2000);  // + the worst equilibrium
+  EXPECT_EQ(j["adversarial_max_V"].get<double>(),
+            std::max(j["adversarial_greedy_max_V"].get<double>(),
+                     j["adversarial_equilibrium_V"].get<double>()));
   EXPECT_NE(r.out.find("greedy adversary"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("certified r* / adversarial max V"), std::string::npos) << r.out;
 }

@@ -10,6 +10,11 @@
 // The trajectory is realizable (w, δ, d are piecewise constant inside the box), so the largest
 // W it reaches after the transient is a lower bound of the worst-case ultimate bound: a
 // certificate r* below it is wrong.
+//
+// Greedy is myopic: it settles on one equilibrium. So every constant vertex perturbation's
+// equilibrium is computed too (ẋ = 0: x_{i+1} = −δ_i, u(x + w) = −d − δ_n, x₁ by bisection;
+// x(t) ≡ x_eq is a solution, for the delayed law with a constant history: Ψ = V(y) there), n ≤ 6,
+// and one more greedy run starts at the worst of them. The lower bound is the larger of both.
 #pragma once
 
 #include <functional>
@@ -26,7 +31,7 @@ struct AdversaryOptions {
   double duration = 10.0;  ///< per run; the maximum is taken over t ≥ duration/2
   /// Initial levels r: x₀ = D(r) z on {W = r}, `directions` z's per level (fixed by seed).
   std::vector<double> levels = {0.1, 0.3, 1.0};
-  int directions = 4;
+  int directions = 2;
   int random_candidates = 4;  ///< random points of the w box tried per step besides the fixed set
   unsigned seed = 1;
   Matrix P_a;  ///< the analysis norm W = V_{P_a} (empty: the design's P)
@@ -46,9 +51,13 @@ struct AdversarialRun {
 };
 
 struct AdversarialResult {
-  double max_W = 0;       ///< max over the runs of their max_W: the lower bound
-  double max_x_norm = 0;  ///< max over the runs of max |x| over t ≥ T/2
-  int worst_run = -1;     ///< index of the run with the largest max_W
+  double max_W = 0;          ///< the lower bound: max(greedy_max_W, equilibrium_W)
+  double greedy_max_W = 0;   ///< max over the greedy runs of their max_W
+  double equilibrium_W = 0;  ///< W at the worst constant vertex equilibrium (0: none, n > 6)
+  Vector equilibrium_x;      ///< that equilibrium (its run is the last of `runs`)
+  int equilibria = 0;        ///< constant vertex perturbations with an equilibrium found
+  double max_x_norm = 0;     ///< max over the runs of max |x| over t ≥ T/2
+  int worst_run = -1;        ///< index of the run with the largest max_W
   std::vector<AdversarialRun> runs;
   long steps = 0;  ///< RK4 steps over all runs
   double seconds = 0;
