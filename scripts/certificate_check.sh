@@ -6,9 +6,13 @@
 # certified bound is above every measured one. The compared quantity is the same on both sides:
 # the sweep's ultimate_bound (max |x| Euclidean over the second half of a run, analysis/metrics.hpp)
 # against the certificate's x_norm_max (max |x| on {V <= r*}) and Theorem 3's limsup |x|.
+# In V: each numeric certificate runs with --adversary (a greedy worst-case perturbation in the
+# same box, analysis/adversarial_perturbation.hpp), and --v-seeds short runs of the scenario's
+# random noise (the Python module, build/python) give the measured max V(x) over the second half:
+# r* against both (the right panel of the figure).
 #
 #   scripts/certificate_check.sh [--scenario FILE] [--scales "0.01 0.1 1"] [--seeds N]
-#                                [--out DIR] [--build DIR] [--figure PNG]
+#                                [--v-seeds N] [--out DIR] [--build DIR] [--figure PNG]
 #
 # Every sup comes from the scenario: each of signals.d, delta, w must be "0" or "c*sin(...)",
 # "c*cos(...)", "c*rand()" (rand() in [0, 1)), so |.| <= |c| times its *_scale. The sweeps are
@@ -19,6 +23,7 @@ cd "$(dirname "$0")/.."
 scenario=examples/certificate_check.toml
 scales="0.01 0.0316 0.1 0.316 1"
 seeds=1000
+v_seeds=20
 out=out/certificate_check
 build=build
 figure=
@@ -27,6 +32,7 @@ while [ $# -gt 0 ]; do
     --scenario) scenario=$2; shift 2 ;;
     --scales) scales=$2; shift 2 ;;
     --seeds) seeds=$2; shift 2 ;;
+    --v-seeds) v_seeds=$2; shift 2 ;;
     --out) out=$2; shift 2 ;;
     --build) build=$2; shift 2 ;;
     --figure) figure=$2; shift 2 ;;
@@ -36,6 +42,8 @@ done
 [ -f "$scenario" ] || { echo "certificate_check.sh: --scenario $scenario: no such file" >&2; exit 2; }
 [ -x "$build/dhosmc" ] || { echo "certificate_check.sh: --build $build: no dhosmc program" >&2; exit 2; }
 [ -n "$figure" ] || figure=$out/certificate_check.png
+[[ "$v_seeds" =~ ^[1-9][0-9]*$ ]] || { echo "certificate_check.sh: --v-seeds $v_seeds: not a positive integer" >&2; exit 2; }
+[ -f "$build/python/dhosmc/__init__.py" ] || { echo "certificate_check.sh: --build $build: no python/dhosmc (the Python module: cmake --build $build --target dhosmc_python)" >&2; exit 2; }
 mkdir -p "$out"
 
 for s in $scales; do
@@ -46,10 +54,11 @@ for s in $scales; do
     --seeds "$seeds" --out "$d" --no-figures --quiet
 done
 
-exec /usr/bin/python3 - "$scenario" "$out" "$build/dhosmc" "$figure" $scales <<'PY'
+PYTHONPATH="$build/python${PYTHONPATH:+:$PYTHONPATH}" exec /usr/bin/python3 - "$scenario" "$out" "$build/dhosmc" "$figure" "$v_seeds" $scales <<'PY'
 import csv, json, math, os, re, subprocess, sys, time, tomllib
 
-scenario, out, dhosmc, figure, *scales = sys.argv[1:]
+scenario, out, dhosmc, figure, v_seeds, *scales = sys.argv[1:]
+v_seeds = int(v_seeds)
 with open(scenario, "rb") as f:
     sc = tomllib.load(f)
 sig = sc.get("signals", {})
@@ -135,6 +144,32 @@ def csv_list(v):
     return ",".join(repr(float(x)) for x in v)
 
 
+def random_max_V(s):
+    """Max V(x) over the second half of v_seeds runs of the scenario's own (random) signals at
+    scale s, per controller name: V of the controller's P, every sample (kept in a file)."""
+    path = os.path.join(out, f"random_V_{s}.json")
+    if os.path.exists(path):
+        with open(path) as f:
+            j = json.load(f)
+        if j.get("seeds") == v_seeds:
+            return j["max_V"]
+    import numpy as np
+    import dhosmc as dh
+    norms = {c["name"]: dh.HomogeneousNorm(np.array(c["P"], float)) for c in controllers}
+    best = {c["name"]: 0.0 for c in controllers}
+    for seed in range(1, v_seeds + 1):
+        r = dh.simulate(scenario, [f"signals.w_scale={s}", f"signals.delta_scale={s}",
+                                   f"simulation.seed={seed}"], every=1)
+        for name, norm in norms.items():
+            tr = r["controllers"][name]
+            late = tr["t"] >= 0.5 * r["duration"]
+            best[name] = max(best[name], float(np.max(norm(tr["x"][late]))))
+    with open(path + ".tmp", "w") as f:
+        json.dump({"seeds": v_seeds, "max_V": best}, f)
+    os.replace(path + ".tmp", path)
+    return best
+
+
 rows, bad = [], []
 for c in controllers:
     design = design_file(c)
@@ -151,13 +186,13 @@ for c in controllers:
                     measured.append(float(r["ultimate_bound"]))
         measured.sort()
         num_args = ["certify", design, "--numeric", "--w-sup", csv_list(w), "--delta-sup",
-                    csv_list(de), "--d-sup", repr(d_bar)]
+                    csv_list(de), "--d-sup", repr(d_bar), "--adversary"]
         if c["kind"] == "hosmc":
             num_args += ["--controller", "hosmc", "--v-min", repr(float(c.get("v_min", 0.0)))]
         else:
             num_args += ["--controller", "delayed", "--chi", repr(float(c["chi"])), "--eta",
                          repr(float(c["eta"]))]
-        num = run(num_args, os.path.join(out, f"numeric_{c['name']}_{s}.json"))
+        num = run(num_args, os.path.join(out, f"numeric_adversary_{c['name']}_{s}.json"))
         t3 = None
         if c["kind"] == "delayed-hosmc":
             t3 = run(["certify", design, "--chi", repr(float(c["chi"])), "--delta",
@@ -168,9 +203,16 @@ for c in controllers:
                "measured_min": measured[0], "numeric": num.get("x_norm_max"),
                "r_star": num.get("r_star"), "r_lower": num.get("r_lower"),
                "numeric_refused": num.get("refused"), "numeric_seconds": num.get("wall_seconds"),
+               "adversarial_V": num.get("adversarial_max_V"),
+               "adversarial_x": num.get("adversarial_max_x_norm"),
+               "random_V": random_max_V(s)[c["name"]], "random_V_seeds": v_seeds,
                "theorem3": None}
         if t3 is not None and "ultimate_bound" in t3 and isinstance(t3["ultimate_bound"], dict):
             row["theorem3"] = t3["ultimate_bound"].get("x")
+        if row["adversarial_V"] is not None and not row["adversarial_V"] <= row["r_star"]:
+            bad.append(f"{c['name']} at scale {s}: r* {row['r_star']} < adversarial {row['adversarial_V']}")
+        if row["r_star"] is not None and not row["r_star"] >= row["random_V"]:
+            bad.append(f"{c['name']} at scale {s}: r* {row['r_star']} < random max V {row['random_V']}")
         for name in ("numeric", "theorem3"):
             v = row[name]
             if v is not None and not v >= row["measured_max"]:
@@ -206,6 +248,19 @@ for r in rows:
     t3r = g(r["theorem3"] / r["measured_max"]) if r["theorem3"] else "—"
     lines.append(f"| {r['controller']} | {r['scale']:g} | {r['measured_max']:.3f} ({r['measured_median']:.3f}) "
                  f"| {num} | {ratio} | {t3} | {t3r} |")
+lines += ["",
+          f"In V (the certificate's quantity): r* against the adversary's max V (greedy runs after "
+          f"the transient and constant vertex equilibria: realizable perturbations in the same box) "
+          f"and the random noise's "
+          f"(max V(x) over the second half, {v_seeds} seeds)",
+          "",
+          "| controller | scale s | certified r* | adversarial max V | random max V | r*/adversarial | adversarial/random |",
+          "|---|---|---|---|---|---|---|"]
+for r in rows:
+    a, q = r["adversarial_V"], r["random_V"]
+    lines.append(f"| {r['controller']} | {r['scale']:g} | {g(r['r_star']) if r['r_star'] else 'not certified'} "
+                 f"| {g(a, 4) if a else '—'} | {g(q, 4)} | {g(r['r_star'] / a) if a and r['r_star'] else '—'} "
+                 f"| {g(a / q) if a else '—'} |")
 table = "\n".join(lines) + "\n"
 with open(os.path.join(out, "table.md"), "w") as f:
     f.write(table)
@@ -214,7 +269,7 @@ print(table)
 import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
-fig, ax = plt.subplots(figsize=(9, 7.5), dpi=100)
+fig, (ax, av) = plt.subplots(1, 2, figsize=(15, 7.5), dpi=100, gridspec_kw={"width_ratios": [3, 2]})
 colors = {"hosmc": "tab:blue", "delayed-hosmc": "tab:red"}
 for c in controllers:
     rs = [r for r in rows if r["controller"] == c["name"]]
@@ -242,6 +297,23 @@ ax.set_ylabel("ultimate bound max |x| (state units, Euclidean)")
 ax.set_title(f"Certified and measured ultimate bounds, d̄ = {d_bar:g} ({os.path.basename(scenario)})")
 ax.grid(True, which="major", alpha=0.4)
 ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2)
+for c in controllers:  # the right panel: in V, r* against the adversary and random noise
+    rs = [r for r in rows if r["controller"] == c["name"]]
+    col = colors[c["kind"]]
+    xs = [r["scale"] for r in rs]
+    av.plot(xs, [r["r_star"] or float("nan") for r in rs], "s--", color=col, lw=2, ms=6,
+            label=f"certified r* ({c['name']})")
+    av.plot(xs, [r["adversarial_V"] or float("nan") for r in rs], "v-", color=col, lw=1.5, ms=7,
+            label=f"adversary (greedy runs, constant vertex equilibria): max V ({c['name']})")
+    av.plot(xs, [r["random_V"] for r in rs], "o:", color=col, lw=1, ms=4, mfc="none",
+            label=f"random noise: max V, {v_seeds} seeds ({c['name']})")
+av.set_xscale("log")
+av.set_yscale("log")
+av.set_xlabel("noise scale s (dimensionless)")
+av.set_ylabel("ultimate bound of V (the homogeneous norm of the controller's P)")
+av.set_title("In V: certificate, worst case found, random noise")
+av.grid(True, which="major", alpha=0.4)
+av.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=1)
 fig.tight_layout()
 fig.savefig(figure + ".tmp.png")
 os.replace(figure + ".tmp.png", figure)
