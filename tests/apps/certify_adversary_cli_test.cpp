@@ -99,7 +99,7 @@ TEST(CertifyAdversaryCli, CertifiedRunReportsTheAdversaryBelowRStar) {
   EXPECT_EQ(j["adversarial_max_V"].get<double>(),
             std::max(j["adversarial_greedy_max_V"].get<double>(),
                      j["adversarial_equilibrium_V"].get<double>()));
-  EXPECT_NE(r.out.find("greedy adversary"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("adversary: max V"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("certified r* / adversarial max V"), std::string::npos) << r.out;
 }
 
