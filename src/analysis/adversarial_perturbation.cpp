@@ -163,88 +163,86 @@ AdversarialResult adversarial_perturbation(const Vector& K, const Matrix& P,
       starts.push_back(x);
     }
   if (res.equilibrium_x.size() == n) starts.push_back(res.equilibrium_x);
-  {
-    for (const Vector& start : starts) {
-      x = start;
-      AdversarialRun run;
-      run.level = W(x);
-      run.x0 = x;
-      double guess_V = 0, guess_W = 0;
-      past.reset();
-      if (delayed) {  // the history x(s) = x₀, w = 0 for s < 0
-        const double v0 = V(x);
-        for (long j = 0; j < window; ++j) past.push(v0);
-      }
-      for (long k = 0; k <= steps; ++k) {
-        const double t = static_cast<double>(k) * h;
-        const double Wx = W.evaluate(x, guess_W);
-        guess_W = Wx;
-        if (!std::isfinite(Wx)) {
-          run.finite = false;
-          break;
-        }
-        if (k >= half) {
-          run.max_W = std::max(run.max_W, Wx);
-          (k < three_q ? run.max_W_third : run.max_W_fourth) =
-              std::max(k < three_q ? run.max_W_third : run.max_W_fourth, Wx);
-          run.max_x_norm = std::max(run.max_x_norm, std::sqrt(x.squaredNorm()));
-        }
-        run.max_W_all = std::max(run.max_W_all, Wx);
-        if (k == steps) break;
-        // ∇W(x) ∝ D(W⁻¹) P_a z, z = D(W⁻¹) x, by a positive factor: only its signs matter.
-        inverse_dilate(Wx > 0 ? Wx : 1.0, x, z);
-        const StateVector g = W.P() * z;
-        const double s = sign_of(g[n - 1]);
-        for (int i = 0; i < n; ++i) delta[i] = sign_of(g[i]) * loop.delta_sup[i];
-        const double d = s * loop.d_sup;
-        const double M_past = delayed ? past.max() : 0.0;
-        double best = -std::numeric_limits<double>::infinity(), V_best = 0, Vy = 0;
-        const auto consider = [&](const StateVector& cand) {
-          y = x + cand;
-          const double su = s * law.u(y, M_past, guess_V, &Vy);
-          if (su > best) best = su, w = cand, V_best = Vy;
-        };
-        for (const StateVector& c : fixed) consider(c);
-        for (int j = 0; j < n_random; ++j) {
-          for (int i = 0; i < n; ++i)
-            wc[i] = j < o.random_candidates ? (2.0 * rng.uniform() - 1.0) * loop.w_sup[i]
-                                            : (rng.next() >> 63 ? 1.0 : -1.0) * loop.w_sup[i];
-          consider(wc);
-        }
-        guess_V = V_best;
-        if (o.observer) {
-          w_out = w;
-          delta_out = delta;
-          o.observer(t, w_out, delta_out, d);
-        }
-        if (delayed) past.push(V_best);  // V(y(t_k)) joins the window
-        const double M = delayed ? past.max() : 0.0;
-        // RK4 with w, δ, d held and u evaluated at every stage (the continuous law).
-        const auto f = [&](const StateVector& xv, StateVector& out) {
-          y = xv + w;
-          double v = 0;
-          const double u = law.u(y, M, guess_V, &v);
-          for (int i = 0; i + 1 < n; ++i) out[i] = xv[i + 1] + delta[i];
-          out[n - 1] = u + d + delta[n - 1];
-        };
-        f(x, k1);
-        xs = x + 0.5 * h * k1;
-        f(xs, k2);
-        xs = x + 0.5 * h * k2;
-        f(xs, k3);
-        xs = x + h * k3;
-        f(xs, k4);
-        x += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-        ++res.steps;
-      }
-      if (!run.finite) run.max_W = std::numeric_limits<double>::infinity();
-      if (res.worst_run < 0 || run.max_W > res.greedy_max_W) {
-        res.greedy_max_W = run.max_W;
-        res.worst_run = static_cast<int>(res.runs.size());
-      }
-      res.max_x_norm = std::max(res.max_x_norm, run.max_x_norm);
-      res.runs.push_back(run);
+  for (const Vector& start : starts) {
+    x = start;
+    AdversarialRun run;
+    run.level = W(x);
+    run.x0 = x;
+    double guess_V = 0, guess_W = 0;
+    past.reset();
+    if (delayed) {  // the history x(s) = x₀, w = 0 for s < 0
+      const double v0 = V(x);
+      for (long j = 0; j < window; ++j) past.push(v0);
     }
+    for (long k = 0; k <= steps; ++k) {
+      const double t = static_cast<double>(k) * h;
+      const double Wx = W.evaluate(x, guess_W);
+      guess_W = Wx;
+      if (!std::isfinite(Wx)) {
+        run.finite = false;
+        break;
+      }
+      if (k >= half) {
+        run.max_W = std::max(run.max_W, Wx);
+        (k < three_q ? run.max_W_third : run.max_W_fourth) =
+            std::max(k < three_q ? run.max_W_third : run.max_W_fourth, Wx);
+        run.max_x_norm = std::max(run.max_x_norm, std::sqrt(x.squaredNorm()));
+      }
+      run.max_W_all = std::max(run.max_W_all, Wx);
+      if (k == steps) break;
+      // ∇W(x) ∝ D(W⁻¹) P_a z, z = D(W⁻¹) x, by a positive factor: only its signs matter.
+      inverse_dilate(Wx > 0 ? Wx : 1.0, x, z);
+      const StateVector g = W.P() * z;
+      const double s = sign_of(g[n - 1]);
+      for (int i = 0; i < n; ++i) delta[i] = sign_of(g[i]) * loop.delta_sup[i];
+      const double d = s * loop.d_sup;
+      const double M_past = delayed ? past.max() : 0.0;
+      double best = -std::numeric_limits<double>::infinity(), V_best = 0, Vy = 0;
+      const auto consider = [&](const StateVector& cand) {
+        y = x + cand;
+        const double su = s * law.u(y, M_past, guess_V, &Vy);
+        if (su > best) best = su, w = cand, V_best = Vy;
+      };
+      for (const StateVector& c : fixed) consider(c);
+      for (int j = 0; j < n_random; ++j) {
+        for (int i = 0; i < n; ++i)
+          wc[i] = j < o.random_candidates ? (2.0 * rng.uniform() - 1.0) * loop.w_sup[i]
+                                          : (rng.next() >> 63 ? 1.0 : -1.0) * loop.w_sup[i];
+        consider(wc);
+      }
+      guess_V = V_best;
+      if (o.observer) {
+        w_out = w;
+        delta_out = delta;
+        o.observer(t, w_out, delta_out, d);
+      }
+      if (delayed) past.push(V_best);  // V(y(t_k)) joins the window
+      const double M = delayed ? past.max() : 0.0;
+      // RK4 with w, δ, d held and u evaluated at every stage (the continuous law).
+      const auto f = [&](const StateVector& xv, StateVector& out) {
+        y = xv + w;
+        double v = 0;
+        const double u = law.u(y, M, guess_V, &v);
+        for (int i = 0; i + 1 < n; ++i) out[i] = xv[i + 1] + delta[i];
+        out[n - 1] = u + d + delta[n - 1];
+      };
+      f(x, k1);
+      xs = x + 0.5 * h * k1;
+      f(xs, k2);
+      xs = x + 0.5 * h * k2;
+      f(xs, k3);
+      xs = x + h * k3;
+      f(xs, k4);
+      x += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+      ++res.steps;
+    }
+    if (!run.finite) run.max_W = std::numeric_limits<double>::infinity();
+    if (res.worst_run < 0 || run.max_W > res.greedy_max_W) {
+      res.greedy_max_W = run.max_W;
+      res.worst_run = static_cast<int>(res.runs.size());
+    }
+    res.max_x_norm = std::max(res.max_x_norm, run.max_x_norm);
+    res.runs.push_back(run);
   }
   res.max_W = std::max(res.greedy_max_W, res.equilibrium_W);
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
