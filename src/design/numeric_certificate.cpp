@@ -654,7 +654,7 @@ double numerator_a_upper(const ProblemA& p, const std::array<I, kMaxCertOrder>& 
 double numerator_a_point(const ProblemA& p, const double* z, const double* omega, double sigma,
                          const Vector& eps, double d_bar) {
   const int n = p.n;
-  double pz[kMaxCertOrder];
+  double pz[kMaxCertOrder] = {};
   for (int i = 0; i < n; ++i) {
     pz[i] = 0;
     for (int j = 0; j < n; ++j) pz[i] += p.Pa(i, j) * z[j];

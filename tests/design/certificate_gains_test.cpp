@@ -16,10 +16,10 @@
 #include "../test_util.hpp"
 #include "dhosmc/control/factory.hpp"
 #include "dhosmc/design/certificate.hpp"
-#include "dhosmc/io/design_file.hpp"
 #include "dhosmc/design/homogeneous_design.hpp"
 #include "dhosmc/design/lmi_design.hpp"
 #include "dhosmc/error.hpp"
+#include "dhosmc/io/design_file.hpp"
 #include "dhosmc/model/homogeneous_norm.hpp"
 #include "dhosmc/sim/simulator.hpp"
 
@@ -67,8 +67,10 @@ struct Ellipsoid {
 };
 
 // Brute force: points y on {V = ξ} and {V = 1/ξ} (y = D_r(c)u/√(uᵀPu), u on the unit sphere),
-// their distance to {V = 1}, minimized over `samples` directions and then over two zoomed
-// rounds around the best one. An upper bound on the true distance (a distance attained).
+// their distance to {V = 1}, minimized over `samples` directions and then, around each of the 16
+// best, over 14 zoomed rounds (radius ÷3 each): for an ill-conditioned P the minimizing
+// directions lie in narrow valleys, and the best sample need not be in the right one. An upper
+// bound on the true distance (a distance attained).
 struct Brute {
   double distance = std::numeric_limits<double>::infinity();
   Vector x, y;  // the attaining pair: V(x) = 1, V(y) ∈ {ξ, 1/ξ}
@@ -80,22 +82,32 @@ Brute brute_force(const Matrix& P, double xi, int samples) {
   Brute b;
   for (double c : {xi, 1.0 / xi}) {
     const Matrix D = dilation(n, c);
-    Vector best_u = Vector::Unit(n, 0);
-    double best = std::numeric_limits<double>::infinity(), radius = 2.0;
-    for (int round = 0; round < 3; ++round) {
-      const Vector centre = best_u;
-      for (int k = 0; k < samples; ++k) {
-        Vector u = centre + radius * test::random_direction(n, rng) *
-                                std::uniform_real_distribution<>(0, 1)(rng);
-        if (round == 0) u = test::random_direction(n, rng);
-        u.normalize();
-        const Vector y = D * u / std::sqrt(u.dot(P * u));
-        Vector x;
-        const double d = E.distance(y, &x);
-        if (d < best) best = d, best_u = u;
-        if (d < b.distance) b.distance = d, b.x = x, b.y = y;
+    auto evaluate = [&](Vector u) {
+      u.normalize();
+      const Vector y = D * u / std::sqrt(u.dot(P * u));
+      Vector x;
+      const double d = E.distance(y, &x);
+      if (d < b.distance) b.distance = d, b.x = x, b.y = y;
+      return std::pair{d, u};
+    };
+    std::vector<std::pair<double, Vector>> starts;
+    for (int k = 0; k < samples; ++k) starts.push_back(evaluate(test::random_direction(n, rng)));
+    const auto mid = starts.begin() + std::min<std::ptrdiff_t>(16, starts.size());
+    std::partial_sort(starts.begin(), mid, starts.end(),
+                      [](const auto& l, const auto& r) { return l.first < r.first; });
+    for (auto it = starts.begin(); it != mid; ++it) {
+      auto [best, best_u] = *it;
+      double radius = 0.05;
+      for (int round = 0; round < 14; ++round, radius /= 3) {
+        const Vector centre = best_u;
+        for (int k = 0; k < samples / 64; ++k) {
+          // Two statements: the order of two draws in one expression is unspecified.
+          const Vector dir = test::random_direction(n, rng);
+          const auto [d, u] =
+              evaluate(centre + radius * dir * std::uniform_real_distribution<>(0, 1)(rng));
+          if (d < best) best = d, best_u = u;
+        }
       }
-      radius = round == 0 ? 0.05 : 0.002;
     }
   }
   return b;
