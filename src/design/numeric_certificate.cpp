@@ -2098,10 +2098,14 @@ Matrix coordinates_a(const Vector& K, const Matrix& P, const Matrix& P_a) {
   return make_problem_a(K, P, P_a).T;
 }
 
-double numerator_upper_a_centred(const Vector& K, const Matrix& P, const Matrix& P_a,
-                                 const Vector& t_lo, const Vector& t_hi, const Vector& omega_bar,
-                                 const Vector& eps_bar, double d_bar, double f_hi) {
-  ProblemA p = make_problem_a(K, P, P_a);
+namespace {
+// The centred enclosure of N_a over one box, after the branch and bound's contraction (v's range
+// over the box), in W's coordinates or (hat) V_P's; -inf when the box holds no admissible point.
+double numerator_upper_box(const Vector& K, const Matrix& P, const Matrix& P_a, bool hat,
+                           int contractions, const Vector& t_lo, const Vector& t_hi,
+                           const Vector& omega_bar, const Vector& eps_bar, double d_bar,
+                           double f_hi) {
+  ProblemA p = make_problem_a(K, P, P_a, hat);
   const HomogeneousNorm norm(P);
   p.norm = &norm;
   const int n = p.n;
@@ -2113,10 +2117,16 @@ double numerator_upper_a_centred(const Vector& K, const Matrix& P, const Matrix&
   for (int i = 0; i < n; ++i) b.lo[i] = t_lo[i], b.hi[i] = t_hi[i];
   b.lo[n] = L.v_lo, b.hi[n] = std::max(L.v_hi, f_hi);
   b.lo[n + 1] = L.v_lo, b.hi[n + 1] = L.v_hi;
-  // The branch and bound's contraction first (v's range over the box); no admissible point: -inf.
-  for (int k = 0; k < 8; ++k)
+  for (int k = 0; k < contractions; ++k)
     if (!contract_a(p, L, b)) return -kInf;
   return numerator_a_centred(p, L, b, d_bar);
+}
+}  // namespace
+
+double numerator_upper_a_centred(const Vector& K, const Matrix& P, const Matrix& P_a,
+                                 const Vector& t_lo, const Vector& t_hi, const Vector& omega_bar,
+                                 const Vector& eps_bar, double d_bar, double f_hi) {
+  return numerator_upper_box(K, P, P_a, false, 8, t_lo, t_hi, omega_bar, eps_bar, d_bar, f_hi);
 }
 
 Matrix coordinates_a_hat(const Vector& K, const Matrix& P, const Matrix& P_a) {
@@ -2126,21 +2136,7 @@ Matrix coordinates_a_hat(const Vector& K, const Matrix& P, const Matrix& P_a) {
 double numerator_upper_a_hat(const Vector& K, const Matrix& P, const Matrix& P_a,
                              const Vector& t_lo, const Vector& t_hi, const Vector& omega_bar,
                              const Vector& eps_bar, double d_bar, double f_hi) {
-  ProblemA p = make_problem_a(K, P, P_a, true);
-  const HomogeneousNorm norm(P);
-  p.norm = &norm;
-  const int n = p.n;
-  Level L;
-  L.omega = omega_bar, L.eps = eps_bar, L.f_hi = f_hi;
-  L.v_lo = sum_norm_bound_base(P, P_a, omega_bar, false);
-  L.v_hi = sum_norm_bound_base(P, P_a, omega_bar, true);
-  Box b;
-  for (int i = 0; i < n; ++i) b.lo[i] = t_lo[i], b.hi[i] = t_hi[i];
-  b.lo[n] = L.v_lo, b.hi[n] = std::max(L.v_hi, f_hi);
-  b.lo[n + 1] = L.v_lo, b.hi[n + 1] = L.v_hi;
-  for (int k = 0; k < 4; ++k)
-    if (!contract_a(p, L, b)) return -kInf;
-  return numerator_a_centred(p, L, b, d_bar);
+  return numerator_upper_box(K, P, P_a, true, 4, t_lo, t_hi, omega_bar, eps_bar, d_bar, f_hi);
 }
 
 double numerator_upper_a(const Vector& K, const Matrix& P, const Matrix& P_a, const Vector& t_lo,
