@@ -8,16 +8,18 @@ secs=${1:-20}
 shift || true
 targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=(norm expression scenario design c_api)
-CC=clang CXX=clang++ BUILD_DIR=build-fuzz BUILD_TYPE=RelWithDebInfo scripts/build.sh \
-  -DDHOSMC_BUILD_FUZZERS=ON -DDHOSMC_BUILD_TESTS=OFF -DDHOSMC_BUILD_BENCH=OFF \
-  -DDHOSMC_WITH_MPI=OFF -DDHOSMC_BUILD_PYTHON=OFF -DDHOSMC_BUILD_MEX=OFF \
-  -DDHOSMC_SANITIZE=address,undefined,fuzzer-no-link >/dev/null
+# FUZZ_BUILD_DIR: a tree scripts/sanitizer_build.sh already built (test.sh's build-asan/).
+build=${FUZZ_BUILD_DIR:-}
+if [ -z "$build" ]; then
+  build=build-fuzz
+  BUILD_DIR=$build scripts/sanitizer_build.sh -DDHOSMC_BUILD_TESTS=OFF -DDHOSMC_WITH_MPI=OFF >/dev/null
+fi
 scratch=$(mktemp -d)
 trap 'rm -rf "$scratch"' EXIT
 for t in "${targets[@]}"; do
   mkdir -p "$scratch/$t"
   echo "fuzz: $t for ${secs}s" >&2
-  (cd "$scratch" && "$OLDPWD/build-fuzz/fuzz_$t" -max_total_time="$secs" -timeout=10 \
+  (cd "$scratch" && "$OLDPWD/$build/fuzz_$t" -max_total_time="$secs" -timeout=10 \
       -rss_limit_mb=2048 -print_final_stats=1 "$scratch/$t" "$OLDPWD/tests/fuzz/corpus/$t" \
       2>"$scratch/$t.log") || { tail -40 "$scratch/$t.log" >&2; echo "fuzz: $t FAILED" >&2; exit 1; }
   grep -E "stat::number_of_executed_units" "$scratch/$t.log" | sed "s/^/fuzz: $t: /" >&2

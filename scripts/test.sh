@@ -36,15 +36,16 @@ stage "aarch64 cross check"
 # Benchmarks are not tests; a short smoke run proves the target works.
 ./build/dhosmc_bench --benchmark_min_time=0.01 >/dev/null
 stage "benchmark smoke"
-# The C++ suite again under AddressSanitizer + UndefinedBehaviorSanitizer (build-asan/; the
-# malloc-counting test is left out: it replaces malloc itself). Not traced: LeakSanitizer
-# cannot run under ptrace.
-BUILD_DIR=build-asan scripts/build.sh -DDHOSMC_SANITIZE=address,undefined -DDHOSMC_BUILD_BENCH=OFF \
-  -DDHOSMC_BUILD_PYTHON=OFF -DDHOSMC_BUILD_MEX=OFF
+# The C++ suite again under AddressSanitizer + UndefinedBehaviorSanitizer, built by clang (a
+# second compiler; it builds this tree ~3x faster than GCC does with the sanitizers) with the
+# libFuzzer coverage hooks, so the same build/asan tree also holds the fuzz targets. The
+# malloc-counting test is left out: it replaces malloc itself. Not traced: LeakSanitizer cannot
+# run under ptrace.
+BUILD_DIR=build-asan scripts/sanitizer_build.sh
 stage "sanitizer build"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --test-dir build-asan --output-on-failure -j 2
 stage "sanitizer ctest"
 # Fuzzing smoke run: every libFuzzer target for a bounded time (longer: scripts/fuzz.sh 600).
-scripts/fuzz.sh "${FUZZ_SECONDS:-20}"
+FUZZ_BUILD_DIR=build-asan scripts/fuzz.sh "${FUZZ_SECONDS:-20}"
 stage fuzz

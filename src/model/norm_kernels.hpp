@@ -53,6 +53,13 @@ inline v4d select(v4i m, v4d a, v4d b) {
 inline v4i select(v4i m, v4i a, v4i b) {
   return m ? a : b;
 }
+// Both conditions, without a branch (a lane mask in the batch).
+inline bool both(bool a, bool b) {
+  return static_cast<bool>(static_cast<int>(a) & static_cast<int>(b));
+}
+inline v4i both(v4i a, v4i b) {
+  return a & b;
+}
 inline double abs_of(double x) {
   return std::abs(x);
 }
@@ -231,7 +238,7 @@ template <class T>
   // and |δ − N| ≤ |A|N² + O(N³).
   newton_bound = select(abs_of(N) <= 0x1p-30, 4.0 * (abs_of(A) + 1.0) * N2, N2 + kInf);
   // Far from the root, or where a numerator left the double range: the Newton step.
-  return select((abs_of(A * N) < 0.25) & (abs_of(d - N) < 0.5 * abs_of(N)), d, N);
+  return select(both(abs_of(A * N) < 0.25, abs_of(d - N) < 0.5 * abs_of(N)), d, N);
 }
 
 // q = zᵀPz for z_i = ys_i·inv^{r_i}: the direct evaluation of eq. (Q).
