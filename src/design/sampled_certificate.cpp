@@ -7,7 +7,6 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
-#include <boost/numeric/interval.hpp>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -17,21 +16,13 @@
 
 #include "dhosmc/error.hpp"
 #include "dhosmc/input.hpp"
+#include "interval.hpp"
 
 namespace dhosmc {
 namespace {
 
-namespace bi = boost::numeric::interval_lib;
-using I = boost::numeric::interval<
-    double, bi::policies<bi::save_state<bi::rounded_arith_std<double>>, bi::checking_base<double>>>;
+using namespace dhosmc::interval;  // I, pw, mag
 using IMatrix = std::vector<std::vector<I>>;
-
-I pw(const I& x, int k) {
-  return k == 0 ? I(1.0) : boost::numeric::pow(x, k);
-}
-double mag(const I& x) {
-  return std::max(std::abs(x.lower()), std::abs(x.upper()));
-}
 
 IMatrix to_interval(const Matrix& M) {
   IMatrix r(M.rows(), std::vector<I>(M.cols()));
@@ -243,12 +234,13 @@ SampledCertificate sampled_certificate(const Vector& K, const Matrix& P,
     ++c.outer_runs;
     if (!d.finite) return false;
     NumericCertificateOptions o = options;
-    o.r_max = r;  // its first branch and bound, at r itself, decides: r* ≤ r or not certified
+    o.r_max = r;  // one branch and bound, at r itself, decides: r* ≤ r or not certified
+    o.level_only = true;
     o.d_sup = (I(options.d_sup) + I(d.d_extra)).upper();
     for (int i = 0; i < k.n; ++i)
       o.delta_sup[i] = (I(options.delta_sup[i]) + I(d.delta_extra[i])).upper();
     const NumericCertificate nc = numeric_certificate(K, P, o);
-    if (!(nc.certified && nc.r_star <= r)) return false;
+    if (!nc.certified) return false;
     *out = nc;
     *dev = d;
     return true;
@@ -281,7 +273,8 @@ SampledCertificate sampled_certificate(const Vector& K, const Matrix& P,
   }
   c.certified = true;
   c.r_star = hi;
-  c.inner = best;
+  c.boxes = best.boxes;
+  c.N_upper = best.N_upper;
   c.deviation = best_dev;
   c.x_max.resize(k.n);
   I sum(0.0);

@@ -50,6 +50,10 @@ struct NumericCertificateOptions {
   Matrix P_a;  ///< kGiven: P_a ≻ 0 with HP_a + P_aH ≻ 0 (HomogeneousNorm's checks)
   int optimize_evaluations = 600;  ///< kOptimized: proxy evaluations of each NLopt stage
   int optimize_samples = 300;      ///< kOptimized: points z of the proxy (fixed, from seed)
+  /// Only the branch and bound at r_max: certified means every level ≥ r_max is decreasing
+  /// (r* = r_max); no search below it, no sampled lower level (the sampled-data certificate's
+  /// outer steps need only that decision).
+  bool level_only = false;
 };
 
 struct NumericCertificate {
@@ -124,6 +128,13 @@ double numerator_upper_a(const Vector& K, const Matrix& P, const Matrix& P_a, co
 double numerator_upper_a_centred(const Vector& K, const Matrix& P, const Matrix& P_a,
                                  const Vector& t_lo, const Vector& t_hi, const Vector& omega_bar,
                                  const Vector& eps_bar, double d_bar, double f_hi);
+
+/// The same in the branch and bound's default coordinates of the analysis path: ẑ = T t on V_P's
+/// unit sphere (TᵀPT ≈ I), z = D(v)ẑ − ω on W's (the box's t are ẑ's coordinates).
+Matrix coordinates_a_hat(const Vector& K, const Matrix& P, const Matrix& P_a);
+double numerator_upper_a_hat(const Vector& K, const Matrix& P, const Matrix& P_a,
+                             const Vector& t_lo, const Vector& t_hi, const Vector& omega_bar,
+                             const Vector& eps_bar, double d_bar, double f_hi);
 
 /// The coordinates z = T t of the branch and bound (TᵀPT ≈ I, Tᵀ(PA_cl + A_clᵀP)T ≈ diagonal).
 Matrix coordinates(const Vector& K, const Matrix& P);
