@@ -2,7 +2,10 @@
 // Rounding: every bound that the certificate relies on is computed in Boost.Interval with
 // outward rounding (rounded_arith_std switches the FPU mode per operation); -frounding-math keeps
 // the compiler from folding or moving operations across those switches.
+// (GCC only: clang has no such pragma; there the SSE policy's asm barriers pin each operation.)
+#if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC optimize("rounding-math")
+#endif
 
 #include "dhosmc/design/numeric_certificate.hpp"
 

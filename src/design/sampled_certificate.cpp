@@ -1,7 +1,10 @@
 // The sampled-data certificate (sampled_certificate.hpp; the argument: docs/certificate.md,
 // "Sampled data"). Every bound it relies on is computed in Boost.Interval with outward rounding;
 // rounding-math keeps the compiler from folding or moving operations across the mode switches.
+// (GCC only: clang has no such pragma; there the SSE policy's asm barriers pin each operation.)
+#if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC optimize("rounding-math")
+#endif
 
 #include "dhosmc/design/sampled_certificate.hpp"
 
