@@ -40,6 +40,9 @@ TEST(CertifyNumericCli, BadInputExits2NamingTheOptionAndWritesNothing) {
       {{"--controller", "hosmc", "--w-sup", "0.1,0.1,0.1"}, "--w-sup"},
       {{"--controller", "hosmc", "--d-sup", "-0.5"}, "--d-sup"},
       {{"--controller", "hosmc", "--analysis", "lyapunov"}, "--analysis"},
+      {{"--controller", "hosmc", "--box-budget", "0"}, "--box-budget"},
+      {{"--controller", "hosmc", "--box-budget", "1e5"}, "--box-budget"},
+      {{"--controller", "hosmc", "--box-budget", "4294967299"}, "--box-budget"},
   };
   for (const Case& c : cases) {
     std::vector<std::string> args = ok;
@@ -93,6 +96,14 @@ TEST(CertifyNumericCli, CertifiedRunWritesTheJson) {
   EXPECT_EQ(j["analysis"], "design");  // P_a = P by default, reported
   EXPECT_EQ(j["P_a"].size(), 2u);
   EXPECT_NE(r.out.find("numeric certificate"), std::string::npos);
+  // The same loop with one box per branch and bound: no level can be decided, exit 3.
+  std::filesystem::remove(out);
+  const auto b = run_cli(
+      {"certify", d, "--numeric", "--controller", "hosmc", "--v-min", "0.01", "--w-sup", "0.01",
+       "--delta-sup", "0.01,0", "--d-sup", "0.05", "--box-budget", "1", "--out", out.string()},
+      dir);
+  EXPECT_EQ(b.code, 3) << b.err;
+  EXPECT_FALSE(std::filesystem::exists(out));
 }
 
 }  // namespace
