@@ -261,7 +261,7 @@ void register_certify(CLI::App& app, Action& run) {
                    "with --numeric: boxes per branch and bound before a level counts as not "
                    "certified (default 50000)");
   cert->add_option("--q", args->q,
-                   "with --numeric delayed: Razumikhin factor q >= 1 (default e^(chi-1))");
+                   "with --numeric delayed: Razumikhin factor q >= 1 (default e^((chi-1)/2))");
   CLI::Option* step_opt = cert->add_option(
       "--step", args->step,
       "with --numeric hosmc: the explicit-Euler loop sampled at step h > 0 (u held)");

@@ -1885,7 +1885,9 @@ NumericCertificate numeric_certificate(const Vector& K, const Matrix& P,
   } else {
     if (!(o.chi > 1.0) || !std::isfinite(o.chi)) raise_error(InputError("chi must be > 1"));
     if (!(o.eta > 0.0) || !std::isfinite(o.eta)) raise_error(InputError("eta must be > 0"));
-    if (o.q == 0.0) o.q = std::exp(o.chi - 1.0);
+    // q → 1 keeps the floor e^{1−χ}qū below v, so ρ = 1 at large r (the ILF law's bound); any
+    // q > 1 proves attraction (docs/certificate.md), e^{(χ−1)/2} halfway.
+    if (o.q == 0.0) o.q = std::exp(0.5 * (o.chi - 1.0));
     if (!(o.q >= 1.0) || !std::isfinite(o.q)) raise_error(InputError("q must be >= 1"));
   }
 

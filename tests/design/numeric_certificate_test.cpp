@@ -7,8 +7,10 @@
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include "certificate_fixture.hpp"
 #include "dhosmc/design/homogeneous_design.hpp"
@@ -251,6 +253,73 @@ TEST(NumericCertificate, SimulatedLoopStaysInAndEntersTheCertifiedSet) {
       const Vector k1 = f(x), k2 = f(x + 0.5 * h * k1), k3 = f(x + 0.5 * h * k2),
                    k4 = f(x + h * k3);
       x += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+      vmax = std::max(vmax, V(x));
+    }
+    EXPECT_LE(vmax, r0 * (1 + 1e-6)) << run;
+    EXPECT_LE(V(x), c.r_star * (1 + 1e-3)) << run;
+  }
+}
+
+// The delayed law (χ = 1.1, η = 0.1) at the default Razumikhin factor q = e^{(χ−1)/2}: the floor
+// e^{1−χ}qū of Ψ/r stays below v at every certified level, so ρ = 1 and r* is the ILF law's with
+// V_min = 0 (to the bisection's tolerance), while q = e^{χ−1} lets the floor reach v and costs
+// more than 10×. The delayed loop (RK4, h = 10⁻⁴, M the largest V(y) of the last η of samples),
+// started from a constant history on {V = 1.2 r*} with the box's corners switched every 0.02 s,
+// never leaves {V ≤ 1.2 r*} and ends inside {V ≤ r*}.
+TEST(NumericCertificate, DelayedLawAtTheDefaultFactorHasTheIlfBound) {
+  const Gains g = paper();  // Section 6's sizes at noise scale 0.01, d̄ = 0.1
+  NumericCertificateOptions ilf = ilf_options(3, 1e-3, 0.0, 0.1, 0.0);
+  ilf.delta_sup << 3e-4, 5e-4, 0.0;
+  NumericCertificateOptions o = ilf;
+  o.controller = NumericController::kDelayedHosmc;
+  o.chi = 1.1;
+  o.eta = 0.1;
+  const NumericCertificate ci = numeric_certificate(g.K, g.P, ilf);
+  const NumericCertificate c = numeric_certificate(g.K, g.P, o);
+  ASSERT_TRUE(ci.certified && c.certified) << ci.reason << c.reason;
+  EXPECT_DOUBLE_EQ(c.q, std::exp(0.05));
+  EXPECT_LT(c.floor_bound, 1.0);
+  EXPECT_NEAR(c.r_star / ci.r_star, 1.0, 2.5 * o.rel_tol);
+  NumericCertificateOptions wide = o;
+  wide.q = std::exp(0.1);
+  const NumericCertificate cw = numeric_certificate(g.K, g.P, wide);
+  EXPECT_TRUE(!cw.certified || cw.r_star > 10.0 * c.r_star) << cw.r_star << " vs " << c.r_star;
+
+  const HomogeneousNorm V(g.P);
+  std::mt19937 gen(5);
+  std::uniform_int_distribution<int> coin(0, 1);
+  const double h = 1e-4;
+  const int window = static_cast<int>(std::lround(o.eta / h));
+  for (int run = 0; run < 4; ++run) {
+    const double r0 = 1.2 * c.r_star;
+    Vector x = dilate(r0, on_ellipsoid(g.P, gen));
+    Vector w = Vector::Zero(3), delta = Vector::Zero(3);
+    double d = 0;
+    std::vector<double> vy_hist(window, V(x));  // V(y) of the last η: a constant history
+    double m_prev = 0;                          // max over the stored samples
+    auto f = [&](const Vector& s) {
+      const Vector y = s + w;
+      const double vy = V(y);
+      const double m = std::max(m_prev, vy);
+      const double psi = std::max(vy, std::exp(1.0 - o.chi) * std::min(m, std::pow(m, o.chi)));
+      Vector r(3);
+      r << s[1] + delta[0], s[2] + delta[1], g.K.dot(dilate(1.0 / psi, y)) + d;
+      return r;
+    };
+    double vmax = 0;
+    for (int k = 0; k < 80000; ++k) {
+      if (k % 200 == 0) {
+        for (int i = 0; i < 3; ++i) {
+          w[i] = (coin(gen) ? 1 : -1) * o.w_sup[i];
+          delta[i] = (coin(gen) ? 1 : -1) * o.delta_sup[i];
+        }
+        d = (coin(gen) ? 1 : -1) * o.d_sup;
+      }
+      m_prev = *std::max_element(vy_hist.begin(), vy_hist.end());
+      const Vector k1 = f(x), k2 = f(x + 0.5 * h * k1), k3 = f(x + 0.5 * h * k2),
+                   k4 = f(x + h * k3);
+      x += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+      vy_hist[k % window] = V(x + w);
       vmax = std::max(vmax, V(x));
     }
     EXPECT_LE(vmax, r0 * (1 + 1e-6)) << run;

@@ -34,8 +34,9 @@ struct NumericCertificateOptions {
   double v_min = 0.0;  ///< ILF: Ψ = max(V(y), v_min), ≥ 0
   double chi = 0.0;    ///< delayed: χ > 1
   double eta = 0.0;    ///< delayed: η > 0 (the bound does not depend on it; validated only)
-  /// Razumikhin factor q ≥ 1 of the delayed law's attraction argument (0: e^{χ−1}, which makes
-  /// the floor e^{1−χ} q ū of Ψ/r tend to 1 at large r); q = 1 proves invariance only.
+  /// Razumikhin factor q ≥ 1 of the delayed law's attraction argument (0: e^{(χ−1)/2}, so the
+  /// floor e^{1−χ} q ū of Ψ/r tends to e^{(1−χ)/2} < 1 at large r and ρ = 1 there); q = 1 proves
+  /// invariance only.
   double q = 0.0;
   /// Per-component bounds |w_i| ≤ w_sup_i, |δ_i| ≤ delta_sup_i (a box; a Euclidean ball of
   /// radius s is inside the box with every entry s), |d| ≤ d_sup. Sizes n.
