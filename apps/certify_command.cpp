@@ -121,8 +121,14 @@ int run_numeric(const CertifyArgs& a, bool have_chi, bool have_eta, bool have_vm
   // --- --step h: the Euler loop's certificate (design/sampled_certificate.hpp) ---
   if (have_step) {
     const double h = checked_number(a.step, "--step", NumberRange::positive());
-    if (o.controller != NumericController::kHosmc)
-      throw InputError("--step: the sampled-data certificate covers --controller hosmc only");
+    const bool delayed = o.controller == NumericController::kDelayedHosmc;
+    if (delayed) {  // the simulator's window rule: η/h + 1 samples, η a multiple of h
+      const double k = o.eta / h;
+      if (!(std::round(k) >= 1.0) || !(std::abs(k - std::round(k)) <= 1e-9 * k))
+        throw InputError("--step must divide --eta (" + shortest_number(o.eta) +
+                         "): the delayed law's window holds eta/h + 1 samples, got --step " +
+                         shortest_number(h));
+    }
     if (o.analysis != AnalysisNorm::kDesign)  // its deviation bound is on V_P's level sets
       throw InputError("--step: the sampled-data certificate needs --analysis design");
     const SampledCertificate s = sampled_certificate(d.K, d.P, o, h);
@@ -132,7 +138,13 @@ int run_numeric(const CertifyArgs& a, bool have_chi, bool have_eta, bool have_vm
     j["kind"] = "sampled-data numeric ISS certificate";
     j["controller"] = a.controller;
     j["n"] = n;
-    j["v_min"] = o.v_min;
+    if (delayed) {
+      j["chi"] = o.chi;
+      j["eta"] = o.eta;
+      j["q"] = s.q;
+    } else {
+      j["v_min"] = o.v_min;
+    }
     j["step"] = h;
     j["w_sup"] = std::vector<double>(o.w_sup.data(), o.w_sup.data() + n);
     j["delta_sup"] = std::vector<double>(o.delta_sup.data(), o.delta_sup.data() + n);
@@ -145,6 +157,11 @@ int run_numeric(const CertifyArgs& a, bool have_chi, bool have_eta, bool have_vm
     j["delta_extra"] =
         std::vector<double>(s.deviation.delta_extra.data(), s.deviation.delta_extra.data() + n);
     j["v_lo"] = s.deviation.v_lo;
+    if (delayed) {
+      j["window"] = s.window;
+      j["floor_bound"] = s.floor_bound;
+      j["u_bar"] = s.u_bar;
+    }
     j["outer_runs"] = s.outer_runs;
     write_output(a.out, j.dump(2) + "\n", sampled_certificate_summary(s));
     return 0;
@@ -264,7 +281,8 @@ void register_certify(CLI::App& app, Action& run) {
                    "with --numeric delayed: Razumikhin factor q >= 1 (default e^((chi-1)/2))");
   CLI::Option* step_opt = cert->add_option(
       "--step", args->step,
-      "with --numeric hosmc: the explicit-Euler loop sampled at step h > 0 (u held)");
+      "with --numeric: the explicit-Euler loop sampled at step h > 0 (u held; delayed: h must "
+      "divide --eta)");
   cert->add_flag("--adversary", args->adversary,
                  "with --numeric: also run a greedy worst-case perturbation (RK4) from inside "
                  "{V <= r*} and report its max V after the transient against r* (exit 3 if above)");

@@ -216,13 +216,22 @@ SampledCertificate sampled_certificate(const Vector& K, const Matrix& P,
   const auto start = std::chrono::steady_clock::now();
   checked_number(h, "step", NumberRange::positive());
   checked_number(rel_tol, "rel_tol", NumberRange::positive());
-  if (options.controller != NumericController::kHosmc)
-    throw InputError(
-        "step: the sampled-data certificate covers the ILF HOSMC (--controller hosmc) only: the "
-        "delayed law's Ψ held over a step is not bounded yet");
+  const bool delayed = options.controller == NumericController::kDelayedHosmc;
+  if (delayed) {
+    // The simulator's window rule (fixed/kernel.h, ilf_params_init): η/h + 1 samples, η a
+    // multiple of h; the Razumikhin bound then holds with the window η + h.
+    checked_number(options.eta, "eta", NumberRange::positive());
+    const double ratio = options.eta / h, rounded = std::round(ratio);
+    if (!(rounded >= 1.0) || !(std::abs(ratio - rounded) <= 1e-9 * ratio))
+      throw InputError("step h = " + shortest_number(h) +
+                       " must divide eta = " + shortest_number(options.eta) +
+                       " (the delayed law's window is eta/h + 1 samples)");
+  }
   const SampledConstants k = sampled_constants(K, P);
   SampledCertificate c;
   c.h = h;
+  c.controller = options.controller;
+  if (delayed) c.window = options.eta + h;
   const NumericCertificate base = numeric_certificate(K, P, options);  // validates the options
   if (!base.certified) {
     c.reason = "the continuous loop is not certified: " + base.reason;
@@ -279,6 +288,11 @@ SampledCertificate sampled_certificate(const Vector& K, const Matrix& P,
   c.boxes = best.boxes;
   c.N_upper = best.N_upper;
   c.deviation = best_dev;
+  if (delayed) {
+    c.q = best.q;
+    c.floor_bound = best.floor_bound;
+    c.u_bar = best.u_bar;
+  }
   c.x_max.resize(k.n);
   I sum(0.0);
   for (int i = 0; i < k.n; ++i) {
@@ -294,7 +308,9 @@ SampledCertificate sampled_certificate(const Vector& K, const Matrix& P,
 std::string sampled_certificate_summary(const SampledCertificate& c) {
   std::ostringstream s;
   s.precision(6);
-  s << "sampled-data certificate (explicit Euler, u held), h = " << c.h << "\n";
+  s << "sampled-data certificate (explicit Euler, u held"
+    << (c.controller == NumericController::kDelayedHosmc ? ", delayed HOSMC" : "")
+    << "), h = " << c.h << "\n";
   if (!c.certified) {
     s << "  not certified: " << c.reason << "\n";
     return s.str();
@@ -304,8 +320,11 @@ std::string sampled_certificate_summary(const SampledCertificate& c) {
     << "d_h = " << c.deviation.d_extra << ", delta_h = (";
   for (int i = 0; i < c.deviation.delta_extra.size(); ++i)
     s << (i ? ", " : "") << c.deviation.delta_extra[i];
-  s << "), V(y)/r >= " << c.deviation.v_lo << "\n  " << c.outer_runs
-    << " continuous certificates in " << c.seconds << " s\n";
+  s << "), V(y)/r >= " << c.deviation.v_lo << "\n";
+  if (c.controller == NumericController::kDelayedHosmc)
+    s << "  Razumikhin: q = " << c.q << " over the window eta + h = " << c.window
+      << ", floor/r <= " << c.floor_bound << "\n";
+  s << "  " << c.outer_runs << " continuous certificates in " << c.seconds << " s\n";
   return s.str();
 }
 

@@ -1,5 +1,6 @@
-// dhosmc certify DESIGN --numeric --step h (the sampled-data certificate): bad input exits 2
-// naming the option, nothing written; a run that certifies writes r*_h ≥ the continuous r*.
+// dhosmc certify DESIGN --numeric --step h (the sampled-data certificate, ILF and delayed laws):
+// bad input exits 2 naming the option, nothing written; a run that certifies writes r*_h ≥ the
+// continuous r*; a step too large for the design exits 3 with the reason.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -29,7 +30,15 @@ TEST(CertifySampledCli, BadStepExits2AndACertifiedStepWritesTheBound) {
       {{"--controller", "hosmc", "--v-min", "0.1", "--step", "0"}, "--step"},
       {{"--controller", "hosmc", "--v-min", "0.1", "--step", "-1e-3"}, "--step"},
       {{"--controller", "hosmc", "--v-min", "0.1", "--step", "nan"}, "--step"},
-      {{"--controller", "delayed", "--chi", "1.1", "--eta", "0.1", "--step", "1e-3"}, "--step"},
+      // The delayed law's window is η/h + 1 samples: h must divide η (and not exceed it).
+      {{"--controller", "delayed", "--chi", "1.1", "--eta", "0.1", "--step", "0.03"}, "--step"},
+      {{"--controller", "delayed", "--chi", "1.1", "--eta", "0.1", "--step", "0.2"}, "--step"},
+      {{"--controller", "delayed", "--chi", "1.1", "--eta", "0.1", "--step", "0"}, "--step"},
+      {{"--controller", "delayed", "--chi", "1.1", "--eta", "0.1", "--step", "x"}, "--step"},
+      {{"--controller", "delayed", "--chi", "1.1", "--eta", "0.1", "--step", "1e-3", "--analysis",
+        "optimize"},
+       "--step"},
+      {{"--controller", "delayed", "--chi", "1", "--eta", "0.1", "--step", "1e-3"}, "--chi"},
   };
   for (const Case& c : cases) {
     std::vector<std::string> args = ok;
@@ -54,6 +63,26 @@ TEST(CertifySampledCli, BadStepExits2AndACertifiedStepWritesTheBound) {
   EXPECT_GE(j["r_star"].get<double>(), j["r_star_continuous"].get<double>());
   EXPECT_GT(j["d_extra"].get<double>(), 0.0);
   EXPECT_GE(j["x_norm_max"].get<double>(), j["x_max"][0].get<double>());
+  EXPECT_EQ(j.count("chi"), 0u);
+  std::filesystem::remove(out);
+  // The delayed law at h = 1e-3 (η/h = 100): its own keys, r*_h above the continuous r*.
+  args = ok;
+  for (const char* a :
+       {"--controller", "delayed", "--chi", "1.1", "--eta", "0.1", "--step", "1e-3"})
+    args.push_back(a);
+  r = run_cli(args, dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto jd = nlohmann::json::parse(read_file(out));
+  EXPECT_EQ(jd["controller"], "delayed");
+  EXPECT_EQ(jd["chi"].get<double>(), 1.1);
+  EXPECT_EQ(jd["eta"].get<double>(), 0.1);
+  EXPECT_GE(jd["q"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(jd["window"].get<double>(), 0.101);
+  EXPECT_EQ(jd.count("v_min"), 0u);
+  EXPECT_GT(jd["r_star"].get<double>(), jd["r_star_continuous"].get<double>());
+  EXPECT_GT(jd["d_extra"].get<double>(), 0.0);
+  EXPECT_GT(jd["floor_bound"].get<double>(), 0.0);
+  EXPECT_GE(jd["u_bar"].get<double>(), 1.0);
 }
 
 // The paper's design at h = 0.2 (the Euler loop with K₁ = −310.4 is far beyond its step): the
@@ -74,6 +103,15 @@ TEST(CertifySampledCli, LargeStepIsRefusedWithTheReason) {
   EXPECT_EQ(r.code, 3) << r.err;
   EXPECT_NE(r.err.find("--step 0.2"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("not ISS-certified at that size"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(out));
+  // The delayed law at h = η = 0.1 (a window of two samples): refused the same way.
+  const auto rd = run_cli({"certify", d, "--numeric", "--controller", "delayed", "--chi", "1.1",
+                           "--eta", "0.1", "--w-sup", "0.001", "--delta-sup", "0.0003,0.0005,0",
+                           "--d-sup", "0.1", "--step", "0.1", "--out", out},
+                          dir);
+  EXPECT_EQ(rd.code, 3) << rd.err;
+  EXPECT_NE(rd.err.find("--step 0.1"), std::string::npos) << rd.err;
+  EXPECT_NE(rd.err.find("not ISS-certified at that size"), std::string::npos) << rd.err;
   EXPECT_FALSE(std::filesystem::exists(out));
 }
 

@@ -1,6 +1,7 @@
 // The sampled-data certificate: its constants against independent eigen-decompositions, its
-// one-step deviation bound against actual Euler steps of the ILF HOSMC loop, and the outer
-// search's r*_h against h (→ the continuous r* as h → 0, growing with h).
+// one-step deviation bound against actual Euler steps of the ILF and delayed HOSMC loops, the
+// outer search's r*_h against h (→ the continuous r* as h → 0, growing with h), and the delayed
+// law's Euler loop simulated from a history in {V ≤ r*_h}.
 #include "dhosmc/design/sampled_certificate.hpp"
 
 #include <gtest/gtest.h>
@@ -11,6 +12,7 @@
 #include <random>
 
 #include "certificate_fixture.hpp"
+#include "dhosmc/control/delayed_hosmc.hpp"
 #include "dhosmc/design/homogeneous_design.hpp"
 #include "dhosmc/error.hpp"
 #include "dhosmc/model/homogeneous_norm.hpp"
@@ -148,10 +150,193 @@ TEST(SampledCertificate, TendsToTheContinuousOneAndGrowsWithTheStep) {
   o.controller = NumericController::kDelayedHosmc;
   o.chi = 1.1;
   o.eta = 0.1;
-  EXPECT_THROW(sampled_certificate(d.K, d.P, o, 1e-3), InputError);
+  EXPECT_THROW(sampled_certificate(d.K, d.P, o, 0.03), InputError);  // not the simulator's window
+  EXPECT_THROW(sampled_certificate(d.K, d.P, o, 0.2), InputError);   // h > η: no window at all
   o.controller = NumericController::kHosmc;
   EXPECT_THROW(sampled_certificate(d.K, d.P, o, 0.0), InputError);
   EXPECT_THROW(sampled_certificate(d.K, d.P, o, NAN), InputError);
+}
+
+// The delayed law with its floor F frozen: u = K D(Ψ⁻¹) y, Ψ = max(V(y), F) (eq. (u)).
+double frozen_u(const Vector& K, const HomogeneousNorm& V, const Vector& y, double F) {
+  const double psi = std::max(V(y), F);
+  return K.dot(dilate(1 / psi, y));
+}
+
+DelayedHosmcParams delayed_params(const Gains& g, double chi, double eta, double h) {
+  DelayedHosmcParams p;
+  p.gains = {g.K, g.P};
+  p.chi = chi;
+  p.eta = eta;
+  p.step = h;
+  return p;
+}
+
+// A corner of the box |v_i| ≤ bar_i.
+Vector corner(const Vector& bar, std::mt19937& gen) {
+  Vector v = bar;
+  for (int i = 0; i < v.size(); ++i)
+    if (gen() & 1u) v[i] = -v[i];
+  return v;
+}
+
+// Actual Euler steps of the library's delayed HOSMC: a window of η/h samples before t_k at levels
+// up to 0.99 q·V(x_k) (the oldest the largest, so a window one sample short would change Ψ), then
+// x_k.
+// Checks: the controller's Ψ_k is max(V(y_k), e^{1−χ} min(M, M^χ)) over all η/h + 1 samples;
+// |u_k − u(τ)| ≤ d̄_h(r) with u(τ) the law at x(τ) + w_k with that floor frozen, r = V(x(τ)); and,
+// when the window's states lie in {V ≤ q r}, the floor's F_k/r ≤ e^{1−χ} q ū(qr), the bound of
+// the continuous certificate's relaxation. q = 2 makes the floor active at most samples.
+TEST(SampledCertificate, DelayedDeviationContainsEulerSteps) {
+  const Gains g = paper();
+  const SampledConstants k = sampled_constants(g.K, g.P);
+  const HomogeneousNorm V(g.P);
+  const int n = 3, m = 20;
+  const double chi = 1.1, eta = 0.1, h = 5e-3, d_bar = 0.1;
+  Vector w_bar(n), delta_bar(n);
+  w_bar << 0.01, 0.01, 0.01;
+  delta_bar << 0.003, 0.005, 0;
+  std::mt19937 gen(17);
+  std::uniform_real_distribution<double> U01(0, 1), Upm(-1, 1);
+  for (const double q : {std::exp(0.5 * (chi - 1)), 2.0}) {
+    int checked = 0, floored = 0, windows = 0;
+    double worst_ratio = 0, floor_ratio = 0;
+    for (int t = 0; t < 300; ++t) {
+      const double level = std::pow(10.0, 1 + 3 * U01(gen));
+      const Vector xk = dilate(level, on_ellipsoid(g.P, gen));
+      DelayedHosmc c(delayed_params(g, chi, eta, h));
+      ASSERT_EQ(c.window_length(), static_cast<std::size_t>(m + 1));
+      double M = 0, window_V = V(xk);
+      for (int j = 0; j < m; ++j) {
+        const double l = level * q * (j == 0 ? 0.99 : 0.3 + 0.6 * U01(gen));
+        const Vector xj = dilate(l, on_ellipsoid(g.P, gen));
+        const Vector yj = xj + corner(w_bar, gen);
+        c.step((j - m) * h, yj);
+        M = std::max(M, V(yj));
+        window_V = std::max(window_V, V(xj));
+      }
+      Vector w(n), delta(n);
+      for (int i = 0; i < n; ++i) w[i] = w_bar[i] * Upm(gen), delta[i] = delta_bar[i] * Upm(gen);
+      const Vector yk = xk + w;
+      M = std::max(M, V(yk));
+      const ControlSample cs = c.step(0.0, yk);
+      const double F = std::exp(1 - chi) * std::min(M, std::pow(M, chi));
+      ASSERT_NEAR(cs.psi, std::max(V(yk), F), 1e-12 * cs.psi) << "the window's η/h + 1 samples";
+      if (F > V(yk)) ++floored;
+      const double d = d_bar * Upm(gen), theta = U01(gen);
+      Vector f(n);
+      for (int i = 0; i + 1 < n; ++i) f[i] = xk[i + 1] + delta[i];
+      f[n - 1] = cs.u + d + delta[n - 1];
+      const Vector x = xk + theta * h * f;
+      const double r = V(x);
+      const SampledDeviation dev = sampled_deviation(g.P, k, w_bar, delta_bar, d_bar, h, r);
+      if (!dev.finite) continue;
+      ++checked;
+      const double e = std::abs(cs.u - frozen_u(g.K, V, x + w, F));
+      EXPECT_LE(e, dev.d_extra) << "r = " << r << ", floor " << F;
+      worst_ratio = std::max(worst_ratio, e / dev.d_extra);
+      for (int i = 0; i < n; ++i) EXPECT_LE(std::abs(f[i]), dev.F[i]) << i;
+      for (int i = 0; i + 1 < n; ++i)
+        EXPECT_LE(std::abs(theta * h * f[i + 1]), dev.delta_extra[i]) << i;
+      if (window_V <= q * r) {  // the Razumikhin condition at τ
+        ++windows;
+        Vector omega(n);
+        for (int i = 0; i < n; ++i) omega[i] = w_bar[i] / std::pow(q * r, n - i);
+        const double f_hi = std::exp(1 - chi) * q *
+                            numeric_certificate_detail::sum_norm_sup(g.P, omega) * (1 + 1e-12);
+        EXPECT_LE(F / r, f_hi) << "r = " << r;
+        floor_ratio = std::max(floor_ratio, F / r / f_hi);
+      }
+    }
+    EXPECT_GT(checked, 200) << q;
+    EXPECT_GT(windows, 100) << q;
+    EXPECT_GT(worst_ratio, 0) << q;
+    EXPECT_GT(floor_ratio, 0.9) << q;  // the windows come close to the bound: it is not vacuous
+    if (q == 2.0) EXPECT_GT(floored, 200);
+  }
+}
+
+// r*_h of the delayed law → its continuous r* as h → 0, grows with h; h must divide η.
+TEST(SampledCertificate, DelayedTendsToTheContinuousOneAndGrowsWithTheStep) {
+  const HomogeneousDesign d = design_homogeneous(2, 1.0);
+  NumericCertificateOptions o;
+  o.controller = NumericController::kDelayedHosmc;
+  o.chi = 1.1;
+  o.eta = 0.1;
+  o.w_sup = Vector::Constant(2, 1e-3);
+  o.delta_sup = Vector::Zero(2);
+  o.d_sup = 0.05;
+  o.r_max = 1e9;
+  o.rel_tol = 0.05;
+  const NumericCertificate base = numeric_certificate(d.K, d.P, o);
+  ASSERT_TRUE(base.certified) << base.reason;
+  double last = 0;
+  for (double h : {1e-9, 1e-3, 1e-2}) {
+    const SampledCertificate s = sampled_certificate(d.K, d.P, o, h);
+    ASSERT_TRUE(s.certified) << h << ": " << s.reason;
+    EXPECT_EQ(s.r_continuous, base.r_star);
+    EXPECT_GE(s.r_star, base.r_star);
+    EXPECT_LT(s.N_upper, 0.0);
+    EXPECT_GT(s.boxes, 0);
+    EXPECT_EQ(s.q, std::exp(0.5 * (o.chi - 1.0)));  // the default
+    EXPECT_GT(s.floor_bound, 0.0);
+    EXPECT_DOUBLE_EQ(s.window, 0.1 + h);
+    EXPECT_GE(s.r_star, last / 1.1) << h;
+    if (h == 1e-9) EXPECT_LT(s.r_star, base.r_star * 1.1);
+    last = s.r_star;
+  }
+  EXPECT_GT(last, base.r_star * 1.5);
+  EXPECT_THROW(sampled_certificate(d.K, d.P, o, 0.03), InputError);
+  EXPECT_THROW(sampled_certificate(d.K, d.P, o, 0.2), InputError);
+}
+
+// The library's delayed HOSMC in an explicit-Euler loop at h = 5·10⁻³ with perturbations at the
+// box's corners (switched at random every 10 steps): from a window of samples in {V ≤ r*_h} (the
+// oldest on its boundary) and x_0 on {V = r*_h}, every V(x_k) stays ≤ r*_h.
+TEST(SampledCertificate, DelayedEulerLoopStaysInItsBound) {
+  const Gains g = second_order();
+  const HomogeneousNorm V(g.P);
+  const int n = 2, m = 20;
+  const double h = 5e-3, chi = 1.1, eta = 0.1;
+  NumericCertificateOptions o;
+  o.controller = NumericController::kDelayedHosmc;
+  o.chi = chi;
+  o.eta = eta;
+  o.w_sup = Vector::Constant(n, 1e-3);
+  o.delta_sup = Vector::Zero(n);
+  o.delta_sup[0] = 1e-3;
+  o.d_sup = 0.05;
+  o.r_max = 1e9;
+  const SampledCertificate s = sampled_certificate(g.K, g.P, o, h);
+  ASSERT_TRUE(s.certified) << s.reason;
+  const double r = s.r_star;
+  std::mt19937 gen(5);
+  std::uniform_real_distribution<double> U01(0, 1);
+  double highest = 0;
+  for (int run = 0; run < 8; ++run) {
+    DelayedHosmc c(delayed_params(g, chi, eta, h));
+    for (int j = 0; j < m; ++j)
+      c.step((j - m) * h,
+             dilate(r * (j == 0 ? 1.0 : U01(gen)), on_ellipsoid(g.P, gen)) + corner(o.w_sup, gen));
+    Vector x = dilate(r, on_ellipsoid(g.P, gen));
+    Vector w, delta;
+    double d = 0, max_V = 0;
+    for (int kstep = 0; kstep < 4000; ++kstep) {
+      if (kstep % 10 == 0) {
+        w = corner(o.w_sup, gen), delta = corner(o.delta_sup, gen);
+        d = (gen() & 1u) ? o.d_sup : -o.d_sup;
+      }
+      const double u = c.step(kstep * h, x + w).u;
+      Vector f(n);
+      f[0] = x[1] + delta[0];
+      f[1] = u + d + delta[1];
+      x += h * f;
+      max_V = std::max(max_V, V(x));
+    }
+    EXPECT_LE(max_V, r) << "run " << run;
+    highest = std::max(highest, max_V);
+  }
+  EXPECT_GT(highest, 0.0);
 }
 
 }  // namespace

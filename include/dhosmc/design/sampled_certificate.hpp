@@ -1,6 +1,6 @@
-// The numeric ISS certificate of the sampled ILF HOSMC loop (explicit Euler at step h, u held,
-// as the simulator's method = "euler"): the Euler loop as the continuous loop plus bounded
-// perturbations (docs/certificate.md, "Sampled data").
+// The numeric ISS certificate of the sampled ILF and delayed HOSMC loops (explicit Euler at step
+// h, u held, as the simulator's method = "euler"): the Euler loop as the continuous loop plus
+// bounded perturbations (docs/certificate.md, "Sampled data").
 //
 // With x(τ) = x_k + (τ − t_k) f_k on [t_k, t_k + h], f_k = A x_k + b(u_k + d_k) + δ_k and
 // u_k = u(x_k + w_k), the interpolant solves ẋ = Ax + b(u(x + w_k) + d_k + e) + δ_k + δ_h with
@@ -17,6 +17,14 @@
 // d̄_h(r) and r^{i−n} δ̄_h,i(r) decrease in r, so the continuous certificate with d̄ + d̄_h(r) and
 // δ̄ + δ̄_h(r) proves every level ≥ r decreasing as soon as its r* ≤ r: r*_h is the smallest such r
 // (outer bisection), a bound on limsup V(x_k) over the samples.
+//
+// The delayed law holds u_k = K D(Ψ_k⁻¹) y_k, Ψ_k = max(V(y_k), F_k), F_k = e^{1−χ} min(M_k, M_k^χ)
+// over the window's η/h + 1 samples y_j = x(t_j) + w_j, points of the interpolant's y: at τ ∈
+// [t_k, t_k + h), M_k ≤ max V(y(s)) over s ∈ [τ − η − h, τ], so the continuous Razumikhin bound
+// (independent of η) holds with the window η + h. With the floor frozen, u(τ) = K D(max(V(y(τ)),
+// F_k)⁻¹) y(τ) has Ψ(τ)/r in the continuous certificate's relaxation [v, max(v, f)], and
+// e = u_k − u(τ) is the ILF law's (V_min = F_k) difference on one segment: the same d̄_h(r) (in the
+// floor region the gain is |K_i| F_k^{−(n−i+1)} ≤ |K_i| s_lo^{−(n−i+1)}, as F_k > V(y) ≥ s_lo).
 #pragma once
 
 #include <string>
@@ -62,11 +70,16 @@ struct SampledCertificate {
   double N_upper = 0;          ///< its certified sup N at r_star (< 0)
   int outer_runs = 0;
   double seconds = 0;
+  NumericController controller = NumericController::kHosmc;
+  /// Delayed law: the Razumikhin factor q, the floor bound f ≥ F_k/r and ū(q r*_h) of the run at
+  /// r*_h, and the window η + h in time that the Razumikhin argument covers.
+  double q = 0, floor_bound = 0, u_bar = 0, window = 0;
 };
 
-/// ILF HOSMC only (options.controller = kHosmc; the delayed law's held Ψ is not covered: an
-/// InputError says so), h > 0. Bisection in log r to rel_tol between the continuous r* and
-/// options.r_max; options go to each numeric_certificate (its r_max is raised to options.r_max).
+/// ILF HOSMC (kHosmc) or delayed HOSMC (kDelayedHosmc: h must divide η, the simulator's window
+/// rule, else InputError naming step), h > 0. Bisection in log r to rel_tol between the
+/// continuous r* and options.r_max; options go to each numeric_certificate (its r_max is raised
+/// to options.r_max).
 SampledCertificate sampled_certificate(const Vector& K, const Matrix& P,
                                        const NumericCertificateOptions& options, double h,
                                        double rel_tol = 0.05);
