@@ -12,7 +12,8 @@ namespace dhosmc::interval {
 
 namespace bi = boost::numeric::interval_lib;
 
-#if defined(__x86_64__) && defined(__SSE2_MATH__)
+// DHOSMC_INTERVAL_PORTABLE forces the other targets' policy (for its test on x86-64).
+#if defined(__x86_64__) && defined(__SSE2_MATH__) && !defined(DHOSMC_INTERVAL_PORTABLE)
 // Boost's default control on x86-64 is C99's fesetround, which also rewrites the x87 control
 // word: measured 82 % of the certificate's time (perf, the paper's n = 3 loop). Doubles are
 // computed in SSE here, so the mode that matters is MXCSR's RC field. This policy works as
@@ -107,7 +108,39 @@ class SseRoundedArith {
 };
 using Rounding = bi::save_state<SseRoundedArith>;
 #else
-using Rounding = bi::save_state<bi::rounded_arith_std<double>>;
+// Boost's rounded_arith_std switches the mode (fesetround) and then computes x op y, but GCC does
+// not treat arithmetic as reading the mode, -frounding-math notwithstanding: the two ends of a
+// point interval's product, the same x * y, were merged into one multiplication done upward
+// (measured with this branch forced on x86-64: I(a) * I(b) = [RU(ab), RU(ab)], a lower bound too
+// high, so a divisor's lower end too high and a quotient's upper end too low). Each operand is
+// read from a volatile after the switch, so each end is its own operation in its own mode.
+class LaunderedRoundedArith : public bi::rounded_arith_std<double> {
+ public:
+  double add_down(double x, double y) { return down(), done(fresh(x) + fresh(y)); }
+  double sub_down(double x, double y) { return down(), done(fresh(x) - fresh(y)); }
+  double mul_down(double x, double y) { return down(), done(fresh(x) * fresh(y)); }
+  double div_down(double x, double y) { return down(), done(fresh(x) / fresh(y)); }
+  double add_up(double x, double y) { return up(), done(fresh(x) + fresh(y)); }
+  double sub_up(double x, double y) { return up(), done(fresh(x) - fresh(y)); }
+  double mul_up(double x, double y) { return up(), done(fresh(x) * fresh(y)); }
+  double div_up(double x, double y) { return up(), done(fresh(x) / fresh(y)); }
+  double median(double x, double y) { return this->to_nearest(), done((fresh(x) + fresh(y)) / 2); }
+  double sqrt_down(double x) { return down(), done(std::sqrt(fresh(x))); }
+  double sqrt_up(double x) { return up(), done(std::sqrt(fresh(x))); }
+  double int_down(double x) { return down(), this->to_int(fresh(x)); }
+  double int_up(double x) { return up(), this->to_int(fresh(x)); }
+
+ private:
+  // The comma operator sequences the switch before the operands' volatile reads.
+  void down() { this->downward(); }
+  void up() { this->upward(); }
+  double done(double r) { return this->force_rounding(r); }
+  static double fresh(double x) {
+    volatile double v = x;
+    return v;
+  }
+};
+using Rounding = bi::save_state<LaunderedRoundedArith>;
 #endif
 
 using I = boost::numeric::interval<double, bi::policies<Rounding, bi::checking_base<double>>>;
