@@ -1005,9 +1005,9 @@ TEST(ErrorCatalogue, MatchesDocs) {
       {"CertifyNumericWSupSize", args_of(CertifyNumericCall{.w_sup = "0.1,0.1"})},
       {"CertifyNumericMissingDSup", args_of(CertifyNumericCall{.d_sup = ""})},
       {"CertifyNumericStepNotPositive", args_of(CertifyNumericCall{.step = "0"})},
-      {"CertifyNumericStepDelayed",
+      {"CertifyNumericStepNotDividingEta",
        args_of(CertifyNumericCall{
-           .controller = "delayed", .chi = "1.1", .eta = "0.1", .step = "1e-3"})},
+           .controller = "delayed", .chi = "1.1", .eta = "0.1", .step = "0.03"})},
   };
   // The first write(2) that reaches the disk (a CSV buffer; the sweep's first append).
   const std::vector<CliCase> io{

@@ -292,7 +292,8 @@ TEST(SampledCertificate, DelayedTendsToTheContinuousOneAndGrowsWithTheStep) {
 
 // The library's delayed HOSMC in an explicit-Euler loop at h = 5·10⁻³ with perturbations at the
 // box's corners (switched at random every 10 steps): from a window of samples in {V ≤ r*_h} (the
-// oldest on its boundary) and x_0 on {V = r*_h}, every V(x_k) stays ≤ r*_h.
+// oldest on its boundary) and x_0 on {V = r*_h}, every V(x_k) stays ≤ r*_h; from 4 r*_h (window
+// and x_0), the loop ends in {V ≤ r*_h} within 10 s.
 TEST(SampledCertificate, DelayedEulerLoopStaysInItsBound) {
   const Gains g = second_order();
   const HomogeneousNorm V(g.P);
@@ -312,15 +313,16 @@ TEST(SampledCertificate, DelayedEulerLoopStaysInItsBound) {
   const double r = s.r_star;
   std::mt19937 gen(5);
   std::uniform_real_distribution<double> U01(0, 1);
-  double highest = 0;
   for (int run = 0; run < 8; ++run) {
+    // Runs 0–5 start on {V = r*_h}: they stay in it; runs 6, 7 at 4 r*_h: they end in it.
+    const double start = run < 6 ? r : 4 * r;
     DelayedHosmc c(delayed_params(g, chi, eta, h));
     for (int j = 0; j < m; ++j)
-      c.step((j - m) * h,
-             dilate(r * (j == 0 ? 1.0 : U01(gen)), on_ellipsoid(g.P, gen)) + corner(o.w_sup, gen));
-    Vector x = dilate(r, on_ellipsoid(g.P, gen));
+      c.step((j - m) * h, dilate(start * (j == 0 ? 1.0 : U01(gen)), on_ellipsoid(g.P, gen)) +
+                              corner(o.w_sup, gen));
+    Vector x = dilate(start, on_ellipsoid(g.P, gen));
     Vector w, delta;
-    double d = 0, max_V = 0;
+    double d = 0, max_V = 0, late_V = 0;
     for (int kstep = 0; kstep < 4000; ++kstep) {
       if (kstep % 10 == 0) {
         w = corner(o.w_sup, gen), delta = corner(o.delta_sup, gen);
@@ -331,12 +333,13 @@ TEST(SampledCertificate, DelayedEulerLoopStaysInItsBound) {
       f[0] = x[1] + delta[0];
       f[1] = u + d + delta[1];
       x += h * f;
+      ASSERT_TRUE(x.allFinite());
       max_V = std::max(max_V, V(x));
+      if (kstep >= 2000) late_V = std::max(late_V, V(x));
     }
-    EXPECT_LE(max_V, r) << "run " << run;
-    highest = std::max(highest, max_V);
+    if (run < 6) EXPECT_LE(max_V, r) << "run " << run;
+    EXPECT_LE(late_V, r) << "run " << run;  // (measured: 0.056, r*_h = 2.12, continuous r* 0.165)
   }
-  EXPECT_GT(highest, 0.0);
 }
 
 }  // namespace
