@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "dhosmc/design/numeric_certificate.hpp"
 #include "dhosmc/error.hpp"
 #include "dhosmc/input.hpp"
 #include "dhosmc/io/outputs.hpp"
@@ -46,6 +47,7 @@ struct SweepOptions {
   std::string seeds, threads;  // text, parsed by parse_integer: no octal "010", no wrapping
   bool no_figures = false, quiet = false;
   bool numeric_certificate = false;  // also draw numeric_certificate_curves (seconds per point)
+  std::string numeric_analysis;      // "" (design) | "design" | "optimize": their level sets
 };
 
 // Progress on stderr, counted as runs.csv counts (a run = one controller on one realization):
@@ -134,6 +136,15 @@ int sweep(const SweepOptions& o, const World& world) {
   spec.seeds = static_cast<int>(parse_integer(o.seeds, "--seeds", 1, kIntMax));
   const std::int64_t threads_in =
       o.threads.empty() ? 0 : parse_integer(o.threads, "--threads", 0, kIntMax);
+  AnalysisNorm analysis = AnalysisNorm::kDesign;
+  if (!o.numeric_analysis.empty()) {
+    if (!o.numeric_certificate) throw InputError("--numeric-analysis needs --numeric-certificate");
+    if (o.numeric_analysis == "optimize")
+      analysis = AnalysisNorm::kOptimized;
+    else if (o.numeric_analysis != "design")
+      throw InputError("--numeric-analysis must be design or optimize, got \"" +
+                       o.numeric_analysis + "\"");
+  }
   for (const auto& g : o.grids) spec.axes.push_back(parse_grid(g));
   OutputSpec output;
   std::vector<SweepSource> sources;
@@ -277,7 +288,8 @@ int sweep(const SweepOptions& o, const World& world) {
     std::vector<std::string> notes;
     auto references = certificate_curves(points, spec.seeds, curve_axes(spec), &notes);
     if (o.numeric_certificate)
-      for (auto& r : numeric_certificate_curves(points, spec.seeds, curve_axes(spec), &notes))
+      for (auto& r :
+           numeric_certificate_curves(points, spec.seeds, curve_axes(spec), &notes, analysis))
         references.push_back(std::move(r));
     if (!o.quiet)
       for (const auto& line : notes) std::fprintf(stderr, "sweep: %s\n", line.c_str());
@@ -316,6 +328,10 @@ void register_sweep(CLI::App& app, Action& run) {
   cmd->add_flag("--numeric-certificate", o->numeric_certificate,
                 "the figures against a noise scale also draw the numeric ISS certificate of each "
                 "hosmc/delayed-hosmc controller (certify --numeric per point: seconds each)");
+  cmd->add_option("--numeric-analysis", o->numeric_analysis,
+                  "with --numeric-certificate: design (V's level sets, default) or optimize (an "
+                  "analysis norm W chosen by NLopt, as certify --analysis optimize: minutes per "
+                  "point)");
   cmd->add_flag("--quiet", o->quiet, "no progress on stderr");
   cmd->callback([o, &run] {
     run = [o] {

@@ -163,7 +163,8 @@ std::string numeric_mismatch(const Scenario& sc, const ControllerSpec& cs) {
 std::vector<ReferenceCurve> numeric_certificate_curves(const std::vector<SweepPoint>& points,
                                                        int seeds,
                                                        const std::vector<CurveAxis>& all_axes,
-                                                       std::vector<std::string>* notes) {
+                                                       std::vector<std::string>* notes,
+                                                       AnalysisNorm analysis) {
   std::vector<ReferenceCurve> curves;
   auto note = [&](const std::string& s) {
     if (notes) notes->push_back(s);
@@ -198,6 +199,7 @@ std::vector<ReferenceCurve> numeric_certificate_curves(const std::vector<SweepPo
   for (std::size_t c : which) {
     const ControllerSpec& cs = base.controllers[c];
     NumericCertificateOptions o;
+    o.analysis = analysis;
     if (cs.kind == ControllerKind::kHosmc) {
       o.controller = NumericController::kHosmc;
       o.v_min = cs.v_min;
@@ -235,8 +237,12 @@ std::vector<ReferenceCurve> numeric_certificate_curves(const std::vector<SweepPo
       std::vector<std::size_t> order(x.size());
       for (std::size_t v = 0; v < x.size(); ++v) order[v] = v;
       std::stable_sort(order.begin(), order.end(), [&](auto i, auto j) { return x[i] < x[j]; });
-      ReferenceCurve r{
-          axis->key, "ultimate_bound", "numeric certificate (" + cs.name + ")", {}, {}};
+      const char* norm = analysis == AnalysisNorm::kDesign ? "" : ", W";
+      ReferenceCurve r{axis->key,
+                       "ultimate_bound",
+                       "numeric certificate" + std::string(norm) + " (" + cs.name + ")",
+                       {},
+                       {}};
       for (std::size_t v : order)
         if (std::isfinite(y[v])) r.x.push_back(x[v]), r.y.push_back(y[v]);
       if (!r.x.empty()) curves.push_back(std::move(r));

@@ -82,6 +82,43 @@ TEST(SweepNumericCertificate, OneCurvePerCertifiedControllerFromTheRunsSups) {
   }
 }
 
+// On an optimized analysis norm W: the curve is the same certificate with --analysis optimize's
+// choice of P_a, bit for bit, titled apart from V's.
+TEST(SweepNumericCertificate, OptimizedAnalysisNormIsTheCertificateOnW) {
+  const HomogeneousDesign d = design_homogeneous(2, 1.0);
+  const auto dir = testing::fresh_dir("numeric_curves_w");
+  testing::write_file(dir / "s.toml", scenario(d));
+  SweepSpec spec;
+  spec.scenario_path = (dir / "s.toml").string();
+  spec.axes = {parse_grid("signals.w_scale=1")};
+  spec.seeds = 1;
+  const auto points = load_sweep_points(spec);
+  std::vector<std::string> notes;
+  const auto v = numeric_certificate_curves(points, 1, curve_axes(spec), &notes);
+  const auto w =
+      numeric_certificate_curves(points, 1, curve_axes(spec), &notes, AnalysisNorm::kOptimized);
+  ASSERT_EQ(v.size(), 1u);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_EQ(w[0].title, "numeric certificate, W (ilf)");
+  NumericCertificateOptions o;
+  o.controller = NumericController::kHosmc;
+  o.v_min = 0.1;
+  o.analysis = AnalysisNorm::kOptimized;
+  o.w_sup = Vector::Zero(2);
+  o.delta_sup = Vector::Zero(2);
+  for (int k = 0; k <= 100; ++k) {
+    const double t = k * 1e-2;
+    o.w_sup[0] = std::max(o.w_sup[0], std::abs(0.001 * std::sin(7 * t)));
+    o.w_sup[1] = std::max(o.w_sup[1], std::abs(0.002 * std::cos(11 * t)));
+    o.delta_sup[0] = std::max(o.delta_sup[0], std::abs(0.002 * std::cos(3 * t)));
+    o.d_sup = std::max(o.d_sup, std::abs(0.05 * std::sin(10 * t)));
+  }
+  const NumericCertificate nc = numeric_certificate(d.K, d.P, o);
+  ASSERT_TRUE(nc.certified) << nc.reason;
+  ASSERT_EQ(w[0].y.size(), 1u);
+  EXPECT_EQ(w[0].y[0], nc.x_norm_max);
+}
+
 TEST(SweepNumericCertificate, NoCurveWhereTheLoopDiffers) {
   const auto dir = testing::fresh_dir("numeric_curves_none");
   testing::write_file(dir / "s.toml",

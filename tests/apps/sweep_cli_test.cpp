@@ -246,6 +246,13 @@ TEST(SweepCli, BadInputExitsTwoNamingTheArgument) {
        {"--grid signals.w_scale", "swept twice"}},
       {"ZeroSeeds", {"--grid", "signals.w_scale=1", "--seeds", "0"}, {"--seeds", ">= 1"}},
       {"NegativeSeeds", {"--grid", "signals.w_scale=1", "--seeds", "-3"}, {"--seeds"}},
+      {"AnalysisWithoutCurve",
+       {"--grid", "signals.w_scale=1", "--seeds", "1", "--numeric-analysis", "optimize"},
+       {"--numeric-analysis needs --numeric-certificate"}},
+      {"UnknownAnalysis",
+       {"--grid", "signals.w_scale=1", "--seeds", "1", "--numeric-certificate",
+        "--numeric-analysis", "best"},
+       {"--numeric-analysis must be design or optimize", "\"best\""}},
   };
   const auto dir = fresh_dir("bad");
   const auto toml = paper_file(dir);

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "dhosmc/analysis/sweep.hpp"
+#include "dhosmc/design/numeric_certificate.hpp"
 
 namespace dhosmc {
 
@@ -51,9 +52,10 @@ std::vector<ReferenceCurve> certificate_curves(const std::vector<SweepPoint>& po
 /// value at a grid value is the largest bound over the points with that value, and a grid value
 /// with an uncertified point has none (a note says why). One numeric_certificate() per point and
 /// controller: seconds each, so `dhosmc sweep` computes these only with --numeric-certificate.
-std::vector<ReferenceCurve> numeric_certificate_curves(const std::vector<SweepPoint>& points,
-                                                       int seeds,
-                                                       const std::vector<CurveAxis>& axes,
-                                                       std::vector<std::string>* notes = nullptr);
+/// `analysis` picks the level sets: V_P (kDesign) or an optimized W = V_{P_a} (kOptimized, minutes
+/// per point; its curve is titled "numeric certificate, W (<name>)").
+std::vector<ReferenceCurve> numeric_certificate_curves(
+    const std::vector<SweepPoint>& points, int seeds, const std::vector<CurveAxis>& axes,
+    std::vector<std::string>* notes = nullptr, AnalysisNorm analysis = AnalysisNorm::kDesign);
 
 }  // namespace dhosmc
