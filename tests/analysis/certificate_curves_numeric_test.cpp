@@ -42,14 +42,39 @@ std::string scenario(const HomogeneousDesign& d) {
          law + "u_max = 50\n";
 }
 
-TEST(SweepNumericCertificate, OneCurvePerCertifiedControllerFromTheRunsSups) {
-  const HomogeneousDesign d = design_homogeneous(2, 1.0);
-  const auto dir = testing::fresh_dir("numeric_curves");
-  testing::write_file(dir / "s.toml", scenario(d));
+// A sweep of `toml` over `grid`, written to a fresh directory `name`.
+SweepSpec sweep_of(const std::string& name, const std::string& toml, const std::string& grid,
+                   int seeds) {
+  const auto dir = testing::fresh_dir(name);
+  testing::write_file(dir / "s.toml", toml);
   SweepSpec spec;
   spec.scenario_path = (dir / "s.toml").string();
-  spec.axes = {parse_grid("signals.w_scale=1,0.1")};
-  spec.seeds = 2;
+  spec.axes = {parse_grid(grid)};
+  spec.seeds = seeds;
+  return spec;
+}
+
+// The ILF controller's certificate options from the sups the Euler runs see at t = k h, computed
+// here from scenario()'s expressions at noise scale `w_scale`.
+NumericCertificateOptions runs_sups(double w_scale) {
+  NumericCertificateOptions o;
+  o.controller = NumericController::kHosmc;
+  o.v_min = 0.1;
+  o.w_sup = Vector::Zero(2);
+  o.delta_sup = Vector::Zero(2);
+  for (int k = 0; k <= 100; ++k) {
+    const double t = k * 1e-2;
+    o.w_sup[0] = std::max(o.w_sup[0], std::abs(w_scale * (0.001 * std::sin(7 * t))));
+    o.w_sup[1] = std::max(o.w_sup[1], std::abs(w_scale * (0.002 * std::cos(11 * t))));
+    o.delta_sup[0] = std::max(o.delta_sup[0], std::abs(0.002 * std::cos(3 * t)));
+    o.d_sup = std::max(o.d_sup, std::abs(0.05 * std::sin(10 * t)));
+  }
+  return o;
+}
+
+TEST(SweepNumericCertificate, OneCurvePerCertifiedControllerFromTheRunsSups) {
+  const HomogeneousDesign d = design_homogeneous(2, 1.0);
+  const SweepSpec spec = sweep_of("numeric_curves", scenario(d), "signals.w_scale=1,0.1", 2);
   std::vector<std::string> notes;
   const auto curves =
       numeric_certificate_curves(load_sweep_points(spec), spec.seeds, curve_axes(spec), &notes);
@@ -64,19 +89,7 @@ TEST(SweepNumericCertificate, OneCurvePerCertifiedControllerFromTheRunsSups) {
   // The sups the Euler runs see, at t = k h, computed here from the expressions: the same
   // certificate, bit for bit.
   for (std::size_t i = 0; i < 2; ++i) {
-    NumericCertificateOptions o;
-    o.controller = NumericController::kHosmc;
-    o.v_min = 0.1;
-    o.w_sup = Vector::Zero(2);
-    o.delta_sup = Vector::Zero(2);
-    for (int k = 0; k <= 100; ++k) {
-      const double t = k * 1e-2;
-      o.w_sup[0] = std::max(o.w_sup[0], std::abs(c.x[i] * (0.001 * std::sin(7 * t))));
-      o.w_sup[1] = std::max(o.w_sup[1], std::abs(c.x[i] * (0.002 * std::cos(11 * t))));
-      o.delta_sup[0] = std::max(o.delta_sup[0], std::abs(0.002 * std::cos(3 * t)));
-      o.d_sup = std::max(o.d_sup, std::abs(0.05 * std::sin(10 * t)));
-    }
-    const NumericCertificate nc = numeric_certificate(d.K, d.P, o);
+    const NumericCertificate nc = numeric_certificate(d.K, d.P, runs_sups(c.x[i]));
     ASSERT_TRUE(nc.certified);
     EXPECT_EQ(c.y[i], nc.x_norm_max) << c.x[i];
   }
@@ -86,12 +99,7 @@ TEST(SweepNumericCertificate, OneCurvePerCertifiedControllerFromTheRunsSups) {
 // choice of P_a, bit for bit, titled apart from V's.
 TEST(SweepNumericCertificate, OptimizedAnalysisNormIsTheCertificateOnW) {
   const HomogeneousDesign d = design_homogeneous(2, 1.0);
-  const auto dir = testing::fresh_dir("numeric_curves_w");
-  testing::write_file(dir / "s.toml", scenario(d));
-  SweepSpec spec;
-  spec.scenario_path = (dir / "s.toml").string();
-  spec.axes = {parse_grid("signals.w_scale=1")};
-  spec.seeds = 1;
+  const SweepSpec spec = sweep_of("numeric_curves_w", scenario(d), "signals.w_scale=1", 1);
   const auto points = load_sweep_points(spec);
   std::vector<std::string> notes;
   const auto v = numeric_certificate_curves(points, 1, curve_axes(spec), &notes);
@@ -100,19 +108,8 @@ TEST(SweepNumericCertificate, OptimizedAnalysisNormIsTheCertificateOnW) {
   ASSERT_EQ(v.size(), 1u);
   ASSERT_EQ(w.size(), 1u);
   EXPECT_EQ(w[0].title, "numeric certificate, W (ilf)");
-  NumericCertificateOptions o;
-  o.controller = NumericController::kHosmc;
-  o.v_min = 0.1;
+  NumericCertificateOptions o = runs_sups(1.0);
   o.analysis = AnalysisNorm::kOptimized;
-  o.w_sup = Vector::Zero(2);
-  o.delta_sup = Vector::Zero(2);
-  for (int k = 0; k <= 100; ++k) {
-    const double t = k * 1e-2;
-    o.w_sup[0] = std::max(o.w_sup[0], std::abs(0.001 * std::sin(7 * t)));
-    o.w_sup[1] = std::max(o.w_sup[1], std::abs(0.002 * std::cos(11 * t)));
-    o.delta_sup[0] = std::max(o.delta_sup[0], std::abs(0.002 * std::cos(3 * t)));
-    o.d_sup = std::max(o.d_sup, std::abs(0.05 * std::sin(10 * t)));
-  }
   const NumericCertificate nc = numeric_certificate(d.K, d.P, o);
   ASSERT_TRUE(nc.certified) << nc.reason;
   ASSERT_EQ(w[0].y.size(), 1u);
@@ -120,13 +117,9 @@ TEST(SweepNumericCertificate, OptimizedAnalysisNormIsTheCertificateOnW) {
 }
 
 TEST(SweepNumericCertificate, NoCurveWhereTheLoopDiffers) {
-  const auto dir = testing::fresh_dir("numeric_curves_none");
-  testing::write_file(dir / "s.toml",
-                      scenario(design_homogeneous(2, 1.0)) + "[actuator]\nu_max = 100\n");
-  SweepSpec spec;
-  spec.scenario_path = (dir / "s.toml").string();
-  spec.axes = {parse_grid("signals.w_scale=0.1,1")};
-  spec.seeds = 1;
+  SweepSpec spec = sweep_of("numeric_curves_none",
+                            scenario(design_homogeneous(2, 1.0)) + "[actuator]\nu_max = 100\n",
+                            "signals.w_scale=0.1,1", 1);
   std::vector<std::string> notes;
   auto points = load_sweep_points(spec);
   EXPECT_TRUE(numeric_certificate_curves(points, 1, curve_axes(spec), &notes).empty());
