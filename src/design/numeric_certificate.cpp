@@ -943,36 +943,34 @@ bool contract_hat(const ProblemA& p, const Level& L, Box& b) {
   double lo = b.lo[iv], hi = b.hi[iv];
   if (!std::isfinite(hi)) return true;
   auto F = [&](double a, double c) { return hat_f(p, t, L.omega, I(a, c)); };
+  // Bisection of [lo, hi] towards the roots: `above(m, c)` proves every root < m (then c = m),
+  // `below(a, m)` every root > m (then a = m).
+  auto narrow = [&](int steps, auto above, auto below) {
+    double a = lo, c = hi;
+    for (int k = 0; k < steps; ++k) {
+      const double m = 0.5 * (a + c);
+      (above(m, c) ? c : a) = m;
+    }
+    hi = c;
+    a = lo;
+    for (int k = 0; k < steps; ++k) {
+      const double m = 0.5 * (a + c);
+      (below(a, m) ? a : c) = m;
+    }
+    lo = a;
+  };
   if (hat_monotone(p, L.omega)) {
     // Every root is below c when F(c) > 1 on the box, above a when F(a) < 1.
     if (F(lo, lo).lower() > 1.0 || F(hi, hi).upper() < 1.0) return false;
-    double a = lo, c = hi;
-    for (int k = 0; k < 8; ++k) {
-      const double m = 0.5 * (a + c);
-      (F(m, m).lower() > 1.0 ? c : a) = m;
-    }
-    hi = c;
-    a = lo;
-    for (int k = 0; k < 8; ++k) {
-      const double m = 0.5 * (a + c);
-      (F(m, m).upper() < 1.0 ? a : c) = m;
-    }
-    lo = a;
+    narrow(
+        8, [&](double m, double) { return F(m, m).lower() > 1.0; },
+        [&](double, double m) { return F(m, m).upper() < 1.0; });
   } else {
     const I whole = F(lo, hi);
     if (whole.lower() > 1.0 || whole.upper() < 1.0) return false;
-    double a = lo, c = hi;
-    for (int k = 0; k < 5; ++k) {
-      const double m = 0.5 * (a + c);
-      (F(m, c).lower() > 1.0 ? c : a) = m;
-    }
-    hi = c;
-    a = lo;
-    for (int k = 0; k < 5; ++k) {
-      const double m = 0.5 * (a + c);
-      (F(a, m).upper() < 1.0 ? a : c) = m;
-    }
-    lo = a;
+    narrow(
+        5, [&](double m, double c) { return F(m, c).lower() > 1.0; },
+        [&](double a, double m) { return F(a, m).upper() < 1.0; });
   }
   // σ ≥ v; σ = v wherever σ > f_hi.
   hi = std::min(hi, b.hi[is]);

@@ -11,20 +11,11 @@
 namespace dhosmc {
 namespace {
 
-using namespace dhosmc::testing;  // fresh_dir, read_file, run_cli
-
-// The homogeneous design n = 2, ρ = 1 (fast to certify).
-std::string design(const std::filesystem::path& dir) {
-  const auto file = dir / "design.json";
-  const auto r =
-      run_cli({"design", "homogeneous", "--order", "2", "--rho", "1", "--out", file.string()}, dir);
-  EXPECT_EQ(r.code, 0) << r.err;
-  return file.string();
-}
+using namespace dhosmc::testing;  // fresh_dir, homogeneous_design_file, read_file, run_cli
 
 TEST(CertifyAdversaryCli, BadInputExits2NamingTheOptionAndWritesNothing) {
   const auto dir = fresh_dir("certify_adversary_bad");
-  const std::string d = design(dir);
+  const std::string d = homogeneous_design_file(dir);
   const auto out = (dir / "cert.json").string();
   const std::vector<std::string> base = {"certify",     d,      "--out",   out,   "--w-sup", "0.01",
                                          "--delta-sup", "0.01", "--d-sup", "0.01"};
@@ -60,7 +51,7 @@ TEST(CertifyAdversaryCli, BadInputExits2NamingTheOptionAndWritesNothing) {
 
 TEST(CertifyAdversaryCli, CertifiedRunReportsTheAdversaryBelowRStar) {
   const auto dir = fresh_dir("certify_adversary_ok");
-  const std::string d = design(dir);
+  const std::string d = homogeneous_design_file(dir);
   const auto out = dir / "cert.json";
   const auto r = run_cli({"certify",
                           d,

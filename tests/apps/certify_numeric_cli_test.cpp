@@ -10,20 +10,11 @@
 namespace dhosmc {
 namespace {
 
-using namespace dhosmc::testing;  // fresh_dir, read_file, run_cli
-
-// The homogeneous design n = 2, ρ = 1 (fast to certify).
-std::string design(const std::filesystem::path& dir) {
-  const auto file = dir / "design.json";
-  const auto r =
-      run_cli({"design", "homogeneous", "--order", "2", "--rho", "1", "--out", file.string()}, dir);
-  EXPECT_EQ(r.code, 0) << r.err;
-  return file.string();
-}
+using namespace dhosmc::testing;  // fresh_dir, homogeneous_design_file, read_file, run_cli
 
 TEST(CertifyNumericCli, BadInputExits2NamingTheOptionAndWritesNothing) {
   const auto dir = fresh_dir("certify_numeric_bad");
-  const std::string d = design(dir);
+  const std::string d = homogeneous_design_file(dir);
   const auto out = (dir / "cert.json").string();
   const std::vector<std::string> ok = {"certify", d,         "--numeric", "--out",
                                        out,       "--w-sup", "0.01",      "--delta-sup",
@@ -69,7 +60,7 @@ TEST(CertifyNumericCli, BadInputExits2NamingTheOptionAndWritesNothing) {
 
 TEST(CertifyNumericCli, NotCertifiableExits3AndWritesNothing) {
   const auto dir = fresh_dir("certify_numeric_3");
-  const std::string d = design(dir);
+  const std::string d = homogeneous_design_file(dir);
   const auto out = (dir / "cert.json").string();
   const auto r = run_cli({"certify", d, "--numeric", "--controller", "hosmc", "--w-sup", "0.01",
                           "--delta-sup", "0", "--d-sup", "100", "--out", out},
@@ -81,7 +72,7 @@ TEST(CertifyNumericCli, NotCertifiableExits3AndWritesNothing) {
 
 TEST(CertifyNumericCli, CertifiedRunWritesTheJson) {
   const auto dir = fresh_dir("certify_numeric_ok");
-  const std::string d = design(dir);
+  const std::string d = homogeneous_design_file(dir);
   const auto out = dir / "cert.json";
   const auto r =
       run_cli({"certify", d, "--numeric", "--controller", "hosmc", "--v-min", "0.01", "--w-sup",

@@ -15,9 +15,7 @@ using namespace dhosmc::testing;  // fresh_dir, read_file, run_cli
 
 TEST(CertifySampledCli, BadStepExits2AndACertifiedStepWritesTheBound) {
   const auto dir = fresh_dir("certify_sampled");
-  const auto d = (dir / "design.json").string();
-  ASSERT_EQ(run_cli({"design", "homogeneous", "--order", "2", "--rho", "1", "--out", d}, dir).code,
-            0);
+  const auto d = homogeneous_design_file(dir);
   const auto out = (dir / "cert.json").string();
   const std::vector<std::string> ok = {"certify", d,         "--numeric",   "--out", out,
                                        "--w-sup", "0.001",   "--delta-sup", "0",     "--d-sup",

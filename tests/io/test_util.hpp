@@ -109,6 +109,20 @@ inline RunResult run_cli(const std::vector<std::string>& args, const std::filesy
   return r;
 }
 
+/// `dhosmc design homogeneous --order n --rho rho` written to dir/design.json (a fast design to
+/// certify); its path.
+inline std::string homogeneous_design_file(const std::filesystem::path& dir, int n = 2,
+                                           double rho = 1.0) {
+  const auto file = dir / "design.json";
+  std::ostringstream r;
+  r << rho;
+  const RunResult res = run_cli({"design", "homogeneous", "--order", std::to_string(n), "--rho",
+                                 r.str(), "--out", file.string()},
+                                dir);
+  EXPECT_EQ(res.code, 0) << res.err;
+  return file.string();
+}
+
 /// Rows of a CSV file split into fields (the header included).
 inline std::vector<std::vector<std::string>> read_csv(const std::filesystem::path& path) {
   std::vector<std::vector<std::string>> rows;
