@@ -12,6 +12,11 @@ target_compile_definitions(dhosmc_tests PRIVATE
   DHOSMC_VERSION="${PROJECT_VERSION}")
 add_dependencies(dhosmc_tests dhosmc_cli)
 gtest_discover_tests(dhosmc_tests DISCOVERY_TIMEOUT 60)
+# Boost.Interval's default rounding (fesetround per operation), the reference of
+# design/interval_test.cpp: -frounding-math, GCC's and clang's, keeps each of its operations
+# between the mode switches.
+set_source_files_properties(design/interval_boost_default_test.cpp PROPERTIES COMPILE_OPTIONS
+                            -frounding-math)
 add_subdirectory(c_api)  # the C API from a C99 program
 
 # Hot paths allocate nothing: a separate binary that counts every malloc (it replaces malloc, so
