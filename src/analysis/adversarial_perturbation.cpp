@@ -52,6 +52,9 @@ struct Law {
   }
 };
 
+// The constant vertex equilibria are 2^(2n) bisections: computed up to this order only.
+constexpr int kMaxEquilibriumOrder = 6;
+
 }  // namespace
 
 AdversarialResult adversarial_perturbation(const Vector& K, const Matrix& P,
@@ -116,7 +119,7 @@ AdversarialResult adversarial_perturbation(const Vector& K, const Matrix& P,
   // The constant vertex perturbations' equilibria: ẋ = 0 row by row gives x_{i+1} = −δ_i and
   // u(x + w) = −(d + δ_n) =: −c; u is continuous in x₁ (bounded by √(K P⁻¹ Kᵀ)), so a sign
   // change of u + c on [−X, X] brackets x₁. Only d + δ_n matters: c = ±(d̄ + δ̄_n).
-  if (n <= 6) {
+  if (n <= kMaxEquilibriumOrder) {
     StateVector xe(n), ye(n);
     for (unsigned mw = 0; mw < (1u << n); ++mw)
       for (unsigned md = 0; md < (1u << (n - 1)); ++md)
@@ -254,9 +257,16 @@ std::string adversarial_summary(const AdversarialResult& r) {
   std::string s;
   std::snprintf(line, sizeof line,
                 "adversary: max V %.6g, of the greedy runs after the transient %.6g (max |x| "
-                "%.6g; %zu runs, %ld RK4 steps, %.3g s), of %d constant vertex equilibria %.6g\n",
-                r.max_W, r.greedy_max_W, r.max_x_norm, r.runs.size(), r.steps, r.seconds,
-                r.equilibria, r.equilibrium_W);
+                "%.6g; %zu runs, %ld RK4 steps, %.3g s), ",
+                r.max_W, r.greedy_max_W, r.max_x_norm, r.runs.size(), r.steps, r.seconds);
+  s += line;
+  const long n = r.runs.empty() ? 0 : static_cast<long>(r.runs[0].x0.size());
+  if (n > kMaxEquilibriumOrder)  // skipped: say so rather than "of 0 equilibria"
+    std::snprintf(line, sizeof line, "constant vertex equilibria not computed (n = %ld > %d)\n", n,
+                  kMaxEquilibriumOrder);
+  else
+    std::snprintf(line, sizeof line, "of %d constant vertex equilibria %.6g\n", r.equilibria,
+                  r.equilibrium_W);
   s += line;
   if (r.worst_run >= 0) {
     const AdversarialRun& w = r.runs[static_cast<std::size_t>(r.worst_run)];

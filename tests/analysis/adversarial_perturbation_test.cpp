@@ -5,10 +5,15 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "../test_util.hpp"
 #include "dhosmc/analysis/run_scenario.hpp"
+#include "dhosmc/design/homogeneous_design.hpp"
 #include "dhosmc/error.hpp"
 #include "dhosmc/io/scenario_file.hpp"
 #include "dhosmc/model/homogeneous_norm.hpp"
@@ -86,55 +91,48 @@ TEST(AdversarialPerturbation, SameSeedSameBits) {
   }
 }
 
-// n = 1, ILF law with V_min = 0: V(y) = √P|y|, u = K sign(y)/√P. While |x| < w̄ the noise can
-// flip sign(y) and push x outwards; beyond w̄, sign(y) = sign(x) and ẋ sign(x) ≤ −|K|/√P + d̄ + δ̄
-// < 0 whatever the perturbation. So the worst-case ultimate bound is exactly V = √P w̄ (up to one
-// step's motion), and a greedy adversary must find it.
-TEST(AdversarialPerturbation, FindsTheHandComputedWorstCaseOfTheScalarLoop) {
-  Matrix P(1, 1);
-  P << 4.0;
-  Vector K(1);
-  K << -3.0;  // |K|/√P = 1.5
+// The scalar loop of the next two tests: n = 1, P = 4 (V(x) = 2|x|), the ILF law with V_min = 0,
+// u = K sign(y)/2, w̄ = 0.2, δ̄ = 0.3, d̄ = 0.4; the adversary's RK4 at h = 1e-3 for 4 s.
+struct ScalarLoop {
+  Matrix P = Matrix::Constant(1, 1, 4.0);
+  Vector K;
   NumericCertificateOptions loop;
-  loop.controller = NumericController::kHosmc;
-  loop.w_sup = Vector::Constant(1, 0.2);
-  loop.delta_sup = Vector::Constant(1, 0.3);
-  loop.d_sup = 0.4;
   AdversaryOptions o;
-  o.step = 1e-3;
-  o.duration = 4.0;
-  o.levels = {0.01, 3.0};
-  o.directions = 1;
-  const AdversarialResult r = adversarial_perturbation(K, P, loop, o);
+  ScalarLoop(double k, std::vector<double> levels, int directions) : K(Vector::Constant(1, k)) {
+    loop.controller = NumericController::kHosmc;
+    loop.w_sup = Vector::Constant(1, 0.2);
+    loop.delta_sup = Vector::Constant(1, 0.3);
+    loop.d_sup = 0.4;
+    o.step = 1e-3;
+    o.duration = 4.0;
+    o.levels = std::move(levels);
+    o.directions = directions;
+  }
+  AdversarialResult run() const { return adversarial_perturbation(K, P, loop, o); }
+};
+
+// While |x| < w̄ the noise can flip sign(y) and push x outwards; beyond w̄, sign(y) = sign(x) and
+// ẋ sign(x) ≤ −|K|/√P + d̄ + δ̄ < 0 whatever the perturbation. So the worst-case ultimate bound is
+// exactly V = √P w̄ (up to one step's motion), and a greedy adversary must find it.
+TEST(AdversarialPerturbation, FindsTheHandComputedWorstCaseOfTheScalarLoop) {
+  ScalarLoop s(-3.0, {0.01, 3.0}, 1);  // |K|/√P = 1.5
+  const AdversaryOptions& o = s.o;
+  const AdversarialResult r = s.run();
   const double bound = 2.0 * 0.2, speed = 1.5 + 0.3 + 0.4;
   EXPECT_GE(r.max_W, bound - 1e-12);
   EXPECT_LE(r.max_W, bound + 2.0 * (2.0 * o.step * speed));
   for (const AdversarialRun& run : r.runs) EXPECT_GE(run.max_W, bound - 1e-12);
   // Without noise the perturbation cannot resist: V → 0 (finite time, to within a step).
-  loop.w_sup[0] = 0;
-  const AdversarialResult z = adversarial_perturbation(K, P, loop, o);
+  s.loop.w_sup[0] = 0;
+  const AdversarialResult z = s.run();
   EXPECT_LE(z.max_W, 2.0 * 2.0 * o.step * speed);
 }
 
-// The same loop with d̄ + δ̄ > |K|/√P is not robust: beyond w̄ every w gives u = −0.5 sign(x),
+// The scalar loop with d̄ + δ̄ > |K|/√P is not robust: beyond w̄ every w gives u = −0.5 sign(x),
 // and the worst d, δ push |x| outwards at exactly d̄ + δ̄ − 0.5 = 0.2, so from |x₀| = 1.5
 // V(T) = 2 (1.5 + 0.2 T) (RK4 is exact on a constant field). A wrong sign of d or δ decays.
 TEST(AdversarialPerturbation, DrivesTheScalarLoopOutwardsAtTheHandComputedRate) {
-  Matrix P(1, 1);
-  P << 4.0;
-  Vector K(1);
-  K << -1.0;
-  NumericCertificateOptions loop;
-  loop.controller = NumericController::kHosmc;
-  loop.w_sup = Vector::Constant(1, 0.2);
-  loop.delta_sup = Vector::Constant(1, 0.3);
-  loop.d_sup = 0.4;
-  AdversaryOptions o;
-  o.step = 1e-3;
-  o.duration = 4.0;
-  o.levels = {3.0};
-  o.directions = 2;
-  const AdversarialResult r = adversarial_perturbation(K, P, loop, o);
+  const AdversarialResult r = ScalarLoop(-1.0, {3.0}, 2).run();
   ASSERT_EQ(r.runs.size(), 2u);
   for (const AdversarialRun& run : r.runs) {
     EXPECT_NEAR(run.max_W, 2.0 * (1.5 + 0.2 * 4.0), 1e-9);
@@ -213,6 +211,154 @@ TEST(AdversarialPerturbation, AtLeastAsBadAsEveryConstantVertexEquilibrium) {
   EXPECT_NEAR(r.equilibrium_W, worst, 1e-9);
   EXPECT_EQ(r.equilibria, 64);
   EXPECT_GE(r.greedy_max_W, 0.93272545 - 1e-7);  // the greedy run's own equilibrium
+}
+
+// V(y) solved here by bisection in log r on Σ P_ij y_i y_j / r^{(n−i)+(n−j)} = 1 (decreasing in r),
+// independently of HomogeneousNorm.
+double norm_by_bisection(const Matrix& P, const Vector& y) {
+  const int n = static_cast<int>(y.size());
+  double lo = std::log(1e-30), hi = std::log(1e30);
+  for (int k = 0; k < 80; ++k) {  // 138/2^80: below double's resolution
+    const double m = 0.5 * (lo + hi), s = std::exp(-m);
+    Vector z(n);  // z = D(e^-m) y
+    for (int i = 0; i < n; ++i) z[i] = y[i] * std::pow(s, n - i);
+    (z.dot(P * z) > 1 ? lo : hi) = m;
+  }
+  return std::exp(0.5 * (lo + hi));
+}
+
+// n = 4, the homogeneous design (ρ = 1) with small unequal sups: every constant vertex
+// perturbation (2⁴ w × 2³ δ₁…₃ × ±(d̄ + δ̄₄)) has an equilibrium x = (x₁, −δ₁, −δ₂, −δ₃) with
+// u(x + w) = −d − δ₄, found here with V and u written out (V_min = 0: Ψ = V(y), as for the
+// delayed law's constant history, which must give the same equilibria); every perturbation the
+// greedy runs apply is inside the box, δ and d at its vertices.
+TEST(AdversarialPerturbation, OrderFourEquilibriaAgainstAnIndependentComputation) {
+  const HomogeneousDesign hd = design_homogeneous(4, 1.0);
+  const int n = 4;
+  NumericCertificateOptions loop;
+  loop.controller = NumericController::kHosmc;
+  loop.v_min = 0.0;
+  loop.w_sup = Vector(n);
+  loop.w_sup << 1e-4, 2e-4, 5e-5, 3e-4;
+  loop.delta_sup = Vector(n);
+  loop.delta_sup << 2e-4, 1e-4, 3e-4, 1e-4;
+  loop.d_sup = 0.01;
+  const auto u_of = [&](const Vector& y) {
+    const double psi = norm_by_bisection(hd.P, y);
+    double u = 0;
+    for (int i = 0; i < n; ++i) u += hd.K[i] * y[i] / std::pow(psi, n - i);
+    return u;
+  };
+  double worst = 0;
+  Vector worst_x;
+  int found = 0;
+  for (int mw = 0; mw < 16; ++mw)
+    for (int md = 0; md < 8; ++md)
+      for (double c : {-1.0, 1.0}) {
+        Vector w(n), x(n);
+        for (int i = 0; i < n; ++i) w[i] = (mw >> i & 1) ? loop.w_sup[i] : -loop.w_sup[i];
+        for (int i = 0; i + 1 < n; ++i)
+          x[i + 1] = (md >> i & 1) ? -loop.delta_sup[i] : loop.delta_sup[i];
+        const double cc = c * (loop.d_sup + loop.delta_sup[n - 1]);
+        const auto g = [&](double x1) {
+          x[0] = x1;
+          return u_of(x + w) + cc;
+        };
+        double X = 1.0;
+        while (g(-X) * g(X) > 0 && X < 1e6) X *= 2;
+        const double g_lo = g(-X);
+        ASSERT_LT(g_lo * g(X), 0.0) << mw << " " << md << " " << c;  // K₁ < 0: u falls in x₁
+        double a = -X, b = X;
+        for (double m = 0.5 * (a + b); m != a && m != b; m = 0.5 * (a + b))
+          ((g(m) > 0) == (g_lo > 0) ? a : b) = m;
+        x[0] = 0.5 * (a + b);
+        ASSERT_LT(std::abs(g(x[0])), 1e-6 * std::abs(cc));  // a root (u is continuous), not a jump
+        ++found;
+        const double v = norm_by_bisection(hd.P, x);
+        if (v > worst) worst = v, worst_x = x;
+      }
+  ASSERT_EQ(found, 256);
+  AdversaryOptions o;
+  o.step = 1e-3;
+  o.duration = 0.5;
+  o.levels = {worst};
+  o.directions = 2;
+  long calls = 0;
+  o.observer = [&](double, const Vector& w, const Vector& delta, double d) {
+    ++calls;
+    ASSERT_EQ(w.size(), n);
+    for (int i = 0; i < n; ++i) {
+      ASSERT_LE(std::abs(w[i]), loop.w_sup[i]) << i;
+      ASSERT_EQ(std::abs(delta[i]), loop.delta_sup[i]) << i;
+    }
+    ASSERT_EQ(std::abs(d), loop.d_sup);
+  };
+  const AdversarialResult r = adversarial_perturbation(hd.K, hd.P, loop, o);
+  EXPECT_EQ(r.equilibria, 256);
+  EXPECT_NEAR(r.equilibrium_W, worst, 1e-9 * worst);
+  ASSERT_EQ(r.equilibrium_x.size(), n);
+  EXPECT_LT((r.equilibrium_x - worst_x).norm(), 1e-9 * worst_x.norm());
+  EXPECT_EQ(r.runs.size(), 3u);  // two directions and the worst equilibrium
+  EXPECT_EQ(calls, r.steps);
+  EXPECT_EQ(r.steps, 3 * 500);
+  EXPECT_GE(r.max_W, r.equilibrium_W);
+  std::printf("n = 4: worst equilibrium V = %.9g (%d), greedy %.9g\n", r.equilibrium_W,
+              r.equilibria, r.greedy_max_W);
+  // The delayed law's equilibria are the same points (Ψ = V(y) on a constant history).
+  loop.controller = NumericController::kDelayedHosmc;
+  loop.chi = 1.1;
+  loop.eta = 0.1;
+  const AdversarialResult rd = adversarial_perturbation(hd.K, hd.P, loop, o);
+  EXPECT_EQ(rd.equilibria, 256);
+  EXPECT_EQ(rd.equilibrium_W, r.equilibrium_W);
+}
+
+// n = 7: the 2^14 constant vertex equilibria are not computed (n ≤ 6): none is reported, no run
+// starts from one, the summary says so; the greedy runs still stay inside the box.
+TEST(AdversarialPerturbation, OrderSevenSkipsTheEquilibriaAndSaysSo) {
+  const HomogeneousDesign hd = design_homogeneous(7, 1.0);
+  NumericCertificateOptions loop;
+  loop.controller = NumericController::kHosmc;
+  loop.v_min = 0.1;
+  loop.w_sup = Vector::Constant(7, 1e-4);
+  loop.delta_sup = Vector::Constant(7, 1e-4);
+  loop.d_sup = 0.01;
+  AdversaryOptions o;
+  o.step = 1e-3;
+  o.duration = 0.05;
+  o.levels = {0.5};
+  o.directions = 2;
+  double worst_ratio = 0;
+  o.observer = [&](double, const Vector& w, const Vector& delta, double d) {
+    for (int i = 0; i < 7; ++i) {
+      worst_ratio = std::max(worst_ratio, std::abs(w[i]) / loop.w_sup[i]);
+      ASSERT_LE(std::abs(w[i]), loop.w_sup[i]);
+      ASSERT_LE(std::abs(delta[i]), loop.delta_sup[i]);
+    }
+    ASSERT_LE(std::abs(d), loop.d_sup);
+  };
+  const AdversarialResult r = adversarial_perturbation(hd.K, hd.P, loop, o);
+  EXPECT_EQ(r.equilibria, 0);
+  EXPECT_EQ(r.equilibrium_W, 0.0);
+  EXPECT_EQ(r.equilibrium_x.size(), 0);
+  ASSERT_EQ(r.runs.size(), 2u);  // the two directions only
+  EXPECT_EQ(r.steps, 2 * 50);
+  EXPECT_EQ(worst_ratio, 1.0);
+  EXPECT_EQ(r.max_W, r.greedy_max_W);
+  EXPECT_GT(r.max_W, 0.0);
+  const std::string s = adversarial_summary(r);
+  EXPECT_NE(s.find("constant vertex equilibria not computed (n = 7 > 6)"), std::string::npos) << s;
+  // At n = 6 they are: 2^12 perturbations, the summary gives their count.
+  const HomogeneousDesign h6 = design_homogeneous(6, 1.0);
+  loop.w_sup = Vector::Constant(6, 1e-4);
+  loop.delta_sup = Vector::Constant(6, 1e-4);
+  o.observer = nullptr;
+  const AdversarialResult r6 = adversarial_perturbation(h6.K, h6.P, loop, o);
+  EXPECT_GT(r6.equilibria, 0);
+  EXPECT_LE(r6.equilibria, 4096);
+  EXPECT_NE(adversarial_summary(r6).find("of " + std::to_string(r6.equilibria) +
+                                         " constant vertex equilibria"),
+            std::string::npos);
 }
 
 TEST(AdversarialPerturbation, BadOptionsNameTheField) {
