@@ -1,12 +1,18 @@
 // dhosmc certify DESIGN --numeric --adversary: bad input exits 2 naming the option and writes
-// nothing; a certified run adds the greedy adversary's max V, below r*, and the ratio.
+// nothing; a certified run adds the greedy adversary's max V, below r*, and the ratio; an
+// adversary above r* exits 3.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
 
 #include "../io/test_util.hpp"
+#include "dhosmc/analysis/adversarial_perturbation.hpp"
+#include "dhosmc/io/design_file.hpp"
 
 namespace dhosmc {
 namespace {
@@ -49,33 +55,25 @@ TEST(CertifyAdversaryCli, BadInputExits2NamingTheOptionAndWritesNothing) {
   }
 }
 
+// The ILF loop of the runs below: n = 2 (ρ = 1), V_min = 0.01, small sups (r* = 0.442).
+std::vector<std::string> certify_args(const std::string& design, const std::string& out,
+                                      const std::vector<std::string>& extra) {
+  std::vector<std::string> a = {"certify", design,    "--numeric", "--controller", "hosmc",
+                                "--v-min", "0.01",    "--w-sup",   "0.01",         "--delta-sup",
+                                "0.01,0",  "--d-sup", "0.05",      "--out",        out};
+  a.insert(a.end(), extra.begin(), extra.end());
+  return a;
+}
+
 TEST(CertifyAdversaryCli, CertifiedRunReportsTheAdversaryBelowRStar) {
   const auto dir = fresh_dir("certify_adversary_ok");
   const std::string d = homogeneous_design_file(dir);
   const auto out = dir / "cert.json";
-  const auto r = run_cli({"certify",
-                          d,
-                          "--numeric",
-                          "--controller",
-                          "hosmc",
-                          "--v-min",
-                          "0.01",
-                          "--w-sup",
-                          "0.01",
-                          "--delta-sup",
-                          "0.01,0",
-                          "--d-sup",
-                          "0.05",
-                          "--out",
-                          out.string(),
-                          "--adversary",
-                          "--adversary-step",
-                          "1e-3",
-                          "--adversary-duration",
-                          "2",
-                          "--adversary-levels",
-                          "0.05,1e6"},
-                         dir);
+  const auto r =
+      run_cli(certify_args(d, out.string(),
+                           {"--adversary", "--adversary-step", "1e-3", "--adversary-duration", "2",
+                            "--adversary-levels", "0.05,1e6"}),
+              dir);
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(read_file(out));
   const double r_star = j["r_star"].get<double>(), adv = j["adversarial_max_V"].get<double>();
@@ -92,6 +90,54 @@ TEST(CertifyAdversaryCli, CertifiedRunReportsTheAdversaryBelowRStar) {
                      j["adversarial_equilibrium_V"].get<double>()));
   EXPECT_NE(r.out.find("adversary: max V"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("certified r* / adversarial max V"), std::string::npos) << r.out;
+}
+
+// The refutation path: RK4 at h = 0.8, longer than the 0.44 s the loop takes from V = r* to 0
+// (dV/dt = −ρ = −1 without perturbation), is no longer the loop's trajectory and ends above r*: exit 3 with both numbers, nothing written. The V in
+// the message is the library's adversary run with the CLI's settings (levels capped at r*, the
+// analysis norm), and its r* the certificate's without --adversary, bit for bit.
+TEST(CertifyAdversaryCli, AnAdversaryAboveRStarExits3WithBothNumbersAndWritesNothing) {
+  const auto dir = fresh_dir("certify_adversary_refuted");
+  const std::string d = homogeneous_design_file(dir);
+  const auto out = dir / "cert.json";
+  const auto r =
+      run_cli(certify_args(d, out.string(),
+                           {"--adversary", "--adversary-step", "0.8", "--adversary-duration", "3.2",
+                            "--adversary-levels", "0.05,1e6"}),
+              dir);
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(out));
+  EXPECT_EQ(r.out, "");
+  const std::string head = "a realizable perturbation reaches V = ", mid = "certified r* = ";
+  const std::size_t a = r.err.find(head), b = r.err.find(mid);
+  ASSERT_NE(a, std::string::npos) << r.err;
+  ASSERT_NE(b, std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("nothing written"), std::string::npos) << r.err;
+  const double V = std::strtod(r.err.c_str() + a + head.size(), nullptr);
+  const double r_star = std::strtod(r.err.c_str() + b + mid.size(), nullptr);
+  EXPECT_GT(V, r_star);
+
+  const auto ok = run_cli(certify_args(d, out.string(), {}), dir);
+  ASSERT_EQ(ok.code, 0) << ok.err;
+  const auto j = nlohmann::json::parse(read_file(out));
+  EXPECT_EQ(j["r_star"].get<double>(), r_star);
+  NumericCertificateOptions loop;
+  loop.controller = NumericController::kHosmc;
+  loop.v_min = 0.01;
+  loop.w_sup = Vector::Constant(2, 0.01);
+  loop.delta_sup = Vector(2);
+  loop.delta_sup << 0.01, 0.0;
+  loop.d_sup = 0.05;
+  AdversaryOptions o;
+  o.step = 0.8;
+  o.duration = 3.2;
+  o.levels = {0.05, r_star};
+  o.P_a = Matrix(2, 2);
+  for (int i = 0; i < 2; ++i)
+    for (int k = 0; k < 2; ++k) o.P_a(i, k) = j["P_a"][i][k].get<double>();
+  const Design design = read_design_file(d);
+  const AdversarialResult adv = adversarial_perturbation(design.K, design.P, loop, o);
+  EXPECT_EQ(adv.max_W, V);
 }
 
 }  // namespace
