@@ -34,6 +34,18 @@ NumericCertificateOptions paper_loop(bool delayed, double scale) {
   return o;
 }
 
+// The ILF law's loop with V_min and the sups given.
+NumericCertificateOptions ilf_loop(double v_min, const Vector& w_sup, const Vector& delta_sup,
+                                   double d_sup) {
+  NumericCertificateOptions o;
+  o.controller = NumericController::kHosmc;
+  o.v_min = v_min;
+  o.w_sup = w_sup;
+  o.delta_sup = delta_sup;
+  o.d_sup = d_sup;
+  return o;
+}
+
 TEST(AdversarialPerturbation, EveryPerturbationIsInsideTheBox) {
   for (bool delayed : {false, true}) {
     NumericCertificateOptions loop = paper_loop(delayed, 1.0);
@@ -96,13 +108,10 @@ TEST(AdversarialPerturbation, SameSeedSameBits) {
 struct ScalarLoop {
   Matrix P = Matrix::Constant(1, 1, 4.0);
   Vector K;
-  NumericCertificateOptions loop;
+  NumericCertificateOptions loop =
+      ilf_loop(0.0, Vector::Constant(1, 0.2), Vector::Constant(1, 0.3), 0.4);
   AdversaryOptions o;
   ScalarLoop(double k, std::vector<double> levels, int directions) : K(Vector::Constant(1, k)) {
-    loop.controller = NumericController::kHosmc;
-    loop.w_sup = Vector::Constant(1, 0.2);
-    loop.delta_sup = Vector::Constant(1, 0.3);
-    loop.d_sup = 0.4;
     o.step = 1e-3;
     o.duration = 4.0;
     o.levels = std::move(levels);
@@ -235,14 +244,10 @@ double norm_by_bisection(const Matrix& P, const Vector& y) {
 TEST(AdversarialPerturbation, OrderFourEquilibriaAgainstAnIndependentComputation) {
   const HomogeneousDesign hd = design_homogeneous(4, 1.0);
   const int n = 4;
-  NumericCertificateOptions loop;
-  loop.controller = NumericController::kHosmc;
-  loop.v_min = 0.0;
-  loop.w_sup = Vector(n);
-  loop.w_sup << 1e-4, 2e-4, 5e-5, 3e-4;
-  loop.delta_sup = Vector(n);
-  loop.delta_sup << 2e-4, 1e-4, 3e-4, 1e-4;
-  loop.d_sup = 0.01;
+  Vector w_sup(n), delta_sup(n);
+  w_sup << 1e-4, 2e-4, 5e-5, 3e-4;
+  delta_sup << 2e-4, 1e-4, 3e-4, 1e-4;
+  NumericCertificateOptions loop = ilf_loop(0.0, w_sup, delta_sup, 0.01);
   const auto u_of = [&](const Vector& y) {
     const double psi = norm_by_bisection(hd.P, y);
     double u = 0;
@@ -317,12 +322,8 @@ TEST(AdversarialPerturbation, OrderFourEquilibriaAgainstAnIndependentComputation
 // starts from one, the summary says so; the greedy runs still stay inside the box.
 TEST(AdversarialPerturbation, OrderSevenSkipsTheEquilibriaAndSaysSo) {
   const HomogeneousDesign hd = design_homogeneous(7, 1.0);
-  NumericCertificateOptions loop;
-  loop.controller = NumericController::kHosmc;
-  loop.v_min = 0.1;
-  loop.w_sup = Vector::Constant(7, 1e-4);
-  loop.delta_sup = Vector::Constant(7, 1e-4);
-  loop.d_sup = 0.01;
+  NumericCertificateOptions loop =
+      ilf_loop(0.1, Vector::Constant(7, 1e-4), Vector::Constant(7, 1e-4), 0.01);
   AdversaryOptions o;
   o.step = 1e-3;
   o.duration = 0.05;
@@ -350,10 +351,9 @@ TEST(AdversarialPerturbation, OrderSevenSkipsTheEquilibriaAndSaysSo) {
   EXPECT_NE(s.find("constant vertex equilibria not computed (n = 7 > 6)"), std::string::npos) << s;
   // At n = 6 they are: 2^12 perturbations, the summary gives their count.
   const HomogeneousDesign h6 = design_homogeneous(6, 1.0);
-  loop.w_sup = Vector::Constant(6, 1e-4);
-  loop.delta_sup = Vector::Constant(6, 1e-4);
   o.observer = nullptr;
-  const AdversarialResult r6 = adversarial_perturbation(h6.K, h6.P, loop, o);
+  const AdversarialResult r6 = adversarial_perturbation(
+      h6.K, h6.P, ilf_loop(0.1, Vector::Constant(6, 1e-4), Vector::Constant(6, 1e-4), 0.01), o);
   EXPECT_GT(r6.equilibria, 0);
   EXPECT_LE(r6.equilibria, 4096);
   EXPECT_NE(adversarial_summary(r6).find("of " + std::to_string(r6.equilibria) +

@@ -65,15 +65,26 @@ std::vector<std::string> certify_args(const std::string& design, const std::stri
   return a;
 }
 
+// certify with --adversary, RK4 at step h for `duration` s from V = 0.05 and 1e6 (capped at r*),
+// in a fresh folder with the n = 2 design.
+struct AdversaryRun {
+  std::string design;
+  std::filesystem::path out;
+  RunResult r;
+};
+AdversaryRun run_adversary(const std::string& name, const std::string& h,
+                           const std::string& duration) {
+  const auto dir = fresh_dir(name);
+  AdversaryRun a{homogeneous_design_file(dir), dir / "cert.json", {}};
+  a.r = run_cli(certify_args(a.design, a.out.string(),
+                             {"--adversary", "--adversary-step", h, "--adversary-duration",
+                              duration, "--adversary-levels", "0.05,1e6"}),
+                dir);
+  return a;
+}
+
 TEST(CertifyAdversaryCli, CertifiedRunReportsTheAdversaryBelowRStar) {
-  const auto dir = fresh_dir("certify_adversary_ok");
-  const std::string d = homogeneous_design_file(dir);
-  const auto out = dir / "cert.json";
-  const auto r =
-      run_cli(certify_args(d, out.string(),
-                           {"--adversary", "--adversary-step", "1e-3", "--adversary-duration", "2",
-                            "--adversary-levels", "0.05,1e6"}),
-              dir);
+  const auto [d, out, r] = run_adversary("certify_adversary_ok", "1e-3", "2");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(read_file(out));
   const double r_star = j["r_star"].get<double>(), adv = j["adversarial_max_V"].get<double>();
@@ -93,18 +104,12 @@ TEST(CertifyAdversaryCli, CertifiedRunReportsTheAdversaryBelowRStar) {
 }
 
 // The refutation path: RK4 at h = 0.8, longer than the 0.44 s the loop takes from V = r* to 0
-// (dV/dt = −ρ = −1 without perturbation), is no longer the loop's trajectory and ends above r*: exit 3 with both numbers, nothing written. The V in
-// the message is the library's adversary run with the CLI's settings (levels capped at r*, the
-// analysis norm), and its r* the certificate's without --adversary, bit for bit.
+// (dV/dt = −ρ = −1 unperturbed), is no longer the loop's trajectory and ends above r*: exit 3
+// with both numbers, nothing written. The V in the message is the library's adversary run with
+// the CLI's settings (levels capped at r*, the analysis norm), and its r* the certificate's
+// without --adversary, bit for bit.
 TEST(CertifyAdversaryCli, AnAdversaryAboveRStarExits3WithBothNumbersAndWritesNothing) {
-  const auto dir = fresh_dir("certify_adversary_refuted");
-  const std::string d = homogeneous_design_file(dir);
-  const auto out = dir / "cert.json";
-  const auto r =
-      run_cli(certify_args(d, out.string(),
-                           {"--adversary", "--adversary-step", "0.8", "--adversary-duration", "3.2",
-                            "--adversary-levels", "0.05,1e6"}),
-              dir);
+  const auto [d, out, r] = run_adversary("certify_adversary_refuted", "0.8", "3.2");
   EXPECT_EQ(r.code, 3) << r.err;
   EXPECT_FALSE(std::filesystem::exists(out));
   EXPECT_EQ(r.out, "");
@@ -117,7 +122,7 @@ TEST(CertifyAdversaryCli, AnAdversaryAboveRStarExits3WithBothNumbersAndWritesNot
   const double r_star = std::strtod(r.err.c_str() + b + mid.size(), nullptr);
   EXPECT_GT(V, r_star);
 
-  const auto ok = run_cli(certify_args(d, out.string(), {}), dir);
+  const auto ok = run_cli(certify_args(d, out.string(), {}), out.parent_path());
   ASSERT_EQ(ok.code, 0) << ok.err;
   const auto j = nlohmann::json::parse(read_file(out));
   EXPECT_EQ(j["r_star"].get<double>(), r_star);
