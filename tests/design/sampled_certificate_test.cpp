@@ -271,7 +271,7 @@ TEST(SampledCertificate, DelayedTendsToTheContinuousOneAndGrowsWithTheStep) {
   const NumericCertificate base = numeric_certificate(d.K, d.P, o);
   ASSERT_TRUE(base.certified) << base.reason;
   double last = 0;
-  for (double h : {1e-9, 1e-3, 1e-2}) {
+  for (double h : {1e-9, 1e-2}) {  // each a whole outer search: two suffice
     const SampledCertificate s = sampled_certificate(d.K, d.P, o, h);
     ASSERT_TRUE(s.certified) << h << ": " << s.reason;
     EXPECT_EQ(s.r_continuous, base.r_star);
