@@ -195,11 +195,19 @@ int run_numeric(const CertifyArgs& a, bool have_chi, bool have_eta, bool have_vm
     for (double r : a.adversary_levels) adv.levels.push_back(r < c.r_star ? r : c.r_star);
     adv.P_a = c.P_a;
     const AdversarialResult r = adversarial_perturbation(d.K, d.P, o, adv);
+    // A constant-perturbation rest point is an exact solution; the greedy runs carry RK4's error.
+    const bool exact = !(r.equilibrium_W <= c.r_star);
     if (!(r.max_W <= c.r_star))
       throw NumericalError(
           "--adversary: a realizable perturbation reaches V = " + shortest_number(r.max_W) +
-          " after the transient, above the certified r* = " + shortest_number(c.r_star) +
-          ": the certificate is wrong (a bug); nothing written");
+          (exact ? " at a constant vertex perturbation's rest point"
+                 : " after the transient of the greedy runs (RK4 at --adversary-step " +
+                       shortest_number(adv.step) + ")") +
+          ", above the certified r* = " + shortest_number(c.r_star) +
+          (exact ? ": the certificate is wrong (a bug)"
+                 : ": the step is too coarse for this loop (try a smaller --adversary-step) or "
+                   "the certificate is wrong") +
+          "; nothing written");
     j["adversarial_max_V"] = r.max_W;
     j["adversarial_greedy_max_V"] = r.greedy_max_W;
     j["adversarial_equilibrium_V"] = r.equilibrium_W;

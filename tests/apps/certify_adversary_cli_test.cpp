@@ -143,6 +143,10 @@ TEST(CertifyAdversaryCli, AnAdversaryAboveRStarExits3WithBothNumbersAndWritesNot
   const Design design = read_design_file(d);
   const AdversarialResult adv = adversarial_perturbation(design.K, design.P, loop, o);
   EXPECT_EQ(adv.max_W, V);
+  // The rest points are below r*: the message blames the step (RK4's error), not the certificate.
+  EXPECT_LE(adv.equilibrium_W, r_star);
+  EXPECT_NE(r.err.find("greedy runs (RK4 at --adversary-step 0.8)"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("the step is too coarse for this loop"), std::string::npos) << r.err;
 }
 
 }  // namespace
