@@ -5,6 +5,7 @@
 #include <benchmark/benchmark.h>
 
 #include "dhosmc/design/numeric_certificate.hpp"
+#include "numeric_certificate_bench.hpp"
 
 namespace {
 
@@ -23,15 +24,7 @@ void BM_NumericCertificatePaper(benchmark::State& state) {
   o.delta_sup = dhosmc::Vector(3);
   o.delta_sup << 0.03, 0.05, 0.0;
   o.d_sup = 0.1;
-  for (auto _ : state) {
-    const dhosmc::NumericCertificate c = dhosmc::numeric_certificate(K, P, o);
-    if (!c.certified) {
-      state.SkipWithError(c.reason.c_str());
-      break;
-    }
-    state.counters["r_star"] = c.r_star;
-    state.counters["boxes"] = static_cast<double>(c.boxes_total);
-  }
+  dhosmc::bench::run_numeric_certificate(state, K, P, o);
 }
 BENCHMARK(BM_NumericCertificatePaper)->Arg(0)->Arg(1)->Unit(benchmark::kSecond)->Iterations(1);
 

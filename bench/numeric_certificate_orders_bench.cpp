@@ -7,6 +7,7 @@
 #include "dhosmc/design/homogeneous_design.hpp"
 #include "dhosmc/design/lmi_design.hpp"
 #include "dhosmc/design/numeric_certificate.hpp"
+#include "numeric_certificate_bench.hpp"
 
 namespace {
 
@@ -30,15 +31,7 @@ void BM_NumericCertificateOrder(benchmark::State& state) {
   o.d_sup = 0.01;
   o.samples = 500;
   o.rel_tol = 0.05;
-  for (auto _ : state) {
-    const dhosmc::NumericCertificate c = dhosmc::numeric_certificate(K, P, o);
-    if (!c.certified) {
-      state.SkipWithError(c.reason.c_str());
-      break;
-    }
-    state.counters["r_star"] = c.r_star;
-    state.counters["boxes"] = static_cast<double>(c.boxes_total);
-  }
+  dhosmc::bench::run_numeric_certificate(state, K, P, o);
 }
 BENCHMARK(BM_NumericCertificateOrder)->Arg(4)->Arg(5)->Unit(benchmark::kSecond)->Iterations(1);
 

@@ -459,7 +459,8 @@ bool box_counterexample(const Problem& p, const Level& L, const Box& b, double d
 // split them).
 template <class Contract, class Bound, class Counterexample>
 BbResult branch_and_bound(Box box0, int dim, long budget, Contract&& contract, Bound&& bound,
-                          Counterexample&& counterexample) {
+                          Counterexample&& counterexample,
+                          const std::array<double, kMaxDim>* weight = nullptr) {
   BbResult res;
   if (!contract(box0)) {
     res.certified = true;
@@ -469,6 +470,7 @@ BbResult branch_and_bound(Box box0, int dim, long budget, Contract&& contract, B
   for (int i = 0; i < dim; ++i) {
     const double w0 = box0.hi[i] - box0.lo[i];
     sc[i] = w0 > 0.0 ? 1.0 / w0 : 0.0;
+    if (weight) sc[i] *= (*weight)[i];  // 0: never split
   }
   std::vector<Box> stack{box0};
   while (!stack.empty()) {
@@ -546,6 +548,11 @@ struct ProblemA {
   bool hat = true;
   double dena_lo = 0, dena_hi = kInf;  // zᵀ(HP_a + P_aH)z ∈ [dena_lo, dena_hi] on zᵀP_az = 1
   double kappa_h = kInf;               // ‖Hy‖_{P_a} ≤ kappa_h ‖y‖_{P_a}
+  // hat: priority of splitting ω's box relative to t (0: never). Measured at W = 3.1, 6.25, noise
+  // scale 1 (docs/certificate.md): 0.5 and 0.1 spend the budget on ω; with ω in the centred form
+  // not splitting it got furthest.
+  double omega_weight = 0.0;
+  bool planted_bug = false;  // tests only: the ω-centred form without its ∇_ω term
 };
 
 void setup_hat(ProblemA& p);
@@ -873,7 +880,8 @@ I centred_quad(const IMat& M, const std::array<I, kMaxCertOrder>& t, int n) {
 
 // F(v) over the box of t (ẑ = Tt, on or off V_P's sphere), v ∈ V, ω in its box:
 // tᵀ(M_vᵀP_aM_v)t − 2ωᵀP_aM_v t + ωᵀP_aω with M_v = D(v)T (z's dependency removed).
-I hat_f(const ProblemA& p, const std::array<I, kMaxCertOrder>& t, const Vector& omega, const I& V) {
+I hat_f(const ProblemA& p, const std::array<I, kMaxCertOrder>& t,
+        const std::array<I, kMaxCertOrder>& W, const I& V) {
   const int n = p.n;
   IMat M, PM, Ms;
   dv_t(p, V, M);
@@ -890,14 +898,28 @@ I hat_f(const ProblemA& p, const std::array<I, kMaxCertOrder>& t, const Vector& 
       Ms[a][b] = Ms[b][a] = s;
     }
   I q = centred_quad(Ms, t, n);
-  if (omega.maxCoeff() > 0.0) {
-    std::array<I, kMaxCertOrder> W;
-    for (int i = 0; i < n; ++i) W[i] = I(-omega[i], omega[i]);
+  bool nonzero = false;
+  for (int i = 0; i < n; ++i) nonzero = nonzero || W[i].lower() != 0.0 || W[i].upper() != 0.0;
+  if (nonzero) {
     const std::array<I, kMaxCertOrder> pmt = mat_vec(PM, t, n);
     for (int i = 0; i < n; ++i) q += 2.0 * W[i] * pmt[i];
     q += quad(p.Pa, W, n);
   }
   return q;
+}
+
+// ω's box of the hat path: the box's slots omega_slot(n) + i (the branch and bound may split it).
+constexpr int omega_slot(int n) {
+  return n + 2;
+}
+std::array<I, kMaxCertOrder> omega_of(int n, const Box& b) {
+  std::array<I, kMaxCertOrder> W;
+  for (int i = 0; i < n; ++i) W[i] = I(b.lo[omega_slot(n) + i], b.hi[omega_slot(n) + i]);
+  return W;
+}
+void set_omega(int n, const Vector& omega, Box& b) {
+  for (int i = 0; i < n; ++i)
+    b.lo[omega_slot(n) + i] = -omega[i], b.hi[omega_slot(n) + i] = omega[i];
 }
 
 // F(v) at a point (double arithmetic).
@@ -942,7 +964,8 @@ bool contract_hat(const ProblemA& p, const Level& L, Box& b) {
   if (qt.lower() > 1.0 || qt.upper() < 1.0) return false;
   double lo = b.lo[iv], hi = b.hi[iv];
   if (!std::isfinite(hi)) return true;
-  auto F = [&](double a, double c) { return hat_f(p, t, L.omega, I(a, c)); };
+  const std::array<I, kMaxCertOrder> W = omega_of(n, b);
+  auto F = [&](double a, double c) { return hat_f(p, t, W, I(a, c)); };
   if (hat_monotone(p, L.omega)) {
     // Every root is below c when F(c) > 1 on the box, above a when F(a) < 1.
     if (F(lo, lo).lower() > 1.0 || F(hi, hi).upper() < 1.0) return false;
@@ -1002,8 +1025,8 @@ double numerator_hat(const ProblemA& p, const Level& L, const Box& b, double d_b
     t[i] = I(b.lo[i], b.hi[i]);
     tcd[i] = 0.5 * (b.lo[i] + b.hi[i]);
     tc[i] = I(tcd[i]);
-    W[i] = I(-L.omega[i], L.omega[i]);
   }
+  W = omega_of(n, b);
   // A v-range [a, c] ⊇ the box's where F − 1 changes sign at every point of the box: with
   // F' > 0 at roots (below) the root in it is unique.
   const double va0 = b.lo[iv], vc0 = b.hi[iv];
@@ -1014,7 +1037,7 @@ double numerator_hat(const ProblemA& p, const Level& L, const Box& b, double d_b
     const double d = std::min(0.5 * va0, std::max((vc0 - va0) * 0.05 * std::pow(4.0, attempt),
                                                   1e-9 * vc0 * std::pow(10.0, attempt)));
     a = std::max(0.0, va0 - d), c = vc0 + d;
-    ok = hat_f(p, t, L.omega, I(a)).upper() < 1.0 && hat_f(p, t, L.omega, I(c)).lower() > 1.0;
+    ok = hat_f(p, t, W, I(a)).upper() < 1.0 && hat_f(p, t, W, I(c)).lower() > 1.0;
   }
   if (!ok || !(a > 0.0)) return kInf;
   const I V(a, c);
@@ -1144,64 +1167,96 @@ double numerator_hat(const ProblemA& p, const Level& L, const Box& b, double d_b
     }
     gt[j] = 2.0 * g * kt[j] + 2.0 * mcmt[j] + ma - sratio * (mpmt[j] - mpw);
   }
-  // The centre: v there verified on both sides of the double root.
-  double zhc[kMaxCertOrder];
-  std::array<I, kMaxCertOrder> zhci;
+  // ∇_ωψ = (∂z/∂ω)ᵀa = s·P_a z − a: z = D(v)ẑ − ω with ∂v/∂ω = v P_a z / zᵀP_aHy (F = 1
+  // differentiated; ẑ, ρ fixed), so ∂z/∂ω = Hy(P_a z)ᵀ/zᵀP_aHy − I.
+  std::array<I, kMaxCertOrder> gw;
+  {
+    const std::array<I, kMaxCertOrder> cmt = mat_vec(CM, t, n);
+    for (int i = 0; i < n; ++i) {
+      I paw(0.0);
+      for (int k = 0; k < n; ++k) paw += p.Pa(i, k) * W[k];
+      gw[i] = sratio * (pmt[i] - paw) - (2.0 * cmt[i] - 2.0 * cw[i] + lin[i]);
+    }
+  }
+  // The centre t_c: ψ there for ω in its box (ω a parameter), and at the box's centre ω_c (ω a
+  // variable of the mean-value form, ψ ≤ ψ(t_c, ω_c) + ∇_tψ·(t − t_c) + ∇_ωψ·(ω − ω_c)); both
+  // are upper bounds, the smaller is returned. v verified on both sides of the double root.
+  double zhc[kMaxCertOrder], omc[kMaxCertOrder];
+  std::array<I, kMaxCertOrder> zhci, Wc;
   for (int i = 0; i < n; ++i) {
     I s(0.0);
     zhc[i] = 0;
     for (int j = 0; j < n; ++j) s += p.T(i, j) * tc[j], zhc[i] += p.T(i, j) * tcd[j];
     zhci[i] = s;
+    omc[i] = 0.5 * (W[i].lower() + W[i].upper());
+    Wc[i] = I(omc[i]);
   }
-  const double zero[kMaxCertOrder] = {};
-  const double vd = hat_root(p, zhc, zero, a, c);
-  I Vc;
-  ok = false;
-  for (double e = 1e-13; e < 1.0 && !ok; e *= 10.0) {
-    const double lo = std::max(a, vd * (1.0 - e)), hi = std::min(c, vd * (1.0 + e));
-    if ((lo == a || hat_f(p, tc, L.omega, I(lo)).upper() < 1.0) &&
-        (hi == c || hat_f(p, tc, L.omega, I(hi)).lower() > 1.0))
-      Vc = I(lo, hi), ok = true;
-  }
-  if (!ok) return kInf;
-  std::array<I, kMaxCertOrder> vkc, zc, Pzc;
-  powers_up(Vc, n, vkc);
-  for (int i = 0; i < n; ++i) zc[i] = vkc[i] * zhci[i] - W[i];
-  for (int i = 0; i < n; ++i) {
-    I s(0.0);
-    for (int j = 0; j < n; ++j) s += p.Pa(i, j) * zc[j];
-    Pzc[i] = s;
-  }
-  I uc(0.0), psi(0.0);
+  I uc(0.0);
   for (int i = 0; i < n; ++i) uc += (p.K[i] * Rk[i]) * zhci[i];
-  for (int i = 0; i + 1 < n; ++i) psi += Pzc[i] * zc[i + 1];
-  psi += Pzc[n - 1] * uc;
-  for (int i = 0; i < n; ++i)
-    if (cf[i] != 0.0) psi += cf[i] * Pzc[i];
-  I N = 2.0 * psi + extra;
-  for (int j = 0; j < n; ++j) N += gt[j] * (t[j] - tcd[j]);
-  return up(N);
+  I lin_t(extra);
+  for (int j = 0; j < n; ++j) lin_t += gt[j] * (t[j] - tcd[j]);
+  // 2ψ/2 at t_c for ω in Wo (the root's range verified there), +inf when not verified.
+  auto centre = [&](const std::array<I, kMaxCertOrder>& Wo, const double* om) {
+    const double vd = hat_root(p, zhc, om, a, c);
+    I Vc;
+    bool found = false;
+    for (double e = 1e-13; e < 1.0 && !found; e *= 10.0) {
+      const double lo = std::max(a, vd * (1.0 - e)), hi = std::min(c, vd * (1.0 + e));
+      if ((lo == a || hat_f(p, tc, Wo, I(lo)).upper() < 1.0) &&
+          (hi == c || hat_f(p, tc, Wo, I(hi)).lower() > 1.0))
+        Vc = I(lo, hi), found = true;
+    }
+    if (!found) return I(kInf);
+    std::array<I, kMaxCertOrder> vkc, zc, Pzc;
+    powers_up(Vc, n, vkc);
+    for (int i = 0; i < n; ++i) zc[i] = vkc[i] * zhci[i] - Wo[i];
+    for (int i = 0; i < n; ++i) {
+      I s(0.0);
+      for (int j = 0; j < n; ++j) s += p.Pa(i, j) * zc[j];
+      Pzc[i] = s;
+    }
+    I psi(0.0);
+    for (int i = 0; i + 1 < n; ++i) psi += Pzc[i] * zc[i + 1];
+    psi += Pzc[n - 1] * uc;
+    for (int i = 0; i < n; ++i)
+      if (cf[i] != 0.0) psi += cf[i] * Pzc[i];
+    return psi;
+  };
+  double best = kInf;
+  const I psi_w = p.planted_bug ? I(kInf) : centre(W, omc);
+  if (std::isfinite(psi_w.upper())) best = up(2.0 * psi_w + lin_t);
+  const I psi_c = centre(Wc, omc);
+  if (std::isfinite(psi_c.upper())) {
+    I N = 2.0 * psi_c + lin_t;
+    if (!p.planted_bug)
+      for (int i = 0; i < n; ++i) N += gw[i] * (W[i] - omc[i]);
+    best = std::min(best, up(N));
+  }
+  return best;
 }
 
 // A point of the box with N_a ≥ 0 (double arithmetic): ẑ = T t_c scaled onto V_P's sphere,
-// ω = 0 and the corner that pushes u towards sign(g), z = D(v)ẑ − ω on W's sphere.
+// ω at the centre of its box and at the corner of its box towards sign(g K_i), z = D(v)ẑ − ω
+// on W's sphere.
 bool box_counterexample_hat(const ProblemA& p, const Level& L, const Box& b, double d_bar) {
   const int n = p.n;
+  const int io = omega_slot(n);
   Vector t(n);
   for (int i = 0; i < n; ++i) t[i] = 0.5 * (b.lo[i] + b.hi[i]);
   Vector zh = p.T * t;
   const double q = zh.dot(p.P * zh);
   if (!(q > 0)) return false;
   zh /= std::sqrt(q);
-  const double zero[kMaxCertOrder] = {};
-  double v = hat_root(p, zh.data(), zero);
+  double om[kMaxCertOrder] = {};
+  for (int i = 0; i < n; ++i) om[i] = 0.5 * (b.lo[io + i] + b.hi[io + i]);
+  double v = hat_root(p, zh.data(), om);
   if (!(v > 0.0)) return false;
   double z[kMaxCertOrder] = {}, vk = 1.0;
-  for (int i = n - 1; i >= 0; --i) vk *= v, z[i] = vk * zh[i];
+  for (int i = n - 1; i >= 0; --i) vk *= v, z[i] = vk * zh[i] - om[i];
   const double g = (p.Pa.row(n - 1) * Eigen::Map<const Vector>(z, n))(0);
   double corner[kMaxCertOrder];
-  for (int i = 0; i < n; ++i) corner[i] = (g * p.K[i] >= 0.0 ? 1.0 : -1.0) * L.omega[i];
-  double best = point_value_a(p, z, zero, L.eps, L.f_hi, d_bar);
+  for (int i = 0; i < n; ++i) corner[i] = g * p.K[i] >= 0.0 ? b.hi[io + i] : b.lo[io + i];
+  double best = point_value_a(p, z, om, L.eps, L.f_hi, d_bar);
   v = hat_root(p, zh.data(), corner);
   if (v > 0.0) {
     vk = 1.0;
@@ -1426,11 +1481,19 @@ bool box_counterexample_a(const ProblemA& p, const Level& L, const Box& b, doubl
 BbResult branch_and_bound_a(const ProblemA& p, const Level& L, double d_bar, long budget) {
   const int n = p.n;
   // σ is split only when the floor is active (σ ∈ [v, f]); on σ = v the centred form follows v.
-  const int dim = L.f_hi > L.v_lo ? n + 1 : n;
+  // The hat path also splits ω's box (slots n + 2 …), at a lower priority than t: at small
+  // levels ω̄ is not small and v's range over ω's box keeps the enclosure wide.
+  const bool floor = L.f_hi > L.v_lo;
+  const int dim = p.hat ? 2 * n + 2 : floor ? n + 1 : n;
+  std::array<double, kMaxDim> weight{};
+  for (int i = 0; i < n; ++i) weight[i] = 1.0;
+  weight[n] = floor ? 1.0 : 0.0;
+  for (int i = 0; i < n; ++i) weight[omega_slot(n) + i] = p.omega_weight;
   Box b0;
   for (int i = 0; i < n; ++i) b0.lo[i] = -p.t_bound, b0.hi[i] = p.t_bound;
   b0.lo[n] = L.v_lo, b0.hi[n] = std::max(L.v_hi, L.f_hi);
   b0.lo[n + 1] = L.v_lo, b0.hi[n + 1] = L.v_hi;
+  set_omega(n, L.omega, b0);
   auto bound = [&](const Box& b) {
     std::array<I, kMaxCertOrder> t;
     for (int i = 0; i < n; ++i) t[i] = I(b.lo[i], b.hi[i]);
@@ -1440,10 +1503,11 @@ BbResult branch_and_bound_a(const ProblemA& p, const Level& L, double d_bar, lon
   };
   BbResult res = branch_and_bound(
       b0, dim, budget, [&](Box& b) { return contract_a(p, L, b); }, bound,
-      [&](const Box& b) { return box_counterexample_a(p, L, b, d_bar); });
+      [&](const Box& b) { return box_counterexample_a(p, L, b, d_bar); }, &weight);
   if (res.stopped && std::getenv("DHOSMC_NC_DEBUG")) {
     const Box& b = *res.stopped;
-    for (int i = 0; i < n + 2; ++i) std::fprintf(stderr, "[%.9g, %.9g] ", b.lo[i], b.hi[i]);
+    for (int i = 0; i < (p.hat ? 2 * n + 2 : n + 2); ++i)
+      std::fprintf(stderr, "[%.9g, %.9g] ", b.lo[i], b.hi[i]);
     std::array<I, kMaxCertOrder> t;
     for (int i = 0; i < n; ++i) t[i] = I(b.lo[i], b.hi[i]);
     std::fprintf(stderr, "N=%g centred=%g\n",
@@ -2109,8 +2173,10 @@ namespace {
 double numerator_upper_box(const Vector& K, const Matrix& P, const Matrix& P_a, bool hat,
                            int contractions, const Vector& t_lo, const Vector& t_hi,
                            const Vector& omega_bar, const Vector& eps_bar, double d_bar,
-                           double f_hi) {
+                           double f_hi, const Vector* omega_lo = nullptr,
+                           const Vector* omega_hi = nullptr, bool planted_bug = false) {
   ProblemA p = make_problem_a(K, P, P_a, hat);
+  p.planted_bug = planted_bug;
   const HomogeneousNorm norm(P);
   p.norm = &norm;
   const int n = p.n;
@@ -2122,6 +2188,10 @@ double numerator_upper_box(const Vector& K, const Matrix& P, const Matrix& P_a, 
   for (int i = 0; i < n; ++i) b.lo[i] = t_lo[i], b.hi[i] = t_hi[i];
   b.lo[n] = L.v_lo, b.hi[n] = std::max(L.v_hi, f_hi);
   b.lo[n + 1] = L.v_lo, b.hi[n + 1] = L.v_hi;
+  set_omega(n, omega_bar, b);
+  if (omega_lo && omega_hi)
+    for (int i = 0; i < n; ++i)
+      b.lo[omega_slot(n) + i] = (*omega_lo)[i], b.hi[omega_slot(n) + i] = (*omega_hi)[i];
   for (int k = 0; k < contractions; ++k)
     if (!contract_a(p, L, b)) return -kInf;
   return numerator_a_centred(p, L, b, d_bar);
@@ -2142,6 +2212,14 @@ double numerator_upper_a_hat(const Vector& K, const Matrix& P, const Matrix& P_a
                              const Vector& t_lo, const Vector& t_hi, const Vector& omega_bar,
                              const Vector& eps_bar, double d_bar, double f_hi) {
   return numerator_upper_box(K, P, P_a, true, 4, t_lo, t_hi, omega_bar, eps_bar, d_bar, f_hi);
+}
+
+double numerator_upper_a_hat(const Vector& K, const Matrix& P, const Matrix& P_a,
+                             const Vector& t_lo, const Vector& t_hi, const Vector& omega_lo,
+                             const Vector& omega_hi, const Vector& omega_bar, const Vector& eps_bar,
+                             double d_bar, double f_hi, bool planted_bug) {
+  return numerator_upper_box(K, P, P_a, true, 4, t_lo, t_hi, omega_bar, eps_bar, d_bar, f_hi,
+                             &omega_lo, &omega_hi, planted_bug);
 }
 
 double numerator_upper_a(const Vector& K, const Matrix& P, const Matrix& P_a, const Vector& t_lo,

@@ -46,6 +46,39 @@ inline Vector dilate(double l, const Vector& z) {
   return y;
 }
 
+// An analysis matrix P_a the proxy chose for the paper's design at d̄ = 1 (sampled margin −0.73),
+// symmetrized.
+inline Matrix analysis_P() {
+  Matrix Pa(3, 3);
+  Pa << 201.73639425469511, 29.874544735541484, 0.98832472679057515, 29.874544735541487,
+      6.792288727422414, 0.34103378560576203, 0.98832472679057504, 0.34103378560576203,
+      0.047470177752362556;
+  return 0.5 * (Pa + Pa.transpose());
+}
+
+// The point z = D(v)ẑ − ω of W's sphere {zᵀP_a z = 1}, v > 0 the root of
+// (D(v)ẑ − ω)ᵀP_a(D(v)ẑ − ω) = 1 by bisection, independently of the certificate's code (the
+// function increases there for the ω used by the tests).
+inline Vector point_on_w(const Matrix& Pa, const Vector& zh, const Vector& om) {
+  const int n = static_cast<int>(zh.size());
+  auto z_of = [&](double v) {
+    Vector z(n);
+    for (int i = 0; i < n; ++i) z[i] = std::pow(v, n - i) * zh[i] - om[i];
+    return z;
+  };
+  auto F = [&](double v) {
+    const Vector z = z_of(v);
+    return z.dot(Pa * z);
+  };
+  double lo = 0.0, hi = 1.0;
+  while (F(hi) < 1.0) lo = hi, hi *= 2.0;
+  for (int it = 0; it < 200; ++it) {
+    const double m = 0.5 * (lo + hi);
+    (F(m) < 1.0 ? lo : hi) = m;
+  }
+  return z_of(0.5 * (lo + hi));
+}
+
 // HP + PH, H = diag(n, …, 1).
 inline Matrix h_sym(const Matrix& P) {
   const int n = static_cast<int>(P.rows());

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <random>
 
+#include "certificate_fixture.hpp"
 #include "dhosmc/design/numeric_certificate.hpp"
 #include "dhosmc/model/homogeneous_norm.hpp"
 
@@ -17,47 +18,14 @@ namespace {
 
 namespace nd = numeric_certificate_detail;
 
+using namespace certificate_fixture;  // paper, analysis_P, point_on_w
+
 Vector paper_K() {
-  Vector K(3);
-  K << -310.4, -91.7333, -12.0;
-  return K;
+  return paper().K;
 }
 
 Matrix paper_P() {
-  Matrix P(3, 3);
-  P << 60.2035, 14.0373, 1.1637, 14.0373, 3.4227, 0.3023, 1.1637, 0.3023, 0.0302;
-  return P;
-}
-
-// The proxy's analysis matrix for the paper's design at d̄ = 1 (sampled margin −0.73).
-Matrix analysis_P() {
-  Matrix Pa(3, 3);
-  Pa << 201.73639425469511, 29.874544735541484, 0.98832472679057515, 29.874544735541487,
-      6.792288727422414, 0.34103378560576203, 0.98832472679057504, 0.34103378560576203,
-      0.047470177752362556;
-  return 0.5 * (Pa + Pa.transpose());
-}
-
-// The v > 0 with (D(v)ẑ − ω)ᵀP_a(D(v)ẑ − ω) = 1 (bisection; the function is increasing there for
-// the small ω used here), and z = D(v)ẑ − ω.
-Vector point_on_w(const Matrix& Pa, const Vector& zh, const Vector& om) {
-  const int n = static_cast<int>(zh.size());
-  auto z_of = [&](double v) {
-    Vector z(n);
-    for (int i = 0; i < n; ++i) z[i] = std::pow(v, n - i) * zh[i] - om[i];
-    return z;
-  };
-  auto F = [&](double v) {
-    const Vector z = z_of(v);
-    return z.dot(Pa * z);
-  };
-  double lo = 0.0, hi = 1.0;
-  while (F(hi) < 1.0) lo = hi, hi *= 2.0;
-  for (int it = 0; it < 200; ++it) {
-    const double m = 0.5 * (lo + hi);
-    (F(m) < 1.0 ? lo : hi) = m;
-  }
-  return z_of(0.5 * (lo + hi));
+  return paper().P;
 }
 
 struct Case {
@@ -124,6 +92,77 @@ TEST(NumericAnalysisHat, CentredEnclosureContainsDenseSamples) {
   EXPECT_GT(points, 20000);
   // A mid-point evaluation (≈ centre) would be exceeded in most boxes.
   EXPECT_GT(above_centre, boxes / 2);
+}
+
+// At a small level ω̄ is not small (W = r = 3.8 at noise scale 1: ω̄ = w̄ r^{−(n−i+1)} ≈ (1.8·10⁻³,
+// 6.9·10⁻³, 0.026)) and the branch and bound splits ω's box: the enclosure over a sub-box of ω
+// (ω a variable of the mean-value form, ∇_ωψ = s P_a z − a) is above every admissible sample
+// with ω in that sub-box; the same enclosure without its ∇_ω term (planted) is not.
+TEST(NumericAnalysisHat, OmegaSubBoxEnclosureContainsDenseSamples) {
+  const Vector K = paper_K();
+  const Matrix P = paper_P(), Pa = analysis_P();
+  const Matrix T = nd::coordinates_a_hat(K, P, Pa);
+  const Matrix Ti = T.inverse();
+  const HomogeneousNorm V(P);
+  std::mt19937 gen(37);
+  std::normal_distribution<double> nd_;
+  std::uniform_real_distribution<double> ud(0.0, 1.0);
+  const double r = 3.8;
+  Vector om_bar(3), eps(3);
+  for (int i = 0; i < 3; ++i) om_bar[i] = 0.1 / std::pow(r, 3 - i);
+  eps << 0.03 / (r * r), 0.05 / r, 0.0;
+  const double d_bar = 0.1, f_bar = 0.1 / r;
+  int finite = 0, points = 0, planted_finite = 0, planted_violations = 0;
+  for (int k = 0; k < 90; ++k) {
+    const double w = k % 2 ? 1e-3 : 3e-3;
+    const double frac = k % 3 == 0 ? 1.0 : k % 3 == 1 ? 0.25 : 1.0 / 16.0;  // of ω's box
+    Vector olo(3), ohi(3);
+    for (int i = 0; i < 3; ++i) {
+      olo[i] = -om_bar[i] + 2.0 * om_bar[i] * (1.0 - frac) * ud(gen);
+      ohi[i] = olo[i] + 2.0 * om_bar[i] * frac;
+    }
+    Vector s(3);
+    for (int i = 0; i < 3; ++i) s[i] = nd_(gen);
+    const Vector zh0 = P.llt().matrixU().solve(s.normalized());  // ẑᵀPẑ = 1
+    const Vector t0 = Ti * zh0;
+    const Vector lo = t0.array() - w, hi = t0.array() + w;
+    const double up =
+        nd::numerator_upper_a_hat(K, P, Pa, lo, hi, olo, ohi, om_bar, eps, d_bar, f_bar);
+    const double planted =
+        nd::numerator_upper_a_hat(K, P, Pa, lo, hi, olo, ohi, om_bar, eps, d_bar, f_bar, true);
+    ASSERT_GT(up, -1e300) << k;  // the box holds t0, a point of the sphere
+    if (std::isfinite(up)) ++finite;
+    if (std::isfinite(planted)) ++planted_finite;
+    bool violated = false;
+    for (int m = 0; m < 250; ++m) {
+      Vector t(3), o(3);
+      for (int i = 0; i < 3; ++i) t[i] = lo[i] + (hi[i] - lo[i]) * ud(gen);
+      Vector zh = T * t;
+      zh /= std::sqrt(zh.dot(P * zh));  // onto V_P's sphere; kept only if still in the box
+      const Vector tz = Ti * zh;
+      if (((tz - lo).array() < 0).any() || ((hi - tz).array() < 0).any()) continue;
+      for (int i = 0; i < 3; ++i)  // every fourth at a corner of ω's sub-box
+        o[i] =
+            m % 4 == 0 ? (ud(gen) < 0.5 ? olo[i] : ohi[i]) : olo[i] + (ohi[i] - olo[i]) * ud(gen);
+      const Vector z = point_on_w(Pa, zh, o);
+      ASSERT_NEAR(z.dot(Pa * z), 1.0, 1e-9);
+      const double sigma = std::max(V(z + o), f_bar * ud(gen));
+      const double N = nd::numerator_point_a(K, Pa, z, o, sigma, eps, d_bar);
+      if (std::isfinite(up)) {
+        EXPECT_LE(N, up) << k << " " << m << " w " << w << " frac " << frac;
+        ++points;
+      }
+      if (N > planted) violated = true;
+    }
+    if (violated && std::isfinite(planted)) ++planted_violations;
+  }
+  EXPECT_GT(finite, 60);
+  EXPECT_GT(points, 10000);
+  // The planted form (ψ at ω's centre, no ∇_ω term) is exceeded by samples in many boxes
+  // (measured: 16 of 90).
+  EXPECT_GT(planted_finite, 60);
+  EXPECT_GT(planted_violations, planted_finite / 10)
+      << planted_violations << " of " << planted_finite;
 }
 
 // The enclosure tightens like the square of the box width (a centred form): at the centre of

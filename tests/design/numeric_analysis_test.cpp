@@ -20,7 +20,7 @@ namespace {
 
 namespace nd = numeric_certificate_detail;
 
-using namespace certificate_fixture;  // paper, on_ellipsoid, h_sym
+using namespace certificate_fixture;  // paper, analysis_P, on_ellipsoid, h_sym
 
 Vector paper_K() {
   return paper().K;
@@ -28,15 +28,6 @@ Vector paper_K() {
 
 Matrix paper_P() {
   return paper().P;
-}
-
-// An analysis matrix the proxy chose for the paper's design at d̄ = 1 (sampled margin −0.73).
-Matrix analysis_P() {
-  Matrix Pa(3, 3);
-  Pa << 201.73639425469511, 29.874544735541484, 0.98832472679057515, 29.874544735541487,
-      6.792288727422414, 0.34103378560576203, 0.98832472679057504, 0.34103378560576203,
-      0.047470177752362556;
-  return 0.5 * (Pa + Pa.transpose());
 }
 
 // sup/inf of V_P over W's unit sphere plus a box contain every sampled V_P(z + ω).

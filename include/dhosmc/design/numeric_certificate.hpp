@@ -136,6 +136,13 @@ Matrix coordinates_a_hat(const Vector& K, const Matrix& P, const Matrix& P_a);
 double numerator_upper_a_hat(const Vector& K, const Matrix& P, const Matrix& P_a,
                              const Vector& t_lo, const Vector& t_hi, const Vector& omega_bar,
                              const Vector& eps_bar, double d_bar, double f_hi);
+/// The same over a sub-box [omega_lo, omega_hi] of ω's box (the branch and bound splits ω; the
+/// level's ω̄ = omega_bar sets v's range). planted_bug (tests only): the form that carries ω in
+/// the mean value without its ∇_ω term — not an upper bound, for the tests to catch.
+double numerator_upper_a_hat(const Vector& K, const Matrix& P, const Matrix& P_a,
+                             const Vector& t_lo, const Vector& t_hi, const Vector& omega_lo,
+                             const Vector& omega_hi, const Vector& omega_bar, const Vector& eps_bar,
+                             double d_bar, double f_hi, bool planted_bug = false);
 
 /// The coordinates z = T t of the branch and bound (TᵀPT ≈ I, Tᵀ(PA_cl + A_clᵀP)T ≈ diagonal).
 Matrix coordinates(const Vector& K, const Matrix& P);
