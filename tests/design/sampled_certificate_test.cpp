@@ -122,37 +122,55 @@ TEST(SampledCertificate, DeviationContainsEulerSteps) {
               a.delta_extra[i] * std::pow(1e4, i + 1 - n));
 }
 
-TEST(SampledCertificate, TendsToTheContinuousOneAndGrowsWithTheStep) {
-  const HomogeneousDesign d = design_homogeneous(2, 1.0);
+// The n = 2 design's loop with small sups (w̄ = 10⁻³, d̄ = 0.05) for the law `c`.
+NumericCertificateOptions small_sups(NumericController c) {
   NumericCertificateOptions o;
-  o.controller = NumericController::kHosmc;
-  o.v_min = 0.1;
+  o.controller = c;
+  if (c == NumericController::kHosmc) {
+    o.v_min = 0.1;
+  } else {
+    o.chi = 1.1;
+    o.eta = 0.1;
+  }
   o.w_sup = Vector::Constant(2, 1e-3);
   o.delta_sup = Vector::Zero(2);
   o.d_sup = 0.05;
   o.r_max = 1e9;
   o.rel_tol = 0.05;
+  return o;
+}
+
+// r*_h at h = 10⁻⁹ and at `h_large` (each an outer bisection of certificates: two suffice): it
+// tends to the continuous r* as h → 0 and grows with h.
+void tends_and_grows(const HomogeneousDesign& d, const NumericCertificateOptions& o,
+                     double h_large) {
   const NumericCertificate base = numeric_certificate(d.K, d.P, o);
-  ASSERT_TRUE(base.certified) << base.reason;
+  EXPECT_TRUE(base.certified) << base.reason;
   double last = 0;
-  for (double h : {1e-9, 1e-3}) {  // each an outer bisection of certificates: two suffice
+  for (double h : {1e-9, h_large}) {
     const SampledCertificate s = sampled_certificate(d.K, d.P, o, h);
-    ASSERT_TRUE(s.certified) << h << ": " << s.reason;
+    EXPECT_TRUE(s.certified) << h << ": " << s.reason;
+    if (!s.certified) continue;
     EXPECT_EQ(s.r_continuous, base.r_star);
     EXPECT_GE(s.r_star, base.r_star);
     EXPECT_LT(s.N_upper, 0.0);  // the run that decided r*_h certified sup N < 0 there
     EXPECT_GT(s.boxes, 0);
+    if (o.controller == NumericController::kDelayedHosmc) {
+      EXPECT_EQ(s.q, std::exp(0.5 * (o.chi - 1.0)));  // the default
+      EXPECT_GT(s.floor_bound, 0.0);
+      EXPECT_DOUBLE_EQ(s.window, o.eta + h);
+    }
     EXPECT_GE(s.r_star, last / 1.1) << h;  // grows with h (up to the two searches' tolerances)
     if (h == 1e-9) EXPECT_LT(s.r_star, base.r_star * 1.1);
     last = s.r_star;
   }
   EXPECT_GT(last, base.r_star * 1.5);
-  o.controller = NumericController::kDelayedHosmc;
-  o.chi = 1.1;
-  o.eta = 0.1;
-  EXPECT_THROW(sampled_certificate(d.K, d.P, o, 0.03), InputError);  // not the simulator's window
-  EXPECT_THROW(sampled_certificate(d.K, d.P, o, 0.2), InputError);   // h > η: no window at all
-  o.controller = NumericController::kHosmc;
+}
+
+TEST(SampledCertificate, TendsToTheContinuousOneAndGrowsWithTheStep) {
+  const HomogeneousDesign d = design_homogeneous(2, 1.0);
+  const NumericCertificateOptions o = small_sups(NumericController::kHosmc);
+  tends_and_grows(d, o, 1e-3);
   EXPECT_THROW(sampled_certificate(d.K, d.P, o, 0.0), InputError);
   EXPECT_THROW(sampled_certificate(d.K, d.P, o, NAN), InputError);
 }
@@ -259,35 +277,10 @@ TEST(SampledCertificate, DelayedDeviationContainsEulerSteps) {
 // r*_h of the delayed law → its continuous r* as h → 0, grows with h; h must divide η.
 TEST(SampledCertificate, DelayedTendsToTheContinuousOneAndGrowsWithTheStep) {
   const HomogeneousDesign d = design_homogeneous(2, 1.0);
-  NumericCertificateOptions o;
-  o.controller = NumericController::kDelayedHosmc;
-  o.chi = 1.1;
-  o.eta = 0.1;
-  o.w_sup = Vector::Constant(2, 1e-3);
-  o.delta_sup = Vector::Zero(2);
-  o.d_sup = 0.05;
-  o.r_max = 1e9;
-  o.rel_tol = 0.05;
-  const NumericCertificate base = numeric_certificate(d.K, d.P, o);
-  ASSERT_TRUE(base.certified) << base.reason;
-  double last = 0;
-  for (double h : {1e-9, 1e-2}) {  // each a whole outer search: two suffice
-    const SampledCertificate s = sampled_certificate(d.K, d.P, o, h);
-    ASSERT_TRUE(s.certified) << h << ": " << s.reason;
-    EXPECT_EQ(s.r_continuous, base.r_star);
-    EXPECT_GE(s.r_star, base.r_star);
-    EXPECT_LT(s.N_upper, 0.0);
-    EXPECT_GT(s.boxes, 0);
-    EXPECT_EQ(s.q, std::exp(0.5 * (o.chi - 1.0)));  // the default
-    EXPECT_GT(s.floor_bound, 0.0);
-    EXPECT_DOUBLE_EQ(s.window, 0.1 + h);
-    EXPECT_GE(s.r_star, last / 1.1) << h;
-    if (h == 1e-9) EXPECT_LT(s.r_star, base.r_star * 1.1);
-    last = s.r_star;
-  }
-  EXPECT_GT(last, base.r_star * 1.5);
-  EXPECT_THROW(sampled_certificate(d.K, d.P, o, 0.03), InputError);
-  EXPECT_THROW(sampled_certificate(d.K, d.P, o, 0.2), InputError);
+  const NumericCertificateOptions o = small_sups(NumericController::kDelayedHosmc);
+  tends_and_grows(d, o, 1e-2);
+  EXPECT_THROW(sampled_certificate(d.K, d.P, o, 0.03), InputError);  // not the simulator's window
+  EXPECT_THROW(sampled_certificate(d.K, d.P, o, 0.2), InputError);   // h > η: no window at all
 }
 
 // The library's delayed HOSMC in an explicit-Euler loop at h = 5·10⁻³ with perturbations at the
