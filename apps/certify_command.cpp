@@ -29,7 +29,8 @@ struct CertifyArgs {
   bool numeric = false;
   std::string controller;
   double eta = 0, v_min = 0, d_sup = 0, r_max = 1e6, q = 0;
-  std::string box_budget = "50000";  // per branch and bound (parsed: no CLI11 wrapping)
+  std::string box_budget;         // per branch and bound (parsed: no CLI11 wrapping)
+  bool box_budget_given = false;  // else the library's default
   std::vector<double> w_box, delta_box;
   double step = 0;  // --numeric --step h: the sampled-data certificate
   std::string analysis = "design";
@@ -87,7 +88,8 @@ int run_numeric(const CertifyArgs& a, bool have_chi, bool have_eta, bool have_vm
   if (!have_d) throw InputError("--d-sup is required with --numeric");
   o.d_sup = checked_number(a.d_sup, "--d-sup", NumberRange::non_negative());
   o.r_max = checked_number(a.r_max, "--r-max", NumberRange::positive());
-  o.box_budget = static_cast<long>(parse_integer(a.box_budget, "--box-budget", 1, 1000000000));
+  if (a.box_budget_given)
+    o.box_budget = static_cast<long>(parse_integer(a.box_budget, "--box-budget", 1, 1000000000));
   if (a.analysis == "optimize")
     o.analysis = AnalysisNorm::kOptimized;
   else if (a.analysis != "design")
@@ -282,9 +284,10 @@ void register_certify(CLI::App& app, Action& run) {
                        "optimize (P_a chosen by a sampled proxy, P kept when it is as good)");
   cert->add_option("--r-max", args->r_max,
                    "with --numeric: the largest level searched (default 1e6)");
-  cert->add_option("--box-budget", args->box_budget,
-                   "with --numeric: boxes per branch and bound before a level counts as not "
-                   "certified (default 50000)");
+  CLI::Option* bb_opt =
+      cert->add_option("--box-budget", args->box_budget,
+                       "with --numeric: boxes per branch and bound before a level counts as not "
+                       "certified (default 50000, or 300000 with --analysis optimize)");
   cert->add_option("--q", args->q,
                    "with --numeric delayed: Razumikhin factor q >= 1 (default e^((chi-1)/2))");
   CLI::Option* step_opt = cert->add_option(
@@ -307,7 +310,8 @@ void register_certify(CLI::App& app, Action& run) {
       cert->add_option("--u-max", args->u_max,
                        "fail (exit 3, nothing written) when the a-priori control bound exceeds U");
   cert->callback([args, d_opt, w_opt, ds_opt, cu_opt, chi_opt, eta_opt, vmin_opt, dsup_opt,
-                  step_opt, an_opt, as_opt, ad_opt, al_opt, &run] {
+                  step_opt, an_opt, as_opt, ad_opt, al_opt, bb_opt, &run] {
+    args->box_budget_given = bb_opt->count() > 0;
     const bool have_adv_option = as_opt->count() + ad_opt->count() + al_opt->count() > 0;
     if (args->numeric) {
       run = [args, have_chi = chi_opt->count() > 0, have_eta = eta_opt->count() > 0,

@@ -1941,6 +1941,8 @@ NumericCertificate numeric_certificate(const Vector& K, const Matrix& P,
   if (!(o.r_max > 0.0) || !std::isfinite(o.r_max)) raise_error(InputError("r_max must be > 0"));
   if (!(o.rel_tol > 0.0) || !(o.rel_tol < 1.0))
     raise_error(InputError("rel_tol must be in (0, 1)"));
+  if (o.box_budget < 0) raise_error(InputError("box_budget must be >= 0 (0: the default)"));
+  if (o.box_budget == 0) o.box_budget = o.analysis == AnalysisNorm::kDesign ? 50000 : 300000;
   if (o.controller == NumericController::kHosmc) {
     if (!(o.v_min >= 0.0) || !std::isfinite(o.v_min))
       raise_error(InputError("v_min must be finite and >= 0"));

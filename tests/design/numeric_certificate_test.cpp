@@ -157,6 +157,9 @@ TEST(NumericCertificate, RefusesBadInput) {
   EXPECT_THROW(numeric_certificate(g.K, g.P, o), InputError);
   o = ilf_options(3, -0.1, 0.01, 0.05, 0.1);
   EXPECT_THROW(numeric_certificate(g.K, g.P, o), InputError);
+  o = ilf_options(3, 0.1, 0.01, 0.05, 0.1);
+  o.box_budget = -1;
+  EXPECT_THROW(numeric_certificate(g.K, g.P, o), InputError);
   Matrix bad = g.P;
   bad(0, 0) = -1;
   EXPECT_THROW(numeric_certificate(g.K, bad, ilf_options(3, 0.1, 0.01, 0.05, 0.1)), InputError);

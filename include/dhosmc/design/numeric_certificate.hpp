@@ -42,10 +42,12 @@ struct NumericCertificateOptions {
   /// radius s is inside the box with every entry s), |d| ≤ d_sup. Sizes n.
   Vector w_sup, delta_sup;
   double d_sup = 0.0;
-  double r_max = 1e6;       ///< no r* above this: not certified
-  double rel_tol = 0.02;    ///< bisection in r stops at r_hi/r_lo ≤ 1 + rel_tol
-  long box_budget = 50000;  ///< boxes per branch and bound before giving up at that r
-  int samples = 4000;       ///< points z of the sampled lower bound (each with 2ⁿ + 8 w's)
+  double r_max = 1e6;     ///< no r* above this: not certified
+  double rel_tol = 0.02;  ///< bisection in r stops at r_hi/r_lo ≤ 1 + rel_tol
+  /// Boxes per branch and bound before giving up at that r; 0: 50 000 on V's level sets, 300 000
+  /// on an analysis norm's (whose small levels need more: the paper's design at d̄ = 0.1).
+  long box_budget = 0;
+  int samples = 4000;  ///< points z of the sampled lower bound (each with 2ⁿ + 8 w's)
   unsigned seed = 1;
   AnalysisNorm analysis = AnalysisNorm::kDesign;
   Matrix P_a;  ///< kGiven: P_a ≻ 0 with HP_a + P_aH ≻ 0 (HomogeneousNorm's checks)
