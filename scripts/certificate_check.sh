@@ -16,13 +16,15 @@
 #
 #   scripts/certificate_check.sh [--scenario FILE] [--scales "0.01 0.1 1"] [--seeds N]
 #                                [--v-seeds N] [--out DIR] [--build DIR] [--figure PNG]
-#                                [--analysis-norm] [--analysis-budget N] [--recertify]
+#                                [--analysis-norm] [--analysis-scales "1"] [--analysis-budget N]
+#                                [--recertify]
 #
-# --analysis-budget: the W certificates' --box-budget (default 400000: the CLI's 50000 does not
-# decide them). Every certificate's JSON is kept in DIR with the command that made it (a changed
-# command reruns it); --recertify deletes them all (numeric, W, Theorem 3; a refusal too) and
-# keeps the sweeps, so a new binary redoes only the certificates (and the random runs' max W,
-# redone whenever P_a changes).
+# --analysis-scales: the scales certified in W (default: every scale); --analysis-budget: the W
+# certificates' --box-budget (default 400000: the CLI's 50000 does not decide them). Every
+# certificate's JSON is kept in DIR with the command and the design (K, P) that made it (a change
+# reruns it); --recertify deletes them all (numeric, W, Theorem 3; a refusal too) and keeps the
+# sweeps, so a new binary redoes only the certificates (and the random runs' max W, redone
+# whenever P_a changes).
 #
 # Every sup comes from the scenario: each of signals.d, delta, w must be "0" or "c*sin(...)",
 # "c*cos(...)", "c*rand()" (rand() in [0, 1)), so |.| <= |c| times its *_scale. The sweeps are
@@ -39,11 +41,13 @@ build=build
 figure=
 analysis_norm=0
 analysis_budget=400000
+analysis_scales=
 recertify=0
 bad() { echo "certificate_check.sh: $*" >&2; exit 2; }
 while [ $# -gt 0 ]; do
   case "$1" in
-    --scenario | --scales | --seeds | --v-seeds | --out | --build | --figure | --analysis-budget)
+    --scenario | --scales | --seeds | --v-seeds | --out | --build | --figure | --analysis-budget | \
+      --analysis-scales)
       [ $# -ge 2 ] && [[ $2 != --* ]] || bad "$1 needs a value" ;;&
     --scenario) scenario=$2; shift 2 ;;
     --scales) scales=$2; shift 2 ;;
@@ -54,6 +58,7 @@ while [ $# -gt 0 ]; do
     --figure) figure=$2; shift 2 ;;
     --analysis-norm) analysis_norm=1; shift ;;
     --analysis-budget) analysis_budget=$2; shift 2 ;;
+    --analysis-scales) analysis_scales=$2; analysis_norm=1; shift 2 ;;
     --recertify) recertify=1; shift ;;
     *) bad "unknown argument $1" ;;
   esac
@@ -68,6 +73,10 @@ done
 for s in $scales; do  # a directory name and a --set value: a plain positive decimal
   [[ "$s" =~ ^([0-9]+\.?[0-9]*|\.[0-9]+)([eE][-+]?[0-9]+)?$ ]] && awk "BEGIN { exit !($s > 0) }" ||
     bad "--scales: $s is not a positive number"
+done
+[ -n "$analysis_scales" ] || analysis_scales=$scales
+for s in $analysis_scales; do  # spelled as in --scales: they name its directories
+  [[ " $scales " == *" $s "* ]] || bad "--analysis-scales: $s is not one of --scales \"$scales\""
 done
 [ -f "$build/python/dhosmc/__init__.py" ] || bad "--build $build: no python/dhosmc (the Python module: cmake --build $build --target dhosmc_python)"
 mkdir -p "$out"
@@ -84,12 +93,13 @@ for s in $scales; do
 done
 
 PYTHONPATH="$build/python${PYTHONPATH:+:$PYTHONPATH}" exec /usr/bin/python3 - "$scenario" "$out" "$build/dhosmc" "$figure" "$v_seeds" \
-  "$analysis_norm" "$analysis_budget" $scales <<'PY'
+  "$analysis_norm" "$analysis_budget" "$analysis_scales" $scales <<'PY'
 import csv, json, math, os, re, subprocess, sys, time, tomllib
 
-scenario, out, dhosmc, figure, v_seeds, analysis_norm, analysis_budget, *scales = sys.argv[1:]
+scenario, out, dhosmc, figure, v_seeds, analysis_norm, analysis_budget, analysis_scales, *scales = sys.argv[1:]
 v_seeds = int(v_seeds)
 analysis_norm = analysis_norm == "1"
+analysis_scales = analysis_scales.split()
 with open(scenario, "rb") as f:
     sc = tomllib.load(f)
 sig = sc.get("signals", {})
@@ -142,18 +152,22 @@ def design_file(c):
     d = {"kind": "homogeneous", "n": n, "K": K.tolist(), "P": P.tolist()}
     if rho > 0:
         d["rho"] = rho
-    with open(path, "w") as f:
+    with open(path + ".tmp", "w") as f:
         json.dump(d, f)
+    os.replace(path + ".tmp", path)
     return path
 
 
-def run(args, path):
-    """Runs dhosmc with args writing JSON to path, kept with the command: a rerun with the same
-    command reads it; None never (exit 3 is kept as {"refused": reason})."""
+def run(args, path, design):
+    """Runs dhosmc with args (the design file first) writing JSON to path, kept with the command
+    and the design's contents: a rerun with both unchanged reads it (exit 3 is kept too, as
+    {"refused": reason})."""
+    with open(design) as f:
+        key = {"command": ["DESIGN" if a == design else a for a in args], "design": json.load(f)}
     if os.path.exists(path):
         with open(path) as f:
             j = json.load(f)
-        if j.get("command") == args:
+        if j.get("key") == key:
             return j
     t0 = time.time()
     p = subprocess.run(["nice", dhosmc] + args + ["--out", path + ".tmp"], capture_output=True, text=True)
@@ -165,7 +179,7 @@ def run(args, path):
         with open(path + ".tmp") as f:
             j = json.load(f)
     j["wall_seconds"] = time.time() - t0
-    j["command"] = args
+    j["key"] = key
     with open(path + ".tmp", "w") as f:
         json.dump(j, f, indent=1)
     os.replace(path + ".tmp", path)
@@ -241,16 +255,16 @@ for c in controllers:
         else:
             num_args += ["--controller", "delayed", "--chi", repr(float(c["chi"])), "--eta",
                          repr(float(c["eta"]))]
-        num = run(num_args, os.path.join(out, f"numeric_adversary_{c['name']}_{s}.json"))
+        num = run(num_args, os.path.join(out, f"numeric_adversary_{c['name']}_{s}.json"), design)
         an = None
-        if analysis_norm:  # the same certificate on W = V_{P_a}'s level sets
+        if analysis_norm and s in analysis_scales:  # the same certificate on W = V_{P_a}'s level sets
             an = run(num_args + ["--analysis", "optimize", "--box-budget", analysis_budget],
-                     os.path.join(out, f"numeric_analysis_{c['name']}_{s}.json"))
+                     os.path.join(out, f"numeric_analysis_{c['name']}_{s}.json"), design)
         t3 = None
         if c["kind"] == "delayed-hosmc":
             t3 = run(["certify", design, "--chi", repr(float(c["chi"])), "--delta",
                       repr(max(d_bar, 1e-12)), "--w-sup", repr(math.hypot(*w)), "--delta-sup",
-                      repr(math.hypot(*de))], os.path.join(out, f"theorem3_{c['name']}_{s}.json"))
+                      repr(math.hypot(*de))], os.path.join(out, f"theorem3_{c['name']}_{s}.json"), design)
         norms = {c["name"]: (c["name"], c["P"])}
         if an is not None and "P_a" in an:
             norms["W:" + c["name"]] = (c["name"], an["P_a"])
@@ -265,7 +279,7 @@ for c in controllers:
                "random_V": rand[c["name"]], "random_V_seeds": v_seeds,
                "theorem3": None}
         if an is not None:  # in W: the JSON's adversarial_max_V is max W (the adversary's norm)
-            row.update({"numeric_W": an.get("x_norm_max"), "r_star_W": an.get("r_star"),
+            row.update({"W_run": True, "numeric_W": an.get("x_norm_max"), "r_star_W": an.get("r_star"),
                         "r_lower_W": an.get("r_lower"), "P_a": an.get("P_a"),
                         "P_a_is_P": an.get("P_a") == c["P"] if "P_a" in an else None,
                         "numeric_W_refused": an.get("refused"),
@@ -305,7 +319,7 @@ def g(v, digits=3):
     return f"{m:.{digits - 1}f}·10^{e}"
 
 
-have_W = any("r_star_W" in r or "numeric_W_refused" in r for r in rows)
+have_W = any(r.get("W_run") for r in rows)
 lines = [f"d̄ = {d_bar:g}, w̄_i = {w_1[0]:g}·s, δ̄ = ({', '.join(f'{a:g}' for a in delta_1)})·s; "
          f"{rows[0]['runs']} runs per scale and controller",
          "",
@@ -319,7 +333,9 @@ for r in rows:
     t3 = g(r["theorem3"]) if r["theorem3"] is not None else ("—" if r["kind"] == "hosmc" else "n/a")
     t3r = g(r["theorem3"] / r["measured_max"]) if r["theorem3"] else "—"
     wcol = ""
-    if have_W:
+    if have_W and not r.get("W_run"):
+        wcol = "not run | — | "
+    elif have_W:
         nw = r.get("numeric_W")
         wcol = ((g(nw) + f" ({g(r['r_star_W'])})" if nw is not None else "not certified") + " | "
                 + (g(nw / r["measured_max"]) if nw else "—") + " | ")
@@ -346,7 +362,7 @@ if have_W:
               "",
               "| controller | scale s | certified r*_W (sampled lower) | adversarial max W | random max W | r*_W/adversarial | r*_W/random | wall s |",
               "|---|---|---|---|---|---|---|---|"]
-    for r in rows:
+    for r in (r for r in rows if r.get("W_run")):
         R, a, q = r.get("r_star_W"), r.get("adversarial_W"), r.get("random_W")
         cert = f"{g(R)} ({g(r['r_lower_W'])})" if R else "not certified"
         lines.append(f"| {r['controller']} | {r['scale']:g} | {cert} | {g(a, 4) if a else '—'} "
@@ -411,13 +427,13 @@ ax.grid(True, which="major", alpha=0.4)
 ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2)
 
 
-def level_panel(axis, cert, adv, rand, sym, title, ylabel):
+def level_panel(axis, cert, adv, rand, sym, rsym, title, ylabel):
     for c in controllers:
         rs = [r for r in rows if r["controller"] == c["name"]]
         col = colors[c["kind"]]
         xs = [r["scale"] for r in rs]
         axis.plot(xs, [r.get(cert) or nan for r in rs], "s--", color=col, lw=2, **mk(c["kind"]),
-                  label=f"certified {sym}* ({c['name']})")
+                  label=f"certified {rsym} ({c['name']})")
         axis.plot(xs, [r.get(adv) or nan for r in rs], "v-", color=col, lw=1.5,
                   **mk(c["kind"], ms=7 if c["kind"] == "hosmc" else 11),
                   label=f"adversary (greedy runs, vertex equilibria): max {sym} ({c['name']})")
@@ -425,7 +441,10 @@ def level_panel(axis, cert, adv, rand, sym, title, ylabel):
                   ms=4 if c["kind"] == "hosmc" else 8, mfc="none",
                   label=f"random noise: max {sym}, {v_seeds} seeds ({c['name']})")
     axis.set_xscale("log")
-    axis.set_yscale("log")
+    if any(math.isfinite(v) and v > 0 for line in axis.get_lines() for v in line.get_ydata()):
+        axis.set_yscale("log")
+    else:  # every certificate refused: an empty panel that says so
+        axis.text(0.5, 0.5, "not certified at any scale", ha="center", transform=axis.transAxes)
     axis.set_xlabel("noise scale s (dimensionless)")
     axis.set_ylabel(ylabel)
     axis.set_title(title)
@@ -433,16 +452,17 @@ def level_panel(axis, cert, adv, rand, sym, title, ylabel):
     axis.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=1)
 
 
-level_panel(av, "r_star", "adversarial_V", "random_V", "V", "In V: certificate, worst case found, random noise",
-            "ultimate bound of V = V_P(x) (the controller's homogeneous norm, degree 1)")
+level_panel(av, "r_star", "adversarial_V", "random_V", "V", "r*", "In V: certificate, worst case found, random noise",
+            "ultimate bound of V = $V_P(x)$ (the controller's homogeneous norm)")
 if have_W:
-    level_panel(axes[2], "r_star_W", "adversarial_W", "random_W", "W",
+    level_panel(axes[2], "r_star_W", "adversarial_W", "random_W", "W", "r*_W",
                 "In W: the same on the analysis norm's level sets",
-                "ultimate bound of W = V_{P_a}(x) (P_a chosen per certificate)")
-fig.text(0.5, 0.005, "Filled small markers: ILF law (hosmc); open large markers: delayed law. Where "
-         "only the open marker shows around a filled one, the two laws' values are equal. "
-         "A missing point: not certified (r_max = 10⁶) or not computed.", ha="center", fontsize=9)
-fig.tight_layout(rect=(0, 0.025, 1, 1))
+                "ultimate bound of W = $V_{P_a}(x)$ ($P_a$ chosen per certificate)")
+fig.text(0.5, 0.005, "Filled small markers: ILF law (hosmc); open large markers: delayed law; a filled "
+         "marker inside an open one: the two laws' values are equal.\nA missing point: not "
+         "certified (up to r_max = 10⁶) or not run. Each certificate's max |x| is that of its level set "
+         "{V ≤ r*} or {W ≤ r*_W}.", ha="center", va="bottom", fontsize=9)
+fig.tight_layout(rect=(0, 0.04, 1, 1))
 fig.savefig(figure + ".tmp.png")
 os.replace(figure + ".tmp.png", figure)
 print(f"figure: {figure}", file=sys.stderr)
