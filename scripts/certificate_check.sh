@@ -412,7 +412,7 @@ for c in controllers:
     if have_W and any(r.get("numeric_W") for r in rs):
         ax.plot(xs, [r.get("numeric_W") or nan for r in rs], "D-.", color=col, lw=2,
                 **mk(c["kind"]), label=f"numeric certificate in W ({c['name']})" +
-                ("; gap: not certified" if not all(r.get("numeric_W") for r in rs) else ""))
+                ("; gap: not certified or not run" if not all(r.get("numeric_W") for r in rs) else ""))
     tx = [r["scale"] for r in rs if r["theorem3"]]
     if tx:
         ax.plot(tx, [r["theorem3"] for r in rs if r["theorem3"]], "^:", color="black", lw=2, ms=6,
@@ -432,6 +432,10 @@ def level_panel(axis, cert, adv, rand, sym, rsym, title, ylabel):
         rs = [r for r in rows if r["controller"] == c["name"]]
         col = colors[c["kind"]]
         xs = [r["scale"] for r in rs]
+        if not any(r.get(cert) for r in rs):  # nothing to draw: say so in the legend
+            tried = [f"{r['scale']:g}" for r in rs if cert != "r_star_W" or r.get("W_run")]
+            axis.plot([], [], " ", label=f"{c['name']}: not certified (s = {', '.join(tried)})")
+            continue
         axis.plot(xs, [r.get(cert) or nan for r in rs], "s--", color=col, lw=2, **mk(c["kind"]),
                   label=f"certified {rsym} ({c['name']})")
         axis.plot(xs, [r.get(adv) or nan for r in rs], "v-", color=col, lw=1.5,
@@ -441,6 +445,7 @@ def level_panel(axis, cert, adv, rand, sym, rsym, title, ylabel):
                   ms=4 if c["kind"] == "hosmc" else 8, mfc="none",
                   label=f"random noise: max {sym}, {v_seeds} seeds ({c['name']})")
     axis.set_xscale("log")
+    axis.set_xlim(ax.get_xlim())  # the scales of the left panel, also where a panel has fewer
     if any(math.isfinite(v) and v > 0 for line in axis.get_lines() for v in line.get_ydata()):
         axis.set_yscale("log")
     else:  # every certificate refused: an empty panel that says so
