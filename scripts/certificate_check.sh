@@ -377,6 +377,7 @@ print(table)
 import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
+import matplotlib.ticker
 panels = 3 if have_W else 2
 fig, axes = plt.subplots(1, panels, figsize=(7.5 + 5.5 * (panels - 1), 8.2), dpi=100,
                          gridspec_kw={"width_ratios": [3] + [2] * (panels - 1)})
@@ -409,10 +410,11 @@ for c in controllers:
         ax.plot(xs, [r["numeric"] or nan for r in rs], "s--", color=col, lw=2, **mk(c["kind"]),
                 label=f"numeric certificate in V ({c['name']})" +
                 ("; gap: not certified" if not all(r["numeric"] for r in rs) else ""))
-    if have_W and any(r.get("numeric_W") for r in rs):
-        ax.plot(xs, [r.get("numeric_W") or nan for r in rs], "D-.", color=col, lw=2,
-                **mk(c["kind"]), label=f"numeric certificate in W ({c['name']})" +
-                ("; gap: not certified or not run" if not all(r.get("numeric_W") for r in rs) else ""))
+    rw = [r for r in rs if r.get("W_run")]  # the scales certified in W (a refusal: a gap)
+    if any(r.get("numeric_W") for r in rw):
+        ax.plot([r["scale"] for r in rw], [r.get("numeric_W") or nan for r in rw], "D-.", color=col,
+                lw=2, **mk(c["kind"]), label=f"numeric certificate in W ({c['name']})" +
+                ("; gap: not certified" if not all(r.get("numeric_W") for r in rw) else ""))
     tx = [r["scale"] for r in rs if r["theorem3"]]
     if tx:
         ax.plot(tx, [r["theorem3"] for r in rs if r["theorem3"]], "^:", color="black", lw=2, ms=6,
@@ -429,11 +431,11 @@ ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2)
 
 def level_panel(axis, cert, adv, rand, sym, rsym, title, ylabel):
     for c in controllers:
-        rs = [r for r in rows if r["controller"] == c["name"]]
+        rs = [r for r in rows if r["controller"] == c["name"] and (cert != "r_star_W" or r.get("W_run"))]
         col = colors[c["kind"]]
         xs = [r["scale"] for r in rs]
         if not any(r.get(cert) for r in rs):  # nothing to draw: say so in the legend
-            tried = [f"{r['scale']:g}" for r in rs if cert != "r_star_W" or r.get("W_run")]
+            tried = [f"{r['scale']:g}" for r in rs]
             axis.plot([], [], " ", label=f"{c['name']}: not certified (s = {', '.join(tried)})")
             continue
         axis.plot(xs, [r.get(cert) or nan for r in rs], "s--", color=col, lw=2, **mk(c["kind"]),
@@ -446,8 +448,12 @@ def level_panel(axis, cert, adv, rand, sym, rsym, title, ylabel):
                   label=f"random noise: max {sym}, {v_seeds} seeds ({c['name']})")
     axis.set_xscale("log")
     axis.set_xlim(ax.get_xlim())  # the scales of the left panel, also where a panel has fewer
-    if any(math.isfinite(v) and v > 0 for line in axis.get_lines() for v in line.get_ydata()):
+    ys = [v for line in axis.get_lines() for v in line.get_ydata() if math.isfinite(v) and v > 0]
+    if ys:
         axis.set_yscale("log")
+        if max(ys) < 100 * min(ys):  # under two decades: label the 2s and 5s too
+            axis.yaxis.set_minor_locator(matplotlib.ticker.LogLocator(subs=(2, 5)))
+            axis.yaxis.set_minor_formatter(matplotlib.ticker.FuncFormatter(lambda v, _: f"{v:g}"))
     else:  # every certificate refused: an empty panel that says so
         axis.text(0.5, 0.5, "not certified at any scale", ha="center", transform=axis.transAxes)
     axis.set_xlabel("noise scale s (dimensionless)")
