@@ -20,7 +20,7 @@
 #                                [--recertify]
 #
 # --analysis-scales: the scales certified in W (default: every scale); --analysis-budget: the W
-# certificates' --box-budget (default 400000: the CLI's 50000 does not decide them). Every
+# certificates' --box-budget (default 300000: 50000 does not decide them). Every
 # certificate's JSON is kept in DIR with the command and the design (K, P) that made it (a change
 # reruns it); --recertify deletes them all (numeric, W, Theorem 3; a refusal too) and keeps the
 # sweeps, so a new binary redoes only the certificates (and the random runs' max W, redone
@@ -40,7 +40,7 @@ out=out/certificate_check
 build=build
 figure=
 analysis_norm=0
-analysis_budget=400000
+analysis_budget=300000
 analysis_scales=
 recertify=0
 bad() { echo "certificate_check.sh: $*" >&2; exit 2; }
