@@ -25,6 +25,9 @@ void BM_NumericAnalysisPaper(benchmark::State& state) {
     o.box_budget = 1;  // the choice only
   } else {
     o.analysis = dhosmc::AnalysisNorm::kGiven;
+    // The V path's budget, so that the benchmark smoke stays short: the analysis default (3·10⁵)
+    // certifies r* = 9.89 in 1.9·10⁶ boxes, 257 s (session 12).
+    o.box_budget = 50000;
     o.P_a = dhosmc::Matrix(3, 3);
     o.P_a << 201.73639425469511, 29.874544735541484, 0.98832472679057515, 29.874544735541484,
         6.792288727422414, 0.34103378560576203, 0.98832472679057515, 0.34103378560576203,
