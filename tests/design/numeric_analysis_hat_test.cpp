@@ -28,6 +28,21 @@ Matrix paper_P() {
   return paper().P;
 }
 
+// The paper's design, the test's analysis matrix, the hat frame T (ẑ = T t on V_P's sphere) and
+// V_P.
+struct Hat {
+  Vector K;
+  Matrix P, Pa, T, Ti;
+  HomogeneousNorm V;
+};
+
+Hat hat_setup() {
+  const Vector K = paper_K();
+  const Matrix P = paper_P(), Pa = analysis_P();
+  const Matrix T = nd::coordinates_a_hat(K, P, Pa);
+  return {K, P, Pa, T, T.inverse(), HomogeneousNorm(P)};
+}
+
 struct Case {
   double w, om, eps, d, f;  // half-width in t, ω̄, ε̄, d̄, floor f̄
 };
@@ -37,13 +52,10 @@ struct Case {
 // box's sampled maximum is above its centre's value often enough that an enclosure evaluated at
 // the centre only (not rigorous) would fail this test.
 TEST(NumericAnalysisHat, CentredEnclosureContainsDenseSamples) {
-  const Vector K = paper_K();
-  const Matrix P = paper_P(), Pa = analysis_P();
-  const Matrix T = nd::coordinates_a_hat(K, P, Pa);
-  const Matrix Ti = T.inverse();
+  const Hat hat = hat_setup();
+  const auto& [K, P, Pa, T, Ti, V] = hat;
   // The frame: TᵀPT ≈ I.
   EXPECT_LT((T.transpose() * P * T - Matrix::Identity(3, 3)).norm(), 1e-10);
-  const HomogeneousNorm V(P);
   std::mt19937 gen(21);
   std::normal_distribution<double> nd_;
   std::uniform_real_distribution<double> ud(0.0, 1.0);
@@ -99,11 +111,8 @@ TEST(NumericAnalysisHat, CentredEnclosureContainsDenseSamples) {
 // (ω a variable of the mean-value form, ∇_ωψ = s P_a z − a) is above every admissible sample
 // with ω in that sub-box; the same enclosure without its ∇_ω term (planted) is not.
 TEST(NumericAnalysisHat, OmegaSubBoxEnclosureContainsDenseSamples) {
-  const Vector K = paper_K();
-  const Matrix P = paper_P(), Pa = analysis_P();
-  const Matrix T = nd::coordinates_a_hat(K, P, Pa);
-  const Matrix Ti = T.inverse();
-  const HomogeneousNorm V(P);
+  const Hat hat = hat_setup();
+  const auto& [K, P, Pa, T, Ti, V] = hat;
   std::mt19937 gen(37);
   std::normal_distribution<double> nd_;
   std::uniform_real_distribution<double> ud(0.0, 1.0);
@@ -168,11 +177,8 @@ TEST(NumericAnalysisHat, OmegaSubBoxEnclosureContainsDenseSamples) {
 // The enclosure tightens like the square of the box width (a centred form): at the centre of
 // small boxes the overestimation over the sampled maximum shrinks by well over the width ratio.
 TEST(NumericAnalysisHat, OverestimationShrinksFasterThanTheWidth) {
-  const Vector K = paper_K();
-  const Matrix P = paper_P(), Pa = analysis_P();
-  const Matrix T = nd::coordinates_a_hat(K, P, Pa);
-  const Matrix Ti = T.inverse();
-  const HomogeneousNorm V(P);
+  const Hat hat = hat_setup();
+  const auto& [K, P, Pa, T, Ti, V] = hat;
   std::mt19937 gen(4);
   std::normal_distribution<double> nd_;
   const Vector zero = Vector::Zero(3);
