@@ -360,7 +360,7 @@ TEST(Interval, DivisionByZeroAndSquareRootsOfNegativesAsBoostsDefault) {
 }
 
 // The rounding mode is the caller's again after every operation (save_state), MXCSR's other
-// bits untouched, and an operation after a mode-switching one (√, whose lower bound is taken
+// control bits untouched, and an operation after a mode-switching one (√, whose lower bound is taken
 // downward) rounds upward again: 1 + 2^-60 is the successor of 1 above, 1 below.
 TEST(Interval, TheCallersRoundingIsRestoredAndTheModeSwitchesAreInOrder) {
   volatile double v_one = 1.0, v_tiny = 0x1p-60, v_two = 2.0;
@@ -380,7 +380,9 @@ TEST(Interval, TheCallersRoundingIsRestoredAndTheModeSwitchesAreInOrder) {
   }
 #if defined(__x86_64__) && defined(__SSE2_MATH__)
   asm volatile("stmxcsr %0" : "=m"(after));
-  EXPECT_EQ(before, after);
+  // The control bits (rounding, masks, FTZ, DAZ); the exception flags (bits 0–5) are sticky:
+  // the inexact sums above set PE, unless an earlier test in the same process already had.
+  EXPECT_EQ(before & ~0x3Fu, after & ~0x3Fu);
 #endif
   EXPECT_EQ(std::fegetround(), FE_TONEAREST);
 }
